@@ -1,0 +1,58 @@
+"""The one interface every current source speaks: analytic fields, ADCIRC, HF radar, GliADCIRC.
+
+A flow field answers "what is the depth-averaged current here, then?" for many
+points at once. Positions are decimal degrees, times are UTC. Where it has no
+answer it says why in `status` (and returns NaN), never a silent zero.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from enum import IntEnum
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+class FlowStatus(IntEnum):
+    OK = 0
+    OUTSIDE = 1   # outside the field's domain (off the mesh, outside the grid)
+    NO_DATA = 2   # inside, but no value (dry node, masked cell, time out of range)
+
+
+@dataclass(frozen=True)
+class FlowSample:
+    """East (u) and north (v) velocity in m/s and a FlowStatus per point; NaN where not OK."""
+
+    u: np.ndarray
+    v: np.ndarray
+    status: np.ndarray  # int8 array of FlowStatus values
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.status == FlowStatus.OK
+
+
+def to_epoch_s(t) -> np.ndarray:
+    """UTC datetimes (aware), numpy datetime64 or POSIX seconds -> float POSIX seconds."""
+    if isinstance(t, datetime):
+        if t.tzinfo is None:
+            raise ValueError("naive datetime: GENIoS times are timezone-aware UTC")
+        return np.asarray(t.timestamp(), dtype=float)
+    arr = np.asarray(t)
+    if arr.dtype.kind == "M":
+        return arr.astype("datetime64[ns]").astype("int64") / 1e9
+    if arr.dtype == object:
+        return np.array([to_epoch_s(x) for x in arr.ravel()], dtype=float).reshape(arr.shape)
+    return arr.astype(float)
+
+
+def from_epoch_s(seconds: float) -> datetime:
+    return datetime.fromtimestamp(float(seconds), tz=timezone.utc)
+
+
+@runtime_checkable
+class FlowField(Protocol):
+    """velocity(lat, lon, t) broadcasts its arguments; t is POSIX seconds (use to_epoch_s)."""
+
+    def velocity(self, lat, lon, t) -> FlowSample: ...

@@ -1,0 +1,70 @@
+"""Distances, bearings and a local east/north metre frame on a spherical Earth.
+
+Good to well under 0.5 % over the tens of kilometres a glider covers between
+surfacings, which is far below the GPS, current and model errors we fight.
+Everything is vectorised over numpy arrays; scalars work too.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+EARTH_RADIUS_M = 6_371_008.8  # mean radius (IUGG)
+_M_PER_DEG = np.pi * EARTH_RADIUS_M / 180.0
+
+
+def distance_m(lat1, lon1, lat2, lon2):
+    """Great-circle (haversine) distance in metres."""
+    p1, p2 = np.radians(lat1), np.radians(lat2)
+    dp = p2 - p1
+    dl = np.radians(np.asarray(lon2) - np.asarray(lon1))
+    a = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
+    return 2 * EARTH_RADIUS_M * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
+
+
+def bearing_deg(lat1, lon1, lat2, lon2):
+    """Initial true bearing from point 1 to point 2, degrees clockwise from north in [0, 360)."""
+    p1, p2 = np.radians(lat1), np.radians(lat2)
+    dl = np.radians(np.asarray(lon2) - np.asarray(lon1))
+    x = np.sin(dl) * np.cos(p2)
+    y = np.cos(p1) * np.sin(p2) - np.sin(p1) * np.cos(p2) * np.cos(dl)
+    return np.degrees(np.arctan2(x, y)) % 360.0
+
+
+def destination(lat, lon, bearing, range_m):
+    """The point `range_m` metres from (lat, lon) along true `bearing` (degrees)."""
+    p1, l1 = np.radians(lat), np.radians(lon)
+    b = np.radians(bearing)
+    d = np.asarray(range_m) / EARTH_RADIUS_M
+    p2 = np.arcsin(np.sin(p1) * np.cos(d) + np.cos(p1) * np.sin(d) * np.cos(b))
+    l2 = l1 + np.arctan2(np.sin(b) * np.sin(d) * np.cos(p1), np.cos(d) - np.sin(p1) * np.sin(p2))
+    return np.degrees(p2), (np.degrees(l2) + 540.0) % 360.0 - 180.0
+
+
+@dataclass(frozen=True)
+class LocalFrame:
+    """East/north metres about an origin (equirectangular tangent plane).
+
+    Integrate glider motion here, never in raw degrees: a metre east is a
+    different number of degrees at every latitude.
+    """
+
+    lat0: float
+    lon0: float
+
+    @property
+    def _m_per_deg_lon(self) -> float:
+        return _M_PER_DEG * float(np.cos(np.radians(self.lat0)))
+
+    def to_xy(self, lat, lon):
+        """(lat, lon) degrees -> (x east, y north) metres."""
+        x = (np.asarray(lon) - self.lon0) * self._m_per_deg_lon
+        y = (np.asarray(lat) - self.lat0) * _M_PER_DEG
+        return x, y
+
+    def to_latlon(self, x, y):
+        """(x east, y north) metres -> (lat, lon) degrees."""
+        lat = self.lat0 + np.asarray(y) / _M_PER_DEG
+        lon = self.lon0 + np.asarray(x) / self._m_per_deg_lon
+        return lat, lon

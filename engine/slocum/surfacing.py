@@ -1,0 +1,95 @@
+"""What a glider tells the shore at a surfacing, as the dialog-log parser hands it on.
+
+These are plain frozen records; `engine.slocum.dialog` fills them from SFMC
+dialog logs and `engine.gsim` writes logs that parse back into them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from datetime import datetime
+from types import MappingProxyType
+from typing import Mapping
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """One `sensor:name(unit)=value age secs ago` line. None means never/no value (sentinels)."""
+
+    name: str
+    value: float | None
+    unit: str
+    age_s: float | None
+
+
+@dataclass(frozen=True)
+class WaypointReport:
+    """The `Waypoint: (lat,lon) Range: Nm, Bearing: Ndeg, Age: ...` line (lat first)."""
+
+    lat: float
+    lon: float
+    range_m: float | None
+    bearing_deg: float | None
+    age: str | None = None
+
+
+@dataclass(frozen=True)
+class Surfacing:
+    """One surfacing = one GPS fix, however many dialog repeats or log files carried it."""
+
+    vehicle: str
+    fix_time: datetime          # UTC, aware: Curr Time minus the GPS Location age
+    lat: float                  # GPS fix, decimal degrees
+    lon: float
+    log_file: str               # the log file it was first seen in (base name)
+    dr_lat: float | None = None
+    dr_lon: float | None = None
+    curr_time: datetime | None = None        # Curr Time of the first dialog
+    mission_time_s: float | None = None      # MT of the first dialog
+    mission_name: str | None = None
+    mission_num: str | None = None
+    because: str | None = None
+    sensors: Mapping[str, Sensor] = field(default_factory=lambda: MappingProxyType({}))
+    waypoint: WaypointReport | None = None
+    connection_start: datetime | None = None  # carrier detect found (or the file-name stamp)
+    connection_end: datetime | None = None    # carrier detect lost, if seen
+    dialogs: int = 1                          # how many repeated dialogs were merged
+    line: int = 0                             # 1-based line of the first dialog
+
+    def sensor_value(self, name: str) -> float | None:
+        s = self.sensors.get(name)
+        return None if s is None else s.value
+
+    @property
+    def depth_averaged_current(self) -> tuple[float, float] | None:
+        """The glider's own (east, north) current estimate over its last dive, m/s."""
+        vx, vy = self.sensor_value("m_water_vx"), self.sensor_value("m_water_vy")
+        return None if vx is None or vy is None else (vx, vy)
+
+
+@dataclass(frozen=True)
+class FileSent:
+    """A log line confirming a file went to the glider (`zModem transfer DONE for file X`)."""
+
+    name: str
+    log_file: str
+    line: int
+
+
+@dataclass(frozen=True)
+class MafilesReread:
+    """The glider confirmed it re-read its .ma files (`MAFILES will be re-read`)."""
+
+    log_file: str
+    line: int
+
+
+@dataclass(frozen=True)
+class LogWarning:
+    """A line skipped or a value rejected; `str()` is the one line a pilot reads."""
+
+    log_file: str
+    line: int
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.log_file}:{self.line}: {self.message}"
