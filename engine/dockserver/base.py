@@ -1,0 +1,115 @@
+"""The dockserver as GENIoS sees it: one glider's logs, to-glider queue and archive.
+
+A backend (a local folder tree now, SFTP later) implements `Dockserver`. Every
+operation maps onto plain file calls an SFTP client also has: list + stat a
+folder, read a file from an offset, write a staging file + fsync + posix_rename,
+read back, remove. Failures are `DockserverError`s whose text is one line a
+pilot can act on (it names the path and the problem).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from typing import Protocol, runtime_checkable
+
+# The folders of one glider on an SFMC dockserver (SLOCUM.md section 1).
+LOGS = "logs"
+TO_GLIDER = "to-glider"
+FROM_GLIDER = "from-glider"
+ARCHIVE = "archive"
+GLIDER_FOLDERS = (LOGS, TO_GLIDER, FROM_GLIDER, ARCHIVE)
+
+# Uploads are staged here, beside to-glider on the same filesystem: the
+# dockserver sends whatever sits in to-glider, partial files included.
+STAGING = ".genios-staging"
+
+_ARCHIVE_NAME = re.compile(r"^(\d{8}T\d{6})_(.+)$")
+_PLAIN_NAME = re.compile(r"^[^/\\\x00]+$")
+
+
+@dataclass(frozen=True)
+class RemoteFile:
+    """A file as listed on the dockserver; `identity` changes when the file is replaced."""
+
+    name: str
+    size: int
+    mtime: float        # POSIX seconds
+    identity: str       # e.g. "dev:inode"; compare for equality only
+
+
+class DockserverError(Exception):
+    """A dockserver operation failed; str() is one line naming the path and the problem."""
+
+
+class RemoteFileError(DockserverError):
+    """One file could not be read or written; the dockserver itself still answers."""
+
+
+class RemoteFileMissing(RemoteFileError):
+    """The file is not there (never was, or vanished between listing and reading)."""
+
+
+class UploadVerifyError(DockserverError):
+    """The file read back from to-glider is not the file uploaded."""
+
+
+@runtime_checkable
+class Dockserver(Protocol):
+    """One glider's folders on a dockserver. One thread owns an instance."""
+
+    glider: str
+    location: str       # where, for messages: a folder path or user@host:path
+
+    def list_logs(self) -> list[RemoteFile]:
+        """`<glider>/logs/*.log`, sorted by name."""
+        ...
+
+    def read_log(self, name: str, offset: int) -> bytes:
+        """The bytes of log `name` from `offset` to its current end (b"" past the end)."""
+        ...
+
+    def upload_to_glider(self, name: str, data: bytes) -> str:
+        """Stage outside to-glider, fsync, rename over to-glider/name, read back.
+
+        Returns the SHA-256 hex digest of what to-glider now holds; raises
+        `UploadVerifyError` when it differs from `data`.
+        """
+        ...
+
+    def read_to_glider(self, name: str) -> bytes | None:
+        """The queued file `name`, or None when to-glider does not hold it."""
+        ...
+
+    def withdraw_from_to_glider(self, name: str) -> bool:
+        """Remove a queued, not yet delivered file; False when it was not there."""
+        ...
+
+    def list_archive(self) -> list[RemoteFile]:
+        """Files already sent, named `YYYYMMDDTHHMMSS_<name>`, sorted by name."""
+        ...
+
+    def read_archive(self, name: str) -> bytes:
+        ...
+
+    def close(self) -> None:
+        ...
+
+
+def check_file_name(name: str, what: str = "file") -> str:
+    """Refuse names that would leave the folder they are meant for."""
+    if not isinstance(name, str) or not _PLAIN_NAME.match(name) or name in (".", ".."):
+        raise DockserverError(f"refusing {what} name {name!r}: it must be a plain file name")
+    return name
+
+
+def parse_archive_name(name: str) -> tuple[datetime, str] | None:
+    """`20250126T072301_goto_l10.ma` -> (2025-01-26 07:23:01 UTC, "goto_l10.ma"); None if not that form."""
+    m = _ARCHIVE_NAME.match(name)
+    if m is None:
+        return None
+    try:
+        stamp = datetime.strptime(m.group(1), "%Y%m%dT%H%M%S").replace(tzinfo=timezone.utc)
+    except ValueError:
+        return None
+    return stamp, m.group(2)

@@ -1,0 +1,216 @@
+"""A dockserver that is a folder tree on this machine: `<root>/<glider>/{logs,to-glider,...}`.
+
+Used when GENIoS runs on the dockserver itself, by the simulator, and by tests.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import secrets
+from pathlib import Path
+
+from engine.dockserver.base import (
+    ARCHIVE,
+    GLIDER_FOLDERS,
+    LOGS,
+    STAGING,
+    TO_GLIDER,
+    DockserverError,
+    RemoteFile,
+    RemoteFileError,
+    RemoteFileMissing,
+    UploadVerifyError,
+    check_file_name,
+)
+
+
+def _why(exc: OSError) -> str:
+    return exc.strerror or type(exc).__name__
+
+
+def _fsync_folder(path: Path) -> None:
+    # A rename is durable only once its folder is synced.
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class LocalDockserver:
+    """`Dockserver` on a local folder tree (SFMC layout under `root`)."""
+
+    def __init__(self, root: Path | str, glider: str, *, create: bool = False) -> None:
+        self.glider = check_file_name(glider, "glider")
+        self.root = Path(root)
+        self.glider_dir = self.root / glider
+        self.location = str(self.glider_dir)
+        self.staging_dir = self.glider_dir / STAGING
+        if create:
+            for folder in GLIDER_FOLDERS:
+                try:
+                    (self.glider_dir / folder).mkdir(parents=True, exist_ok=True)
+                except OSError as exc:
+                    raise DockserverError(
+                        f"cannot create dockserver folder {self.glider_dir / folder}: {_why(exc)}"
+                    ) from None
+            return
+        if not self.root.is_dir():
+            raise DockserverError(f"dockserver root {self.root} does not exist or is not a folder")
+        if not self.glider_dir.is_dir():
+            raise DockserverError(f"dockserver has no folder for glider {glider}: {self.glider_dir} is missing")
+        for folder in GLIDER_FOLDERS:
+            if not (self.glider_dir / folder).is_dir():
+                raise DockserverError(f"dockserver folder {self.glider_dir / folder} is missing")
+
+    def __repr__(self) -> str:
+        return f"LocalDockserver({str(self.root)!r}, {self.glider!r})"
+
+    def __enter__(self) -> "LocalDockserver":
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    # -- listing and reading ------------------------------------------------
+
+    def _list(self, folder: str, suffix: str | None = None) -> list[RemoteFile]:
+        path = self.glider_dir / folder
+        files = []
+        try:
+            entries = list(os.scandir(path))
+        except FileNotFoundError:
+            raise DockserverError(f"dockserver folder {path} is missing") from None
+        except OSError as exc:
+            raise DockserverError(f"cannot list {path}: {_why(exc)}") from None
+        for entry in entries:
+            if suffix is not None and not entry.name.lower().endswith(suffix):
+                continue
+            try:
+                if not entry.is_file():
+                    continue
+                st = entry.stat()
+            except OSError:
+                continue        # vanished (or a dangling link) between listing and stat
+            files.append(RemoteFile(entry.name, st.st_size, st.st_mtime, f"{st.st_dev}:{st.st_ino}"))
+        files.sort(key=lambda f: f.name)
+        return files
+
+    def _read(self, path: Path, what: str, offset: int = 0) -> bytes:
+        try:
+            with open(path, "rb") as f:
+                if offset:
+                    f.seek(offset)
+                return f.read()
+        except FileNotFoundError:
+            raise RemoteFileMissing(f"{what} {path} is not there (it may have vanished)") from None
+        except OSError as exc:
+            raise RemoteFileError(f"cannot read {what} {path}: {_why(exc)}") from None
+
+    def list_logs(self) -> list[RemoteFile]:
+        return self._list(LOGS, ".log")
+
+    def read_log(self, name: str, offset: int) -> bytes:
+        check_file_name(name, "log")
+        if offset < 0:
+            raise ValueError(f"negative offset {offset} for log {name}")
+        return self._read(self.glider_dir / LOGS / name, "log", offset)
+
+    def list_archive(self) -> list[RemoteFile]:
+        return self._list(ARCHIVE)
+
+    def read_archive(self, name: str) -> bytes:
+        check_file_name(name, "archive file")
+        return self._read(self.glider_dir / ARCHIVE / name, "archived file")
+
+    def read_to_glider(self, name: str) -> bytes | None:
+        check_file_name(name, "to-glider file")
+        try:
+            return self._read(self.glider_dir / TO_GLIDER / name, "queued file")
+        except RemoteFileMissing:
+            return None
+
+    # -- the to-glider queue ------------------------------------------------
+
+    def _stage(self, name: str, data: bytes) -> Path:
+        """Write `data` to a fresh file in the staging folder, fsynced; return its path."""
+        try:
+            self.staging_dir.mkdir(exist_ok=True)
+        except OSError as exc:
+            raise RemoteFileError(
+                f"cannot stage {name}: staging folder {self.staging_dir}: {_why(exc)}; to-glider left unchanged"
+            ) from None
+        # Leftovers of an upload killed mid-write; only one engine per glider uploads.
+        for old in self.staging_dir.glob(f"{name}.*.tmp"):
+            try:
+                old.unlink()
+            except OSError:
+                pass
+        tmp = self.staging_dir / f"{name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            try:
+                view = memoryview(data)
+                while view:
+                    view = view[os.write(fd, view):]
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        except OSError as exc:
+            try:
+                tmp.unlink()
+            except OSError:
+                pass
+            raise RemoteFileError(
+                f"cannot stage {name} in {self.staging_dir}: {_why(exc)}; to-glider left unchanged"
+            ) from None
+        return tmp
+
+    def upload_to_glider(self, name: str, data: bytes) -> str:
+        check_file_name(name, "to-glider file")
+        data = bytes(data)
+        want = hashlib.sha256(data).hexdigest()
+        to_glider = self.glider_dir / TO_GLIDER
+        final = to_glider / name
+        tmp = self._stage(name, data)
+        try:
+            os.replace(tmp, final)   # rename(2): atomic, replaces an existing file
+        except OSError as exc:
+            try:
+                tmp.unlink()
+            except OSError:
+                pass
+            raise RemoteFileError(f"cannot move {name} into {to_glider}: {_why(exc)}; to-glider left unchanged") from None
+        try:
+            _fsync_folder(to_glider)
+        except OSError as exc:
+            raise RemoteFileError(f"cannot sync {to_glider} after writing {name}: {_why(exc)}") from None
+        back = self.read_to_glider(name)
+        if back is None:
+            raise UploadVerifyError(
+                f"{final} vanished right after upload (the dockserver may already have sent it; check {ARCHIVE}/)"
+            )
+        got = hashlib.sha256(back).hexdigest()
+        if got != want:
+            raise UploadVerifyError(
+                f"{final} read back differs from the upload (SHA-256 {got[:12]}..., expected {want[:12]}...)"
+            )
+        return got
+
+    def withdraw_from_to_glider(self, name: str) -> bool:
+        check_file_name(name, "to-glider file")
+        to_glider = self.glider_dir / TO_GLIDER
+        try:
+            os.unlink(to_glider / name)
+        except FileNotFoundError:
+            return False
+        except OSError as exc:
+            raise RemoteFileError(f"cannot withdraw {to_glider / name}: {_why(exc)}") from None
+        try:
+            _fsync_folder(to_glider)
+        except OSError:
+            pass    # the file is gone either way; durability of the removal is best effort
+        return True
+
+    def close(self) -> None:
+        """Nothing to release for a local folder."""
