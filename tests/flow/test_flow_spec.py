@@ -1,0 +1,183 @@
+"""Flow configuration: every documented key builds the field it says, and mistakes name the setting."""
+import re
+import textwrap
+from datetime import datetime, timezone
+
+import numpy as np
+import pytest
+import yaml
+
+import engine.flow.spec as spec_module
+from engine.errors import ConfigError
+from engine.flow import (
+    M2_PERIOD_S, Bounded, DoubleGyre, Jet, RankineVortex, Sum, Tide, Uniform, flow_from_spec,
+)
+from engine.geo import destination
+
+REEF = (31.4, -80.9)
+T0 = datetime(2023, 3, 1, tzinfo=timezone.utc).timestamp()
+
+
+def load(text):
+    return yaml.safe_load(textwrap.dedent(text))
+
+
+def same_velocity(a, b):
+    rng = np.random.default_rng(3)
+    lat, lon = rng.uniform(31.0, 31.6, 25), rng.uniform(-81.0, -80.0, 25)
+    t = T0 + rng.uniform(0, 86400.0, 25)
+    sa, sb = a.velocity(lat, lon, t), b.velocity(lat, lon, t)
+    return (np.array_equal(sa.status, sb.status)
+            and np.allclose(sa.u, sb.u, equal_nan=True) and np.allclose(sa.v, sb.v, equal_nan=True))
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("{type: uniform, u_mps: 0.1, v_mps: 0}", Uniform(0.1, 0.0)),
+    ("{type: uniform, speed_mps: 0.1, toward_deg: 30}", Uniform.toward(0.1, 30.0)),
+    ("""
+     type: tide
+     major_mps: 0.25
+     minor_mps: -0.05
+     major_axis_deg: 300
+     phase_deg: 20
+     period_s: 43200
+     epoch: 2023-03-01T00:00:00Z
+     reference: [31.4, -80.9]
+     amplitude_gradient_per_km: [-0.008, 0.005]
+     phase_gradient_deg_per_km: [0.2, -0.1]
+     """,
+     Tide(0.25, -0.05, 300.0, 20.0, 43200.0, T0, REEF, (-0.008, 0.005), (0.2, -0.1))),
+    ("{type: tide, major_mps: 0.2, epoch: '2023-03-01T00:00:00+00:00'}", Tide(0.2, epoch_s=T0)),
+    (f"{{type: tide, major_mps: 0.2, epoch: {T0}}}", Tide(0.2, epoch_s=T0)),
+    ("{type: jet, center: [31.4, -80.9], toward_deg: 30, peak_mps: 0.7, width_m: 6000, profile: gaussian}",
+     Jet(REEF, 30.0, 0.7, 6000.0, "gaussian")),
+    ("{type: rankine_vortex, center: [31.3, -80.5], core_radius_m: 4000, max_speed_mps: 0.4, rotation: clockwise}",
+     RankineVortex((31.3, -80.5), 4000.0, 0.4, clockwise=True)),
+    ("{type: double_gyre, lat_min: 31, lat_max: 31.5, lon_min: -81, lon_max: -80, speed_mps: 0.2,"
+     " epsilon: 0.1, period_s: 36000, epoch: 2023-03-01T00:00:00Z}",
+     DoubleGyre(31.0, 31.5, -81.0, -80.0, 0.2, 0.1, 36000.0, T0)),
+    ("""
+     type: sum
+     fields:
+       - {type: uniform, u_mps: 0.05, v_mps: 0.02}
+       - type: bounded
+         lat_min: 31.1
+         lat_max: 31.4
+         lon_min: -80.8
+         lon_max: -80.2
+         field: {type: rankine_vortex, center: [31.3, -80.5], core_radius_m: 4000, max_speed_mps: 0.4}
+     """,
+     Sum((Uniform(0.05, 0.02), Bounded(RankineVortex((31.3, -80.5), 4000.0, 0.4), 31.1, 31.4, -80.8, -80.2)))),
+])
+def test_spec_builds_the_field_it_describes(text, expected):
+    built = flow_from_spec(load(text))
+    assert built == expected
+    assert same_velocity(built, expected)
+
+
+def test_defaults_are_an_m2_rectilinear_tide_and_a_sech2_jet():
+    tide = flow_from_spec({"type": "tide", "major_mps": 0.2})
+    assert tide == Tide(0.2, 0.0, 0.0, 0.0, M2_PERIOD_S, 0.0)
+    jet = flow_from_spec({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 0.7, "width_m": 6000})
+    assert jet.profile == "sech2"
+
+
+def docstring_example():
+    block = spec_module.__doc__.split("    flow:\n", 1)[1]
+    return yaml.safe_load(textwrap.dedent("    flow:\n" + block))["flow"]
+
+
+def test_the_documented_grays_reef_example_has_the_numbers_it_claims():
+    field = flow_from_spec(docstring_example())
+    tide, uniform, jet = field.fields
+    t = tide.epoch_s + np.linspace(0, M2_PERIOD_S, 721)
+
+    def tide_peak(bearing, range_m):
+        lat, lon = destination(*REEF, bearing, range_m)
+        s = tide.velocity(lat, lon, t)
+        return float(np.hypot(s.u, s.v).max())
+
+    assert tide_peak(0.0, 0.0) == pytest.approx(0.2, abs=1e-3)
+    assert tide_peak(300.0, 50_000.0) == pytest.approx(0.3, abs=3e-3)  # inshore
+    assert tide_peak(120.0, 50_000.0) == pytest.approx(0.1, abs=3e-3)  # offshore
+    s = tide.velocity(*REEF, t)
+    assert np.all(s.u[:-1] * s.v[1:] - s.v[:-1] * s.u[1:] < 0)  # turning clockwise, as documented
+
+    def residual(bearing, range_m):
+        lat, lon = destination(*REEF, bearing, range_m)
+        s = Sum((uniform, jet)).velocity(lat, lon, T0)
+        return float(np.hypot(s.u, s.v)), float(np.degrees(np.arctan2(s.u, s.v)) % 360)
+
+    offshore, reef, inshore = residual(120.0, 30_000.0), residual(0.0, 0.0), residual(300.0, 150_000.0)
+    assert offshore[0] == pytest.approx(0.15, abs=2e-3)
+    assert reef[0] == pytest.approx(0.11, abs=0.01)
+    assert inshore[0] == pytest.approx(0.05, abs=2e-3)
+    assert all(direction == pytest.approx(30.0, abs=0.5) for _, direction in (offshore, reef, inshore))
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({"type": "sum", "fields": [{"type": "uniform", "u_mps": 0.1, "v_mps": 0},
+                                {"type": "tide", "major_mps": "abc"}]},
+     "flow.fields[1].major_mps: expected a number, got 'abc'"),
+    ({"type": "tidal", "major_mps": 0.2},
+     "flow.type: unknown flow type 'tidal' (expected one of: uniform, tide, jet, rankine_vortex, "
+     "double_gyre, sum, bounded)"),
+    ({"major_mps": 0.2}, "flow.type: missing"),
+    ({"type": "tide", "major_mps": 0.2, "amplitude_mps": 0.3}, "flow.amplitude_mps: unknown key for a tide flow"),
+    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "width_m": 6000},
+     "flow.peak_mps: missing (a jet flow needs it)"),
+    ({"type": "jet", "center": [31.4], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
+     "flow.center: expected a list of two numbers"),
+    ({"type": "jet", "center": [31.4, "x"], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
+     "flow.center[1]: expected a number, got 'x'"),
+    ({"type": "jet", "center": [95, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
+     "flow.center[0]: latitude must be within -90..90"),
+    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 0},
+     "flow.width_m: must be positive, got 0"),
+    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 10, "profile": "tanh"},
+     "flow.profile: expected one of sech2, gaussian, got 'tanh'"),
+    ({"type": "uniform", "u_mps": True, "v_mps": 0}, "flow.u_mps: expected a number, got True"),
+    ({"type": "uniform", "u_mps": float("nan"), "v_mps": 0}, "flow.u_mps: expected a finite number"),
+    ({"type": "uniform", "u_mps": 0.1, "speed_mps": 0.2, "toward_deg": 3}, "flow: give either u_mps and v_mps"),
+    ({"type": "uniform", "speed_mps": -0.2, "toward_deg": 3}, "flow.speed_mps: must be at least 0"),
+    ({"type": "tide", "major_mps": 0.2, "minor_mps": 0.3}, "flow.minor_mps: |minor| must not exceed major_mps"),
+    ({"type": "tide", "major_mps": 0.2, "amplitude_gradient_per_km": [0.01, 0]},
+     "flow.reference: missing (the tide's gradients are measured from it)"),
+    ({"type": "tide", "major_mps": 0.2, "epoch": "yesterday"}, "flow.epoch: expected POSIX seconds or an ISO-8601"),
+    ({"type": "tide", "major_mps": 0.2, "epoch": datetime(2023, 3, 1)},
+     "flow.epoch: time 2023-03-01T00:00:00 has no time zone"),
+    ({"type": "tide", "major_mps": 0.2, "period_s": -5}, "flow.period_s: must be positive"),
+    ({"type": "rankine_vortex", "center": [31.3, -80.5], "core_radius_m": 4000, "max_speed_mps": 0.4,
+      "rotation": "widdershins"}, "flow.rotation: expected one of counterclockwise, clockwise"),
+    ({"type": "double_gyre", "lat_min": 31.5, "lat_max": 31, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2},
+     "flow.lat_max: must be greater than lat_min (31.5), got 31"),
+    ({"type": "double_gyre", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2,
+      "epsilon": 0.9}, "flow.epsilon: must be at most 0.5"),
+    ({"type": "sum", "fields": []}, "flow.fields: expected a non-empty list of flows"),
+    ({"type": "sum", "fields": [{"type": "uniform", "u_mps": 0, "v_mps": 0}, [1, 2]]},
+     "flow.fields[1]: expected a mapping with a 'type', got list"),
+    ({"type": "bounded", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80,
+      "field": {"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width": 6000}},
+     "flow.field.width: unknown key for a jet flow"),
+    ({"type": ["tide"]}, "flow.type: unknown flow type"),
+    ("tide", "flow: expected a mapping with a 'type', got 'tide'"),
+])
+def test_mistakes_raise_one_line_naming_the_setting(spec, message):
+    with pytest.raises(ConfigError) as info:
+        flow_from_spec(spec)
+    text = str(info.value)
+    assert text.startswith(message)
+    assert "\n" not in text
+
+
+def test_the_caller_chooses_the_path_prefix():
+    with pytest.raises(ConfigError, match=re.escape("config.yaml: gliders[0].flow.u_mps: missing")):
+        flow_from_spec({"type": "uniform", "v_mps": 0}, where="config.yaml: gliders[0].flow")
+
+
+def test_every_documented_key_is_accepted_and_every_accepted_key_documented():
+    doc = spec_module.__doc__
+    for kind, (keys, _) in spec_module._BUILDERS.items():
+        assert f"type: {kind}" in doc
+        for key in keys:
+            assert re.search(rf"\b{key}\b", doc), f"{kind}.{key} is not documented"
