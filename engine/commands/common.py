@@ -1,0 +1,36 @@
+"""What every engine-side command shares: --config, --state-dir, --glider, logging."""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from engine.config import GeniosConfig, load_config
+
+
+def add_config_args(p: argparse.ArgumentParser, *, glider: bool = True) -> None:
+    p.add_argument("--config", required=True, metavar="F", help="the GENIoS configuration file (YAML)")
+    p.add_argument("--state-dir", metavar="DIR", help="overrides state_dir: where the journal and locks live")
+    if glider:
+        p.add_argument("--glider", metavar="NAME", help="which glider (needed when the config has several)")
+
+
+def load(args) -> GeniosConfig:
+    return load_config(args.config, state_dir=args.state_dir)
+
+
+class _UtcFormatter(logging.Formatter):
+    converter = __import__("time").gmtime
+
+    def formatTime(self, record, datefmt=None):  # noqa: N802 (logging's name)
+        return super().formatTime(record, "%Y-%m-%dT%H:%M:%SZ")
+
+
+def setup_logging(verbose: bool = False) -> None:
+    """Readable lines on stderr: `2026-12-13T06:50:00Z INFO usf-sam: surfacing at ...`."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_UtcFormatter("%(asctime)s %(levelname)s %(message)s"))
+    root = logging.getLogger("genios")
+    root.handlers[:] = [handler]
+    root.setLevel(logging.DEBUG if verbose else logging.INFO)
+    root.propagate = False

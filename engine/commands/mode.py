@@ -1,0 +1,51 @@
+"""`genios mode set MODE` and `genios mode show`: the per-glider mode, kept in the journal."""
+from __future__ import annotations
+
+import getpass
+from datetime import datetime, timezone
+
+from engine.commands.common import add_config_args, load
+from engine.store import MODES, Journal
+
+
+def register(sub) -> None:
+    p = sub.add_parser("mode", help="show or set a glider's mode (manual, autonomous, dry_run)",
+                       description="The mode is per glider and persisted; a running engine follows it "
+                                   "from its next cycle.")
+    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    s = actions.add_parser("set", help="set the mode", description="manual: the pilot approves every upload; "
+                           "autonomous: uploads within the safety rules; dry_run: never writes.")
+    s.add_argument("mode", choices=MODES)
+    add_config_args(s)
+    s.add_argument("--reason", default="", help="why (goes into the journal)")
+    s.set_defaults(func=set_mode)
+    show = actions.add_parser("show", help="show every glider's mode")
+    add_config_args(show, glider=False)
+    show.set_defaults(func=show_mode)
+
+
+def set_mode(args) -> int:
+    config = load(args)
+    g = config.glider(args.glider)
+    journal = Journal(config.journal_path)
+    try:
+        before = journal.mode(g.name) or g.mode
+        changed = journal.set_mode(g.name, args.mode, datetime.now(timezone.utc), by=f"pilot {getpass.getuser()}",
+                                   reason=args.reason)
+    finally:
+        journal.close()
+    print(f"{g.name}: mode {before} -> {args.mode}" if changed else f"{g.name}: already {args.mode}")
+    return 0
+
+
+def show_mode(args) -> int:
+    config = load(args)
+    journal = Journal(config.journal_path) if config.journal_path.exists() else None
+    try:
+        for g in config.gliders:
+            mode = journal.mode(g.name) if journal else None
+            print(f"{g.name}: {mode or g.mode}" + ("" if mode else " (from the configuration)"))
+    finally:
+        if journal:
+            journal.close()
+    return 0
