@@ -10,7 +10,8 @@ true north, and name the direction the water flows TOWARD. Times (`epoch`) are
 POSIX seconds or an ISO-8601 timestamp with a time zone (`2023-03-01T00:00:00Z`).
 
 type: uniform           the same current everywhere
-    u_mps, v_mps        east and north components (m/s), or instead:
+    u_mps, v_mps        east and north components (m/s); `u` and `v` are accepted short forms
+                        (`{type: uniform, u: 0.1, v: 0}`). Or instead:
     speed_mps, toward_deg   speed (m/s, >= 0) and the bearing it flows toward
 
 type: tide              a tidal ellipse (see engine.flow.tide for the formula)
@@ -197,11 +198,16 @@ def _as_number(value: Any, path: str) -> float:
 
 
 def _uniform(s: _Settings) -> FlowField:
+    for long, short in (("u_mps", "u"), ("v_mps", "v")):
+        if s.has(long) and s.has(short):
+            raise ConfigError(f"{s.path(short)}: the same setting as {long}; give one of them")
+    u_key = "u" if s.has("u") else "u_mps"
+    v_key = "v" if s.has("v") else "v_mps"
     if s.has("speed_mps") or s.has("toward_deg"):
-        if s.has("u_mps") or s.has("v_mps"):
+        if s.has(u_key) or s.has(v_key):
             raise ConfigError(f"{s.where}: give either u_mps and v_mps or speed_mps and toward_deg, not both")
         return Uniform.toward(s.number("speed_mps", low=0.0), s.number("toward_deg"))
-    return Uniform(s.number("u_mps"), s.number("v_mps"))
+    return Uniform(s.number(u_key), s.number(v_key))
 
 
 def _tide(s: _Settings) -> FlowField:
@@ -271,7 +277,7 @@ def _bounded(s: _Settings) -> FlowField:
 
 _BOX = ("lat_min", "lat_max", "lon_min", "lon_max")
 _BUILDERS: dict[str, tuple[tuple[str, ...], Callable[[_Settings], FlowField]]] = {
-    "uniform": (("u_mps", "v_mps", "speed_mps", "toward_deg"), _uniform),
+    "uniform": (("u_mps", "v_mps", "u", "v", "speed_mps", "toward_deg"), _uniform),
     "tide": (("major_mps", "minor_mps", "major_axis_deg", "phase_deg", "period_s", "epoch", "reference",
               "amplitude_gradient_per_km", "phase_gradient_deg_per_km"), _tide),
     "jet": (("center", "toward_deg", "peak_mps", "width_m", "profile"), _jet),

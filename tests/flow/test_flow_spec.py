@@ -33,6 +33,7 @@ def same_velocity(a, b):
 
 @pytest.mark.parametrize("text, expected", [
     ("{type: uniform, u_mps: 0.1, v_mps: 0}", Uniform(0.1, 0.0)),
+    ("{type: uniform, u: 0.1, v: -0.2}", Uniform(0.1, -0.2)),
     ("{type: uniform, speed_mps: 0.1, toward_deg: 30}", Uniform.toward(0.1, 30.0)),
     ("""
      type: tide
@@ -140,6 +141,9 @@ def test_the_documented_grays_reef_example_has_the_numbers_it_claims():
     ({"type": "uniform", "u_mps": float("nan"), "v_mps": 0}, "flow.u_mps: expected a finite number"),
     ({"type": "uniform", "u_mps": 0.1, "speed_mps": 0.2, "toward_deg": 3}, "flow: give either u_mps and v_mps"),
     ({"type": "uniform", "speed_mps": -0.2, "toward_deg": 3}, "flow.speed_mps: must be at least 0"),
+    ({"type": "uniform", "u": 0.1, "u_mps": 0.1, "v": 0}, "flow.u: the same setting as u_mps"),
+    ({"type": "uniform", "u": 0.1}, "flow.v_mps: missing"),
+    ({"type": "uniform", "v": 0.1, "toward_deg": 3, "speed_mps": 0.1}, "flow: give either"),
     ({"type": "tide", "major_mps": 0.2, "minor_mps": 0.3}, "flow.minor_mps: |minor| must not exceed major_mps"),
     ({"type": "tide", "major_mps": 0.2, "amplitude_gradient_per_km": [0.01, 0]},
      "flow.reference: missing (the tide's gradients are measured from it)"),
