@@ -1,0 +1,222 @@
+"""The text a simulated glider prints over Iridium, in the SFMC dialog-log format.
+
+Pure functions from small records to bytes. The shapes copy the real logs in
+`shared/data/slocum/dialog_logs` (column widths, number formats, CRLF on the
+glider's own lines, bare LF on the zmodem chatter); the sensor set and the
+`Because:` wording are the simulator's own. Positions are signed DDMM with
+three decimals (`-8052.200 E` is 80 deg 52.2' W), `Waypoint:` is latitude first.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from datetime import datetime, timezone
+
+from engine.slocum.positions import format_ddmm
+
+CRLF = "\r\n"
+NO_VALUE = 69696969.0        # the firmware's "no value" sentinel
+NEVER = "1e+308"             # "secs ago" of something never measured
+
+_DAYS = ("Mon", "Tue", "Wed", "Thu", "Fri", "Sat", "Sun")
+_MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+
+
+@dataclass(frozen=True)
+class Fix:
+    """A position the glider prints with its age: decimal degrees, POSIX seconds."""
+
+    lat: float
+    lon: float
+    t_s: float
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """`sensor:name(unit)=value age secs ago`; `age_s` None prints as never (1e+308)."""
+
+    name: str
+    unit: str
+    value: float
+    age_s: float | None
+
+
+@dataclass(frozen=True)
+class DialogState:
+    """Everything one surface dialog shows, at time `t_s`."""
+
+    vehicle: str
+    t_s: float
+    mission_time_s: float
+    mission_name: str
+    mission_num: str
+    because: str
+    gps: Fix
+    dr: Fix
+    gps_invalid: Fix | None
+    sensors: tuple[SensorReading, ...]
+    waypoint: tuple[float, float] | None      # (lat, lon) of c_wpt
+    waypoint_range_m: float | None
+    waypoint_bearing_deg: float | None
+    waypoint_age_s: float | None
+    time_until_dive_s: float | None
+
+
+def log_file_name(vehicle: str, connection_start_s: float) -> str:
+    """SFMC 8.x: `<glider>_<YYYYMMDDTHHMMSS>_network_net_0.log`, stamp = connection start UTC."""
+    stamp = datetime.fromtimestamp(math.floor(connection_start_s), tz=timezone.utc)
+    return f"{vehicle}_{stamp:%Y%m%dT%H%M%S}_network_net_0.log"
+
+
+def archive_name(name: str, transfer_s: float) -> str:
+    """What the dockserver calls a sent file in `archive/`: `YYYYMMDDTHHMMSS_<name>`."""
+    stamp = datetime.fromtimestamp(math.floor(transfer_s), tz=timezone.utc)
+    return f"{stamp:%Y%m%dT%H%M%S}_{name}"
+
+
+def curr_time_text(t_s: float) -> str:
+    """asctime-style UTC with English names, whole seconds: `Sun Jan 26 07:22:01 2025`."""
+    d = datetime.fromtimestamp(math.floor(t_s), tz=timezone.utc)
+    return f"{_DAYS[d.weekday()]} {_MONTHS[d.month - 1]} {d.day:2d} {d:%H:%M:%S} {d.year}"
+
+
+def _mt(state_or_mt) -> str:
+    return f"{int(state_or_mt):d}"
+
+
+def _shown_t(t_s: float) -> float:
+    """The time a line is stamped with: Curr Time prints whole seconds, ages are relative to it."""
+    return float(math.floor(t_s))
+
+
+def _position_line(label: str, fix: Fix | None, now_s: float) -> str:
+    if fix is None:
+        lat = lon = f"{NO_VALUE:.3f}"
+        age = f"{NEVER:>10}"
+    else:
+        lat, lon = format_ddmm(fix.lat, 3), format_ddmm(fix.lon, 3)
+        age = f"{now_s - fix.t_s:10.3f}"
+    return f"{label:<13} {lat:>9} N {lon:>9} E measured {age} secs ago"
+
+
+def _number(value: float) -> str:
+    return f"{value:.15g}"
+
+
+def sensor_line(s: SensorReading) -> str:
+    age = NEVER if s.age_s is None else f"{s.age_s:g}"
+    return f"   sensor:{s.name}({s.unit})={_number(s.value)}".ljust(44) + f"{age:>13} secs ago"
+
+
+def ddmm_value(deg: float) -> float:
+    """A position as the DDMM number a `(lat)`/`(lon)` sensor holds (4 decimals of minutes)."""
+    return float(format_ddmm(deg, 4))
+
+
+def _status_block(s: DialogState) -> list[str]:
+    now = _shown_t(s.t_s)
+    lines = [
+        f"Vehicle Name: {s.vehicle}",
+        f"Curr Time: {curr_time_text(s.t_s)} MT:{int(s.mission_time_s):8d}",
+        _position_line("DR  Location:", s.dr, now),
+        _position_line("GPS TooFar:", None, now),
+        _position_line("GPS Invalid :", s.gps_invalid, now),
+        _position_line("GPS Location:", s.gps, now),
+    ]
+    lines += [sensor_line(r) for r in sorted(s.sensors, key=lambda r: r.name)]
+    return lines
+
+
+def connect_text(s: DialogState) -> bytes:
+    """Carrier detect and the short status block the glider prints on connecting."""
+    mt = _mt(s.mission_time_s)
+    lines = [f"Connection Event: Carrier Detect found.{mt}    Iridium console active and ready..."]
+    lines += _status_block(s)
+    lines += [f"{mt}    No login script found for processing.", "", "", "", ""]
+    return (CRLF.join(lines) + CRLF).encode("ascii")
+
+
+def dialog_text(s: DialogState) -> bytes:
+    """One repeat of the surface dialog (the glider prints it every printout cycle)."""
+    lines = [
+        f"Glider {s.vehicle} at surface.",
+        f"Because:{s.because}",
+        f"MissionName:{s.mission_name} MissionNum:{s.mission_num}",
+    ]
+    lines += _status_block(s)
+    lines += [
+        "devices:(t/m/s) errs:   0/   0/   0 warn:   0/   0/   0 odd:   0/   0/   0",
+        "ABORT HISTORY: total since reset: 0",
+        "",
+        "   Hit Control-R to RESUME the mission, i.e. dive!",
+        "   Hit Control-C to END    the mission, i.e. GliderDos",
+        "   Hit Control-E to extend surface time by 5 minutes.",
+        "   Hit Control-W to get device warning reports.",
+        "   Hit Control-F to re-read yo, goto_l, surface, sample, drift_ mafiles.",
+        "   Hit H <n> <0:1> to Hangup and call back in <n> minutes at 0-primary 1-alternate number.",
+        "   Hit S [-f={rf}|{irid] [-num=<n>] [-t=<s>] [filespec ...] to send log files",
+        "   Hit ! <GliderDos cmd>  to execute <GliderDos cmd>",
+        "   Hit Control-T to consci to science computer when comms ready:",
+        "                                               ... communications ready for consci.",
+        "",
+        "Water Velocity Calculations COMPLETE",
+    ]
+    if s.waypoint is not None:
+        lat, lon = s.waypoint
+        rng = "" if s.waypoint_range_m is None else f"{s.waypoint_range_m:.0f}"
+        brg = "" if s.waypoint_bearing_deg is None else f"{s.waypoint_bearing_deg:.0f}"
+        age_min = int(max(0.0, s.waypoint_age_s or 0.0) // 60)
+        lines.append(
+            f"Waypoint: ({format_ddmm(lat, 4)},{format_ddmm(lon, 4)}) Range: {rng}m, "
+            f"Bearing: {brg}deg, Age: {age_min // 60}:{age_min % 60:02d}h:m"
+        )
+    if s.time_until_dive_s is not None:
+        lines.append(f"Time until diving is: {max(0, int(s.time_until_dive_s))} secs")
+    lines += ["", "--------------------------------", "", "", "", ""]
+    return (CRLF.join(lines) + CRLF).encode("ascii")
+
+
+def transfer_text(vehicle: str, mission_time_s: float, files: list[tuple[str, int]]) -> bytes:
+    """The dockserver zmodem-sending `files` [(name, size)] to the glider (`dockzr -archive *`)."""
+    mt = _mt(mission_time_s)
+    out = f"{mt}    Receiving {len(files)} file(s) from the dockserver{CRLF}START{CRLF}**B00000000000000{CRLF}"
+    for name, size in files:
+        out += f"Starting zModem transfer of {name} to/from {vehicle} size is {size}\n"
+        for done in list(range(1024, size, 1024)) + [size]:
+            out += f"Total Bytes sent/received: {done}\n"
+        out += f"zModem transfer DONE for file {name}\n\n"
+    return out.encode("ascii", "replace")
+
+
+def reread_text(mission_time_s: float, notes: list[str]) -> bytes:
+    """Control-F: the glider re-reads its .ma files; `notes` are its complaints or news."""
+    mt = _mt(mission_time_s)
+    lines = [f"\x06{mt}    behavior surface_2: User typed Control-F, MAFILES will be re-read"]
+    lines += [f"{mt}    {note}" for note in notes]
+    return (CRLF.join(lines) + CRLF).encode("ascii", "replace")
+
+
+def resume_text(mission_time_s: float) -> bytes:
+    """Control-R: resume the mission (dive), then the call ends."""
+    mt = _mt(mission_time_s)
+    lines = [
+        f"\x12{mt}    behavior surface_2: User typed Control-R, resuming",
+        "", "", "   I heard a Control-R", "   RESUMING MISSION", "",
+        f"{mt}    behavior surface_2: SUBSTATE 7 ->10 : Waiting for final gps fix",
+        "surface_2: Waiting for final GPS fix.",
+        f"{mt}    disabling Iridium console...",
+        "Connection Event: Carrier Detect lost.",
+    ]
+    return (CRLF.join(lines) + CRLF).encode("ascii")
+
+
+def hangup_text(mission_time_s: float, call_back_min: float) -> bytes:
+    """No mission to resume (the waypoint list is done): hang up, drift, call back later."""
+    mt = _mt(mission_time_s)
+    lines = [
+        f"{mt}    goto_list: waypoint list completed, holding at the surface",
+        f"{mt}    Hangup and call back in {call_back_min:.0f} minutes",
+        f"{mt}    disabling Iridium console...",
+        "Connection Event: Carrier Detect lost.",
+    ]
+    return (CRLF.join(lines) + CRLF).encode("ascii")

@@ -1,0 +1,541 @@
+"""A simulated Slocum glider and its dockserver folders, stepped by whoever owns the clock.
+
+    glider = SimulatedGlider(cfg.gliders[0], start_time_s=cfg.start_time_s, seed=cfg.seed,
+                             dockserver_root="ds")
+    while glider.next_event_time_s() <= end_s:
+        events = glider.advance(glider.next_event_time_s())
+
+`advance(t)` plays everything due up to `t`, in time order: diving, surfacing,
+GPS fixes, the Iridium call (the dialog log grows as it happens), the to-glider
+pickup and the next dive. `next_event_time_s()` is the next moment anything
+happens, so a driver can jump over quiet underwater hours. The run depends only
+on the configuration, the seed and what is in to-glider at each pickup, never
+on how finely the driver steps.
+
+A surfacing, from reaching the surface at t_a to diving at t_d:
+  t_a + fix/3        a first GPS fix, rejected (printed as `GPS Invalid`)
+  t_a + fix          the GPS fix; the depth-averaged current estimate is made
+  + call             carrier detect: the log file opens (its stamp)
+  + 20 s, every cycle   a surface dialog, until Control-R
+  t_d - pickup       every file in to-glider is taken and archived; goto_l10.ma is flown
+  t_d - resume       Control-R, carrier lost
+  t_d - resume / 2   the final GPS fix: dead reckoning for the next dive starts here
+  t_d                dive
+
+Dead reckoning and the current estimate are the firmware's: underwater the
+glider believes it is at its dive-start fix + its own through-water motion +
+its last current estimate x time; at the next fix it sets
+    m_water_vx/vy = (fix - (dive-start fix + through-water motion)) / (time between the fixes)
+which, in a uniform current, is that current exactly (to GPS noise).
+
+When the goto list is done (num_legs_to_run reached), the glider climbs to the
+surface and stays there, drifting; it calls in every surfacing interval (a new
+connection, fix and log each time) and dives again as soon as a goto file
+gives it something to fly. That is this simulator's reading of "the mission
+ends the list"; a real mission would do whatever its .mi says next.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+import random
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from engine.geo import bearing_deg, distance_m
+from engine.gsim import dialog_writer as dw
+from engine.gsim.config import GliderSim
+from engine.gsim.dockserver_tree import DockserverTree
+from engine.gsim.goto_list import GotoList, WaypointList, WaypointListError, heading_rad
+from engine.gsim.kinematics import FlowInFrame, integrate_path, step_times
+from engine.slocum.positions import format_ddmm
+
+GOTO_FILE_NAME = "goto_l10.ma"
+MAX_STEP_S = 60.0
+INVALID_FIX_NOISE_M = 150.0       # the rejected first fix is this far off (1 sigma)
+
+
+@dataclass(frozen=True)
+class SimEvent:
+    """Something the simulated glider did. kinds: surfaced, gps_fix, connected, dialog,
+    file_received, goto_loaded, goto_rejected, resumed, hung_up, dived, waypoint_achieved,
+    list_completed, flow_missing."""
+
+    time_s: float
+    glider: str
+    kind: str
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class SurfacingRecord:
+    """The truth about one surfacing, beside what the glider reported."""
+
+    number: int
+    time_s: float                   # GPS fix time (POSIX s)
+    surfaced_s: float               # reached the surface
+    true_lat: float
+    true_lon: float
+    fix_lat: float                  # what the log says (before DDMM rounding)
+    fix_lon: float
+    water_vx: float | None          # m_water_vx/vy as the log shows them (None before the first dive)
+    water_vy: float | None
+    true_water_vx: float | None     # the true flow averaged along the path between the dive-start
+    true_water_vy: float | None     # fix and this fix (None when no dive came before this fix)
+    log_file: str
+    connection_start_s: float
+
+    @property
+    def time(self) -> datetime:
+        return datetime.fromtimestamp(self.time_s, tz=timezone.utc)
+
+
+@dataclass
+class _Segment:
+    """A stretch of precomputed true positions (a dive or a surface drift)."""
+
+    times: np.ndarray
+    xs: np.ndarray
+    ys: np.ndarray
+
+    def at(self, t: float) -> tuple[float, float]:
+        return float(np.interp(t, self.times, self.xs)), float(np.interp(t, self.times, self.ys))
+
+
+class SimulatedGlider:
+    """One glider: physics, onboard goto_list, and its folder tree on the dockserver."""
+
+    def __init__(self, cfg: GliderSim, *, start_time_s: float, seed: int, dockserver_root: Path | str):
+        self.cfg = cfg
+        self.name = cfg.name
+        self.tree = DockserverTree(dockserver_root, cfg.name)
+        self.flow = FlowInFrame(cfg.flow, cfg.start_lat, cfg.start_lon)
+        self.rng = random.Random(f"gsim:{seed}:{cfg.name}")
+        self.mission_start_s = float(start_time_s)
+        self.now_s = float(start_time_s)
+        self.surfacings: list[SurfacingRecord] = []
+        self.events: list[SimEvent] = []            # everything so far, in order
+        self.speed_mps = cfg.dive.horizontal_speed_mps
+
+        self._t = float(start_time_s)               # time of the state below
+        self._x, self._y = 0.0, 0.0                 # true position, frame metres
+        self._segment: _Segment | None = None
+        self._queue: list[tuple[float, int, str, object]] = []
+        self._seq = 0
+        self.goto = GotoList(cfg.goto, self.flow, 0.0, 0.0, self._t)
+
+        self.underwater = False
+        self.segment_number = 0                     # MissionNum segment, one per dive
+        self.inflections = 0
+        self.amphr_used = 0.0
+        self.estimate: tuple[float, float] | None = None     # m_water_vx/vy
+        self.surf_drift: tuple[float, float] | None = None   # m_surf_water_vx/vy
+        self._dr0: tuple[float, float, float] | None = None  # dive-start fix x, y, t
+        self._true0: tuple[float, float] | None = None       # true position then
+        self._tw = (0.0, 0.0)                       # through-water displacement since _dr0
+        self._fix: tuple[float, float, float] | None = None  # last good fix x, y, t
+        self._invalid: tuple[float, float, float] | None = None
+        self._surfaced_s = self._t
+        self._dive_s = self._t
+        self._call: dict | None = None              # the connection in progress
+        self._because = "mission start [behavior surface_1 start_when = 0.0]"
+        self._parked = False
+        self._fixed_since_dive = False              # a fix after the last dive was already used
+        self._pending_dive = None
+
+        if cfg.surfacing.start_with_surfacing:
+            self._schedule(self._t, "surfaced", None)
+        else:
+            self._dr0 = (0.0, 0.0, self._t)
+            self._true0 = (0.0, 0.0)
+            self._schedule(self._t, "dive", None)
+
+    @classmethod
+    def from_config(cls, sim, name: str, dockserver_root: Path | str) -> "SimulatedGlider":
+        """Glider `name` of an `engine.gsim.config.SimConfig`, its folders under `dockserver_root`."""
+        return cls(sim.glider(name), start_time_s=sim.start_time_s, seed=sim.seed, dockserver_root=dockserver_root)
+
+    # ------------------------------------------------------------------ driving
+
+    def next_event_time_s(self) -> float:
+        """When the next thing happens (a log write, a pickup, surfacing, diving...)."""
+        return self._queue[0][0] if self._queue else math.inf
+
+    def advance(self, to_time_s: float) -> list[SimEvent]:
+        """Play everything due up to `to_time_s` (inclusive); returns what happened."""
+        out: list[SimEvent] = []
+        while self._queue and self._queue[0][0] <= to_time_s:
+            t, _, action, payload = heapq.heappop(self._queue)
+            self._move_to(t)
+            out.extend(getattr(self, "_on_" + action)(t, payload) or ())
+        self.now_s = max(self.now_s, to_time_s)
+        self.events.extend(out)
+        return out
+
+    def true_position(self, t_s: float | None = None) -> tuple[float, float]:
+        """True (lat, lon) at `t_s` (default: now), within the stretch being flown."""
+        t = self.now_s if t_s is None else t_s
+        if self._segment is not None and self._segment.times[0] <= t <= self._segment.times[-1]:
+            return self.flow.to_latlon(*self._segment.at(t))
+        return self.flow.to_latlon(self._x, self._y)
+
+    # ------------------------------------------------------------------ internals
+
+    def _schedule(self, t: float, action: str, payload) -> None:
+        self._seq += 1
+        heapq.heappush(self._queue, (float(t), self._seq, action, payload))
+
+    def _event(self, t: float, kind: str, detail: str = "") -> SimEvent:
+        return SimEvent(t, self.name, kind, detail)
+
+    def _move_to(self, t: float) -> None:
+        """State at action time t: position from the precomputed stretch, battery drawn."""
+        if t <= self._t:
+            return
+        amps = self.cfg.battery.dive_current_a if self.underwater else self.cfg.battery.surface_current_a
+        self.amphr_used += amps * (t - self._t) / 3600.0
+        if self._segment is not None:
+            self._x, self._y = self._segment.at(t)
+        self._t = t
+
+    def _drift_segment(self, t0: float, t1: float, marks) -> None:
+        times = step_times(t0, t1, marks, MAX_STEP_S)
+        n = len(times) - 1
+        xs, ys = integrate_path(self.flow, self._x, self._y, times, np.zeros(n), np.zeros(n))
+        self._segment = _Segment(np.asarray(times), xs, ys)
+
+    def _write(self, data: bytes) -> None:
+        self.tree.append_log(self._call["log_file"], data)
+
+    def _noisy(self, x: float, y: float, sigma: float) -> tuple[float, float]:
+        return x + self.rng.gauss(0.0, sigma), y + self.rng.gauss(0.0, sigma)
+
+    @property
+    def _interval_s(self) -> float:
+        sp = self.cfg.surfacing
+        if sp.every_s is not None:
+            return sp.every_s
+        return self.cfg.dive.underwater_s(self.cfg.dive.climb_start_after_yos(sp.every_yos))
+
+    # ------------------------------------------------------------------ the surface
+
+    def _on_surfaced(self, t: float, _payload) -> list[SimEvent]:
+        sp = self.cfg.surfacing
+        self.underwater = False
+        self._surfaced_s = t
+        t_dive = t + sp.surface_time_s
+        self._dive_s = t_dive
+        t_fix = t + sp.gps_fix_delay_s
+        t_conn = t_fix + sp.call_delay_s
+        t_resume = t_dive - sp.resume_before_dive_s
+        dialogs = []
+        td = t_conn + sp.FIRST_DIALOG_S
+        while td < t_resume:
+            dialogs.append(td)
+            td += sp.printout_cycle_s
+        t_pickup = t_dive - sp.pickup_before_dive_s
+        t_final = t_dive - sp.resume_before_dive_s / 2.0
+        marks = [t + sp.gps_fix_delay_s / 3.0, t_fix, t_conn, *dialogs, t_pickup, t_resume, t_final]
+        self._drift_segment(t, t_dive, marks)
+        self._schedule(marks[0], "invalid_fix", None)
+        self._schedule(t_fix, "fix", None)
+        self._schedule(t_conn, "connect", None)
+        for td in dialogs:
+            self._schedule(td, "dialog", None)
+        self._schedule(t_pickup, "pickup", None)
+        self._schedule(t_resume, "resume", None)
+        lat, lon = self.flow.to_latlon(self._x, self._y)
+        return [self._event(t, "surfaced", f"{lat:.5f} {lon:.5f}")]
+
+    def _on_invalid_fix(self, t: float, _payload) -> None:
+        x, y = self._noisy(self._x, self._y, max(INVALID_FIX_NOISE_M, 10 * self.cfg.gps_noise_m))
+        self._invalid = (x, y, t)
+
+    def _on_fix(self, t: float, _payload) -> list[SimEvent]:
+        fx, fy = self._noisy(self._x, self._y, self.cfg.gps_noise_m)
+        events = []
+        true_water = None
+        if self._dr0 is not None and not self._fixed_since_dive:
+            x0, y0, t0 = self._dr0
+            span = t - t0
+            if span > 0:
+                dx, dy = self._tw
+                self.estimate = ((fx - (x0 + dx)) / span, (fy - (y0 + dy)) / span)
+                tx0, ty0 = self._true0
+                true_water = ((self._x - tx0 - dx) / span, (self._y - ty0 - dy) / span)
+        self._fix = (fx, fy, t)
+        self._fixed_since_dive = True
+        achieved = self.goto.check(fx, fy, t)
+        if achieved is not None:
+            events += self._achieved_events(t, achieved)
+        lat, lon = self.flow.to_latlon(self._x, self._y)
+        flat, flon = self.flow.to_latlon(fx, fy)
+        conn_s = t + self.cfg.surfacing.call_delay_s
+        record = SurfacingRecord(
+            number=len(self.surfacings) + 1, time_s=t, surfaced_s=self._surfaced_s,
+            true_lat=lat, true_lon=lon, fix_lat=flat, fix_lon=flon,
+            water_vx=None if self.estimate is None else self.estimate[0],
+            water_vy=None if self.estimate is None else self.estimate[1],
+            true_water_vx=None if true_water is None else true_water[0],
+            true_water_vy=None if true_water is None else true_water[1],
+            log_file=dw.log_file_name(self.name, conn_s), connection_start_s=conn_s,
+        )
+        self.surfacings.append(record)
+        events.insert(0, self._event(t, "gps_fix", f"{flat:.5f} {flon:.5f}"))
+        if self.flow.not_ok:
+            events.append(self._event(t, "flow_missing", f"{self.flow.not_ok} flow samples had no value (taken as still water)"))
+            self.flow.not_ok = 0
+        return events
+
+    def _achieved_events(self, t: float, a) -> list[SimEvent]:
+        events = [self._event(t, "waypoint_achieved", f"{a.index} {a.lat:.5f} {a.lon:.5f}")]
+        if a.completed:
+            events.append(self._event(t, "list_completed", f"{a.index} {a.lat:.5f} {a.lon:.5f}"))
+        return events
+
+    def _on_connect(self, t: float, _payload) -> list[SimEvent]:
+        name = dw.log_file_name(self.name, t)
+        self._call = {"log_file": name, "start_s": t, "signal": self.rng.choice((3, 4, 5))}
+        self._write(dw.connect_text(self._dialog_state(t)))
+        return [self._event(t, "connected", name)]
+
+    def _on_dialog(self, t: float, _payload) -> list[SimEvent]:
+        self._write(dw.dialog_text(self._dialog_state(t)))
+        return [self._event(t, "dialog", self._call["log_file"])]
+
+    def _on_pickup(self, t: float, _payload) -> list[SimEvent]:
+        received = self.tree.take_to_glider(t)
+        if not received:
+            return []
+        mt = t - self.mission_start_s
+        self._write(dw.transfer_text(self.name, mt, [(f.name, len(f.data)) for f in received]))
+        events = [self._event(t, "file_received", f"{f.name} -> archive/{f.archived_as}") for f in received]
+        notes = []
+        for f in received:
+            if f.name != GOTO_FILE_NAME:
+                notes.append(f"{f.name}: stored; this simulated mission reads only {GOTO_FILE_NAME}")
+                continue
+            try:
+                from engine.slocum.goto import GotoFileError, parse_goto
+
+                text = f.data.decode("ascii")
+                wlist = WaypointList.from_goto_file(parse_goto(text, source=f.name))
+            except UnicodeDecodeError:
+                why = f"{f.name}: not plain ASCII text"
+            except GotoFileError as exc:
+                why = str(exc)
+            except WaypointListError as exc:
+                why = str(exc)
+            else:
+                fx, fy, _ = self._fix
+                self.goto.load(wlist, fx, fy, t)
+                lat, lon = self.goto.current_latlon
+                notes.append(
+                    f"behavior goto_list: read {f.name}: {len(wlist.waypoints)} waypoint(s), "
+                    f"heading for waypoint {self.goto.index} ({format_ddmm(lat, 4)},{format_ddmm(lon, 4)})")
+                events.append(self._event(t, "goto_loaded", f"{f.archived_as} waypoint {self.goto.index} {lat:.5f} {lon:.5f}"))
+                continue
+            notes.append(f"ERROR behavior goto_list: {why}; file rejected, keeping the previous waypoint list")
+            events.append(self._event(t, "goto_rejected", f"{f.archived_as}: {why}"))
+        self._write(dw.reread_text(mt, notes))
+        return events
+
+    def _on_resume(self, t: float, _payload) -> list[SimEvent]:
+        mt = t - self.mission_start_s
+        name = self._call["log_file"]
+        if self.goto.completed:
+            # nothing to fly: hang up, drift, call again one interval after this surfacing
+            self._write(dw.hangup_text(mt, self._interval_s / 60.0))
+            self._call = None
+            self._parked = True
+            self._because = "waypoint list completed, holding at the surface [behavior surface_3 start_when = 7.0]"
+            t_next = max(self._surfaced_s + self._interval_s, t + 1.0)
+            self._drift_segment(t, t_next, ())
+            self._schedule(t_next, "surfaced", None)
+            return [self._event(t, "hung_up", name)]
+        self._write(dw.resume_text(mt))
+        self._call = None
+        self._parked = False
+        self._schedule(t + self.cfg.surfacing.resume_before_dive_s / 2.0, "final_fix", None)
+        self._schedule(self._dive_s, "dive", None)
+        return [self._event(t, "resumed", name)]
+
+    def _on_final_fix(self, t: float, _payload) -> None:
+        fx, fy = self._noisy(self._x, self._y, self.cfg.gps_noise_m)
+        if self._fix is not None:
+            x1, y1, t1 = self._fix
+            if t > t1:
+                self.surf_drift = ((fx - x1) / (t - t1), (fy - y1) / (t - t1))
+        self._fix = (fx, fy, t)
+        self._dr0 = (fx, fy, t)
+        self._true0 = (self._x, self._y)
+        self._tw = (0.0, 0.0)
+
+    # ------------------------------------------------------------------ the dive
+
+    def _on_dive(self, t0: float, _payload) -> list[SimEvent]:
+        """Fly the whole dive now (it depends on nothing outside), then schedule its end."""
+        dive, sp = self.cfg.dive, self.cfg.surfacing
+        self.underwater = True
+        self._fixed_since_dive = False
+        self.segment_number += 1
+        climb_from = sp.every_s if sp.every_s is not None else dive.climb_start_after_yos(sp.every_yos)
+        self._because = (f"every {sp.every_s / 60:.0f} minutes [behavior surface_2 start_when = 9.0]"
+                         if sp.every_s is not None else
+                         f"yo count {sp.every_yos} reached [behavior surface_2 start_when = 3.0]")
+        t_end = t0 + dive.underwater_s(climb_from)
+        goto = self.goto.copy()
+        x0, y0, tdr = self._dr0
+        twx, twy = self._tw
+        est = self.estimate
+        aim = est if self.cfg.current_correction else None
+        s = self.speed_mps
+        times, vxs, vys, marks = [t0], [], [], []
+        heading = 0.0
+        t = t0
+        while t < t_end:
+            if not goto.completed:
+                bx = x0 + twx + (est[0] * (t - tdr) if est else 0.0)
+                by = y0 + twy + (est[1] * (t - tdr) if est else 0.0)
+                achieved = goto.check(bx, by, t)
+                if achieved is not None:
+                    marks.append((t, achieved, goto.copy()))
+                    if achieved.completed and t - t0 < climb_from:
+                        climb_from = t - t0
+                        self._because = "waypoint list completed [behavior surface_3 start_when = 7.0]"
+                        t_end = t0 + dive.underwater_s(climb_from)
+                if not goto.completed:
+                    wx, wy = goto.current_xy
+                    heading = heading_rad(wx - bx, wy - by, s, aim)
+            dt = min(MAX_STEP_S, t_end - t)
+            if dt <= 1e-9:
+                break
+            vx, vy = s * math.sin(heading), s * math.cos(heading)
+            vxs.append(vx)
+            vys.append(vy)
+            twx += vx * dt
+            twy += vy * dt
+            t = t + dt if t + dt < t_end else t_end
+            times.append(t)
+        xs, ys = integrate_path(self.flow, self._x, self._y, times, vxs, vys)
+        self._segment = _Segment(np.asarray(times), xs, ys)
+        self._pending_dive = (goto, (twx, twy), dive.inflections(t_end - t0, climb_from))
+        for tm, achieved, snapshot in marks:
+            self._schedule(tm, "achieved", (achieved, snapshot))
+        self._schedule(times[-1], "surfaced_from_dive", None)
+        return [self._event(t0, "dived", f"segment {self.segment_number}")]
+
+    def _on_achieved(self, t: float, payload) -> list[SimEvent]:
+        achieved, snapshot = payload
+        self.goto = snapshot.copy()
+        return self._achieved_events(t, achieved)
+
+    def _on_surfaced_from_dive(self, t: float, _payload) -> list[SimEvent]:
+        goto, tw, inflections = self._pending_dive
+        self.goto = goto
+        self._tw = tw
+        self.inflections += inflections
+        return self._on_surfaced(t, None)
+
+    # ------------------------------------------------------------------ what it prints
+
+    def _dialog_state(self, t: float) -> dw.DialogState:
+        b = self.cfg.battery
+        fx, fy, tf = self._fix
+        flat, flon = self.flow.to_latlon(fx, fy)
+        gps = dw.Fix(flat, flon, tf)
+        invalid = None
+        if self._invalid is not None:
+            ilat, ilon = self.flow.to_latlon(self._invalid[0], self._invalid[1])
+            invalid = dw.Fix(ilat, ilon, self._invalid[2])
+        used_frac = self.amphr_used / b.capacity_amphr
+        shown = math.floor(t)
+        since_fix = shown - tf
+        conn = shown - self._call["start_s"]
+        sensors = [
+            dw.SensorReading("m_avg_speed", "m/s", round(self.speed_mps, 15), round(since_fix + 12.3, 3)),
+            dw.SensorReading("m_battery", "volts",
+                             b.voltage_v - 1.5 * used_frac - 0.02 + self.rng.gauss(0.0, 0.004), round(1.0 + conn % 13.0, 3)),
+            dw.SensorReading("m_coulomb_amphr_total", "amp-hrs", b.coulomb_amphr_total + self.amphr_used, 3.852),
+            dw.SensorReading("m_iridium_signal_strength", "nodim", self._call["signal"], round(conn + 4.1, 3)),
+            dw.SensorReading("m_leakdetect_voltage", "volts", 2.49996947496948, round(8.0 + conn % 20.0, 3)),
+            dw.SensorReading("m_lithium_battery_relative_charge", "%", max(0.0, b.relative_charge_pct - 100.0 * used_frac), 3.886),
+            dw.SensorReading("m_tot_num_inflections", "nodim", self.inflections, round(shown - self._surfaced_s, 3)),
+            dw.SensorReading("m_vacuum", "inHg", b.vacuum_inhg + self.rng.gauss(0.0, 0.05), round(2.0 + conn % 17.0, 3)),
+            dw.SensorReading("u_use_current_correction", "nodim", self.cfg.current_correction, None),
+        ]
+        lat, lon = self.goto.current_latlon
+        sensors += [
+            dw.SensorReading("c_wpt_lat", "lat", dw.ddmm_value(lat), round(shown - self.goto.current_since_s, 3)),
+            dw.SensorReading("c_wpt_lon", "lon", dw.ddmm_value(lon), round(shown - self.goto.current_since_s, 3)),
+        ]
+        if self.goto.last_achieved_latlon is not None:
+            alat, alon = self.goto.last_achieved_latlon
+            age = round(shown - self.goto.last_achieved_s, 3)
+            sensors += [dw.SensorReading("x_last_wpt_lat", "lat", dw.ddmm_value(alat), age),
+                        dw.SensorReading("x_last_wpt_lon", "lon", dw.ddmm_value(alon), age)]
+        if self.estimate is not None:
+            vx, vy = self.estimate
+            age = round(since_fix + 4.0, 3)
+            sensors += [dw.SensorReading(n, "m/s", v, age) for n, v in (
+                ("m_water_vx", vx), ("m_water_vy", vy), ("m_final_water_vx", vx), ("m_final_water_vy", vy))]
+        if self.surf_drift is not None:
+            age = round(since_fix + 4.0, 3)
+            sensors += [dw.SensorReading("m_surf_water_vx", "m/s", self.surf_drift[0], age),
+                        dw.SensorReading("m_surf_water_vy", "m/s", self.surf_drift[1], age)]
+        start = datetime.fromtimestamp(self.mission_start_s, tz=timezone.utc)
+        seg = self.segment_number
+        return dw.DialogState(
+            vehicle=self.name, t_s=t, mission_time_s=t - self.mission_start_s,
+            mission_name=self.cfg.mission_name,
+            mission_num=f"{self.name}-{start.year}-{start.timetuple().tm_yday:03d}-0-{seg} (0001.{seg:04d})",
+            because=self._because, gps=gps, dr=dw.Fix(flat, flon, tf + 0.108), gps_invalid=invalid,
+            sensors=tuple(sensors), waypoint=(lat, lon),
+            waypoint_range_m=float(distance_m(flat, flon, lat, lon)),
+            waypoint_bearing_deg=float(bearing_deg(flat, flon, lat, lon)),
+            waypoint_age_s=shown - self.goto.current_since_s,
+            time_until_dive_s=self._dive_s - t,
+        )
+
+
+class Simulation:
+    """Several gliders on one clock."""
+
+    def __init__(self, gliders: list[SimulatedGlider]):
+        self.gliders = list(gliders)
+
+    @classmethod
+    def from_config(cls, sim, dockserver_root: Path | str) -> "Simulation":
+        """From an `engine.gsim.config.SimConfig`; folders are made under `dockserver_root`."""
+        return cls([SimulatedGlider(g, start_time_s=sim.start_time_s, seed=sim.seed,
+                                    dockserver_root=dockserver_root) for g in sim.gliders])
+
+    def glider(self, name: str) -> SimulatedGlider:
+        for g in self.gliders:
+            if g.name == name:
+                return g
+        raise KeyError(name)
+
+    def next_event_time_s(self) -> float:
+        return min((g.next_event_time_s() for g in self.gliders), default=math.inf)
+
+    def advance(self, to_time_s: float) -> list[SimEvent]:
+        events = []
+        for g in self.gliders:
+            events.extend(g.advance(to_time_s))
+        events.sort(key=lambda e: e.time_s)
+        return events
+
+    def run(self, until_s: float, clock, on_events=None) -> None:
+        """Play until `until_s` on `clock` (VirtualClock jumps, WallClock sleeps)."""
+        while True:
+            t = min(self.next_event_time_s(), until_s)
+            clock.wait_until(t)
+            events = self.advance(t)
+            if on_events is not None and events:
+                on_events(events)
+            if t >= until_s:
+                return
