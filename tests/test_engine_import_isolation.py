@@ -1,0 +1,89 @@
+"""The engine runs headless on a dockserver host: nothing under engine/ may pull in the TUI stack.
+
+A fresh interpreter imports every module under engine/ and reports what it tried
+to import. Attempts are recorded by a meta-path finder, so the test catches an
+import of textual or rich even where they are not installed (an attempt wrapped
+in try/except ImportError still counts: the engine must not depend on them at all).
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+FORBIDDEN = ("textual", "rich")
+
+_PROBE = r"""
+import importlib, json, pkgutil, sys, traceback
+
+FORBIDDEN = set(sys.argv[1].split(","))
+attempts = []
+
+def importer():
+    # The innermost engine module on the stack is the one asking for the import.
+    frame = sys._getframe(2)
+    while frame is not None:
+        who = frame.f_globals.get("__name__", "")
+        if who == "engine" or who.startswith("engine."):
+            return who
+        frame = frame.f_back
+    return None
+
+class Recorder:
+    # Sees every top-level import before the real finders; never finds anything itself.
+    def find_spec(self, name, path=None, target=None):
+        if name in FORBIDDEN:
+            attempts.append((name, importer()))
+        return None
+
+sys.meta_path.insert(0, Recorder())
+
+failures = {}
+def note_failure(name):
+    failures[name] = traceback.format_exc(limit=3)
+
+import engine
+names = ["engine"]
+for info in pkgutil.walk_packages(engine.__path__, "engine.", onerror=note_failure):
+    names.append(info.name)
+for name in names:
+    try:
+        importlib.import_module(name)
+    except BaseException:
+        note_failure(name)
+
+print(json.dumps({
+    "walked": names,
+    "attempts": attempts,
+    "loaded": sorted(m for m in sys.modules if m.partition(".")[0] in FORBIDDEN),
+    "failures": failures,
+}))
+"""
+
+
+def _probe() -> dict:
+    done = subprocess.run(
+        [sys.executable, "-c", _PROBE, ",".join(FORBIDDEN)],
+        capture_output=True, text=True, cwd=REPO_ROOT, timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_no_engine_module_imports_the_tui_stack():
+    result = _probe()
+
+    # The walk really covered the engine, so an empty answer cannot pass by accident.
+    walked = set(result["walked"])
+    for key in ("engine.service", "engine.runner", "engine.cli", "engine.slocum.dialog",
+                "engine.slocum.goto", "engine.safety", "engine.store", "engine.dockserver.local"):
+        assert key in walked, f"{key} was not found by the walk over engine/"
+    assert len(walked) >= 20
+
+    assert result["failures"] == {}, "modules under engine/ that do not import:\n" + "\n".join(
+        f"{name}:\n{tb}" for name, tb in result["failures"].items())
+    assert result["attempts"] == [], "engine modules that try to import the TUI stack (module, while importing): " \
+        + ", ".join(f"{name} (from {who})" for name, who in result["attempts"])
+    assert result["loaded"] == []
