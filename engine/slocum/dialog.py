@@ -29,7 +29,7 @@ from engine.slocum.surfacing import (
 
 __all__ = [
     "DialogParser", "LogParse", "ParseUpdate", "connection_start_from_name",
-    "glider_from_name", "merge_same_fix", "parse_log_bytes", "parse_log_files",
+    "glider_from_name", "merge_log_parses", "merge_same_fix", "parse_log_bytes", "parse_log_files",
     "same_fix", "surfacing_to_json", "FIX_POSITION_TOLERANCE_DEG", "FIX_TIME_TOLERANCE_S",
 ]
 
@@ -500,10 +500,13 @@ def merge_log_parses(parses: Iterable[LogParse]) -> LogParse:
         merged.files_sent.extend(p.files_sent)
         merged.mafiles_reread.extend(p.mafiles_reread)
         merged.warnings.extend(p.warnings)
-    order = sorted(range(len(arrivals)),
-                   key=lambda k: (arrivals[k].curr_time or arrivals[k].fix_time, k))
-    for k in order:
-        s = arrivals[k]
+    # Earliest report first: by Curr Time, then connection (file-name stamp), then line.
+    def order(s: Surfacing):
+        stamp = connection_start_from_name(s.log_file)
+        return (s.curr_time or s.fix_time, stamp is None,
+                stamp or datetime.min.replace(tzinfo=timezone.utc), s.log_file, s.line)
+
+    for s in sorted(arrivals, key=order):
         for j, m in enumerate(merged.surfacings):
             if same_fix(m, s):
                 merged.surfacings[j] = merge_same_fix(m, s)

@@ -1,0 +1,120 @@
+"""`genios log parse FILE...`: what the dialog logs say, as a pilot's table or JSON."""
+from __future__ import annotations
+
+import sys
+
+from engine.errors import UsageError
+
+NAME = "log"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        NAME,
+        help="read SFMC dialog logs",
+        description="Read SFMC dockserver dialog logs (logs/<glider>_<stamp>_....log).",
+    )
+    actions = p.add_subparsers(dest="log_action", metavar="ACTION", required=True)
+    parse = actions.add_parser(
+        "parse",
+        help="list the surfacings in dialog logs",
+        description="Parse dialog logs and list one row per surfacing (GPS fix). Repeated "
+        "dialogs of one fix, in one file or in several (a reconnect), are one surfacing. "
+        "Garbled lines are skipped with a warning on stderr (file:line: message); a file "
+        "that cannot be read stops the command (exit status 2).",
+    )
+    parse.add_argument("files", nargs="+", metavar="FILE", help="dialog log files")
+    parse.add_argument("--json", action="store_true",
+                       help='print one JSON object {"surfacings", "warnings", "files_sent", '
+                       '"mafiles_reread"} instead of the table')
+    parse.set_defaults(func=run_parse)
+
+
+def run_parse(args) -> int:
+    import json
+    from datetime import datetime, timezone
+    from pathlib import Path
+
+    from engine.slocum.dialog import merge_log_parses, parse_log_bytes, surfacing_to_json
+
+    now = datetime.now(timezone.utc)
+    parses = []
+    for name in args.files:
+        path = Path(name)
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            raise UsageError(f"cannot read {name}: {exc.strerror or exc}") from None
+        parses.append(parse_log_bytes(data, path.name, now=now))
+    result = merge_log_parses(parses)
+
+    if args.json:
+        json.dump({
+            "surfacings": [surfacing_to_json(s) for s in result.surfacings],
+            "warnings": [str(w) for w in result.warnings],
+            "files_sent": [{"name": f.name, "log_file": f.log_file, "line": f.line}
+                           for f in result.files_sent],
+            "mafiles_reread": [{"log_file": m.log_file, "line": m.line}
+                               for m in result.mafiles_reread],
+        }, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write(format_table(result))
+        for w in result.warnings:
+            print(f"warning: {w}", file=sys.stderr)
+    return 0
+
+
+_COLUMNS = (  # (header, width) - fixed so rows line up in a terminal or a mail
+    ("FIX TIME (UTC)", 19), ("VEHICLE", 12), ("LAT", 10), ("LON", 11),
+    ("LAT DDMM", 10), ("LON DDMM", 11), ("MISSION", 12), ("DA CURRENT", 17),
+    ("WAYPOINT", 17), ("BATTERY", 8), ("DIALOGS", 7),
+)
+
+
+def _cells(s) -> list[str]:
+    import math
+
+    from engine.slocum.positions import format_ddmm
+
+    current = "-"
+    dac = s.depth_averaged_current
+    if dac is not None:
+        vx, vy = dac
+        toward = math.degrees(math.atan2(vx, vy)) % 360.0   # the way the water goes
+        current = f"{math.hypot(vx, vy):.3f} m/s {toward:03.0f}T"
+    waypoint = "-"
+    wp = s.waypoint
+    if wp is not None:
+        rng = "?" if wp.range_m is None else f"{wp.range_m:.0f} m"
+        brg = "?" if wp.bearing_deg is None else f"{wp.bearing_deg % 360:03.0f}T"
+        waypoint = f"{rng} {brg}"
+    battery = s.sensor_value("m_battery")
+    return [
+        s.fix_time.strftime("%Y-%m-%d %H:%M:%S"),
+        s.vehicle,
+        f"{s.lat:.5f}", f"{s.lon:.5f}",
+        format_ddmm(s.lat, 4), format_ddmm(s.lon, 4),
+        s.mission_name or "-",
+        current,
+        waypoint,
+        "-" if battery is None else f"{battery:.2f} V",
+        str(s.dialogs),
+    ]
+
+
+def format_table(result) -> str:
+    """The pilot's table: one row per surfacing, then the transfers seen."""
+    def row(cells):
+        return "  ".join(c.ljust(w) if i < len(_COLUMNS) - 1 else c
+                         for i, (c, (_, w)) in enumerate(zip(cells, _COLUMNS))).rstrip() + "\n"
+
+    out = [row([h for h, _ in _COLUMNS])]
+    out += [row(_cells(s)) for s in result.surfacings]
+    if not result.surfacings:
+        out.append("(no surfacing found)\n")
+    for f in result.files_sent:
+        out.append(f"zmodem transfer done: {f.name}  ({f.log_file}:{f.line})\n")
+    for m in result.mafiles_reread:
+        out.append(f"MAFILES re-read  ({m.log_file}:{m.line})\n")
+    return "".join(out)
