@@ -9,14 +9,17 @@ from engine.dockserver.base import (
     parse_archive_name,
 )
 from engine.dockserver.local import LocalDockserver
+from engine.dockserver.watch import LogWatcher, WatchUpdate
 
 __all__ = [
     "Dockserver",
     "DockserverError",
     "LocalDockserver",
+    "LogWatcher",
     "RemoteFile",
     "RemoteFileError",
     "RemoteFileMissing",
     "UploadVerifyError",
+    "WatchUpdate",
     "parse_archive_name",
 ]
