@@ -1,0 +1,77 @@
+"""The planner's records: the glider as the planner models it, the mission, and the plan it makes."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+MISSION_KINDS = ("virtual_mooring", "line_control")
+
+
+@dataclass(frozen=True)
+class GliderModel:
+    speed_mps: float = 0.3                 # through-water horizontal speed
+    surfacing_interval_s: float = 4 * 3600  # underwater time between surfacings
+    surface_time_s: float = 12 * 60         # time at the surface (drifting with the flow)
+    waypoint_radius_m: float = 100.0       # goto_list list_when_wpt_dist
+    current_correction: bool = False       # the glider aims off by its own depth-averaged current estimate
+
+    def __post_init__(self):
+        for name in ("speed_mps", "surfacing_interval_s", "waypoint_radius_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"glider {name} must be a positive number, got {value!r}")
+        if not (math.isfinite(self.surface_time_s) and self.surface_time_s >= 0):
+            raise ValueError(f"glider surface_time_s must be >= 0, got {self.surface_time_s!r}")
+
+
+@dataclass(frozen=True)
+class Mission:
+    """Virtual mooring: hold station at targets[0]. Line control: visit the targets in turn, looping.
+
+    Line control goes to the next target once within `radius_m` of the active one,
+    after the last back to the first: two targets shuttle A->B->A; for a
+    back-and-forth over more, list the way back too (A, B, C, B).
+    """
+
+    kind: str
+    targets: tuple[tuple[float, float], ...]  # (lat, lon)
+    radius_m: float = 500.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "targets", tuple((float(lat), float(lon)) for lat, lon in self.targets))
+        if self.kind not in MISSION_KINDS:
+            raise ValueError(f"mission kind must be one of {', '.join(MISSION_KINDS)}, not {self.kind!r}")
+        if not self.targets:
+            raise ValueError("a mission needs at least one target")
+        if self.kind == "line_control" and len(self.targets) < 2:
+            raise ValueError("line control needs at least two targets")
+        if not self.radius_m > 0:
+            raise ValueError(f"mission radius_m must be positive, got {self.radius_m!r}")
+
+    def next_index(self, index: int) -> int:
+        return index if self.kind == "virtual_mooring" else (index + 1) % len(self.targets)
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One dive: from the dive position to the predicted surfacing."""
+
+    start_time_s: float
+    end_time_s: float
+    start: tuple[float, float]     # predicted (lat, lon) where the glider dives
+    end: tuple[float, float]       # predicted (lat, lon) where it surfaces
+    heading_deg: float             # through-water heading flown (mean over the leg)
+    waypoint: tuple[float, float]  # the waypoint that makes the glider fly that heading
+    target_index: int              # the target this leg works toward
+    feasible: bool
+    note: str = ""                 # e.g. "cross-flow 0.42 m/s beats the glider (0.30): heading saturated"
+
+
+@dataclass(frozen=True)
+class Plan:
+    controller: str                                  # "genios" | "naive"
+    waypoints: tuple[tuple[float, float], ...]       # 1..8, for the goto file, in order
+    legs: tuple[Leg, ...]
+    predicted_surfacing: tuple[float, float, float]  # (lat, lon, time_s) of the NEXT surfacing
+    target_index: int                                # active target at the next surfacing
+    warnings: tuple[str, ...]
