@@ -97,8 +97,14 @@ class GliderEngine:
         return self.journal.log_file_complete(self.name, remote.name, remote.identity, remote.size)
 
     def _remember_log_files(self) -> None:
-        for name, (identity, consumed) in self.watcher.file_states().items():
-            self.journal.record_log_file(self.name, name, identity, consumed, complete=True)
+        """Logs older than the newest are closed connections: a restart need not read them again.
+
+        The newest may still be mid-dialog, so it is always read again after a restart.
+        """
+        states = self.watcher.file_states()
+        newest = max(states, default=None)
+        for name, (identity, consumed) in states.items():
+            self.journal.record_log_file(self.name, name, identity, consumed, complete=name != newest)
 
     def _record_surfacing(self, s: Surfacing, report: CycleReport) -> None:
         now = self.clock()
@@ -150,8 +156,11 @@ class GliderEngine:
             return
         now = self.clock()
         plan = self._make_plan(latest)
+        # Traverse once (-2): a glider that hears nothing new for a whole horizon finishes
+        # the list and surfaces, instead of looping back to a day-old first waypoint.
         goto = make_goto(
-            plan.waypoints, initial_wpt=0, list_when_wpt_dist_m=self.cfg.glider.waypoint_radius_m,
+            plan.waypoints, num_legs_to_run=-2, initial_wpt=0,
+            list_when_wpt_dist_m=self.cfg.glider.waypoint_radius_m,
             comment=f"GENIoS {plan.controller} plan for {self.name}, surfacing {utc_iso(latest.fix_time)}",
             written_at=now,
         )

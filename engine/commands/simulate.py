@@ -1,0 +1,80 @@
+"""`genios simulate`: the simulated glider and the real engine, on one virtual clock."""
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+from engine.commands.common import load
+from engine.errors import UsageError
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "simulate", help="fly a whole mission in simulation with the real engine in the loop",
+        description="Runs gsim's glider and the GENIoS engine on one virtual clock, through a "
+                    "simulated dockserver folder, and reports how well the mission was flown.")
+    p.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
+    p.add_argument("--state-dir", metavar="DIR", help="accepted for symmetry; the run uses --keep or a temp folder")
+    p.add_argument("--hours", type=float, default=48.0, help="simulated hours (default 48)")
+    p.add_argument("--controller", choices=("genios", "naive"), help="override the configured controller")
+    p.add_argument("--keep", metavar="DIR", help="keep the dockserver tree and journal in DIR (must be new or empty)")
+    p.add_argument("--json", action="store_true", help="one JSON object")
+    p.set_defaults(func=run_simulate)
+
+
+def run_simulate(args) -> int:
+    from engine.simloop import timed_simulation
+
+    if args.hours <= 0:
+        raise UsageError(f"--hours must be > 0, got {args.hours:g}")
+    config = load(args)
+    if args.keep:
+        workdir = Path(args.keep)
+        if workdir.exists() and any(workdir.iterdir()):
+            raise UsageError(f"--keep {workdir}: the folder is not empty; a simulation starts from nothing")
+        workdir.mkdir(parents=True, exist_ok=True)
+        runs, wall_s = timed_simulation(config, args.hours, workdir, controller=args.controller)
+    else:
+        workdir = Path(tempfile.mkdtemp(prefix="genios-sim-"))
+        try:
+            runs, wall_s = timed_simulation(config, args.hours, workdir, controller=args.controller)
+        finally:
+            shutil.rmtree(workdir, ignore_errors=True)
+    if args.json:
+        out = runs[0].to_json() if len(runs) == 1 else {"gliders": [r.to_json() for r in runs]}
+        out["hours"] = args.hours
+        out["wall_s"] = round(wall_s, 3)
+        print(json.dumps(out, indent=2))
+    else:
+        for run in runs:
+            print(_summary(run, args.hours, wall_s))
+    return 0
+
+
+def _summary(run, hours: float, wall_s: float) -> str:
+    lines = [f"{run.name}: {hours:g} h of {run.mission.replace('_', ' ')} with the {run.controller} controller "
+             f"({len(run.surfacings)} surfacings, {len(run.uploads)} uploads, {wall_s:.1f} s wall)"]
+    lines.append(f"  {'fix time (UTC)':<21} {'lat':>10} {'lon':>11} {'predicted':>22} {'miss m':>7} "
+                 f"{'current m/s':>13}")
+    for s in run.surfacings:
+        pred = (f"{s['predicted_lat']:10.5f} {s['predicted_lon']:11.5f}" if s["predicted_lat"] is not None
+                else f"{'-':>22}")
+        miss = f"{s['prediction_error_m']:7.0f}" if s["prediction_error_m"] is not None else f"{'-':>7}"
+        cur = (f"{s['water_vx']:+.3f},{s['water_vy']:+.3f}" if s["water_vx"] is not None else "-")
+        lines.append(f"  {s['time']:<21} {s['lat']:10.5f} {s['lon']:11.5f} {pred} {miss} {cur:>13}")
+    tt = "not reached" if run.time_to_target_h is None else f"{run.time_to_target_h:.1f} h"
+    if run.mission == "line_control":
+        lines.append(f"  line reached: {tt}; legs completed: {run.legs_completed}; cross-track RMS "
+                     f"{_m(run.cross_track_rms_m)}; mean cross-track over the last quarter {_m(run.mean_distance_m)}")
+    else:
+        lines.append(f"  time to target: {tt}; final distance {_m(run.final_distance_m)}; mean distance over the "
+                     f"last quarter {_m(run.mean_distance_m)}")
+    for w in run.warnings[:5]:
+        lines.append(f"  warning: {w}")
+    return "\n".join(lines)
+
+
+def _m(x) -> str:
+    return "-" if x is None else f"{x:.0f} m"

@@ -1,0 +1,64 @@
+"""A real dockserver folder tree and a real config file for engine tests."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+REAL_LOG = "unit_1033_20250126T072155_network_net_0.log"
+LATER_LOG = "unit_1033_20250126T115841_network_net_0.log"
+# A box around the Norwegian-trench deployment of unit_1033.
+NORTH_SEA = [[60.5, 1.0], [62.5, 1.0], [62.5, 4.5], [60.5, 4.5]]
+
+
+class Site:
+    """A dockserver root with one glider's folders, and a config that points at it."""
+
+    def __init__(self, root: Path, glider: str = "unit_1033"):
+        self.root = root
+        self.glider = glider
+        self.ds = root / "ds"
+        for sub in ("logs", "to-glider", "from-glider", "archive"):
+            (self.ds / glider / sub).mkdir(parents=True, exist_ok=True)
+        self.state = root / "state"
+        self.config = root / "genios.yaml"
+
+    @property
+    def logs(self) -> Path:
+        return self.ds / self.glider / "logs"
+
+    @property
+    def goto(self) -> Path:
+        return self.ds / self.glider / "to-glider" / "goto_l10.ma"
+
+    def write_config(self, mode="autonomous", **glider_overrides) -> Path:
+        glider = {
+            "name": self.glider,
+            "dockserver": {"path": str(self.ds)},
+            "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
+            "flow": {"type": "uniform", "u": 0.0, "v": 0.0},
+            "mode": mode,
+            "safety": {"max_first_waypoint_km": 30, "max_leg_km": 30, "operating_area": NORTH_SEA},
+        }
+        glider.update(glider_overrides)
+        data = {"state_dir": str(self.state), "poll_interval_s": 1, "horizon_h": 24, "gliders": [glider]}
+        self.config.write_text(yaml.safe_dump(data, sort_keys=False))
+        return self.config
+
+    def drop_log(self, source: Path, name: str | None = None) -> Path:
+        target = self.logs / (name or source.name)
+        shutil.copyfile(source, target)
+        return target
+
+
+@pytest.fixture
+def site(tmp_path) -> Site:
+    return Site(tmp_path)
+
+
+@pytest.fixture
+def real_logs(dialog_logs) -> list[Path]:
+    """The two real unit_1033 surfacings, earliest first."""
+    return [dialog_logs / REAL_LOG, dialog_logs / LATER_LOG]

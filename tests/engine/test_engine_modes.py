@@ -1,0 +1,152 @@
+"""The real dialog log of unit_1033 going through the real engine, in each mode."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from engine.cli import main
+from engine.geo import bearing_deg, distance_m
+from engine.safety import SafetyRules, check_goto_text
+from engine.slocum.goto import read_goto
+from engine.store import Journal
+
+FIX = (61 + 27.509 / 60, 2 + 28.117 / 60)   # GPS Location 6127.509 N 228.117 E
+TARGET = (61.25, 2.75)
+
+
+def run(*args) -> int:
+    return main(list(args))
+
+
+def journal(site):
+    return Journal(site.state / "journal.sqlite")
+
+
+def test_autonomous_uploads_a_valid_goto_file_once(site, real_logs, capsys):
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+
+    goto = read_goto(site.goto)
+    assert 1 <= len(goto.waypoints) <= 8
+    first = goto.waypoints[0]
+    # In still water the first leg heads straight for the target (bearing 149 deg from the fix).
+    assert float(bearing_deg(*FIX, first.lat, first.lon)) == pytest.approx(
+        float(bearing_deg(*FIX, *TARGET)), abs=2.0)
+    assert float(distance_m(*FIX, first.lat, first.lon)) <= 30_000
+    verdict = check_goto_text(site.goto.read_text(), last_fix=FIX,
+                              rules=SafetyRules(operating_area=((60.5, 1.0), (62.5, 1.0), (62.5, 4.5), (60.5, 4.5))))
+    assert verdict.ok, verdict.problems
+
+    before = site.goto.stat()
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    after = site.goto.stat()
+    assert (after.st_mtime_ns, after.st_ino) == (before.st_mtime_ns, before.st_ino)  # nothing new uploaded
+    j = journal(site)
+    assert len(j.surfacings("unit_1033")) == 1
+    assert [p.state for p in j.plans("unit_1033")] == ["verified"]
+    assert len(j.decisions("unit_1033", "plan uploading")) == 1
+    j.close()
+
+
+def test_manual_mode_waits_for_the_pilot(site, real_logs, capsys):
+    site.write_config(mode="manual")
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert not site.goto.exists()
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert not site.goto.exists()                      # still waiting: no upload without approval
+    capsys.readouterr()
+    assert run("plan", "list", "--config", str(site.config), "--json") == 0
+    plans = json.loads(capsys.readouterr().out)
+    assert [p["state"] for p in plans] == ["proposed"]
+
+    assert run("plan", "approve", "--config", str(site.config)) == 0
+    assert "uploaded and verified" in capsys.readouterr().out
+    assert read_goto(site.goto).waypoints
+    # Approving again is refused: the plan is no longer proposed.
+    assert run("plan", "approve", "--config", str(site.config)) == 2
+    assert "is verified" in capsys.readouterr().err
+
+
+def test_dry_run_never_writes(site, real_logs):
+    site.write_config(mode="dry_run")
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert list((site.ds / "unit_1033" / "to-glider").iterdir()) == []
+    j = journal(site)
+    assert [p.state for p in j.plans("unit_1033")] == ["withheld"]
+    j.close()
+
+
+def test_mode_set_is_persisted_and_followed(site, real_logs, capsys):
+    site.write_config(mode="manual")
+    assert run("mode", "set", "autonomous", "--config", str(site.config)) == 0
+    assert "manual -> autonomous" in capsys.readouterr().out
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert site.goto.exists()                          # the journal's mode beats the config's
+    assert run("mode", "show", "--config", str(site.config)) == 0
+    assert "unit_1033: autonomous" in capsys.readouterr().out
+
+
+def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs):
+    # An operating area that excludes the target side: every waypoint toward the target is outside it.
+    site.write_config(mode="autonomous", safety={"operating_area": [[61.4, 2.3], [61.6, 2.3], [61.6, 2.6], [61.4, 2.6]]})
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert not site.goto.exists()
+    j = journal(site)
+    [plan] = j.plans("unit_1033")
+    assert plan.state == "refused"
+    assert "operating area" in plan.reason
+    j.close()
+
+
+def test_a_newer_surfacing_supersedes_and_replaces_the_plan(site, real_logs):
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    first = site.goto.read_text()
+    site.drop_log(real_logs[1])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert site.goto.read_text() != first
+    j = journal(site)
+    assert [p.state for p in j.plans("unit_1033")] == ["superseded", "verified"]
+    j.close()
+
+
+def test_status_works_without_a_running_engine(site, real_logs, capsys):
+    site.write_config(mode="autonomous")
+    assert run("engine", "status", "--config", str(site.config), "--json") == 0
+    status = json.loads(capsys.readouterr().out)
+    assert status["gliders"][0]["last_surfacing"] is None
+    site.drop_log(real_logs[0])
+    run("engine", "run", "--once", "--config", str(site.config))
+    capsys.readouterr()
+    assert run("engine", "status", "--config", str(site.config), "--json") == 0
+    [g] = json.loads(capsys.readouterr().out)["gliders"]
+    assert g["mode"] == "autonomous" and g["engine_running"] is False
+    assert g["last_surfacing"]["lat"] == pytest.approx(FIX[0], abs=1e-6)
+    assert g["last_plan"]["state"] == "verified"
+    assert g["last_upload"]["plan_id"] == g["last_plan"]["id"]
+    assert g["health"].startswith("stopped")
+
+
+def test_bad_config_refuses_to_start_naming_every_problem(site, capsys):
+    site.config.write_text(
+        "gliders:\n"
+        "  - name: unit_1033\n"
+        "    dockserver: {path: ./ds}\n"
+        "    mission: {type: virtual_mooring, target: [91, 2], radius_m: -5}\n"
+        "    mode: yolo\n"
+        "    safty: {}\n"
+    )
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 2
+    err = capsys.readouterr().err
+    assert "gliders[0].mission.target" in err
+    assert "gliders[0].mission.radius_m: must be > 0" in err
+    assert "gliders[0].mode: must be one of manual, autonomous, dry_run" in err
+    assert "gliders[0].safty: unknown setting" in err
+    assert not site.state.exists()                      # refused before touching anything

@@ -1,0 +1,177 @@
+"""Kill the engine anywhere and start it again: no surfacing lost, no plan uploaded twice."""
+from __future__ import annotations
+
+import collections
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from engine.config import load_config
+from engine.dockserver.local import LocalDockserver
+from engine.runner import Engine
+from engine.service import GliderEngine
+from engine.store import Journal
+
+
+class Crash(BaseException):
+    """The process dies here (BaseException: nothing in the engine may swallow it)."""
+
+
+class CountingDockserver(LocalDockserver):
+    uploads: collections.Counter = collections.Counter()
+
+    def upload_to_glider(self, name, data):
+        digest = super().upload_to_glider(name, data)
+        CountingDockserver.uploads[digest] += 1
+        return digest
+
+
+def engine_for(site):
+    config = load_config(site.config)
+    return Engine(config, dockserver_for=lambda g: CountingDockserver(g.dockserver.path, g.name)).open()
+
+
+def crash_once(monkeypatch, target, name, *, after: bool):
+    original = getattr(target, name)
+    fired = []
+
+    def wrapper(*args, **kwargs):
+        if not fired:
+            fired.append(True)
+            if after:
+                original(*args, **kwargs)
+            raise Crash(name)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(target, name, wrapper)
+
+
+CRASH_POINTS = {
+    "before planning": (GliderEngine, "_plan_latest", False),
+    "plan recorded, not uploaded": (Journal, "record_plan", True),
+    "intent written, upload not started": (CountingDockserver, "upload_to_glider", False),
+    "uploaded, not yet verified": (CountingDockserver, "upload_to_glider", True),
+    "verified, delivery not checked": (GliderEngine, "_confirm_delivery", False),
+}
+
+
+@pytest.mark.parametrize("point", list(CRASH_POINTS))
+def test_crash_at_every_step_of_the_cycle(site, real_logs, monkeypatch, point):
+    CountingDockserver.uploads.clear()
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    target, name, after = CRASH_POINTS[point]
+    crash_once(monkeypatch, target, name, after=after)
+
+    engine = engine_for(site)
+    with pytest.raises(Crash):
+        engine.run_once()
+    engine.close()                      # the process is gone; the kernel frees its locks
+
+    for _ in range(2):                  # restart, then one more cycle for good measure
+        engine = engine_for(site)
+        engine.run_once()
+        engine.close()
+
+    j = Journal(site.state / "journal.sqlite")
+    [surfacing] = j.surfacings("unit_1033")
+    [plan] = j.plans("unit_1033")
+    assert plan.surfacing_id == surfacing.id
+    assert plan.state == "verified"
+    assert site.goto.read_text() == plan.goto_text
+    assert CountingDockserver.uploads[plan.sha256] == 1      # sent exactly once
+    j.close()
+
+
+def _engine_process(site, *extra):
+    return subprocess.Popen(
+        [sys.executable, "-m", "engine.cli", "engine", "run", "--config", str(site.config), *extra],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )
+
+
+def _wait_for(predicate, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _states(site):
+    path = site.state / "journal.sqlite"
+    if not path.exists():
+        return []
+    j = Journal(path)
+    try:
+        return [p.state for p in j.plans("unit_1033")]
+    finally:
+        j.close()
+
+
+def test_sigkill_of_the_running_engine(site, real_logs):
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    proc = _engine_process(site)
+    try:
+        assert _wait_for(lambda: _states(site) == ["verified"]), proc.stderr.read() if proc.poll() else "timeout"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    first = site.goto.read_text()
+
+    # The glider surfaced again while the engine was dead: the restart catches up.
+    site.drop_log(real_logs[1])
+    assert subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
+                           str(site.config)], capture_output=True).returncode == 0
+    j = Journal(site.state / "journal.sqlite")
+    assert len(j.surfacings("unit_1033")) == 2
+    plans = j.plans("unit_1033")
+    assert [p.state for p in plans] == ["superseded", "verified"]
+    assert plans[0].goto_text == first and site.goto.read_text() == plans[1].goto_text
+    uploads = collections.Counter(d["plan_id"] for d in j.decisions("unit_1033", "plan uploading"))
+    assert uploads == {plans[0].id: 1, plans[1].id: 1}
+    j.close()
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.6, 0.9, 1.2])
+def test_sigkill_at_arbitrary_moments(site, real_logs, delay_s):
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    site.drop_log(real_logs[1])
+    proc = _engine_process(site)
+    time.sleep(delay_s)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
+                           str(site.config)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    j = Journal(site.state / "journal.sqlite")
+    surfacings = j.surfacings("unit_1033")
+    assert len(surfacings) == 2                             # none lost, none doubled
+    plans = j.plans("unit_1033")
+    assert len({p.surfacing_id for p in plans}) == len(plans)  # at most one plan per surfacing
+    assert plans[-1].surfacing_id == surfacings[-1].id and plans[-1].state == "verified"
+    assert site.goto.read_text() == plans[-1].goto_text
+    verified = collections.Counter(d["plan_id"] for d in j.decisions("unit_1033", "plan verified"))
+    assert all(n == 1 for n in verified.values())
+    j.close()
+
+
+def test_sigterm_stops_cleanly(site, real_logs):
+    site.write_config(mode="autonomous")
+    proc = _engine_process(site)
+    try:
+        assert _wait_for(lambda: (site.state / "journal.sqlite").exists())
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=15) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert "engine stopped cleanly" in proc.stderr.read()
