@@ -95,7 +95,7 @@ def _position_line(label: str, fix: Fix | None, now_s: float) -> str:
         age = f"{NEVER:>10}"
     else:
         lat, lon = format_ddmm(fix.lat, 3), format_ddmm(fix.lon, 3)
-        age = f"{now_s - fix.t_s:10.3f}"
+        age = f"{max(0.0, now_s - fix.t_s):10g}"     # %g, 6 digits, as the firmware
     return f"{label:<13} {lat:>9} N {lon:>9} E measured {age} secs ago"
 
 

@@ -1,0 +1,100 @@
+"""`genios sim run`: fly the simulated glider(s) alone, writing a dockserver tree.
+
+No GENIoS engine is involved: the gliders fly the goto lists their configuration
+gives them, and any goto file a person drops into `DIR/<glider>/to-glider` is
+taken at the next surfacing, archived and flown, as the real dockserver does.
+"""
+from __future__ import annotations
+
+import json
+import time
+
+from engine.errors import UsageError
+
+NAME = "sim"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        NAME,
+        help="run the glider and dockserver simulator (gsim) on its own",
+        description="The simulated Slocum glider(s) of a configuration's simulation: section, "
+        "talking to a dockserver folder tree.",
+    )
+    actions = p.add_subparsers(dest="sim_action", metavar="ACTION", required=True)
+    run = actions.add_parser(
+        "run",
+        help="fly the simulated gliders for some hours, writing dialog logs",
+        description="Fly the gliders of the configuration's simulation: section for HOURS of "
+        "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
+        "files put into DIR/<glider>/to-glider are taken at the next surfacing.",
+    )
+    run.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
+    run.add_argument("--hours", required=True, type=float, metavar="H", help="simulated hours to fly")
+    run.add_argument("--dockserver", required=True, metavar="DIR",
+                     help="the dockserver root: DIR/<glider>/{logs,to-glider,from-glider,archive}")
+    pace = run.add_mutually_exclusive_group()
+    pace.add_argument("--fast", action="store_true",
+                      help="virtual clock: as fast as the computer goes (the default)")
+    pace.add_argument("--speedup", type=float, metavar="X",
+                      help="wall clock, X times faster than real time (e.g. 240: a 4-hour dive per minute)")
+    run.add_argument("--json", action="store_true",
+                     help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], "wall_s"}')
+    run.set_defaults(func=run_sim)
+
+
+def run_sim(args) -> int:
+    from engine.gsim.clock import VirtualClock, WallClock
+    from engine.gsim.config import load_sim_config
+    from engine.gsim.glider import Simulation
+
+    if not args.hours > 0:
+        raise UsageError(f"--hours must be > 0, got {args.hours:g}")
+    if args.speedup is not None and not args.speedup > 0:
+        raise UsageError(f"--speedup must be > 0, got {args.speedup:g}")
+    sim_config = load_sim_config(args.config)
+    start = sim_config.start_time_s
+    clock = VirtualClock(start) if args.speedup is None else WallClock(start, args.speedup)
+    try:
+        simulation = Simulation.from_config(sim_config, args.dockserver)
+    except OSError as exc:
+        raise UsageError(f"--dockserver {args.dockserver}: {exc.strerror or exc}") from None
+
+    live = args.speedup is not None and not args.json
+
+    def show(events):
+        for e in events:
+            if e.kind in ("gps_fix", "file_received", "goto_loaded", "goto_rejected", "list_completed"):
+                print(f"{_iso(e.time_s)}  {e.glider}  {e.kind}  {e.detail}", flush=True)
+
+    wall0 = time.perf_counter()
+    try:
+        simulation.run(start + args.hours * 3600.0, clock, on_events=show if live else None)
+    except KeyboardInterrupt:
+        if not live:
+            raise
+    wall_s = time.perf_counter() - wall0
+    rows = [(g.name, r) for g in simulation.gliders for r in g.surfacings]
+    rows.sort(key=lambda row: row[1].time_s)
+    if args.json:
+        print(json.dumps({
+            "surfacings": [{"glider": name, "time": _iso(r.time_s), "lat": r.fix_lat, "lon": r.fix_lon,
+                            "water_vx": r.water_vx, "water_vy": r.water_vy, "log_file": r.log_file}
+                           for name, r in rows],
+            "wall_s": round(wall_s, 3),
+        }, indent=2))
+        return 0
+    print(f"{'glider':<12} {'fix time (UTC)':<20} {'lat':>10} {'lon':>11} {'m_water_vx':>10} {'m_water_vy':>10}")
+    for name, r in rows:
+        vx = "-" if r.water_vx is None else f"{r.water_vx:+.3f}"
+        vy = "-" if r.water_vy is None else f"{r.water_vy:+.3f}"
+        print(f"{name:<12} {_iso(r.time_s):<20} {r.fix_lat:10.5f} {r.fix_lon:11.5f} {vx:>10} {vy:>10}")
+    hours = args.hours
+    print(f"{len(rows)} surfacing(s) in {hours:g} simulated hours, {wall_s:.2f} s wall; logs in {args.dockserver}")
+    return 0
+
+
+def _iso(t_s: float) -> str:
+    from datetime import datetime, timezone
+
+    return datetime.fromtimestamp(t_s, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")

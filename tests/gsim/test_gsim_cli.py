@@ -1,0 +1,56 @@
+"""`genios sim run`: a dockserver tree whose logs read back as the surfacings it printed."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from engine.cli import main
+from engine.slocum.dialog import parse_log_files
+from engine.slocum.goto import format_goto, make_goto
+
+SHIPPED = Path(__file__).resolve().parents[2] / "config" / "sim-grays-reef-mooring.yaml"
+
+
+def test_sim_run_json_matches_the_logs_and_honours_a_hand_placed_goto(tmp_path, capsys):
+    ds = tmp_path / "ds"
+    (ds / "usf-sam" / "to-glider").mkdir(parents=True)
+    (ds / "usf-sam" / "to-glider" / "goto_l10.ma").write_text(format_goto(make_goto([(31.1667, -80.0)])))
+    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", "12", "--dockserver", str(ds), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    rows = out["surfacings"]
+    assert len(rows) == 3 and out["wall_s"] >= 0
+    parsed = parse_log_files(sorted((ds / "usf-sam" / "logs").glob("*.log")))
+    assert len(parsed.surfacings) == 3
+    for row, s in zip(rows, parsed.surfacings):
+        assert s.fix_time.strftime("%Y-%m-%dT%H:%M:%SZ") == row["time"]
+        assert s.lat == pytest.approx(row["lat"], abs=0.0005 / 60 + 1e-12)
+        assert s.lon == pytest.approx(row["lon"], abs=0.0005 / 60 + 1e-12)
+        if row["water_vx"] is not None:
+            assert s.depth_averaged_current == pytest.approx((row["water_vx"], row["water_vy"]), abs=1e-12)
+    assert rows[0]["water_vx"] is None and rows[1]["water_vx"] is not None
+    archived = [p.name for p in (ds / "usf-sam" / "archive").iterdir()]
+    assert len(archived) == 1 and archived[0].startswith("20230310T00") and archived[0].endswith("_goto_l10.ma")
+    assert parsed.surfacings[-1].waypoint.lat == pytest.approx(31.1667, abs=1e-4 / 60)
+
+
+def test_sim_run_table_and_refusals(tmp_path, capsys):
+    ds = tmp_path / "ds"
+    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", "5", "--dockserver", str(ds)]) == 0
+    out = capsys.readouterr().out
+    assert "usf-sam" in out and "2 surfacing(s)" in out
+    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", "0", "--dockserver", str(ds)]) == 2
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("simulation:\n  start_time: 2023-03-10T00:00:00Z\n  gliders: []\n")
+    assert main(["sim", "run", "--config", str(bad), "--hours", "1", "--dockserver", str(ds)]) == 2
+    assert "simulation.gliders: no glider configured" in capsys.readouterr().err
+
+
+def test_speedup_runs_on_the_wall_clock(tmp_path, capsys):
+    ds = tmp_path / "ds"
+    # 20 simulated minutes at x 2400: half a second of wall time
+    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", "0.34", "--dockserver", str(ds),
+                 "--speedup", "2400", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["surfacings"]) == 1
