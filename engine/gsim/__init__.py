@@ -1,0 +1,15 @@
+"""gsim: the simulated Slocum glider and the dockserver it calls.
+
+    from engine.gsim.config import load_sim_config      # or parse_simulation(section)
+    from engine.gsim.glider import Simulation, SimulatedGlider
+
+    sim = load_sim_config("config/sim-grays-reef-mooring.yaml")
+    simulation = Simulation.from_config(sim, dockserver_root)
+    simulation.advance(t_s)                 # -> [SimEvent]; logs written as things happen
+    simulation.next_event_time_s()          # jump over quiet underwater hours
+    simulation.gliders[0].surfacings        # [SurfacingRecord]: truth beside what was reported
+
+Modules: kinematics (yo geometry, RK4), goto_list (the onboard behaviour),
+glider (the state machine), dialog_writer (SFMC log text), dockserver_tree
+(logs/, to-glider/, archive/), clock (virtual and wall clocks), config.
+"""

@@ -56,6 +56,7 @@ from engine.slocum.positions import format_ddmm
 GOTO_FILE_NAME = "goto_l10.ma"
 MAX_STEP_S = 60.0
 INVALID_FIX_NOISE_M = 150.0       # the rejected first fix is this far off (1 sigma)
+_UNSEEN = frozenset({"achieved"})  # actions nothing outside the glider can observe
 
 
 @dataclass(frozen=True)
@@ -161,8 +162,13 @@ class SimulatedGlider:
     # ------------------------------------------------------------------ driving
 
     def next_event_time_s(self) -> float:
-        """When the next thing happens (a log write, a pickup, surfacing, diving...)."""
-        return self._queue[0][0] if self._queue else math.inf
+        """When the next thing happens (a log write, a pickup, a fix, surfacing, diving).
+
+        Waypoints achieved underwater are not counted: no one ashore can see them,
+        and a glider circling a single looped waypoint achieves one a minute.
+        `advance` still reports them, in order, when it passes them.
+        """
+        return min((t for t, _, action, _ in self._queue if action not in _UNSEEN), default=math.inf)
 
     def advance(self, to_time_s: float) -> list[SimEvent]:
         """Play everything due up to `to_time_s` (inclusive); returns what happened."""

@@ -256,3 +256,19 @@ def test_simulation_of_two_gliders_keeps_their_folders_apart(tmp_path):
         parsed = parse_log_files(log_paths(tmp_path, g.name))
         assert {s.vehicle for s in parsed.surfacings} == {g.name}
         assert len(parsed.surfacings) == len(g.surfacings) == 3
+
+
+def test_driver_can_jump_from_event_to_event_over_a_loitering_dive(tmp_path):
+    # a single looped waypoint at the start: the glider circles it, achieving it over and over
+    sim = sim_config(glider_spec(goto={"waypoints": [[31.40, -80.87]], "num_legs_to_run": -1}))
+    glider = _glider(sim, tmp_path)
+    jumps = []
+    while glider.next_event_time_s() < sim.start_time_s + 9 * 3600:
+        t = glider.next_event_time_s()
+        jumps.append(t)
+        glider.advance(t)
+    underwater_gaps = [b - a for a, b in zip(jumps, jumps[1:]) if b - a > 3000]
+    assert len(underwater_gaps) == 2                       # two dives, each one jump
+    achieved = [e for e in glider.events if e.kind == "waypoint_achieved"]
+    assert len(achieved) > 50 and achieved == sorted(achieved, key=lambda e: e.time_s)
+    assert max(distance_m(r.true_lat, r.true_lon, 31.40, -80.87) for r in glider.surfacings) < 300
