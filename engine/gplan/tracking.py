@@ -1,0 +1,324 @@
+"""Path tracking planners: the waypoints for the next day, and where the glider will surface.
+
+Both planners predict the same schedule from a fix: the glider drifts at the
+surface for `surface_time_s`, dives for `surfacing_interval_s`, surfaces and
+drifts again, and so on while the next dive would start inside the horizon
+(24 h / 4 h 12 min gives 6 legs; never more than 8, the goto file's limit).
+Every leg is predicted as the glider will fly it (see `engine.gplan.predict`).
+
+`plan_genios` gives each leg one waypoint that makes the glider fly the flow-
+cancelling heading toward the active target (NAVIGATION.md section 2), the
+heading found with the flow averaged along the leg's own predicted path
+(iterated until the heading stops changing: in uniform flow that is Zermelo's
+heading, in a tide it is the constant heading that ends the leg on the line to
+the target). The waypoint lies along that heading from the predicted dive
+position (with current correction on: along the direction the glider will make
+good by its own estimate), 1.5 x the leg's dead-reckoned distance + 1 km away,
+so the glider never achieves it before surfacing; the distance is cut when
+needed so that consecutive waypoints, and the first from the fix, stay within
+29.5 km (the 30 km leg limit less a margin). If a current carries the glider so
+far that even that leaves less than 1 km, the list stops there (with a warning):
+a shorter file within the limit beats a longer one the safety check refuses.
+
+Legs after the first assume GENIoS uploads the next plan at each surfacing (it
+does). A glider that gets no new file keeps steering for waypoint 1 until it
+achieves it, then for waypoint 2, and so on: roughly the plan, lagging.
+
+`plan_naive` is the pilot without flow information: the targets themselves as
+waypoints (active target first), as the goto_list will fly them.
+
+Line control switches to the next target when the predicted track comes within
+`Mission.radius_m` of the active one; `Plan.target_index` is the target active
+at the predicted next surfacing (the engine passes it back with the next fix).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from engine.flow.base import FlowField, FlowStatus
+from engine.geo import LocalFrame, distance_m
+from engine.gplan.heading import flow_cancelling_heading
+from engine.gplan.model import GliderModel, Leg, Mission, Plan
+from engine.gplan.predict import (
+    FlowProbe, Path, mean_heading_deg, rk4_path, rk4_path_stepwise, steer, step_count,
+)
+
+MAX_WAYPOINTS = 8
+MAX_LEG_M = 30_000.0
+LEG_BUDGET_M = MAX_LEG_M - 500.0
+WAYPOINT_FACTOR = 1.5
+WAYPOINT_MARGIN_M = 1000.0
+MIN_WAYPOINT_M = 1000.0   # closer than this a waypoint no longer sets a heading worth flying
+HEADING_TOL_M = 10.0      # stop iterating once the heading moves the leg's end by less than this
+MAX_HEADING_ITERATIONS = 6
+MAX_DT_S = 60.0
+INTEGRATORS = {"sweeps": rk4_path, "stepwise": rk4_path_stepwise}
+
+
+def plan_genios(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
+                glider: GliderModel, flow: FlowField, horizon_s: float = 24 * 3600,
+                glider_current: tuple[float, float] | None = None, *, dt_s: float = MAX_DT_S,
+                integrator: str = "sweeps") -> Plan:
+    """Flow-cancelling waypoints for the next `horizon_s` from a fix, and the predicted surfacing.
+
+    `glider_current` is the glider's own depth-averaged current estimate (m_water_vx/vy),
+    used only to model how it aims off when `glider.current_correction` is on.
+    `integrator` "stepwise" runs the plain one-step-at-a-time RK4 (same answer, slower).
+    """
+    return _Planner("genios", fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
+                    glider_current, dt_s, integrator).run()
+
+
+def plan_naive(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
+               glider: GliderModel, horizon_s: float = 24 * 3600, *, flow: FlowField | None = None,
+               glider_current: tuple[float, float] | None = None, dt_s: float = MAX_DT_S,
+               integrator: str = "sweeps") -> Plan:
+    """Aim straight at the target, no flow knowledge: the baseline.
+
+    The waypoints never depend on the flow. The prediction uses still water
+    (what that pilot expects) unless `flow` is given, e.g. to see what the naive
+    waypoints would really do.
+    """
+    return _Planner("naive", fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
+                    glider_current, dt_s, integrator).run()
+
+
+def _angle_diff(a: float, b: float) -> float:
+    return (a - b + math.pi) % math.tau - math.pi
+
+
+class _Planner:
+    """One planning call's working state (the public functions are pure; this never outlives them)."""
+
+    def __init__(self, controller, fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
+                 glider_current, dt_s, integrator):
+        if not 0 < dt_s <= MAX_DT_S:
+            raise ValueError(f"dt_s must be in (0, {MAX_DT_S:g}] s, got {dt_s!r}")
+        if not horizon_s > 0:
+            raise ValueError(f"horizon_s must be positive, got {horizon_s!r}")
+        if integrator not in INTEGRATORS:
+            raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, not {integrator!r}")
+        if not 0 <= target_index < len(mission.targets):
+            raise ValueError(f"target_index {target_index} is not one of the mission's "
+                             f"{len(mission.targets)} targets")
+        self.controller, self.mission, self.glider = controller, mission, glider
+        self.fix = (float(fix[0]), float(fix[1]))
+        self.fix_time_s, self.horizon_s, self.dt_s = float(fix_time_s), float(horizon_s), float(dt_s)
+        self.index = target_index
+        self.frame = LocalFrame(*self.fix)
+        self.probe = FlowProbe(flow, self.frame)
+        self.integrate = INTEGRATORS[integrator]
+        self.targets_xy = [tuple(map(float, self.frame.to_xy(lat, lon))) for lat, lon in mission.targets]
+        self.warnings: list[str] = []
+        self.aim_current = self._aim_current(glider_current)
+
+    def _aim_current(self, glider_current):
+        if not self.glider.current_correction:
+            return None
+        if glider_current is None:
+            self.warnings.append("current correction is on but the glider's current estimate is unknown: "
+                                 "assuming it aims off by zero")
+            return (0.0, 0.0)
+        u, v = (float(c) if c is not None else math.nan for c in glider_current)
+        if not (math.isfinite(u) and math.isfinite(v) and math.hypot(u, v) < 5.0):
+            self.warnings.append(f"glider current estimate ({u!r}, {v!r}) m/s is not usable: "
+                                 "assuming it aims off by zero")
+            return (0.0, 0.0)
+        return (u, v)
+
+    # --- the schedule -----------------------------------------------------------------------
+
+    def leg_count(self) -> int:
+        g = self.glider
+        cycle = g.surfacing_interval_s + g.surface_time_s
+        wanted = max(1, math.ceil((self.horizon_s - g.surface_time_s) / cycle))
+        if wanted > MAX_WAYPOINTS:
+            self.warnings.append(f"the horizon needs {wanted} legs; planned the first {MAX_WAYPOINTS} "
+                                 f"(the goto file holds at most {MAX_WAYPOINTS} waypoints)")
+        return min(wanted, MAX_WAYPOINTS)
+
+    def run(self) -> Plan:
+        g = self.glider
+        x, y, t = 0.0, 0.0, self.fix_time_s
+        legs: list[Leg] = []
+        waypoints_xy: list[tuple[float, float]] = []
+        naive_index = 0
+        self.index = self._advance_targets(np.zeros(1), np.zeros(1))  # already there at the fix?
+        surfacing, index_at_surfacing = None, self.index
+        naive_list = self._naive_waypoints() if self.controller == "naive" else None
+        count = self.leg_count()
+        for k in range(count):
+            drift = self._fly(x, y, t, g.surface_time_s, None)
+            x, y = drift.end
+            if naive_list is None and k > 0:
+                gap_m = math.hypot(x - waypoints_xy[-1][0], y - waypoints_xy[-1][1])
+                if LEG_BUDGET_M - gap_m < MIN_WAYPOINT_M:
+                    self.warnings.append(
+                        f"planned {k} of {count} legs: by dive {k + 1} the current carries the glider "
+                        f"{gap_m / 1000:.1f} km from waypoint {k}, so no further waypoint keeps the "
+                        f"{MAX_LEG_M / 1000:g} km leg limit")
+                    break
+            self.index = self._advance_targets(drift.x[1:], drift.y[1:])
+            t += g.surface_time_s
+            target_index = self.index
+            if naive_list is None:
+                leg = self._genios_leg(k, x, y, t, waypoints_xy[-1] if waypoints_xy else (0.0, 0.0))
+            else:
+                leg = self._naive_leg(x, y, t, naive_list, naive_index)
+                naive_index = leg["steering"].final_index
+            path = leg["path"]
+            self._flow_warnings(k, drift, path)
+            self.index = self._advance_targets(path.x[1:], path.y[1:])
+            waypoints_xy.append(leg["waypoint"])
+            end = path.end
+            legs.append(Leg(
+                start_time_s=t, end_time_s=t + path.duration_s,
+                start=self._latlon(x, y), end=self._latlon(*end),
+                heading_deg=mean_heading_deg(leg["steering"].headings_rad),
+                waypoint=self._latlon(*leg["waypoint"]), target_index=target_index,
+                feasible=leg["feasible"], note=leg["note"],
+            ))
+            if not leg["feasible"]:
+                self.warnings.append(f"leg {k + 1}: {leg['law_note']}")
+            x, y = end
+            t += path.duration_s
+            if k == 0:
+                surfacing, index_at_surfacing = (*self._latlon(x, y), t), self.index
+        file_waypoints = tuple(self._latlon(*w) for w in naive_list) if naive_list else tuple(l.waypoint for l in legs)
+        self._distance_warnings(file_waypoints)
+        return Plan(controller=self.controller, waypoints=file_waypoints, legs=tuple(legs),
+                    predicted_surfacing=surfacing, target_index=index_at_surfacing,
+                    warnings=tuple(dict.fromkeys(self.warnings)))
+
+    # --- flying ------------------------------------------------------------------------------
+
+    def _fly(self, x, y, t, duration_s, headings) -> Path:
+        if duration_s <= 0:
+            return Path(np.array([x]), np.array([y]), np.array([t]), 0.0, 0.0, 0, 0.0)
+        n = step_count(duration_s, self.dt_s)
+        h = duration_s / n
+        if headings is None:
+            wx = wy = np.zeros(n)
+        else:
+            wx = self.glider.speed_mps * np.sin(headings)
+            wy = self.glider.speed_mps * np.cos(headings)
+        return self.integrate(self.probe, x, y, t, h, wx, wy)
+
+    def _dive(self, x, y, t, waypoints_xy, index):
+        g = self.glider
+        n = step_count(g.surfacing_interval_s, self.dt_s)
+        steering = steer((x, y), waypoints_xy, index, n, g.surfacing_interval_s / n, g.speed_mps,
+                         g.waypoint_radius_m, self.aim_current)
+        return steering, self._fly(x, y, t, g.surfacing_interval_s, steering.headings_rad)
+
+    # --- the GENIoS leg ----------------------------------------------------------------------
+
+    def _genios_leg(self, k, x, y, t, previous_waypoint):
+        g = self.glider
+        target = self.targets_xy[self.index]
+        # first guess of the leg's mean flow: the flow here over the leg's hours
+        times = t + np.linspace(0.0, g.surfacing_interval_s, 9)
+        u, v, _ = self.probe.sample(np.full(9, x), np.full(9, y), times)
+        mean_flow = (float(np.mean(u)), float(np.mean(v)))
+        for _ in range(MAX_HEADING_ITERATIONS):
+            psi = flow_cancelling_heading((x, y), target, mean_flow, g.speed_mps)[0]
+            waypoint, note = self._heading_waypoint(k, x, y, psi, previous_waypoint)
+            steering, path = self._dive(x, y, t, [waypoint], 0)
+            mean_flow = path.mean_flow()
+            psi_next, feasible, law_note = flow_cancelling_heading((x, y), target, mean_flow, g.speed_mps)
+            if abs(_angle_diff(psi_next, psi)) * g.speed_mps * g.surfacing_interval_s < HEADING_TOL_M:
+                break
+        if note:
+            self.warnings.append(f"leg {k + 1}: {note}")
+        notes = [n for n in (law_note, note) if n]
+        if math.hypot(target[0] - x, target[1] - y) <= self.mission.radius_m:
+            notes.insert(0, f"within {self.mission.radius_m:g} m of the target: station keeping")
+        return dict(waypoint=waypoint, steering=steering, path=path, feasible=feasible, law_note=law_note,
+                    note="; ".join(notes))
+
+    def _heading_waypoint(self, k, x, y, psi, previous_waypoint):
+        """The waypoint that makes the glider fly heading `psi` from (x, y), and a note if constrained."""
+        g = self.glider
+        hx, hy = math.sin(psi), math.cos(psi)
+        note = ""
+        if self.aim_current is None:
+            dx, dy = hx, hy
+            dr_speed = g.speed_mps
+        else:
+            # the glider aims off by its estimate so that it makes good the direction to the waypoint
+            vx, vy = g.speed_mps * hx + self.aim_current[0], g.speed_mps * hy + self.aim_current[1]
+            dr_speed = math.hypot(vx, vy)
+            dx, dy = (vx / dr_speed, vy / dr_speed) if dr_speed > 1e-3 else (hx, hy)
+            flown = flow_cancelling_heading((0.0, 0.0), (dx, dy), self.aim_current, g.speed_mps)[0]
+            if abs(_angle_diff(flown, psi)) > math.radians(1.0):
+                note = (f"the glider's own current correction will not fly {math.degrees(psi):.0f} deg "
+                        f"(it will fly {math.degrees(flown):.0f})")
+        reach_m = dr_speed * g.surfacing_interval_s + g.waypoint_radius_m
+        wanted_m = WAYPOINT_FACTOR * dr_speed * g.surfacing_interval_s + WAYPOINT_MARGIN_M
+        budget_m = LEG_BUDGET_M - math.hypot(x - previous_waypoint[0], y - previous_waypoint[1])
+        distance = min(wanted_m, budget_m)
+        if distance < reach_m + 100.0:
+            where = "the fix" if k == 0 else f"waypoint {k}"
+            note = "; ".join(filter(None, (note, (
+                f"waypoint {k + 1} is only {max(distance, 0) / 1000:.1f} km out to stay within "
+                f"{MAX_LEG_M / 1000:g} km of {where}: the glider may achieve it before surfacing"))))
+            distance = max(distance, 1.0)
+        return (x + distance * dx, y + distance * dy), note
+
+    # --- the naive leg -----------------------------------------------------------------------
+
+    def _naive_waypoints(self):
+        n = len(self.targets_xy)
+        return [self.targets_xy[(self.index + i) % n] for i in range(n)] if self.mission.kind == "line_control" \
+            else [self.targets_xy[self.index]]
+
+    def _naive_leg(self, x, y, t, waypoints_xy, index):
+        steering, path = self._dive(x, y, t, waypoints_xy, index)
+        feasible, note = True, ""
+        if self.probe.flow is not None:  # only to tell the pilot what the flow did to the naive glider
+            target = self.targets_xy[self.index]
+            if math.hypot(target[0] - x, target[1] - y) > 1.0:
+                _, feasible, note = flow_cancelling_heading((x, y), target, path.mean_flow(), self.glider.speed_mps)
+        return dict(waypoint=waypoints_xy[index], steering=steering, path=path, feasible=feasible, law_note=note,
+                    note=note)
+
+    # --- bookkeeping -------------------------------------------------------------------------
+
+    def _advance_targets(self, xs, ys) -> int:
+        """Line control: the active target after passing points (xs, ys), switching at each within the radius."""
+        index = self.index
+        if self.mission.kind != "line_control":
+            return index
+        start = 0
+        while start < len(xs):
+            tx, ty = self.targets_xy[index]
+            inside = np.flatnonzero(np.hypot(xs[start:] - tx, ys[start:] - ty) <= self.mission.radius_m)
+            if inside.size == 0:
+                break
+            index = self.mission.next_index(index)
+            start += int(inside[0]) + 1
+        return index
+
+    def _flow_warnings(self, k, drift: Path, dive: Path) -> None:
+        worst = max(drift.worst_status, dive.worst_status)
+        if worst == FlowStatus.OK:
+            return
+        steps = len(drift.t) - 1 + len(dive.t) - 1
+        fraction = (drift.not_ok_fraction * (len(drift.t) - 1) + dive.not_ok_fraction * (len(dive.t) - 1)) / steps
+        what = "outside the flow field" if worst == FlowStatus.OUTSIDE else "without flow data"
+        self.warnings.append(f"leg {k + 1}: {fraction:.0%} of the predicted track is {what}; "
+                             "the flow there was taken as zero")
+
+    def _distance_warnings(self, waypoints) -> None:
+        points = [self.fix, *waypoints]
+        for i, (a, b) in enumerate(zip(points, points[1:])):
+            d = float(distance_m(a[0], a[1], b[0], b[1]))
+            if d >= MAX_LEG_M:
+                what = "the fix to waypoint 1" if i == 0 else f"waypoint {i} to waypoint {i + 1}"
+                self.warnings.append(f"{what} is {d / 1000:.1f} km: more than the {MAX_LEG_M / 1000:g} km leg limit")
+
+    def _latlon(self, x, y) -> tuple[float, float]:
+        lat, lon = self.frame.to_latlon(x, y)
+        return float(lat), float(lon)

@@ -1,0 +1,309 @@
+"""The GENIoS and naive planners: where the waypoints take the glider, with numbers."""
+import math
+import textwrap
+from datetime import datetime, timezone
+
+import numpy as np
+import pytest
+import yaml
+
+import engine.flow.spec as flow_spec
+from engine.flow import Bounded, Uniform, flow_from_spec
+from engine.geo import LocalFrame, distance_m
+from engine.gplan import MAX_LEG_M, GliderModel, Mission, plan_genios, plan_naive
+
+FIX = (31.4, -80.9)
+T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
+FRAME = LocalFrame(*FIX)  # the planner works in a frame about the fix too
+GLIDER = GliderModel()    # 0.3 m/s, 4 h dives, 12 min at the surface
+TAU = GLIDER.surfacing_interval_s
+STILL = Uniform(0.0, 0.0)
+
+
+def at_xy(x, y):
+    lat, lon = FRAME.to_latlon(x, y)
+    return float(lat), float(lon)
+
+
+def xy(latlon):
+    x, y = FRAME.to_xy(*latlon)
+    return float(x), float(y)
+
+
+def mooring(x, y, radius_m=500.0):
+    return Mission("virtual_mooring", (at_xy(x, y),), radius_m)
+
+
+def cross_track_m(start, end, target):
+    """Signed distance of `end` to the left of the line start -> target (metres, frame coordinates)."""
+    (sx, sy), (ex, ey), (tx, ty) = xy(start), xy(end), xy(target)
+    dx, dy = tx - sx, ty - sy
+    return (dx * (ey - sy) - dy * (ex - sx)) / math.hypot(dx, dy)
+
+
+def grays_reef_flow():
+    block = flow_spec.__doc__.split("    flow:\n", 1)[1]
+    return flow_from_spec(yaml.safe_load(textwrap.dedent("    flow:\n" + block))["flow"])
+
+
+# --- Zermelo in uniform flow ---------------------------------------------------------------
+
+def test_in_uniform_cross_flow_genios_flies_zermelos_heading_and_makes_good_his_speed():
+    target = (0.0, 60_000.0)
+    plan = plan_genios(FIX, T0, mooring(*target), 0, GLIDER, Uniform(0.1, 0.0))
+    leg = plan.legs[0]
+    sx, sy = xy(leg.start)
+    assert (sx, sy) == pytest.approx((0.1 * 720.0, 0.0), abs=1e-6)  # drifted at the surface first
+    los = math.atan2(target[0] - sx, target[1] - sy)
+    ex, ey = math.sin(los), math.cos(los)
+    f_cross, f_along = -0.1 * ey, 0.1 * ex
+    assert leg.heading_deg == pytest.approx(math.degrees(los + math.asin(f_cross / 0.3)) % 360.0, abs=0.01)
+    assert leg.heading_deg == pytest.approx(340.5, abs=0.1)
+    made_good = math.sqrt(0.3 ** 2 - f_cross ** 2) + f_along
+    end = xy(leg.end)
+    expected = (sx + made_good * TAU * ex, sy + made_good * TAU * ey)
+    assert math.hypot(end[0] - expected[0], end[1] - expected[1]) < 0.01 * made_good * TAU
+    assert plan.predicted_surfacing[2] == T0 + 720.0 + TAU
+    assert plan.predicted_surfacing[:2] == pytest.approx(leg.end)
+    assert leg.feasible and leg.note == "" and plan.warnings == ()
+
+
+def test_in_cross_flow_genios_stays_on_the_line_while_naive_drifts_off_by_current_times_time():
+    target = at_xy(0.0, 60_000.0)
+    flow = Uniform(0.1, 0.0)
+    genios = plan_genios(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow)
+    naive = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow=flow)
+    assert len(genios.legs) == len(naive.legs) == 6  # 24 h of 4 h dives and 12 min surfacings
+    for leg in genios.legs:
+        assert abs(cross_track_m(leg.start, leg.end, target)) < 10.0
+    for leg in naive.legs:
+        # it steers by dead reckoning at the target and never sees the current until it surfaces:
+        # off the line by the current's cross-line part x dive time (the line turns as it drifts)
+        (sx, sy), (tx, ty) = xy(leg.start), xy(target)
+        f_left = 0.1 * -(ty - sy) / math.hypot(tx - sx, ty - sy)
+        assert cross_track_m(leg.start, leg.end, target) == pytest.approx(f_left * TAU, rel=0.01)
+    assert cross_track_m(naive.legs[0].start, naive.legs[0].end, target) == pytest.approx(-0.1 * TAU, rel=0.01)
+    assert naive.waypoints == (target,)
+    # what the naive pilot expects (still water) is off by the same 1.4 km
+    expected = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER)
+    offset = distance_m(*expected.predicted_surfacing[:2], *naive.predicted_surfacing[:2])
+    assert offset == pytest.approx(0.1 * (TAU + 720.0), rel=0.01)
+
+
+def test_genios_legs_end_on_their_lines_in_a_tide_with_a_residual():
+    flow = grays_reef_flow()
+    target = at_xy(40_000.0, -20_000.0)
+    plan = plan_genios(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow)
+    headings = [leg.heading_deg for leg in plan.legs]
+    assert max(headings) - min(headings) > 5.0  # the tide turns and the heading with it
+    for leg in plan.legs:
+        assert abs(cross_track_m(leg.start, leg.end, target)) < 20.0
+        assert leg.feasible
+    # and every leg gets the glider closer
+    remaining = [distance_m(*leg.end, *target) for leg in plan.legs]
+    assert all(b < a for a, b in zip(remaining, remaining[1:]))
+
+
+# --- what the glider really does with the waypoints -----------------------------------------
+
+def fly_independently(waypoint, start_latlon, t_start, flow, glider, dt=20.0):
+    """A separate, simple glider: surface drift, then one dive steering at `waypoint` by dead reckoning."""
+    def vel(x, y, t):
+        s = flow.velocity(*FRAME.to_latlon(x, y), t)
+        return float(s.u), float(s.v)
+
+    def rk4(x, y, t, wx, wy, h):
+        k1 = vel(x, y, t)
+        k2 = vel(x + h / 2 * (wx + k1[0]), y + h / 2 * (wy + k1[1]), t + h / 2)
+        k3 = vel(x + h / 2 * (wx + k2[0]), y + h / 2 * (wy + k2[1]), t + h / 2)
+        k4 = vel(x + h * (wx + k3[0]), y + h * (wy + k3[1]), t + h)
+        return (x + h * (wx + (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]) / 6),
+                y + h * (wy + (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]) / 6))
+
+    x, y = xy(start_latlon)
+    t = t_start
+    for _ in range(int(glider.surface_time_s / dt)):
+        x, y = rk4(x, y, t, 0.0, 0.0, dt)
+        t += dt
+    wpx, wpy = xy(waypoint)
+    drx, dry = x, y
+    for _ in range(int(glider.surfacing_interval_s / dt)):
+        psi = math.atan2(wpx - drx, wpy - dry)
+        wx, wy = glider.speed_mps * math.sin(psi), glider.speed_mps * math.cos(psi)
+        x, y = rk4(x, y, t, wx, wy, dt)
+        drx, dry = drx + dt * wx, dry + dt * wy
+        t += dt
+    return at_xy(x, y), t
+
+
+@pytest.mark.parametrize("controller", ["genios", "naive"])
+def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(controller):
+    flow = grays_reef_flow()
+    mission = mooring(25_000.0, 10_000.0)
+    if controller == "genios":
+        plan = plan_genios(FIX, T0, mission, 0, GLIDER, flow)
+    else:
+        plan = plan_naive(FIX, T0, mission, 0, GLIDER, flow=flow)
+    (lat, lon), t = fly_independently(plan.waypoints[0], FIX, T0, flow, GLIDER)
+    assert t == pytest.approx(plan.predicted_surfacing[2])
+    assert distance_m(lat, lon, *plan.predicted_surfacing[:2]) < 1.0
+
+
+def test_genios_waypoints_are_not_reached_before_the_glider_surfaces():
+    plan = plan_genios(FIX, T0, mooring(3000.0, 2000.0), 0, GLIDER, grays_reef_flow())
+    for leg in plan.legs:
+        # dead reckoning covers speed x dive time; the waypoint is 1.5 x that + 1 km out
+        assert distance_m(*leg.start, *leg.waypoint) == pytest.approx(1.5 * 0.3 * TAU + 1000.0, rel=1e-3)
+
+
+# --- saturation, station keeping, line control --------------------------------------------
+
+def test_a_cross_flow_beating_the_glider_saturates_the_heading_and_says_so():
+    plan = plan_genios(FIX, T0, mooring(0.0, 60_000.0), 0, GLIDER, Uniform(0.42, 0.0))
+    leg = plan.legs[0]
+    assert not leg.feasible
+    assert leg.heading_deg == pytest.approx(270.0, abs=0.5)  # everything into the current
+    assert leg.note == "cross-flow 0.42 m/s beats the glider (0.30): heading saturated"
+    assert "leg 1: cross-flow 0.42 m/s beats the glider (0.30): heading saturated" in plan.warnings
+    # it loses 0.12 m/s sideways rather than 0.42
+    assert xy(leg.end)[0] - xy(leg.start)[0] == pytest.approx(0.12 * TAU, rel=0.01)
+
+
+def test_a_head_current_is_reported_as_no_progress():
+    plan = plan_genios(FIX, T0, mooring(0.0, 60_000.0), 0, GLIDER, Uniform(0.0, -0.35))
+    assert not plan.legs[0].feasible and "no heading makes progress" in plan.legs[0].note
+    assert any(w.startswith("leg 1: head current 0.35 m/s") for w in plan.warnings)
+
+
+def test_on_station_the_glider_heads_into_the_current_toward_the_target():
+    plan = plan_genios(FIX, T0, mooring(0.0, 0.0), 0, GLIDER, Uniform(0.1, 0.0))
+    leg = plan.legs[0]
+    assert leg.note.startswith("within 500 m of the target: station keeping")
+    assert leg.heading_deg == pytest.approx(270.0, abs=0.01)
+    assert leg.feasible
+
+
+def test_line_control_shuttles_between_targets_on_the_predicted_track():
+    a, b = at_xy(0.0, 0.0), at_xy(0.0, 3000.0)
+    mission = Mission("line_control", (a, b), radius_m=500.0)
+    plan = plan_genios(FIX, T0, mission, 0, GLIDER, STILL)
+    # at A already: off to B; each 4.3 km dive passes the other end of the 3 km line
+    assert [leg.target_index for leg in plan.legs] == [1, 0, 1, 0, 1, 0]
+    assert [round(leg.heading_deg) % 360 for leg in plan.legs] == [0, 180, 0, 180, 0, 180]
+    assert plan.target_index == 0  # the target at the next surfacing, after passing B
+    assert plan_naive(FIX, T0, mission, 1, GLIDER).waypoints == (b, a)
+    assert plan_naive(FIX, T0, mission, 0, GLIDER).waypoints == (b, a)  # at A already: B first
+
+
+def test_line_control_with_three_targets_goes_round_the_loop():
+    pts = (at_xy(0.0, 0.0), at_xy(0.0, 2000.0), at_xy(2000.0, 2000.0))
+    plan = plan_genios(FIX, T0, Mission("line_control", pts, radius_m=300.0), 0,
+                       GliderModel(surfacing_interval_s=3600.0, surface_time_s=0.0), STILL, horizon_s=8 * 3600.0)
+    visited = [leg.target_index for leg in plan.legs]
+    assert [t for i, t in enumerate(visited) if i == 0 or t != visited[i - 1]][:4] == [1, 2, 0, 1]
+
+
+def test_virtual_mooring_never_switches_targets():
+    plan = plan_genios(FIX, T0, mooring(0.0, 1000.0), 0, GLIDER, STILL)
+    assert {leg.target_index for leg in plan.legs} == {0} and plan.target_index == 0
+    two = Mission("virtual_mooring", (at_xy(0.0, 1000.0), at_xy(0.0, -20_000.0)))
+    plan = plan_genios(FIX, T0, two, 1, GLIDER, STILL)
+    assert {leg.target_index for leg in plan.legs} == {1} and plan.target_index == 1
+    assert round(plan.legs[0].heading_deg) == 180  # toward the second target, as asked
+
+
+# --- limits --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("flow", [STILL, Uniform(0.1, 0.2), Uniform(2.0, 0.0), "grays_reef"])
+def test_waypoints_stay_within_the_30_km_leg_limit(flow):
+    flow = grays_reef_flow() if flow == "grays_reef" else flow
+    plan = plan_genios(FIX, T0, mooring(60_000.0, 0.0), 0, GLIDER, flow, horizon_s=48 * 3600)
+    assert 1 <= len(plan.waypoints) <= 8
+    points = [FIX, *plan.waypoints]
+    for p, q in zip(points, points[1:]):
+        assert distance_m(*p, *q) < MAX_LEG_M
+
+
+def test_a_long_horizon_is_cut_at_eight_waypoints_with_a_warning():
+    plan = plan_genios(FIX, T0, mooring(60_000.0, 0.0), 0, GLIDER, STILL, horizon_s=48 * 3600)
+    assert len(plan.legs) == len(plan.waypoints) == 8
+    assert "the horizon needs 12 legs; planned the first 8 (the goto file holds at most 8 waypoints)" in plan.warnings
+
+
+def test_a_current_that_outruns_the_leg_limit_pulls_the_waypoints_in_then_stops_the_list():
+    # 2 m/s carries the glider 33 km a dive: waypoint 2 must come in close, and no waypoint 3 can
+    # be within 30 km of waypoint 2 once the glider is past it
+    plan = plan_genios(FIX, T0, mooring(300_000.0, 0.0), 0, GLIDER, Uniform(2.0, 0.0))
+    assert "may achieve it before surfacing" in plan.legs[1].note
+    assert len(plan.legs) == len(plan.waypoints) == 2
+    assert any(w.startswith("planned 2 of 6 legs") for w in plan.warnings)
+    points = [FIX, *plan.waypoints]
+    assert all(distance_m(*p, *q) < MAX_LEG_M for p, q in zip(points, points[1:]))
+
+
+def test_naive_targets_beyond_the_leg_limit_are_flagged():
+    plan = plan_naive(FIX, T0, mooring(45_000.0, 0.0), 0, GLIDER)
+    assert "the fix to waypoint 1 is 45.0 km: more than the 30 km leg limit" in plan.warnings
+
+
+# --- the glider's own current correction ---------------------------------------------------
+
+def test_genios_allows_for_the_gliders_own_current_correction():
+    target = (0.0, 60_000.0)
+    flow = Uniform(0.1, 0.0)
+    plain = plan_genios(FIX, T0, mooring(*target), 0, GLIDER, flow)
+    corrected_glider = GliderModel(current_correction=True)
+    corrected = plan_genios(FIX, T0, mooring(*target), 0, corrected_glider, flow, glider_current=(0.1, 0.0))
+    # the same heading is flown, so the same surfacing, but the waypoint sits on the line itself
+    assert corrected.legs[0].heading_deg == pytest.approx(plain.legs[0].heading_deg, abs=0.01)
+    assert distance_m(*corrected.predicted_surfacing[:2], *plain.predicted_surfacing[:2]) < 1.0
+    assert abs(cross_track_m(corrected.legs[0].start, corrected.waypoints[0], at_xy(*target))) < 1.0
+    assert abs(cross_track_m(plain.legs[0].start, plain.waypoints[0], at_xy(*target))) > 1000.0
+    naive = plan_naive(FIX, T0, mooring(*target), 0, corrected_glider, flow=flow, glider_current=(0.1, 0.0))
+    assert abs(cross_track_m(naive.legs[0].start, naive.legs[0].end, at_xy(*target))) < 1.0
+
+
+def test_current_correction_without_an_estimate_is_assumed_zero_and_said():
+    plan = plan_genios(FIX, T0, mooring(0.0, 60_000.0), 0, GliderModel(current_correction=True), STILL)
+    assert any("current estimate is unknown" in w for w in plan.warnings)
+    plan = plan_genios(FIX, T0, mooring(0.0, 60_000.0), 0, GliderModel(current_correction=True), STILL,
+                       glider_current=(float("nan"), 0.1))
+    assert any("is not usable" in w for w in plan.warnings)
+
+
+# --- where the flow has no answer ----------------------------------------------------------
+
+def test_outside_the_flow_field_the_flow_counts_as_zero_with_a_warning():
+    far_away = Bounded(Uniform(0.3, 0.0), lat_min=20.0, lat_max=21.0, lon_min=-70.0, lon_max=-69.0)
+    plan = plan_genios(FIX, T0, mooring(10_000.0, 10_000.0), 0, GLIDER, far_away)
+    still = plan_genios(FIX, T0, mooring(10_000.0, 10_000.0), 0, GLIDER, STILL)
+    assert plan.predicted_surfacing == pytest.approx(still.predicted_surfacing)
+    assert "leg 1: 100% of the predicted track is outside the flow field; the flow there was taken as zero" \
+        in plan.warnings
+
+
+# --- refusals ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("make", [
+    lambda: Mission("orbit", (FIX,)),
+    lambda: Mission("line_control", (FIX,)),
+    lambda: Mission("virtual_mooring", ()),
+    lambda: Mission("virtual_mooring", (FIX,), radius_m=0.0),
+    lambda: GliderModel(speed_mps=0.0),
+    lambda: GliderModel(surface_time_s=-1.0),
+    lambda: plan_genios(FIX, T0, mooring(0.0, 1000.0), 1, GLIDER, STILL),
+    lambda: plan_genios(FIX, T0, mooring(0.0, 1000.0), 0, GLIDER, STILL, dt_s=120.0),
+    lambda: plan_naive(FIX, T0, mooring(0.0, 1000.0), 0, GLIDER, horizon_s=0.0),
+])
+def test_impossible_inputs_are_refused(make):
+    with pytest.raises(ValueError):
+        make()
+
+
+def test_the_vectorised_and_the_stepwise_rk4_give_the_same_plan():
+    flow = grays_reef_flow()
+    mission = mooring(30_000.0, -15_000.0)
+    fast = plan_genios(FIX, T0, mission, 0, GLIDER, flow)
+    slow = plan_genios(FIX, T0, mission, 0, GLIDER, flow, integrator="stepwise")
+    for a, b in zip(fast.legs, slow.legs):
+        assert distance_m(*a.end, *b.end) < 0.5 and distance_m(*a.waypoint, *b.waypoint) < 0.5
