@@ -47,7 +47,7 @@ def deg_to_ddmm(deg: float) -> float:
 
 
 def format_ddmm(deg: float, decimals: int = 4) -> str:
-    """Signed decimal degrees -> the DDMM text Slocum writes, e.g. -80.1333 -> '-807.9980'.
+    """Signed decimal degrees -> the DDMM text Slocum writes, e.g. -80.1333 -> '-8007.9980'.
 
     Rounds first, then carries, in integer arithmetic: 44.9999999 prints as
     '4500.0000', never '4460.0000'.
