@@ -36,6 +36,7 @@ ends the list"; a real mission would do whatever its .mi says next.
 """
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 import random
@@ -124,6 +125,7 @@ class SimulatedGlider:
         self._t = float(start_time_s)               # time of the state below
         self._x, self._y = 0.0, 0.0                 # true position, frame metres
         self._segment: _Segment | None = None
+        self._flown: list[_Segment] = []            # every stretch so far, trimmed where replaced
         self._queue: list[tuple[float, int, str, object]] = []
         self._seq = 0
         self.goto = GotoList(cfg.goto, self.flow, 0.0, 0.0, self._t)
@@ -182,11 +184,31 @@ class SimulatedGlider:
         return out
 
     def true_position(self, t_s: float | None = None) -> tuple[float, float]:
-        """True (lat, lon) at `t_s` (default: now), within the stretch being flown."""
+        """True (lat, lon) at `t_s` (default: now).
+
+        Any time from the start to the end of the stretch being flown (the dive or
+        the surface drift in progress, which is computed when it begins); later
+        times give the stretch's last position, earlier ones the start.
+        """
         t = self.now_s if t_s is None else t_s
-        if self._segment is not None and self._segment.times[0] <= t <= self._segment.times[-1]:
-            return self.flow.to_latlon(*self._segment.at(t))
-        return self.flow.to_latlon(self._x, self._y)
+        if not self._flown:
+            return self.flow.to_latlon(self._x, self._y)
+        starts = [seg.times[0] for seg in self._flown]
+        seg = self._flown[max(0, bisect.bisect_right(starts, t) - 1)]
+        return self.flow.to_latlon(*seg.at(t))
+
+    def true_track(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(times, lats, lons) of the true path up to now, at the integrator's steps (<= 60 s)."""
+        if not self._flown:
+            lat, lon = self.flow.to_latlon(self._x, self._y)
+            return np.array([self._t]), np.array([lat]), np.array([lon])
+        t = np.concatenate([seg.times for seg in self._flown])
+        x = np.concatenate([seg.xs for seg in self._flown])
+        y = np.concatenate([seg.ys for seg in self._flown])
+        keep = t <= self.now_s
+        keep[0] = True
+        lat, lon = self.flow.to_latlon(x[keep], y[keep])
+        return t[keep], lat, lon
 
     # ------------------------------------------------------------------ internals
 
@@ -211,7 +233,18 @@ class SimulatedGlider:
         times = step_times(t0, t1, marks, MAX_STEP_S)
         n = len(times) - 1
         xs, ys = integrate_path(self.flow, self._x, self._y, times, np.zeros(n), np.zeros(n))
-        self._segment = _Segment(np.asarray(times), xs, ys)
+        self._set_segment(_Segment(np.asarray(times), xs, ys))
+
+    def _set_segment(self, seg: _Segment) -> None:
+        if self._flown:
+            last = self._flown[-1]
+            keep = last.times < seg.times[0]
+            if not keep.all():
+                self._flown[-1] = _Segment(last.times[keep], last.xs[keep], last.ys[keep])
+                if not keep.any():
+                    self._flown.pop()
+        self._flown.append(seg)
+        self._segment = seg
 
     def _write(self, data: bytes) -> None:
         self.tree.append_log(self._call["log_file"], data)
@@ -427,7 +460,7 @@ class SimulatedGlider:
             t = t + dt if t + dt < t_end else t_end
             times.append(t)
         xs, ys = integrate_path(self.flow, self._x, self._y, times, vxs, vys)
-        self._segment = _Segment(np.asarray(times), xs, ys)
+        self._set_segment(_Segment(np.asarray(times), xs, ys))
         self._pending_dive = (goto, (twx, twy), dive.inflections(t_end - t0, climb_from))
         for tm, achieved, snapshot in marks:
             self._schedule(tm, "achieved", (achieved, snapshot))

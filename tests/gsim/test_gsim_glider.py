@@ -5,6 +5,7 @@ import math
 from datetime import datetime, timezone
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from conftest import START, fly, glider_spec, log_paths, sim_config
@@ -272,3 +273,16 @@ def test_driver_can_jump_from_event_to_event_over_a_loitering_dive(tmp_path):
     achieved = [e for e in glider.events if e.kind == "waypoint_achieved"]
     assert len(achieved) > 50 and achieved == sorted(achieved, key=lambda e: e.time_s)
     assert max(distance_m(r.true_lat, r.true_lon, 31.40, -80.87) for r in glider.surfacings) < 300
+
+
+def test_true_track_passes_through_every_surfacing_and_never_jumps(tmp_path, grays_reef_flow):
+    spec = glider_spec(flow=grays_reef_flow, goto={"waypoints": [[31.40, -80.87]], "num_legs_to_run": -2})
+    glider = fly(sim_config(spec), tmp_path, 14).gliders[0]      # completes at once: it drifts, parked
+    times, lats, lons = glider.true_track()
+    assert np.all(np.diff(times) > 0) and np.max(np.diff(times)) <= 60.0 + 1e-6
+    steps = distance_m(lats[:-1], lons[:-1], lats[1:], lons[1:])
+    assert np.max(steps) < 60.0 * 0.6                               # flow < 0.6 m/s, no teleports
+    for r in glider.surfacings:
+        lat, lon = glider.true_position(r.time_s)
+        assert distance_m(lat, lon, r.true_lat, r.true_lon) < 1e-6
+    assert [e.kind for e in glider.events].count("hung_up") == len(glider.surfacings) == 4
