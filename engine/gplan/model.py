@@ -26,7 +26,8 @@ class GliderModel:
 
 @dataclass(frozen=True)
 class Mission:
-    """Virtual mooring: hold station at targets[0]. Line control: visit the targets in turn, looping.
+    """Virtual mooring: hold station at one target (the planner's target_index, usually 0).
+    Line control: visit the targets in turn, looping.
 
     Line control goes to the next target once within `radius_m` of the active one,
     after the last back to the first: two targets shuttle A->B->A; for a
