@@ -49,7 +49,6 @@ setting (`config/x.yaml: simulation.gliders[0].dive.vertical_speed_mps: must be 
 """
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from datetime import datetime, timezone

@@ -145,7 +145,7 @@ class SimulatedGlider:
         self._dive_s = self._t
         self._call: dict | None = None              # the connection in progress
         self._because = "mission start [behavior surface_1 start_when = 0.0]"
-        self._parked = False
+        self.parked = False
         self._fixed_since_dive = False              # a fix after the last dive was already used
         self._pending_dive = None
 
@@ -389,7 +389,7 @@ class SimulatedGlider:
             # nothing to fly: hang up, drift, call again one interval after this surfacing
             self._write(dw.hangup_text(mt, self._interval_s / 60.0))
             self._call = None
-            self._parked = True
+            self.parked = True
             self._because = "waypoint list completed, holding at the surface [behavior surface_3 start_when = 7.0]"
             t_next = max(self._surfaced_s + self._interval_s, t + 1.0)
             self._drift_segment(t, t_next, ())
@@ -397,7 +397,7 @@ class SimulatedGlider:
             return [self._event(t, "hung_up", name)]
         self._write(dw.resume_text(mt))
         self._call = None
-        self._parked = False
+        self.parked = False
         self._schedule(t + self.cfg.surfacing.resume_before_dive_s / 2.0, "final_fix", None)
         self._schedule(self._dive_s, "dive", None)
         return [self._event(t, "resumed", name)]

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import glider_spec, sim_config
+from gsim_helpers import glider_spec, sim_config
 from engine.errors import ConfigError
 from engine.gsim.config import load_sim_config, parse_simulation
 

@@ -3,12 +3,11 @@ from __future__ import annotations
 
 import math
 from datetime import datetime, timezone
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import START, fly, glider_spec, log_paths, sim_config
+from gsim_helpers import fly, glider_spec, log_paths, sim_config
 from engine.geo import LocalFrame, distance_m
 from engine.gsim.glider import SimulatedGlider, Simulation
 from engine.slocum.dialog import parse_log_files
