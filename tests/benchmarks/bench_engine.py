@@ -12,7 +12,9 @@
 
 2. Waypoint generation alone: `plan_genios` for a 24 h horizon with 4 h
    surfacings in the Gray's Reef tide + residual flow of
-   config/sim-grays-reef-mooring.yaml (fix 31.40 N -80.87, target 31.3 -80.1333).
+   config/sim-grays-reef-mooring.yaml (fix 31.40 N -80.87, target 31.3 -80.1333,
+   usf-sam's model with current correction: the case `make run` flies;
+   bench_waypoints.py times another fix in the flow spec's example field).
    Baseline, same run: the same plan with the path integrated the textbook way,
    one scalar RK4 step and four flow calls at a time (`integrator="stepwise"`,
    the same answer). Target < 0.5 s.
@@ -245,16 +247,16 @@ def grays_reef_case():
 
 
 def time_plan(runs: int, integrator: str) -> tuple[float, object]:
+    from bench_waypoints import median_time_s   # the waypoint benchmark's own timer, shared
     from engine.gplan import plan_genios
 
     g, t, current, horizon_s = grays_reef_case()
-    times, plan = [], None
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        plan = plan_genios(GRAYS_REEF_FIX, t, g.mission, 0, g.glider, g.flow, horizon_s=horizon_s,
+
+    def plan():
+        return plan_genios(GRAYS_REEF_FIX, t, g.mission, 0, g.glider, g.flow, horizon_s=horizon_s,
                            glider_current=current, integrator=integrator)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), plan
+
+    return median_time_s(plan, runs), plan()
 
 
 def measure_waypoints() -> tuple[dict, str]:
