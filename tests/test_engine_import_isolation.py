@@ -47,7 +47,8 @@ def note_failure(name):
 import engine
 names = ["engine"]
 for info in pkgutil.walk_packages(engine.__path__, "engine.", onerror=note_failure):
-    names.append(info.name)
+    if info.name.rpartition(".")[2] != "__main__":   # importing one would run the program
+        names.append(info.name)
 for name in names:
     try:
         importlib.import_module(name)
