@@ -3,13 +3,14 @@
 The model, in a LocalFrame about the fix (x east, y north, metres):
 
 - Underwater the glider does not know where it is; it steers its goto_list by
-  dead reckoning (DR). Its DR position starts at the dive position and moves
-  with its through-water velocity s·(sin ψ, cos ψ), plus its own depth-averaged
-  current estimate when current correction is on. Each step it points at the
-  active waypoint from its DR position (with current correction, aiming off by
-  its estimate as in `flow_cancelling_heading`), and achieves the waypoint when
-  its DR position comes within `waypoint_radius_m`, then steers for the next.
-  So the headings it flies depend only on its waypoints, never on the true flow.
+  dead reckoning (DR), as the firmware (and gsim) do: its DR position starts at
+  the dive position and moves with its through-water velocity s·(sin ψ, cos ψ)
+  plus its last depth-averaged current estimate (m_water_vx/vy). Each step it
+  points at the active waypoint from its DR position (with current correction
+  on, aiming off by that estimate as in `flow_cancelling_heading`), and achieves
+  the waypoint when its DR position comes within `waypoint_radius_m`, then
+  steers for the next. So the headings it flies depend on its waypoints and its
+  estimate, never on the true flow.
 - Its true position then moves with ground velocity s·(sin ψ, cos ψ) + f(x, t),
   ψ held over each step, integrated with classic RK4 (step <= 60 s). At the
   surface ψ plays no part: it drifts with f.
@@ -32,7 +33,7 @@ import numpy as np
 
 from engine.flow.base import FlowField, FlowStatus
 from engine.geo import LocalFrame
-from engine.gplan.heading import flow_cancelling_heading
+from engine.gplan.heading import flow_cancelling_heading, wrap_heading
 
 
 class FlowProbe:
@@ -152,21 +153,23 @@ def rk4_path_stepwise(probe: FlowProbe, x0: float, y0: float, t0: float, h: floa
 class Steering:
     """What the glider's goto_list does over one dive: a heading per step and the waypoint index."""
 
-    headings_rad: np.ndarray       # per step, clockwise from north
+    headings_rad: np.ndarray       # per step, clockwise from north in [0, 2π)
     indices: np.ndarray            # active waypoint index per step
     final_index: int
     achieved: tuple[int, ...]      # waypoint indices achieved (DR within the radius), in order
 
 
 def steer(start_xy, waypoints_xy, index: int, n: int, h: float, speed_mps: float, radius_m: float,
-          current: tuple[float, float] | None) -> Steering:
+          estimate: tuple[float, float] | None, correction: bool = False) -> Steering:
     """The glider's own steering by dead reckoning from `start_xy` (see the module docstring).
 
-    `current` is the estimate it aims off by (current correction on) or None (off).
-    Waypoints are achieved in the order of the list and wrap around (num_legs_to_run -1).
+    `estimate` is its depth-averaged current estimate (None: none yet), part of its
+    dead reckoning, and what it aims off by when `correction` is on. Waypoints are
+    achieved in the order of the list and wrap around (num_legs_to_run -1).
     """
     x, y = float(start_xy[0]), float(start_xy[1])
-    cx, cy = current if current is not None else (0.0, 0.0)
+    cx, cy = estimate if estimate is not None else (0.0, 0.0)
+    aim = correction and estimate is not None
     headings = np.empty(n)
     indices = np.empty(n, dtype=int)
     achieved = []
@@ -177,8 +180,8 @@ def steer(start_xy, waypoints_xy, index: int, n: int, h: float, speed_mps: float
             achieved.append(index)
             index = (index + 1) % count
             wx, wy = waypoints_xy[index]
-        if current is None:
-            psi = math.atan2(wx - x, wy - y)
+        if not aim:
+            psi = wrap_heading(math.atan2(wx - x, wy - y))
         else:
             psi = flow_cancelling_heading((x, y), (wx, wy), (cx, cy), speed_mps)[0]
         headings[i] = psi

@@ -4,21 +4,25 @@ Both planners predict the same schedule from a fix: the glider drifts at the
 surface for `surface_time_s`, dives for `surfacing_interval_s`, surfaces and
 drifts again, and so on while the next dive would start inside the horizon
 (24 h / 4 h 12 min gives 6 legs; never more than 8, the goto file's limit).
-Every leg is predicted as the glider will fly it (see `engine.gplan.predict`).
+Every leg is predicted as the glider will fly it (see `engine.gplan.predict`):
+for the next dive with the current estimate it reported (`glider_current`, or
+none), for later dives with what it will have measured, the flow averaged along
+the predicted dive before.
 
 `plan_genios` gives each leg one waypoint that makes the glider fly the flow-
 cancelling heading toward the active target (NAVIGATION.md section 2), the
 heading found with the flow averaged along the leg's own predicted path
-(iterated until the heading stops changing: in uniform flow that is Zermelo's
-heading, in a tide it is the constant heading that ends the leg on the line to
-the target). The waypoint lies along that heading from the predicted dive
-position (with current correction on: along the direction the glider will make
-good by its own estimate), 1.5 x the leg's dead-reckoned distance + 1 km away,
-so the glider never achieves it before surfacing; the distance is cut when
+(iterated until the heading the glider is predicted to fly is the one the flow
+it meets calls for: in uniform flow that is Zermelo's heading, in a tide the
+heading that ends the leg on the line to the target). The waypoint lies along that heading beyond the predicted dive's
+DR midpoint (with current correction on: on the line the glider will make good
+by its own estimate), 1.5 x the dive's dead-reckoned distance + 1 km from the
+dive position, so the glider never achieves it before surfacing; it is cut when
 needed so that consecutive waypoints, and the first from the fix, stay within
 29.5 km (the 30 km leg limit less a margin). If a current carries the glider so
-far that even that leaves less than 1 km, the list stops there (with a warning):
-a shorter file within the limit beats a longer one the safety check refuses.
+far (over 2 m/s or so) that such a waypoint would be achieved mid-dive, the list
+stops there with a warning: a shorter file within the limit beats a longer one
+the safety check refuses, and the engine re-plans at the next surfacing.
 
 Legs after the first assume GENIoS uploads the next plan at each surfacing (it
 does). A glider that gets no new file keeps steering for waypoint 1 until it
@@ -50,7 +54,6 @@ MAX_LEG_M = 30_000.0
 LEG_BUDGET_M = MAX_LEG_M - 500.0
 WAYPOINT_FACTOR = 1.5
 WAYPOINT_MARGIN_M = 1000.0
-MIN_WAYPOINT_M = 1000.0   # closer than this a waypoint no longer sets a heading worth flying
 HEADING_TOL_M = 10.0      # stop iterating once the heading moves the leg's end by less than this
 MAX_HEADING_ITERATIONS = 6
 MAX_DT_S = 60.0
@@ -112,20 +115,20 @@ class _Planner:
         self.integrate = INTEGRATORS[integrator]
         self.targets_xy = [tuple(map(float, self.frame.to_xy(lat, lon))) for lat, lon in mission.targets]
         self.warnings: list[str] = []
-        self.aim_current = self._aim_current(glider_current)
+        self.estimate = self._first_estimate(glider_current)
 
-    def _aim_current(self, glider_current):
-        if not self.glider.current_correction:
-            return None
+    def _first_estimate(self, glider_current):
+        """The glider's current estimate for its next dive (None: it has none, as before its first dive)."""
         if glider_current is None:
-            self.warnings.append("current correction is on but the glider's current estimate is unknown: "
-                                 "assuming it aims off by zero")
-            return (0.0, 0.0)
+            if self.glider.current_correction:
+                self.warnings.append("current correction is on but the glider's current estimate is unknown: "
+                                     "assuming it has none for the next dive")
+            return None
         u, v = (float(c) if c is not None else math.nan for c in glider_current)
         if not (math.isfinite(u) and math.isfinite(v) and math.hypot(u, v) < 5.0):
             self.warnings.append(f"glider current estimate ({u!r}, {v!r}) m/s is not usable: "
-                                 "assuming it aims off by zero")
-            return (0.0, 0.0)
+                                 "assuming it has none for the next dive")
+            return None
         return (u, v)
 
     # --- the schedule -----------------------------------------------------------------------
@@ -152,19 +155,16 @@ class _Planner:
         for k in range(count):
             drift = self._fly(x, y, t, g.surface_time_s, None)
             x, y = drift.end
-            if naive_list is None and k > 0:
-                gap_m = math.hypot(x - waypoints_xy[-1][0], y - waypoints_xy[-1][1])
-                if LEG_BUDGET_M - gap_m < MIN_WAYPOINT_M:
-                    self.warnings.append(
-                        f"planned {k} of {count} legs: by dive {k + 1} the current carries the glider "
-                        f"{gap_m / 1000:.1f} km from waypoint {k}, so no further waypoint keeps the "
-                        f"{MAX_LEG_M / 1000:g} km leg limit")
-                    break
             self.index = self._advance_targets(drift.x[1:], drift.y[1:])
             t += g.surface_time_s
             target_index = self.index
             if naive_list is None:
                 leg = self._genios_leg(k, x, y, t, waypoints_xy[-1] if waypoints_xy else (0.0, 0.0))
+                if leg is None:
+                    self.warnings.append(
+                        f"planned {k} of {count} legs: the current carries the glider so far that a waypoint "
+                        f"{k + 1} within {MAX_LEG_M / 1000:g} km of waypoint {k} would be reached mid-dive")
+                    break
             else:
                 leg = self._naive_leg(x, y, t, naive_list, naive_index)
                 naive_index = leg["steering"].final_index
@@ -184,6 +184,7 @@ class _Planner:
                 self.warnings.append(f"leg {k + 1}: {leg['law_note']}")
             x, y = end
             t += path.duration_s
+            self.estimate = path.mean_flow()  # what the glider will measure over this dive
             if k == 0:
                 surfacing, index_at_surfacing = (*self._latlon(x, y), t), self.index
         file_waypoints = tuple(self._latlon(*w) for w in naive_list) if naive_list else tuple(l.waypoint for l in legs)
@@ -210,7 +211,7 @@ class _Planner:
         g = self.glider
         n = step_count(g.surfacing_interval_s, self.dt_s)
         steering = steer((x, y), waypoints_xy, index, n, g.surfacing_interval_s / n, g.speed_mps,
-                         g.waypoint_radius_m, self.aim_current)
+                         g.waypoint_radius_m, self.estimate, g.current_correction)
         return steering, self._fly(x, y, t, g.surfacing_interval_s, steering.headings_rad)
 
     # --- the GENIoS leg ----------------------------------------------------------------------
@@ -221,15 +222,18 @@ class _Planner:
         # first guess of the leg's mean flow: the flow here over the leg's hours
         times = t + np.linspace(0.0, g.surfacing_interval_s, 9)
         u, v, _ = self.probe.sample(np.full(9, x), np.full(9, y), times)
-        mean_flow = (float(np.mean(u)), float(np.mean(v)))
+        command = flow_cancelling_heading((x, y), target, (float(np.mean(u)), float(np.mean(v))), g.speed_mps)[0]
         for _ in range(MAX_HEADING_ITERATIONS):
-            psi = flow_cancelling_heading((x, y), target, mean_flow, g.speed_mps)[0]
-            waypoint, note = self._heading_waypoint(k, x, y, psi, previous_waypoint)
+            waypoint, note = self._heading_waypoint(k, x, y, command, previous_waypoint)
+            if waypoint is None:
+                return None
             steering, path = self._dive(x, y, t, [waypoint], 0)
-            mean_flow = path.mean_flow()
-            psi_next, feasible, law_note = flow_cancelling_heading((x, y), target, mean_flow, g.speed_mps)
-            if abs(_angle_diff(psi_next, psi)) * g.speed_mps * g.surfacing_interval_s < HEADING_TOL_M:
+            # the heading the flow met along this very path calls for, against what was flown
+            wanted, feasible, law_note = flow_cancelling_heading((x, y), target, path.mean_flow(), g.speed_mps)
+            error = _angle_diff(wanted, math.atan2(path.water_x, path.water_y))
+            if abs(error) * g.speed_mps * g.surfacing_interval_s < HEADING_TOL_M:
                 break
+            command += error
         if note:
             self.warnings.append(f"leg {k + 1}: {note}")
         notes = [n for n in (law_note, note) if n]
@@ -239,33 +243,46 @@ class _Planner:
                     note="; ".join(notes))
 
     def _heading_waypoint(self, k, x, y, psi, previous_waypoint):
-        """The waypoint that makes the glider fly heading `psi` from (x, y), and a note if constrained."""
-        g = self.glider
+        """The waypoint that makes the glider fly heading `psi` from (x, y), and a note if constrained.
+
+        Its dead reckoning moves at v = s·(sin psi, cos psi) + its estimate. With current
+        correction it makes good the direction to the waypoint, so the waypoint goes on
+        that line; without, it points at the waypoint from its DR position, so the
+        waypoint goes along psi beyond the dive's DR midpoint (the heading then swings
+        symmetrically about psi, and the iteration in `_genios_leg` absorbs the rest).
+        None when no waypoint can be within the leg limit of the previous one.
+        """
+        g, tau = self.glider, self.glider.surfacing_interval_s
         hx, hy = math.sin(psi), math.cos(psi)
+        cx, cy = self.estimate if self.estimate is not None else (0.0, 0.0)
+        vx, vy = g.speed_mps * hx + cx, g.speed_mps * hy + cy
+        dr_speed = math.hypot(vx, vy)
         note = ""
-        if self.aim_current is None:
-            dx, dy = hx, hy
-            dr_speed = g.speed_mps
-        else:
-            # the glider aims off by its estimate so that it makes good the direction to the waypoint
-            vx, vy = g.speed_mps * hx + self.aim_current[0], g.speed_mps * hy + self.aim_current[1]
-            dr_speed = math.hypot(vx, vy)
-            dx, dy = (vx / dr_speed, vy / dr_speed) if dr_speed > 1e-3 else (hx, hy)
-            flown = flow_cancelling_heading((0.0, 0.0), (dx, dy), self.aim_current, g.speed_mps)[0]
+        dx, dy = hx, hy
+        if g.current_correction and self.estimate is not None:
+            if dr_speed > 1e-3:
+                dx, dy = vx / dr_speed, vy / dr_speed
+            flown = flow_cancelling_heading((0.0, 0.0), (dx, dy), self.estimate, g.speed_mps)[0]
             if abs(_angle_diff(flown, psi)) > math.radians(1.0):
                 note = (f"the glider's own current correction will not fly {math.degrees(psi):.0f} deg "
                         f"(it will fly {math.degrees(flown):.0f})")
-        reach_m = dr_speed * g.surfacing_interval_s + g.waypoint_radius_m
-        wanted_m = WAYPOINT_FACTOR * dr_speed * g.surfacing_interval_s + WAYPOINT_MARGIN_M
-        budget_m = LEG_BUDGET_M - math.hypot(x - previous_waypoint[0], y - previous_waypoint[1])
-        distance = min(wanted_m, budget_m)
-        if distance < reach_m + 100.0:
-            where = "the fix" if k == 0 else f"waypoint {k}"
-            note = "; ".join(filter(None, (note, (
-                f"waypoint {k + 1} is only {max(distance, 0) / 1000:.1f} km out to stay within "
-                f"{MAX_LEG_M / 1000:g} km of {where}: the glider may achieve it before surfacing"))))
-            distance = max(distance, 1.0)
-        return (x + distance * dx, y + distance * dy), note
+        mid_x, mid_y = x + 0.5 * vx * tau, y + 0.5 * vy * tau
+        beyond_m = (WAYPOINT_FACTOR - 0.5) * dr_speed * tau + WAYPOINT_MARGIN_M
+        # the farthest point mid + b·d within the budget of the previous waypoint: |a + b·d| = budget
+        ax, ay = mid_x - previous_waypoint[0], mid_y - previous_waypoint[1]
+        ad = ax * dx + ay * dy
+        disc = ad * ad - (ax * ax + ay * ay) + LEG_BUDGET_M ** 2
+        limit_m = -ad + math.sqrt(disc) if disc >= 0 else -math.inf
+        if limit_m < beyond_m:
+            reached = limit_m < 0.5 * dr_speed * tau + g.waypoint_radius_m + 100.0
+            if reached and k > 0:
+                return None, ""   # a waypoint the glider achieves mid-dive sets no heading
+            beyond_m = max(limit_m, 1.0 - 0.5 * dr_speed * tau)
+            if reached:
+                note = "; ".join(filter(None, (note, (
+                    f"waypoint 1 had to come in to stay within {MAX_LEG_M / 1000:g} km of the fix: "
+                    f"the glider may achieve it before surfacing"))))
+        return (mid_x + beyond_m * dx, mid_y + beyond_m * dy), note
 
     # --- the naive leg -----------------------------------------------------------------------
 

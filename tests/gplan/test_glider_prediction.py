@@ -101,8 +101,19 @@ def test_the_glider_achieves_waypoints_in_turn_by_dead_reckoning():
 
 
 def test_with_current_correction_the_glider_aims_off_by_its_estimate():
-    s = steer((0.0, 0.0), [(0.0, 20_000.0)], 0, 60, 60.0, 0.3, 100.0, (0.1, 0.0))
+    s = steer((0.0, 0.0), [(0.0, 20_000.0)], 0, 60, 60.0, 0.3, 100.0, (0.1, 0.0), correction=True)
     assert np.allclose(np.degrees(s.headings_rad), 360.0 - math.degrees(math.asin(1 / 3)))
+
+
+def test_without_correction_its_estimate_still_moves_its_dead_reckoning():
+    # it thinks it drifts east at 0.1 m/s, so it keeps turning back toward the waypoint
+    s = steer((0.0, 0.0), [(0.0, 20_000.0)], 0, 240, 60.0, 0.3, 100.0, (0.1, 0.0), correction=False)
+    headings = np.degrees(s.headings_rad)
+    assert headings[0] == 0.0
+    assert np.all(np.diff(np.unwrap(s.headings_rad)) < 0)  # turning west, step after step
+    dr_x = 0.1 * 60.0 * 239 + 0.3 * 60.0 * np.sum(np.sin(s.headings_rad[:-1]))
+    dr_y = 0.3 * 60.0 * np.sum(np.cos(s.headings_rad[:-1]))
+    assert headings[-1] == pytest.approx(math.degrees(math.atan2(-dr_x, 20_000.0 - dr_y)) % 360.0)
 
 
 def test_mean_heading_wraps_through_north():

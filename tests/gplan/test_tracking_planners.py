@@ -11,6 +11,7 @@ import engine.flow.spec as flow_spec
 from engine.flow import Bounded, Uniform, flow_from_spec
 from engine.geo import LocalFrame, distance_m
 from engine.gplan import MAX_LEG_M, GliderModel, Mission, plan_genios, plan_naive
+from engine.gsim.goto_list import heading_rad as gsim_heading_rad  # the simulator's steering, as a cross-check
 
 FIX = (31.4, -80.9)
 T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
@@ -76,13 +77,15 @@ def test_in_cross_flow_genios_stays_on_the_line_while_naive_drifts_off_by_curren
     assert len(genios.legs) == len(naive.legs) == 6  # 24 h of 4 h dives and 12 min surfacings
     for leg in genios.legs:
         assert abs(cross_track_m(leg.start, leg.end, target)) < 10.0
-    for leg in naive.legs:
-        # it steers by dead reckoning at the target and never sees the current until it surfaces:
-        # off the line by the current's cross-line part x dive time (the line turns as it drifts)
+    # the naive glider steers by dead reckoning at the target; on its first dive it knows
+    # nothing of the current and ends off the line by current x dive time
+    assert cross_track_m(naive.legs[0].start, naive.legs[0].end, target) == pytest.approx(-0.1 * TAU, rel=0.01)
+    for leg in naive.legs[1:]:
+        # later its own estimate turns it toward the target as it drifts (a pursuit curve),
+        # but without aiming off it still loses most of the current's cross-line part
         (sx, sy), (tx, ty) = xy(leg.start), xy(target)
         f_left = 0.1 * -(ty - sy) / math.hypot(tx - sx, ty - sy)
-        assert cross_track_m(leg.start, leg.end, target) == pytest.approx(f_left * TAU, rel=0.01)
-    assert cross_track_m(naive.legs[0].start, naive.legs[0].end, target) == pytest.approx(-0.1 * TAU, rel=0.01)
+        assert 0.9 * f_left * TAU > cross_track_m(leg.start, leg.end, target) > f_left * TAU
     assert naive.waypoints == (target,)
     # what the naive pilot expects (still water) is off by the same 1.4 km
     expected = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER)
@@ -106,8 +109,9 @@ def test_genios_legs_end_on_their_lines_in_a_tide_with_a_residual():
 
 # --- what the glider really does with the waypoints -----------------------------------------
 
-def fly_independently(waypoint, start_latlon, t_start, flow, glider, dt=20.0):
-    """A separate, simple glider: surface drift, then one dive steering at `waypoint` by dead reckoning."""
+def fly_independently(waypoint, start_latlon, t_start, flow, glider, estimate=None, dt=20.0):
+    """A separate, simple glider: surface drift, then one dive steering at `waypoint` by dead reckoning
+    (with its current estimate; aiming off by it with gsim's own steering law when correction is on)."""
     def vel(x, y, t):
         s = flow.velocity(*FRAME.to_latlon(x, y), t)
         return float(s.u), float(s.v)
@@ -127,33 +131,46 @@ def fly_independently(waypoint, start_latlon, t_start, flow, glider, dt=20.0):
         t += dt
     wpx, wpy = xy(waypoint)
     drx, dry = x, y
+    cx, cy = estimate or (0.0, 0.0)
+    aim = estimate if glider.current_correction else None
     for _ in range(int(glider.surfacing_interval_s / dt)):
-        psi = math.atan2(wpx - drx, wpy - dry)
+        psi = gsim_heading_rad(wpx - drx, wpy - dry, glider.speed_mps, aim)
         wx, wy = glider.speed_mps * math.sin(psi), glider.speed_mps * math.cos(psi)
         x, y = rk4(x, y, t, wx, wy, dt)
-        drx, dry = drx + dt * wx, dry + dt * wy
+        drx, dry = drx + dt * (wx + cx), dry + dt * (wy + cy)
         t += dt
     return at_xy(x, y), t
 
 
 @pytest.mark.parametrize("controller", ["genios", "naive"])
-def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(controller):
+@pytest.mark.parametrize("estimate, correction", [(None, False), ((0.12, -0.05), False), ((0.12, -0.05), True)])
+def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(controller, estimate, correction):
     flow = grays_reef_flow()
     mission = mooring(25_000.0, 10_000.0)
+    glider = GliderModel(current_correction=correction)
     if controller == "genios":
-        plan = plan_genios(FIX, T0, mission, 0, GLIDER, flow)
+        plan = plan_genios(FIX, T0, mission, 0, glider, flow, glider_current=estimate)
     else:
-        plan = plan_naive(FIX, T0, mission, 0, GLIDER, flow=flow)
-    (lat, lon), t = fly_independently(plan.waypoints[0], FIX, T0, flow, GLIDER)
+        plan = plan_naive(FIX, T0, mission, 0, glider, flow=flow, glider_current=estimate)
+    (lat, lon), t = fly_independently(plan.waypoints[0], FIX, T0, flow, glider, estimate)
     assert t == pytest.approx(plan.predicted_surfacing[2])
     assert distance_m(lat, lon, *plan.predicted_surfacing[:2]) < 1.0
 
 
 def test_genios_waypoints_are_not_reached_before_the_glider_surfaces():
-    plan = plan_genios(FIX, T0, mooring(3000.0, 2000.0), 0, GLIDER, grays_reef_flow())
-    for leg in plan.legs:
-        # dead reckoning covers speed x dive time; the waypoint is 1.5 x that + 1 km out
-        assert distance_m(*leg.start, *leg.waypoint) == pytest.approx(1.5 * 0.3 * TAU + 1000.0, rel=1e-3)
+    flow = Uniform(0.1, 0.05)
+    plan = plan_genios(FIX, T0, mooring(3000.0, 2000.0), 0, GLIDER, flow)
+    # no estimate on the first dive: dead reckoning covers 0.3 m/s x 4 h; the waypoint is 1.5 x that + 1 km out
+    assert distance_m(*plan.legs[0].start, *plan.legs[0].waypoint) == pytest.approx(1.5 * 0.3 * TAU + 1000.0, rel=1e-3)
+    for leg in plan.legs[1:]:
+        # then the glider dead-reckons with its estimate (the current): it thinks it ends at
+        # start + (through water + current) x dive time, still half a leg + 1 km short
+        h = math.radians(leg.heading_deg)
+        vx, vy = 0.3 * math.sin(h) + 0.1, 0.3 * math.cos(h) + 0.05
+        sx, sy = xy(leg.start)
+        wx, wy = xy(leg.waypoint)
+        short_m = math.hypot(wx - (sx + vx * TAU), wy - (sy + vy * TAU))
+        assert short_m >= 0.5 * math.hypot(vx, vy) * TAU + 1000.0 - 1.0
 
 
 # --- saturation, station keeping, line control --------------------------------------------
@@ -230,15 +247,22 @@ def test_a_long_horizon_is_cut_at_eight_waypoints_with_a_warning():
     assert "the horizon needs 12 legs; planned the first 8 (the goto file holds at most 8 waypoints)" in plan.warnings
 
 
-def test_a_current_that_outruns_the_leg_limit_pulls_the_waypoints_in_then_stops_the_list():
-    # 2 m/s carries the glider 33 km a dive: waypoint 2 must come in close, and no waypoint 3 can
-    # be within 30 km of waypoint 2 once the glider is past it
+def test_a_strong_current_pulls_a_waypoint_in_to_keep_the_leg_limit():
+    # 0.7 m/s east: after the first dive the glider's own estimate carries its dead reckoning
+    # 1 m/s, so waypoint 2 would be 30.4 km from waypoint 1; it comes in to 29.5 km
+    plan = plan_genios(FIX, T0, mooring(300_000.0, 0.0), 0, GLIDER, Uniform(0.7, 0.0))
+    assert len(plan.waypoints) == 6 and plan.warnings == ()
+    gaps = [distance_m(*p, *q) for p, q in zip(plan.waypoints, plan.waypoints[1:])]
+    assert gaps[0] == pytest.approx(29_500.0, abs=5.0)
+    assert all(g < MAX_LEG_M for g in gaps)
+
+
+def test_a_current_that_outruns_the_leg_limit_stops_the_list_with_a_warning():
+    # 2 m/s carries the glider 33 km a dive: any waypoint 2 within 30 km of waypoint 1 is passed mid-dive
     plan = plan_genios(FIX, T0, mooring(300_000.0, 0.0), 0, GLIDER, Uniform(2.0, 0.0))
-    assert "may achieve it before surfacing" in plan.legs[1].note
-    assert len(plan.legs) == len(plan.waypoints) == 2
-    assert any(w.startswith("planned 2 of 6 legs") for w in plan.warnings)
-    points = [FIX, *plan.waypoints]
-    assert all(distance_m(*p, *q) < MAX_LEG_M for p, q in zip(points, points[1:]))
+    assert len(plan.legs) == len(plan.waypoints) == 1
+    assert any(w.startswith("planned 1 of 6 legs") for w in plan.warnings)
+    assert plan.predicted_surfacing[2] == T0 + 720.0 + TAU
 
 
 def test_naive_targets_beyond_the_leg_limit_are_flagged():
