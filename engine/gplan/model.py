@@ -72,6 +72,7 @@ class Leg:
 class Plan:
     controller: str                                  # "genios" | "naive"
     waypoints: tuple[tuple[float, float], ...]       # 1..8, for the goto file, in order
+    num_legs_to_run: int                             # for the goto file: -1 loop the list, -2 fly it once
     legs: tuple[Leg, ...]
     predicted_surfacing: tuple[float, float, float]  # (lat, lon, time_s) of the NEXT surfacing
     target_index: int                                # active target at the next surfacing

@@ -28,8 +28,25 @@ Legs after the first assume GENIoS uploads the next plan at each surfacing (it
 does). A glider that gets no new file keeps steering for waypoint 1 until it
 achieves it, then for waypoint 2, and so on: roughly the plan, lagging.
 
+Virtual mooring, once a leg would reach the target (its predicted track passes
+within the radius, or overshoots it): the leg becomes station keeping. Flying a
+fixed heading for hours would carry the glider through and past the target, so
+instead its single waypoint sits at the target or at an offset from it, and the
+glider's goto_list circles it (the list loops). For the next dive, the offset is
+chosen by predicting each candidate (the target, and rings of offsets around it)
+as the glider will fly it and keeping the one whose track stays closest to the
+target on average: the offset absorbs what the tide will do to the glider and
+what its own lagging current estimate will get wrong. Later station-keeping legs
+are predicted with the target itself, and the file ends at the first of them
+(a list that starts on station is that one waypoint, looped, so a glider that
+hears nothing new keeps circling the station; see TRAVERSE_ONCE and LOOP).
+
 `plan_naive` is the pilot without flow information: the targets themselves as
 waypoints (active target first), as the goto_list will fly them.
+
+Line control, once a leg would reach the active target: the target itself becomes
+that leg's waypoint, followed by a heading waypoint toward the next target, so
+the glider turns at the end of the line mid-dive instead of flying on past it.
 
 Line control switches to the next target when the predicted track comes within
 `Mission.radius_m` of the active one; `Plan.target_index` is the target active
@@ -58,6 +75,14 @@ HEADING_TOL_M = 10.0      # stop iterating once the heading moves the leg's end 
 MAX_HEADING_ITERATIONS = 6
 MAX_DT_S = 60.0
 INTEGRATORS = {"sweeps": rk4_path, "stepwise": rk4_path_stepwise}
+# Station-keeping aim points tried for the next dive: the target, and rings of offsets around it.
+STATION_RINGS_M = (300.0, 700.0, 1500.0, 3000.0)
+STATION_DIRECTIONS = 8
+# num_legs_to_run for the goto file. A list of far heading waypoints is flown once: a glider
+# that hears nothing new for a whole horizon then surfaces and calls, instead of flying back
+# to a day-old first waypoint. A station point (or the naive targets) is looped, so the
+# goto_list keeps circling it (or shuttling between the targets).
+TRAVERSE_ONCE, LOOP = -2, -1
 
 
 def plan_genios(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
@@ -152,14 +177,24 @@ class _Planner:
         surfacing, index_at_surfacing = None, self.index
         naive_list = self._naive_waypoints() if self.controller == "naive" else None
         count = self.leg_count()
+        station_from = None  # index of the first station-keeping leg, if any
+        station_file_len = 0
         for k in range(count):
             drift = self._fly(x, y, t, g.surface_time_s, None)
             x, y = drift.end
             self.index = self._advance_targets(drift.x[1:], drift.y[1:])
             t += g.surface_time_s
             target_index = self.index
-            if naive_list is None:
+            if naive_list is None and station_from is not None:
+                leg = self._station_leg(k, x, y, t, choose_offset=False)
+            elif naive_list is None:
                 leg = self._genios_leg(k, x, y, t, waypoints_xy[-1] if waypoints_xy else (0.0, 0.0))
+                if leg is not None and self._arrives(leg["path"], x, y):
+                    if self.mission.kind == "virtual_mooring":
+                        leg = self._station_leg(k, x, y, t, choose_offset=(k == 0))
+                        station_from = k
+                    else:
+                        leg = self._turn_leg(x, y, t)
                 if leg is None:
                     self.warnings.append(
                         f"planned {k} of {count} legs: the current carries the glider so far that a waypoint "
@@ -172,6 +207,9 @@ class _Planner:
             self._flow_warnings(k, drift, path)
             self.index = self._advance_targets(path.x[1:], path.y[1:])
             waypoints_xy.append(leg["waypoint"])
+            waypoints_xy.extend(leg.get("then", ()))
+            if station_from == k:
+                station_file_len = len(waypoints_xy)
             end = path.end
             legs.append(Leg(
                 start_time_s=t, end_time_s=t + path.duration_s,
@@ -187,9 +225,20 @@ class _Planner:
             self.estimate = path.mean_flow()  # what the glider will measure over this dive
             if k == 0:
                 surfacing, index_at_surfacing = (*self._latlon(x, y), t), self.index
-        file_waypoints = tuple(self._latlon(*w) for w in naive_list) if naive_list else tuple(l.waypoint for l in legs)
+        if naive_list:
+            file_waypoints = tuple(self._latlon(*w) for w in naive_list)
+            legs_to_run = LOOP
+        elif station_from == 0:
+            file_waypoints, legs_to_run = (legs[0].waypoint,), LOOP
+        else:
+            last = len(waypoints_xy) if station_from is None else station_file_len
+            if last > MAX_WAYPOINTS:
+                self.warnings.append(f"the plan has {last} waypoints; the goto file holds the first {MAX_WAYPOINTS}")
+            file_waypoints = tuple(self._latlon(*w) for w in waypoints_xy[:min(last, MAX_WAYPOINTS)])
+            legs_to_run = TRAVERSE_ONCE
         self._distance_warnings(file_waypoints)
-        return Plan(controller=self.controller, waypoints=file_waypoints, legs=tuple(legs),
+        return Plan(controller=self.controller, waypoints=file_waypoints, num_legs_to_run=legs_to_run,
+                    legs=tuple(legs),
                     predicted_surfacing=surfacing, target_index=index_at_surfacing,
                     warnings=tuple(dict.fromkeys(self.warnings)))
 
@@ -283,6 +332,56 @@ class _Planner:
                     f"waypoint 1 had to come in to stay within {MAX_LEG_M / 1000:g} km of the fix: "
                     f"the glider may achieve it before surfacing"))))
         return (mid_x + beyond_m * dx, mid_y + beyond_m * dy), note
+
+    # --- arriving: station keeping (virtual mooring), turning (line control) ----------------------
+
+    def _arrives(self, path: Path, x: float, y: float) -> bool:
+        """Would this leg reach the target, or fly through and past it?"""
+        tx, ty = self.targets_xy[self.index]
+        d = np.hypot(path.x - tx, path.y - ty)
+        closest, r = int(np.argmin(d)), self.mission.radius_m
+        passes_by = 0 < closest < len(d) - 1 and d[closest] < min(d[0], d[-1]) - r
+        return bool(d[closest] <= r or passes_by)
+
+    def _turn_leg(self, x, y, t):
+        """Line control: a leg that reaches the active target goes through it and on toward the next.
+
+        Flying a far heading waypoint would carry the glider hours past the end of the
+        line; instead the target itself is the waypoint, followed by a heading waypoint
+        toward the next target, so the goto_list turns at the target mid-dive.
+        """
+        g = self.glider
+        tx, ty = self.targets_xy[self.index]
+        nxt = self.mission.next_index(self.index)
+        times = t + np.linspace(0.0, g.surfacing_interval_s, 9)
+        u, v, _ = self.probe.sample(np.full(9, tx), np.full(9, ty), times)
+        psi, feasible, law_note = flow_cancelling_heading(
+            (tx, ty), self.targets_xy[nxt], (float(np.mean(u)), float(np.mean(v))), g.speed_mps)
+        reach = WAYPOINT_FACTOR * g.speed_mps * g.surfacing_interval_s + WAYPOINT_MARGIN_M
+        onward = (tx + reach * math.sin(psi), ty + reach * math.cos(psi))
+        steering, path = self._dive(x, y, t, [(tx, ty), onward], 0)
+        note = f"through target {self.index + 1} and on toward target {nxt + 1}"
+        return dict(waypoint=(tx, ty), then=(onward,), steering=steering, path=path, feasible=feasible,
+                    law_note=law_note, note="; ".join(filter(None, (note, law_note))))
+
+    def _station_leg(self, k, x, y, t, *, choose_offset: bool):
+        tx, ty = self.targets_xy[self.index]
+        candidates = [(tx, ty)]
+        if choose_offset:
+            angles = np.arange(STATION_DIRECTIONS) * (math.tau / STATION_DIRECTIONS)
+            candidates += [(tx + r * math.sin(a), ty + r * math.cos(a)) for r in STATION_RINGS_M for a in angles]
+        best = None
+        for wx, wy in candidates:
+            steering, path = self._dive(x, y, t, [(wx, wy)], 0)
+            cost = float(np.mean(np.hypot(path.x - tx, path.y - ty)))  # time-averaged distance
+            if best is None or cost < best[0]:
+                best = (cost, (wx, wy), steering, path)
+        cost, waypoint, steering, path = best
+        offset = math.hypot(waypoint[0] - tx, waypoint[1] - ty)
+        note = (f"station keeping: aiming {offset:.0f} m off the target against the predicted flow "
+                f"(predicted mean distance {cost:.0f} m)" if offset > 0 else
+                f"station keeping at the target (predicted mean distance {cost:.0f} m)")
+        return dict(waypoint=waypoint, steering=steering, path=path, feasible=True, law_note="", note=note)
 
     # --- the naive leg -----------------------------------------------------------------------
 

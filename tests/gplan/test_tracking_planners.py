@@ -159,7 +159,7 @@ def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(c
 
 def test_genios_waypoints_are_not_reached_before_the_glider_surfaces():
     flow = Uniform(0.1, 0.05)
-    plan = plan_genios(FIX, T0, mooring(3000.0, 2000.0), 0, GLIDER, flow)
+    plan = plan_genios(FIX, T0, mooring(60_000.0, 40_000.0), 0, GLIDER, flow)  # a day's transit away
     # no estimate on the first dive: dead reckoning covers 0.3 m/s x 4 h; the waypoint is 1.5 x that + 1 km out
     assert distance_m(*plan.legs[0].start, *plan.legs[0].waypoint) == pytest.approx(1.5 * 0.3 * TAU + 1000.0, rel=1e-3)
     for leg in plan.legs[1:]:
@@ -192,22 +192,50 @@ def test_a_head_current_is_reported_as_no_progress():
     assert any(w.startswith("leg 1: head current 0.35 m/s") for w in plan.warnings)
 
 
-def test_on_station_the_glider_heads_into_the_current_toward_the_target():
-    plan = plan_genios(FIX, T0, mooring(0.0, 0.0), 0, GLIDER, Uniform(0.1, 0.0))
+def test_on_station_the_glider_circles_an_aim_point_that_holds_it_near_the_target():
+    flow = Uniform(0.1, 0.0)
+    plan = plan_genios(FIX, T0, mooring(0.0, 0.0), 0, GLIDER, flow)
     leg = plan.legs[0]
-    assert leg.note.startswith("within 500 m of the target: station keeping")
-    assert leg.heading_deg == pytest.approx(270.0, abs=0.01)
+    assert leg.note.startswith("station keeping")
     assert leg.feasible
+    # One waypoint, looped, so the goto_list keeps circling it.
+    assert plan.waypoints == (leg.waypoint,) and plan.num_legs_to_run == -1
+    # The aim point sits up-current (west) of the target, against the 0.1 m/s set to the east.
+    aim_x, _ = xy(leg.waypoint)
+    assert aim_x < 0
+    # Holding a fixed heading into the current would end 0.2 m/s x 4 h = 2.9 km west of it;
+    # circling the aim point the glider surfaces within a few hundred metres.
+    assert distance_m(*leg.end, *FIX) < 1000.0
+    # And the choice was worth making: the target itself as the aim point does worse.
+    naive = plan_naive(FIX, T0, mooring(0.0, 0.0), 0, GLIDER, flow=flow)
+    assert distance_m(*leg.end, *FIX) < distance_m(*naive.legs[0].end, *FIX)
+
+
+def test_arriving_during_the_horizon_ends_the_list_at_the_station_point():
+    plan = plan_genios(FIX, T0, mooring(9000.0, 0.0), 0, GLIDER, STILL)   # about two dives away
+    notes = [leg.note for leg in plan.legs]
+    first_station = next(i for i, n in enumerate(notes) if n.startswith("station keeping"))
+    assert 0 < first_station < len(plan.legs) - 1
+    assert plan.waypoints == tuple(leg.waypoint for leg in plan.legs[:first_station + 1])
+    assert distance_m(*plan.waypoints[-1], *at_xy(9000.0, 0.0)) < 1.0   # later legs hold at the target
+    assert plan.num_legs_to_run == -2                                 # flown once, not looped back
 
 
 def test_line_control_shuttles_between_targets_on_the_predicted_track():
     a, b = at_xy(0.0, 0.0), at_xy(0.0, 3000.0)
     mission = Mission("line_control", (a, b), radius_m=500.0)
     plan = plan_genios(FIX, T0, mission, 0, GLIDER, STILL)
-    # at A already: off to B; each 4.3 km dive passes the other end of the 3 km line
-    assert [leg.target_index for leg in plan.legs] == [1, 0, 1, 0, 1, 0]
-    assert [round(leg.heading_deg) % 360 for leg in plan.legs] == [0, 180, 0, 180, 0, 180]
-    assert plan.target_index == 0  # the target at the next surfacing, after passing B
+    # at A already: off to B. Each 4.3 km dive is longer than the 3 km line, so every leg
+    # reaches a target and turns there (the target is its waypoint, then one toward the other)
+    assert plan.legs[0].target_index == 1
+    assert all(leg.note.startswith("through target") for leg in plan.legs)
+    assert plan.waypoints[:2] == (b, plan.waypoints[1]) and plan.num_legs_to_run == -2
+    assert plan.target_index == 0  # the target at the next surfacing, after turning at B
+    # the predicted track shuttles on the line instead of running hours past its ends
+    for leg in plan.legs:
+        for x, y in (xy(leg.start), xy(leg.end)):
+            assert abs(x) < 50.0 and -600.0 < y < 3600.0
+    assert len({leg.target_index for leg in plan.legs}) == 2
     assert plan_naive(FIX, T0, mission, 1, GLIDER).waypoints == (b, a)
     assert plan_naive(FIX, T0, mission, 0, GLIDER).waypoints == (b, a)  # at A already: B first
 
