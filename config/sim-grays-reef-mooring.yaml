@@ -1,9 +1,45 @@
 # GENIoS experiment 1, simulated: a virtual mooring at 31.3000 N 80.1333 W (3118.0N -8008.0E)
 # on the Georgia shelf off Gray's Reef, March 2023, glider usf-sam.
 #
-# The engine's settings (state_dir, poll_interval_s, horizon_h, gliders: ...) sit beside
-# `simulation:`; the simulator reads only `simulation:` (engine/gsim/config.py documents
-# every key) and ignores the rest.
+# `genios simulate` flies the simulated glider (`simulation:`) with the real engine
+# (`gliders:`) on one virtual clock; `genios sim run` flies the glider alone. Engine keys:
+# config/README.md; simulation keys: engine/gsim/config.py. Paths are relative to this file.
+
+state_dir: ../state/sim-grays-reef-mooring   # `genios simulate` uses a fresh folder of its own
+poll_interval_s: 10
+horizon_h: 24
+
+gliders:
+  - name: usf-sam
+    dockserver: {path: ../state/sim-grays-reef-mooring/dockserver}
+    mission: {type: virtual_mooring, target: [31.3000, -80.1333], radius_m: 500}
+    mode: autonomous
+    controller: genios
+    glider:                       # the engine's model of usf-sam (the simulator's truth is below)
+      speed_mps: 0.28
+      surfacing_interval_h: 4
+      surface_time_min: 12
+      waypoint_radius_m: 100
+      current_correction: true    # usf-sam aims off by its own depth-averaged current estimate
+    # The engine's FORECAST: here a perfect one (the same field as the true ocean below);
+    # change it to simulate a forecast error.
+    flow: &shelf_flow
+      type: sum
+      fields:
+        - type: tide
+          major_mps: 0.2
+          minor_mps: -0.05
+          major_axis_deg: 300
+          epoch: 2023-03-10T00:00:00Z
+          reference: [31.40, -80.87]
+          amplitude_gradient_per_km: [-0.00433, 0.0025]
+        - type: uniform
+          speed_mps: 0.10
+          toward_deg: 30
+    safety:
+      max_first_waypoint_km: 30
+      max_leg_km: 30
+      operating_area: [[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]
 
 simulation:
   seed: 2023                      # the same seed gives the same run, byte for byte
@@ -57,16 +93,4 @@ simulation:
       # 300/120 deg), 0.2 m/s at the start, weaker offshore (-0.5 % per km toward ESE, so about
       # 0.13 m/s at the target 70 km out), turning clockwise; plus an along-shelf residual of
       # 0.1 m/s toward NNE (30 deg).
-      flow:
-        type: sum
-        fields:
-          - type: tide
-            major_mps: 0.2
-            minor_mps: -0.05
-            major_axis_deg: 300
-            epoch: 2023-03-10T00:00:00Z
-            reference: [31.40, -80.87]
-            amplitude_gradient_per_km: [-0.00433, 0.0025]
-          - type: uniform
-            speed_mps: 0.10
-            toward_deg: 30
+      flow: *shelf_flow

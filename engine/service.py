@@ -156,10 +156,9 @@ class GliderEngine:
             return
         now = self.clock()
         plan = self._make_plan(latest)
-        # Traverse once (-2): a glider that hears nothing new for a whole horizon finishes
-        # the list and surfaces, instead of looping back to a day-old first waypoint.
+        # The planner says whether the list loops (a station point) or is flown once.
         goto = make_goto(
-            plan.waypoints, num_legs_to_run=-2, initial_wpt=0,
+            plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0,
             list_when_wpt_dist_m=self.cfg.glider.waypoint_radius_m,
             comment=f"GENIoS {plan.controller} plan for {self.name}, surfacing {utc_iso(latest.fix_time)}",
             written_at=now,

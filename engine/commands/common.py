@@ -26,11 +26,14 @@ class _UtcFormatter(logging.Formatter):
         return super().formatTime(record, "%Y-%m-%dT%H:%M:%SZ")
 
 
-def setup_logging(verbose: bool = False) -> None:
-    """Readable lines on stderr: `2026-12-13T06:50:00Z INFO usf-sam: surfacing at ...`."""
+def setup_logging(verbose: bool = False, *, quiet: bool = False) -> None:
+    """Readable lines on stderr: `2026-12-13T06:50:00Z INFO usf-sam: surfacing at ...`.
+
+    quiet: warnings and errors only (a simulation's hundreds of cycles).
+    """
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(_UtcFormatter("%(asctime)s %(levelname)s %(message)s"))
     root = logging.getLogger("genios")
     root.handlers[:] = [handler]
-    root.setLevel(logging.DEBUG if verbose else logging.INFO)
+    root.setLevel(logging.DEBUG if verbose else logging.WARNING if quiet else logging.INFO)
     root.propagate = False

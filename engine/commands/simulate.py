@@ -6,7 +6,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import load
+from engine.commands.common import load, setup_logging
 from engine.errors import UsageError
 
 
@@ -27,6 +27,7 @@ def register(sub) -> None:
 def run_simulate(args) -> int:
     from engine.simloop import timed_simulation
 
+    setup_logging(quiet=True)
     if args.hours <= 0:
         raise UsageError(f"--hours must be > 0, got {args.hours:g}")
     config = load(args)

@@ -31,9 +31,15 @@ def test_autonomous_uploads_a_valid_goto_file_once(site, real_logs, capsys):
     goto = read_goto(site.goto)
     assert 1 <= len(goto.waypoints) <= 8
     first = goto.waypoints[0]
-    # In still water the first leg heads straight for the target (bearing 149 deg from the fix).
-    assert float(bearing_deg(*FIX, first.lat, first.lon)) == pytest.approx(
-        float(bearing_deg(*FIX, *TARGET)), abs=2.0)
+    to_target = float(bearing_deg(*FIX, *TARGET))          # 147 deg
+    # In a still-water forecast the first leg flies straight for the target...
+    j = journal(site)
+    [plan] = j.plans("unit_1033")
+    assert plan.details["legs"][0]["heading_deg"] == pytest.approx(to_target, abs=1.0)
+    j.close()
+    # ...so its waypoint sits a little off that bearing: the glider dead-reckons with its own
+    # current estimate (m_water_vy -0.093 m/s in this log) and steers for the waypoint from there.
+    assert float(bearing_deg(*FIX, first.lat, first.lon)) == pytest.approx(to_target, abs=5.0)
     assert float(distance_m(*FIX, first.lat, first.lon)) <= 30_000
     verdict = check_goto_text(site.goto.read_text(), last_fix=FIX,
                               rules=SafetyRules(operating_area=((60.5, 1.0), (62.5, 1.0), (62.5, 4.5), (60.5, 4.5))))

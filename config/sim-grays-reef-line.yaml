@@ -1,0 +1,96 @@
+# GENIoS experiment 2, simulated: line control between 31.3000 N 80.1333 W and 31.1667 N 80.0000 W
+# on the Georgia shelf off Gray's Reef, March 2023, glider usf-sam.
+#
+# `genios simulate` flies the simulated glider (`simulation:`) with the real engine
+# (`gliders:`) on one virtual clock; `genios sim run` flies the glider alone. Engine keys:
+# config/README.md; simulation keys: engine/gsim/config.py. Paths are relative to this file.
+
+state_dir: ../state/sim-grays-reef-line   # `genios simulate` uses a fresh folder of its own
+poll_interval_s: 10
+horizon_h: 24
+
+gliders:
+  - name: usf-sam
+    dockserver: {path: ../state/sim-grays-reef-line/dockserver}
+    mission: {type: line_control, targets: [[31.3000, -80.1333], [31.1667, -80.0000]], radius_m: 500}
+    mode: autonomous
+    controller: genios
+    glider:                       # the engine's model of usf-sam (the simulator's truth is below)
+      speed_mps: 0.28
+      surfacing_interval_h: 4
+      surface_time_min: 12
+      waypoint_radius_m: 100
+      current_correction: true    # usf-sam aims off by its own depth-averaged current estimate
+    # The engine's FORECAST: here a perfect one (the same field as the true ocean below);
+    # change it to simulate a forecast error.
+    flow: &shelf_flow
+      type: sum
+      fields:
+        - type: tide
+          major_mps: 0.2
+          minor_mps: -0.05
+          major_axis_deg: 300
+          epoch: 2023-03-10T00:00:00Z
+          reference: [31.40, -80.87]
+          amplitude_gradient_per_km: [-0.00433, 0.0025]
+        - type: uniform
+          speed_mps: 0.10
+          toward_deg: 30
+    safety:
+      max_first_waypoint_km: 30
+      max_leg_km: 30
+      operating_area: [[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]
+
+simulation:
+  seed: 2023                      # the same seed gives the same run, byte for byte
+  start_time: 2023-03-10T00:00:00Z  # ISO-8601 with a time zone; the glider is at `start` then
+
+  gliders:
+    - name: usf-sam               # dockserver folder <root>/usf-sam/ and the log's Vehicle Name
+      start: [31.30, -80.1333]    # [lat, lon]: at the first target, where journey 1 ended
+      mission_name: genios.mi     # printed as MissionName in the surface dialog
+
+      dive:                       # saw-tooth yos on a ~35 m deep shelf
+        vertical_speed_mps: 0.15  # dive and climb rate
+        pitch_deg: 26             # glide angle below horizontal ...
+        angle_of_attack_deg: 2.5  # ... plus this: through-water speed = 0.15 / tan(28.5) = 0.28 m/s
+        min_depth_m: 3            # top inflection
+        max_depth_m: 30           # bottom inflection
+        # water_depth_m: 35       # optional flat bottom: max depth becomes water_depth - altitude
+        # altitude_m: 5
+
+      surfacing:
+        every_min: 240            # climb to the surface 4 h after diving (or every_yos: N)
+        surface_time_min: 12      # surface to dive: GPS, Iridium call, file transfer
+        gps_fix_delay_s: 30       # surface -> GPS fix
+        call_delay_s: 40          # fix -> carrier detect (the log file's time stamp)
+        printout_cycle_s: 60      # the surface dialog repeats this often
+        pickup_before_dive_s: 180 # to-glider is emptied (and goto_l10.ma read) 3 min before diving
+        resume_before_dive_s: 60  # Control-R and hang-up 1 min before diving
+        start_with_surfacing: true  # call in at start_time before the first dive
+
+      gps_noise_m: 5              # 1-sigma error of each GPS fix, per axis
+      current_correction: 1       # u_use_current_correction: aim off by its own current estimate
+
+      goto:                       # the list it flies until a goto_l10.ma replaces it
+        waypoints:
+          - [31.1667, -80.0000]   # straight at the second target (journey 2)
+        num_legs_to_run: -1       # -1 loop, -2 traverse once, N legs
+        initial_wpt: 0
+        list_when_wpt_dist_m: 100
+
+      battery:                    # health lines of the dialog (slow trends, no physics)
+        voltage_v: 15.0           # m_battery
+        coulomb_amphr_total: 12.0 # m_coulomb_amphr_total at deployment
+        relative_charge_pct: 98.5 # m_lithium_battery_relative_charge at deployment
+        capacity_amphr: 780
+        dive_current_a: 0.1
+        surface_current_a: 0.6
+        vacuum_inhg: 8.0          # m_vacuum
+
+      # The TRUE ocean (engine/flow/spec.py format). Illustrative numbers for this shelf, not
+      # a fitted model: an M2 tidal ellipse with its major axis across the shelf (toward
+      # 300/120 deg), 0.2 m/s at the start, weaker offshore (-0.5 % per km toward ESE, so about
+      # 0.13 m/s at the target 70 km out), turning clockwise; plus an along-shelf residual of
+      # 0.1 m/s toward NNE (30 deg).
+      flow: *shelf_flow
