@@ -232,8 +232,7 @@ class _Planner:
             file_waypoints, legs_to_run = (legs[0].waypoint,), LOOP
         else:
             last = len(waypoints_xy) if station_from is None else station_file_len
-            if last > MAX_WAYPOINTS:
-                self.warnings.append(f"the plan has {last} waypoints; the goto file holds the first {MAX_WAYPOINTS}")
+            # A turn adds a waypoint; what falls beyond the file's 8 is the far end of the forecast.
             file_waypoints = tuple(self._latlon(*w) for w in waypoints_xy[:min(last, MAX_WAYPOINTS)])
             legs_to_run = TRAVERSE_ONCE
         self._distance_warnings(file_waypoints)

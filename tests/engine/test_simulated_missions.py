@@ -1,0 +1,90 @@
+"""The whole loop in simulation: gsim's glider and the real engine flying the Gray's Reef experiments."""
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from engine.cli import main
+from engine.config import load_config
+from engine.flow.analytic import Uniform
+from engine.simloop import simulate
+from tests_paths import CONFIG_DIR
+
+MOORING = CONFIG_DIR / "sim-grays-reef-mooring.yaml"
+LINE = CONFIG_DIR / "sim-grays-reef-line.yaml"
+
+
+@pytest.fixture(scope="module")
+def mooring_runs(tmp_path_factory):
+    config = load_config(MOORING)
+    return {c: simulate(config, 120, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
+
+
+@pytest.fixture(scope="module")
+def line_runs(tmp_path_factory):
+    config = load_config(LINE)
+    return {c: simulate(config, 96, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
+
+
+def test_virtual_mooring_genios_arrives_sooner_and_holds_tighter(mooring_runs):
+    genios, naive = mooring_runs["genios"], mooring_runs["naive"]
+    assert genios.time_to_target_h is not None and naive.time_to_target_h is not None
+    assert genios.time_to_target_h < naive.time_to_target_h
+    assert genios.mean_distance_m < 0.8 * naive.mean_distance_m
+
+
+def test_line_control_genios_holds_the_line_tighter_and_completes_legs(line_runs):
+    genios, naive = line_runs["genios"], line_runs["naive"]
+    assert genios.cross_track_rms_m < 0.8 * naive.cross_track_rms_m
+    assert genios.legs_completed >= 3 > naive.legs_completed
+
+
+def test_every_surfacing_got_a_plan_and_the_glider_flew_it(mooring_runs, tmp_path):
+    run = mooring_runs["genios"]
+    assert len(run.surfacings) >= 25                     # 4-hourly over five days
+    assert len(run.uploads) == len(run.surfacings)       # one verified upload per surfacing
+    predicted = [s for s in run.surfacings if s["predicted_lat"] is not None]
+    assert len(predicted) == len(run.surfacings) - 1     # all but the first came from a delivered plan
+    # A perfect forecast: the engine's predicted surfacing lands within GPS-noise distance.
+    errors = sorted(s["prediction_error_m"] for s in predicted)
+    assert errors[len(errors) // 2] < 150
+
+
+def test_a_forecast_error_shows_in_the_prediction_offsets(tmp_path):
+    config = load_config(MOORING)
+    blind = dataclasses.replace(config, gliders=tuple(
+        dataclasses.replace(g, flow=Uniform(0.0, 0.0)) for g in config.gliders))
+    perfect = simulate(config, 24, tmp_path / "perfect")[0]
+    wrong = simulate(blind, 24, tmp_path / "blind")[0]
+
+    def median_error(run):
+        e = sorted(s["prediction_error_m"] for s in run.surfacings if s["prediction_error_m"] is not None)
+        return e[len(e) // 2]
+
+    assert median_error(wrong) > 5 * median_error(perfect)
+
+
+def test_simulate_command_json(capsys):
+    assert main(["simulate", "--config", str(MOORING), "--hours", "12", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"surfacings", "uploads", "final_distance_m", "time_to_target_h", "mean_distance_m", "wall_s"} <= set(out)
+    first = out["surfacings"][0]
+    assert {"time", "lat", "lon", "predicted_lat", "predicted_lon"} <= set(first)
+    assert first["lat"] == pytest.approx(31.40, abs=0.001)    # deployed at Gray's Reef
+    assert len(out["surfacings"]) == 3 and len(out["uploads"]) == 3
+
+
+def test_simulate_line_command_reports_line_figures(capsys):
+    assert main(["simulate", "--config", str(LINE), "--hours", "8", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "cross_track_rms_m" in out and "legs_completed" in out
+
+
+def test_simulate_refuses_a_config_without_simulation(tmp_path, capsys):
+    cfg = tmp_path / "real.yaml"
+    cfg.write_text("gliders:\n  - name: g\n    dockserver: {path: .}\n"
+                   "    mission: {type: virtual_mooring, target: [31.3, -80.1]}\n")
+    assert main(["simulate", "--config", str(cfg), "--hours", "1"]) == 2
+    assert "no `simulation:` section" in capsys.readouterr().err
