@@ -56,6 +56,7 @@ GLIDER = "unit_1033"
 NORTH_SEA = [[60.5, 1.0], [62.5, 1.0], [62.5, 4.5], [60.5, 4.5]]
 GRAYS_REEF = REPO / "config" / "sim-grays-reef-mooring.yaml"
 GRAYS_REEF_FIX = (31.40, -80.87)
+STATION_FIX = (31.301, -80.135)   # about 200 m from the mooring target
 TARGET_S = 0.5
 
 WARM_TRIALS = 20
@@ -236,39 +237,39 @@ def measure_upload(profile: bool) -> tuple[dict, str, str]:
 
 # --- 2. waypoint generation ---------------------------------------------------------------
 
-def grays_reef_case():
+def grays_reef_case(fix=GRAYS_REEF_FIX):
     """(glider config, fix time, glider current) for the shipped Gray's Reef mooring."""
     with tempfile.TemporaryDirectory(prefix="bench_engine_cfg_") as state:
         config = load_config(GRAYS_REEF, state_dir=state)
     g = config.glider("usf-sam")
     t = config.simulation.start_time_s if config.simulation is not None else 1678406400.0
-    here = g.flow.velocity(*GRAYS_REEF_FIX, t)   # the glider's own estimate: the flow where it is
+    here = g.flow.velocity(*fix, t)   # the glider's own estimate: the flow where it is
     return g, float(t), (float(here.u), float(here.v)), config.horizon_h * 3600.0
 
 
-def time_plan(runs: int, integrator: str) -> tuple[float, object]:
+def time_plan(runs: int, integrator: str, fix=GRAYS_REEF_FIX) -> tuple[float, object]:
     from bench_waypoints import median_time_s   # the waypoint benchmark's own timer, shared
     from engine.gplan import plan_genios
 
-    g, t, current, horizon_s = grays_reef_case()
+    g, t, current, horizon_s = grays_reef_case(fix)
 
     def plan():
-        return plan_genios(GRAYS_REEF_FIX, t, g.mission, 0, g.glider, g.flow, horizon_s=horizon_s,
+        return plan_genios(fix, t, g.mission, 0, g.glider, g.flow, horizon_s=horizon_s,
                            glider_current=current, integrator=integrator)
 
     return median_time_s(plan, runs), plan()
 
 
-def measure_waypoints() -> tuple[dict, str]:
-    time_plan(1, "sweeps")   # warm
-    value, plan = time_plan(PLAN_RUNS, "sweeps")
-    base, base_plan = time_plan(STEPWISE_RUNS, "stepwise")
+def measure_waypoints(fix=GRAYS_REEF_FIX, what: str = "in transit") -> tuple[dict, str]:
+    time_plan(1, "sweeps", fix)   # warm
+    value, plan = time_plan(PLAN_RUNS, "sweeps", fix)
+    base, base_plan = time_plan(STEPWISE_RUNS, "stepwise", fix)
     end, base_end = plan.predicted_surfacing, base_plan.predicted_surfacing
     if len(plan.waypoints) != len(base_plan.waypoints) or max(
             abs(a - b) for w, v in zip(plan.waypoints, base_plan.waypoints) for a, b in zip(w, v)) > 1e-6:
         raise SystemExit("bench_engine: the stepwise baseline planned different waypoints: not a fair baseline")
     figure = {
-        "name": "waypoint generation: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + residual",
+        "name": f"waypoint generation {what}: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + residual",
         "value": round(value, 4),
         "unit": "s",
         "baseline": {"name": "same plan, path integrated one scalar RK4 step at a time (integrator=stepwise)",
@@ -276,7 +277,7 @@ def measure_waypoints() -> tuple[dict, str]:
         "ratio": round(base / value, 1),
         "target": f"< {TARGET_S} s",
     }
-    summary = (f"waypoint generation: median {value * 1000:.1f} ms over {PLAN_RUNS} runs, "
+    summary = (f"waypoint generation {what}: median {value * 1000:.1f} ms over {PLAN_RUNS} runs, "
                f"{len(plan.waypoints)} waypoints, next surfacing {end[0]:.4f} {end[1]:.4f}\n"
                f"  baseline stepwise RK4: median {base * 1000:.0f} ms over {STEPWISE_RUNS} runs "
                f"(same surfacing {base_end[0]:.4f} {base_end[1]:.4f}) -> ratio {base / value:.1f}; "
@@ -292,13 +293,16 @@ def main() -> int:
 
     upload, upload_text, profile_text = measure_upload(args.profile)
     plan, plan_text = measure_waypoints()
+    # On station the next dive's aim point is chosen among 33 predicted candidates: the costly case.
+    station, station_text = measure_waypoints(STATION_FIX, "on station (33 aim points predicted)")
     if profile_text:   # never mixed into the one JSON object on stdout
         print(profile_text, file=sys.stderr if args.json else sys.stdout)
     if args.json:
-        print(json.dumps({"figures": [upload, plan]}))
+        print(json.dumps({"figures": [upload, plan, station]}))
     else:
         print(upload_text)
         print(plan_text)
+        print(station_text)
     return 0
 
 
