@@ -13,9 +13,9 @@ $(BIN)/genios: pyproject.toml
 
 venv: $(BIN)/genios
 
-# The main job: a simulated GENIoS mission on the embedded Gray's Reef configuration.
+# The main job: five simulated days of the GENIoS virtual mooring off Gray's Reef, real engine in the loop.
 run: venv
-	$(BIN)/genios simulate --config config/sim-grays-reef-mooring.yaml --hours 48
+	$(BIN)/genios simulate --config config/sim-grays-reef-mooring.yaml --hours 120
 
 test: venv
 	$(BIN)/python -m pytest -q
