@@ -44,7 +44,6 @@ class GeniosConfig:
     state_dir: Path
     poll_interval_s: float
     horizon_h: float
-    cycle_deadline_s: float
     gliders: tuple[GliderConfig, ...]
     simulation: Any = None  # engine.gsim.config.SimConfig, when the file has a `simulation:` section
     raw: dict = field(default_factory=dict, repr=False, compare=False)
@@ -69,7 +68,7 @@ class GeniosConfig:
         return self.state_dir / "journal.sqlite"
 
 
-TOP_LEVEL_KEYS = ("state_dir", "poll_interval_s", "horizon_h", "cycle_deadline_s", "gliders", "simulation")
+TOP_LEVEL_KEYS = ("state_dir", "poll_interval_s", "horizon_h", "gliders", "simulation")
 
 
 def load_config(path: Path | str, *, state_dir: Path | str | None = None) -> GeniosConfig:
@@ -88,7 +87,6 @@ def parse_config(data: dict, path: Path, *, state_dir: Path | str | None = None)
     resolved_state = Path(state_dir) if state_dir is not None else _resolve(base, state_text or "./state")
     poll = top.number("poll_interval_s", 10.0, minimum=1.0, maximum=600.0)
     horizon = top.number("horizon_h", 24.0, minimum=1.0, maximum=48.0)
-    deadline = top.number("cycle_deadline_s", 60.0, minimum=5.0)
 
     gliders = tuple(_glider(g, base, horizon or 24.0) for g in top.items("gliders"))
     names = [g.name for g in gliders]
@@ -105,8 +103,7 @@ def parse_config(data: dict, path: Path, *, state_dir: Path | str | None = None)
     top.reject_unknown(TOP_LEVEL_KEYS)
     problems.raise_if_any()
     return GeniosConfig(
-        path=path, state_dir=resolved_state, poll_interval_s=poll, horizon_h=horizon,
-        cycle_deadline_s=deadline, gliders=gliders, simulation=simulation, raw=data,
+        path=path, state_dir=resolved_state, poll_interval_s=poll, horizon_h=horizon, gliders=gliders, simulation=simulation, raw=data,
     )
 
 

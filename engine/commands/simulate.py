@@ -6,7 +6,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import load, setup_logging
+from engine.commands.common import setup_logging
+from engine.config import load_config
 from engine.errors import UsageError
 
 
@@ -16,10 +17,11 @@ def register(sub) -> None:
         description="Runs gsim's glider and the GENIoS engine on one virtual clock, through a "
                     "simulated dockserver folder, and reports how well the mission was flown.")
     p.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
-    p.add_argument("--state-dir", metavar="DIR", help="accepted for symmetry; the run uses --keep or a temp folder")
+    p.add_argument("--state-dir", metavar="DIR",
+                   help="keep the run's dockserver tree and journal in DIR (new or empty); "
+                        "default: a temporary folder, removed afterwards")
     p.add_argument("--hours", type=float, default=48.0, help="simulated hours (default 48)")
     p.add_argument("--controller", choices=("genios", "naive"), help="override the configured controller")
-    p.add_argument("--keep", metavar="DIR", help="keep the dockserver tree and journal in DIR (must be new or empty)")
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.set_defaults(func=run_simulate)
 
@@ -30,11 +32,11 @@ def run_simulate(args) -> int:
     setup_logging(quiet=True)
     if args.hours <= 0:
         raise UsageError(f"--hours must be > 0, got {args.hours:g}")
-    config = load(args)
-    if args.keep:
-        workdir = Path(args.keep)
+    config = load_config(args.config)
+    if args.state_dir:
+        workdir = Path(args.state_dir)
         if workdir.exists() and any(workdir.iterdir()):
-            raise UsageError(f"--keep {workdir}: the folder is not empty; a simulation starts from nothing")
+            raise UsageError(f"--state-dir {workdir}: the folder is not empty; a simulation starts from nothing")
         workdir.mkdir(parents=True, exist_ok=True)
         runs, wall_s = timed_simulation(config, args.hours, workdir, controller=args.controller)
     else:
