@@ -88,6 +88,10 @@ class GliderEngine:
             report.error = str(exc)
             log.error("%s: dockserver: %s", self.name, exc)
             self.journal.record_decision(now, self.name, "dockserver error", str(exc))
+        except Exception as exc:  # a bug must not stop an unattended engine catching surfacings
+            report.error = f"internal error: {type(exc).__name__}: {exc}"
+            log.exception("%s: %s (the cycle was abandoned; the next one retries)", self.name, report.error)
+            self.journal.record_decision(now, self.name, "internal error", report.error)
         self.journal.set_state(self.name, "heartbeat", utc_iso(self.clock()))
         return report
 

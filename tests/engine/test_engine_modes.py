@@ -156,3 +156,27 @@ def test_bad_config_refuses_to_start_naming_every_problem(site, capsys):
     assert "gliders[0].mode: must be one of manual, autonomous, dry_run" in err
     assert "gliders[0].safty: unknown setting" in err
     assert not site.state.exists()                      # refused before touching anything
+
+
+def test_a_planner_failure_is_journaled_and_the_next_cycle_retries(site, real_logs, monkeypatch, capsys):
+    import engine.gplan
+
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    real_plan = engine.gplan.plan_genios
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("forecast file unreadable")
+
+    monkeypatch.setattr(engine.gplan, "plan_genios", broken)
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 1   # the cycle reports an error
+    assert "internal error: RuntimeError: forecast file unreadable" in capsys.readouterr().err
+    assert not site.goto.exists()
+    j = journal(site)
+    assert len(j.surfacings("unit_1033")) == 1                                  # the surfacing is kept
+    assert [d["kind"] for d in j.decisions("unit_1033", "internal error")] == ["internal error"]
+    j.close()
+
+    monkeypatch.setattr(engine.gplan, "plan_genios", real_plan)
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert read_goto(site.goto).waypoints                                       # planned once it could
