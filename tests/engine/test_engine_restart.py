@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import collections
+import json
 import os
 import signal
 import subprocess
@@ -163,15 +164,30 @@ def test_sigkill_at_arbitrary_moments(site, real_logs, delay_s):
     j.close()
 
 
-def test_sigterm_stops_cleanly(site, real_logs):
+def _status(site) -> dict:
+    out = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "status", "--json", "--config",
+                          str(site.config)], capture_output=True, text=True, check=True).stdout
+    return json.loads(out)["gliders"][0]
+
+
+def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
     site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
     proc = _engine_process(site)
     try:
-        assert _wait_for(lambda: (site.state / "journal.sqlite").exists())
-        time.sleep(0.5)
+        assert _wait_for(lambda: _states(site) == ["verified"])
+        status = _status(site)
+        assert status["engine_running"] is True and status["engine_pid"] == proc.pid
+        assert status["health"] == "ok"
+        assert status["last_plan"]["state"] == "verified"
+        # A second engine for the same glider is refused while this one runs.
+        second = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
+                                 str(site.config)], capture_output=True, text=True)
+        assert second.returncode == 2 and f"pid {proc.pid}" in second.stderr
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=15) == 0
     finally:
         if proc.poll() is None:
             proc.kill()
     assert "engine stopped cleanly" in proc.stderr.read()
+    assert _status(site)["engine_running"] is False
