@@ -21,16 +21,13 @@ from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.watch import LogWatcher
 from engine.geo import distance_m
+from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
 from engine.store import Journal, PlanRow, SurfacingRow, utc_iso
 
 log = logging.getLogger("genios.engine")
-
-# Plans that still matter to the glider: a newer plan supersedes them.
-_OPEN_STATES = ("proposed", "approved", "uploading", "verified")
-
 
 @dataclass
 class CycleReport:
@@ -57,6 +54,7 @@ class GliderEngine:
         self.clock = clock
         self.horizon_s = horizon_h * 3600.0
         self.watcher = LogWatcher(dockserver, skip=self._already_read, now=clock)
+        self._log_states_written: dict[str, tuple] = {}
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
 
@@ -108,7 +106,10 @@ class GliderEngine:
         states = self.watcher.file_states()
         newest = max(states, default=None)
         for name, (identity, consumed) in states.items():
-            self.journal.record_log_file(self.name, name, identity, consumed, complete=name != newest)
+            row = (identity, consumed, name != newest)
+            if self._log_states_written.get(name) != row:  # one fsync'd write per change, not per poll
+                self.journal.record_log_file(self.name, name, identity, consumed, complete=row[2])
+                self._log_states_written[name] = row
 
     def _record_surfacing(self, s: Surfacing, report: CycleReport) -> None:
         now = self.clock()
@@ -169,8 +170,6 @@ class GliderEngine:
         )
         text = format_goto(goto)
         sha = hashlib.sha256(text.encode()).hexdigest()
-        from engine.safety import check_goto_text
-
         verdict = check_goto_text(text, last_fix=(latest.lat, latest.lon), rules=self.cfg.safety,
                                   source=GOTO_FILE_NAME)
         predicted = _predicted(plan)
@@ -189,7 +188,7 @@ class GliderEngine:
         else:
             state, reason = "proposed", "autonomous mode: passed the safety check, uploading"
         for old in self.journal.plans(self.name, ("proposed", "approved")):
-            self.journal.set_plan_state(old.id, "superseded", f"a newer surfacing was planned", now)
+            self.journal.set_plan_state(old.id, "superseded", "a newer surfacing was planned", now)
         row = self._record_plan(latest, plan, sha, text, state, reason, predicted, details)
         self.journal.set_state(self.name, "target_index", plan.target_index)
         for warning in plan.warnings:
@@ -238,8 +237,6 @@ class GliderEngine:
         now = self.clock()
         if plan.state not in ("proposed", "approved", "uploading"):
             raise ValueError(f"plan {plan.id} is {plan.state}: only proposed or approved plans are uploaded")
-        from engine.safety import check_goto_text
-
         last = self.journal.surfacing(plan.surfacing_id)
         verdict = check_goto_text(plan.goto_text, last_fix=(last.lat, last.lon), rules=self.cfg.safety,
                                   source=GOTO_FILE_NAME)
@@ -266,8 +263,10 @@ class GliderEngine:
             remote = self.dockserver.read_to_glider(GOTO_FILE_NAME)
             if remote is not None and hashlib.sha256(remote).hexdigest() == plan.sha256:
                 report.uploads.append(self._verified(plan, plan.sha256))
-            elif self._archived_sha(plan.sha256):
+            elif self._archived_sha(plan.sha256):  # sent before the read-back could see it
                 self._verified(plan, plan.sha256)
+                self.journal.set_plan_state(plan.id, "delivered", "the glider took it: found in archive/ "
+                                            "after an interrupted upload", self.clock())
             elif self.journal.last_plan(self.name).id == plan.id and self.mode != "dry_run":
                 log.warning("%s: plan %d was being uploaded when the engine stopped; uploading it again",
                             self.name, plan.id)
@@ -314,7 +313,7 @@ class GliderEngine:
             report.delivered.append(row)
 
 
-def _predicted(plan) -> tuple[float, float, datetime] | None:
+def _predicted(plan) -> tuple[float, float, datetime]:
     from engine.flow.base import from_epoch_s
 
     lat, lon, t = plan.predicted_surfacing

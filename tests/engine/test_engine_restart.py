@@ -191,3 +191,36 @@ def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
             proc.kill()
     assert "engine stopped cleanly" in proc.stderr.read()
     assert _status(site)["engine_running"] is False
+
+
+class SentBeforeReadBack(LocalDockserver):
+    """The dockserver's zmodem takes the file in the instant between rename and read-back."""
+
+    def upload_to_glider(self, name, data):
+        from engine.dockserver.base import UploadVerifyError
+
+        super().upload_to_glider(name, data)
+        to_glider = self.glider_dir / "to-glider" / name
+        to_glider.rename(self.glider_dir / "archive" / f"20250126T072300_{name}")
+        CountingDockserver.uploads["sent early"] += 1
+        raise UploadVerifyError(f"{to_glider}: gone before it could be read back (look in archive/)")
+
+
+def test_a_file_sent_before_its_read_back_is_found_delivered_not_uploaded_again(site, real_logs):
+    CountingDockserver.uploads.clear()
+    site.write_config(mode="autonomous")
+    site.drop_log(real_logs[0])
+    config = load_config(site.config)
+    engine = Engine(config, dockserver_for=lambda g: SentBeforeReadBack(g.dockserver.path, g.name)).open()
+    [report] = engine.run_once()
+    assert "read back" in report.error
+    engine.close()
+    engine = engine_for(site)
+    engine.run_once()
+    engine.close()
+    j = Journal(site.state / "journal.sqlite")
+    [plan] = j.plans("unit_1033")
+    assert plan.state == "delivered" and "archive" in plan.reason
+    assert sum(CountingDockserver.uploads.values()) == 1       # never uploaded a second time
+    assert not site.goto.exists()
+    j.close()
