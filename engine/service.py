@@ -90,7 +90,7 @@ class GliderEngine:
             report.error = f"internal error: {type(exc).__name__}: {exc}"
             log.exception("%s: %s (the cycle was abandoned; the next one retries)", self.name, report.error)
             self.journal.record_decision(now, self.name, "internal error", report.error)
-        self.journal.set_state(self.name, "heartbeat", utc_iso(self.clock()))
+        self.journal.set_state(self.name, "heartbeat", {"time": utc_iso(self.clock()), "error": report.error})
         return report
 
     # --- surfacings --------------------------------------------------------------------

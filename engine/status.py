@@ -26,7 +26,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     lock = GliderLock(config.state_dir, g.name)
     running = lock.is_held_elsewhere()
     out: dict = {"name": g.name, "mode": g.mode, "mode_source": "config", "engine_running": running,
-                 "engine_pid": lock.holder_pid() if running else None, "last_cycle": None,
+                 "engine_pid": lock.holder_pid() if running else None, "last_cycle": None, "last_cycle_error": None,
                  "last_surfacing": None, "last_plan": None, "last_upload": None, "health": None}
     if journal is None:
         out["health"] = "no journal yet: the engine has never run with this state folder"
@@ -34,8 +34,10 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     mode = journal.mode(g.name)
     if mode:
         out["mode"], out["mode_source"] = mode, "journal"
-    beat = journal.get_state(g.name, "heartbeat")
+    heartbeat = journal.get_state(g.name, "heartbeat") or {}
+    beat = heartbeat.get("time")
     out["last_cycle"] = beat
+    out["last_cycle_error"] = heartbeat.get("error")
     s = journal.last_surfacing(g.name)
     if s is not None:
         out["last_surfacing"] = {"fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon,
@@ -49,11 +51,11 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     if uploads:
         u = uploads[-1]
         out["last_upload"] = {"plan_id": u["plan_id"], "time": u["time"], "reason": u["reason"]}
-    out["health"] = _health(running, beat, config.poll_interval_s, now)
+    out["health"] = _health(running, beat, heartbeat.get("error"), config.poll_interval_s, now)
     return out
 
 
-def _health(running: bool, beat: str | None, poll_s: float, now: datetime) -> str:
+def _health(running: bool, beat: str | None, error: str | None, poll_s: float, now: datetime) -> str:
     if not running:
         return "stopped: no engine holds this glider" + (f" (last cycle {beat})" if beat else "")
     if beat is None:
@@ -61,6 +63,8 @@ def _health(running: bool, beat: str | None, poll_s: float, now: datetime) -> st
     age = (now - parse_utc(beat)).total_seconds()
     if age > max(3 * poll_s, 60):
         return f"stalled: last cycle {age:.0f} s ago"
+    if error:
+        return f"degraded: the last cycle failed: {error}"
     return "ok"
 
 

@@ -176,6 +176,10 @@ def test_a_planner_failure_is_journaled_and_the_next_cycle_retries(site, real_lo
     assert len(j.surfacings("unit_1033")) == 1                                  # the surfacing is kept
     assert [d["kind"] for d in j.decisions("unit_1033", "internal error")] == ["internal error"]
     j.close()
+    capsys.readouterr()
+    assert run("engine", "status", "--config", str(site.config), "--json") == 0
+    [g] = json.loads(capsys.readouterr().out)["gliders"]
+    assert "forecast file unreadable" in g["last_cycle_error"]
 
     monkeypatch.setattr(engine.gplan, "plan_genios", real_plan)
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
