@@ -90,8 +90,6 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
     # The engine's first cycle must find the folders the glider creates.
     now = [start]
     engine = Engine(cfg, clock=lambda: from_epoch_s(now[0])).open()
-    tracks: dict[str, list[tuple[float, float, float]]] = {g.name: [] for g in gliders}
-    next_sample = start
     poll = cfg.poll_interval_s
     try:
         t = start
@@ -102,16 +100,10 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
             engine.run_once()
             quiet_until = min(g.next_event_time_s() for g in gliders)
             step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
-            t_next = min(t + step, end) if t < end else t + step
-            # Sample the true track across the step, while the glider's stretch covers it.
-            while next_sample <= min(t_next, end):
-                for g in gliders:
-                    lat, lon = g.true_position(next_sample)
-                    tracks[g.name].append((next_sample, lat, lon))
-                next_sample += TRACK_STEP_S
-            t = t_next
+            t = min(t + step, end) if t < end else t + step
         journal = engine.journal
-        return [_measure(gc, g, journal, tracks[g.name], start, end) for gc, g in zip(cfg.gliders, gliders)]
+        return [_measure(gc, g, journal, _resampled_track(g, start, end), start, end)
+                for gc, g in zip(cfg.gliders, gliders)]
     finally:
         engine.close()
 
@@ -181,6 +173,13 @@ def _measure_line(run: GliderRun, mission, times, lats, lons, start_s: float, en
     last_quarter = times >= start_s + 0.75 * (end_s - start_s)
     run.mean_distance_m = float(np.mean(cross[last_quarter])) if last_quarter.any() else None
     run.final_distance_m = float(cross[-1])
+
+
+def _resampled_track(glider, start_s: float, end_s: float) -> list[tuple[float, float, float]]:
+    """The glider's true path every TRACK_STEP_S, so figures do not depend on the integrator's steps."""
+    t, lat, lon = glider.true_track()
+    times = np.arange(start_s, end_s + 1e-6, TRACK_STEP_S)
+    return list(zip(times.tolist(), np.interp(times, t, lat).tolist(), np.interp(times, t, lon).tolist()))
 
 
 def _row_for(rows, t_s: float, lat: float, lon: float):
