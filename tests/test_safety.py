@@ -183,6 +183,25 @@ def test_rows_the_glider_would_ignore_are_refused():
     assert "beyond num_waypoints 3" in problem
 
 
+@pytest.mark.parametrize("hidden", ["\r", "\u2028", "\x0c"])
+def test_a_row_hidden_behind_a_lone_line_break_in_a_comment_is_refused(hidden):
+    # To a reader that ends lines at CR (or U+2028, FF) the comment hides a second row
+    # thousands of km away, which the glider would fly as waypoint 2 of 3.
+    lines = text_for(TRIANGLE).splitlines()
+    first = lines.index("<start:waypoints>") + 1
+    lines[first] += f" # start{hidden}-7000.0000\t2000.0000"
+    problem = only_problem(check("\n".join(lines) + "\n"))
+    assert f"waypoint 1 (goto_l10.ma:{first + 1})" in problem and "inside the line" in problem
+
+
+def test_fields_split_by_non_ascii_whitespace_are_refused():
+    lines = text_for(TRIANGLE).splitlines()
+    first = lines.index("<start:waypoints>") + 1
+    lines[first] = lines[first].replace("\t", "\u00a0")
+    problem = only_problem(check("\n".join(lines) + "\n"))
+    assert f"waypoint 1 (goto_l10.ma:{first + 1})" in problem and "outside a comment" in problem
+
+
 @pytest.mark.parametrize("fix", [(math.nan, 2.5), (61.4, math.inf), (95.0, 2.5), (None, None), ()])
 def test_no_valid_fix_means_no_upload(fix):
     problem = only_problem(check(text_for(TRIANGLE), fix=fix))

@@ -67,6 +67,13 @@ _NUMBER_RE = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _INT_RE = re.compile(r"[+-]?[0-9]+")
 _B_ARG_RE = re.compile(r"b_arg\s*:\s*([A-Za-z_][A-Za-z0-9_]*)\s*\(([^()]*)\)\s*(\S+)")
 _BEHAVIOR_RE = re.compile(r"behavior_name\s*=\s*(\S+)", re.IGNORECASE)
+# Where the glider's reader may see a different file than this parser: a line break
+# other than LF (a lone CR, VT, FF, FS, NEL, U+2028 ...) could hide a waypoint row in a
+# comment, and str.split() separates fields at whitespace a C parser does not (NBSP,
+# U+3000, \x1c). So lines hold no such break, and code outside comments is printable
+# ASCII, spaces and tabs.
+_LINE_BREAK_RE = re.compile("[\n\r\x0b\x0c\x1c-\x1e\x85\u2028\u2029]")
+_NOT_CODE_RE = re.compile(r"[^ -~\t]")
 
 
 class GotoFileError(ValueError):
@@ -189,6 +196,12 @@ class _Parser:
         return GotoFileError(self.source, line, message)
 
     def feed(self, n: int, raw: str) -> None:
+        odd = _LINE_BREAK_RE.search(raw)
+        if odd:
+            raise self.error(n, f"character {odd.group()!r} inside the line (only LF or CRLF may end a line)")
+        odd = _NOT_CODE_RE.search(raw.partition("#")[0])
+        if odd:
+            raise self.error(n, f"character {odd.group()!r} outside a comment (only printable ASCII, spaces and tabs)")
         code, comment = _split_comment(raw)
         marker = code.lower()
         if not code:
@@ -335,7 +348,7 @@ def read_goto(path) -> GotoFile:
 
 
 def _one_line(comment: str, what: str) -> str:
-    if "\n" in comment or comment != comment.strip():
+    if _LINE_BREAK_RE.search(comment) or comment != comment.strip():
         raise ValueError(f"{what} comment {comment!r} must be one line without surrounding spaces")
     return comment
 

@@ -177,6 +177,15 @@ def test_the_template_is_good():
     (GOOD + "<start:b_arg>\n", 15, "after <end:waypoints>"),
     (GOOD + "-12406.12\t4439.3\n", 15, "unexpected line"),
     ("", 1, "file ends without <start:b_arg>"),
+    # Where another reader would see other lines or fields than this parser does.
+    (_with(12, "-12406.12\t4439.3 # first\r-7000.0\t2000.0"), 12, "character '\\r' inside the line"),
+    (GOOD.replace("\n", "\r"), 1, "character '\\r' inside the line"),
+    (_with(12, "-12406.12\t4439.3 # \u2028-7000.0\t2000.0"), 12, "character '\\u2028' inside the line"),
+    (_with(12, "-12406.12\x0b4439.3"), 12, "character '\\x0b' inside the line"),
+    (_with(12, "-12406.12\x1c4439.3"), 12, "character '\\x1c' inside the line"),
+    (_with(12, "-12406.12\u00a04439.3"), 12, "character '\\xa0' outside a comment"),
+    (_with(12, "\u3000-12406.12\t4439.3"), 12, "character '\\u3000' outside a comment"),
+    (_with(8, "\tb_arg: num_waypoints(nodim)\u20032"), 8, "character '\\u2003' outside a comment"),
 ])
 def test_refusals_name_the_line(text, line, words):
     with pytest.raises(GotoFileError) as caught:
@@ -334,7 +343,8 @@ def test_what_we_write_reads_back_exactly(case):
         assert abs(wpt.lon - lon) <= 0.5e-4 / 60 + 1e-12
 
 
-one_line = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\n"),
+LINE_BREAKS = "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"  # what str.splitlines() breaks at
+one_line = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters=LINE_BREAKS),
                    max_size=20).map(str.strip)
 
 
@@ -351,6 +361,14 @@ def test_comments_anywhere_survive_the_round_trip(case, data):
         waypoints=tuple(dataclasses.replace(w, comment=data.draw(one_line)) for w in goto.waypoints),
     )
     assert parse_goto(format_goto(goto)) == goto
+
+
+@pytest.mark.parametrize("brk", list(LINE_BREAKS))
+def test_format_refuses_a_comment_another_reader_would_split(brk):
+    goto = make_goto([(44.655, -124.102)])
+    with pytest.raises(ValueError, match="must be one line"):
+        format_goto(dataclasses.replace(goto, waypoints=(dataclasses.replace(
+            goto.waypoints[0], comment=f"a{brk}-7000.0000 2000.0000"),)))
 
 
 GOOD_VOCABULARY = GOOD_LINES + ["", "# x", "\tb_arg: num_waypoints(nodim) 7", "138.10  6244.05 # c",
