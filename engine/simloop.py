@@ -121,6 +121,7 @@ def _measure(gcfg, glider, journal, track, start_s: float, end_s: float) -> Glid
             "prediction_error_m": None if row is None or row.predicted_lat is None else round(float(
                 distance_m(rec.fix_lat, rec.fix_lon, row.predicted_lat, row.predicted_lon)), 1),
             "water_vx": rec.water_vx, "water_vy": rec.water_vy,
+            "to_target_m": round(float(distance_m(rec.fix_lat, rec.fix_lon, *mission.targets[0])), 1),
         })
     uploads = [{"plan_id": d["plan_id"], "time": d["time"]} for d in journal.decisions(gcfg.name, "plan verified")]
     warnings = sorted({w for p in journal.plans(gcfg.name) for w in p.details.get("warnings", [])})

@@ -60,13 +60,14 @@ def _summary(run, hours: float, wall_s: float) -> str:
     lines = [f"{run.name}: {hours:g} h of {run.mission.replace('_', ' ')} with the {run.controller} controller "
              f"({len(run.surfacings)} surfacings, {len(run.uploads)} uploads, {wall_s:.1f} s wall)"]
     lines.append(f"  {'fix time (UTC)':<21} {'lat':>10} {'lon':>11} {'predicted':>22} {'miss m':>7} "
-                 f"{'current m/s':>13}")
+                 f"{'current m/s':>13} {'to target 1':>12}")
     for s in run.surfacings:
         pred = (f"{s['predicted_lat']:10.5f} {s['predicted_lon']:11.5f}" if s["predicted_lat"] is not None
                 else f"{'-':>22}")
         miss = f"{s['prediction_error_m']:7.0f}" if s["prediction_error_m"] is not None else f"{'-':>7}"
         cur = (f"{s['water_vx']:+.3f},{s['water_vy']:+.3f}" if s["water_vx"] is not None else "-")
-        lines.append(f"  {s['time']:<21} {s['lat']:10.5f} {s['lon']:11.5f} {pred} {miss} {cur:>13}")
+        lines.append(f"  {s['time']:<21} {s['lat']:10.5f} {s['lon']:11.5f} {pred} {miss} {cur:>13} "
+                     f"{s['to_target_m'] / 1000:9.2f} km")
     tt = "not reached" if run.time_to_target_h is None else f"{run.time_to_target_h:.1f} h"
     if run.mission == "line_control":
         lines.append(f"  line reached: {tt}; legs completed: {run.legs_completed}; cross-track RMS "
