@@ -10,6 +10,13 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Shared machines are noisy: no per-example deadline anywhere. CI replays the same
+# examples every run, so a red CI is reproducible, never a lucky draw.
+settings.register_profile("genios", deadline=None)
+settings.register_profile("genios-ci", deadline=None, derandomize=True, print_blob=True)
+settings.load_profile("genios-ci" if os.environ.get("CI") == "true" else "genios")
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO_ROOT.parent / "shared" / "data"))
