@@ -14,6 +14,12 @@ EARTH_RADIUS_M = 6_371_008.8  # mean radius (IUGG)
 _M_PER_DEG = np.pi * EARTH_RADIUS_M / 180.0
 
 
+def wrap_lon_deg(lon):
+    """Longitude (or a longitude difference) in [-180, 180]; values already inside come back unchanged."""
+    lon = np.asarray(lon, dtype=float)
+    return lon - 360.0 * np.round(lon / 360.0)
+
+
 def distance_m(lat1, lon1, lat2, lon2):
     """Great-circle (haversine) distance in metres."""
     p1, p2 = np.radians(lat1), np.radians(lat2)
@@ -47,24 +53,28 @@ class LocalFrame:
     """East/north metres about an origin (equirectangular tangent plane).
 
     Integrate glider motion here, never in raw degrees: a metre east is a
-    different number of degrees at every latitude.
+    different number of degrees at every latitude. Longitudes are taken the
+    short way round, so a frame near the antimeridian puts 179.9 E and 179.9 W
+    a few kilometres apart, not most of the way round the Earth.
     """
 
     lat0: float
     lon0: float
 
+    m_per_deg_lat = _M_PER_DEG
+
     @property
-    def _m_per_deg_lon(self) -> float:
+    def m_per_deg_lon(self) -> float:
         return _M_PER_DEG * float(np.cos(np.radians(self.lat0)))
 
     def to_xy(self, lat, lon):
         """(lat, lon) degrees -> (x east, y north) metres."""
-        x = (np.asarray(lon) - self.lon0) * self._m_per_deg_lon
+        x = wrap_lon_deg(np.asarray(lon) - self.lon0) * self.m_per_deg_lon
         y = (np.asarray(lat) - self.lat0) * _M_PER_DEG
         return x, y
 
     def to_latlon(self, x, y):
-        """(x east, y north) metres -> (lat, lon) degrees."""
+        """(x east, y north) metres -> (lat, lon) degrees, longitude within [-180, 180]."""
         lat = self.lat0 + np.asarray(y) / _M_PER_DEG
-        lon = self.lon0 + np.asarray(x) / self._m_per_deg_lon
+        lon = wrap_lon_deg(self.lon0 + np.asarray(x) / self.m_per_deg_lon)
         return lat, lon

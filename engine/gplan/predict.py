@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.flow.base import FlowField, FlowStatus
-from engine.geo import LocalFrame
+from engine.geo import LocalFrame, wrap_lon_deg
 from engine.gplan.heading import flow_cancelling_heading, wrap_heading
 
 
@@ -43,8 +43,8 @@ class FlowProbe:
         self.flow = flow
         self.lat0, self.lon0 = frame.lat0, frame.lon0
         # the frame is linear in x and y: read its scale once
-        self.deg_per_m_lat = (frame.to_latlon(0.0, 1e5)[0] - frame.lat0) / 1e5
-        self.deg_per_m_lon = (frame.to_latlon(1e5, 0.0)[1] - frame.lon0) / 1e5
+        self.deg_per_m_lat = 1.0 / frame.m_per_deg_lat
+        self.deg_per_m_lon = 1.0 / frame.m_per_deg_lon
 
     def sample(self, x, y, t):
         """(u, v, status) arrays at frame metres and POSIX times; u = v = 0 where status is not OK."""
@@ -53,7 +53,7 @@ class FlowProbe:
             zero = np.zeros(shape)
             return zero, zero, np.zeros(shape, dtype=np.int8)
         s = self.flow.velocity(self.lat0 + np.asarray(y) * self.deg_per_m_lat,
-                               self.lon0 + np.asarray(x) * self.deg_per_m_lon, t)
+                               wrap_lon_deg(self.lon0 + np.asarray(x) * self.deg_per_m_lon), t)
         status = np.asarray(s.status)
         if status.any():
             bad = status != FlowStatus.OK

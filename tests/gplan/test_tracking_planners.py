@@ -359,3 +359,14 @@ def test_the_vectorised_and_the_stepwise_rk4_give_the_same_plan():
     slow = plan_genios(FIX, T0, mission, 0, GLIDER, flow, integrator="stepwise")
     for a, b in zip(fast.legs, slow.legs):
         assert distance_m(*a.end, *b.end) < 0.5 and distance_m(*a.waypoint, *b.waypoint) < 0.5
+
+
+# --- the antimeridian ---------------------------------------------------------------------
+
+def test_a_target_across_the_antimeridian_is_reached_the_short_way():
+    fix, target = (-17.0, 179.95), (-17.0, -179.9)   # 15.9 km east, across 180
+    plan = plan_genios(fix, T0, Mission("virtual_mooring", (target,)), 0, GLIDER, STILL)
+    assert plan.legs[0].heading_deg == pytest.approx(90.0, abs=0.1)
+    assert distance_m(*plan.legs[0].end, *target) < distance_m(*fix, *target) - 3000.0
+    for lat, lon in plan.waypoints:
+        assert -180.0 <= lon <= 180.0

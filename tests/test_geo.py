@@ -1,0 +1,58 @@
+"""Distances, bearings and the local metre frame: known values, round trips, and the antimeridian."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from engine.geo import EARTH_RADIUS_M, LocalFrame, bearing_deg, destination, distance_m, wrap_lon_deg
+
+ONE_DEGREE_M = math.pi * EARTH_RADIUS_M / 180.0  # 111.195 km
+
+
+def test_known_distances_and_bearings():
+    assert float(distance_m(31.0, -80.9, 32.0, -80.9)) == pytest.approx(ONE_DEGREE_M)
+    assert float(distance_m(0.0, 10.0, 0.0, 11.0)) == pytest.approx(ONE_DEGREE_M)
+    assert float(bearing_deg(31.4, -80.9, 31.5, -80.9)) == pytest.approx(0.0)
+    assert float(bearing_deg(31.4, -80.9, 31.4, -80.8)) == pytest.approx(90.0, abs=0.05)  # east
+    assert float(bearing_deg(31.4, -80.9, 31.3, -80.9)) == pytest.approx(180.0)
+    assert float(bearing_deg(31.4, -80.9, 31.4, -81.0)) == pytest.approx(270.0, abs=0.05)  # west
+
+
+@settings(max_examples=100, deadline=None)
+@given(lat=st.floats(-70, 70), lon=st.floats(-180, 180), bearing=st.floats(0, 360), range_m=st.floats(1, 100_000))
+def test_destination_is_where_distance_and_bearing_say(lat, lon, bearing, range_m):
+    lat2, lon2 = destination(lat, lon, bearing, range_m)
+    assert -180.0 <= lon2 <= 180.0
+    assert float(distance_m(lat, lon, lat2, lon2)) == pytest.approx(range_m, rel=1e-6)
+    diff = (float(bearing_deg(lat, lon, lat2, lon2)) - bearing + 180.0) % 360.0 - 180.0
+    assert abs(diff) < 1e-4
+
+
+@settings(max_examples=100, deadline=None)
+@given(lat0=st.floats(-70, 70), lon0=st.floats(-180, 180),
+       x=st.floats(-50_000, 50_000), y=st.floats(-50_000, 50_000))
+def test_the_local_frame_round_trips_and_measures_metres(lat0, lon0, x, y):
+    frame = LocalFrame(lat0, lon0)
+    lat, lon = frame.to_latlon(x, y)
+    assert -180.0 <= lon <= 180.0
+    bx, by = frame.to_xy(lat, lon)
+    assert (float(bx), float(by)) == pytest.approx((x, y), abs=1e-6)
+    # metres in the frame are metres on the Earth (to well under 0.5 % at these ranges)
+    assert float(distance_m(lat0, lon0, lat, lon)) == pytest.approx(math.hypot(x, y), rel=5e-3, abs=1e-3)
+
+
+def test_across_the_antimeridian_the_frame_takes_the_short_way():
+    frame = LocalFrame(-17.0, 179.95)
+    x, y = frame.to_xy(-17.0, -179.95)          # 0.1 degree east, across 180
+    assert float(x) == pytest.approx(float(distance_m(-17.0, 179.95, -17.0, -179.95)), rel=1e-6)
+    assert x > 0 and float(y) == 0.0
+    lat, lon = frame.to_latlon(20_000.0, 0.0)   # 20 km east is in the western hemisphere
+    assert float(lon) == pytest.approx(float(destination(-17.0, 179.95, 90.0, 20_000.0)[1]), abs=1e-3)
+    assert float(lon) < -179.0
+
+
+def test_wrap_lon_leaves_ordinary_longitudes_exactly_alone():
+    lons = np.array([-180.0, -80.9, 0.0, 1e-9, 179.99, 180.0])
+    assert np.array_equal(wrap_lon_deg(lons), lons)
+    assert wrap_lon_deg(180.5) == pytest.approx(-179.5) and wrap_lon_deg(-190.0) == pytest.approx(170.0)
