@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.flow.base import FlowField, FlowStatus
-from engine.geo import EARTH_RADIUS_M
+from engine.geo import EARTH_RADIUS_M, wrap_lon_deg
 
 M_PER_DEG = math.pi * EARTH_RADIUS_M / 180.0
 
@@ -109,14 +109,19 @@ class FlowInFrame:
         self.not_ok = 0
 
     def to_latlon(self, x: float, y: float) -> tuple[float, float]:
-        return self.lat0 + y / M_PER_DEG, self.lon0 + x / self._m_per_deg_lon
+        return self.lat0 + y / M_PER_DEG, self._lon(x)
 
     def to_xy(self, lat: float, lon: float) -> tuple[float, float]:
-        return (lon - self.lon0) * self._m_per_deg_lon, (lat - self.lat0) * M_PER_DEG
+        # the short way round: across the antimeridian too
+        return wrap_lon_deg(lon - self.lon0) * self._m_per_deg_lon, (lat - self.lat0) * M_PER_DEG
+
+    def _lon(self, x):
+        lon = self.lon0 + x / self._m_per_deg_lon
+        return wrap_lon_deg(lon) if np.any(np.abs(lon) > 180.0) else lon
 
     def __call__(self, x: float, y: float, t: float) -> tuple[float, float]:
         self.calls += 1
-        sample = self.flow.velocity(self.lat0 + y / M_PER_DEG, self.lon0 + x / self._m_per_deg_lon, t)
+        sample = self.flow.velocity(self.lat0 + y / M_PER_DEG, self._lon(x), t)
         if int(np.asarray(sample.status).reshape(-1)[0]) != FlowStatus.OK:
             self.not_ok += 1
             return 0.0, 0.0
@@ -125,8 +130,7 @@ class FlowInFrame:
     def sample(self, x, y, t) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised: (u, v) arrays at arrays of frame metres and times."""
         self.calls += 1
-        sample = self.flow.velocity(self.lat0 + np.asarray(y) / M_PER_DEG,
-                                    self.lon0 + np.asarray(x) / self._m_per_deg_lon, t)
+        sample = self.flow.velocity(self.lat0 + np.asarray(y) / M_PER_DEG, self._lon(np.asarray(x)), t)
         ok = np.asarray(sample.status) == FlowStatus.OK
         if not ok.all():
             self.not_ok += int(np.size(ok) - np.count_nonzero(ok))

@@ -285,3 +285,18 @@ def test_true_track_passes_through_every_surfacing_and_never_jumps(tmp_path, gra
         lat, lon = glider.true_position(r.time_s)
         assert distance_m(lat, lon, r.true_lat, r.true_lon) < 1e-6
     assert [e.kind for e in glider.events].count("hung_up") == len(glider.surfacings) == 4
+
+
+def test_a_waypoint_across_the_antimeridian_is_flown_the_short_way(tmp_path):
+    # 3 km east of a start 1 km west of 180: the waypoint is in the western hemisphere
+    start = (-17.0, 179.99)
+    wlat, wlon = (float(c) for c in LocalFrame(*start).to_latlon(3000.0, 0.0))
+    assert wlon < -179.0
+    sim = sim_config(glider_spec(
+        start=list(start), gps_noise_m=0, surfacing={"every_min": 60},
+        goto={"waypoints": [[wlat, wlon]], "num_legs_to_run": -2}))
+    glider = fly(sim, tmp_path, 4).gliders[0]
+    assert [e.kind for e in glider.events].count("list_completed") == 1
+    last = glider.surfacings[-1]
+    assert -180.0 <= last.fix_lon <= 180.0
+    assert distance_m(last.fix_lat, last.fix_lon, wlat, wlon) < 100 + 30 / 0.15 * glider.speed_mps
