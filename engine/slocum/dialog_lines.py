@@ -70,7 +70,8 @@ _LOCATION = re.compile(
 _CURR_TIME = re.compile(
     r"Curr\s*Time\s*:\s*(?:[A-Za-z]{3}\s+)?(?P<month>[A-Za-z]{3})\s+(?P<day>\d{1,2})\s+"
     r"(?P<h>\d{1,2}):(?P<m>\d{1,2}):(?P<s>\d{1,2})\s+(?P<year>\d{4})\b"
-    r"(?:\s+MT\s*:\s*(?P<mt>" + _NUMBER + r")\s*$)?"
+    r"(?:\s+MT\s*:\s*(?P<mt>" + _NUMBER + r")\s*$)?",
+    re.ASCII,  # \d would take other scripts' digits; the glider prints ASCII
 )
 _VEHICLE = re.compile(r"Vehicle\s*Name\s*:\s*(?P<name>[\w.-]+)\s*$")
 _AT_SURFACE = re.compile(r"Glider\s+(?P<name>[\w.-]+)\s+at\s+surface")
@@ -80,14 +81,24 @@ _WAYPOINT = re.compile(
     r"Waypoint\s*:\s*\(\s*(?P<lat>[^,()\s]+)\s*,\s*(?P<lon>[^,()\s]+)\s*\)"
     r"(?:\s*Range\s*:\s*(?P<range>" + _NUMBER + r")\s*(?P<range_unit>km|m)\b)?"
     r"(?:\s*,?\s*Bearing\s*:\s*(?P<bearing>" + _NUMBER + r")\s*deg\b)?"
-    r"(?:\s*,?\s*Age\s*:\s*(?P<age>\S+))?"
+    r"(?:\s*,?\s*Age\s*:\s*(?P<age>\S+))?",
+    re.ASCII,
 )
+
+
+def _c_float(text: str) -> float:
+    """float() as the glider's C printf wrote it: Python's float() also takes other
+    scripts' digits and '_' between digits, so a digit garbled to '_' would be read
+    silently as a shorter number."""
+    if "_" in text or not text.isascii():
+        raise ValueError(text)
+    return float(text)
 
 
 def number(text: str, what: str) -> float:
     """A finite float, or GarbledLine naming `what`."""
     try:
-        value = float(text)
+        value = _c_float(text)
     except ValueError:
         raise GarbledLine(f"{what} {text!r} is not a number") from None
     if not math.isfinite(value):
@@ -98,7 +109,7 @@ def number(text: str, what: str) -> float:
 def age_s(text: str, what: str) -> float | None:
     """`N secs ago` -> N seconds; None for never (`1e+308`); GarbledLine if negative or NaN."""
     try:
-        value = float(text)
+        value = _c_float(text)
     except ValueError:
         raise GarbledLine(f"{what} age {text!r} is not a number") from None
     if math.isnan(value) or value < 0:
@@ -138,8 +149,8 @@ def parse_sensor(text: str) -> tuple[str, float | None, str, float | None]:
         raise GarbledLine(f"sensor name {name!r} is garbled")
     unit = unit[:-1].strip()
     try:
-        value: float | None = float(parts[0])
-        age: float | None = float(parts[1])
+        value: float | None = _c_float(parts[0])
+        age: float | None = _c_float(parts[1])
     except ValueError:
         raise GarbledLine(f"sensor {name}: {parts[0]!r} {parts[1]!r} are not a value "
                           "and an age") from None

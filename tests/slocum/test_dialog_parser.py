@@ -294,6 +294,15 @@ GARBLED = [
      "not a number"),
     ("Curr Time:", "Curr Time: Mon Mxr 13 14:05:09 2023 MT:    5000", "not a month"),
     ("Curr Time:", "Curr Time: Mon Feb 30 14:05:09 2023 MT:    5000", "not a date"),
+    # Python's float() and \\d read these; the glider never writes them, so they are noise:
+    # '31_8.000' would silently be 318.000 (3 deg 18'), the digit under the '_' lost.
+    ("GPS Location:", "GPS Location:  31_8.000 N -8008.000 E measured     30.500 secs ago",
+     "not a number"),
+    ("GPS Location:", "GPS Location:  3118.000 N -8008.000 E measured     3_0.500 secs ago",
+     "not a number"),
+    ("GPS Location:", "GPS Location:  31\u0661\u0668.000 N -8008.000 E measured     30.500 secs ago",
+     "not a number"),
+    ("Curr Time:", "Curr Time: Mon Mar 13 14:05:0\u0669 2023 MT:    5000", "unreadable Curr Time"),
 ]
 
 
@@ -317,6 +326,9 @@ def test_a_garbled_fix_line_is_skipped_with_a_warning_naming_it(prefix, bad, mes
     ("   sensor:m_water_vx(m/s)=0.12           -4.702 secs ago", "not a possible age"),
     ("   sensor:m_water_vx(m/s)=0.12           44.702 secs a", "unreadable sensor line"),
     ("   sensor:c_wpt_lat(lat)=3175            10.0 secs ago", "minutes"),
+    ("   sensor:m_water_vx(m/s)=0.1_2          44.702 secs ago", "not a value"),
+    ("   sensor:m_water_vx(m/s)=0.12           4_4.702 secs ago", "not a value"),
+    ("   sensor:m_water_vx(m/s)=0.\u0661\u0662         44.702 secs ago", "not a value"),
 ])
 def test_a_garbled_sensor_line_is_skipped_and_the_others_kept(bad, message):
     sensors = [bad if x.split("(")[0] == bad.split("(")[0] else x for x in SENSORS]
