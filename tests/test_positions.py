@@ -33,6 +33,13 @@ def test_impossible_values_are_refused(bad):
         ddmm_to_deg(bad)
 
 
+@pytest.mark.parametrize("bad", ["44_39.3", "44\u0663\u0669.3", "4439.3x", ""])
+def test_text_the_glider_never_writes_is_refused(bad):
+    # float() would read '44_39.3' as 4439.3 and Arabic-Indic digits as ASCII ones.
+    with pytest.raises(PositionError, match="is not a DDMM number"):
+        parse_ddmm_text(bad)
+
+
 def test_latitude_limit():
     with pytest.raises(PositionError):
         ddmm_to_deg(9130.0, limit=90)

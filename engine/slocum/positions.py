@@ -68,6 +68,8 @@ def format_ddmm(deg: float, decimals: int = 4) -> str:
 def parse_ddmm_text(text: str, *, limit: float = 180.0) -> float:
     """DDMM text from a Slocum file -> decimal degrees; PositionError names the text."""
     try:
+        if "_" in text or not text.isascii():  # float() takes '44_39.3' and other scripts' digits
+            raise ValueError(text)
         value = float(text)
     except ValueError:
         raise PositionError(f"{text!r} is not a DDMM number") from None
