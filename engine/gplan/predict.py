@@ -54,11 +54,15 @@ class FlowProbe:
             return zero, zero, np.zeros(shape, dtype=np.int8)
         s = self.flow.velocity(self.lat0 + np.asarray(y) * self.deg_per_m_lat,
                                wrap_lon_deg(self.lon0 + np.asarray(x) * self.deg_per_m_lon), t)
-        status = np.asarray(s.status)
+        u, v, status = np.asarray(s.u, dtype=float), np.asarray(s.v, dtype=float), np.asarray(s.status)
+        # a value the source calls OK but is not a number would turn the whole plan into NaN: no data
+        unusable = ~(np.isfinite(u) & np.isfinite(v))
+        if unusable.any():
+            status = np.where(unusable, np.maximum(status, FlowStatus.NO_DATA), status).astype(np.int8)
         if status.any():
             bad = status != FlowStatus.OK
-            return np.where(bad, 0.0, s.u), np.where(bad, 0.0, s.v), status
-        return np.asarray(s.u, dtype=float), np.asarray(s.v, dtype=float), status
+            return np.where(bad, 0.0, u), np.where(bad, 0.0, v), status
+        return u, v, status
 
 
 @dataclass(frozen=True)

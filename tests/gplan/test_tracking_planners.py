@@ -370,3 +370,18 @@ def test_a_target_across_the_antimeridian_is_reached_the_short_way():
     assert distance_m(*plan.legs[0].end, *target) < distance_m(*fix, *target) - 3000.0
     for lat, lon in plan.waypoints:
         assert -180.0 <= lon <= 180.0
+
+
+def test_a_flow_source_giving_nan_as_ok_counts_as_no_data_not_nan_waypoints():
+    from engine.flow import FlowSample
+
+    class NanInside:  # a broken source: NaN velocities with status OK
+        def velocity(self, lat, lon, t):
+            shape = np.broadcast(np.asarray(lat), np.asarray(lon), np.asarray(t)).shape
+            return FlowSample(np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=np.int8))
+
+    plan = plan_genios(FIX, T0, mooring(10_000.0, 10_000.0), 0, GLIDER, NanInside())
+    still = plan_genios(FIX, T0, mooring(10_000.0, 10_000.0), 0, GLIDER, STILL)
+    assert np.allclose(plan.waypoints, still.waypoints, rtol=0, atol=1e-9)
+    assert "leg 1: 100% of the predicted track is without flow data; the flow there was taken as zero" \
+        in plan.warnings
