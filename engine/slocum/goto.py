@@ -34,6 +34,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Sequence
 
+from engine.dockserver.base import STAGING, TO_GLIDER
 from engine.slocum.positions import PositionError, ddmm_to_deg, format_ddmm
 
 GOTO_FILE_NAME = "goto_l10.ma"
@@ -453,10 +454,18 @@ def make_goto(
 
 
 def write_goto(path, goto: GotoFile) -> Path:
-    """Write atomically: a temp file in the same folder, fsync, os.replace. Returns the path."""
+    """Write atomically: a temp file in the same folder, fsync, os.replace. Returns the path.
+
+    Into a dockserver's to-glider folder the temp file goes in the staging folder beside
+    it instead: the dockserver sends whatever sits in to-glider, partial files included.
+    """
     path = Path(path)
     text = format_goto(goto)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    stage = path.parent
+    if path.absolute().parent.name == TO_GLIDER:
+        stage = path.absolute().parent.parent / STAGING  # where LocalDockserver stages too
+        stage.mkdir(exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=stage)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)
