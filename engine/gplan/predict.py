@@ -56,9 +56,9 @@ class FlowProbe:
                                wrap_lon_deg(self.lon0 + np.asarray(x) * self.deg_per_m_lon), t)
         u, v, status = np.asarray(s.u, dtype=float), np.asarray(s.v, dtype=float), np.asarray(s.status)
         # a value the source calls OK but is not a number would turn the whole plan into NaN: no data
-        unusable = ~(np.isfinite(u) & np.isfinite(v))
+        unusable = ~(np.isfinite(u) & np.isfinite(v)) & (status == FlowStatus.OK)
         if unusable.any():
-            status = np.where(unusable, np.maximum(status, FlowStatus.NO_DATA), status).astype(np.int8)
+            status = np.where(unusable, FlowStatus.NO_DATA, status).astype(np.int8)
         if status.any():
             bad = status != FlowStatus.OK
             return np.where(bad, 0.0, u), np.where(bad, 0.0, v), status
