@@ -189,7 +189,7 @@ class _Planner:
                 leg = self._station_leg(k, x, y, t, choose_offset=False)
             elif naive_list is None:
                 leg = self._genios_leg(k, x, y, t, waypoints_xy[-1] if waypoints_xy else (0.0, 0.0))
-                if leg is not None and self._arrives(leg["path"], x, y):
+                if leg is not None and self._arrives(leg["path"]):
                     if self.mission.kind == "virtual_mooring":
                         leg = self._station_leg(k, x, y, t, choose_offset=(k == 0))
                         station_from = k
@@ -334,7 +334,7 @@ class _Planner:
 
     # --- arriving: station keeping (virtual mooring), turning (line control) ----------------------
 
-    def _arrives(self, path: Path, x: float, y: float) -> bool:
+    def _arrives(self, path: Path) -> bool:
         """Would this leg reach the target, or fly through and past it?"""
         tx, ty = self.targets_xy[self.index]
         d = np.hypot(path.x - tx, path.y - ty)
