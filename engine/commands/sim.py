@@ -48,8 +48,8 @@ def run_sim(args) -> int:
     from engine.gsim.config import load_sim_config
     from engine.gsim.glider import Simulation
 
-    if not args.hours > 0:
-        raise UsageError(f"--hours must be > 0, got {args.hours:g}")
+    if not 0 < args.hours < float("inf"):
+        raise UsageError(f"--hours must be a finite number > 0, got {args.hours:g}")
     if args.speedup is not None and not args.speedup > 0:
         raise UsageError(f"--speedup must be > 0, got {args.speedup:g}")
     sim_config = load_sim_config(args.config)

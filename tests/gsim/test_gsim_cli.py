@@ -47,6 +47,15 @@ def test_sim_run_table_and_refusals(tmp_path, capsys):
     assert "simulation.gliders: no glider configured" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("hours", ["inf", "nan", "-1"])
+def test_sim_run_refuses_hours_it_could_never_finish(tmp_path, capsys, hours):
+    # --hours inf passed the "> 0" check and flew (and wrote logs) for ever.
+    ds = tmp_path / "ds"
+    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", hours, "--dockserver", str(ds)]) == 2
+    assert "--hours must be a finite number > 0" in capsys.readouterr().err
+    assert not ds.exists()
+
+
 def test_speedup_runs_on_the_wall_clock(tmp_path, capsys):
     ds = tmp_path / "ds"
     # 20 simulated minutes at x 2400: half a second of wall time
