@@ -32,7 +32,7 @@ class SafetyRules:
     max_leg_km: float = 30.0  # each waypoint-to-waypoint leg
     max_waypoints: int = 8
     operating_area: Polygon | None = None  # (lat, lon) vertices; every waypoint must be inside
-    exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint must be outside each
+    exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint, and every leg, must be outside each
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,43 @@ def point_in_polygon(lat: float, lon: float, polygon: Sequence[tuple[float, floa
             if crossing > x:
                 inside = not inside
     return inside
+
+
+def segment_crosses_polygon(a: tuple[float, float], b: tuple[float, float],
+                            polygon: Sequence[tuple[float, float]], *, touching: bool) -> bool:
+    """Does the straight leg a-b, (lat, lon) ends, cross an edge of the polygon?
+
+    Legs are at most tens of kilometres, where a straight line in (lon, lat) is
+    within metres of the glider's track. `touching` counts a leg that only touches
+    an edge or a vertex (right for an exclusion area, which must not be grazed).
+    Longitudes are unwrapped about the leg's start, as in point_in_polygon.
+    """
+    ref = a[1]
+
+    def xy(p):
+        return ((float(p[1]) - ref + 180.0) % 360.0 - 180.0 + ref, float(p[0]))
+
+    p1, p2 = xy(a), xy(b)
+    points = [xy(v) for v in polygon]
+    for q1, q2 in zip(points, points[1:] + points[:1]):
+        d1, d2 = _side(q1, q2, p1), _side(q1, q2, p2)
+        d3, d4 = _side(p1, p2, q1), _side(p1, p2, q2)
+        if d1 * d2 < 0 and d3 * d4 < 0:
+            return True  # a proper crossing
+        if touching and (_touches(d1, q1, q2, p1) or _touches(d2, q1, q2, p2)
+                         or _touches(d3, p1, p2, q1) or _touches(d4, p1, p2, q2)):
+            return True
+    return False
+
+
+def _side(o, p, q) -> float:
+    """Which side of o->p the point q is on (the sign of the cross product), 0 when on the line."""
+    value = (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+    return 0.0 if abs(value) < 1e-15 else value
+
+
+def _touches(side: float, o, p, q) -> bool:
+    return side == 0.0 and min(o[0], p[0]) <= q[0] <= max(o[0], p[0]) and min(o[1], p[1]) <= q[1] <= max(o[1], p[1])
 
 
 def _on_segment(x, y, x1, y1, x2, y2, eps: float = 1e-12) -> bool:
@@ -190,6 +227,7 @@ def _judge(goto: GotoFile, fix: tuple[float, float] | None, rules: SafetyRules) 
             problems.append(f"the leg from waypoint {a + 1}{back} to waypoint {b + 1} is {km:.1f} km: "
                             f"more than max_leg_km {rules.max_leg_km:g} km")
 
+    problems += _leg_area_problems(goto, fix, rules)
     for number, w in enumerate(wpts, start=1):
         if rules.operating_area is not None and not point_in_polygon(w.lat, w.lon, rules.operating_area):
             problems.append(f"waypoint {number} {_where(w.lat, w.lon)} is outside the operating area (operating_area)")
@@ -197,6 +235,27 @@ def _judge(goto: GotoFile, fix: tuple[float, float] | None, rules: SafetyRules) 
             if point_in_polygon(w.lat, w.lon, area):
                 problems.append(f"waypoint {number} {_where(w.lat, w.lon)} is inside exclusion area {k} "
                                 f"(exclusion_areas[{k - 1}])")
+    return problems
+
+
+def _leg_area_problems(goto: GotoFile, fix: tuple[float, float] | None, rules: SafetyRules) -> list[str]:
+    """Legs between allowed waypoints must not cut across an exclusion area or out of the operating area."""
+    wpts = goto.waypoints
+    legs = [(f"the leg from waypoint {a + 1}{' back' if b < a else ''} to waypoint {b + 1}",
+             (wpts[a].lat, wpts[a].lon), (wpts[b].lat, wpts[b].lon)) for a, b in _legs(goto)]
+    if fix is not None and wpts:
+        first = _first_index(goto, fix)
+        legs.insert(0, (f"the leg from the last GPS fix to waypoint {first + 1}", fix,
+                        (wpts[first].lat, wpts[first].lon)))
+    problems = []
+    for what, a, b in legs:
+        area = rules.operating_area
+        if area is not None and point_in_polygon(*a, area) and point_in_polygon(*b, area) \
+                and segment_crosses_polygon(a, b, area, touching=False):
+            problems.append(f"{what} leaves the operating area between its ends (operating_area)")
+        for k, zone in enumerate(rules.exclusion_areas, start=1):
+            if segment_crosses_polygon(a, b, zone, touching=True):
+                problems.append(f"{what} crosses exclusion area {k} (exclusion_areas[{k - 1}])")
     return problems
 
 

@@ -6,7 +6,7 @@ import math
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from engine.geo import destination
+from engine.geo import LocalFrame, destination
 from engine.safety import SafetyRules, SafetyVerdict, check_goto_text, point_in_polygon
 from engine.slocum.goto import format_goto, make_goto, parse_goto
 
@@ -169,8 +169,51 @@ def test_every_waypoint_outside_the_exclusion_areas():
     wind_farm = tuple(at(2, b, TRIANGLE[1]) for b in (0, 90, 180, 270))  # a diamond round waypoint 2
     elsewhere = tuple(at(2, b, at(20, 200)) for b in (0, 90, 180, 270))
     assert check(text_for(TRIANGLE), SafetyRules(exclusion_areas=(elsewhere,))).ok
-    problem = only_problem(check(text_for(TRIANGLE), SafetyRules(exclusion_areas=(elsewhere, wind_farm))))
-    assert problem.startswith("waypoint 2 ") and "inside exclusion area 2 (exclusion_areas[1])" in problem
+    problems = check(text_for(TRIANGLE), SafetyRules(exclusion_areas=(elsewhere, wind_farm))).problems
+    assert [p for p in problems if p.startswith("waypoint")] == [
+        p for p in problems if p.startswith("waypoint 2 ") and "inside exclusion area 2 (exclusion_areas[1])" in p]
+    # the legs into and out of waypoint 2 cross the wind farm too
+    assert sorted(p for p in problems if p.startswith("the leg")) == [
+        "the leg from waypoint 1 to waypoint 2 crosses exclusion area 2 (exclusion_areas[1])",
+        "the leg from waypoint 2 to waypoint 3 crosses exclusion area 2 (exclusion_areas[1])",
+    ]
+
+
+def test_a_leg_between_allowed_waypoints_must_not_cross_an_exclusion_area():
+    a, b = at(5, 0), at(5, 0, at(10, 90))                   # 10 km apart, west to east
+    mid = at(5, 90, a)
+    platform = tuple(at(1, bearing, mid) for bearing in (0, 90, 180, 270))   # a 1 km diamond on the leg
+    beside = tuple(at(1, bearing, at(3, 0, mid)) for bearing in (0, 90, 180, 270))  # 3 km north of it
+    text = text_for([a, b], num_legs_to_run=-2)
+    assert check(text, SafetyRules(exclusion_areas=(beside,))).ok
+    problem = only_problem(check(text, SafetyRules(exclusion_areas=(platform,))))
+    assert problem == "the leg from waypoint 1 to waypoint 2 crosses exclusion area 1 (exclusion_areas[0])"
+
+
+def test_the_leg_from_the_fix_to_the_first_waypoint_counts_too():
+    first = at(10, 0)
+    on_the_way = tuple(at(1, bearing, at(5, 0)) for bearing in (0, 90, 180, 270))
+    problem = only_problem(check(text_for([first], num_legs_to_run=-1), SafetyRules(exclusion_areas=(on_the_way,))))
+    assert problem == "the leg from the last GPS fix to waypoint 1 crosses exclusion area 1 (exclusion_areas[0])"
+
+
+def test_a_leg_must_not_cut_across_a_bay_outside_a_concave_operating_area():
+    frame = LocalFrame(*FIX)
+
+    def km(x, y):
+        lat, lon = frame.to_latlon(x * 1000.0, y * 1000.0)
+        return float(lat), float(lon)
+
+    # A U open to the north: two arms (x -15..-5 and 5..15) on a base (y -15..-5); the bay between is outside.
+    u_shape = tuple(km(x, y) for x, y in
+                    ((-15, 5), (-5, 5), (-5, -5), (5, -5), (5, 5), (15, 5), (15, -15), (-15, -15)))
+    rules = SafetyRules(operating_area=u_shape)
+    fix = km(-10, 2)
+    across_the_bay = text_for([km(-10, 0), km(10, 0)], num_legs_to_run=-2)
+    assert only_problem(check(across_the_bay, rules, fix=fix)) == (
+        "the leg from waypoint 1 to waypoint 2 leaves the operating area between its ends (operating_area)")
+    round_the_bay = text_for([km(-10, -10), km(10, -10), km(10, 0)], num_legs_to_run=-2)
+    assert check(round_the_bay, rules, fix=fix).ok
 
 
 # ---------------------------------------------------------------- what the guard cannot judge
