@@ -109,8 +109,7 @@ def parse_config(data: dict, path: Path, *, state_dir: Path | str | None = None)
 
 def _glider(s: Settings, base: Path, horizon_h: float) -> GliderConfig:
     from engine.flow.spec import flow_from_spec
-    from engine.gplan import GliderModel, Mission
-    from engine.safety import SafetyRules
+    from engine.gplan import GliderModel
 
     name = s.text("name")
     ds = s.section("dockserver")

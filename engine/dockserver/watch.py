@@ -11,14 +11,14 @@ already has it): surfacings that happened while no one watched are caught up.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import datetime, timedelta, timezone
 from functools import reduce
 from typing import Callable
 
 from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, RemoteFileMissing
 from engine.slocum.dialog import DialogParser, ParseUpdate, connection_start_from_name, merge_same_fix, same_fix
-from engine.slocum.surfacing import FileSent, LogWarning, MafilesReread, Surfacing
+from engine.slocum.surfacing import LogWarning, Surfacing
 
 # The newest log may be a connection still going; once it has not grown for this
 # long (watcher clock) its parser is finished, so a dialog cut at the very end of
@@ -31,13 +31,9 @@ MAX_REMEMBERED_FIXES = 500
 
 
 @dataclass
-class WatchUpdate:
-    """What one poll found: surfacings new or changed (merged state), events, warnings."""
+class WatchUpdate(ParseUpdate):
+    """What one poll found: surfacings new or changed (merged state), events, warnings, bytes read."""
 
-    surfacings: list[Surfacing] = field(default_factory=list)
-    files_sent: list[FileSent] = field(default_factory=list)
-    mafiles_reread: list[MafilesReread] = field(default_factory=list)
-    warnings: list[LogWarning] = field(default_factory=list)
     bytes_read: int = 0
 
     def __bool__(self) -> bool:

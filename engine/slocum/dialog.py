@@ -54,13 +54,8 @@ class ParseUpdate:
 
 
 @dataclass
-class LogParse:
-    """Everything read from one or several whole log files."""
-
-    surfacings: list[Surfacing] = field(default_factory=list)
-    files_sent: list[FileSent] = field(default_factory=list)
-    mafiles_reread: list[MafilesReread] = field(default_factory=list)
-    warnings: list[LogWarning] = field(default_factory=list)
+class LogParse(ParseUpdate):
+    """Everything read from one or several whole log files (the same four lists)."""
 
 
 # ---------------------------------------------------------------- identity
