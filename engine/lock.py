@@ -44,10 +44,6 @@ class GliderLock:
             os.close(self._fd)
             self._fd = None
 
-    @property
-    def held(self) -> bool:
-        return self._fd is not None
-
     def is_held_elsewhere(self) -> bool:
         """True if some other process holds the lock right now (e.g. a running engine)."""
         if self._fd is not None or not self.path.exists():
@@ -67,13 +63,6 @@ class GliderLock:
         except OSError:
             return None
         return int(text) if text.isdigit() else None
-
-    def __enter__(self):
-        self.acquire()
-        return self
-
-    def __exit__(self, *exc):
-        self.release()
 
 
 def _read_pid(fd: int) -> int | None:

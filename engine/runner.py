@@ -85,9 +85,3 @@ class Engine:
         for lock in self.locks:
             lock.release()
         self.locks.clear()
-
-    def __enter__(self):
-        return self.open()
-
-    def __exit__(self, *exc):
-        self.close()

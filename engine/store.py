@@ -16,7 +16,7 @@ import sqlite3
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 SCHEMA_VERSION = 1
 
@@ -382,12 +382,6 @@ class Journal:
             "INSERT OR REPLACE INTO log_files (glider, name, identity, size, complete) VALUES (?, ?, ?, ?, ?)",
             (glider, name, identity, size, int(complete)),
         )
-
-    def iter_gliders(self) -> Iterator[str]:
-        for row in self._db.execute(
-            "SELECT glider FROM surfacings UNION SELECT glider FROM modes UNION SELECT glider FROM plans"
-        ):
-            yield row["glider"]
 
 
 class _Transaction:

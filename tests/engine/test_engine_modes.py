@@ -53,6 +53,10 @@ def test_autonomous_uploads_a_valid_goto_file_once(site, real_logs, capsys):
     assert len(j.surfacings("unit_1033")) == 1
     assert [p.state for p in j.plans("unit_1033")] == ["verified"]
     assert len(j.decisions("unit_1033", "plan uploading")) == 1
+    # The glider's own depth-averaged current (m_water_vx/vy of the log) is journaled with the fix.
+    [estimate] = j.flow_estimates("unit_1033", source="glider")
+    assert (estimate["u_mps"], estimate["v_mps"]) == pytest.approx((-0.009871313501054, -0.093245422226446))
+    assert (estimate["lat"], estimate["lon"]) == pytest.approx(FIX)
     j.close()
 
 
