@@ -309,8 +309,8 @@ class Journal:
         return [_plan_row(r) for r in self._db.execute(sql + " ORDER BY id", args)]
 
     def last_plan(self, glider: str) -> PlanRow | None:
-        plans = self.plans(glider)
-        return plans[-1] if plans else None
+        row = self._db.execute("SELECT * FROM plans WHERE glider = ? ORDER BY id DESC LIMIT 1", (glider,)).fetchone()
+        return None if row is None else _plan_row(row)
 
     # --- decisions (append-only audit log) -------------------------------------------
 
