@@ -25,7 +25,8 @@ from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
-from engine.store import Journal, PlanRow, SurfacingRow, utc_iso
+from engine.store import Journal, PlanRow, SurfacingRow
+from engine.utc import utc_iso
 
 log = logging.getLogger("genios.engine")
 

@@ -5,7 +5,8 @@ from datetime import datetime, timezone
 
 from engine.config import GeniosConfig
 from engine.lock import GliderLock
-from engine.store import Journal, parse_utc, utc_iso
+from engine.store import Journal
+from engine.utc import parse_utc, utc_iso
 
 
 def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:

@@ -14,9 +14,11 @@ from __future__ import annotations
 import json
 import sqlite3
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import datetime
 from pathlib import Path
 from typing import Any
+
+from engine.utc import parse_utc, utc_iso
 
 SCHEMA_VERSION = 1
 
@@ -116,14 +118,6 @@ CREATE TABLE IF NOT EXISTS log_files (
 # resolution and the printed ages drift between dialog repeats).
 SAME_FIX_SECONDS = 10.0
 SAME_FIX_DEG = 1e-5
-
-
-def utc_iso(t: datetime) -> str:
-    return t.astimezone(timezone.utc).isoformat().replace("+00:00", "Z")
-
-
-def parse_utc(text: str) -> datetime:
-    return datetime.fromisoformat(text.replace("Z", "+00:00"))
 
 
 @dataclass(frozen=True)

@@ -44,13 +44,15 @@ def _journal_and_glider(args):
 
 
 def list_plans(args) -> int:
+    from engine.utc import utc_iso
+
     config, g, journal = _journal_and_glider(args)
     try:
         plans = journal.plans(g.name)
     finally:
         journal.close()
     if args.json:
-        print(json.dumps([{"id": p.id, "state": p.state, "reason": p.reason, "created_at": p.created_at.isoformat(),
+        print(json.dumps([{"id": p.id, "state": p.state, "reason": p.reason, "created_at": utc_iso(p.created_at),
                            "controller": p.controller, "sha256": p.sha256,
                            "waypoints": p.details.get("waypoints", [])} for p in plans], indent=2))
         return 0

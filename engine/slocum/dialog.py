@@ -26,6 +26,7 @@ from engine.slocum.dialog_lines import GarbledLine
 from engine.slocum.surfacing import (
     FileSent, LogWarning, MafilesReread, Sensor, Surfacing, WaypointReport,
 )
+from engine.utc import utc_iso
 
 __all__ = [
     "DialogParser", "LogParse", "ParseUpdate", "connection_start_from_name",
@@ -521,9 +522,7 @@ def parse_log_files(paths, *, now: datetime | None = None) -> LogParse:
 # ---------------------------------------------------------------- JSON
 
 def _iso(t: datetime | None) -> str | None:
-    if t is None:
-        return None
-    return t.astimezone(timezone.utc).isoformat().replace("+00:00", "Z")
+    return None if t is None else utc_iso(t)
 
 
 def _finite(x: float | None) -> float | None:
