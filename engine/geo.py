@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 EARTH_RADIUS_M = 6_371_008.8  # mean radius (IUGG)
-_M_PER_DEG = np.pi * EARTH_RADIUS_M / 180.0
+M_PER_DEG_LAT = float(np.pi * EARTH_RADIUS_M / 180.0)  # metres in a degree of latitude
 
 
 def wrap_lon_deg(lon):
@@ -61,20 +61,20 @@ class LocalFrame:
     lat0: float
     lon0: float
 
-    m_per_deg_lat = _M_PER_DEG
+    m_per_deg_lat = M_PER_DEG_LAT
 
     @property
     def m_per_deg_lon(self) -> float:
-        return _M_PER_DEG * float(np.cos(np.radians(self.lat0)))
+        return M_PER_DEG_LAT * float(np.cos(np.radians(self.lat0)))
 
     def to_xy(self, lat, lon):
         """(lat, lon) degrees -> (x east, y north) metres."""
         x = wrap_lon_deg(np.asarray(lon) - self.lon0) * self.m_per_deg_lon
-        y = (np.asarray(lat) - self.lat0) * _M_PER_DEG
+        y = (np.asarray(lat) - self.lat0) * M_PER_DEG_LAT
         return x, y
 
     def to_latlon(self, x, y):
         """(x east, y north) metres -> (lat, lon) degrees, longitude within [-180, 180]."""
-        lat = self.lat0 + np.asarray(y) / _M_PER_DEG
+        lat = self.lat0 + np.asarray(y) / M_PER_DEG_LAT
         lon = wrap_lon_deg(self.lon0 + np.asarray(x) / self.m_per_deg_lon)
         return lat, lon

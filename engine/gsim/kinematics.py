@@ -21,9 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.flow.base import FlowField, FlowStatus
-from engine.geo import EARTH_RADIUS_M, wrap_lon_deg
+from engine.geo import M_PER_DEG_LAT as M_PER_DEG, wrap_lon_deg
 
-M_PER_DEG = math.pi * EARTH_RADIUS_M / 180.0
 
 
 @dataclass(frozen=True)
