@@ -7,3 +7,7 @@ class UsageError(Exception):
 
 class ConfigError(ValueError):
     """A configuration file that must not be used: names the file and the setting."""
+
+
+class StartupError(Exception):
+    """The engine cannot start here (state folder, journal, lock): one line, exit status 2."""

@@ -9,12 +9,14 @@ it is in and stops cleanly.
 from __future__ import annotations
 
 import logging
+import sqlite3
 import threading
 from datetime import datetime, timezone
 from typing import Callable
 
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
+from engine.errors import StartupError
 from engine.lock import GliderLock
 from engine.service import CycleReport, GliderEngine
 from engine.store import Journal
@@ -26,7 +28,12 @@ def utc_now() -> datetime:
     return datetime.now(timezone.utc)
 
 
-def local_dockserver(cfg: GliderConfig) -> Dockserver:
+def dockserver_for(cfg: GliderConfig) -> Dockserver:
+    """The backend a glider's configuration names (a local folder tree for now).
+
+    Called inside the glider's cycle (lazily, and again after a failure), never at
+    start-up: a dockserver that is missing makes its glider degraded, not the engine dead.
+    """
     from engine.dockserver.local import LocalDockserver
 
     return LocalDockserver(cfg.dockserver.path, cfg.name)
@@ -35,7 +42,7 @@ def local_dockserver(cfg: GliderConfig) -> Dockserver:
 class Engine:
     def __init__(
         self, config: GeniosConfig, *, clock: Callable[[], datetime] = utc_now,
-        dockserver_for: Callable[[GliderConfig], Dockserver] = local_dockserver,
+        dockserver_for: Callable[[GliderConfig], Dockserver] = dockserver_for,
         gliders: list[str] | None = None,
     ):
         self.config = config
@@ -47,6 +54,7 @@ class Engine:
         self.gliders: list[GliderEngine] = []
 
     def open(self) -> "Engine":
+        """Take the gliders' locks and open the journal; StartupError (one line) when it cannot."""
         chosen = [self.config.glider(n) for n in self._names] if self._names else list(self.config.gliders)
         try:
             for g in chosen:
@@ -56,8 +64,16 @@ class Engine:
             self.journal = Journal(self.config.journal_path)
             for g in chosen:
                 self.gliders.append(GliderEngine(
-                    g, self.journal, self._dockserver_for(g), clock=self.clock, horizon_h=self.config.horizon_h,
+                    g, self.journal, lambda g=g: self._dockserver_for(g), clock=self.clock,
+                    horizon_h=self.config.horizon_h, state_dir=self.config.state_dir,
                 ))
+        except OSError as exc:
+            self.close()
+            where = getattr(exc, "filename", None) or self.config.state_dir
+            raise StartupError(f"cannot start: {where}: {exc.strerror or exc}") from None
+        except sqlite3.Error as exc:
+            self.close()
+            raise StartupError(f"cannot start: journal {self.config.journal_path}: {exc}") from None
         except BaseException:
             self.close()
             raise
@@ -77,7 +93,7 @@ class Engine:
 
     def close(self) -> None:
         for g in self.gliders:
-            g.dockserver.close()
+            g.close()
         self.gliders.clear()
         if self.journal is not None:
             self.journal.close()

@@ -1,13 +1,14 @@
-"""The engine cycle for one glider: poll, record, plan, guard, gate, upload, confirm.
+"""The engine cycle for one glider: poll, record, plan, check, confirm, gate, act.
 
     poll logs -> surfacings -> journal -> plan (tracking) -> goto text
-        -> parse back + safety rules -> gate by mode -> upload -> read back -> journal
+        -> parse back + safety rules -> journal (proposed | refused)
     archive/ and the logs -> delivered
+    every open plan -> the gate (engine.gate) -> upload | hold | withdraw | withhold | ...
 
 Every step writes the journal before it acts on the world, so a crash at any
 point is repaired by the next cycle: a surfacing without a plan gets one, a plan
-left `uploading` is reconciled by reading the remote file back, and a plan that
-reached `verified` is never uploaded again.
+left `uploading` is found in to-glider (or archive/) or uploaded again, and a plan
+that reached `verified` is never uploaded again.
 """
 from __future__ import annotations
 
@@ -15,11 +16,15 @@ import hashlib
 import logging
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
+from pathlib import Path
 from typing import Callable
 
+from engine import gate, outage
 from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
+from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
+from engine.outage import Outages
 from engine.geo import distance_m
 from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
@@ -36,26 +41,36 @@ class CycleReport:
     new_surfacings: list[SurfacingRow] = field(default_factory=list)
     plans: list[PlanRow] = field(default_factory=list)
     uploads: list[PlanRow] = field(default_factory=list)
+    withdrawn: list[PlanRow] = field(default_factory=list)
     delivered: list[PlanRow] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
 
 
 class GliderEngine:
-    """Owns one glider's cycle. Everything with a side effect is passed in."""
+    """Owns one glider's cycle. Everything with a side effect is passed in.
+
+    `connect` builds the glider's dockserver backend; it is called inside the cycle,
+    lazily, and again after a dockserver failure, so a dockserver that is missing at
+    start-up (or goes away) makes this glider degraded without stopping the engine.
+    """
 
     def __init__(
-        self, cfg: GliderConfig, journal: Journal, dockserver: Dockserver, *,
-        clock: Callable[[], datetime], horizon_h: float,
+        self, cfg: GliderConfig, journal: Journal, connect: Callable[[], Dockserver], *,
+        clock: Callable[[], datetime], horizon_h: float, state_dir: Path,
     ):
         self.cfg = cfg
         self.name = cfg.name
         self.journal = journal
-        self.dockserver = dockserver
+        self._connect = connect
+        self.dockserver: Dockserver | None = None
         self.clock = clock
         self.horizon_s = horizon_h * 3600.0
-        self.watcher = LogWatcher(dockserver, skip=self._already_read, now=clock)
+        self.dry_run_dir = Path(state_dir) / "dry-run" / cfg.name
+        self.watcher: LogWatcher | None = None
+        self.outages = Outages(journal, cfg.name)
         self._log_states_written: dict[str, tuple] = {}
+        self._held: set[int] = set()
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
 
@@ -63,13 +78,20 @@ class GliderEngine:
     def mode(self) -> str:
         return self.journal.mode(self.name) or self.cfg.mode
 
+    def close(self) -> None:
+        if self.dockserver is not None:
+            try:
+                self.dockserver.close()
+            finally:
+                self.dockserver = None
+
     # --- the cycle ---------------------------------------------------------------------
 
     def cycle(self) -> CycleReport:
         report = CycleReport(self.name)
         now = self.clock()
         try:
-            self._reconcile_uploads(report)
+            ds = self._connected()
             update = self.watcher.poll()
             for w in update.warnings:
                 report.warnings.append(str(w))
@@ -78,21 +100,31 @@ class GliderEngine:
                 self._record_surfacing(s, report)
             self._remember_log_files()
             self._plan_latest(report)
-            self._upload_ready(report)
-            self._confirm_delivery(report, sent=[f.name for f in update.files_sent])
+            self._confirm_delivery(ds, report, sent=[f.name for f in update.files_sent])
+            self._gate(ds, report)
             for m in update.mafiles_reread:
                 self.journal.record_decision(now, self.name, "mafiles re-read",
                                              f"the glider re-read its mafiles ({m.log_file}:{m.line})")
+            self.outages.cleared(self.clock())
         except DockserverError as exc:
             report.error = str(exc)
-            log.error("%s: dockserver: %s", self.name, exc)
-            self.journal.record_decision(now, self.name, "dockserver error", str(exc))
+            self.close()   # a backend that failed is rebuilt next cycle, never reused
+            self.outages.failed(outage.DOCKSERVER, str(exc), now)
         except Exception as exc:  # a bug must not stop an unattended engine catching surfacings
             report.error = f"internal error: {type(exc).__name__}: {exc}"
-            log.exception("%s: %s (the cycle was abandoned; the next one retries)", self.name, report.error)
-            self.journal.record_decision(now, self.name, "internal error", report.error)
+            log.debug("%s: %s", self.name, report.error, exc_info=True)
+            self.outages.failed(outage.INTERNAL, report.error, now)
         self.journal.set_state(self.name, "heartbeat", {"time": utc_iso(self.clock()), "error": report.error})
         return report
+
+    def _connected(self) -> Dockserver:
+        if self.dockserver is None:
+            self.dockserver = self._connect()
+            if self.watcher is None:
+                self.watcher = LogWatcher(self.dockserver, skip=self._already_read, now=self.clock)
+            else:
+                self.watcher.dockserver = self.dockserver   # what was read so far still stands
+        return self.dockserver
 
     # --- surfacings --------------------------------------------------------------------
 
@@ -156,7 +188,11 @@ class GliderEngine:
         return targets[self._target_index() % len(targets)]
 
     def _plan_latest(self, report: CycleReport) -> None:
-        """Plan once for the newest surfacing; older ones caught up after downtime are history."""
+        """Plan once for the newest surfacing; older ones caught up after downtime are history.
+
+        The plan is recorded `proposed` (or `refused` when its parsed-back text fails the
+        safety check); what then happens to it is the gate's decision.
+        """
         latest = self.journal.last_surfacing(self.name)
         if latest is None or self.journal.plan_for_surfacing(latest.id) is not None:
             return
@@ -171,31 +207,20 @@ class GliderEngine:
         )
         text = format_goto(goto)
         sha = hashlib.sha256(text.encode()).hexdigest()
-        verdict = check_goto_text(text, last_fix=(latest.lat, latest.lon), rules=self.cfg.safety,
-                                  source=GOTO_FILE_NAME)
-        predicted = _predicted(plan)
-        details = _plan_details(plan)
-        if not verdict.ok:
-            reason = "refused by the safety check: " + "; ".join(verdict.problems)
-            row = self._record_plan(latest, plan, sha, text, "refused", reason, predicted, details)
-            log.error("%s: plan %d %s", self.name, row.id, reason)
-            report.plans.append(row)
-            return
-        mode = self.mode
-        if mode == "dry_run":
-            state, reason = "withheld", "dry run: checked and kept, never written to the dockserver"
-        elif mode == "manual":
-            state, reason = "proposed", "manual mode: waiting for the pilot's approval (genios plan approve)"
+        problems = self._judge(text, latest)
+        if problems:
+            state, reason = "refused", "refused by the safety check: " + "; ".join(problems)
         else:
-            state, reason = "proposed", "autonomous mode: passed the safety check, uploading"
-        for old in self.journal.plans(self.name, ("proposed", "approved")):
-            self.journal.set_plan_state(old.id, "superseded", "a newer surfacing was planned", now)
-        row = self._record_plan(latest, plan, sha, text, state, reason, predicted, details)
-        self.journal.set_state(self.name, "target_index", plan.target_index)
+            state, reason = "proposed", f"passed the safety check ({len(plan.waypoints)} waypoints)"
+        row = self.journal.record_plan(
+            self.name, latest.id, created_at=now, controller=plan.controller, sha256=sha, goto_text=text,
+            state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
+            details=_plan_details(plan),
+        )
         for warning in plan.warnings:
             log.warning("%s: plan %d: %s", self.name, row.id, warning)
-        log.info("%s: plan %d (%s, %d waypoints) %s", self.name, row.id, plan.controller,
-                 len(plan.waypoints), reason)
+        (log.error if problems else log.info)("%s: plan %d (%s, %d waypoints) %s", self.name, row.id,
+                                              plan.controller, len(plan.waypoints), reason)
         report.plans.append(row)
 
     def _make_plan(self, s: SurfacingRow):
@@ -211,94 +236,114 @@ class GliderEngine:
         return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
                            horizon_s=self.horizon_s, glider_current=current)
 
-    def _record_plan(self, s, plan, sha, text, state, reason, predicted, details) -> PlanRow:
-        return self.journal.record_plan(
-            self.name, s.id, created_at=self.clock(), controller=plan.controller, sha256=sha, goto_text=text,
-            state=state, reason=reason, target_index=plan.target_index, predicted=predicted, details=details,
-        )
+    def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
+        """The safety check of a goto file's parsed-back text, against the fix it was made from."""
+        return check_goto_text(text, last_fix=(made_from.lat, made_from.lon), rules=self.cfg.safety,
+                               source=GOTO_FILE_NAME).problems
 
-    # --- the gate and the upload ---------------------------------------------------------
+    # --- the gate ----------------------------------------------------------------------
 
-    def _upload_ready(self, report: CycleReport) -> None:
-        mode = self.mode
-        ready = self.journal.plans(self.name, ("approved",))
-        if mode == "autonomous":
-            ready += self.journal.plans(self.name, ("proposed",))
-        if not ready or mode == "dry_run":
+    def _gate(self, ds: Dockserver, report: CycleReport) -> None:
+        """Ask the gate about every plan still open, newest first, and do what it says.
+
+        Newest first: in autonomous mode the current plan is uploaded over an outdated one
+        before the outdated one is considered, so it is replaced rather than withdrawn.
+        """
+        plans = self.journal.plans(self.name, gate.OPEN_STATES)
+        if not plans:
             return
-        newest = max(ready, key=lambda p: p.id)
-        if self.journal.last_plan(self.name).id != newest.id:
-            return  # a newer plan (refused, or for a newer surfacing) came after it
-        uploaded = self.upload(newest)
-        if uploaded is not None:
-            report.uploads.append(uploaded)
+        latest = self.journal.last_surfacing(self.name)
+        head = gate.Latest(latest.id, latest.fix_time)
+        in_to_glider = _sha(ds.read_to_glider(GOTO_FILE_NAME))
+        mode = self.mode
+        max_age_s = self.cfg.safety.max_plan_age_h * 3600.0
+        for plan in reversed(plans):
+            plan = self.journal.plan(plan.id)   # an action on a newer plan may have moved this one
+            made_from = self.journal.surfacing(plan.surfacing_id)
+            facts = gate.PlanFacts(plan.id, plan.state, plan.surfacing_id, made_from.fix_time, plan.sha256)
+            problems = None if plan.state == "verified" else self._judge(plan.goto_text, made_from)
+            decision = gate.decide(mode=mode, plan=facts, verdict_problems=problems, to_glider_sha=in_to_glider,
+                                   latest=head, now=self.clock(), max_plan_age_s=max_age_s)
+            in_to_glider = self._act(ds, plan, decision, mode, in_to_glider, report)
 
-    def upload(self, plan: PlanRow) -> PlanRow | None:
-        """Upload one checked plan: intent, upload, read back, verify. Never twice."""
+    def _act(self, ds: Dockserver, plan: PlanRow, d: gate.Decision, mode: str, in_to_glider: str | None,
+             report: CycleReport) -> str | None:
+        """Carry out one decision; returns the SHA-256 of what to-glider holds afterwards."""
         now = self.clock()
-        if plan.state not in ("proposed", "approved", "uploading"):
-            raise ValueError(f"plan {plan.id} is {plan.state}: only proposed or approved plans are uploaded")
-        last = self.journal.surfacing(plan.surfacing_id)
-        verdict = check_goto_text(plan.goto_text, last_fix=(last.lat, last.lon), rules=self.cfg.safety,
-                                  source=GOTO_FILE_NAME)
-        if not verdict.ok:  # the rules changed since it was made: never send it
-            self.journal.set_plan_state(plan.id, "refused", "refused at upload: " + "; ".join(verdict.problems), now)
+        if d.action == gate.KEEP:
+            return in_to_glider
+        if d.action == gate.HOLD:
+            if plan.id not in self._held:   # said once, not every poll while the pilot thinks
+                self._held.add(plan.id)
+                self.journal.record_decision(now, self.name, "plan held", d.reason, plan.id)
+                log.info("%s: plan %d: %s", self.name, plan.id, d.reason)
+            return in_to_glider
+        if d.action == gate.UPLOAD:
+            return self._upload(ds, plan, d.reason, mode, in_to_glider, report)
+        if d.action == gate.WITHDRAW:
+            if not ds.withdraw_from_to_glider(GOTO_FILE_NAME):
+                return None   # gone already (sent, most likely): archive/ will tell
+            row = self.journal.set_plan_state(plan.id, "withdrawn", d.reason, now)
+            report.withdrawn.append(row)
+            log.warning("%s: plan %d %s", self.name, plan.id, d.reason)
             return None
-        self.journal.set_plan_state(plan.id, "uploading", f"uploading {GOTO_FILE_NAME} to to-glider", now)
-        digest = self.dockserver.upload_to_glider(GOTO_FILE_NAME, plan.goto_text.encode())
-        return self._verified(plan, digest)
+        row = self.journal.set_plan_state(plan.id, d.new_state, d.reason, now)
+        (log.error if d.action == gate.REFUSE else log.info)("%s: plan %d %s: %s", self.name, plan.id,
+                                                              d.new_state, d.reason)
+        if d.action == gate.CONFIRM:
+            self._now_in_to_glider(row)
+            report.uploads.append(row)
+        return in_to_glider
 
-    def _verified(self, plan: PlanRow, digest: str) -> PlanRow:
-        now = self.clock()
+    def _upload(self, ds: Dockserver, plan: PlanRow, reason: str, mode: str, in_to_glider: str | None,
+                report: CycleReport) -> str | None:
+        """Intent, upload (to the dry-run recorder in dry run), read back, verify. Never twice."""
+        writer = DryRunDockserver(ds, self.dry_run_dir) if mode == "dry_run" else ds
+        if plan.state != "uploading":
+            self.journal.set_plan_state(plan.id, "uploading", f"{reason}; uploading {GOTO_FILE_NAME} to "
+                                        f"{writer.location}", self.clock())
+        digest = writer.upload_to_glider(GOTO_FILE_NAME, plan.goto_text.encode())
+        if writer is not ds:
+            row = self.journal.set_plan_state(
+                plan.id, "withheld", f"dry run: would have uploaded {GOTO_FILE_NAME} (SHA-256 {digest[:12]}); "
+                f"recorded in {writer.recorded(GOTO_FILE_NAME)}, nothing written to the dockserver", self.clock())
+            self.journal.set_state(self.name, "target_index", plan.target_index)
+            log.info("%s: plan %d %s", self.name, plan.id, row.reason)
+            report.plans.append(row)
+            return in_to_glider
+        row = self.journal.set_plan_state(plan.id, "verified", f"in to-glider, read back with SHA-256 {digest[:12]}",
+                                          self.clock(), sha256=digest)
+        self._now_in_to_glider(row)
+        log.info("%s: plan %d uploaded and verified (%s)", self.name, plan.id, digest[:12])
+        report.uploads.append(row)
+        return digest
+
+    def _now_in_to_glider(self, plan: PlanRow) -> None:
+        """`plan` is what to-glider holds: the plans it replaced there are superseded."""
         for old in self.journal.plans(self.name, ("verified",)):
             if old.id != plan.id:
-                self.journal.set_plan_state(old.id, "superseded", f"replaced in to-glider by plan {plan.id}", now)
-        row = self.journal.set_plan_state(plan.id, "verified", f"in to-glider, read back with SHA-256 {digest[:12]}",
-                                          now, sha256=digest)
-        log.info("%s: plan %d uploaded and verified (%s)", self.name, plan.id, digest[:12])
-        return row
-
-    def _reconcile_uploads(self, report: CycleReport) -> None:
-        """A plan left `uploading` by a crash: read the remote file back before doing anything."""
-        for plan in self.journal.plans(self.name, ("uploading",)):
-            remote = self.dockserver.read_to_glider(GOTO_FILE_NAME)
-            if remote is not None and hashlib.sha256(remote).hexdigest() == plan.sha256:
-                report.uploads.append(self._verified(plan, plan.sha256))
-            elif self._archived_sha(plan.sha256):  # sent before the read-back could see it
-                self._verified(plan, plan.sha256)
-                self.journal.set_plan_state(plan.id, "delivered", "the glider took it: found in archive/ "
-                                            "after an interrupted upload", self.clock())
-            elif self.journal.last_plan(self.name).id == plan.id and self.mode != "dry_run":
-                log.warning("%s: plan %d was being uploaded when the engine stopped; uploading it again",
-                            self.name, plan.id)
-                uploaded = self.upload(plan)
-                if uploaded is not None:
-                    report.uploads.append(uploaded)
-            else:
-                self.journal.set_plan_state(plan.id, "superseded", "interrupted upload of an outdated plan",
+                self.journal.set_plan_state(old.id, "superseded", f"replaced in to-glider by plan {plan.id}",
                                             self.clock())
+        self.journal.set_state(self.name, "target_index", plan.target_index)
 
     # --- delivery ------------------------------------------------------------------------
 
-    def _archived_sha(self, sha: str) -> bool:
-        for f in self.dockserver.list_archive():
-            if f.name.endswith("_" + GOTO_FILE_NAME) and hashlib.sha256(
-                    self.dockserver.read_archive(f.name)).hexdigest() == sha:
-                return True
-        return False
+    def _confirm_delivery(self, ds: Dockserver, report: CycleReport, sent: list[str]) -> None:
+        """The dockserver archives what it sent: a plan found in archive/ was delivered.
 
-    def _confirm_delivery(self, report: CycleReport, sent: list[str]) -> None:
-        """The dockserver archives what it sent: a verified plan found in archive/ was delivered."""
-        waiting = self.journal.plans(self.name, ("verified",))
+        Plans still `uploading` count too: the dockserver may send a file in the instant
+        between its rename into to-glider and the read-back.
+        """
+        waiting = self.journal.plans(self.name, ("verified", "uploading"))
         if not waiting:
             return
         seen = self.journal.get_state(self.name, "archive_seen", "")
         newest = seen
         digests: dict[str, str] = {}
-        for f in self.dockserver.list_archive():
+        for f in ds.list_archive():
             if f.name <= seen or not f.name.endswith("_" + GOTO_FILE_NAME):
                 continue
-            digests[hashlib.sha256(self.dockserver.read_archive(f.name)).hexdigest()] = f.name
+            digests[hashlib.sha256(ds.read_archive(f.name)).hexdigest()] = f.name
             newest = max(newest, f.name)
         if newest != seen:
             self.journal.set_state(self.name, "archive_seen", newest)
@@ -309,9 +354,15 @@ class GliderEngine:
             how = f"archived as {archived}"
             if GOTO_FILE_NAME in sent:
                 how += " and logged as sent"
+            if plan.state == "uploading":
+                how += " (sent before its read-back)"
             row = self.journal.set_plan_state(plan.id, "delivered", f"the glider took it: {how}", self.clock())
             log.info("%s: plan %d delivered (%s)", self.name, plan.id, how)
             report.delivered.append(row)
+
+
+def _sha(data: bytes | None) -> str | None:
+    return None if data is None else hashlib.sha256(data).hexdigest()
 
 
 def _predicted(plan) -> tuple[float, float, datetime]:

@@ -28,7 +28,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     running = lock.is_held_elsewhere()
     out: dict = {"name": g.name, "mode": g.mode, "mode_source": "config", "engine_running": running,
                  "engine_pid": lock.holder_pid() if running else None, "last_cycle": None, "last_cycle_error": None,
-                 "last_surfacing": None, "last_plan": None, "last_upload": None, "health": None}
+                 "last_surfacing": None, "last_plan": None, "last_upload": None, "outage": None, "health": None}
     if journal is None:
         out["health"] = "no journal yet: the engine has never run with this state folder"
         return out
@@ -52,21 +52,28 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     if uploads:
         u = uploads[-1]
         out["last_upload"] = {"plan_id": u["plan_id"], "time": u["time"], "reason": u["reason"]}
-    out["health"] = _health(running, beat, heartbeat.get("error"), config.poll_interval_s, now)
+    outage = journal.open_outage(g.name)
+    if outage is not None:
+        out["outage"] = {"kind": outage["kind"], "since": outage["started_at"], "cycles": outage["cycles"],
+                         "error": outage["last_error"]}
+    out["health"] = _health(running, beat, out["outage"], config.poll_interval_s, now)
     return out
 
 
-def _health(running: bool, beat: str | None, error: str | None, poll_s: float, now: datetime) -> str:
+def _health(running: bool, beat: str | None, outage: dict | None, poll_s: float, now: datetime) -> str:
+    trouble = ""
+    if outage is not None:
+        trouble = (f"degraded: {outage['kind']} failing since {outage['since']} "
+                   f"({outage['cycles']} cycles): {outage['error']}")
     if not running:
-        return "stopped: no engine holds this glider" + (f" (last cycle {beat})" if beat else "")
+        return ("stopped: no engine holds this glider" + (f" (last cycle {beat})" if beat else "")
+                + (f"; when it stopped it was {trouble}" if trouble else ""))
     if beat is None:
         return "starting"
     age = (now - parse_utc(beat)).total_seconds()
     if age > max(3 * poll_s, 60):
         return f"stalled: last cycle {age:.0f} s ago"
-    if error:
-        return f"degraded: the last cycle failed: {error}"
-    return "ok"
+    return trouble or "ok"
 
 
 def format_status(status: dict) -> str:

@@ -18,6 +18,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, same_fix_at
 from engine.utc import parse_utc, utc_iso
 
 SCHEMA_VERSION = 1
@@ -25,15 +26,25 @@ SCHEMA_VERSION = 1
 # A plan's life. `uploading` is written BEFORE the upload starts (the intent), so a
 # crash mid-upload is reconciled on restart by reading the remote file back.
 PLAN_STATES = (
-    "proposed",    # made and checked; waits for the pilot (manual) or the upload (autonomous)
-    "approved",    # the pilot approved it; the engine uploads it
+    "proposed",    # made and checked; the gate uploads it (autonomous) or holds it for the pilot (manual)
+    "approved",    # the pilot approved it; the gate uploads it while it is still current
     "refused",     # failed a safety check: never uploaded
     "uploading",   # upload started (intent)
     "verified",    # in to-glider, read back with the same SHA-256
     "delivered",   # the glider took it (archived by the dockserver / logged as sent)
-    "superseded",  # a newer plan replaced it before it was delivered
-    "withheld",    # dry run: made and checked, never written
+    "superseded",  # outdated (a newer surfacing, a newer plan) before the glider took it
+    "withdrawn",   # removed from to-glider before the glider took it (outdated there)
+    "withheld",    # never uploaded: dry run (recorded only), or made from a fix too old
 )
+# Where a plan may go from each state; anything else is a bug and raises. A plan never
+# goes back (verified never becomes proposed again): a new surfacing gets a new plan.
+PLAN_TRANSITIONS = {
+    "proposed": ("approved", "uploading", "verified", "refused", "superseded", "withheld"),
+    "approved": ("uploading", "verified", "refused", "superseded", "withheld"),
+    "uploading": ("verified", "refused", "superseded", "withheld", "delivered"),
+    "verified": ("delivered", "superseded", "withdrawn"),
+    "refused": (), "delivered": (), "superseded": (), "withdrawn": (), "withheld": (),
+}
 MODES = ("manual", "autonomous", "dry_run")
 
 _SCHEMA = """
@@ -104,6 +115,16 @@ CREATE TABLE IF NOT EXISTS glider_state (
     value TEXT NOT NULL,
     PRIMARY KEY (glider, key)
 );
+CREATE TABLE IF NOT EXISTS outages (
+    id INTEGER PRIMARY KEY,
+    glider TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    started_at TEXT NOT NULL,
+    ended_at TEXT,
+    cycles INTEGER NOT NULL,
+    first_error TEXT NOT NULL,
+    last_error TEXT NOT NULL
+);
 CREATE TABLE IF NOT EXISTS log_files (
     glider TEXT NOT NULL,
     name TEXT NOT NULL,
@@ -114,10 +135,6 @@ CREATE TABLE IF NOT EXISTS log_files (
 );
 """
 
-# How close two fixes must be to be the same surfacing (Curr Time has one-second
-# resolution and the printed ages drift between dialog repeats).
-SAME_FIX_SECONDS = 10.0
-SAME_FIX_DEG = 1e-5
 
 
 @dataclass(frozen=True)
@@ -178,12 +195,15 @@ class Journal:
     # --- surfacings -------------------------------------------------------------
 
     def find_surfacing(self, glider: str, fix_time: datetime, lat: float, lon: float) -> SurfacingRow | None:
-        row = self._db.execute(
-            "SELECT * FROM surfacings WHERE glider = ? AND abs(fix_epoch - ?) <= ?"
-            " AND abs(lat - ?) <= ? AND abs(lon - ?) <= ? ORDER BY id LIMIT 1",
-            (glider, fix_time.timestamp(), SAME_FIX_SECONDS, lat, SAME_FIX_DEG, lon, SAME_FIX_DEG),
-        ).fetchone()
-        return None if row is None else _surfacing_row(row)
+        """The recorded surfacing that is this fix (`engine.slocum.surfacing.same_fix_at`), if any."""
+        epoch = fix_time.timestamp()
+        for row in self._db.execute(
+            "SELECT * FROM surfacings WHERE glider = ? AND fix_epoch BETWEEN ? AND ? ORDER BY id",
+            (glider, epoch - FIX_TIME_TOLERANCE_S, epoch + FIX_TIME_TOLERANCE_S),
+        ):
+            if same_fix_at(row["fix_epoch"], row["lat"], row["lon"], epoch, lat, lon):
+                return _surfacing_row(row)
+        return None
 
     def record_surfacing(
         self, glider: str, fix_time: datetime, lat: float, lon: float, log_file: str,
@@ -261,7 +281,8 @@ class Journal:
         goto_text: str, state: str, reason: str, target_index: int,
         predicted: tuple[float, float, datetime] | None, details: dict,
     ) -> PlanRow:
-        _check_state(state)
+        if state not in ("proposed", "refused"):
+            raise ValueError(f"a new plan is proposed or refused, not {state}")
         plat, plon, ptime = predicted if predicted else (None, None, None)
         with self._tx():
             cur = self._db.execute(
@@ -277,10 +298,15 @@ class Journal:
         return self.plan(plan_id)
 
     def set_plan_state(self, plan_id: int, state: str, reason: str, at: datetime, **details: Any) -> PlanRow:
-        """Move a plan to `state`, writing the decision in the same transaction."""
+        """Move a plan to `state`, writing the decision in the same transaction.
+
+        Only the moves in PLAN_TRANSITIONS are allowed (ValueError otherwise).
+        """
         _check_state(state)
         with self._tx():
             plan = self.plan(plan_id)
+            if state not in PLAN_TRANSITIONS[plan.state]:
+                raise ValueError(f"plan {plan_id} cannot go from {plan.state} to {state}")
             self._db.execute(
                 "UPDATE plans SET state = ?, reason = ?, updated_at = ? WHERE id = ?",
                 (state, reason, utc_iso(at), plan_id),
@@ -362,6 +388,36 @@ class Journal:
             "INSERT OR REPLACE INTO glider_state (glider, key, value) VALUES (?, ?, ?)",
             (glider, key, _dumps(value)),
         )
+
+    # --- outages: one row per outage, however many cycles it lasts ------------------------
+
+    def open_outage(self, glider: str) -> dict | None:
+        row = self._db.execute(
+            "SELECT * FROM outages WHERE glider = ? AND ended_at IS NULL ORDER BY id DESC LIMIT 1", (glider,)
+        ).fetchone()
+        return None if row is None else dict(row)
+
+    def start_outage(self, glider: str, kind: str, error: str, at: datetime) -> int:
+        with self._tx():
+            cur = self._db.execute(
+                "INSERT INTO outages (glider, kind, started_at, ended_at, cycles, first_error, last_error)"
+                " VALUES (?, ?, ?, NULL, 1, ?, ?)", (glider, kind, utc_iso(at), error, error))
+            self._add_decision(at, glider, f"{kind} outage", error, None, {"outage_id": cur.lastrowid})
+            return cur.lastrowid
+
+    def continue_outage(self, outage_id: int, error: str, cycles: int) -> None:
+        self._db.execute("UPDATE outages SET last_error = ?, cycles = ? WHERE id = ?", (error, cycles, outage_id))
+
+    def end_outage(self, outage_id: int, at: datetime, cycles: int, message: str) -> None:
+        with self._tx():
+            row = self._db.execute("SELECT glider, kind FROM outages WHERE id = ?", (outage_id,)).fetchone()
+            self._db.execute("UPDATE outages SET ended_at = ?, cycles = ? WHERE id = ?",
+                             (utc_iso(at), cycles, outage_id))
+            self._add_decision(at, row["glider"], f"{row['kind']} recovered", message, None,
+                               {"outage_id": outage_id})
+
+    def outages(self, glider: str) -> list[dict]:
+        return [dict(r) for r in self._db.execute("SELECT * FROM outages WHERE glider = ? ORDER BY id", (glider,))]
 
     # --- log files already read -----------------------------------------------------------
 

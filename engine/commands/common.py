@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import sys
 
 from engine.config import GeniosConfig, load_config
@@ -13,6 +14,37 @@ def add_config_args(p: argparse.ArgumentParser, *, glider: bool = True) -> None:
     p.add_argument("--state-dir", metavar="DIR", help="overrides state_dir: where the journal and locks live")
     if glider:
         p.add_argument("--glider", metavar="NAME", help="which glider (needed when the config has several)")
+
+
+def number(low: float | None = None, high: float | None = None, *, integer: bool = False,
+           above: float | None = None):
+    """An argparse type: a finite number within [low, high] (or > above), checked where it is parsed.
+
+    `float()` reads 'inf' and 'nan'; a simulation of inf hours runs for ever and nan
+    slips past every comparison, so both are refused here with the bound that applies.
+    """
+    def show(bound: float) -> str:
+        return str(int(bound)) if integer else f"{bound:g}"
+
+    def parse(text: str):
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a {'whole ' if integer else ''}number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+        if above is not None and not value > above:
+            raise argparse.ArgumentTypeError(f"{text} must be more than {show(above)}")
+        if low is not None and value < low:
+            raise argparse.ArgumentTypeError(f"{text} must be at least {show(low)}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"{text} must be at most {show(high)}")
+        return value
+    return parse
+
+
+# SQLite's largest row id: a bigger plan number cannot exist (and would overflow the query).
+plan_id = number(1, 2 ** 63 - 1, integer=True)
 
 
 def load(args) -> GeniosConfig:

@@ -6,7 +6,6 @@ import signal
 import threading
 
 from engine.commands.common import add_config_args, load, setup_logging
-from engine.errors import UsageError
 
 
 def register(sub) -> None:
@@ -30,16 +29,12 @@ def register(sub) -> None:
 
 
 def run_engine(args) -> int:
-    from engine.lock import LockHeld
     from engine.runner import Engine
 
     setup_logging(args.verbose)
     config = load(args)
     stop = threading.Event()
-    try:
-        engine = Engine(config, gliders=args.glider).open()
-    except LockHeld as exc:
-        raise UsageError(str(exc)) from None
+    engine = Engine(config, gliders=args.glider).open()
     try:
         if args.once:
             reports = engine.run_once()

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import argparse
 
+from engine.commands.common import number
 from engine.errors import UsageError
+from engine.slocum.goto import MAX_WAYPOINTS, MIN_WPT_DIST_M
 
 NAME = "goto"
 
@@ -30,17 +32,17 @@ def register(sub) -> None:
     write = actions.add_parser(
         "write",
         help="write a goto file from decimal-degree waypoints",
-        description="Write a goto_list file. Waypoints are LAT,LON in signed decimal degrees; "
-        "for a negative latitude write --waypoint=-33.5,151.2 (with '=').",
+        description="Write a goto_list file. Waypoints are LAT,LON in signed decimal degrees "
+        "(--waypoint -33.5,151.25 for a southern latitude).",
     )
     write.add_argument("--waypoint", action="append", required=True, metavar="LAT,LON",
                        help="a waypoint in decimal degrees, latitude first; repeat in order")
-    write.add_argument("--legs", type=int, default=-1, metavar="N",
+    write.add_argument("--legs", type=number(-2, 1000, integer=True), default=-1, metavar="N",
                        help="num_legs_to_run: N legs, -1 loop forever (default), -2 traverse once")
-    write.add_argument("--initial-wpt", type=int, default=0, metavar="N",
+    write.add_argument("--initial-wpt", type=number(-2, MAX_WAYPOINTS - 1, integer=True), default=0, metavar="N",
                        help="initial_wpt: index from 0 (default 0), -1 one after the last "
                        "achieved, -2 the closest")
-    write.add_argument("--radius-m", type=float, default=100.0, metavar="R",
+    write.add_argument("--radius-m", type=number(MIN_WPT_DIST_M, 100_000), default=100.0, metavar="R",
                        help="list_when_wpt_dist: a waypoint is reached within R metres "
                        "(default 100, minimum 10)")
     write.add_argument("--comment", default=None, metavar="TEXT", help="a header comment line")

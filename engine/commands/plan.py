@@ -4,7 +4,7 @@ from __future__ import annotations
 import getpass
 import json
 
-from engine.commands.common import add_config_args, load, setup_logging
+from engine.commands.common import add_config_args, load, plan_id, setup_logging
 from engine.errors import UsageError
 
 
@@ -21,15 +21,15 @@ def register(sub) -> None:
 
     show = actions.add_parser("show", help="one plan with its goto file")
     add_config_args(show)
-    show.add_argument("plan_id", type=int, nargs="?", help="default: the newest plan")
+    show.add_argument("plan_id", type=plan_id, nargs="?", help="default: the newest plan")
     show.set_defaults(func=show_plan)
 
     ap = actions.add_parser("approve", help="approve the newest proposed plan for upload",
-                            description="Approves the newest proposed plan. If no engine is running for "
-                                        "the glider, uploads it now; otherwise the engine uploads it within "
-                                        "one poll.")
+                            description="Approves the newest proposed plan. If an engine runs for the glider "
+                                        "it uploads the plan at its next poll; otherwise this runs one engine "
+                                        "cycle, which uploads it.")
     add_config_args(ap)
-    ap.add_argument("--plan", type=int, metavar="ID", help="the plan to approve (must be the newest)")
+    ap.add_argument("--plan", type=plan_id, metavar="ID", help="the plan to approve (must be the newest)")
     ap.set_defaults(func=approve_plan)
 
 
@@ -67,8 +67,8 @@ def show_plan(args) -> int:
     config, g, journal = _journal_and_glider(args)
     try:
         plan = journal.plan(args.plan_id) if args.plan_id else journal.last_plan(g.name)
-    except KeyError as exc:
-        raise UsageError(str(exc).strip("'\"")) from None
+    except KeyError:
+        raise UsageError(f"{g.name}: there is no plan #{args.plan_id} (see genios plan list)") from None
     finally:
         journal.close()
     if plan is None:
@@ -81,41 +81,66 @@ def show_plan(args) -> int:
 
 
 def approve_plan(args) -> int:
+    """Approve the newest proposed plan; the gate uploads it (the running engine, or one cycle run here).
+
+    There is one write path: approval only records the pilot's decision. If an engine
+    holds the glider it uploads the plan at its next poll; otherwise this command runs
+    one engine cycle for the glider, the same cycle, gate and upload the engine runs.
+    """
     from datetime import datetime, timezone
 
-    from engine.lock import GliderLock, LockHeld
-    from engine.runner import local_dockserver
-    from engine.service import GliderEngine
+    from engine.lock import GliderLock
 
     setup_logging()
     config, g, journal = _journal_and_glider(args)
     now = datetime.now(timezone.utc)
     try:
         newest = journal.last_plan(g.name)
-        plan = journal.plan(args.plan) if args.plan else newest
+        if args.plan is not None:
+            try:
+                plan = journal.plan(args.plan)
+            except KeyError:
+                raise UsageError(f"{g.name}: there is no plan #{args.plan} (see genios plan list)") from None
+            if plan.glider != g.name:
+                raise UsageError(f"plan #{plan.id} is for {plan.glider}, not {g.name}")
+        else:
+            plan = newest
         if plan is None:
             raise UsageError(f"{g.name}: no plan to approve")
         if plan.state != "proposed":
             raise UsageError(f"plan #{plan.id} is {plan.state} ({plan.reason}): only a proposed plan can be approved")
         if newest is not None and newest.id != plan.id:
             raise UsageError(f"plan #{plan.id} is outdated: plan #{newest.id} is newer")
+        latest = journal.last_surfacing(g.name)
+        if latest is not None and latest.id != plan.surfacing_id:
+            raise UsageError(f"plan #{plan.id} is outdated: the glider has surfaced since it was made")
         journal.set_plan_state(plan.id, "approved", f"approved by pilot {getpass.getuser()}", now)
-        lock = GliderLock(config.state_dir, g.name)
-        try:
-            lock.acquire()
-        except LockHeld:
-            print(f"plan #{plan.id} approved; the running engine uploads it at its next poll")
-            return 0
-        try:
-            engine = GliderEngine(g, journal, local_dockserver(g), clock=lambda: datetime.now(timezone.utc),
-                                  horizon_h=config.horizon_h)
-            row = engine.upload(journal.plan(plan.id))
-        finally:
-            lock.release()
-        if row is None:
-            print(f"plan #{plan.id} was refused at upload: {journal.plan(plan.id).reason}")
-            return 1
-        print(f"plan #{plan.id} approved, uploaded and verified ({row.reason})")
-        return 0
     finally:
         journal.close()
+    if GliderLock(config.state_dir, g.name).is_held_elsewhere():
+        print(f"plan #{plan.id} approved; the running engine uploads it at its next poll "
+              f"(within {config.poll_interval_s:g} s)")
+        return 0
+    return _one_cycle(config, g.name, plan.id)
+
+
+def _one_cycle(config, glider: str, plan_id: int) -> int:
+    from engine.lock import LockHeld
+    from engine.runner import Engine
+
+    try:
+        engine = Engine(config, gliders=[glider]).open()
+    except LockHeld:
+        print(f"plan #{plan_id} approved; the engine that just started uploads it at its next poll")
+        return 0
+    try:
+        [report] = engine.run_once()
+        plan = engine.journal.plan(plan_id)
+    finally:
+        engine.close()
+    if plan.state == "verified":
+        print(f"plan #{plan_id} approved, uploaded and verified ({plan.reason})")
+        return 0
+    why = f": {report.error}" if report.error else ""
+    print(f"plan #{plan_id} approved but not uploaded: it is {plan.state} ({plan.reason}){why}")
+    return 1

@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import time
 
+from engine.commands.common import number
+from engine.commands.simulate import MAX_SIM_HOURS
 from engine.errors import UsageError
 
 NAME = "sim"
@@ -30,13 +32,14 @@ def register(sub) -> None:
         "files put into DIR/<glider>/to-glider are taken at the next surfacing.",
     )
     run.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
-    run.add_argument("--hours", required=True, type=float, metavar="H", help="simulated hours to fly")
+    run.add_argument("--hours", required=True, type=number(high=MAX_SIM_HOURS, above=0), metavar="H",
+                     help=f"simulated hours to fly, up to {MAX_SIM_HOURS:g}")
     run.add_argument("--dockserver", required=True, metavar="DIR",
                      help="the dockserver root: DIR/<glider>/{logs,to-glider,from-glider,archive}")
     pace = run.add_mutually_exclusive_group()
     pace.add_argument("--fast", action="store_true",
                       help="virtual clock: as fast as the computer goes (the default)")
-    pace.add_argument("--speedup", type=float, metavar="X",
+    pace.add_argument("--speedup", type=number(high=1e7, above=0), metavar="X",
                       help="wall clock, X times faster than real time (e.g. 240: a 4-hour dive per minute)")
     run.add_argument("--json", action="store_true",
                      help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], "wall_s"}')
@@ -48,10 +51,6 @@ def run_sim(args) -> int:
     from engine.gsim.config import load_sim_config
     from engine.gsim.glider import Simulation
 
-    if not 0 < args.hours < float("inf"):
-        raise UsageError(f"--hours must be a finite number > 0, got {args.hours:g}")
-    if args.speedup is not None and not args.speedup > 0:
-        raise UsageError(f"--speedup must be > 0, got {args.speedup:g}")
     sim_config = load_sim_config(args.config)
     start = sim_config.start_time_s
     clock = VirtualClock(start) if args.speedup is None else WallClock(start, args.speedup)

@@ -6,9 +6,14 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import setup_logging
+from engine.commands.common import number, setup_logging
 from engine.config import load_config
 from engine.errors import UsageError
+
+
+# A year of mission: beyond that a run's logs and journal outgrow any use (and a typo such
+# as 1e9 hours would fill the disk).
+MAX_SIM_HOURS = 24 * 366.0
 
 
 def register(sub) -> None:
@@ -20,7 +25,8 @@ def register(sub) -> None:
     p.add_argument("--state-dir", metavar="DIR",
                    help="keep the run's dockserver tree and journal in DIR (new or empty); "
                         "default: a temporary folder, removed afterwards")
-    p.add_argument("--hours", type=float, default=48.0, help="simulated hours (default 48)")
+    p.add_argument("--hours", type=number(high=MAX_SIM_HOURS, above=0), default=48.0,
+                   help=f"simulated hours, up to {MAX_SIM_HOURS:g} (default 48)")
     p.add_argument("--controller", choices=("genios", "naive"), help="override the configured controller")
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.set_defaults(func=run_simulate)
@@ -30,8 +36,6 @@ def run_simulate(args) -> int:
     from engine.simloop import timed_simulation
 
     setup_logging(quiet=True)
-    if args.hours <= 0:
-        raise UsageError(f"--hours must be > 0, got {args.hours:g}")
     config = load_config(args.config)
     if args.state_dir:
         workdir = Path(args.state_dir)

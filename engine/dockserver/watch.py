@@ -17,7 +17,9 @@ from functools import reduce
 from typing import Callable
 
 from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, RemoteFileMissing
-from engine.slocum.dialog import DialogParser, ParseUpdate, connection_start_from_name, merge_same_fix, same_fix
+from engine.slocum.dialog import (
+    DialogParser, ParseUpdate, connection_start_from_name, merge_same_fix, report_order, same_fix,
+)
 from engine.slocum.surfacing import LogWarning, Surfacing
 
 # The newest log may be a connection still going; once it has not grown for this
@@ -216,12 +218,7 @@ class LogWatcher:
         self._dirty[id(fix)] = fix
 
     def _merge(self, parts: dict[tuple[str, int], Surfacing]) -> Surfacing:
-        # The order parse_log_files uses, so polling and whole-file parsing agree.
-        def order(item):
-            (name, line), s = item
-            return (s.curr_time or s.fix_time, self._order_of(name), line)
-
-        return reduce(merge_same_fix, (s for _, s in sorted(parts.items(), key=order)))
+        return reduce(merge_same_fix, sorted(parts.values(), key=report_order))
 
     def _forget_file(self, name: str) -> None:
         """Drop a restarted file's reports; re-reading it brings them back."""

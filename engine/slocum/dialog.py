@@ -24,21 +24,17 @@ from typing import Iterable
 from engine.slocum import dialog_lines as dl
 from engine.slocum.dialog_lines import GarbledLine
 from engine.slocum.surfacing import (
-    FileSent, LogWarning, MafilesReread, Sensor, Surfacing, WaypointReport,
+    FileSent, LogWarning, MafilesReread, Sensor, Surfacing,
+    WaypointReport, same_fix_at,
 )
 from engine.utc import utc_iso
 
 __all__ = [
     "DialogParser", "LogParse", "ParseUpdate", "connection_start_from_name",
     "glider_from_name", "merge_log_parses", "merge_same_fix", "parse_log_bytes", "parse_log_files",
-    "same_fix", "surfacing_to_json", "FIX_POSITION_TOLERANCE_DEG", "FIX_TIME_TOLERANCE_S",
+    "report_order", "same_fix", "surfacing_to_json",
 ]
 
-# Two dialogs report the same fix when they print the same position and their
-# fix times (Curr Time, 1 s resolution, minus an age that drifts by tenths of a
-# second between repeats) agree within a few seconds.
-FIX_POSITION_TOLERANCE_DEG = 1e-6
-FIX_TIME_TOLERANCE_S = 5.0
 
 
 @dataclass
@@ -63,14 +59,18 @@ class LogParse(ParseUpdate):
 
 def same_fix(a: Surfacing, b: Surfacing) -> bool:
     """True when `a` and `b` are one GPS fix (repeats, or a reconnect in another file)."""
-    if a.vehicle != b.vehicle:
-        return False
-    if abs(a.lat - b.lat) > FIX_POSITION_TOLERANCE_DEG:
-        return False
-    dlon = abs(a.lon - b.lon) % 360.0
-    if min(dlon, 360.0 - dlon) > FIX_POSITION_TOLERANCE_DEG:
-        return False
-    return abs((a.fix_time - b.fix_time).total_seconds()) <= FIX_TIME_TOLERANCE_S
+    return a.vehicle == b.vehicle and same_fix_at(a.fix_time.timestamp(), a.lat, a.lon,
+                                                  b.fix_time.timestamp(), b.lat, b.lon)
+
+
+def report_order(s: Surfacing) -> tuple:
+    """Which report of one fix came first: by Curr Time, then connection (file-name stamp), then line.
+
+    Merging in this order makes whole-file parsing and incremental polling agree.
+    """
+    stamp = connection_start_from_name(s.log_file)
+    return (s.curr_time or s.fix_time, stamp is None, stamp or datetime.min.replace(tzinfo=timezone.utc),
+            s.log_file, s.line)
 
 
 def merge_same_fix(earlier: Surfacing, later: Surfacing) -> Surfacing:
@@ -496,13 +496,7 @@ def merge_log_parses(parses: Iterable[LogParse]) -> LogParse:
         merged.files_sent.extend(p.files_sent)
         merged.mafiles_reread.extend(p.mafiles_reread)
         merged.warnings.extend(p.warnings)
-    # Earliest report first: by Curr Time, then connection (file-name stamp), then line.
-    def order(s: Surfacing):
-        stamp = connection_start_from_name(s.log_file)
-        return (s.curr_time or s.fix_time, stamp is None,
-                stamp or datetime.min.replace(tzinfo=timezone.utc), s.log_file, s.line)
-
-    for s in sorted(arrivals, key=order):
+    for s in sorted(arrivals, key=report_order):
         for j, m in enumerate(merged.surfacings):
             if same_fix(m, s):
                 merged.surfacings[j] = merge_same_fix(m, s)

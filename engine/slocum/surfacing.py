@@ -5,10 +5,31 @@ dialog logs and `engine.gsim` writes logs that parse back into them.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from datetime import datetime
 from types import MappingProxyType
 from typing import Mapping
+
+
+# What makes two reports the same surfacing (one GPS fix), for the parser, the log
+# watcher and the journal alike: the same vehicle printing the same position, with fix
+# times (Curr Time, one-second resolution, minus an age that drifts by tenths of a
+# second between dialog repeats) within a few seconds. Positions are compared the
+# short way round the antimeridian. Two different fixes are never this close: the
+# glider takes a new fix at each surfacing, minutes apart at the least.
+FIX_POSITION_TOLERANCE_DEG = 1e-6
+FIX_TIME_TOLERANCE_S = 5.0
+
+
+def same_fix_at(t1_s: float, lat1: float, lon1: float, t2_s: float, lat2: float, lon2: float) -> bool:
+    """Are (time, position) 1 and 2 one GPS fix? Times in POSIX seconds, positions in degrees."""
+    if not abs(lat1 - lat2) <= FIX_POSITION_TOLERANCE_DEG:
+        return False
+    dlon = math.fmod(abs(lon1 - lon2), 360.0)
+    if not min(dlon, 360.0 - dlon) <= FIX_POSITION_TOLERANCE_DEG:
+        return False
+    return abs(t1_s - t2_s) <= FIX_TIME_TOLERANCE_S
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from tests.relive import relive_bytes, relive_name, shift_to_now
+
 REAL_LOG = "unit_1033_20250126T072155_network_net_0.log"
 LATER_LOG = "unit_1033_20250126T115841_network_net_0.log"
 # A box around the Norwegian-trench deployment of unit_1033.
@@ -24,6 +26,7 @@ class Site:
             (self.ds / glider / sub).mkdir(parents=True, exist_ok=True)
         self.state = root / "state"
         self.config = root / "genios.yaml"
+        self.shift = shift_to_now()   # the real logs' clock, moved so their surfacings are recent
 
     @property
     def logs(self) -> Path:
@@ -47,9 +50,14 @@ class Site:
         self.config.write_text(yaml.safe_dump(data, sort_keys=False))
         return self.config
 
-    def drop_log(self, source: Path, name: str | None = None) -> Path:
-        target = self.logs / (name or source.name)
-        shutil.copyfile(source, target)
+    def drop_log(self, source: Path, name: str | None = None, *, relive: bool = True) -> Path:
+        """Put a dialog log into logs/, by default relived: its clock moved to now (tests/relive.py)."""
+        if not relive:
+            target = self.logs / (name or source.name)
+            shutil.copyfile(source, target)
+            return target
+        target = self.logs / relive_name(name or source.name, self.shift)
+        target.write_bytes(relive_bytes(source.read_bytes(), self.shift))
         return target
 
 

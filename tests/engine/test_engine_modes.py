@@ -178,13 +178,23 @@ def test_a_planner_failure_is_journaled_and_the_next_cycle_retries(site, real_lo
     assert not site.goto.exists()
     j = journal(site)
     assert len(j.surfacings("unit_1033")) == 1                                  # the surfacing is kept
-    assert [d["kind"] for d in j.decisions("unit_1033", "internal error")] == ["internal error"]
+    [outage] = j.outages("unit_1033")                                           # one outage, still open
+    assert outage["kind"] == "internal" and outage["ended_at"] is None
+    assert "forecast file unreadable" in outage["first_error"]
     j.close()
     capsys.readouterr()
     assert run("engine", "status", "--config", str(site.config), "--json") == 0
     [g] = json.loads(capsys.readouterr().out)["gliders"]
     assert "forecast file unreadable" in g["last_cycle_error"]
 
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 1   # still broken: the same outage
     monkeypatch.setattr(engine.gplan, "plan_genios", real_plan)
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
     assert read_goto(site.goto).waypoints                                       # planned once it could
+    assert "engine cycle recovered after 2 failed cycles" in capsys.readouterr().err
+    j = journal(site)
+    [outage] = j.outages("unit_1033")
+    assert outage["cycles"] == 2 and outage["ended_at"] is not None
+    assert [d["kind"] for d in j.decisions("unit_1033") if "internal" in d["kind"]] == [
+        "internal outage", "internal recovered"]      # one row as it started, one as it ended
+    j.close()

@@ -47,12 +47,20 @@ def test_sim_run_table_and_refusals(tmp_path, capsys):
     assert "simulation.gliders: no glider configured" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("hours", ["inf", "nan", "-1"])
-def test_sim_run_refuses_hours_it_could_never_finish(tmp_path, capsys, hours):
-    # --hours inf passed the "> 0" check and flew (and wrote logs) for ever.
+@pytest.mark.parametrize("option, value, words", [
+    ("--hours", "inf", "--hours: 'inf' is not a finite number"),   # passed a "> 0" check and flew for ever
+    ("--hours", "nan", "--hours: 'nan' is not a finite number"),
+    ("--hours", "-1", "--hours: -1 must be more than 0"),
+    ("--hours", "1e9", "--hours: 1e9 must be at most 8784"),       # would fill the disk with logs
+    ("--speedup", "inf", "--speedup: 'inf' is not a finite number"),
+])
+def test_sim_run_refuses_numbers_it_could_never_finish(tmp_path, capsys, option, value, words):
     ds = tmp_path / "ds"
-    assert main(["sim", "run", "--config", str(SHIPPED), "--hours", hours, "--dockserver", str(ds)]) == 2
-    assert "--hours must be a finite number > 0" in capsys.readouterr().err
+    args = {"--hours": "1", option: value}
+    assert main(["sim", "run", "--config", str(SHIPPED), "--dockserver", str(ds),
+                 *[x for kv in args.items() for x in kv]]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and words in err, err
     assert not ds.exists()
 
 

@@ -90,8 +90,9 @@ def test_write_to_a_file(tmp_path, capsys):
     (["--waypoint", "91,2"], "waypoint 1: latitude 91.0"),
     (["--waypoint", "1,2", "--waypoint", "1,nan"], "waypoint 2: longitude nan"),
     (["--waypoint", "1,2"] * 9, "9 waypoints"),
-    (["--waypoint", "1,2", "--radius-m", "9.9"], "--radius-m 9.9 is below"),
-    (["--waypoint", "1,2", "--radius-m", "nan"], "--radius-m nan is below"),
+    (["--waypoint", "1,2", "--radius-m", "9.9"], "--radius-m: 9.9 must be at least 10"),
+    (["--waypoint", "1,2", "--radius-m", "nan"], "--radius-m: 'nan' is not a finite number"),
+    (["--waypoint", "-33.5"], "--waypoint '-33.5' is not LAT,LON"),
     (["--waypoint", "1,2", "--legs", "0"], "num_legs_to_run 0 is illegal"),
     (["--waypoint", "1,2", "--initial-wpt", "3"], "initial_wpt 3"),
 ])

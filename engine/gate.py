@@ -1,0 +1,136 @@
+"""The gate: the one place that decides what happens to a plan, and why.
+
+Every upload, withdrawal and refusal the engine makes is a `Decision` returned
+here. `decide` is a pure function of what the engine knows at that moment: the
+mode, the plan and the safety verdict on its parsed-back text, what `to-glider`
+holds now, the newest surfacing and the time. The cycle acts on the answer and
+journals it; nothing else moves a plan toward the glider.
+
+The rules, in the order they are applied:
+
+- A plan is valid only for the surfacing it was made from. Once a newer surfacing
+  is known, an older plan is never uploaded: not yet sent, it is superseded; sitting
+  in `to-glider`, it is withdrawn (in autonomous mode the newer plan normally
+  replaces it first, by being uploaded over it).
+- A plan made from a fix older than `max_plan_age_s` is never uploaded (withheld),
+  and one already in `to-glider` is withdrawn: the glider must not dive on
+  directions made for where it was hours ago.
+- A plan the safety check refuses is refused, whatever the mode.
+- Then the mode: autonomous uploads; manual holds a proposed plan for the pilot
+  and uploads an approved one; dry run uploads through the dry-run recorder
+  (`engine.dockserver.dryrun`), which writes nothing to the dockserver, so dry run
+  takes the same path as autonomous right up to the last write.
+- A plan whose exact file is already in `to-glider` (an upload cut short by a
+  crash after the rename) is confirmed, not sent again.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime
+
+# What the cycle does with a plan.
+UPLOAD = "upload"        # write it into to-glider (through the dry-run recorder in dry run)
+HOLD = "hold"            # keep it proposed: the pilot decides (manual mode)
+WITHDRAW = "withdraw"    # remove it from to-glider before the glider takes it
+WITHHOLD = "withhold"    # never upload it (too old)
+REFUSE = "refuse"        # it failed the safety check
+SUPERSEDE = "supersede"  # a newer surfacing made it outdated before it left
+CONFIRM = "confirm"      # its file is already in to-glider: record it verified
+KEEP = "keep"            # nothing to do now (e.g. in to-glider, waiting for the glider)
+
+ACTIONS = (UPLOAD, HOLD, WITHDRAW, WITHHOLD, REFUSE, SUPERSEDE, CONFIRM, KEEP)
+
+# The plan state each action leaves behind (None: unchanged, or set by the upload itself).
+STATE_AFTER = {UPLOAD: None, HOLD: None, WITHDRAW: "withdrawn", WITHHOLD: "withheld", REFUSE: "refused",
+               SUPERSEDE: "superseded", CONFIRM: "verified", KEEP: None}
+
+OPEN_STATES = ("proposed", "approved", "uploading", "verified")   # states the gate still rules on
+MODES = ("manual", "autonomous", "dry_run")
+
+
+@dataclass(frozen=True)
+class PlanFacts:
+    """What the gate needs to know of one plan."""
+
+    id: int
+    state: str
+    surfacing_id: int          # the surfacing it was made from
+    fix_time: datetime         # that surfacing's GPS fix
+    sha256: str                # of its goto file text
+
+
+@dataclass(frozen=True)
+class Latest:
+    """The newest surfacing the journal holds for the glider."""
+
+    surfacing_id: int
+    fix_time: datetime
+
+
+@dataclass(frozen=True)
+class Decision:
+    action: str
+    reason: str                # one sentence for the journal, the log and the pilot
+
+    @property
+    def new_state(self) -> str | None:
+        return STATE_AFTER[self.action]
+
+
+def _age_h(now: datetime, then: datetime) -> float:
+    return (now - then).total_seconds() / 3600.0
+
+
+def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | None,
+           to_glider_sha: str | None, latest: Latest, now: datetime, max_plan_age_s: float) -> Decision:
+    """What to do with `plan` now, and why.
+
+    `verdict_problems` is the safety check of the plan's parsed-back text (empty: it
+    passes; None: not judged, which only a plan that can no longer be uploaded may be).
+    `to_glider_sha` is the SHA-256 of the goto file `to-glider` holds now (None: none).
+    """
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}")
+    if plan.state not in OPEN_STATES:
+        return Decision(KEEP, f"plan {plan.id} is {plan.state}: nothing more to decide")
+    in_to_glider = to_glider_sha is not None and to_glider_sha == plan.sha256
+    stale = plan.surfacing_id != latest.surfacing_id and latest.fix_time >= plan.fix_time
+    age_h = _age_h(now, plan.fix_time)
+    too_old = age_h * 3600.0 > max_plan_age_s
+    limit_h = max_plan_age_s / 3600.0
+
+    if plan.state == "verified":
+        if not in_to_glider:
+            if stale:
+                return Decision(SUPERSEDE, f"plan {plan.id} left to-glider without a delivery record, and a newer "
+                                           f"surfacing ({latest.fix_time:%Y-%m-%d %H:%M:%SZ}) has come since")
+            return Decision(KEEP, f"plan {plan.id} is no longer in to-glider; waiting for archive/ to confirm delivery")
+        if stale:
+            return Decision(WITHDRAW, f"plan {plan.id} was made from the fix at {plan.fix_time:%Y-%m-%d %H:%M:%SZ}; "
+                                      f"the glider surfaced again at {latest.fix_time:%Y-%m-%d %H:%M:%SZ}, so it is "
+                                      "outdated: withdrawn from to-glider before the glider takes it")
+        if too_old:
+            return Decision(WITHDRAW, f"plan {plan.id} was made from a fix {age_h:.1f} h old, more than "
+                                      f"max_plan_age_h {limit_h:g}: withdrawn from to-glider")
+        return Decision(KEEP, f"plan {plan.id} is in to-glider, waiting for the glider")
+
+    # proposed, approved, uploading: not (known to be) in to-glider yet
+    if stale:
+        return Decision(SUPERSEDE, f"plan {plan.id} was made from the fix at {plan.fix_time:%Y-%m-%d %H:%M:%SZ}; a "
+                                   f"newer surfacing ({latest.fix_time:%Y-%m-%d %H:%M:%SZ}) came before it was sent")
+    if in_to_glider:
+        return Decision(CONFIRM, f"plan {plan.id} is already in to-glider (same SHA-256): recorded, not sent again")
+    if verdict_problems is None:
+        raise ValueError(f"plan {plan.id} can still be uploaded: the gate needs its safety verdict")
+    if verdict_problems:
+        return Decision(REFUSE, "refused by the safety check: " + "; ".join(verdict_problems))
+    if too_old:
+        return Decision(WITHHOLD, f"made from a fix {age_h:.1f} h old, more than max_plan_age_h {limit_h:g}: "
+                                  "never uploaded")
+    if mode == "autonomous":
+        return Decision(UPLOAD, "autonomous mode: passed the safety check")
+    if mode == "dry_run":
+        return Decision(UPLOAD, "dry run: passed the safety check; recorded, never written to the dockserver")
+    if plan.state == "proposed":
+        return Decision(HOLD, "manual mode: waiting for the pilot's approval (genios plan approve)")
+    return Decision(UPLOAD, "manual mode: approved by the pilot")
