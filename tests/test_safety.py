@@ -316,14 +316,36 @@ def test_point_in_polygon():
 finite_or_not = st.floats(allow_nan=True, allow_infinity=True)
 
 
+def assert_judged(verdict: SafetyVerdict) -> None:
+    """The check really judged the file: it did not fall back to its fail-closed catch-all.
+
+    The catch-all refuses whatever it is handed, so "never raises" alone would also pass
+    for a check that crashes on every input (and so refuses every plan).
+    """
+    assert isinstance(verdict, SafetyVerdict)
+    assert verdict.ok == (verdict.problems == ())
+    assert not any("could not judge" in p for p in verdict.problems), verdict.problems
+
+
+def test_assert_judged_catches_a_check_that_always_crashes(monkeypatch):
+    import engine.safety
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("bug")
+
+    monkeypatch.setattr(engine.safety, "_judge", broken)
+    verdict = check_goto_text(text_for(TRIANGLE), last_fix=FIX, rules=RULES)
+    assert not verdict.ok                       # still fails closed: nothing would be sent
+    with pytest.raises(AssertionError):
+        assert_judged(verdict)
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.text() | st.lists(st.sampled_from(text_for(TRIANGLE).splitlines()) | st.text(max_size=10),
                             max_size=20).map("\n".join),
        st.tuples(finite_or_not, finite_or_not))
 def test_check_never_raises(text, fix):
-    verdict = check_goto_text(text, last_fix=fix, rules=SafetyRules(operating_area=BOX))
-    assert isinstance(verdict, SafetyVerdict)
-    assert verdict.ok == (verdict.problems == ())
+    assert_judged(check_goto_text(text, last_fix=fix, rules=SafetyRules(operating_area=BOX)))
 
 
 @settings(max_examples=100, deadline=None)
@@ -333,7 +355,7 @@ def test_any_written_plan_is_judged_without_raising(points, fix):
     verdict = check_goto_text(text_for(points), last_fix=fix,
                               rules=SafetyRules(exclusion_areas=(BOX,), operating_area=BOX))
     assert verdict.goto is not None
-    assert verdict.ok == (verdict.problems == ())
+    assert_judged(verdict)
 
 
 @pytest.mark.parametrize("thing", [None, b"behavior_name=goto_list\n", 42])

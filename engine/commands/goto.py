@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from engine.commands.common import number
 from engine.errors import UsageError
@@ -131,8 +132,41 @@ def run_write(args: argparse.Namespace) -> int:
     if args.output is None:
         sys.stdout.write(text)
         return 0
+    output = Path(args.output)
+    _refuse_special(output)
     try:
-        write_goto(args.output, goto)
+        write_goto(output, goto, staging_dir=_staging_for(output))
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
     return 0
+
+
+def _refuse_special(output: Path) -> None:
+    """A goto file replaces a regular file or nothing: never a link, a device, a pipe or a folder."""
+    import stat
+
+    try:
+        st = output.lstat()
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise UsageError(f"cannot write {output}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a symbolic link" if stat.S_ISLNK(st.st_mode) else "a folder" if stat.S_ISDIR(st.st_mode)
+                else "a named pipe" if stat.S_ISFIFO(st.st_mode) else "a device or special file")
+        raise UsageError(f"-o {output} is {kind}, not a regular file: refusing to replace it")
+
+
+def _staging_for(output: Path) -> Path | None:
+    """Into a dockserver's to-glider folder, stage in the sibling staging folder (as the engine does)."""
+    from engine.dockserver.base import STAGING, TO_GLIDER
+
+    folder = output.absolute().parent
+    if folder.name != TO_GLIDER:
+        return None
+    stage = folder.parent / STAGING
+    try:
+        stage.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot stage {output.name} in {stage}: {exc.strerror or exc}") from None
+    return stage

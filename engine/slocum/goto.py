@@ -34,7 +34,6 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Sequence
 
-from engine.dockserver.base import STAGING, TO_GLIDER
 from engine.slocum.positions import PositionError, ddmm_to_deg, format_ddmm
 
 GOTO_FILE_NAME = "goto_l10.ma"
@@ -453,18 +452,16 @@ def make_goto(
     return GotoFile(b_args=tuple(b_args), waypoints=tuple(kept), header_comments=tuple(header))
 
 
-def write_goto(path, goto: GotoFile) -> Path:
-    """Write atomically: a temp file in the same folder, fsync, os.replace. Returns the path.
+def write_goto(path, goto: GotoFile, *, staging_dir: Path | str | None = None) -> Path:
+    """Write atomically: a temp file, fsync, os.replace over `path`. Returns the path.
 
-    Into a dockserver's to-glider folder the temp file goes in the staging folder beside
-    it instead: the dockserver sends whatever sits in to-glider, partial files included.
+    The temp file goes in `staging_dir` (on the same filesystem) or else beside `path`.
+    Writing into a dockserver's to-glider folder, the caller must name a staging folder
+    outside it: the dockserver sends whatever sits in to-glider, partial files included.
     """
     path = Path(path)
     text = format_goto(goto)
-    stage = path.parent
-    if path.absolute().parent.name == TO_GLIDER:
-        stage = path.absolute().parent.parent / STAGING  # where LocalDockserver stages too
-        stage.mkdir(exist_ok=True)
+    stage = Path(staging_dir) if staging_dir is not None else path.parent
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=stage)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:

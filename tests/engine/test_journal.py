@@ -87,3 +87,84 @@ def test_log_file_bookkeeping(journal):
     assert journal.log_file_complete("usf-sam", "a.log", "dev:ino", 2000)
     assert not journal.log_file_complete("usf-sam", "a.log", "dev:ino", 2500)   # it grew
     assert not journal.log_file_complete("usf-sam", "a.log", "dev:other", 2000)  # replaced
+
+
+def _plan(journal, state="proposed"):
+    s, _ = journal.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
+    return journal.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="0" * 64,
+                               goto_text="x", state=state, reason="r", target_index=0, predicted=None, details={})
+
+
+@pytest.mark.parametrize("path", [
+    ("proposed", "uploading", "verified", "delivered"),
+    ("proposed", "approved", "uploading", "verified", "withdrawn"),
+    ("proposed", "uploading", "withheld"),
+    ("proposed", "superseded"),
+])
+def test_a_plan_moves_along_its_allowed_path(journal, path):
+    plan = _plan(journal)
+    for state in path[1:]:
+        plan = journal.set_plan_state(plan.id, state, "next", T0)
+    assert plan.state == path[-1]
+
+
+@pytest.mark.parametrize("path, bad", [
+    (("proposed", "uploading", "verified"), "proposed"),     # verified never back to proposed
+    (("proposed", "uploading", "verified"), "uploading"),    # nor uploaded again
+    (("proposed", "superseded"), "uploading"),               # an outdated plan never leaves
+    (("proposed", "uploading", "withheld"), "verified"),
+    (("proposed", "uploading", "verified", "delivered"), "withdrawn"),
+])
+def test_a_plan_never_goes_back(journal, path, bad):
+    plan = _plan(journal)
+    for state in path[1:]:
+        plan = journal.set_plan_state(plan.id, state, "next", T0)
+    with pytest.raises(ValueError, match=f"cannot go from {path[-1]} to {bad}"):
+        journal.set_plan_state(plan.id, bad, "wrong", T0)
+    assert journal.plan(plan.id).state == path[-1]           # and nothing was written
+    assert journal.decisions("usf-sam")[-1]["reason"] != "wrong"
+
+
+def test_a_new_plan_starts_proposed_or_refused(journal):
+    with pytest.raises(ValueError):
+        _plan(journal, state="verified")
+
+
+def test_a_fix_seven_seconds_from_another_is_another_surfacing(journal):
+    # Same position, 7 s apart: the parser calls these two fixes (5 s tolerance), so must the journal.
+    a, _ = journal.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
+    b, new = journal.record_surfacing("usf-sam", T0 + timedelta(seconds=7), 31.4, -80.87, "a.log", {}, T0)
+    assert new and a.id != b.id
+
+
+def test_the_same_fix_across_the_antimeridian_is_one_surfacing(journal):
+    a, _ = journal.record_surfacing("usf-sam", T0, -16.5, 179.9999996, "a.log", {}, T0)
+    b, new = journal.record_surfacing("usf-sam", T0 + timedelta(seconds=1), -16.5, -179.9999996, "b.log", {}, T0)
+    assert not new and a.id == b.id
+
+
+def test_journal_and_parser_agree_on_what_is_the_same_surfacing(tmp_path):
+    from hypothesis import given, settings, strategies as st
+
+    from engine.slocum.dialog import same_fix
+    from engine.slocum.surfacing import Surfacing
+
+    j = Journal(tmp_path / "journal.sqlite")
+    examples = iter(range(10 ** 6))
+
+    @settings(max_examples=200)
+    @given(dt=st.floats(-8, 8), dlat=st.sampled_from([0.0, 5e-7, 2e-6]), dlon=st.sampled_from([0.0, 5e-7, 2e-6]),
+           lon=st.sampled_from([-80.87, 179.9999999, -179.9999999]))
+    def check(dt, dlat, dlon, lon):
+        glider = f"g{next(examples)}"       # a fresh glider per example, one journal
+        lon2 = ((lon + dlon + 180.0) % 360.0) - 180.0
+        first = Surfacing(glider, T0, 31.4, lon, "a.log")
+        second = Surfacing(glider, T0 + timedelta(seconds=dt), 31.4 + dlat, lon2, "a.log")
+        j.record_surfacing(glider, first.fix_time, first.lat, first.lon, "a.log", {}, T0)
+        _, new = j.record_surfacing(glider, second.fix_time, second.lat, second.lon, "a.log", {}, T0)
+        assert new == (not same_fix(first, second))
+
+    try:
+        check()
+    finally:
+        j.close()

@@ -104,3 +104,46 @@ def test_write_refusals_are_one_line(args, words, tmp_path, capsys):
     lines = captured.err.splitlines()
     assert len(lines) == 1 and words in lines[0], captured.err
     assert not path.exists()
+
+
+def test_write_into_to_glider_never_stages_there(tmp_path, monkeypatch):
+    # The dockserver sends whatever is in to-glider during a surfacing, partial files included.
+    from pathlib import Path
+
+    to_glider = tmp_path / "unit_1033" / "to-glider"
+    to_glider.mkdir(parents=True)
+    seen = []
+    real_replace = os.replace
+
+    def spy(src, dst):
+        seen.append((Path(src).parent.resolve(), sorted(os.listdir(to_glider))))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", spy)
+    for _ in range(2):  # a new file, then replacing it
+        assert main(["goto", "write", "--waypoint", "61.25,2.75", "-o", str(to_glider / GOTO_FILE_NAME)]) == 0
+    staging = (tmp_path / "unit_1033" / ".genios-staging").resolve()
+    assert seen == [(staging, []), (staging, [GOTO_FILE_NAME])]
+    assert os.listdir(to_glider) == [GOTO_FILE_NAME] and read_goto(to_glider / GOTO_FILE_NAME).waypoints
+    assert os.listdir(tmp_path / "unit_1033" / ".genios-staging") == []
+
+
+@pytest.mark.parametrize("kind", ["symlink", "fifo", "folder", "device"])
+def test_write_never_replaces_something_that_is_not_a_file(tmp_path, capsys, kind):
+    target = tmp_path / GOTO_FILE_NAME
+    real = tmp_path / "elsewhere.ma"
+    real.write_text("keep me\n")
+    if kind == "symlink":
+        target.symlink_to(real)
+    elif kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "folder":
+        target.mkdir()
+    else:
+        target = type(tmp_path)("/dev/null")
+    assert main(["goto", "write", "--waypoint", "61.25,2.75", "-o", str(target)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "refusing to replace it" in err[0]
+    assert real.read_text() == "keep me\n"
+    if kind == "symlink":
+        assert target.is_symlink()

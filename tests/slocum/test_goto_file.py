@@ -299,25 +299,12 @@ def test_write_goto_replaces_the_file_atomically(tmp_path):
     assert path.stat().st_mode & 0o777 == 0o644
 
 
-def test_write_goto_into_to_glider_never_stages_there(tmp_path, monkeypatch):
-    # The dockserver sends whatever is in to-glider during a surfacing, partial files included.
-    to_glider = tmp_path / "unit_1033" / "to-glider"
-    to_glider.mkdir(parents=True)
-    seen = []
-    real_replace = os.replace
-
-    def spy(src, dst):
-        seen.append((Path(src).parent.resolve(), sorted(os.listdir(to_glider))))
-        return real_replace(src, dst)
-
-    monkeypatch.setattr(os, "replace", spy)
+def test_write_goto_stages_where_it_is_told(tmp_path):
+    stage = tmp_path / "stage"
+    stage.mkdir()
     goto = make_goto([(61.25, 2.75)])
-    for _ in range(2):  # a new file, then replacing it
-        write_goto(to_glider / GOTO_FILE_NAME, goto)
-    staging = (tmp_path / "unit_1033" / ".genios-staging").resolve()
-    assert seen == [(staging, []), (staging, [GOTO_FILE_NAME])]
-    assert os.listdir(to_glider) == [GOTO_FILE_NAME] and read_goto(to_glider / GOTO_FILE_NAME) == goto
-    assert os.listdir(tmp_path / "unit_1033" / ".genios-staging") == []
+    write_goto(tmp_path / GOTO_FILE_NAME, goto, staging_dir=stage)
+    assert read_goto(tmp_path / GOTO_FILE_NAME) == goto and os.listdir(stage) == []
 
 
 def test_write_goto_leaves_the_old_file_when_formatting_fails(tmp_path):
