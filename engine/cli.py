@@ -13,6 +13,7 @@ import sys
 
 from engine.errors import ConfigError, StartupError, UsageError
 from engine.lock import LockHeld
+from engine.store import JournalError
 
 # Order is the order `genios --help` lists them in.
 COMMAND_MODULES = (
@@ -80,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     try:
         return int(args.func(args) or 0)
-    except (UsageError, ConfigError, StartupError, LockHeld) as exc:
+    except (UsageError, ConfigError, StartupError, LockHeld, JournalError) as exc:
         _say(f"genios {args.command}: {exc}")
         return 2
     except BrokenPipeError:  # `genios ... | head`

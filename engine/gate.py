@@ -12,7 +12,7 @@ The rules, in the order they are applied:
   is known, an older plan is never uploaded: not yet sent, it is superseded; sitting
   in `to-glider`, it is withdrawn (in autonomous mode the newer plan normally
   replaces it first, by being uploaded over it).
-- A plan made from a fix older than `max_plan_age_s` is never uploaded (withheld),
+- A plan made from a fix older than `max_fix_age_s` is never uploaded (withheld),
   and one already in `to-glider` is withdrawn: the glider must not dive on
   directions made for where it was hours ago.
 - A plan the safety check refuses is refused, whatever the mode.
@@ -22,6 +22,13 @@ The rules, in the order they are applied:
   takes the same path as autonomous right up to the last write.
 - A plan whose exact file is already in `to-glider` (an upload cut short by a
   crash after the rename) is confirmed, not sent again.
+- A goto file in `to-glider` that GENIoS did not write (a pilot's, another engine's)
+  is never overwritten: uploads wait until it is gone, and a plan of ours it
+  replaced is superseded, never reported verified.
+
+Which fixes may be planned from at all is `fix_problem`'s answer: a fix in the
+future (a glider clock hours off, a garbled date) or older than the age limit is
+recorded but never becomes "the latest surfacing".
 """
 from __future__ import annotations
 
@@ -46,6 +53,33 @@ STATE_AFTER = {UPLOAD: None, HOLD: None, WITHDRAW: "withdrawn", WITHHOLD: "withh
 
 OPEN_STATES = ("proposed", "approved", "uploading", "verified")   # states the gate still rules on
 MODES = ("manual", "autonomous", "dry_run")
+
+# How far ahead of the engine's clock a fix may be: the glider's clock is GPS-set, the
+# shore computer's NTP-set; more than this is a clock error or a garbled date.
+CLOCK_AHEAD_TOLERANCE_S = 600.0
+
+
+def fix_problem(fix_time: datetime, now: datetime, max_fix_age_s: float) -> str | None:
+    """Why a fix must never be planned from (one sentence), or None when it may be."""
+    ahead_s = (fix_time - now).total_seconds()
+    if ahead_s > CLOCK_AHEAD_TOLERANCE_S:
+        return (f"fix time {fix_time:%Y-%m-%d %H:%M:%SZ} is {_span(ahead_s)} in the future (a glider clock error "
+                "or a garbled date?): recorded, never planned from")
+    age_s = -ahead_s
+    if age_s > max_fix_age_s:
+        return (f"fix time {fix_time:%Y-%m-%d %H:%M:%SZ} is {_span(age_s)} old, more than max_fix_age_h "
+                f"{max_fix_age_s / 3600:g}: recorded, never planned from")
+    return None
+
+
+def _span(seconds: float) -> str:
+    if seconds < 2 * 3600:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 3 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    if seconds < 2 * 365 * 86400:
+        return f"{seconds / 86400:.0f} days"
+    return f"{seconds / (365.25 * 86400):.0f} years"
 
 
 @dataclass(frozen=True)
@@ -82,12 +116,14 @@ def _age_h(now: datetime, then: datetime) -> float:
 
 
 def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | None,
-           to_glider_sha: str | None, latest: Latest, now: datetime, max_plan_age_s: float) -> Decision:
+           to_glider_sha: str | None, latest: Latest, now: datetime, max_fix_age_s: float,
+           foreign: bool = False) -> Decision:
     """What to do with `plan` now, and why.
 
     `verdict_problems` is the safety check of the plan's parsed-back text (empty: it
     passes; None: not judged, which only a plan that can no longer be uploaded may be).
-    `to_glider_sha` is the SHA-256 of the goto file `to-glider` holds now (None: none).
+    `to_glider_sha` is the SHA-256 of the goto file `to-glider` holds now (None: none);
+    `foreign` says GENIoS did not write that file (it matches none of its plans).
     """
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}")
@@ -96,10 +132,13 @@ def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | No
     in_to_glider = to_glider_sha is not None and to_glider_sha == plan.sha256
     stale = plan.surfacing_id != latest.surfacing_id and latest.fix_time >= plan.fix_time
     age_h = _age_h(now, plan.fix_time)
-    too_old = age_h * 3600.0 > max_plan_age_s
-    limit_h = max_plan_age_s / 3600.0
+    too_old = age_h * 3600.0 > max_fix_age_s
+    limit_h = max_fix_age_s / 3600.0
 
     if plan.state == "verified":
+        if foreign:
+            return Decision(SUPERSEDE, f"plan {plan.id} was replaced in to-glider by a goto file GENIoS did not "
+                                       f"write (SHA-256 {to_glider_sha[:12]})")
         if not in_to_glider:
             if stale:
                 return Decision(SUPERSEDE, f"plan {plan.id} left to-glider without a delivery record, and a newer "
@@ -111,7 +150,7 @@ def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | No
                                       "outdated: withdrawn from to-glider before the glider takes it")
         if too_old:
             return Decision(WITHDRAW, f"plan {plan.id} was made from a fix {age_h:.1f} h old, more than "
-                                      f"max_plan_age_h {limit_h:g}: withdrawn from to-glider")
+                                      f"max_fix_age_h {limit_h:g}: withdrawn from to-glider")
         return Decision(KEEP, f"plan {plan.id} is in to-glider, waiting for the glider")
 
     # proposed, approved, uploading: not (known to be) in to-glider yet
@@ -125,8 +164,11 @@ def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | No
     if verdict_problems:
         return Decision(REFUSE, "refused by the safety check: " + "; ".join(verdict_problems))
     if too_old:
-        return Decision(WITHHOLD, f"made from a fix {age_h:.1f} h old, more than max_plan_age_h {limit_h:g}: "
+        return Decision(WITHHOLD, f"made from a fix {age_h:.1f} h old, more than max_fix_age_h {limit_h:g}: "
                                   "never uploaded")
+    if foreign:
+        return Decision(HOLD, f"to-glider holds a goto file GENIoS did not write (SHA-256 {to_glider_sha[:12]}: a "
+                              "pilot's or another engine's): not replacing it; remove it to let GENIoS upload")
     if mode == "autonomous":
         return Decision(UPLOAD, "autonomous mode: passed the safety check")
     if mode == "dry_run":

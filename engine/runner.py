@@ -19,7 +19,7 @@ from engine.dockserver.base import Dockserver
 from engine.errors import StartupError
 from engine.lock import GliderLock
 from engine.service import CycleReport, GliderEngine
-from engine.store import Journal
+from engine.store import Journal, JournalError
 
 log = logging.getLogger("genios.engine")
 
@@ -66,6 +66,7 @@ class Engine:
                 self.gliders.append(GliderEngine(
                     g, self.journal, lambda g=g: self._dockserver_for(g), clock=self.clock,
                     horizon_h=self.config.horizon_h, state_dir=self.config.state_dir,
+                    poll_interval_s=self.config.poll_interval_s,
                 ))
         except OSError as exc:
             self.close()
@@ -74,6 +75,9 @@ class Engine:
         except sqlite3.Error as exc:
             self.close()
             raise StartupError(f"cannot start: journal {self.config.journal_path}: {exc}") from None
+        except JournalError as exc:
+            self.close()
+            raise StartupError(f"cannot start: {exc}") from None
         except BaseException:
             self.close()
             raise
@@ -93,7 +97,7 @@ class Engine:
 
     def close(self) -> None:
         for g in self.gliders:
-            g.close()
+            g.close(release=True)
         self.gliders.clear()
         if self.journal is not None:
             self.journal.close()

@@ -33,7 +33,7 @@ class SafetyRules:
     max_waypoints: int = 8
     operating_area: Polygon | None = None  # (lat, lon) vertices; every waypoint must be inside
     exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint, and every leg, must be outside each
-    max_plan_age_h: float = 6.0  # a plan made from a fix older than this is never uploaded (the gate)
+    max_fix_age_h: float = 6.0  # a fix older than this is never planned from, nor a plan made from it uploaded
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import os
+import sqlite3
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from pathlib import Path
@@ -24,13 +26,15 @@ from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
+from engine.health import health_path, write_health
+from engine.lease import ClaimConflict, Lease
 from engine.outage import Outages
 from engine.geo import distance_m
 from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
-from engine.store import Journal, PlanRow, SurfacingRow
+from engine.store import Journal, JournalError, PlanRow, SurfacingRow
 from engine.utc import utc_iso
 
 log = logging.getLogger("genios.engine")
@@ -57,7 +61,7 @@ class GliderEngine:
 
     def __init__(
         self, cfg: GliderConfig, journal: Journal, connect: Callable[[], Dockserver], *,
-        clock: Callable[[], datetime], horizon_h: float, state_dir: Path,
+        clock: Callable[[], datetime], horizon_h: float, state_dir: Path, poll_interval_s: float = 10.0,
     ):
         self.cfg = cfg
         self.name = cfg.name
@@ -67,10 +71,14 @@ class GliderEngine:
         self.clock = clock
         self.horizon_s = horizon_h * 3600.0
         self.dry_run_dir = Path(state_dir) / "dry-run" / cfg.name
+        self.health_file = health_path(state_dir, cfg.name)
+        # A claim not refreshed for this long is an engine that died (it refreshes every third of it).
+        self.lease = Lease(journal.id, Path(state_dir).resolve(), ttl_s=max(6 * poll_interval_s, 120.0))
         self.watcher: LogWatcher | None = None
         self.outages = Outages(journal, cfg.name)
         self._log_states_written: dict[str, tuple] = {}
         self._held: set[int] = set()
+        self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
 
@@ -78,52 +86,90 @@ class GliderEngine:
     def mode(self) -> str:
         return self.journal.mode(self.name) or self.cfg.mode
 
-    def close(self) -> None:
+    def close(self, *, release: bool = False) -> None:
+        """Drop the dockserver connection; `release` also gives up the claim (a clean stop)."""
         if self.dockserver is not None:
             try:
-                self.dockserver.close()
+                if release:
+                    self.lease.release(self.dockserver)
+            except DockserverError:
+                pass
             finally:
-                self.dockserver = None
+                try:
+                    self.dockserver.close()
+                finally:
+                    self.dockserver = None
 
     # --- the cycle ---------------------------------------------------------------------
 
     def cycle(self) -> CycleReport:
+        """One poll of this glider, never raising: a failure is reported, journaled once and retried."""
         report = CycleReport(self.name)
         now = self.clock()
+        kind = None
         try:
+            self.journal.check_still_there()
             ds = self._connected()
+            mode = self.mode
+            if mode != "dry_run":   # a dry run never writes to the dockserver, its claim included
+                self.lease.hold(ds, now)
             update = self.watcher.poll()
+            self._unrecorded = True
             for w in update.warnings:
                 report.warnings.append(str(w))
                 log.warning("%s: %s", self.name, w)
-            for s in update.surfacings:
-                self._record_surfacing(s, report)
-            self._remember_log_files()
+            # The journal is the commit point: the poll's surfacings and the log-file states that
+            # say they were read go in together, or not at all (and are read again next cycle).
+            with self.journal.transaction():
+                for s in update.surfacings:
+                    self._record_surfacing(s, report)
+                self._remember_log_files()
+            self._unrecorded = False
             self._plan_latest(report)
             self._confirm_delivery(ds, report, sent=[f.name for f in update.files_sent])
-            self._gate(ds, report)
+            conflict = self._gate(ds, report, mode)
             for m in update.mafiles_reread:
                 self.journal.record_decision(now, self.name, "mafiles re-read",
                                              f"the glider re-read its mafiles ({m.log_file}:{m.line})")
-            self.outages.cleared(self.clock())
+            if conflict:
+                kind, report.error = outage.CONFLICT, conflict
+        except ClaimConflict as exc:
+            kind, report.error = outage.CONFLICT, str(exc)
         except DockserverError as exc:
-            report.error = str(exc)
+            kind, report.error = outage.DOCKSERVER, str(exc)
             self.close()   # a backend that failed is rebuilt next cycle, never reused
-            self.outages.failed(outage.DOCKSERVER, str(exc), now)
+        except JournalError as exc:
+            kind, report.error = outage.JOURNAL, str(exc)
+        except sqlite3.Error as exc:
+            kind, report.error = outage.JOURNAL, f"cannot write the journal {self.journal.path}: {exc}"
         except Exception as exc:  # a bug must not stop an unattended engine catching surfacings
-            report.error = f"internal error: {type(exc).__name__}: {exc}"
+            kind, report.error = outage.INTERNAL, f"internal error: {type(exc).__name__}: {exc}"
             log.debug("%s: %s", self.name, report.error, exc_info=True)
-            self.outages.failed(outage.INTERNAL, report.error, now)
-        self.journal.set_state(self.name, "heartbeat", {"time": utc_iso(self.clock()), "error": report.error})
+        if self._unrecorded:   # read but not recorded: forget the reading, so nothing is lost
+            self.watcher, self._unrecorded = None, False
+            self._log_states_written.clear()
+        self._settle(kind, report.error, now)
         return report
+
+    def _settle(self, kind: str | None, error: str | None, now: datetime) -> None:
+        """Outage bookkeeping and the health file; never raises (this runs when things are failing)."""
+        try:
+            if kind is None:
+                self.outages.cleared(self.clock())
+            else:
+                self.outages.failed(kind, error, now)
+        except Exception:  # noqa: BLE001
+            log.debug("%s: outage bookkeeping failed", self.name, exc_info=True)
+        write_health(self.health_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
+                                        "error": error, "outage": self.outages.current})
 
     def _connected(self) -> Dockserver:
         if self.dockserver is None:
             self.dockserver = self._connect()
-            if self.watcher is None:
-                self.watcher = LogWatcher(self.dockserver, skip=self._already_read, now=self.clock)
-            else:
-                self.watcher.dockserver = self.dockserver   # what was read so far still stands
+        if self.watcher is None:
+            self.watcher = LogWatcher(self.dockserver, skip=self._already_read, now=self.clock)
+        else:
+            self.watcher.dockserver = self.dockserver   # after a reconnect what was read so far still stands
         return self.dockserver
 
     # --- surfacings --------------------------------------------------------------------
@@ -146,15 +192,24 @@ class GliderEngine:
 
     def _record_surfacing(self, s: Surfacing, report: CycleReport) -> None:
         now = self.clock()
+        rejected = gate.fix_problem(s.fix_time, now, self.cfg.safety.max_fix_age_h * 3600.0)
         row, is_new = self.journal.record_surfacing(
-            self.name, s.fix_time, s.lat, s.lon, s.log_file, surfacing_to_json(s), now
+            self.name, s.fix_time, s.lat, s.lon, s.log_file, surfacing_to_json(s), now, rejected=rejected,
         )
         if not is_new:
             return
         report.new_surfacings.append(row)
+        if row.rejected:
+            log.warning("%s: surfacing at %.5f %.5f (%s:%d): %s", self.name, s.lat, s.lon, s.log_file, s.line,
+                        row.rejected)
+            self.journal.record_decision(now, self.name, "fix rejected", row.rejected, surfacing_id=row.id)
+            if s.fix_time > now:
+                return   # its time is wrong: neither its current estimate nor a prediction miss can be trusted
         current = s.depth_averaged_current
         if current is not None:
             self.journal.record_flow_estimate(self.name, row.id, "glider", s.fix_time, s.lat, s.lon, *current)
+        if row.rejected:
+            return
         flown = self._plan_flown_before(s.fix_time)
         offset = ""
         if flown is not None and flown.predicted_lat is not None:
@@ -243,28 +298,33 @@ class GliderEngine:
 
     # --- the gate ----------------------------------------------------------------------
 
-    def _gate(self, ds: Dockserver, report: CycleReport) -> None:
+    def _gate(self, ds: Dockserver, report: CycleReport, mode: str) -> str | None:
         """Ask the gate about every plan still open, newest first, and do what it says.
 
         Newest first: in autonomous mode the current plan is uploaded over an outdated one
         before the outdated one is considered, so it is replaced rather than withdrawn.
+        to-glider is read every cycle: a goto file there that GENIoS did not write is a
+        conflict (returned as one line), and nothing of ours replaces it.
         """
-        plans = self.journal.plans(self.name, gate.OPEN_STATES)
-        if not plans:
-            return
-        latest = self.journal.last_surfacing(self.name)
-        head = gate.Latest(latest.id, latest.fix_time)
         in_to_glider = _sha(ds.read_to_glider(GOTO_FILE_NAME))
-        mode = self.mode
-        max_age_s = self.cfg.safety.max_plan_age_h * 3600.0
+        foreign = in_to_glider is not None and not self.journal.knows_plan_sha(self.name, in_to_glider)
+        plans = self.journal.plans(self.name, gate.OPEN_STATES)
+        latest = self.journal.last_surfacing(self.name)
+        max_age_s = self.cfg.safety.max_fix_age_h * 3600.0
         for plan in reversed(plans):
             plan = self.journal.plan(plan.id)   # an action on a newer plan may have moved this one
             made_from = self.journal.surfacing(plan.surfacing_id)
             facts = gate.PlanFacts(plan.id, plan.state, plan.surfacing_id, made_from.fix_time, plan.sha256)
+            head = gate.Latest(latest.id, latest.fix_time) if latest is not None \
+                else gate.Latest(made_from.id, made_from.fix_time)
             problems = None if plan.state == "verified" else self._judge(plan.goto_text, made_from)
             decision = gate.decide(mode=mode, plan=facts, verdict_problems=problems, to_glider_sha=in_to_glider,
-                                   latest=head, now=self.clock(), max_plan_age_s=max_age_s)
+                                   latest=head, now=self.clock(), max_fix_age_s=max_age_s, foreign=foreign)
             in_to_glider = self._act(ds, plan, decision, mode, in_to_glider, report)
+        if foreign and mode != "dry_run":
+            return (f"to-glider holds a {GOTO_FILE_NAME} that GENIoS did not write (SHA-256 {in_to_glider[:12]}): "
+                    "not replacing it until it is gone")
+        return None
 
     def _act(self, ds: Dockserver, plan: PlanRow, d: gate.Decision, mode: str, in_to_glider: str | None,
              report: CycleReport) -> str | None:

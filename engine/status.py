@@ -4,45 +4,64 @@ from __future__ import annotations
 from datetime import datetime, timezone
 
 from engine.config import GeniosConfig
+from engine.health import health_path, read_health
 from engine.lock import GliderLock
-from engine.store import Journal
+from engine.store import ID_MARKER, Journal, JournalError
 from engine.utc import parse_utc, utc_iso
 
 
 def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:
+    """Every glider's status; read-only, so a pilot account that cannot write the journal can ask."""
     now = now or datetime.now(timezone.utc)
-    journal = Journal(config.journal_path) if config.journal_path.exists() else None
+    journal, problem = None, None
+    try:
+        journal = Journal(config.journal_path, create=False, readonly=True)
+    except JournalError as exc:
+        if config.journal_path.exists() or (config.journal_path.parent / ID_MARKER).exists():
+            problem = str(exc)
     gliders = []
     try:
         for g in config.gliders:
-            gliders.append(_glider_status(config, g, journal, now))
+            gliders.append(_glider_status(config, g, journal, now, problem))
     finally:
         if journal is not None:
             journal.close()
-    return {"config": str(config.path), "journal": str(config.journal_path), "time": utc_iso(now),
-            "gliders": gliders}
+    return {"config": str(config.path), "journal": str(config.journal_path), "journal_error": problem,
+            "time": utc_iso(now), "gliders": gliders}
 
 
-def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: datetime) -> dict:
+def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: datetime, problem: str | None) -> dict:
     lock = GliderLock(config.state_dir, g.name)
     running = lock.is_held_elsewhere()
     out: dict = {"name": g.name, "mode": g.mode, "mode_source": "config", "engine_running": running,
                  "engine_pid": lock.holder_pid() if running else None, "last_cycle": None, "last_cycle_error": None,
-                 "last_surfacing": None, "last_plan": None, "last_upload": None, "outage": None, "health": None}
+                 "last_surfacing": None, "last_rejected_fix": None, "last_plan": None, "last_upload": None,
+                 "outage": None, "health": None}
+    # "Now" comes from the engine's health file, written after every cycle even when the
+    # journal cannot be (engine.health); the journal holds the history.
+    live = read_health(health_path(config.state_dir, g.name)) or {}
+    out["last_cycle"] = live.get("time")
+    out["last_cycle_error"] = live.get("error")
+    outage = live.get("outage")
     if journal is None:
-        out["health"] = "no journal yet: the engine has never run with this state folder"
+        if outage is None and problem:
+            outage = {"kind": "journal", "started_at": None, "cycles": 0, "last_error": problem}
+        out["outage"] = _outage(outage)
+        out["health"] = (_health(running, out["last_cycle"], out["outage"], config.poll_interval_s, now)
+                         if problem or live else "no journal yet: the engine has never run with this state folder")
         return out
     mode = journal.mode(g.name)
     if mode:
         out["mode"], out["mode_source"] = mode, "journal"
-    heartbeat = journal.get_state(g.name, "heartbeat") or {}
-    beat = heartbeat.get("time")
-    out["last_cycle"] = beat
-    out["last_cycle_error"] = heartbeat.get("error")
     s = journal.last_surfacing(g.name)
     if s is not None:
         out["last_surfacing"] = {"fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon,
                                  "log_file": s.log_file}
+    rejected = journal.surfacings(g.name, limit=1, rejected=True)
+    if rejected and (s is None or rejected[0].recorded_at >= s.recorded_at):
+        r = rejected[0]
+        out["last_rejected_fix"] = {"fix_time": utc_iso(r.fix_time), "lat": r.lat, "lon": r.lon,
+                                    "log_file": r.log_file, "why": r.rejected}
     p = journal.last_plan(g.name)
     if p is not None:
         out["last_plan"] = {"id": p.id, "state": p.state, "reason": p.reason, "controller": p.controller,
@@ -52,19 +71,25 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     if uploads:
         u = uploads[-1]
         out["last_upload"] = {"plan_id": u["plan_id"], "time": u["time"], "reason": u["reason"]}
-    outage = journal.open_outage(g.name)
-    if outage is not None:
-        out["outage"] = {"kind": outage["kind"], "since": outage["started_at"], "cycles": outage["cycles"],
-                         "error": outage["last_error"]}
-    out["health"] = _health(running, beat, out["outage"], config.poll_interval_s, now)
+    if not live:
+        outage = journal.open_outage(g.name)
+    out["outage"] = _outage(outage)
+    out["health"] = _health(running, out["last_cycle"], out["outage"], config.poll_interval_s, now)
     return out
+
+
+def _outage(row: dict | None) -> dict | None:
+    if row is None:
+        return None
+    return {"kind": row["kind"], "since": row.get("started_at"), "cycles": row.get("cycles"),
+            "error": row.get("last_error")}
 
 
 def _health(running: bool, beat: str | None, outage: dict | None, poll_s: float, now: datetime) -> str:
     trouble = ""
     if outage is not None:
-        trouble = (f"degraded: {outage['kind']} failing since {outage['since']} "
-                   f"({outage['cycles']} cycles): {outage['error']}")
+        since = f" since {outage['since']} ({outage['cycles']} cycles)" if outage.get("since") else ""
+        trouble = f"degraded: {outage['kind']} failing{since}: {outage['error']}"
     if not running:
         return ("stopped: no engine holds this glider" + (f" (last cycle {beat})" if beat else "")
                 + (f"; when it stopped it was {trouble}" if trouble else ""))
@@ -83,6 +108,9 @@ def format_status(status: dict) -> str:
         s = g["last_surfacing"]
         lines.append(f"  last surfacing: {s['fix_time']} at {s['lat']:.5f} {s['lon']:.5f}" if s
                      else "  last surfacing: none yet")
+        r = g["last_rejected_fix"]
+        if r:
+            lines.append(f"  rejected fix: {r['fix_time']} at {r['lat']:.5f} {r['lon']:.5f} ({r['log_file']}): {r['why']}")
         p = g["last_plan"]
         lines.append(f"  last plan: #{p['id']} {p['state']} ({p['reason']})" if p else "  last plan: none yet")
         u = g["last_upload"]

@@ -7,12 +7,23 @@ processed twice, and a plan already uploaded is never uploaded again.
 SQLite in WAL mode with synchronous=FULL: a row that `commit()` returned for is
 on disk, whatever kills the process next. The engine is the one writer of
 surfacings and plans (it holds the glider lock); pilot commands (`genios mode
-set`, `genios plan approve`) add their own small rows, which SQLite serialises.
+set`, `genios plan approve`) add their own small rows, which SQLite serialises;
+readers (`engine status`, `plan list`) open it read-only.
+
+A journal that is not ours is never replaced or silently started afresh: the file
+carries GENIoS's SQLite application id and its schema version, and the state folder
+keeps the journal's id in `.genios-journal-id`, so a journal that went missing,
+was truncated, damaged, swapped for another deployment's or for some other SQLite
+file is refused in one line (`JournalError`) saying what was found and what to do.
 """
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
+import stat
+import urllib.parse
+import uuid
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -21,7 +32,15 @@ from typing import Any
 from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, same_fix_at
 from engine.utc import parse_utc, utc_iso
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2          # 2: outages, surfacings.rejected, application id
+APPLICATION_ID = 0x47454E49  # "GENI": PRAGMA application_id of every GENIoS journal
+ID_MARKER = ".genios-journal-id"   # beside the journal: the id of the journal this state folder holds
+BUSY_TIMEOUT_S = 5.0         # a locked journal fails the cycle (retried) instead of stalling every glider
+_SQLITE_HEADER = b"SQLite format 3\x00"
+
+
+class JournalError(Exception):
+    """The journal cannot be used as it is: one line naming the file, what was found and what to do."""
 
 # A plan's life. `uploading` is written BEFORE the upload starts (the intent), so a
 # crash mid-upload is reconciled on restart by reading the remote file back.
@@ -61,7 +80,8 @@ CREATE TABLE IF NOT EXISTS surfacings (
     predicted_lat REAL,
     predicted_lon REAL,
     predicted_from_plan INTEGER,
-    data TEXT NOT NULL
+    data TEXT NOT NULL,
+    rejected TEXT
 );
 CREATE INDEX IF NOT EXISTS surfacings_by_glider ON surfacings (glider, fix_epoch);
 CREATE TABLE IF NOT EXISTS flow_estimates (
@@ -149,6 +169,7 @@ class SurfacingRow:
     predicted_lat: float | None
     predicted_lon: float | None
     data: dict
+    rejected: str | None = None     # why this fix is never planned from (None: it may be)
 
 
 @dataclass(frozen=True)
@@ -171,20 +192,116 @@ class PlanRow:
 
 
 class Journal:
-    """One SQLite journal. Every method commits before it returns."""
+    """One SQLite journal. Every method commits before it returns.
 
-    def __init__(self, path: Path | str):
+    `Journal(path)` opens (or creates) the engine's journal; `create=False` opens an
+    existing one for a pilot command's small writes; `readonly=True` opens it for
+    reading only (a pilot account that cannot write still reads status).
+    """
+
+    def __init__(self, path: Path | str, *, create: bool = True, readonly: bool = False):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(str(self.path), timeout=30.0, isolation_level=None)
-        self._db.row_factory = sqlite3.Row
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA synchronous=FULL")
-        self._db.execute("PRAGMA foreign_keys=ON")
-        self._db.executescript(_SCHEMA)
-        self._db.execute(
-            "INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),)
-        )
+        self.readonly = readonly
+        existed = _check_file(self.path, create=create and not readonly)
+        if not existed and not readonly:
+            try:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise JournalError(f"cannot create the state folder {self.path.parent}: {exc.strerror or exc}") from None
+        try:
+            self._db = _connect(self.path, readonly)
+        except sqlite3.Error as exc:
+            raise JournalError(f"cannot open the journal {self.path}: {exc}") from None
+        try:
+            self._db.row_factory = sqlite3.Row
+            if existed:
+                self._check_ours()
+            if not readonly:
+                self._db.execute("PRAGMA journal_mode=WAL")
+                self._db.execute("PRAGMA synchronous=FULL")
+                self._db.execute("PRAGMA foreign_keys=ON")
+                self._migrate()
+                self._claim_folder(existed)
+        except sqlite3.DatabaseError as exc:
+            self._db.close()
+            raise JournalError(f"the journal {self.path} is damaged or not a database ({exc}): restore it from a "
+                               f"backup, or move it aside to start a new journal") from None
+        except BaseException:
+            self._db.close()
+            raise
+        st = self.path.stat()
+        self._identity = (st.st_dev, st.st_ino)
+
+    # --- is it ours, and is it still there ---------------------------------------------
+
+    def _check_ours(self) -> None:
+        app_id = self._db.execute("PRAGMA application_id").fetchone()[0]
+        tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if app_id != APPLICATION_ID:
+            legacy = app_id == 0 and {"meta", "surfacings", "plans"} <= tables  # made before the id existed
+            if not legacy:
+                raise JournalError(f"{self.path} is an SQLite database but not a GENIoS journal (application id "
+                                   f"{app_id:#x}, tables: {', '.join(sorted(tables)) or 'none'}): point state_dir "
+                                   "elsewhere, or move the file aside")
+        version = self._db.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone() \
+            if "meta" in tables else None
+        version = int(version[0]) if version is not None else 0
+        if version > SCHEMA_VERSION:
+            raise JournalError(f"the journal {self.path} was written by a newer GENIoS (schema {version}, this one "
+                               f"reads up to {SCHEMA_VERSION}): upgrade GENIoS")
+        marker = self.path.parent / ID_MARKER
+        ours = _read_marker(marker)
+        theirs = self._db.execute("SELECT value FROM meta WHERE key = 'journal_id'").fetchone() \
+            if "meta" in tables else None
+        if ours and theirs and ours != theirs[0]:
+            raise JournalError(f"the journal {self.path} (id {theirs[0]}) is not the one this state folder held "
+                               f"(id {ours}, {marker}): restore the right journal, or move the folder aside")
+
+    def _migrate(self) -> None:
+        """Bring an older journal forward (and give a new one its schema), in one transaction."""
+        with self._tx():
+            for statement in _SCHEMA.split(";"):
+                if statement.strip():
+                    self._db.execute(statement)
+            columns = {r[1] for r in self._db.execute("PRAGMA table_info(surfacings)")}
+            if "rejected" not in columns:   # schema 1
+                self._db.execute("ALTER TABLE surfacings ADD COLUMN rejected TEXT")
+            self._db.execute("INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)",
+                             (str(SCHEMA_VERSION),))
+            self._db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+
+    def _claim_folder(self, existed: bool) -> None:
+        """Give the journal an id and note it beside the journal, so a missing journal is noticed."""
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'journal_id'").fetchone()
+        if row is None:
+            journal_id = uuid.uuid4().hex
+            self._db.execute("INSERT INTO meta (key, value) VALUES ('journal_id', ?)", (journal_id,))
+        else:
+            journal_id = row[0]
+        marker = self.path.parent / ID_MARKER
+        if _read_marker(marker) != journal_id:
+            _write_marker(marker, journal_id)
+        self.journal_id = journal_id
+
+    @property
+    def id(self) -> str:
+        row = self._db.execute("SELECT value FROM meta WHERE key = 'journal_id'").fetchone()
+        return row[0] if row else ""
+
+    def check_still_there(self) -> None:
+        """JournalError if the file was removed or replaced under us (writes would go nowhere)."""
+        try:
+            st = self.path.stat()
+        except FileNotFoundError:
+            raise JournalError(f"the journal {self.path} was removed while the engine ran: stop the engine and "
+                               "restore it (nothing is uploaded until then)") from None
+        if (st.st_dev, st.st_ino) != self._identity:
+            raise JournalError(f"the journal {self.path} was replaced while the engine ran: stop the engine and "
+                               "restore it (nothing is uploaded until then)")
+
+    def transaction(self):
+        """Several writes that stand or fall together (nestable)."""
+        return self._tx()
 
     def close(self) -> None:
         self._db.close()
@@ -207,12 +324,13 @@ class Journal:
 
     def record_surfacing(
         self, glider: str, fix_time: datetime, lat: float, lon: float, log_file: str,
-        data: dict, recorded_at: datetime,
+        data: dict, recorded_at: datetime, *, rejected: str | None = None,
     ) -> tuple[SurfacingRow, bool]:
         """Insert a surfacing unless the same fix is known; returns (row, is_new).
 
         A known surfacing gets its data refreshed (later dialogs add the waypoint
         line, the mission name, newer sensor values) but keeps its identity.
+        `rejected` says why a fix is kept but never planned from (a clock in the future).
         """
         with self._tx():
             known = self.find_surfacing(glider, fix_time, lat, lon)
@@ -220,10 +338,10 @@ class Journal:
                 self._db.execute("UPDATE surfacings SET data = ? WHERE id = ?", (_dumps(data), known.id))
                 return self.surfacing(known.id), False
             cur = self._db.execute(
-                "INSERT INTO surfacings (glider, fix_time, fix_epoch, lat, lon, log_file, recorded_at, data)"
-                " VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                "INSERT INTO surfacings (glider, fix_time, fix_epoch, lat, lon, log_file, recorded_at, data, rejected)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (glider, utc_iso(fix_time), fix_time.timestamp(), lat, lon, log_file,
-                 utc_iso(recorded_at), _dumps(data)),
+                 utc_iso(recorded_at), _dumps(data), rejected),
             )
             return self.surfacing(cur.lastrowid), True
 
@@ -237,9 +355,15 @@ class Journal:
         row = self._db.execute("SELECT * FROM surfacings WHERE id = ?", (surfacing_id,)).fetchone()
         return _surfacing_row(row)
 
-    def surfacings(self, glider: str, limit: int | None = None) -> list[SurfacingRow]:
-        """Oldest first; with `limit`, the most recent `limit` of them."""
-        sql = "SELECT * FROM surfacings WHERE glider = ? ORDER BY fix_epoch DESC, id DESC"
+    def surfacings(self, glider: str, limit: int | None = None, *, rejected: bool | None = None) -> list[SurfacingRow]:
+        """Oldest first; with `limit`, the most recent `limit` of them.
+
+        `rejected` None: all; False: only the fixes planning may use; True: only the rejected.
+        """
+        sql = "SELECT * FROM surfacings WHERE glider = ?"
+        if rejected is not None:
+            sql += " AND rejected IS NOT NULL" if rejected else " AND rejected IS NULL"
+        sql += " ORDER BY fix_epoch DESC, id DESC"
         args: tuple = (glider,)
         if limit is not None:
             sql += " LIMIT ?"
@@ -247,7 +371,8 @@ class Journal:
         return [_surfacing_row(r) for r in reversed(self._db.execute(sql, args).fetchall())]
 
     def last_surfacing(self, glider: str) -> SurfacingRow | None:
-        rows = self.surfacings(glider, limit=1)
+        """The newest fix planning may use (rejected ones are history, never "the latest")."""
+        rows = self.surfacings(glider, limit=1, rejected=False)
         return rows[0] if rows else None
 
     # --- flow estimates -----------------------------------------------------------
@@ -327,6 +452,11 @@ class Journal:
             sql += f" AND state IN ({','.join('?' * len(states))})"
             args.extend(states)
         return [_plan_row(r) for r in self._db.execute(sql + " ORDER BY id", args)]
+
+    def knows_plan_sha(self, glider: str, sha256: str) -> bool:
+        """Did GENIoS write this goto file for this glider (any plan, any state)?"""
+        return self._db.execute("SELECT 1 FROM plans WHERE glider = ? AND sha256 = ? LIMIT 1",
+                                (glider, sha256)).fetchone() is not None
 
     def last_plan(self, glider: str) -> PlanRow | None:
         row = self._db.execute("SELECT * FROM plans WHERE glider = ? ORDER BY id DESC LIMIT 1", (glider,)).fetchone()
@@ -434,6 +564,75 @@ class Journal:
         )
 
 
+def _check_file(path: Path, *, create: bool) -> bool:
+    """Does a journal file exist here (and look like SQLite)? JournalError if it must not be used."""
+    marker = path.parent / ID_MARKER
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        held = _read_marker(marker)
+        if held:
+            raise JournalError(f"the journal {path} is missing, but this state folder held one (id {held}): "
+                               f"restore it from a backup, or move {path.parent} aside to start a new "
+                               "deployment") from None
+        if not create:
+            raise JournalError(f"no journal at {path}: the engine has not run with this state folder") from None
+        return False
+    except NotADirectoryError:
+        raise JournalError(f"the state folder {path.parent} is not a folder") from None
+    except OSError as exc:
+        raise JournalError(f"cannot reach the journal {path}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise JournalError(f"the journal {path} is not a regular file")
+    if st.st_size == 0:
+        if _read_marker(marker):
+            raise JournalError(f"the journal {path} is empty (0 bytes: truncated?): restore it from a backup, or "
+                               "move it aside to start a new journal")
+        if not create:   # SQLite writes a new file's header a moment after creating it
+            raise JournalError(f"no journal at {path} yet: the engine is creating it")
+        return False
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(_SQLITE_HEADER))
+    except OSError as exc:
+        raise JournalError(f"cannot read the journal {path}: {exc.strerror or exc}") from None
+    if head != _SQLITE_HEADER:
+        raise JournalError(f"{path} is not an SQLite file, so not a GENIoS journal: restore it from a backup, or move "
+                           "it aside")
+    return True
+
+
+def _connect(path: Path, readonly: bool) -> sqlite3.Connection:
+    if not readonly:
+        return sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_S, isolation_level=None)
+    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
+    db = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+    try:
+        db.execute("SELECT count(*) FROM sqlite_master").fetchone()
+        return db
+    except sqlite3.OperationalError:
+        # WAL needs its -shm file; a reader that may not create it (a read-only folder) reads the
+        # file as it stands instead.
+        db.close()
+        return sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+
+
+def _read_marker(marker: Path) -> str:
+    try:
+        return marker.read_text(encoding="ascii").strip()
+    except (OSError, UnicodeDecodeError):
+        return ""
+
+
+def _write_marker(marker: Path, journal_id: str) -> None:
+    tmp = marker.with_name(f"{marker.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    with open(tmp, "w", encoding="ascii") as f:
+        f.write(journal_id + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, marker)
+
+
 class _Transaction:
     """BEGIN IMMEDIATE ... COMMIT, nestable (inner blocks join the outer one)."""
 
@@ -467,6 +666,7 @@ def _surfacing_row(row: sqlite3.Row) -> SurfacingRow:
         id=row["id"], glider=row["glider"], fix_time=parse_utc(row["fix_time"]), lat=row["lat"],
         lon=row["lon"], log_file=row["log_file"], recorded_at=parse_utc(row["recorded_at"]),
         predicted_lat=row["predicted_lat"], predicted_lon=row["predicted_lon"], data=json.loads(row["data"]),
+        rejected=row["rejected"],
     )
 
 

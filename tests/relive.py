@@ -1,7 +1,7 @@
 """Real dialog logs, relived: the same bytes with their clock moved to now.
 
 The real unit_1033 logs are from January 2025, and the engine never plans from a fix
-hours old (max_plan_age_h). Engine tests that need a surfacing "just now" shift every
+hours old (max_fix_age_h). Engine tests that need a surfacing "just now" shift every
 `Curr Time:` line (weekday recomputed) and the file name's connection stamp by one
 offset; positions, sensors and everything else stay byte for byte as the glider sent them.
 """

@@ -56,4 +56,4 @@ def show_status(args) -> int:
         print(json.dumps(status, indent=2))
     else:
         print(format_status(status))
-    return 0
+    return 1 if status["journal_error"] else 0

@@ -40,7 +40,7 @@ def set_mode(args) -> int:
 
 def show_mode(args) -> int:
     config = load(args)
-    journal = Journal(config.journal_path) if config.journal_path.exists() else None
+    journal = Journal(config.journal_path, readonly=True) if config.journal_path.exists() else None
     try:
         for g in config.gliders:
             mode = journal.mode(g.name) if journal else None

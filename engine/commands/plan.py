@@ -33,14 +33,12 @@ def register(sub) -> None:
     ap.set_defaults(func=approve_plan)
 
 
-def _journal_and_glider(args):
+def _journal_and_glider(args, *, readonly: bool = True):
     from engine.store import Journal
 
     config = load(args)
     g = config.glider(args.glider)
-    if not config.journal_path.exists():
-        raise UsageError(f"no journal at {config.journal_path}: the engine has not run yet")
-    return config, g, Journal(config.journal_path)
+    return config, g, Journal(config.journal_path, create=False, readonly=readonly)
 
 
 def list_plans(args) -> int:
@@ -92,7 +90,7 @@ def approve_plan(args) -> int:
     from engine.lock import GliderLock
 
     setup_logging()
-    config, g, journal = _journal_and_glider(args)
+    config, g, journal = _journal_and_glider(args, readonly=False)
     now = datetime.now(timezone.utc)
     try:
         newest = journal.last_plan(g.name)

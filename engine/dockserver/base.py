@@ -89,6 +89,18 @@ class Dockserver(Protocol):
         """Files already sent, named `YYYYMMDDTHHMMSS_<name>`, sorted by name."""
         ...
 
+    def read_staging(self, name: str) -> bytes | None:
+        """A small file of GENIoS's own in the staging folder (the engine's claim), or None."""
+        ...
+
+    def write_staging(self, name: str, data: bytes) -> None:
+        """Replace a small file in the staging folder atomically (never seen half written)."""
+        ...
+
+    def remove_staging(self, name: str) -> None:
+        """Remove a file of the staging folder; nothing if it is not there."""
+        ...
+
     def read_archive(self, name: str) -> bytes:
         ...
 

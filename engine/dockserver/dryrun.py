@@ -47,6 +47,15 @@ class DryRunDockserver:
     def read_archive(self, name: str) -> bytes:
         return self.inner.read_archive(name)
 
+    def read_staging(self, name: str) -> bytes | None:
+        return self.inner.read_staging(name)
+
+    def write_staging(self, name: str, data: bytes) -> None:
+        raise RemoteFileError(f"dry run: not writing {name} to the dockserver")
+
+    def remove_staging(self, name: str) -> None:
+        raise RemoteFileError(f"dry run: not removing {name} from the dockserver")
+
     def recorded(self, name: str) -> Path:
         return self.record_dir / check_file_name(name, "to-glider file")
 

@@ -197,6 +197,42 @@ class LocalDockserver:
             )
         return got
 
+    # -- GENIoS's own small files beside to-glider (the engine's claim on the glider) --
+
+    def read_staging(self, name: str) -> bytes | None:
+        check_file_name(name, "staging file")
+        try:
+            return self._read(self.staging_dir / name, "staging file")
+        except RemoteFileMissing:
+            return None
+
+    def write_staging(self, name: str, data: bytes) -> None:
+        check_file_name(name, "staging file")
+        final = self.staging_dir / name
+        tmp = self.staging_dir / f".{name}.{os.getpid()}.{secrets.token_hex(4)}.part"
+        try:
+            self.staging_dir.mkdir(exist_ok=True)
+            with open(tmp, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, final)
+        except OSError as exc:
+            try:
+                tmp.unlink()
+            except OSError:
+                pass
+            raise RemoteFileError(f"cannot write {final}: {_why(exc)}") from None
+
+    def remove_staging(self, name: str) -> None:
+        check_file_name(name, "staging file")
+        try:
+            os.unlink(self.staging_dir / name)
+        except FileNotFoundError:
+            pass
+        except OSError as exc:
+            raise RemoteFileError(f"cannot remove {self.staging_dir / name}: {_why(exc)}") from None
+
     def withdraw_from_to_glider(self, name: str) -> bool:
         check_file_name(name, "to-glider file")
         to_glider = self.glider_dir / TO_GLIDER

@@ -15,7 +15,7 @@ from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
 from engine.runner import Engine
 from engine.service import GliderEngine
-from engine.store import Journal
+from engine.store import Journal, JournalError
 
 
 class Crash(BaseException):
@@ -108,7 +108,10 @@ def _states(site):
     path = site.state / "journal.sqlite"
     if not path.exists():
         return []
-    j = Journal(path)
+    try:
+        j = Journal(path, readonly=True)
+    except JournalError:      # being created this very moment
+        return []
     try:
         return [p.state for p in j.plans("unit_1033")]
     finally:

@@ -56,7 +56,7 @@ def decide(state: str, mode: str, situation: dict) -> gate.Decision:
     latest_time = situation["fix"] if situation["latest"] == 1 else situation["fix"] + timedelta(hours=4)
     return gate.decide(mode=mode, plan=plan, verdict_problems=situation["problems"],
                        to_glider_sha=situation["to_glider"], latest=Latest(situation["latest"], latest_time),
-                       now=NOW, max_plan_age_s=MAX_AGE_S)
+                       now=NOW, max_fix_age_s=MAX_AGE_S)
 
 
 CASES = [(name, state, mode) for name in SITUATIONS for state in PLAN_STATES for mode in MODES]
@@ -79,7 +79,7 @@ def test_reasons_say_why_in_the_pilots_words():
     assert "dry run" in decide("proposed", "dry_run", FRESH).reason
     withdrawn = decide("verified", "manual", NEWER_IN).reason
     assert "surfaced again" in withdrawn and "withdrawn" in withdrawn
-    assert "7.0 h old, more than max_plan_age_h 6" in decide("approved", "manual", TOO_OLD).reason
+    assert "7.0 h old, more than max_fix_age_h 6" in decide("approved", "manual", TOO_OLD).reason
     assert "outside the operating area" in decide("proposed", "autonomous", REFUSED).reason
 
 

@@ -73,15 +73,38 @@ def test_dry_run_records_what_it_would_have_sent(site, real_logs):
     j.close()
 
 
-def test_a_plan_from_an_old_fix_is_never_uploaded(site, real_logs):
+def test_a_fix_from_long_ago_is_recorded_never_planned_from(site, real_logs, capsys):
     site.write_config(mode="autonomous")
-    site.drop_log(real_logs[0], relive=False)    # January 2025: far older than max_plan_age_h
+    site.drop_log(real_logs[0], relive=False)    # January 2025: far older than max_fix_age_h
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert "days old, more than max_fix_age_h 6" in capsys.readouterr().err
     assert not site.goto.exists()
     j = journal(site)
-    [plan] = j.plans("unit_1033")
-    assert plan.state == "withheld" and "more than max_plan_age_h 6" in plan.reason
+    [s] = j.surfacings("unit_1033")
+    assert "never planned from" in s.rejected and j.plans("unit_1033") == []
     j.close()
+    assert run("engine", "status", "--config", str(site.config)) == 0
+    out = capsys.readouterr().out
+    assert "last surfacing: none yet" in out and "rejected fix: 2025-01-26T07:20:59" in out
+
+
+def test_a_held_plan_that_grew_too_old_is_never_uploaded(site, real_logs):
+    site.write_config(mode="manual")
+    site.drop_log(real_logs[1])
+    now = [datetime.now(timezone.utc)]
+    engine = Engine(load_config(site.config), clock=lambda: now[0]).open()
+    try:
+        engine.run_once()
+        [plan] = engine.journal.plans("unit_1033")
+        assert plan.state == "proposed"
+        now[0] += timedelta(hours=7)                         # the pilot approves after a long night
+        engine.journal.set_plan_state(plan.id, "approved", "approved by pilot", now[0])
+        engine.run_once()
+        plan = engine.journal.plan(plan.id)
+        assert plan.state == "withheld" and "more than max_fix_age_h 6" in plan.reason
+        assert not site.goto.exists()
+    finally:
+        engine.close()
 
 
 def _two_gliders(site, tmp_path):
