@@ -1,21 +1,43 @@
 """The GENIoS configuration file: what the engine does for each glider.
 
-Every key is documented in `config/README.md`. Relative paths are taken from the
-folder of the configuration file, so a config works wherever it is started from
-(a systemd unit, a pilot's shell, CI). A file with any problem refuses to load:
-every problem is listed, one line each, naming the file and the setting.
+The pydantic models below are the schema of the engine's keys (each documented at its
+field; config/README.md's key table is generated from them by `genios config keys`).
+`load_config()` reads a file through the one loader (engine.schema), so relative paths
+are taken from the file's folder (a config works wherever it is started from: a
+systemd unit, a pilot's shell, CI), and a file with any problem refuses to load with
+every problem listed, one line each, naming the file, the line and the setting:
+
+    config/x.yaml:14: gliders[0].mission.radius_m: must be > 0, got -5
+
+The models build the runtime objects the engine uses (`GeniosConfig`, `GliderConfig`,
+`Mission`, `GliderModel`, `SafetyRules`, `SimConfig`); nothing else reads YAML.
+Adding a key: a field with `Field(default, bounds, description=...)` on its model,
+used in that model's `build()`, then `python -m engine.config_docs --write`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal, Mapping, get_args
 
-from engine.settings import Problems, Settings, load_yaml, parse_position
+from pydantic import Field, model_validator
 
-MODES = ("manual", "autonomous", "dry_run")
-CONTROLLERS = ("genios", "naive")
-MISSION_TYPES = ("virtual_mooring", "line_control")
+from engine.errors import ConfigError
+from engine.flow.spec import FlowSpec
+from engine.gsim.config import SimulationSettings
+from engine.schema import (
+    ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Whole, check, cross_checks, problem,
+    read_yaml, tagged_union, unique_names,
+)
+
+Mode = Literal["manual", "autonomous", "dry_run"]
+Controller = Literal["genios", "naive"]
+MODES = get_args(Mode)
+CONTROLLERS = get_args(Controller)
+DEFAULT_FLOW = {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}
+
+
+# ---------------------------------------------------------------------------- runtime objects
 
 
 @dataclass(frozen=True)
@@ -29,12 +51,12 @@ class DockserverConfig:
 class GliderConfig:
     name: str
     dockserver: DockserverConfig
-    mission: Any            # engine.gplan.Mission
+    mission: Any            # engine.gplan.model.Mission
     flow_spec: dict         # the engine's forecast flow, as written (for the journal and the TUI)
     flow: Any               # engine.flow.base.FlowField built from flow_spec
     mode: str               # the mode a new journal starts with; the journal's mode wins after that
     controller: str
-    glider: Any             # engine.gplan.GliderModel: the engine's model of the vehicle
+    glider: Any             # engine.gplan.model.GliderModel: the engine's model of the vehicle
     safety: Any             # engine.safety.SafetyRules
 
 
@@ -50,8 +72,6 @@ class GeniosConfig:
 
     def glider(self, name: str | None) -> GliderConfig:
         """The named glider, or the only one; a one-line error otherwise."""
-        from engine.errors import ConfigError
-
         if name is None:
             if len(self.gliders) == 1:
                 return self.gliders[0]
@@ -68,139 +88,174 @@ class GeniosConfig:
         return self.state_dir / "journal.sqlite"
 
 
-TOP_LEVEL_KEYS = ("state_dir", "poll_interval_s", "horizon_h", "gliders", "simulation")
+# ---------------------------------------------------------------------------- the schema
+
+
+class DockserverSettings(SchemaModel):
+    """Where the dockserver keeps the glider's folders."""
+
+    path: ConfigPath = Field(description="the folder holding <name>/logs, <name>/to-glider, <name>/archive")
+
+
+_RADIUS = dict(gt=0, le=50_000, description="the glider is on station (at a target) within this range (m)")
+
+
+class VirtualMooringSettings(SchemaModel):
+    """Hold station at one target."""
+
+    type: Literal["virtual_mooring"] = Field(description="hold one target")
+    target: Position = Field(description="the station (decimal degrees)")
+    radius_m: Number = Field(500.0, **_RADIUS)
+
+    def build(self):
+        from engine.gplan.model import Mission
+
+        return Mission(kind=self.type, targets=(self.target,), radius_m=self.radius_m)
+
+
+class LineControlSettings(SchemaModel):
+    """Visit the targets in turn, looping: two targets shuttle A->B->A; list the way back for more (A, B, C, B)."""
+
+    type: Literal["line_control"] = Field(description="visit the targets in turn")
+    targets: list[Position] = Field(min_length=2, description="the targets, in visiting order (decimal degrees)")
+    radius_m: Number = Field(500.0, **_RADIUS)
+
+    @model_validator(mode="after")
+    def _targets_apart(self) -> "LineControlSettings":
+        from engine.geo import distance_m
+
+        n = len(self.targets)
+        for i in range(n if n > 2 else 1):
+            j = (i + 1) % n
+            gap = float(distance_m(*self.targets[i], *self.targets[j]))
+            if gap <= self.radius_m:
+                raise problem(f"coincides with targets[{i}] ({gap:.0f} m apart, within radius_m {self.radius_m:g} m): "
+                              "consecutive targets must be farther apart than radius_m", at=("targets", j))
+        return self
+
+    def build(self):
+        from engine.gplan.model import Mission
+
+        return Mission(kind=self.type, targets=tuple(self.targets), radius_m=self.radius_m)
+
+
+MissionSpec = tagged_union((VirtualMooringSettings, LineControlSettings), "mission")
+
+
+class VehicleSettings(SchemaModel):
+    """The engine's model of the vehicle (the simulator's truth is in simulation:)."""
+
+    speed_mps: Number = Field(0.3, gt=0, le=2.0, description="through-water horizontal speed (m/s)")
+    surfacing_interval_h: Number = Field(4.0, gt=0, le=24, description="underwater time between surfacings (h), "
+                                                                        "at most horizon_h")
+    surface_time_min: Number = Field(12.0, ge=0, le=120, description="time at the surface, drifting, before the "
+                                                                     "next dive (min)")
+    waypoint_radius_m: Number = Field(100.0, ge=10, le=5000, description="list_when_wpt_dist written into the goto "
+                                                                         "file: a waypoint is achieved within it (m)")
+    current_correction: Flag = Field(False, description="whether the glider aims off by its own depth-averaged "
+                                                        "current estimate")
+
+    def build(self):
+        from engine.gplan.model import GliderModel
+
+        return GliderModel(speed_mps=self.speed_mps, surfacing_interval_s=self.surfacing_interval_h * 3600.0,
+                           surface_time_s=self.surface_time_min * 60.0, waypoint_radius_m=self.waypoint_radius_m,
+                           current_correction=self.current_correction)
+
+
+class SafetySettings(SchemaModel):
+    """Nothing is uploaded unless it passes all of these (checked on the goto file parsed back)."""
+
+    max_first_waypoint_km: Number = Field(30.0, gt=0, le=500, description="the first waypoint's distance from the "
+                                                                          "last GPS fix (km)")
+    max_leg_km: Number = Field(30.0, gt=0, le=500, description="each waypoint-to-waypoint leg (km)")
+    max_waypoints: Whole = Field(8, ge=1, le=8, description="waypoints in one goto file (the firmware takes 8)")
+    operating_area: Polygon | None = Field(None, description="every waypoint and leg must lie inside (optional)")
+    exclusion_areas: list[Polygon] = Field([], description="every waypoint and leg must stay outside each")
+    max_plan_age_h: Number = Field(6.0, ge=0.1, le=48, description="a plan made from a fix older than this is "
+                                                                   "never uploaded (h)")
+
+    def build(self):
+        from engine.safety import SafetyRules
+
+        return SafetyRules(max_first_waypoint_km=self.max_first_waypoint_km, max_leg_km=self.max_leg_km,
+                           max_waypoints=self.max_waypoints, operating_area=self.operating_area,
+                           exclusion_areas=tuple(self.exclusion_areas), max_plan_age_h=self.max_plan_age_h)
+
+
+class GliderSettings(SchemaModel):
+    """One glider the engine navigates; each has its own mode, journal rows and lock."""
+
+    name: GliderName = Field(description="the dockserver's folder name for the glider")
+    dockserver: DockserverSettings = Field(description="where its dockserver folders are")
+    mission: MissionSpec = Field(description="what the pilot wants: virtual_mooring or line_control")
+    flow: FlowSpec = Field(DEFAULT_FLOW, description="the engine's FORECAST current (see Flow types); "
+                                                     "default: no current")
+    mode: Mode = Field("manual", description="the mode a new journal starts in; after the first start the "
+                                             "journal's mode wins (change it with `genios mode set`)")
+    controller: Controller = Field("genios", description="genios: flow-cancelling path tracking; "
+                                                         "naive: aim straight at the target")
+    glider: VehicleSettings = Field(VehicleSettings(), description="the engine's model of the vehicle")
+    safety: SafetySettings = Field(SafetySettings(), description="the rules every upload must pass")
+
+    def build(self, written_flow: Any):
+        return GliderConfig(
+            name=self.name, dockserver=DockserverConfig(self.dockserver.path), mission=self.mission.build(),
+            flow_spec=dict(written_flow) if isinstance(written_flow, Mapping) else dict(DEFAULT_FLOW),
+            flow=self.flow.build(), mode=self.mode, controller=self.controller, glider=self.glider.build(),
+            safety=self.safety.build(),
+        )
+
+
+def _surfacing_within_horizon(data: Mapping) -> list:
+    """Each plan must reach the glider's next surfacing."""
+    horizon = data.get("horizon_h", ConfigFile.model_fields["horizon_h"].default)
+    gliders = data.get("gliders")
+    if isinstance(horizon, bool) or not isinstance(horizon, (int, float)) or not isinstance(gliders, list):
+        return []
+    found = []
+    for i, g in enumerate(gliders):
+        vehicle = g.get("glider") if isinstance(g, Mapping) else None
+        if not isinstance(vehicle, Mapping):
+            vehicle = {}
+        interval = vehicle.get("surfacing_interval_h", VehicleSettings.model_fields["surfacing_interval_h"].default)
+        if not isinstance(interval, bool) and isinstance(interval, (int, float)) and interval > horizon:
+            found.append((("gliders", i, "glider", "surfacing_interval_h"),
+                          f"{interval:g} h is longer than the planning horizon horizon_h ({horizon:g} h)"))
+    return found
+
+
+class ConfigFile(SchemaModel):
+    """A GENIoS configuration file."""
+
+    state_dir: ConfigPath = Field("./state", description="the journal (journal.sqlite) and locks/; "
+                                                         "--state-dir overrides it")
+    poll_interval_s: Number = Field(10.0, ge=1, le=600, description="how often the dockserver is polled (s)")
+    horizon_h: Number = Field(24.0, ge=1, le=48, description="how far ahead each plan predicts (h); "
+                                                             "GENIoS used 12 or 24")
+    gliders: Annotated[list[GliderSettings], NotEmpty("glider")] = Field(description="one entry per glider")
+    simulation: SimulationSettings | None = Field(None, description="the simulated gliders and the true ocean "
+                                                                    "(see Simulation settings)")
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _across_gliders(cls, data, handler):
+        return cross_checks(data, handler, unique_names("gliders"), _surfacing_within_horizon)
+
+    def build(self, path: Path, raw: Mapping, *, state_dir: Path | str | None = None) -> GeniosConfig:
+        raw_gliders = raw.get("gliders") or []
+        return GeniosConfig(
+            path=path, state_dir=Path(state_dir) if state_dir is not None else self.state_dir,
+            poll_interval_s=self.poll_interval_s, horizon_h=self.horizon_h,
+            gliders=tuple(g.build(raw_gliders[i].get("flow", DEFAULT_FLOW)) for i, g in enumerate(self.gliders)),
+            simulation=self.simulation.build(raw.get("simulation")) if self.simulation is not None else None,
+            raw=dict(raw),
+        )
 
 
 def load_config(path: Path | str, *, state_dir: Path | str | None = None) -> GeniosConfig:
     """Read and validate a configuration file; `state_dir` overrides the file's `state_dir`."""
     path = Path(path)
-    data = load_yaml(path)
-    return parse_config(data, path, state_dir=state_dir)
-
-
-def parse_config(data: dict, path: Path, *, state_dir: Path | str | None = None) -> GeniosConfig:
-    problems = Problems(str(path))
-    top = Settings(data, "", problems)
-    base = path.resolve().parent
-
-    state_text = top.text("state_dir", "./state")
-    resolved_state = Path(state_dir) if state_dir is not None else _resolve(base, state_text or "./state")
-    poll = top.number("poll_interval_s", 10.0, minimum=1.0, maximum=600.0)
-    horizon = top.number("horizon_h", 24.0, minimum=1.0, maximum=48.0)
-
-    gliders = tuple(_glider(g, base, horizon or 24.0) for g in top.items("gliders"))
-    names = [g.name for g in gliders]
-    for dup in sorted({n for n in names if names.count(n) > 1}):
-        problems.add("gliders", f"glider {dup!r} is configured more than once")
-    if not gliders and top.has("gliders"):
-        problems.add("gliders", "no glider configured")
-
-    simulation = None
-    if top.has("simulation"):
-        from engine.gsim.config import parse_simulation
-
-        simulation = top.guard("simulation", lambda: parse_simulation(top.raw("simulation"), where="simulation"))
-    top.reject_unknown(TOP_LEVEL_KEYS)
-    problems.raise_if_any()
-    return GeniosConfig(
-        path=path, state_dir=resolved_state, poll_interval_s=poll, horizon_h=horizon, gliders=gliders, simulation=simulation, raw=data,
-    )
-
-
-def _glider(s: Settings, base: Path, horizon_h: float) -> GliderConfig:
-    from engine.flow.spec import flow_from_spec
-    from engine.gplan import GliderModel
-
-    name = s.text("name")
-    ds = s.section("dockserver")
-    ds_path = ds.text("path")
-    ds.reject_unknown(("path",))
-
-    mission = _mission(s.section("mission"))
-    flow_spec = s.raw("flow", {"type": "uniform", "u": 0.0, "v": 0.0})
-    flow = s.guard("flow", lambda: flow_from_spec(flow_spec, where=s.path("flow")))
-    mode = s.text("mode", "manual", choices=MODES)
-    controller = s.text("controller", "genios", choices=CONTROLLERS)
-
-    g = s.section("glider", required=False)
-    speed = g.number("speed_mps", 0.3, positive=True, maximum=2.0)
-    interval_h = g.number("surfacing_interval_h", 4.0, positive=True, maximum=24.0)
-    surface_min = g.number("surface_time_min", 12.0, minimum=0.0, maximum=120.0)
-    radius = g.number("waypoint_radius_m", 100.0, minimum=10.0)
-    correction = g.flag("current_correction", False)
-    g.reject_unknown()
-    model = s.guard("glider", lambda: GliderModel(
-        speed_mps=speed, surfacing_interval_s=interval_h * 3600.0, surface_time_s=surface_min * 60.0,
-        waypoint_radius_m=radius, current_correction=correction,
-    )) if None not in (speed, interval_h, surface_min, radius) else None
-    if interval_h and interval_h > horizon_h:
-        s.problems.add(g.path("surfacing_interval_h"),
-                       f"{interval_h:g} h is longer than the planning horizon horizon_h ({horizon_h:g} h)")
-
-    safety = _safety(s.section("safety", required=False))
-    s.reject_unknown()
-    return GliderConfig(
-        name=name or "?", dockserver=DockserverConfig(_resolve(base, ds_path or ".")), mission=mission,
-        flow_spec=flow_spec if isinstance(flow_spec, dict) else {}, flow=flow, mode=mode or "manual",
-        controller=controller or "genios", glider=model, safety=safety,
-    )
-
-
-def _mission(m: Settings):
-    from engine.gplan import Mission
-
-    kind = m.text("type", choices=MISSION_TYPES)
-    radius = m.number("radius_m", 500.0, positive=True)
-    targets: list[tuple[float, float]] = []
-    if kind == "virtual_mooring":
-        target = m.position("target")
-        targets = [target] if target else []
-        m.reject_unknown(("type", "target", "radius_m"))
-    elif kind == "line_control":
-        raw = m.raw("targets")
-        if isinstance(raw, list):
-            for i, t in enumerate(raw):
-                p = parse_position(t, f"{m.path('targets')}[{i}]", m.problems)
-                if p:
-                    targets.append(p)
-            m.check(len(raw) >= 2, "targets", f"line control needs at least two targets, got {len(raw)}")
-        elif raw is not None:
-            m.problems.add(m.path("targets"), "expected a list of [lat, lon] targets")
-        m.reject_unknown(("type", "targets", "radius_m"))
-    if not targets or radius is None:
-        return None
-    return m.guard("type", lambda: Mission(kind=kind, targets=tuple(targets), radius_m=radius))
-
-
-def _safety(s: Settings):
-    from engine.safety import SafetyRules
-
-    first = s.number("max_first_waypoint_km", 30.0, positive=True)
-    leg = s.number("max_leg_km", 30.0, positive=True)
-    count = s.number("max_waypoints", 8, minimum=1, maximum=8, integer=True)
-    area = _polygon(s, "operating_area") if s.has("operating_area") else None
-    exclusions = []
-    for i, poly in enumerate(s.raw("exclusion_areas", []) or []):
-        exclusions.append(_polygon_value(poly, f"{s.path('exclusion_areas')}[{i}]", s.problems))
-    s.reject_unknown()
-    return SafetyRules(
-        max_first_waypoint_km=first or 30.0, max_leg_km=leg or 30.0, max_waypoints=count or 8,
-        operating_area=area, exclusion_areas=tuple(p for p in exclusions if p),
-    )
-
-
-def _polygon(s: Settings, key: str):
-    return _polygon_value(s.raw(key), s.path(key), s.problems)
-
-
-def _polygon_value(value, where: str, problems: Problems):
-    if not isinstance(value, list) or len(value) < 3:
-        problems.add(where, "expected a polygon: a list of at least three [lat, lon] vertices")
-        return None
-    points = [parse_position(v, f"{where}[{i}]", problems) for i, v in enumerate(value)]
-    return tuple(points) if all(points) else None
-
-
-def _resolve(base: Path, text: str) -> Path:
-    p = Path(text).expanduser()
-    return p if p.is_absolute() else (base / p).resolve()
+    doc = read_yaml(path)
+    model = check(ConfigFile, doc.data, doc=doc, context={"base_dir": path.resolve().parent})
+    return model.build(path, doc.data, state_dir=state_dir)

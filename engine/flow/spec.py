@@ -1,59 +1,20 @@
-"""Build an analytic flow field from a configuration mapping (the `flow:` section of a YAML file).
+"""The flow types of a configuration file (`flow:` sections), one pydantic model per type.
 
-`flow_from_spec(spec, where="flow")` returns a FlowField; anything wrong raises
-`engine.errors.ConfigError` with one line naming the setting, e.g.
-`flow.fields[1].major_mps: expected a number, got 'abc'`.
+`flow_from_spec(spec, where="flow")` returns the FlowField a mapping describes; anything
+wrong raises `engine.errors.ConfigError` listing every problem, one line each, naming
+the setting, e.g. `flow.fields[1].major_mps: expected a number, got 'abc'`.
 
-Every mapping has a `type` and only the keys listed for it. Positions are
-`[lat, lon]` in signed decimal degrees. Bearings are degrees clockwise from
-true north, and name the direction the water flows TOWARD. Times (`epoch`) are
-POSIX seconds or an ISO-8601 timestamp with a time zone (`2023-03-01T00:00:00Z`).
+Every mapping has a `type` and only the keys of its model (each key is documented at
+its field below, and in the generated table of config/README.md). Positions are
+`[lat, lon]` in signed decimal degrees. Bearings are degrees clockwise from true north,
+and name the direction the water flows TOWARD. Times (`epoch`) are POSIX seconds or an
+ISO-8601 timestamp with a time zone (`2023-03-01T00:00:00Z`).
 
-type: uniform           the same current everywhere
-    u_mps, v_mps        east and north components (m/s); `u` and `v` are accepted short forms
-                        (`{type: uniform, u: 0.1, v: 0}`). Or instead:
-    speed_mps, toward_deg   speed (m/s, >= 0) and the bearing it flows toward
-
-type: tide              a tidal ellipse (see engine.flow.tide for the formula)
-    major_mps           semi-major axis: peak current (m/s, >= 0), required
-    minor_mps           semi-minor axis (m/s, |minor| <= major); > 0 turns counter-
-                        clockwise, < 0 clockwise, 0 rectilinear. Default 0
-    major_axis_deg      bearing of the major axis: where the current flows at phase 0. Default 0
-    phase_deg           phase lag (degrees) at `reference`. Default 0
-    period_s            Default 44712 (M2, 12.42 h)
-    epoch               when the phase angle is zero (before the lag). Default 0 (1970-01-01)
-    reference           [lat, lon] the gradients are measured from; required with gradients
-    amplitude_gradient_per_km   [east, north]: fractional change of both axes per km
-                        east / north of `reference` (scale never below 0). Default [0, 0]
-    phase_gradient_deg_per_km   [east, north]: phase lag change (degrees) per km. Default [0, 0]
-
-type: jet               a straight jet
-    center              [lat, lon] of a point on the axis, required
-    toward_deg          bearing the jet flows toward, required
-    peak_mps            speed on the axis (m/s), required
-    width_m             > 0; speed is peak·sech²(d/width) or peak·exp(-(d/width)²) at d metres
-                        from the axis, required
-    profile             sech2 (default) or gaussian
-
-type: rankine_vortex    solid-body core, 1/r outside
-    center              [lat, lon], required
-    core_radius_m       > 0, required; the speed peaks here
-    max_speed_mps       >= 0, required
-    rotation            counterclockwise (default) or clockwise
-
-type: double_gyre       the classic time-periodic double gyre in a lat/lon box; OUTSIDE beyond it
-    lat_min, lat_max, lon_min, lon_max   the box, required
-    speed_mps           peak east-west speed (m/s), required
-    epsilon             wobble of the dividing line, 0..0.5 (default 0.25)
-    period_s            period of the wobble. Default 44712 (M2)
-    epoch               Default 0
-
-type: sum               adds the velocities of `fields`; a point's status is the worst of its parts
-    fields              a non-empty list of flow mappings
-
-type: bounded           `field` inside a lat/lon box, OUTSIDE beyond it
-    field               a flow mapping
-    lat_min, lat_max, lon_min, lon_max
+Adding a flow type: write a `FlowModel` subclass below with `type: Literal["name"]`,
+its fields (`Field(default, bounds, description=...)`) and `build()`, and decorate it
+with `@flow_type`; the union `FlowSpec`, the key table and the loader pick it up. A
+field holding another flow is typed `"FlowSpec"`; a file is `ConfigPath` (resolved
+from the configuration file's folder).
 
 Example: the Gray's Reef shelf (31.4 N, 80.9 W; the shelf runs NNE-SSW, along-
 shelf bearing ~30/210 degrees; offshore is ESE, bearing ~120). Illustrative
@@ -86,217 +47,220 @@ so 0.15 m/s offshore, about 0.11 m/s at the reef, 0.05 m/s far inshore:
 """
 from __future__ import annotations
 
-import math
-from datetime import datetime
-from typing import Any, Callable, Mapping
+from typing import Any, Literal, Mapping
 
-from engine.errors import ConfigError
-from engine.flow.analytic import Bounded, DoubleGyre, Jet, RankineVortex, Sum, Uniform
+from pydantic import Field, model_validator
+
 from engine.flow.base import FlowField
-from engine.flow.tide import M2_PERIOD_S, Tide
+from engine.flow.tide import M2_PERIOD_S
+from engine.schema import (
+    Epoch, Number, Pair, Position, SchemaModel, check, problem, problems, tagged_union,
+)
 
-_MISSING = object()
+FLOW_MODELS: dict[str, type["FlowModel"]] = {}
 
 
-class _Settings:
-    """One mapping being read: tracks its path and the keys it allows."""
+class FlowModel(SchemaModel):
+    """A flow mapping: its `type` picks the model; `build()` makes the FlowField."""
 
-    def __init__(self, spec: Any, where: str, allowed: tuple[str, ...]):
-        if not isinstance(spec, Mapping):
-            raise ConfigError(f"{where}: expected a mapping with a 'type', got {_show(spec)}")
-        self.spec, self.where = spec, where
-        for key in spec:
-            if key != "type" and key not in allowed:
-                raise ConfigError(
-                    f"{self.path(key)}: unknown key for a {spec.get('type')} flow "
-                    f"(expected one of: {', '.join(allowed)})"
-                )
+    def build(self) -> FlowField:
+        raise NotImplementedError
 
-    def path(self, key: str) -> str:
-        return f"{self.where}.{key}"
 
-    def has(self, key: str) -> bool:
-        return key in self.spec
+def flow_type(model: type[FlowModel]) -> type[FlowModel]:
+    """Register a flow model under the name in its `type: Literal[...]`."""
+    (name,) = model.model_fields["type"].annotation.__args__
+    FLOW_MODELS[name] = model
+    return model
 
-    def raw(self, key: str, default: Any = _MISSING) -> Any:
-        if key in self.spec:
-            return self.spec[key]
-        if default is _MISSING:
-            raise ConfigError(f"{self.path(key)}: missing (a {self.spec.get('type')} flow needs it)")
-        return default
 
-    def number(self, key: str, default: Any = _MISSING, *, low: float | None = None,
-               high: float | None = None, positive: bool = False) -> float:
-        value = _as_number(self.raw(key, default), self.path(key))
-        if positive and not value > 0:
-            raise ConfigError(f"{self.path(key)}: must be positive, got {value:g}")
-        if low is not None and value < low:
-            raise ConfigError(f"{self.path(key)}: must be at least {low:g}, got {value:g}")
-        if high is not None and value > high:
-            raise ConfigError(f"{self.path(key)}: must be at most {high:g}, got {value:g}")
-        return value
+@flow_type
+class UniformFlow(FlowModel):
+    """The same current everywhere: give u_mps and v_mps (or u and v), or speed_mps and toward_deg."""
 
-    def pair(self, key: str, default: Any = _MISSING) -> tuple[float, float]:
-        value = self.raw(key, default)
-        if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != 2:
-            raise ConfigError(f"{self.path(key)}: expected a list of two numbers, got {_show(value)}")
-        return tuple(_as_number(x, f"{self.path(key)}[{i}]") for i, x in enumerate(value))
+    type: Literal["uniform"]
+    u_mps: Number | None = Field(None, description="east component (m/s)")
+    v_mps: Number | None = Field(None, description="north component (m/s)")
+    u: Number | None = Field(None, description="short form of u_mps")
+    v: Number | None = Field(None, description="short form of v_mps")
+    speed_mps: Number | None = Field(None, ge=0, description="speed (m/s), with toward_deg instead of u/v")
+    toward_deg: Number | None = Field(None, description="bearing the water flows toward (degrees true), with speed_mps")
 
-    def position(self, key: str) -> tuple[float, float]:
-        lat, lon = self.pair(key)
-        if not -90.0 <= lat <= 90.0:
-            raise ConfigError(f"{self.path(key)}[0]: latitude must be within -90..90, got {lat:g}")
-        if not -180.0 <= lon <= 180.0:
-            raise ConfigError(f"{self.path(key)}[1]: longitude must be within -180..180, got {lon:g}")
-        return lat, lon
+    @model_validator(mode="after")
+    def _one_way_of_saying_it(self) -> "UniformFlow":
+        found = [((short,), f"the same setting as {long}; give one of them")
+                 for long, short in (("u_mps", "u"), ("v_mps", "v"))
+                 if getattr(self, long) is not None and getattr(self, short) is not None]
+        if found:
+            raise problems(found)
+        east, north = self._components()
+        polar = self.speed_mps is not None or self.toward_deg is not None
+        if polar and (east is not None or north is not None):
+            raise problem("give either u_mps and v_mps or speed_mps and toward_deg, not both")
+        given = {"speed_mps": self.speed_mps, "toward_deg": self.toward_deg} if polar else {"u_mps": east, "v_mps": north}
+        missing = [key for key, value in given.items() if value is None]
+        if missing:
+            raise problems([((key,), "missing (give u_mps and v_mps, or speed_mps and toward_deg)") for key in missing])
+        return self
 
-    def choice(self, key: str, options: tuple[str, ...], default: str) -> str:
-        value = self.raw(key, default)
-        if value not in options:
-            raise ConfigError(f"{self.path(key)}: expected one of {', '.join(options)}, got {_show(value)}")
-        return value
+    def _components(self) -> tuple[float | None, float | None]:
+        return (self.u_mps if self.u_mps is not None else self.u, self.v_mps if self.v_mps is not None else self.v)
 
-    def epoch(self, key: str) -> float:
-        value = self.raw(key, 0.0)
-        if isinstance(value, str):
-            try:
-                value = datetime.fromisoformat(value.replace("Z", "+00:00"))
-            except ValueError:
-                raise ConfigError(
-                    f"{self.path(key)}: expected POSIX seconds or an ISO-8601 time like "
-                    f"2023-03-01T00:00:00Z, got {_show(value)}"
-                ) from None
-        if isinstance(value, datetime):
-            if value.tzinfo is None:
-                raise ConfigError(f"{self.path(key)}: time {value.isoformat()} has no time zone (add Z for UTC)")
-            return value.timestamp()
-        return _as_number(value, self.path(key))
+    def build(self) -> FlowField:
+        from engine.flow.analytic import Uniform
 
+        if self.speed_mps is not None:
+            return Uniform.toward(self.speed_mps, self.toward_deg)
+        return Uniform(*self._components())
+
+
+@flow_type
+class TideFlow(FlowModel):
+    """A tidal ellipse (engine.flow.tide has the formula)."""
+
+    type: Literal["tide"]
+    major_mps: Number = Field(ge=0, description="semi-major axis: the peak current (m/s)")
+    minor_mps: Number = Field(0.0, description="semi-minor axis (m/s), |minor| <= major_mps: > 0 turns "
+                                               "counterclockwise, < 0 clockwise, 0 rectilinear")
+    major_axis_deg: Number = Field(0.0, description="bearing of the major axis: where the current flows at phase 0")
+    phase_deg: Number = Field(0.0, description="phase lag (degrees) at reference")
+    period_s: Number = Field(M2_PERIOD_S, gt=0, description="tidal period (s); the default is M2 (12.42 h)")
+    epoch: Epoch = Field(0.0, description="when the phase angle is zero, before the lag (default 1970-01-01)")
+    reference: Position | None = Field(None, description="the point the gradients are measured from; "
+                                                         "required with gradients")
+    amplitude_gradient_per_km: Pair = Field((0.0, 0.0), description="fractional change of both axes per km east "
+                                                                    "and north of reference (scale never below 0)")
+    phase_gradient_deg_per_km: Pair = Field((0.0, 0.0), description="change of the phase lag (degrees) per km "
+                                                                    "east and north of reference")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "TideFlow":
+        found = []
+        if abs(self.minor_mps) > self.major_mps:
+            found.append((("minor_mps",), f"|minor| must not exceed major_mps ({self.major_mps:g}), got {self.minor_mps:g}"))
+        if self.reference is None and (any(self.amplitude_gradient_per_km) or any(self.phase_gradient_deg_per_km)):
+            found.append((("reference",), "missing (the tide's gradients are measured from it)"))
+        if found:
+            raise problems(found)
+        return self
+
+    def build(self) -> FlowField:
+        from engine.flow.tide import Tide
+
+        return Tide(
+            major_mps=self.major_mps, minor_mps=self.minor_mps, major_axis_deg=self.major_axis_deg,
+            phase_deg=self.phase_deg, period_s=self.period_s, epoch_s=self.epoch, reference=self.reference,
+            amplitude_gradient_per_km=self.amplitude_gradient_per_km,
+            phase_gradient_deg_per_km=self.phase_gradient_deg_per_km,
+        )
+
+
+@flow_type
+class JetFlow(FlowModel):
+    """A straight jet: speed peak·sech²(d/width) or peak·exp(-(d/width)²) at d metres from its axis."""
+
+    type: Literal["jet"]
+    center: Position = Field(description="a point on the jet's axis")
+    toward_deg: Number = Field(description="bearing the jet flows toward (degrees true)")
+    peak_mps: Number = Field(description="speed on the axis (m/s)")
+    width_m: Number = Field(gt=0, description="width scale of the profile (m)")
+    profile: Literal["sech2", "gaussian"] = Field("sech2", description="shape across the jet")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import Jet
+
+        return Jet(center=self.center, toward_deg=self.toward_deg, peak_mps=self.peak_mps, width_m=self.width_m,
+                   profile=self.profile)
+
+
+@flow_type
+class RankineVortexFlow(FlowModel):
+    """An eddy: solid-body rotation in the core, speed falling as 1/r outside."""
+
+    type: Literal["rankine_vortex"]
+    center: Position = Field(description="the eddy's centre")
+    core_radius_m: Number = Field(gt=0, description="radius of the core, where the speed peaks (m)")
+    max_speed_mps: Number = Field(ge=0, description="speed at core_radius_m (m/s)")
+    rotation: Literal["counterclockwise", "clockwise"] = Field("counterclockwise", description="sense of rotation")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import RankineVortex
+
+        return RankineVortex(center=self.center, core_radius_m=self.core_radius_m, max_speed_mps=self.max_speed_mps,
+                             clockwise=self.rotation == "clockwise")
+
+
+class _Box(FlowModel):
+    lat_min: Number = Field(ge=-90, le=90, description="south edge of the box (degrees)")
+    lat_max: Number = Field(ge=-90, le=90, description="north edge of the box, > lat_min")
+    lon_min: Number = Field(ge=-180, le=180, description="west edge of the box (degrees)")
+    lon_max: Number = Field(ge=-180, le=180, description="east edge of the box, > lon_min")
+
+    @model_validator(mode="after")
+    def _box_not_empty(self):
+        found = [((top,), f"must be greater than {low} ({getattr(self, low):g}), got {getattr(self, top):g}")
+                 for low, top in (("lat_min", "lat_max"), ("lon_min", "lon_max"))
+                 if not getattr(self, low) < getattr(self, top)]
+        if found:
+            raise problems(found)
+        return self
+
+    @property
     def box(self) -> tuple[float, float, float, float]:
-        lat_min = self.number("lat_min", low=-90.0, high=90.0)
-        lat_max = self.number("lat_max", low=-90.0, high=90.0)
-        lon_min = self.number("lon_min", low=-180.0, high=180.0)
-        lon_max = self.number("lon_max", low=-180.0, high=180.0)
-        if not lat_min < lat_max:
-            raise ConfigError(f"{self.path('lat_max')}: must be greater than lat_min ({lat_min:g}), got {lat_max:g}")
-        if not lon_min < lon_max:
-            raise ConfigError(f"{self.path('lon_max')}: must be greater than lon_min ({lon_min:g}), got {lon_max:g}")
-        return lat_min, lat_max, lon_min, lon_max
+        return self.lat_min, self.lat_max, self.lon_min, self.lon_max
 
 
-def _show(value: Any) -> str:
-    text = repr(value) if isinstance(value, str) else type(value).__name__ if isinstance(value, (Mapping, list, tuple)) else repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+@flow_type
+class DoubleGyreFlow(_Box):
+    """The classic time-periodic double gyre in a lat/lon box; OUTSIDE beyond it."""
+
+    type: Literal["double_gyre"]
+    speed_mps: Number = Field(description="peak east-west speed (m/s)")
+    epsilon: Number = Field(0.25, ge=0, le=0.5, description="wobble of the dividing line")
+    period_s: Number = Field(M2_PERIOD_S, gt=0, description="period of the wobble (s); the default is M2")
+    epoch: Epoch = Field(0.0, description="when the wobble's phase is zero (default 1970-01-01)")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import DoubleGyre
+
+        return DoubleGyre(*self.box, speed_mps=self.speed_mps, epsilon=self.epsilon, period_s=self.period_s,
+                          epoch_s=self.epoch)
 
 
-def _as_number(value: Any, path: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"{path}: expected a number, got {_show(value)}")
-    if not math.isfinite(value):
-        raise ConfigError(f"{path}: expected a finite number, got {value!r}")
-    return float(value)
+@flow_type
+class SumFlow(FlowModel):
+    """The sum of the velocities of `fields`; a point's status is the worst of its parts."""
+
+    type: Literal["sum"]
+    fields: list["FlowSpec"] = Field(min_length=1, description="the flows to add (a list of flow mappings)")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import Sum
+
+        return Sum(tuple(f.build() for f in self.fields))
 
 
-def _uniform(s: _Settings) -> FlowField:
-    for long, short in (("u_mps", "u"), ("v_mps", "v")):
-        if s.has(long) and s.has(short):
-            raise ConfigError(f"{s.path(short)}: the same setting as {long}; give one of them")
-    u_key = "u" if s.has("u") else "u_mps"
-    v_key = "v" if s.has("v") else "v_mps"
-    if s.has("speed_mps") or s.has("toward_deg"):
-        if s.has(u_key) or s.has(v_key):
-            raise ConfigError(f"{s.where}: give either u_mps and v_mps or speed_mps and toward_deg, not both")
-        return Uniform.toward(s.number("speed_mps", low=0.0), s.number("toward_deg"))
-    return Uniform(s.number(u_key), s.number(v_key))
+@flow_type
+class BoundedFlow(_Box):
+    """`field` inside a lat/lon box, OUTSIDE beyond it."""
+
+    type: Literal["bounded"]
+    field: "FlowSpec" = Field(description="the flow inside the box (a flow mapping)")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import Bounded
+
+        return Bounded(self.field.build(), *self.box)
 
 
-def _tide(s: _Settings) -> FlowField:
-    major = s.number("major_mps", low=0.0)
-    minor = s.number("minor_mps", 0.0)
-    if abs(minor) > major:
-        raise ConfigError(f"{s.path('minor_mps')}: |minor| must not exceed major_mps ({major:g}), got {minor:g}")
-    amplitude_gradient = s.pair("amplitude_gradient_per_km", (0.0, 0.0))
-    phase_gradient = s.pair("phase_gradient_deg_per_km", (0.0, 0.0))
-    reference = s.position("reference") if s.has("reference") else None
-    if reference is None and (any(amplitude_gradient) or any(phase_gradient)):
-        raise ConfigError(f"{s.path('reference')}: missing (the tide's gradients are measured from it)")
-    return Tide(
-        major_mps=major,
-        minor_mps=minor,
-        major_axis_deg=s.number("major_axis_deg", 0.0),
-        phase_deg=s.number("phase_deg", 0.0),
-        period_s=s.number("period_s", M2_PERIOD_S, positive=True),
-        epoch_s=s.epoch("epoch"),
-        reference=reference,
-        amplitude_gradient_per_km=amplitude_gradient,
-        phase_gradient_deg_per_km=phase_gradient,
-    )
+# The union of every registered type, chosen by `type:`; built after the last @flow_type.
+FlowSpec = tagged_union(tuple(FLOW_MODELS.values()), "flow")
+for _model in FLOW_MODELS.values():
+    _model.model_rebuild()
+FLOW_TYPES = tuple(FLOW_MODELS)
 
 
-def _jet(s: _Settings) -> FlowField:
-    return Jet(
-        center=s.position("center"),
-        toward_deg=s.number("toward_deg"),
-        peak_mps=s.number("peak_mps"),
-        width_m=s.number("width_m", positive=True),
-        profile=s.choice("profile", ("sech2", "gaussian"), "sech2"),
-    )
-
-
-def _rankine(s: _Settings) -> FlowField:
-    return RankineVortex(
-        center=s.position("center"),
-        core_radius_m=s.number("core_radius_m", positive=True),
-        max_speed_mps=s.number("max_speed_mps", low=0.0),
-        clockwise=s.choice("rotation", ("counterclockwise", "clockwise"), "counterclockwise") == "clockwise",
-    )
-
-
-def _double_gyre(s: _Settings) -> FlowField:
-    lat_min, lat_max, lon_min, lon_max = s.box()
-    return DoubleGyre(
-        lat_min, lat_max, lon_min, lon_max,
-        speed_mps=s.number("speed_mps"),
-        epsilon=s.number("epsilon", 0.25, low=0.0, high=0.5),
-        period_s=s.number("period_s", M2_PERIOD_S, positive=True),
-        epoch_s=s.epoch("epoch"),
-    )
-
-
-def _sum(s: _Settings) -> FlowField:
-    fields = s.raw("fields")
-    if isinstance(fields, (str, bytes, Mapping)) or not isinstance(fields, (list, tuple)) or not fields:
-        raise ConfigError(f"{s.path('fields')}: expected a non-empty list of flows, got {_show(fields)}")
-    return Sum(tuple(flow_from_spec(f, f"{s.path('fields')}[{i}]") for i, f in enumerate(fields)))
-
-
-def _bounded(s: _Settings) -> FlowField:
-    lat_min, lat_max, lon_min, lon_max = s.box()
-    return Bounded(flow_from_spec(s.raw("field"), s.path("field")), lat_min, lat_max, lon_min, lon_max)
-
-
-_BOX = ("lat_min", "lat_max", "lon_min", "lon_max")
-_BUILDERS: dict[str, tuple[tuple[str, ...], Callable[[_Settings], FlowField]]] = {
-    "uniform": (("u_mps", "v_mps", "u", "v", "speed_mps", "toward_deg"), _uniform),
-    "tide": (("major_mps", "minor_mps", "major_axis_deg", "phase_deg", "period_s", "epoch", "reference",
-              "amplitude_gradient_per_km", "phase_gradient_deg_per_km"), _tide),
-    "jet": (("center", "toward_deg", "peak_mps", "width_m", "profile"), _jet),
-    "rankine_vortex": (("center", "core_radius_m", "max_speed_mps", "rotation"), _rankine),
-    "double_gyre": (_BOX + ("speed_mps", "epsilon", "period_s", "epoch"), _double_gyre),
-    "sum": (("fields",), _sum),
-    "bounded": (("field",) + _BOX, _bounded),
-}
-FLOW_TYPES = tuple(_BUILDERS)
-
-
-def flow_from_spec(spec: Mapping[str, Any], where: str = "flow") -> FlowField:
-    """The flow field a configuration mapping describes (see the module docstring for the keys)."""
-    if not isinstance(spec, Mapping):
-        raise ConfigError(f"{where}: expected a mapping with a 'type', got {_show(spec)}")
-    kind = spec.get("type", _MISSING)
-    if kind is _MISSING:
-        raise ConfigError(f"{where}.type: missing (one of: {', '.join(FLOW_TYPES)})")
-    if not isinstance(kind, str) or kind not in _BUILDERS:
-        raise ConfigError(f"{where}.type: unknown flow type {_show(kind)} (expected one of: {', '.join(FLOW_TYPES)})")
-    allowed, build = _BUILDERS[kind]
-    return build(_Settings(spec, where, allowed))
+def flow_from_spec(spec: Mapping[str, Any], where: str = "flow", *, base_dir=None) -> FlowField:
+    """The flow field a mapping describes; ConfigError lists every problem, each prefixed by `where`."""
+    model = check(FlowSpec, spec, where=where, context={"base_dir": base_dir} if base_dir is not None else None)
+    return model.build()

@@ -116,62 +116,86 @@ def test_the_documented_grays_reef_example_has_the_numbers_it_claims():
     assert all(direction == pytest.approx(30.0, abs=0.5) for _, direction in (offshore, reef, inshore))
 
 
-@pytest.mark.parametrize("spec, message", [
+JET = {"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 6000}
+GYRE = {"type": "double_gyre", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2}
+TYPES = "uniform, tide, jet, rankine_vortex, double_gyre, sum, bounded"
+
+
+@pytest.mark.parametrize("spec, expected", [
     ({"type": "sum", "fields": [{"type": "uniform", "u_mps": 0.1, "v_mps": 0},
                                 {"type": "tide", "major_mps": "abc"}]},
-     "flow.fields[1].major_mps: expected a number, got 'abc'"),
-    ({"type": "tidal", "major_mps": 0.2},
-     "flow.type: unknown flow type 'tidal' (expected one of: uniform, tide, jet, rankine_vortex, "
-     "double_gyre, sum, bounded)"),
-    ({"major_mps": 0.2}, "flow.type: missing"),
-    ({"type": "tide", "major_mps": 0.2, "amplitude_mps": 0.3}, "flow.amplitude_mps: unknown key for a tide flow"),
-    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "width_m": 6000},
-     "flow.peak_mps: missing (a jet flow needs it)"),
-    ({"type": "jet", "center": [31.4], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
-     "flow.center: expected a list of two numbers"),
-    ({"type": "jet", "center": [31.4, "x"], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
-     "flow.center[1]: expected a number, got 'x'"),
-    ({"type": "jet", "center": [95, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 6000},
-     "flow.center[0]: latitude must be within -90..90"),
-    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 0},
-     "flow.width_m: must be positive, got 0"),
-    ({"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 10, "profile": "tanh"},
-     "flow.profile: expected one of sech2, gaussian, got 'tanh'"),
-    ({"type": "uniform", "u_mps": True, "v_mps": 0}, "flow.u_mps: expected a number, got True"),
-    ({"type": "uniform", "u_mps": float("nan"), "v_mps": 0}, "flow.u_mps: expected a finite number"),
-    ({"type": "uniform", "u_mps": 0.1, "speed_mps": 0.2, "toward_deg": 3}, "flow: give either u_mps and v_mps"),
-    ({"type": "uniform", "speed_mps": -0.2, "toward_deg": 3}, "flow.speed_mps: must be at least 0"),
-    ({"type": "uniform", "u": 0.1, "u_mps": 0.1, "v": 0}, "flow.u: the same setting as u_mps"),
-    ({"type": "uniform", "u": 0.1}, "flow.v_mps: missing"),
-    ({"type": "uniform", "v": 0.1, "toward_deg": 3, "speed_mps": 0.1}, "flow: give either"),
-    ({"type": "tide", "major_mps": 0.2, "minor_mps": 0.3}, "flow.minor_mps: |minor| must not exceed major_mps"),
+     ["flow.fields[1].major_mps: expected a number, got 'abc'"]),
+    ({"type": "tidal", "major_mps": 0.2}, [f"flow.type: unknown flow type 'tidal' (expected one of: {TYPES})"]),
+    ({"major_mps": 0.2}, [f"flow.type: missing (one of: {TYPES})"]),
+    ({"type": ["tide"]}, [f"flow.type: unknown flow type ['tide'] (expected one of: {TYPES})"]),
+    ("tide", ["flow: expected a mapping with a 'type', got 'tide'"]),
+    ({"type": "tide", "major_mps": 0.2, "amplitude_mps": 0.3}, ["flow.amplitude_mps: unknown setting (a typo?)"]),
+    ({**JET, "peak_mps": None}, ["flow.peak_mps: expected a number, got nothing"]),
+    ({k: v for k, v in JET.items() if k != "peak_mps"}, ["flow.peak_mps: missing (required)"]),
+    ({**JET, "center": [31.4]}, ["flow.center: expected [lat, lon] in decimal degrees, got [31.4]"]),
+    ({**JET, "center": [31.4, "x"]}, ["flow.center[1]: expected a number, got 'x'"]),
+    ({**JET, "center": [95, -80.9]}, ["flow.center[0]: latitude must be within -90..90, got 95"]),
+    ({**JET, "center": [95, 200]}, ["flow.center[0]: latitude must be within -90..90, got 95",
+                                    "flow.center[1]: longitude must be within -180..180, got 200"]),
+    ({**JET, "width_m": 0}, ["flow.width_m: must be > 0, got 0"]),
+    ({**JET, "profile": "tanh"}, ["flow.profile: must be one of sech2, gaussian, got 'tanh'"]),
+    ({"type": "uniform", "u_mps": True, "v_mps": 0}, ["flow.u_mps: expected a number, got true"]),
+    ({"type": "uniform", "u_mps": "0.1", "v_mps": 0}, ["flow.u_mps: expected a number, got '0.1'"]),
+    ({"type": "uniform", "u_mps": float("nan"), "v_mps": 0}, ["flow.u_mps: expected a finite number, got nan"]),
+    ({"type": "uniform", "u_mps": 0.1, "speed_mps": 0.2, "toward_deg": 3},
+     ["flow: give either u_mps and v_mps or speed_mps and toward_deg, not both"]),
+    ({"type": "uniform", "speed_mps": -0.2, "toward_deg": 3}, ["flow.speed_mps: must be >= 0, got -0.2"]),
+    ({"type": "uniform", "u": 0.1, "u_mps": 0.1, "v": 0}, ["flow.u: the same setting as u_mps; give one of them"]),
+    ({"type": "uniform", "u": 0.1}, ["flow.v_mps: missing (give u_mps and v_mps, or speed_mps and toward_deg)"]),
+    ({"type": "uniform", "speed_mps": 0.1}, ["flow.toward_deg: missing (give u_mps and v_mps, or speed_mps and toward_deg)"]),
+    ({"type": "uniform", "v": 0.1, "toward_deg": 3, "speed_mps": 0.1},
+     ["flow: give either u_mps and v_mps or speed_mps and toward_deg, not both"]),
+    ({"type": "tide", "major_mps": 0.2, "minor_mps": 0.3}, ["flow.minor_mps: |minor| must not exceed major_mps (0.2), got 0.3"]),
     ({"type": "tide", "major_mps": 0.2, "amplitude_gradient_per_km": [0.01, 0]},
-     "flow.reference: missing (the tide's gradients are measured from it)"),
-    ({"type": "tide", "major_mps": 0.2, "epoch": "yesterday"}, "flow.epoch: expected POSIX seconds or an ISO-8601"),
+     ["flow.reference: missing (the tide's gradients are measured from it)"]),
+    ({"type": "tide", "major_mps": 0.2, "amplitude_gradient_per_km": [0.01]},
+     ["flow.amplitude_gradient_per_km: expected a list of two numbers [east, north], got [0.01]"]),
+    ({"type": "tide", "major_mps": 0.2, "epoch": "yesterday"},
+     ["flow.epoch: expected POSIX seconds or an ISO-8601 time like 2023-03-01T00:00:00Z, got 'yesterday'"]),
     ({"type": "tide", "major_mps": 0.2, "epoch": datetime(2023, 3, 1)},
-     "flow.epoch: time 2023-03-01T00:00:00 has no time zone"),
-    ({"type": "tide", "major_mps": 0.2, "period_s": -5}, "flow.period_s: must be positive"),
+     ["flow.epoch: time 2023-03-01T00:00:00 has no time zone (add Z for UTC)"]),
+    ({"type": "tide", "major_mps": 0.2, "period_s": -5}, ["flow.period_s: must be > 0, got -5"]),
     ({"type": "rankine_vortex", "center": [31.3, -80.5], "core_radius_m": 4000, "max_speed_mps": 0.4,
-      "rotation": "widdershins"}, "flow.rotation: expected one of counterclockwise, clockwise"),
-    ({"type": "double_gyre", "lat_min": 31.5, "lat_max": 31, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2},
-     "flow.lat_max: must be greater than lat_min (31.5), got 31"),
-    ({"type": "double_gyre", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2,
-      "epsilon": 0.9}, "flow.epsilon: must be at most 0.5"),
-    ({"type": "sum", "fields": []}, "flow.fields: expected a non-empty list of flows"),
+      "rotation": "widdershins"}, ["flow.rotation: must be one of counterclockwise, clockwise, got 'widdershins'"]),
+    ({**GYRE, "lat_min": 31.5, "lat_max": 31}, ["flow.lat_max: must be greater than lat_min (31.5), got 31"]),
+    ({**GYRE, "lat_min": 31.5, "lat_max": 31, "lon_min": -79},
+     ["flow.lat_max: must be greater than lat_min (31.5), got 31",
+      "flow.lon_max: must be greater than lon_min (-79), got -80"]),
+    ({**GYRE, "epsilon": 0.9}, ["flow.epsilon: must be <= 0.5, got 0.9"]),
+    ({"type": "sum", "fields": []}, ["flow.fields: needs at least 1 item, got 0"]),
     ({"type": "sum", "fields": [{"type": "uniform", "u_mps": 0, "v_mps": 0}, [1, 2]]},
-     "flow.fields[1]: expected a mapping with a 'type', got list"),
+     ["flow.fields[1]: expected a mapping with a 'type', got [1, 2]"]),
     ({"type": "bounded", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80,
-      "field": {"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width": 6000}},
-     "flow.field.width: unknown key for a jet flow"),
-    ({"type": ["tide"]}, "flow.type: unknown flow type"),
-    ("tide", "flow: expected a mapping with a 'type', got 'tide'"),
+      "field": {k: v for k, v in {**JET, "width": 6000}.items() if k != "width_m"}},
+     ["flow.field.width_m: missing (required)", "flow.field.width: unknown setting (a typo?)"]),
 ])
-def test_mistakes_raise_one_line_naming_the_setting(spec, message):
+def test_mistakes_are_lines_naming_the_setting(spec, expected):
     with pytest.raises(ConfigError) as info:
         flow_from_spec(spec)
-    text = str(info.value)
-    assert text.startswith(message)
-    assert "\n" not in text
+    assert str(info.value).splitlines() == expected
+
+
+def test_four_mistakes_in_a_sum_are_four_lines():
+    spec = {"type": "sum", "fields": [
+        {"type": "uniform", "u": "fast", "v": 0},
+        {"type": "tide", "major_mps": 0.2, "minor_mps": 0.5},
+        {**JET, "width_m": -1},
+        {"type": "bounded", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80,
+         "field": {"type": "tidal"}},
+    ]}
+    with pytest.raises(ConfigError) as info:
+        flow_from_spec(spec)
+    assert str(info.value).splitlines() == [
+        "flow.fields[0].u: expected a number, got 'fast'",
+        "flow.fields[1].minor_mps: |minor| must not exceed major_mps (0.2), got 0.5",
+        "flow.fields[2].width_m: must be > 0, got -1",
+        f"flow.fields[3].field.type: unknown flow type 'tidal' (expected one of: {TYPES})",
+    ]
 
 
 def test_the_caller_chooses_the_path_prefix():
@@ -179,9 +203,9 @@ def test_the_caller_chooses_the_path_prefix():
         flow_from_spec({"type": "uniform", "v_mps": 0}, where="config.yaml: gliders[0].flow")
 
 
-def test_every_documented_key_is_accepted_and_every_accepted_key_documented():
-    doc = spec_module.__doc__
-    for kind, (keys, _) in spec_module._BUILDERS.items():
-        assert f"type: {kind}" in doc
-        for key in keys:
-            assert re.search(rf"\b{key}\b", doc), f"{kind}.{key} is not documented"
+def test_every_flow_type_and_key_is_documented_at_its_definition():
+    assert spec_module.FLOW_TYPES == tuple(spec_module.FLOW_MODELS)
+    for kind, model in spec_module.FLOW_MODELS.items():
+        assert model.__doc__, kind
+        for key, field in model.model_fields.items():
+            assert key == "type" or field.description, f"{kind}.{key} has no description"

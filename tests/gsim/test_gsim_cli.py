@@ -44,7 +44,7 @@ def test_sim_run_table_and_refusals(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("simulation:\n  start_time: 2023-03-10T00:00:00Z\n  gliders: []\n")
     assert main(["sim", "run", "--config", str(bad), "--hours", "1", "--dockserver", str(ds)]) == 2
-    assert "simulation.gliders: no glider configured" in capsys.readouterr().err
+    assert f"{bad}:3: simulation.gliders: no glider configured" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("hours", ["inf", "nan", "-1"])

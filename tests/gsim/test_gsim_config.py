@@ -46,42 +46,63 @@ def _section(**glider_over):
     return {"seed": 1, "start_time": "2023-03-10T00:00:00Z", "gliders": [glider_spec(**glider_over)]}
 
 
+G = "simulation.gliders[0]"
+
+
 @pytest.mark.parametrize("over, expected", [
-    ({"dive": {"vertical_speed_mps": 0}}, "simulation.gliders[0].dive.vertical_speed_mps: must be > 0"),
-    ({"dive": {"min_depth_m": 40}}, "simulation.gliders[0].dive.max_depth_m: the deepest inflection"),
-    ({"dive": {"pitch_deg": 80, "angle_of_attack_deg": 10}}, "simulation.gliders[0].dive.angle_of_attack_deg:"),
-    ({"dive": {"water_depth_m": 7, "min_depth_m": 3}}, "simulation.gliders[0].dive.water_depth_m:"),
-    ({"surfacing": {"every_yos": 3}}, "simulation.gliders[0].surfacing: give exactly one of every_min or every_yos"),
-    ({"surfacing": {"surface_time_min": 3}}, "simulation.gliders[0].surfacing.surface_time_min: 3 min is too short"),
-    ({"gps_noise_m": -1}, "simulation.gliders[0].gps_noise_m: must be >= 0"),
-    ({"current_correction": 5}, "simulation.gliders[0].current_correction: expected 0, 1, 2"),
-    ({"goto": {"waypoints": [[95, 0]]}}, "simulation.gliders[0].goto.waypoints[0]:"),
-    ({"goto": {"num_legs_to_run": 0}}, "simulation.gliders[0].goto: num_legs_to_run 0"),
-    ({"goto": {"list_when_wpt_dist_m": 5}}, "simulation.gliders[0].goto.list_when_wpt_dist_m: must be >= 10"),
-    ({"flow": {"type": "uniform", "u_mps": "fast", "v_mps": 0}}, "simulation.gliders[0].flow.u_mps"),
-    ({"start": [31.4]}, "simulation.gliders[0].start: expected [lat, lon]"),
-    ({"name": "a/b"}, "simulation.gliders[0].name:"),
-    ({"speed": 3}, "simulation.gliders[0].speed: unknown setting"),
-    ({"battery": {"capacity_amphr": 0}}, "simulation.gliders[0].battery.capacity_amphr: must be > 0"),
+    ({"dive": {"vertical_speed_mps": 0}}, f"{G}.dive.vertical_speed_mps: must be > 0, got 0"),
+    ({"dive": {"min_depth_m": 40}},
+     f"{G}.dive.max_depth_m: the deepest inflection (30 m) must be below min_depth_m (40 m)"),
+    ({"dive": {"pitch_deg": 80, "angle_of_attack_deg": 10}},
+     f"{G}.dive.angle_of_attack_deg: pitch + attack must stay below 89 deg, got 90"),
+    ({"dive": {"water_depth_m": 7, "min_depth_m": 3}},
+     f"{G}.dive.water_depth_m: the deepest inflection (2 m) must be below min_depth_m (3 m)"),
+    ({"dive": {"max_depth_m": 2000}}, f"{G}.dive.max_depth_m: must be <= 1000, got 2000"),
+    ({"surfacing": {"every_yos": 3}}, f"{G}.surfacing: give exactly one of every_min or every_yos"),
+    ({"surfacing": {"every_min": None}}, f"{G}.surfacing: give exactly one of every_min or every_yos"),
+    ({"surfacing": {"surface_time_min": 3}}, f"{G}.surfacing.surface_time_min: 3 min is too short: the fix, the "
+     "call and two dialogs (150 s) must fit before the file pickup and Control-R (180 s and 60 s before diving)"),
+    ({"surfacing": {"pickup_before_dive_s": 30}},
+     f"{G}.surfacing.pickup_before_dive_s: must be more than resume_before_dive_s (60 s)"),
+    ({"gps_noise_m": -1}, f"{G}.gps_noise_m: must be >= 0, got -1"),
+    ({"current_correction": 5}, f"{G}.current_correction: expected 0, 1, 2, true or false, got 5"),
+    ({"goto": {"waypoints": [[95, 0]]}}, f"{G}.goto.waypoints[0][0]: latitude must be within -90..90, got 95"),
+    ({"goto": {"waypoints": [[31, -80]] * 9}}, f"{G}.goto.waypoints: takes at most 8 items, got 9"),
+    ({"goto": {"num_legs_to_run": 0}},
+     f"{G}.goto.num_legs_to_run: must be -1 (loop), -2 (traverse once) or a number of legs > 0, got 0"),
+    ({"goto": {"initial_wpt": 1}}, f"{G}.goto.initial_wpt: must be -2, -1 or an index 0..0 of the waypoints, got 1"),
+    ({"goto": {"list_when_wpt_dist_m": 5}}, f"{G}.goto.list_when_wpt_dist_m: must be >= 10, got 5"),
+    ({"flow": {"type": "uniform", "u_mps": "fast", "v_mps": 0}}, f"{G}.flow.u_mps: expected a number, got 'fast'"),
+    ({"start": [31.4]}, f"{G}.start: expected [lat, lon] in decimal degrees, got [31.4]"),
+    ({"name": "a/b"}, f"{G}.name: 'a/b' is not a plain name (1..64 letters, digits, _ . -; not starting with '.'; "
+     "no '/' or '..'): it names folders and files"),
+    ({"speed": 3}, f"{G}.speed: unknown setting (a typo?)"),
+    ({"battery": {"capacity_amphr": 0}}, f"{G}.battery.capacity_amphr: must be > 0, got 0"),
+    ({"battery": {"capacity_amphr": "lots"}}, f"{G}.battery.capacity_amphr: expected a number, got 'lots'"),
 ])
 def test_each_mistake_is_one_line_naming_the_setting(over, expected):
-    lines = _problems(_section(**over))
-    assert any(line.startswith(expected) for line in lines), lines
+    assert _problems(_section(**over)) == [expected]
 
 
-def test_all_problems_are_listed_together_and_name_the_file(tmp_path):
+def test_all_problems_are_listed_together_and_name_the_file_and_line(tmp_path):
     section = _section(dive={"vertical_speed_mps": -1}, gps_noise_m=-3)
     section["start_time"] = "2023-03-10T00:00:00"
     del section["gliders"][0]["flow"]
     path = tmp_path / "x.yaml"
-    path.write_text(yaml.safe_dump({"simulation": section}))
+    path.write_text(yaml.safe_dump({"simulation": section}, sort_keys=False))
+    text = path.read_text().splitlines()
+
+    def line(key):
+        return next(i for i, t in enumerate(text, 1) if t.strip().startswith(key))
+
     with pytest.raises(ConfigError) as err:
         load_sim_config(path)
-    lines = str(err.value).splitlines()
-    assert all(line.startswith(f"{path}: simulation.") for line in lines)
-    for key in ("start_time: needs a time zone", "dive.vertical_speed_mps", "gps_noise_m",
-                "gliders[0].flow: missing"):
-        assert any(key in line for line in lines), (key, lines)
+    assert str(err.value).splitlines() == [
+        f"{path}:{line('start_time:')}: simulation.start_time: time 2023-03-10T00:00:00 has no time zone (add Z for UTC)",
+        f"{path}:{line('- name:')}: {G}.flow: missing (give the true flow here or in simulation.flow)",
+        f"{path}:{line('gps_noise_m:')}: {G}.gps_noise_m: must be >= 0, got -3",
+        f"{path}:{line('vertical_speed_mps:')}: {G}.dive.vertical_speed_mps: must be > 0, got -1",
+    ]
 
 
 def test_missing_section_and_duplicate_gliders(tmp_path):
@@ -90,7 +111,10 @@ def test_missing_section_and_duplicate_gliders(tmp_path):
     with pytest.raises(ConfigError, match="simulation: missing"):
         load_sim_config(path)
     section = {"start_time": "2023-03-10T00:00:00Z", "gliders": [glider_spec(), glider_spec()]}
-    assert any("configured more than once" in line for line in _problems(section))
+    assert _problems(section) == [f"simulation.gliders[1].name: glider 'usf-sam' is configured more than once "
+                                  "(also gliders[0])"]
+    assert _problems({"start_time": "2023-03-10T00:00:00Z", "gliders": []}) == [
+        "simulation.gliders: no glider configured"]
 
 
 def test_shared_flow_serves_gliders_without_their_own():
