@@ -2,8 +2,8 @@
 # on the Georgia shelf off Gray's Reef, March 2023, glider usf-sam.
 #
 # `genios simulate` flies the simulated glider (`simulation:`) with the real engine
-# (`gliders:`) on one virtual clock; `genios sim run` flies the glider alone. Engine keys:
-# config/README.md; simulation keys: engine/gsim/config.py. Paths are relative to this file.
+# (`gliders:`) on one virtual clock; `genios sim run` flies the glider alone. Every key:
+# config/README.md (`genios config keys`). Paths are relative to this file.
 
 state_dir: ../state/sim-grays-reef-mooring   # `genios simulate` uses a fresh folder of its own
 poll_interval_s: 10

@@ -94,7 +94,8 @@ class GeniosConfig:
 class DockserverSettings(SchemaModel):
     """Where the dockserver keeps the glider's folders."""
 
-    path: ConfigPath = Field(description="the folder holding <name>/logs, <name>/to-glider, <name>/archive")
+    path: ConfigPath = Field(description="the folder holding `<name>/logs`, `<name>/to-glider`, "
+                                                   "`<name>/archive`")
 
 
 _RADIUS = dict(gt=0, le=50_000, description="the glider is on station (at a target) within this range (m)")
