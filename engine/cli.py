@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "engine.commands.engine",
     "engine.commands.plan",
     "engine.commands.mode",
+    "engine.commands.config",
 )
 
 
@@ -47,7 +48,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (UsageError, ConfigError) as exc:
-        print(f"genios {args.command}: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:  # a ConfigError carries every problem, one per line
+            print(f"genios {args.command}: {line}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # `genios ... | head`
         return 0
