@@ -26,7 +26,7 @@ from engine.gsim.goto_list import WaypointList
 from engine.gsim.kinematics import DiveProfile
 from engine.schema import (
     DocType, Flag, GliderName, NotEmpty, Number, Position, SchemaModel, Text, UtcTime, Whole, check, cross_checks,
-    describe, format_loc, problem, problems, read_yaml, unique_names,
+    describe, format_loc, problem, read_yaml, unique_names,
 )
 
 MAX_WAYPOINTS = 8

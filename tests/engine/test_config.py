@@ -1,4 +1,5 @@
 """A bad configuration refuses to load, naming the file, the line and every bad setting."""
+import re
 from pathlib import Path
 
 import pytest
@@ -385,3 +386,40 @@ def test_configurations_written_by_code_load(tmp_path):
     data["gliders"][0]["glider"]["current_correction"] = True
     config = load_config(write(tmp_path, yaml.safe_dump(data)))
     assert config.gliders[0].glider.current_correction is True
+
+
+def _leaf_paths(value, path=()):
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _leaf_paths(item, path + (key,))
+    elif isinstance(value, list) and value and isinstance(value[0], (dict, list)):
+        for i, item in enumerate(value):
+            yield from _leaf_paths(item, path + (i,))
+    yield path
+
+
+def _replaced(data, path, value):
+    import copy
+
+    data = copy.deepcopy(data)
+    target = data
+    for part in path[:-1]:
+        target = target[part]
+    target[path[-1]] = value
+    return data
+
+
+def test_any_wrong_value_anywhere_reads_as_a_sentence_with_its_line(tmp_path):
+    """Every key, given every kind of wrong value: a pilot's line each, never pydantic's wording."""
+    data = yaml.safe_load(GOOD + SIM)
+    paths = [p for p in _leaf_paths(data) if p]
+    assert len(paths) > 30
+    for n, path in enumerate(paths):
+        for value in (None, "x", 3, True, [], {}, -1.5, [1, "a"]):
+            file = write(tmp_path, yaml.safe_dump(_replaced(data, path, value), sort_keys=False), f"{n}.yaml")
+            try:
+                load_config(file)
+            except ConfigError as exc:
+                for line in str(exc).splitlines():
+                    assert re.match(rf"{re.escape(str(file))}:\d+: \S+: \S", line), (path, value, line)
+                    assert "Input should" not in line and "Field required" not in line, (path, value, line)

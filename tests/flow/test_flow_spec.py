@@ -209,3 +209,32 @@ def test_every_flow_type_and_key_is_documented_at_its_definition():
         assert model.__doc__, kind
         for key, field in model.model_fields.items():
             assert key == "type" or field.description, f"{kind}.{key} has no description"
+
+
+def test_a_new_flow_type_is_one_model_and_may_wrap_a_flow_and_hold_files(tmp_path):
+    """The shape of the later gliadcirc/adcirc types: the same union machinery, paths from the file's folder."""
+    from typing import Literal
+
+    from pydantic import Field
+
+    from engine.schema import ConfigPath, check, tagged_union
+
+    class Wrapped(spec_module.FlowModel):
+        """A flow around another flow, with model files."""
+
+        type: Literal["wrapped"]
+        model: spec_module.FlowSpec = Field(description="the wrapped flow")
+        files: list[ConfigPath] = Field(description="model output files")
+
+        def build(self):
+            return self.model.build()
+
+    union = tagged_union((*spec_module.FLOW_MODELS.values(), Wrapped), "flow")
+    spec = {"type": "wrapped", "model": {"type": "uniform", "u": 0.1, "v": 0}, "files": ["a.nc", "/abs/b.nc"]}
+    built = check(union, spec, context={"base_dir": tmp_path})
+    assert built.files[0] == tmp_path / "a.nc" and str(built.files[1]) == "/abs/b.nc"
+    assert built.build() == Uniform(0.1, 0.0)
+    with pytest.raises(ConfigError) as info:
+        check(union, {"type": "wrapped", "model": {"type": "tide", "major_mps": "x"}, "files": [3]}, where="flow")
+    assert str(info.value).splitlines() == ["flow.model.major_mps: expected a number, got 'x'",
+                                            "flow.files[0]: expected a path (text), got 3"]

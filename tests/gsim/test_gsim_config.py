@@ -111,7 +111,7 @@ def test_missing_section_and_duplicate_gliders(tmp_path):
     with pytest.raises(ConfigError, match="simulation: missing"):
         load_sim_config(path)
     section = {"start_time": "2023-03-10T00:00:00Z", "gliders": [glider_spec(), glider_spec()]}
-    assert _problems(section) == [f"simulation.gliders[1].name: glider 'usf-sam' is configured more than once "
+    assert _problems(section) == ["simulation.gliders[1].name: glider 'usf-sam' is configured more than once "
                                   "(also gliders[0])"]
     assert _problems({"start_time": "2023-03-10T00:00:00Z", "gliders": []}) == [
         "simulation.gliders: no glider configured"]
