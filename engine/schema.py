@@ -94,6 +94,8 @@ def cross_checks(data: Any, handler: Callable[[Any], Any], *checks: Callable[[Ma
 
 
 def _with_more(exc: ValidationError | None, found: list[tuple[Loc, str]]) -> ValidationError:
+    # A wrap validator may re-raise a ValidationError built from details; each error keeps
+    # its type, loc and ctx, which is all translate() reads (pydantic prefixes the outer loc).
     details: list[InitErrorDetails] = []
     for err in exc.errors(include_url=False) if exc is not None else ():
         template = err["msg"].replace("{", "(").replace("}", ")")
