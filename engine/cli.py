@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "engine.commands.engine",
     "engine.commands.plan",
     "engine.commands.mode",
+    "engine.commands.config",
 )
 
 
@@ -82,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (UsageError, ConfigError, StartupError, LockHeld, JournalError) as exc:
-        _say(f"genios {args.command}: {exc}")
+        for line in str(exc).splitlines() or [""]:  # a ConfigError carries every problem, one per line
+            _say(f"genios {args.command}: {line}")
         return 2
     except BrokenPipeError:  # `genios ... | head`
         return 0
