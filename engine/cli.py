@@ -13,7 +13,7 @@ import sys
 
 from engine.errors import ConfigError, StartupError, UsageError
 from engine.lock import LockHeld
-from engine.store import JournalError
+from engine.journal import JournalError
 
 # Order is the order `genios --help` lists them in.
 COMMAND_MODULES = (

@@ -24,7 +24,7 @@ from engine.config import GeniosConfig
 from engine.errors import ConfigError
 from engine.flow.base import from_epoch_s
 from engine.geo import LocalFrame, distance_m
-from engine.runner import Engine
+from engine.loop import Engine
 from engine.utc import utc_iso
 
 TRACK_STEP_S = 300.0  # true-track sampling for the station-keeping and cross-track figures

@@ -6,7 +6,7 @@ from datetime import datetime, timezone
 from engine.config import GeniosConfig
 from engine.health import health_path, read_health
 from engine.lock import GliderLock
-from engine.store import ID_MARKER, Journal, JournalError
+from engine.journal import ID_MARKER, Journal, JournalError
 from engine.utc import parse_utc, utc_iso
 
 

@@ -29,7 +29,7 @@ def register(sub) -> None:
 
 
 def run_engine(args) -> int:
-    from engine.runner import Engine
+    from engine.loop import Engine
 
     setup_logging(args.verbose)
     config = load(args)

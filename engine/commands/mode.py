@@ -5,7 +5,7 @@ import getpass
 from datetime import datetime, timezone
 
 from engine.commands.common import add_config_args, load
-from engine.store import MODES, Journal
+from engine.journal import MODES, Journal
 
 
 def register(sub) -> None:

@@ -34,7 +34,7 @@ def register(sub) -> None:
 
 
 def _journal_and_glider(args, *, readonly: bool = True):
-    from engine.store import Journal
+    from engine.journal import Journal
 
     config = load(args)
     g = config.glider(args.glider)
@@ -124,7 +124,7 @@ def approve_plan(args) -> int:
 
 def _one_cycle(config, glider: str, plan_id: int) -> int:
     from engine.lock import LockHeld
-    from engine.runner import Engine
+    from engine.loop import Engine
 
     try:
         engine = Engine(config, gliders=[glider]).open()

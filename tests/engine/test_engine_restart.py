@@ -13,9 +13,9 @@ import pytest
 
 from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
-from engine.runner import Engine
-from engine.service import GliderEngine
-from engine.store import Journal, JournalError
+from engine.loop import Engine
+from engine.cycle import GliderEngine
+from engine.journal import Journal, JournalError
 
 
 class Crash(BaseException):

@@ -7,7 +7,7 @@ import pytest
 
 from engine import gate
 from engine.gate import CONFIRM, HOLD, KEEP, REFUSE, SUPERSEDE, UPLOAD, WITHDRAW, WITHHOLD, Latest, PlanFacts
-from engine.store import PLAN_STATES, PLAN_TRANSITIONS
+from engine.journal import PLAN_STATES, PLAN_TRANSITIONS
 
 NOW = datetime(2023, 3, 10, 12, 0, tzinfo=timezone.utc)
 SHA = "a" * 64

@@ -9,8 +9,8 @@ import yaml
 
 from engine.cli import main
 from engine.config import load_config
-from engine.runner import Engine
-from engine.store import Journal
+from engine.loop import Engine
+from engine.journal import Journal
 
 
 def run(*args) -> int:

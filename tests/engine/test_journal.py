@@ -3,7 +3,7 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from engine.store import Journal
+from engine.journal import Journal
 
 T0 = datetime(2023, 3, 10, 4, 0, tzinfo=timezone.utc)
 

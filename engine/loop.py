@@ -18,8 +18,8 @@ from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
 from engine.errors import StartupError
 from engine.lock import GliderLock
-from engine.service import CycleReport, GliderEngine
-from engine.store import Journal, JournalError
+from engine.cycle import CycleReport, GliderEngine
+from engine.journal import Journal, JournalError
 
 log = logging.getLogger("genios.engine")
 

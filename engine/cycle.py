@@ -34,7 +34,7 @@ from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
-from engine.store import Journal, JournalError, PlanRow, SurfacingRow
+from engine.journal import Journal, JournalError, PlanRow, SurfacingRow
 from engine.utc import utc_iso
 
 log = logging.getLogger("genios.engine")
