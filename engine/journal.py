@@ -475,6 +475,15 @@ class Journal:
             (utc_iso(at), glider, kind, reason, plan_id, _dumps(details)),
         )
 
+    def decisions_since(self, after_id: int, limit: int = 1000) -> list[dict]:
+        """Decisions newer than `after_id`, oldest first: the engine's event stream (engine.events)."""
+        return [dict(r) for r in self._db.execute(
+            "SELECT * FROM decisions WHERE id > ? ORDER BY id LIMIT ?", (after_id, limit))]
+
+    def last_decision_id(self) -> int:
+        row = self._db.execute("SELECT max(id) FROM decisions").fetchone()
+        return int(row[0] or 0)
+
     def decisions(self, glider: str | None = None, kind: str | None = None) -> list[dict]:
         sql, args = "SELECT * FROM decisions WHERE 1=1", []
         if glider is not None:
@@ -603,10 +612,12 @@ def _check_file(path: Path, *, create: bool) -> bool:
 
 
 def _connect(path: Path, readonly: bool) -> sqlite3.Connection:
+    # One Journal is used by one thread at a time, but not always the thread that opened it (an
+    # engine is opened, then run in another thread): hence check_same_thread=False.
     if not readonly:
-        return sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_S, isolation_level=None)
+        return sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False)
     uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
-    db = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+    db = sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT_S, isolation_level=None, check_same_thread=False)
     try:
         db.execute("SELECT count(*) FROM sqlite_master").fetchone()
         return db
@@ -614,7 +625,7 @@ def _connect(path: Path, readonly: bool) -> sqlite3.Connection:
         # WAL needs its -shm file; a reader that may not create it (a read-only folder) reads the
         # file as it stands instead.
         db.close()
-        return sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+        return sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None, check_same_thread=False)
 
 
 def _read_marker(marker: Path) -> str:

@@ -5,6 +5,7 @@ import getpass
 from datetime import datetime, timezone
 
 from engine.commands.common import add_config_args, load
+from engine import pilot
 from engine.journal import MODES, Journal
 
 
@@ -29,12 +30,10 @@ def set_mode(args) -> int:
     g = config.glider(args.glider)
     journal = Journal(config.journal_path)
     try:
-        before = journal.mode(g.name) or g.mode
-        changed = journal.set_mode(g.name, args.mode, datetime.now(timezone.utc), by=f"pilot {getpass.getuser()}",
-                                   reason=args.reason)
+        print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=f"pilot {getpass.getuser()}",
+                             reason=args.reason, now=datetime.now(timezone.utc)))
     finally:
         journal.close()
-    print(f"{g.name}: mode {before} -> {args.mode}" if changed else f"{g.name}: already {args.mode}")
     return 0
 
 

@@ -88,31 +88,14 @@ def approve_plan(args) -> int:
     from datetime import datetime, timezone
 
     from engine.lock import GliderLock
+    from engine.pilot import Refused, approve
 
     setup_logging()
     config, g, journal = _journal_and_glider(args, readonly=False)
-    now = datetime.now(timezone.utc)
     try:
-        newest = journal.last_plan(g.name)
-        if args.plan is not None:
-            try:
-                plan = journal.plan(args.plan)
-            except KeyError:
-                raise UsageError(f"{g.name}: there is no plan #{args.plan} (see genios plan list)") from None
-            if plan.glider != g.name:
-                raise UsageError(f"plan #{plan.id} is for {plan.glider}, not {g.name}")
-        else:
-            plan = newest
-        if plan is None:
-            raise UsageError(f"{g.name}: no plan to approve")
-        if plan.state != "proposed":
-            raise UsageError(f"plan #{plan.id} is {plan.state} ({plan.reason}): only a proposed plan can be approved")
-        if newest is not None and newest.id != plan.id:
-            raise UsageError(f"plan #{plan.id} is outdated: plan #{newest.id} is newer")
-        latest = journal.last_surfacing(g.name)
-        if latest is not None and latest.id != plan.surfacing_id:
-            raise UsageError(f"plan #{plan.id} is outdated: the glider has surfaced since it was made")
-        journal.set_plan_state(plan.id, "approved", f"approved by pilot {getpass.getuser()}", now)
+        plan = approve(journal, g.name, args.plan, by=f"pilot {getpass.getuser()}", now=datetime.now(timezone.utc))
+    except Refused as exc:
+        raise UsageError(str(exc)) from None
     finally:
         journal.close()
     if GliderLock(config.state_dir, g.name).is_held_elsewhere():
