@@ -1,0 +1,134 @@
+"""The layer contract, read from the source: who may import whom.
+
+Static (ast) rather than run-time, so an import tucked inside a function counts too:
+a lazy import is still a dependency. The rules:
+
+- the Slocum formats (`engine.slocum`) import nothing above them: the standard library,
+  each other, `engine.utc` and `engine.errors`;
+- `engine.gate` is a pure decision and imports nothing of the engine;
+- the planner (`engine.gplan`) never reaches for the simulator, the dockserver, the journal
+  or the cycle; the simulator (`engine.gsim`) never for the planner, the journal or the cycle;
+- nothing under `engine/` imports the TUI (`genios_tui`), Textual or Rich;
+- the netCDF stack (xarray, netCDF4, h5netcdf, dask, cftime) only from the forecast readers;
+- only the command layer imports `engine.commands` and `engine.cli`.
+"""
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+ENGINE = ROOT / "engine"
+STDLIB = set(sys.stdlib_module_names) | {"__future__"}
+NETCDF_STACK = {"xarray", "netCDF4", "h5netcdf", "dask", "cftime"}
+# Modules that read (or write) forecast files; the only ones allowed the netCDF stack.
+FORECAST_READERS = ("engine.flow.adcirc", "engine.flow.grid", "engine.flow.ncfile", "engine.flow.demo_ocean")
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports(path: Path, *, top_level_only: bool = False) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    nodes = tree.body if top_level_only else ast.walk(tree)
+    found: set[str] = set()
+    package = module_name(path) if path.name == "__init__.py" else module_name(path).rpartition(".")[0]
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")
+                anchor = anchor[:len(anchor) - node.level + 1]
+                base = ".".join(anchor + ([base] if base else []))
+            found.add(base)
+            # `from engine import gate` imports the module engine.gate
+            found |= {f"{base}.{alias.name}" for alias in node.names
+                      if (ENGINE.parent / (base + "." + alias.name).replace(".", "/")).with_suffix(".py").exists()}
+    return found
+
+
+def engine_modules() -> dict[str, Path]:
+    return {module_name(p): p for p in sorted(ENGINE.rglob("*.py"))}
+
+
+def within(name: str, *packages: str) -> bool:
+    return any(name == p or name.startswith(p + ".") for p in packages)
+
+
+def violations(rule) -> list[str]:
+    out = []
+    for name, path in engine_modules().items():
+        for imported in sorted(imports(path)):
+            why = rule(name, imported)
+            if why:
+                out.append(f"{name} imports {imported}: {why}")
+    return out
+
+
+def test_the_walk_sees_the_engine():
+    names = engine_modules()
+    assert {"engine.slocum.dialog", "engine.gate", "engine.gplan.tracking", "engine.gsim.glider"} <= set(names)
+    assert "engine.slocum.surfacing" in imports(names["engine.slocum.dialog"])
+
+
+def test_formats_import_nothing_above_them():
+    def rule(name, imported):
+        if not within(name, "engine.slocum"):
+            return None
+        top = imported.partition(".")[0]
+        if top in STDLIB or within(imported, "engine.slocum", "engine.utc", "engine.errors"):
+            return None
+        return "the Slocum formats may use only the standard library, each other, engine.utc and engine.errors"
+    assert violations(rule) == []
+
+
+def test_the_gate_is_pure():
+    def rule(name, imported):
+        if name == "engine.gate" and (within(imported, "engine") or imported.partition(".")[0] not in STDLIB):
+            return "the gate decides from its arguments alone"
+        return None
+    assert violations(rule) == []
+
+
+def test_planner_and_simulator_keep_to_their_side():
+    engine_side = ("engine.dockserver", "engine.journal", "engine.journal", "engine.cycle", "engine.cycle",
+                   "engine.loop", "engine.loop", "engine.status", "engine.outage", "engine.lock")
+
+    def rule(name, imported):
+        if within(name, "engine.gplan") and within(imported, "engine.gsim", *engine_side):
+            return "the planner predicts; it never reaches the simulator, the dockserver or the journal"
+        if within(name, "engine.gsim") and within(imported, "engine.gplan", *engine_side[1:]):
+            return "the simulator plays the glider; it never reaches the planner or the engine's state"
+        return None
+    assert violations(rule) == []
+
+
+def test_the_engine_never_imports_the_tui_stack():
+    def rule(name, imported):
+        if imported.partition(".")[0] in ("genios_tui", "textual", "rich"):
+            return "engine/ runs headless; the TUI is a client of it"
+        return None
+    assert violations(rule) == []
+
+
+def test_only_forecast_readers_touch_the_netcdf_stack():
+    def rule(name, imported):
+        if imported.partition(".")[0] in NETCDF_STACK and not within(name, *FORECAST_READERS):
+            return f"only {', '.join(FORECAST_READERS)} may read netCDF"
+        return None
+    assert violations(rule) == []
+
+
+def test_only_commands_import_commands():
+    def rule(name, imported):
+        if within(imported, "engine.commands", "engine.cli") and not within(name, "engine.commands", "engine.cli"):
+            return "commands are the top layer"
+        return None
+    assert violations(rule) == []
