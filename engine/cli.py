@@ -7,6 +7,7 @@ that runs it. `func(args)` returns the process exit status.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
@@ -81,13 +82,25 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:   # --help (0) or a bad argument (2, already said in one line)
         return exc.code if isinstance(exc.code, int) else 2
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return code
     except (UsageError, ConfigError, StartupError, LockHeld, JournalError) as exc:
         for line in str(exc).splitlines() or [""]:  # a ConfigError carries every problem, one per line
             _say(f"genios {args.command}: {line}")
         return 2
     except BrokenPipeError:  # `genios ... | head`
+        _silence_stdout()
         return 0
+    except OSError as exc:
+        if not _stdout_works() or (exc.filename is None and exc.errno in (errno.ENOSPC, errno.EIO, errno.EBADF)):
+            # standard output on a full disk, a dead terminal
+            _silence_stdout()
+            _say(f"genios {args.command}: cannot write the output: {exc.strerror or exc}")
+        else:
+            where = f"{exc.filename}: " if exc.filename else ""
+            _say(f"genios {args.command}: {where}{exc.strerror or exc}")
+        return 2
     except KeyboardInterrupt:
         _say(f"genios {args.command}: interrupted")
         return 130
@@ -97,6 +110,24 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"genios {args.command}: internal error: {type(exc).__name__}: {exc} "
              "(a bug; GENIOS_DEBUG=1 shows where)")
         return 2
+
+
+def _stdout_works() -> bool:
+    try:
+        sys.stdout.flush()
+        return True
+    except OSError:
+        return False
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's last flush at exit does not print a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 def _say(text: str) -> None:

@@ -27,7 +27,7 @@ from engine.flow.spec import FlowSpec
 from engine.gsim.config import SimulationSettings
 from engine.schema import (
     ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Whole, check, cross_checks, problem,
-    read_yaml, tagged_union, unique_names,
+    problems, read_yaml, tagged_union, unique_names,
 )
 
 Mode = Literal["manual", "autonomous", "dry_run"]
@@ -198,6 +198,27 @@ class GliderSettings(SchemaModel):
                                                          "naive: aim straight at the target")
     glider: VehicleSettings = Field(VehicleSettings(), description="the engine's model of the vehicle")
     safety: SafetySettings = Field(SafetySettings(), description="the rules every upload must pass")
+
+    @model_validator(mode="after")
+    def _targets_where_the_glider_may_go(self) -> "GliderSettings":
+        """A target the safety rules forbid could never be reached: refuse the file, not every plan."""
+        from engine.safety import point_in_polygon
+
+        targets = [self.mission.target] if self.mission.type == "virtual_mooring" else list(self.mission.targets)
+        key = ("target",) if self.mission.type == "virtual_mooring" else None
+        found = []
+        for i, (lat, lon) in enumerate(targets):
+            at = ("mission",) + (key or ("targets", i))
+            area = self.safety.operating_area
+            if area is not None and not point_in_polygon(lat, lon, area):
+                found.append((at, f"[{lat:g}, {lon:g}] is outside safety.operating_area: the glider may never go there"))
+            for k, zone in enumerate(self.safety.exclusion_areas):
+                if point_in_polygon(lat, lon, zone):
+                    found.append((at, f"[{lat:g}, {lon:g}] is inside safety.exclusion_areas[{k}]: the glider may "
+                                      "never go there"))
+        if found:
+            raise problems(found)
+        return self
 
     def build(self, written_flow: Any):
         return GliderConfig(

@@ -111,8 +111,6 @@ class GliderEngine:
             self.journal.check_still_there()
             ds = self._connected()
             mode = self.mode
-            if mode != "dry_run":   # a dry run never writes to the dockserver, its claim included
-                self.lease.hold(ds, now)
             update = self.watcher.poll()
             self._unrecorded = True
             for w in update.warnings:
@@ -127,6 +125,8 @@ class GliderEngine:
             self._unrecorded = False
             self._plan_latest(report)
             self._confirm_delivery(ds, report, sent=[f.name for f in update.files_sent])
+            if mode != "dry_run":   # only an engine that may write claims the glider (a dry run never writes)
+                self.lease.hold(ds, now)
             conflict = self._gate(ds, report, mode)
             for m in update.mafiles_reread:
                 self.journal.record_decision(now, self.name, "mafiles re-read",
@@ -175,7 +175,7 @@ class GliderEngine:
     # --- surfacings --------------------------------------------------------------------
 
     def _already_read(self, remote) -> bool:
-        return self.journal.log_file_complete(self.name, remote.name, remote.identity, remote.size)
+        return self.journal.log_file_complete(self.name, remote.name, remote.identity, remote.size, remote.mtime)
 
     def _remember_log_files(self) -> None:
         """Logs older than the newest are closed connections: a restart need not read them again.
@@ -184,10 +184,10 @@ class GliderEngine:
         """
         states = self.watcher.file_states()
         newest = max(states, default=None)
-        for name, (identity, consumed) in states.items():
-            row = (identity, consumed, name != newest)
+        for name, (identity, consumed, mtime) in states.items():
+            row = (identity, consumed, mtime, name != newest)
             if self._log_states_written.get(name) != row:  # one fsync'd write per change, not per poll
-                self.journal.record_log_file(self.name, name, identity, consumed, complete=row[2])
+                self.journal.record_log_file(self.name, name, identity, consumed, complete=row[3], mtime=mtime)
                 self._log_states_written[name] = row
 
     def _record_surfacing(self, s: Surfacing, report: CycleReport) -> None:
@@ -279,17 +279,17 @@ class GliderEngine:
         report.plans.append(row)
 
     def _make_plan(self, s: SurfacingRow):
-        from engine.gplan import plan_genios, plan_naive
+        import engine.gplan.tracking as tracking
 
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
         index = self._target_index()
         if self.cfg.controller == "naive":
-            return plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s)
+            return tracking.plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s)
         sensors = s.data.get("sensors") or {}
         vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
         current = (vx, vy) if vx is not None and vy is not None else None
-        return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
-                           horizon_s=self.horizon_s, glider_current=current)
+        return tracking.plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
+                                    horizon_s=self.horizon_s, glider_current=current)
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
         """The safety check of a goto file's parsed-back text, against the fix it was made from."""

@@ -25,7 +25,7 @@ import stat
 import urllib.parse
 import uuid
 from dataclasses import dataclass
-from datetime import datetime
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,7 @@ from engine.utc import parse_utc, utc_iso
 SCHEMA_VERSION = 2          # 2: outages, surfacings.rejected, application id
 APPLICATION_ID = 0x47454E49  # "GENI": PRAGMA application_id of every GENIoS journal
 ID_MARKER = ".genios-journal-id"   # beside the journal: the id of the journal this state folder holds
+LOST_NOTE = "JOURNAL-LOST.txt"     # beside the journal: it went missing under a running engine
 BUSY_TIMEOUT_S = 5.0         # a locked journal fails the cycle (retried) instead of stalling every glider
 _SQLITE_HEADER = b"SQLite format 3\x00"
 
@@ -151,6 +152,7 @@ CREATE TABLE IF NOT EXISTS log_files (
     identity TEXT NOT NULL,
     size INTEGER NOT NULL,
     complete INTEGER NOT NULL,
+    mtime REAL,
     PRIMARY KEY (glider, name)
 );
 """
@@ -210,8 +212,11 @@ class Journal:
                 raise JournalError(f"cannot create the state folder {self.path.parent}: {exc.strerror or exc}") from None
         try:
             self._db = _connect(self.path, readonly)
-        except sqlite3.Error as exc:
+        except sqlite3.OperationalError as exc:
             raise JournalError(f"cannot open the journal {self.path}: {exc}") from None
+        except sqlite3.DatabaseError as exc:
+            raise JournalError(f"the journal {self.path} is damaged or not a database ({exc}): restore it from a "
+                               f"backup, or move it aside to start a new journal") from None
         try:
             self._db.row_factory = sqlite3.Row
             if existed:
@@ -239,7 +244,13 @@ class Journal:
         tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         if app_id != APPLICATION_ID:
             legacy = app_id == 0 and {"meta", "surfacings", "plans"} <= tables  # made before the id existed
-            if not legacy:
+            # A journal whose creation was cut short (killed between SQLite writing the file's
+            # header and the schema) holds nothing: it may be made now, unless the folder says
+            # it once held a journal.
+            unfinished = app_id == 0 and not tables and not _read_marker(self.path.parent / ID_MARKER)
+            if unfinished and self.readonly:
+                raise JournalError(f"no journal at {self.path} yet: the engine is creating it")
+            if not (legacy or unfinished):
                 raise JournalError(f"{self.path} is an SQLite database but not a GENIoS journal (application id "
                                    f"{app_id:#x}, tables: {', '.join(sorted(tables)) or 'none'}): point state_dir "
                                    "elsewhere, or move the file aside")
@@ -266,6 +277,9 @@ class Journal:
             columns = {r[1] for r in self._db.execute("PRAGMA table_info(surfacings)")}
             if "rejected" not in columns:   # schema 1
                 self._db.execute("ALTER TABLE surfacings ADD COLUMN rejected TEXT")
+            columns = {r[1] for r in self._db.execute("PRAGMA table_info(log_files)")}
+            if "mtime" not in columns:      # schema 1
+                self._db.execute("ALTER TABLE log_files ADD COLUMN mtime REAL")
             self._db.execute("INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)",
                              (str(SCHEMA_VERSION),))
             self._db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
@@ -289,15 +303,28 @@ class Journal:
         return row[0] if row else ""
 
     def check_still_there(self) -> None:
-        """JournalError if the file was removed or replaced under us (writes would go nowhere)."""
+        """JournalError if the file was removed, replaced or truncated under us (writes would go nowhere).
+
+        It also leaves a note beside the journal (LOST_NOTE): whatever SQLite writes back
+        into the file when this connection closes may be incomplete, so the next start
+        refuses until a pilot has restored the journal and removed the note.
+        """
         try:
             st = self.path.stat()
+            what = ("replaced" if (st.st_dev, st.st_ino) != self._identity else
+                    "truncated" if st.st_size == 0 else None)
         except FileNotFoundError:
-            raise JournalError(f"the journal {self.path} was removed while the engine ran: stop the engine and "
-                               "restore it (nothing is uploaded until then)") from None
-        if (st.st_dev, st.st_ino) != self._identity:
-            raise JournalError(f"the journal {self.path} was replaced while the engine ran: stop the engine and "
-                               "restore it (nothing is uploaded until then)")
+            what = "removed"
+        if what is None:
+            return
+        message = f"the journal {self.path} was {what} while the engine ran"
+        note = self.path.parent / LOST_NOTE
+        if not note.exists():
+            try:
+                note.write_text(f"{message} (noticed {utc_iso(datetime.now(timezone.utc))})\n", encoding="utf-8")
+            except OSError:
+                pass
+        raise JournalError(f"{message}: stop the engine and restore it (nothing is uploaded until then)")
 
     def transaction(self):
         """Several writes that stand or fall together (nestable)."""
@@ -560,22 +587,35 @@ class Journal:
 
     # --- log files already read -----------------------------------------------------------
 
-    def log_file_complete(self, glider: str, name: str, identity: str, size: int) -> bool:
+    def log_file_complete(self, glider: str, name: str, identity: str, size: int,
+                          mtime: float | None = None) -> bool:
+        """Was this log read to its end already, and is it unchanged since (identity, size, time)?"""
         row = self._db.execute(
-            "SELECT identity, size, complete FROM log_files WHERE glider = ? AND name = ?", (glider, name)
+            "SELECT identity, size, complete, mtime FROM log_files WHERE glider = ? AND name = ?", (glider, name)
         ).fetchone()
-        return bool(row) and row["complete"] == 1 and row["identity"] == identity and row["size"] == size
+        if not row or row["complete"] != 1 or row["identity"] != identity or row["size"] != size:
+            return False
+        return mtime is None or row["mtime"] is None or row["mtime"] == mtime   # touched since: read it again
 
-    def record_log_file(self, glider: str, name: str, identity: str, size: int, complete: bool) -> None:
+    def record_log_file(self, glider: str, name: str, identity: str, size: int, complete: bool,
+                        mtime: float | None = None) -> None:
         self._db.execute(
-            "INSERT OR REPLACE INTO log_files (glider, name, identity, size, complete) VALUES (?, ?, ?, ?, ?)",
-            (glider, name, identity, size, int(complete)),
+            "INSERT OR REPLACE INTO log_files (glider, name, identity, size, complete, mtime) VALUES (?, ?, ?, ?, ?, ?)",
+            (glider, name, identity, size, int(complete), mtime),
         )
 
 
 def _check_file(path: Path, *, create: bool) -> bool:
     """Does a journal file exist here (and look like SQLite)? JournalError if it must not be used."""
     marker = path.parent / ID_MARKER
+    lost = path.parent / LOST_NOTE
+    try:
+        said = lost.read_text(encoding="utf-8", errors="replace").strip()
+    except OSError:
+        said = ""
+    if said:
+        raise JournalError(f"{said}: what is there now may be incomplete; restore the journal from a backup, then "
+                           f"remove {lost}")
     try:
         st = path.stat()
     except FileNotFoundError:

@@ -36,6 +36,7 @@ from pydantic import (
 from pydantic_core import InitErrorDetails, PydanticCustomError, core_schema
 
 from engine.errors import ConfigError
+from engine.files import read_regular_file
 
 PROBLEM = "genios"  # the pydantic error type of the sentences raised by `problem()`
 
@@ -339,7 +340,7 @@ def read_yaml(path: Path | str) -> YamlDocument:
     """Read a YAML file; anything that is not YAML text is ConfigError, one line naming the file."""
     source = str(path)
     try:
-        raw = Path(path).read_bytes()
+        raw = read_regular_file(path)
     except OSError as exc:
         raise ConfigError(f"{source}: cannot read the configuration: {exc.strerror or exc}") from None
     try:

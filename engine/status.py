@@ -58,7 +58,9 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
         out["last_surfacing"] = {"fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon,
                                  "log_file": s.log_file}
     rejected = journal.surfacings(g.name, limit=1, rejected=True)
-    if rejected and (s is None or rejected[0].recorded_at >= s.recorded_at):
+    # A rejected fix matters while it claims to be newer than the one planned from (a clock
+    # ahead), or came in after it (a fix too old, recorded since).
+    if rejected and (s is None or rejected[0].fix_time > s.fix_time or rejected[0].recorded_at >= s.recorded_at):
         r = rejected[0]
         out["last_rejected_fix"] = {"fix_time": utc_iso(r.fix_time), "lat": r.lat, "lon": r.lon,
                                     "log_file": r.log_file, "why": r.rejected}

@@ -58,12 +58,31 @@ class _UtcFormatter(logging.Formatter):
         return super().formatTime(record, "%Y-%m-%dT%H:%M:%SZ")
 
 
+class _Stderr(logging.StreamHandler):
+    """Writes to whatever sys.stderr is now (a test's capture, a redirect), never to a closed one;
+    a line that cannot be written (stderr on a full disk or a closed pipe) is dropped, not a traceback."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):
+        pass
+
+    def handleError(self, record):  # noqa: N802 (logging's name)
+        pass
+
+
 def setup_logging(verbose: bool = False, *, quiet: bool = False) -> None:
     """Readable lines on stderr: `2026-12-13T06:50:00Z INFO usf-sam: surfacing at ...`.
 
     quiet: warnings and errors only (a simulation's hundreds of cycles).
     """
-    handler = logging.StreamHandler(sys.stderr)
+    handler = _Stderr()
     handler.setFormatter(_UtcFormatter("%(asctime)s %(levelname)s %(message)s"))
     root = logging.getLogger("genios")
     root.handlers[:] = [handler]

@@ -66,10 +66,11 @@ def _parse_waypoint(text: str) -> tuple[float, float]:
 def run_read(args: argparse.Namespace) -> int:
     import json
 
-    from engine.slocum.goto import GotoFileError, read_goto
+    from engine.files import read_regular_file
+    from engine.slocum.goto import GotoFileError, parse_goto_bytes
 
     try:
-        goto = read_goto(args.file)
+        goto = parse_goto_bytes(read_regular_file(args.file), source=args.file)
     except GotoFileError as exc:
         raise UsageError(str(exc)) from None
     except OSError as exc:

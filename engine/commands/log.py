@@ -35,6 +35,7 @@ def run_parse(args) -> int:
     from datetime import datetime, timezone
     from pathlib import Path
 
+    from engine.files import read_regular_file
     from engine.slocum.dialog import merge_log_parses, parse_log_bytes, surfacing_to_json
 
     now = datetime.now(timezone.utc)
@@ -42,7 +43,7 @@ def run_parse(args) -> int:
     for name in args.files:
         path = Path(name)
         try:
-            data = path.read_bytes()
+            data = read_regular_file(path)
         except OSError as exc:
             raise UsageError(f"cannot read {name}: {exc.strerror or exc}") from None
         parses.append(parse_log_bytes(data, path.name, now=now))

@@ -11,6 +11,7 @@ already has it): surfacings that happened while no one watched are caught up.
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from datetime import datetime, timedelta, timezone
 from functools import reduce
@@ -31,12 +32,19 @@ QUIET_BEFORE_FINISH = timedelta(minutes=10)
 # minutes, so this only bounds memory over a long deployment.
 MAX_REMEMBERED_FIXES = 500
 
+# A log rewritten in place (copytruncate, a re-sent file) can keep its inode and reach
+# the same size or more; only its bytes tell. A log that grew is read from this many
+# bytes early, and those must be the bytes read last time; a log whose time changed but
+# not its size is read again whole and compared by SHA-256 (rare: a log only grows).
+TAIL_CHECK_BYTES = 64
+
 
 @dataclass
 class WatchUpdate(ParseUpdate):
     """What one poll found: surfacings new or changed (merged state), events, warnings, bytes read."""
 
-    bytes_read: int = 0
+    bytes_read: int = 0          # new bytes of the logs, each read once
+    bytes_rechecked: int = 0     # bytes read again to check a log was not rewritten in place
 
     def __bool__(self) -> bool:
         return bool(self.surfacings or self.files_sent or self.mafiles_reread or self.warnings)
@@ -51,6 +59,8 @@ class _Log:
     offset: int                          # bytes read (and handed to the parser)
     parser: DialogParser | None          # None once finished, or when skipped
     grew_at: datetime | None = None      # watcher clock at the last read that found new bytes
+    tail: bytes = b""                    # the last bytes read: to notice a file rewritten in place
+    digest: "hashlib._Hash | None" = None  # SHA-256 of every byte read, for a same-size rewrite
 
 
 @dataclass
@@ -108,9 +118,9 @@ class LogWatcher:
         update.surfacings = self._take_dirty()
         return update
 
-    def file_states(self) -> dict[str, tuple[str, int]]:
-        """name -> (identity, bytes consumed) of every log read or skipped, to persist."""
-        return {name: (log.identity, log.offset) for name, log in self._logs.items()}
+    def file_states(self) -> dict[str, tuple[str, int, float]]:
+        """name -> (identity, bytes consumed, mtime) of every log read or skipped, to persist."""
+        return {name: (log.identity, log.offset, log.mtime) for name, log in self._logs.items()}
 
     # -- one log file -----------------------------------------------------------
 
@@ -145,12 +155,24 @@ class LogWatcher:
             replay = log.offset
             log = self._fresh(f, now)
 
-        if f.size <= log.offset:
+        touched = f.mtime != log.mtime and log.offset > 0 and log.digest is not None
+        if f.size <= log.offset and not touched:
             self._logs[f.name] = log
             self._maybe_finish(log, newest=newest, now=now)
             return
+        # Where to read from, and how many bytes of what was read before come back first.
+        check = log.offset if f.size <= log.offset else len(log.tail)
         try:
-            data = self.dockserver.read_log(f.name, log.offset)
+            data = self.dockserver.read_log(f.name, log.offset - check)
+            known = log.tail[len(log.tail) - check:] if check <= len(log.tail) else None
+            same = data[:check] == known if known is not None else (
+                hashlib.sha256(data[:check]).digest() == log.digest.copy().digest())
+            if check and not same:
+                self._warn(f.name, f"log {f.name} was rewritten in place; reading it again from the start")
+                self._forget_file(f.name)
+                fresh = self._fresh(f, now)
+                data = data if log.offset - check == 0 else self.dockserver.read_log(f.name, 0)
+                log, replay, check = fresh, 0, 0
         except RemoteFileMissing:
             self._warn(f.name, f"log {f.name} vanished before it could be read; skipped")
             self._logs.pop(f.name, None)
@@ -161,11 +183,22 @@ class LogWatcher:
                 self._said.add((f.name, str(exc)))
                 self._warn(f.name, f"{exc}; will try again")
             return
+        data = data[check:]
+        if not data:
+            log.mtime = f.mtime       # touched, not changed
+            self._logs[f.name] = log
+            self._maybe_finish(log, newest=newest, now=now)
+            return
         if self._said:
             self._said = {k for k in self._said if k[0] != f.name}
         self._logs[f.name] = log
         self._pending.bytes_read += len(data)
+        self._pending.bytes_rechecked += check
         log.offset += len(data)
+        log.tail = (log.tail + data)[-TAIL_CHECK_BYTES:]
+        if log.digest is None:
+            log.digest = hashlib.sha256()
+        log.digest.update(data)
         log.identity, log.mtime, log.grew_at = f.identity, f.mtime, now
         assert log.parser is not None
         if replay:

@@ -335,13 +335,17 @@ def parse_goto(text: str, source: str = "<goto>") -> GotoFile:
 
 def read_goto(path) -> GotoFile:
     """Read and parse a goto file; errors name the path. OSError if it cannot be read."""
-    data = Path(path).read_bytes()
+    return parse_goto_bytes(Path(path).read_bytes(), source=str(path))
+
+
+def parse_goto_bytes(data: bytes, source: str = "<goto file>") -> GotoFile:
+    """A goto file's bytes, decoded (UTF-8, naming the line of a bad byte) and parsed."""
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data[: exc.start].count(b"\n") + 1
-        raise GotoFileError(str(path), line, "is not text (bad byte)") from None
-    return parse_goto(text, source=str(path))
+        raise GotoFileError(source, line, "is not text (bad byte)") from None
+    return parse_goto(text, source=source)
 
 
 # ---------------------------------------------------------------------------- writing

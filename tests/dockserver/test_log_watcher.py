@@ -100,7 +100,7 @@ def test_a_growing_log_is_read_once_and_the_fix_found_as_its_first_dialog_ends(t
     assert {(s.fix_time, s.lat, s.lon) for s in reports} == {(final[0].fix_time, final[0].lat, final[0].lon)}
     assert [s.dialogs for s in reports] == sorted(s.dialogs for s in reports)
     assert reports[-1] == final[0]
-    assert watcher.file_states() == {FIRST: (ds.list_logs()[0].identity, len(data))}
+    assert watcher.file_states() == {FIRST: (ds.list_logs()[0].identity, len(data), ds.list_logs()[0].mtime)}
 
 
 def test_events_and_warnings_match_the_whole_file_parse(tmp_path, real):
@@ -217,7 +217,7 @@ def test_skip_keeps_logs_the_caller_already_has_from_being_read_again(tmp_path, 
     journal = first_run.file_states()          # what the engine persisted before it stopped
 
     def already_read(f):
-        return journal.get(f.name) == (f.identity, f.size)
+        return journal.get(f.name) == (f.identity, f.size, f.mtime)
 
     append(ds, SECOND, real[SECOND])           # the glider surfaced while the engine was down
     watcher = LogWatcher(ds, skip=already_read, now=clock)
@@ -235,7 +235,7 @@ def test_a_skipped_log_that_grows_reports_only_what_is_new(tmp_path, real):
     first_run = LogWatcher(ds, now=clock)
     before = first_run.poll()
     journal = first_run.file_states()
-    watcher = LogWatcher(ds, skip=lambda f: journal.get(f.name) == (f.identity, f.size), now=clock)
+    watcher = LogWatcher(ds, skip=lambda f: journal.get(f.name) == (f.identity, f.size, f.mtime), now=clock)
     assert watcher.poll().bytes_read == 0
     append(ds, FIRST, data[half:])
     update = watcher.poll()
@@ -398,3 +398,44 @@ def test_however_the_logs_arrive_the_result_is_the_whole_file_parse(dialog_logs,
             latest[(s.fix_time, s.lat, s.lon)] = s
         assert list(latest.values()) == oracle.surfacings
         assert sent == oracle.files_sent
+
+
+@pytest.mark.parametrize("how", ["same size, another fix", "truncated and grown past its old size"])
+def test_a_log_rewritten_in_place_is_read_again(tmp_path, real, how):
+    # copytruncate or a re-sent file: the same inode, the same size or more, other bytes.
+    data = real[FIRST]
+    if how == "same size, another fix":
+        rewritten = data.replace(b"6127.509 N", b"6127.519 N")      # byte for byte as long
+        assert len(rewritten) == len(data)
+        lat = 61 + 27.519 / 60
+    else:
+        rewritten = real[SECOND] + b"surface_4: Waiting for final GPS fix.\r\n" * 40
+        assert len(rewritten) > len(data)
+        lat = 61 + 24.806 / 60
+    ds = make_tree(tmp_path)
+    path = ds.glider_dir / "logs" / FIRST
+    append(ds, FIRST, data)
+    watcher = LogWatcher(ds, now=Clock())
+    [before] = watcher.poll().surfacings
+    st = os.stat(path)
+    with open(path, "r+b") as f:                                 # rewritten in place
+        f.truncate(0)
+        f.write(rewritten)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+    assert os.stat(path).st_ino == st.st_ino
+    update = watcher.poll()
+    assert [w.message for w in update.warnings] == [f"log {FIRST} was rewritten in place; reading it again from the start"]
+    assert [s.lat for s in update.surfacings] == [pytest.approx(lat)]
+    assert before.lat == pytest.approx(61 + 27.509 / 60)
+
+
+def test_a_log_only_touched_is_not_read_again(tmp_path, real):
+    ds = make_tree(tmp_path)
+    path = ds.glider_dir / "logs" / FIRST
+    append(ds, FIRST, real[FIRST])
+    watcher = LogWatcher(ds, now=Clock())
+    watcher.poll()
+    st = os.stat(path)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
+    update = watcher.poll()
+    assert update.warnings == [] and update.surfacings == [] and update.bytes_read == 0

@@ -20,7 +20,7 @@ gliders:
     flow: {type: uniform, u: 0.05, v: 0.1}
     mode: dry_run
     glider: {speed_mps: 0.25, surfacing_interval_h: 3}
-    safety: {operating_area: [[30.8, -81.2], [31.8, -81.2], [31.8, -79.6]], max_leg_km: 20}
+    safety: {operating_area: [[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]], max_leg_km: 20}
 """
 
 SIM = """\
@@ -65,7 +65,7 @@ def test_a_good_file_and_its_paths_relative_to_the_file(tmp_path, monkeypatch):
     assert g.mission.radius_m == 400
     assert g.mode == "dry_run" and g.controller == "genios"
     assert g.glider.speed_mps == 0.25 and g.glider.surfacing_interval_s == 3 * 3600
-    assert g.safety.max_leg_km == 20 and len(g.safety.operating_area) == 3
+    assert g.safety.max_leg_km == 20 and len(g.safety.operating_area) == 4
     assert g.safety.max_fix_age_h == 6.0
     assert g.flow_spec == {"type": "uniform", "u": 0.05, "v": 0.1}
     assert float(g.flow.velocity(31.3, -80.1, 0.0).v) == pytest.approx(0.1)
@@ -131,10 +131,10 @@ def test_the_shipped_configurations_load(name):
     ("max_leg_km: 20", "max_waypoints: 2.5", "gliders[0].safety.max_waypoints: expected a whole number, got 2.5"),
     ("max_leg_km: 20", "max_fix_age_h: 0", "gliders[0].safety.max_fix_age_h: must be >= 0.1, got 0"),
     ("max_leg_km: 20", "max_fix_age_h: 49", "gliders[0].safety.max_fix_age_h: must be <= 48, got 49"),
-    ("[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6]]", "[[30.8, -81.2], [31.8, -81.2]]",
+    ("[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]", "[[30.8, -81.2], [31.8, -81.2]]",
      "gliders[0].safety.operating_area: expected a polygon: a list of at least three [lat, lon] vertices, "
      "got [[30.8, -81.2], [31.8, -81.2]]"),
-    ("[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6]]", "[[30.8, -81.2], [31.8, -81.2], [31.8, east]]",
+    ("[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]", "[[30.8, -81.2], [31.8, -81.2], [31.8, east], [30.8, -79.6]]",
      "gliders[0].safety.operating_area[2][1]: expected a number, got 'east'"),
     ("max_leg_km: 20", "exclusion_areas: [[[31, -80], [31.1, -80], [95, -80.1]]]",
      "gliders[0].safety.exclusion_areas[0][2][0]: latitude must be within -90..90, got 95"),

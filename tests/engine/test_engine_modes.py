@@ -101,9 +101,21 @@ def test_mode_set_is_persisted_and_followed(site, real_logs, capsys):
     assert "unit_1033: autonomous" in capsys.readouterr().out
 
 
-def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs):
-    # An operating area that excludes the target side: every waypoint toward the target is outside it.
-    site.write_config(mode="autonomous", safety={"operating_area": [[61.4, 2.3], [61.6, 2.3], [61.6, 2.6], [61.4, 2.6]]})
+def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs, monkeypatch):
+    # The planner plans inside the rules; the check is there for the day it does not (a bug, a bad
+    # forecast): here it puts its first waypoint far outside the operating area.
+    import dataclasses
+
+    import engine.gplan.tracking as tracking
+
+    real_plan = tracking.plan_genios
+
+    def astray(*args, **kwargs):
+        plan = real_plan(*args, **kwargs)
+        return dataclasses.replace(plan, waypoints=((62.9, 2.75),) + plan.waypoints[1:])
+
+    monkeypatch.setattr(tracking, "plan_genios", astray)
+    site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
     assert not site.goto.exists()
@@ -163,16 +175,16 @@ def test_bad_config_refuses_to_start_naming_every_problem(site, capsys):
 
 
 def test_a_planner_failure_is_journaled_and_the_next_cycle_retries(site, real_logs, monkeypatch, capsys):
-    import engine.gplan
+    import engine.gplan.tracking as tracking
 
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
-    real_plan = engine.gplan.plan_genios
+    real_plan = tracking.plan_genios
 
     def broken(*args, **kwargs):
         raise RuntimeError("forecast file unreadable")
 
-    monkeypatch.setattr(engine.gplan, "plan_genios", broken)
+    monkeypatch.setattr(tracking, "plan_genios", broken)
     assert run("engine", "run", "--once", "--config", str(site.config)) == 1   # the cycle reports an error
     assert "internal error: RuntimeError: forecast file unreadable" in capsys.readouterr().err
     assert not site.goto.exists()
@@ -188,7 +200,7 @@ def test_a_planner_failure_is_journaled_and_the_next_cycle_retries(site, real_lo
     assert "forecast file unreadable" in g["last_cycle_error"]
 
     assert run("engine", "run", "--once", "--config", str(site.config)) == 1   # still broken: the same outage
-    monkeypatch.setattr(engine.gplan, "plan_genios", real_plan)
+    monkeypatch.setattr(tracking, "plan_genios", real_plan)
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
     assert read_goto(site.goto).waypoints                                       # planned once it could
     assert "engine cycle recovered after 2 failed cycles" in capsys.readouterr().err

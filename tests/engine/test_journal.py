@@ -168,3 +168,34 @@ def test_journal_and_parser_agree_on_what_is_the_same_surfacing(tmp_path):
         check()
     finally:
         j.close()
+
+
+def test_a_journal_whose_creation_was_cut_short_is_made_again(tmp_path):
+    # Killed between SQLite writing the file's header and the schema: an empty database, nothing in it.
+    import sqlite3
+
+    path = tmp_path / "journal.sqlite"
+    db = sqlite3.connect(path)
+    db.execute("PRAGMA journal_mode=WAL")
+    db.close()
+    assert path.read_bytes()[:16] == b"SQLite format 3\0"
+    j = Journal(path)
+    assert j.surfacings("usf-sam") == [] and j.id
+    j.close()
+
+
+def test_an_empty_database_where_a_journal_was_is_refused(tmp_path):
+    import sqlite3
+
+    from engine.journal import JournalError
+
+    path = tmp_path / "journal.sqlite"
+    Journal(path).close()                       # this folder held a journal...
+    path.unlink()
+    for p in tmp_path.glob("journal.sqlite-*"):
+        p.unlink()
+    db = sqlite3.connect(path)                  # ...and now holds an empty database
+    db.execute("PRAGMA journal_mode=WAL")
+    db.close()
+    with pytest.raises(JournalError, match="not a GENIoS journal"):
+        Journal(path)

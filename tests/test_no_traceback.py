@@ -1,0 +1,101 @@
+"""No traceback in front of a pilot, whatever the input: every command over a table of bad ones.
+
+Each row runs the real `genios` command in a process of its own (so nothing is
+hidden by an in-process capture, and a command that would block for ever is caught
+by the timeout) and asserts: exit status 2 (or 1 where the command ran and found a
+problem), one line on stderr naming what is wrong, no `Traceback` anywhere.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+MOORING = ROOT / "config" / "sim-grays-reef-mooring.yaml"
+
+
+@pytest.fixture(scope="module")
+def bad(tmp_path_factory) -> dict[str, Path]:
+    """A folder of bad inputs: pipes, folders, garbage, a config whose state folder is a file..."""
+    d = tmp_path_factory.mktemp("bad")
+    paths = {"dir": d / "folder", "fifo": d / "pipe", "garbage": d / "garbage.bin", "latin1": d / "latin1.yaml",
+             "state_file": d / "state-is-a-file", "missing": d / "nowhere" / "x.yaml"}
+    paths["dir"].mkdir()
+    os.mkfifo(paths["fifo"])
+    paths["garbage"].write_bytes(bytes(range(256)) * 4)
+    paths["latin1"].write_bytes("gliders:\n  - name: caf\xe9\n".encode("latin-1"))
+    paths["state_file"].write_text("not a folder\n")
+    glider = {"name": "usf-sam", "dockserver": {"path": str(d / "ds")},
+              "mission": {"type": "virtual_mooring", "target": [31.3, -80.1333]}}
+    paths["config"] = d / "genios.yaml"
+    paths["config"].write_text(yaml.safe_dump({"state_dir": str(d / "state"), "gliders": [glider]}))
+    paths["config_state_file"] = d / "state-file.yaml"
+    paths["config_state_file"].write_text(yaml.safe_dump({"state_dir": str(paths["state_file"]),
+                                                          "gliders": [glider]}))
+    return paths
+
+
+def genios(*args: str, stdout=subprocess.PIPE) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "engine.cli", *args], stdout=stdout, stderr=subprocess.PIPE,
+                          text=True, cwd=ROOT, timeout=60, env={**os.environ, "GENIOS_DEBUG": ""})
+
+
+CASES = [
+    # (command line with {placeholders}, expected exit status, words on stderr)
+    ("log parse {fifo}", 2, "is a named pipe, not a regular file"),
+    ("log parse {dir}", 2, "is a folder"),
+    ("log parse {missing}", 2, "No such file"),
+    ("goto read {fifo}", 2, "is a named pipe"),
+    ("goto read {garbage}", 2, "is not text"),
+    ("goto write --waypoint 95,2", 2, "latitude 95"),
+    ("goto write --waypoint 1,2 -o {fifo}", 2, "is a named pipe, not a regular file: refusing to replace it"),
+    ("goto write --waypoint 1,2 -o {dir}", 2, "is a folder"),
+    ("goto write --waypoint 1,2 --legs 0", 2, "num_legs_to_run 0"),
+    ("engine status --config {fifo}", 2, "is a named pipe"),
+    ("engine status --config {dir}", 2, "is a folder"),
+    ("engine status --config {latin1}", 2, "not UTF-8"),
+    ("engine status --config {missing}", 2, "No such file"),
+    ("engine status --config {garbage}", 2, "not UTF-8"),
+    ("engine run --once --config {config_state_file}", 2, "state-is-a-file"),
+    ("engine status --config {config_state_file}", 0, "usf-sam"),
+    ("engine run --once --config {config} --state-dir {state_file}", 2, "state-is-a-file"),
+    ("plan approve --config {config} --plan 999", 2, "no journal"),
+    ("plan approve --config {config} --plan 99999999999999999999999", 2, "must be at most"),
+    ("plan approve --config {config} --plan -1", 2, "must be at least 1"),
+    ("plan approve --config {config} --plan abc", 2, "is not a whole number"),
+    ("plan show --config {config} 0", 2, "must be at least 1"),
+    ("plan list --config {config} --glider nobody", 2, "no glider named 'nobody'"),
+    ("mode set yolo --config {config}", 2, "invalid choice"),
+    ("sim run --config {config} --hours 1 --dockserver {dir}", 2, "the file has no simulation section"),
+    ("sim run --config " + str(MOORING) + " --hours 1e9 --dockserver {dir}", 2, "must be at most"),
+    ("sim run --config " + str(MOORING) + " --hours 1 --speedup inf --dockserver {dir}", 2, "not a finite"),
+    ("simulate --config " + str(MOORING) + " --hours nan", 2, "not a finite"),
+    ("simulate --config " + str(MOORING) + " --hours inf", 2, "not a finite"),
+    ("simulate --config {config} --hours 1", 2, "simulation"),
+    ("config check --config {latin1}", 2, "not UTF-8"),
+    ("frobnicate", 2, "invalid choice"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command, status, words", CASES, ids=[c[0] for c in CASES])
+def test_every_command_refuses_bad_input_in_one_line(bad, command, status, words):
+    args = [a.format(**{k: str(v) for k, v in bad.items()}) for a in command.split()]
+    done = genios(*args)
+    assert "Traceback" not in done.stderr + done.stdout, done.stderr
+    assert done.returncode == status, (done.returncode, done.stderr)
+    assert words in done.stderr + done.stdout, done.stderr
+    if status == 2:
+        assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_output_to_a_full_disk_is_one_line(bad):
+    with open("/dev/full", "w") as full:
+        done = genios("goto", "write", "--waypoint", "1,2", stdout=full)
+    assert done.returncode == 2
+    assert done.stderr.strip() == "genios goto: cannot write the output: No space left on device"
