@@ -9,7 +9,8 @@
     simulation.next_event_time_s()          # jump over quiet underwater hours
     simulation.gliders[0].surfacings        # [SurfacingRecord]: truth beside what was reported
 
-Modules: kinematics (yo geometry, RK4), goto_list (the onboard behaviour),
-glider (the state machine), dialog_writer (SFMC log text), dockserver_tree
-(logs/, to-glider/, archive/), clock (virtual and wall clocks), config.
+Modules: kinematics (yo depths), glider (the state machine around the one
+glider model of `engine.glider`, which steers and moves it), dialog_writer (SFMC
+log text), dockserver_tree (logs/, to-glider/, archive/), clock (virtual and
+wall clocks), config.
 """

@@ -56,7 +56,7 @@ from pathlib import Path
 from typing import Any
 
 from engine.errors import ConfigError
-from engine.gsim.goto_list import WaypointList, WaypointListError
+from engine.glider.goto_list import WaypointList, WaypointListError
 from engine.gsim.kinematics import DiveProfile
 from engine.settings import Problems, Settings, load_yaml
 

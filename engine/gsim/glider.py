@@ -22,9 +22,11 @@ A surfacing, from reaching the surface at t_a to diving at t_d:
   t_d - resume / 2   the final GPS fix: dead reckoning for the next dive starts here
   t_d                dive
 
-Dead reckoning and the current estimate are the firmware's: underwater the
-glider believes it is at its dive-start fix + its own through-water motion +
-its last current estimate x time; at the next fix it sets
+The dive itself is flown by the one glider model (`engine.glider.dive`: dead
+reckoning from the dive-start fix, the goto_list, the steering) and integrated by
+`engine.glider.integrate` through the true flow; what is gsim's own is the truth
+around it: the yo depths that end a dive, GPS noise, and the firmware's current
+estimate, which at the next fix it sets
     m_water_vx/vy = (fix - (dive-start fix + through-water motion)) / (time between the fixes)
 which, in a uniform current, is that current exactly (to GPS noise).
 
@@ -46,12 +48,14 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.geo import bearing_deg, distance_m
+from engine.geo import LocalFrame, bearing_deg, distance_m
+from engine.glider.dive import fly_dive
+from engine.glider.flow_frame import FlowInFrame
+from engine.glider.goto_list import GotoList, WaypointList, WaypointListError
+from engine.glider.integrate import rk4_path, step_times
 from engine.gsim import dialog_writer as dw
 from engine.gsim.config import GliderSim
 from engine.gsim.dockserver_tree import DockserverTree
-from engine.gsim.goto_list import GotoList, WaypointList, WaypointListError, heading_rad
-from engine.gsim.kinematics import FlowInFrame, integrate_path, step_times
 from engine.slocum.positions import format_ddmm
 
 GOTO_FILE_NAME = "goto_l10.ma"
@@ -114,7 +118,9 @@ class SimulatedGlider:
         self.cfg = cfg
         self.name = cfg.name
         self.tree = DockserverTree(dockserver_root, cfg.name)
-        self.flow = FlowInFrame(cfg.flow, cfg.start_lat, cfg.start_lon)
+        self.frame = LocalFrame(cfg.start_lat, cfg.start_lon)
+        self.flow = FlowInFrame(cfg.flow, self.frame)
+        self._flow_missing_steps = 0                # integration steps that met no flow value since the last fix
         self.rng = random.Random(f"gsim:{seed}:{cfg.name}")
         self.mission_start_s = float(start_time_s)
         self.now_s = float(start_time_s)
@@ -128,7 +134,7 @@ class SimulatedGlider:
         self._flown: list[_Segment] = []            # every stretch so far, trimmed where replaced
         self._queue: list[tuple[float, int, str, object]] = []
         self._seq = 0
-        self.goto = GotoList(cfg.goto, self.flow, 0.0, 0.0, self._t)
+        self.goto = GotoList(cfg.goto, self.frame, 0.0, 0.0, self._t)
 
         self.underwater = False
         self.segment_number = 0                     # MissionNum segment, one per dive
@@ -192,25 +198,29 @@ class SimulatedGlider:
         """
         t = self.now_s if t_s is None else t_s
         if not self._flown:
-            return self.flow.to_latlon(self._x, self._y)
+            return self._latlon(self._x, self._y)
         starts = [seg.times[0] for seg in self._flown]
         seg = self._flown[max(0, bisect.bisect_right(starts, t) - 1)]
-        return self.flow.to_latlon(*seg.at(t))
+        return self._latlon(*seg.at(t))
 
     def true_track(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(times, lats, lons) of the true path up to now, at the integrator's steps (<= 60 s)."""
         if not self._flown:
-            lat, lon = self.flow.to_latlon(self._x, self._y)
+            lat, lon = self._latlon(self._x, self._y)
             return np.array([self._t]), np.array([lat]), np.array([lon])
         t = np.concatenate([seg.times for seg in self._flown])
         x = np.concatenate([seg.xs for seg in self._flown])
         y = np.concatenate([seg.ys for seg in self._flown])
         keep = t <= self.now_s
         keep[0] = True
-        lat, lon = self.flow.to_latlon(x[keep], y[keep])
+        lat, lon = self.frame.to_latlon(x[keep], y[keep])
         return t[keep], lat, lon
 
     # ------------------------------------------------------------------ internals
+
+    def _latlon(self, x: float, y: float) -> tuple[float, float]:
+        lat, lon = self.frame.to_latlon(x, y)
+        return float(lat), float(lon)
 
     def _schedule(self, t: float, action: str, payload) -> None:
         self._seq += 1
@@ -232,8 +242,12 @@ class SimulatedGlider:
     def _drift_segment(self, t0: float, t1: float, marks) -> None:
         times = step_times(t0, t1, marks, MAX_STEP_S)
         n = len(times) - 1
-        xs, ys = integrate_path(self.flow, self._x, self._y, times, np.zeros(n), np.zeros(n))
-        self._set_segment(_Segment(np.asarray(times), xs, ys))
+        self._set_segment(self._integrate(times, np.zeros(n), np.zeros(n)))
+
+    def _integrate(self, times, wx, wy) -> "_Segment":
+        path = rk4_path(self.flow, self._x, self._y, times, wx, wy)
+        self._flow_missing_steps += path.not_ok_steps
+        return _Segment(path.t, path.x, path.y)
 
     def _set_segment(self, seg: _Segment) -> None:
         if self._flown:
@@ -286,7 +300,7 @@ class SimulatedGlider:
             self._schedule(td, "dialog", None)
         self._schedule(t_pickup, "pickup", None)
         self._schedule(t_resume, "resume", None)
-        lat, lon = self.flow.to_latlon(self._x, self._y)
+        lat, lon = self._latlon(self._x, self._y)
         return [self._event(t, "surfaced", f"{lat:.5f} {lon:.5f}")]
 
     def _on_invalid_fix(self, t: float, _payload) -> None:
@@ -310,8 +324,8 @@ class SimulatedGlider:
         achieved = self.goto.check(fx, fy, t)
         if achieved is not None:
             events += self._achieved_events(t, achieved)
-        lat, lon = self.flow.to_latlon(self._x, self._y)
-        flat, flon = self.flow.to_latlon(fx, fy)
+        lat, lon = self._latlon(self._x, self._y)
+        flat, flon = self._latlon(fx, fy)
         conn_s = t + self.cfg.surfacing.call_delay_s
         record = SurfacingRecord(
             number=len(self.surfacings) + 1, time_s=t, surfaced_s=self._surfaced_s,
@@ -324,9 +338,10 @@ class SimulatedGlider:
         )
         self.surfacings.append(record)
         events.insert(0, self._event(t, "gps_fix", f"{flat:.5f} {flon:.5f}"))
-        if self.flow.not_ok:
-            events.append(self._event(t, "flow_missing", f"{self.flow.not_ok} flow samples had no value (taken as still water)"))
-            self.flow.not_ok = 0
+        if self._flow_missing_steps:
+            events.append(self._event(t, "flow_missing", f"{self._flow_missing_steps} integration steps met no "
+                                                         "flow value (taken as still water)"))
+            self._flow_missing_steps = 0
         return events
 
     def _achieved_events(self, t: float, a) -> list[SimEvent]:
@@ -425,46 +440,23 @@ class SimulatedGlider:
         self._because = (f"every {sp.every_s / 60:.0f} minutes [behavior surface_2 start_when = 9.0]"
                          if sp.every_s is not None else
                          f"yo count {sp.every_yos} reached [behavior surface_2 start_when = 3.0]")
-        t_end = t0 + dive.underwater_s(climb_from)
-        goto = self.goto.copy()
-        x0, y0, tdr = self._dr0
+        planned_climb = climb_from
+        # a list completed during the final climb changes nothing: it is climbing already
+        flight = fly_dive(
+            self.goto, self._dr0, self.estimate, correction=bool(self.cfg.current_correction),
+            speed_mps=self.speed_mps, t0=t0, duration_s=dive.underwater_s(climb_from),
+            end_after_completion=lambda elapsed: dive.underwater_s(min(elapsed, planned_climb)),
+            max_dt_s=MAX_STEP_S, keep_states=True)
+        if flight.completed_s is not None and flight.completed_s < climb_from:
+            climb_from = flight.completed_s
+            self._because = "waypoint list completed [behavior surface_3 start_when = 7.0]"
+        self._set_segment(self._integrate(flight.times, flight.water_u, flight.water_v))
         twx, twy = self._tw
-        est = self.estimate
-        aim = est if self.cfg.current_correction else None
-        s = self.speed_mps
-        times, vxs, vys, marks = [t0], [], [], []
-        heading = 0.0
-        t = t0
-        while t < t_end:
-            if not goto.completed:
-                bx = x0 + twx + (est[0] * (t - tdr) if est else 0.0)
-                by = y0 + twy + (est[1] * (t - tdr) if est else 0.0)
-                achieved = goto.check(bx, by, t)
-                if achieved is not None:
-                    marks.append((t, achieved, goto.copy()))
-                    if achieved.completed and t - t0 < climb_from:
-                        climb_from = t - t0
-                        self._because = "waypoint list completed [behavior surface_3 start_when = 7.0]"
-                        t_end = t0 + dive.underwater_s(climb_from)
-                if not goto.completed:
-                    wx, wy = goto.current_xy
-                    heading = heading_rad(wx - bx, wy - by, s, aim)
-            dt = min(MAX_STEP_S, t_end - t)
-            if dt <= 1e-9:
-                break
-            vx, vy = s * math.sin(heading), s * math.cos(heading)
-            vxs.append(vx)
-            vys.append(vy)
-            twx += vx * dt
-            twy += vy * dt
-            t = t + dt if t + dt < t_end else t_end
-            times.append(t)
-        xs, ys = integrate_path(self.flow, self._x, self._y, times, vxs, vys)
-        self._set_segment(_Segment(np.asarray(times), xs, ys))
-        self._pending_dive = (goto, (twx, twy), dive.inflections(t_end - t0, climb_from))
-        for tm, achieved, snapshot in marks:
+        self._pending_dive = (flight.goto, (twx + flight.water_dx, twy + flight.water_dy),
+                              dive.inflections(flight.duration_s, climb_from))
+        for (tm, achieved), snapshot in zip(flight.achieved, flight.states):
             self._schedule(tm, "achieved", (achieved, snapshot))
-        self._schedule(times[-1], "surfaced_from_dive", None)
+        self._schedule(float(flight.times[-1]), "surfaced_from_dive", None)
         return [self._event(t0, "dived", f"segment {self.segment_number}")]
 
     def _on_achieved(self, t: float, payload) -> list[SimEvent]:
@@ -484,11 +476,11 @@ class SimulatedGlider:
     def _dialog_state(self, t: float) -> dw.DialogState:
         b = self.cfg.battery
         fx, fy, tf = self._fix
-        flat, flon = self.flow.to_latlon(fx, fy)
+        flat, flon = self._latlon(fx, fy)
         gps = dw.Fix(flat, flon, tf)
         invalid = None
         if self._invalid is not None:
-            ilat, ilon = self.flow.to_latlon(self._invalid[0], self._invalid[1])
+            ilat, ilon = self._latlon(self._invalid[0], self._invalid[1])
             invalid = dw.Fix(ilat, ilon, self._invalid[2])
         used_frac = self.amphr_used / b.capacity_amphr
         shown = math.floor(t)

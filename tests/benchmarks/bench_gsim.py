@@ -29,7 +29,7 @@ from engine.gsim import glider as glider_module  # noqa: E402
 from engine.gsim.clock import VirtualClock  # noqa: E402
 from engine.gsim.config import load_sim_config  # noqa: E402
 from engine.gsim.glider import Simulation  # noqa: E402
-from engine.gsim.kinematics import integrate_path, integrate_path_stepwise  # noqa: E402
+from engine.glider.integrate import rk4_path, rk4_path_stepwise  # noqa: E402
 
 CONFIG = REPO / "config" / "sim-grays-reef-mooring.yaml"
 TARGET = 250_000.0
@@ -38,7 +38,7 @@ TARGET = 250_000.0
 def fly(days: float, *, stepwise: bool) -> tuple[float, int]:
     """Wall seconds to fly `days`, and the number of surfacings."""
     sim = load_sim_config(CONFIG)
-    glider_module.integrate_path = integrate_path_stepwise if stepwise else integrate_path
+    glider_module.rk4_path = rk4_path_stepwise if stepwise else rk4_path
     try:
         with tempfile.TemporaryDirectory() as root:
             simulation = Simulation.from_config(sim, root)
@@ -47,7 +47,7 @@ def fly(days: float, *, stepwise: bool) -> tuple[float, int]:
             wall = time.perf_counter() - t0
             return wall, len(simulation.gliders[0].surfacings)
     finally:
-        glider_module.integrate_path = integrate_path
+        glider_module.rk4_path = rk4_path
 
 
 def main() -> int:

@@ -11,7 +11,7 @@ import engine.flow.spec as flow_spec
 from engine.flow import Bounded, Uniform, flow_from_spec
 from engine.geo import LocalFrame, distance_m
 from engine.gplan import MAX_LEG_M, GliderModel, Mission, plan_genios, plan_naive
-from engine.gsim.goto_list import heading_rad as gsim_heading_rad  # the simulator's steering, as a cross-check
+from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 
 FIX = (31.4, -80.9)
 T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
@@ -134,7 +134,7 @@ def fly_independently(waypoint, start_latlon, t_start, flow, glider, estimate=No
     cx, cy = estimate or (0.0, 0.0)
     aim = estimate if glider.current_correction else None
     for _ in range(int(glider.surfacing_interval_s / dt)):
-        psi = gsim_heading_rad(wpx - drx, wpy - dry, glider.speed_mps, aim)
+        psi = glider_heading_rad(wpx - drx, wpy - dry, glider.speed_mps, aim)
         wx, wy = glider.speed_mps * math.sin(psi), glider.speed_mps * math.cos(psi)
         x, y = rk4(x, y, t, wx, wy, dt)
         drx, dry = drx + dt * (wx + cx), dry + dt * (wy + cy)

@@ -1,21 +1,25 @@
 """The glider's onboard goto_list behaviour, as the firmware runs it.
 
-A waypoint list (from a goto file or the configuration) with a current index.
-The glider steers at the current waypoint from where it *believes* it is
-(dead reckoning underwater, the GPS fix at the surface); a waypoint is achieved
-when that position is within `list_when_wpt_dist_m` of it. Then the index
+A waypoint list (from a goto file, a plan or the simulator's configuration) with a
+current index. The glider steers at the current waypoint from where it *believes*
+it is (dead reckoning underwater, the GPS fix at the surface); a waypoint is
+achieved when that position is within `list_when_wpt_dist_m` of it. Then the index
 advances, wrapping or stopping per `num_legs_to_run`:
 
     -1  loop forever (after the last waypoint comes the first)
     -2  traverse once: done when the last waypoint of the list is achieved
      N  done after N waypoints achieved
 
+Once done the list is `completed` and steers nothing more (c_wpt stays on the last
+waypoint achieved); what the glider does then is the mission's business (gsim: climb
+and wait at the surface for a new file).
+
 `initial_wpt`, applied when a list is loaded: an index, -1 one after the last
 achieved (of whatever list was flying), -2 the closest to the glider.
-Only `list_stop_when` 7 (stop when within `list_when_wpt_dist`) is simulated.
+Only `list_stop_when` 7 (stop when within `list_when_wpt_dist`) is modelled.
 
-Geometry is planar in the simulator's local metre frame (good to well under a
-percent over the tens of kilometres of a shelf mission).
+Geometry is planar in a local metre frame (good to well under a percent over the
+tens of kilometres of a shelf mission).
 """
 from __future__ import annotations
 
@@ -25,7 +29,7 @@ from dataclasses import dataclass
 
 
 class WaypointListError(ValueError):
-    """A goto list this simulated firmware will not fly; str() says why."""
+    """A goto list this glider model will not fly; str() says why."""
 
 
 @dataclass(frozen=True)
@@ -73,7 +77,7 @@ class WaypointList:
 
 @dataclass(frozen=True)
 class Achieved:
-    """A waypoint reached: which, where the glider thought it was, and whether the list is done."""
+    """A waypoint reached: which, where it is, and whether that completed the list."""
 
     index: int
     lat: float
@@ -82,7 +86,7 @@ class Achieved:
 
 
 class GotoList:
-    """The behaviour's state. Positions in and out are (x, y) metres of `frame` plus lat/lon."""
+    """The behaviour's state. Positions in are (x, y) metres of `frame` (anything with to_xy(lat, lon))."""
 
     def __init__(self, wlist: WaypointList, frame, x: float, y: float, t_s: float):
         self.frame = frame
@@ -98,11 +102,11 @@ class GotoList:
         self.load(wlist, x, y, t_s)
 
     def copy(self) -> "GotoList":
-        return copy.copy(self)
+        return copy.copy(self)   # _xy is replaced on load, never changed in place
 
     def load(self, wlist: WaypointList, x: float, y: float, t_s: float) -> None:
         """Fly `wlist` from now; `initial_wpt` is resolved against the glider's position."""
-        self._xy = [self.frame.to_xy(lat, lon) for lat, lon in wlist.waypoints]
+        self._xy = [tuple(float(c) for c in self.frame.to_xy(lat, lon)) for lat, lon in wlist.waypoints]
         n = len(wlist.waypoints)
         if wlist.initial_wpt >= 0:
             index = wlist.initial_wpt
@@ -115,6 +119,14 @@ class GotoList:
         self.completed = False
         self.legs_done = 0
         self.current_since_s = t_s
+
+    @property
+    def radius_m(self) -> float:
+        return self.wlist.list_when_wpt_dist_m
+
+    @property
+    def waypoints_xy(self) -> tuple[tuple[float, float], ...]:
+        return tuple(self._xy)
 
     @property
     def current_latlon(self) -> tuple[float, float]:
@@ -132,6 +144,10 @@ class GotoList:
         """Achieve (at most) the current waypoint if (x, y) is close enough; advance the index."""
         if self.completed or self.distance_m(x, y) > self.wlist.list_when_wpt_dist_m:
             return None
+        return self.achieve(t_s)
+
+    def achieve(self, t_s: float) -> Achieved:
+        """The current waypoint is reached (the caller has checked the distance): advance or complete."""
         n = len(self.wlist.waypoints)
         achieved = self.index
         self.last_achieved = achieved
@@ -146,29 +162,3 @@ class GotoList:
             self.current_since_s = t_s
         lat, lon = self.wlist.waypoints[achieved]
         return Achieved(achieved, lat, lon, self.completed)
-
-
-def heading_rad(dx: float, dy: float, speed_mps: float, current: tuple[float, float] | None) -> float:
-    """Heading (radians clockwise from north) to make good the direction (dx, dy) east/north.
-
-    Without a current, point straight at it. With the glider's own current
-    estimate, aim off so that through-water velocity plus current points at the
-    waypoint; when the cross-track current exceeds the glider's speed it cannot,
-    and heads straight across the current instead (the best it can do).
-    """
-    dist = math.hypot(dx, dy)
-    if dist == 0.0:
-        return 0.0
-    ex, ey = dx / dist, dy / dist
-    if current is None or speed_mps <= 0.0:
-        return math.atan2(ex, ey)
-    cx, cy = current
-    cross = cx * -ey + cy * ex            # current component to the left of the track
-    if abs(cross) >= speed_mps:
-        # all speed against the cross-track current
-        sign = -1.0 if cross > 0 else 1.0
-        return math.atan2(sign * -ey, sign * ex)
-    along = math.sqrt(speed_mps * speed_mps - cross * cross)
-    vx = along * ex + cross * ey           # through-water: along the track, minus the cross current
-    vy = along * ey - cross * ex
-    return math.atan2(vx, vy)

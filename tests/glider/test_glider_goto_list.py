@@ -1,18 +1,14 @@
-"""The onboard goto_list: steering, achieving, wrapping and stopping like the firmware."""
+"""The onboard goto_list: achieving, wrapping and stopping like the firmware."""
 from __future__ import annotations
 
-import math
-
 import pytest
-from hypothesis import assume, given, settings, strategies as st
 
-from engine.gsim.goto_list import GotoList, WaypointList, WaypointListError, heading_rad
-from engine.gsim.kinematics import FlowInFrame
-from engine.flow.analytic import Uniform
+from engine.geo import LocalFrame
+from engine.glider.goto_list import GotoList, WaypointList, WaypointListError
 
-FRAME = FlowInFrame(Uniform(0, 0), 31.4, -80.87)
+FRAME = LocalFrame(31.4, -80.87)
 SQUARE_XY = [(0.0, 1000.0), (1000.0, 1000.0), (1000.0, 0.0), (0.0, 0.0)]
-SQUARE = tuple(FRAME.to_latlon(x, y) for x, y in SQUARE_XY)
+SQUARE = tuple(tuple(float(c) for c in FRAME.to_latlon(x, y)) for x, y in SQUARE_XY)
 
 
 def _fly_through(goto: GotoList, points) -> list:
@@ -68,27 +64,3 @@ def test_initial_wpt_closest_and_one_after_last_achieved():
 def test_lists_the_simulated_firmware_refuses(kw, words):
     with pytest.raises(WaypointListError, match=words):
         WaypointList(SQUARE, **kw)
-
-
-def test_no_current_heads_straight_at_the_waypoint():
-    assert math.degrees(heading_rad(1.0, 1.0, 0.3, None)) == pytest.approx(45.0)
-    assert math.degrees(heading_rad(0.0, -5.0, 0.3, (0.0, 0.0))) % 360 == pytest.approx(180.0)
-
-
-@given(bearing=st.floats(0, 2 * math.pi), cx=st.floats(-0.5, 0.5), cy=st.floats(-0.5, 0.5),
-       speed=st.floats(0.05, 0.5))
-@settings(max_examples=200, deadline=None)
-def test_heading_makes_good_the_track_when_the_current_allows(bearing, cx, cy, speed):
-    ex, ey = math.sin(bearing), math.cos(bearing)
-    cross = -cx * ey + cy * ex
-    h = heading_rad(ex * 1000, ey * 1000, speed, (cx, cy))
-    gx, gy = speed * math.sin(h) + cx, speed * math.cos(h) + cy
-    if abs(cross) < speed * 0.999:
-        assert abs(gx * ey - gy * ex) < 1e-9                      # on the track line
-        along = math.sqrt(speed ** 2 - cross ** 2)
-        assert gx * ex + gy * ey == pytest.approx(along + cx * ex + cy * ey, abs=1e-9)
-    else:
-        # cannot hold the track: all speed against the cross-current
-        assume(abs(cross) > speed * 1.001)
-        assert (speed * math.sin(h)) * -ey + (speed * math.cos(h)) * ex == pytest.approx(
-            -math.copysign(speed, cross), abs=1e-9)

@@ -1,0 +1,113 @@
+"""Flying one dive by dead reckoning, as the glider's goto_list does it.
+
+Underwater the glider does not know where it is. It believes it is at
+
+    DR(t) = its dive-start fix + its own through-water motion + c · (t − fix time)
+
+with c its last depth-averaged current estimate (m_water_vx/vy; none before its
+first dive). Every step it checks its goto_list against DR (achieving at most the
+current waypoint), then steers for the current one (`engine.glider.steering`:
+allowing for c when its current correction is on) and holds that heading over the
+step. When the list completes it stops steering, keeps its last heading and
+climbs: the dive ends `end_after_completion(elapsed)` after it began (gsim: the
+climb from its depth; the planner, which knows no depths: at once).
+
+The result is the through-water velocity per step; the true path follows from
+integrating it through the flow (`engine.glider.integrate`). The headings never
+depend on the true flow, which is why a whole dive can be flown before its path
+is integrated.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from engine.glider.goto_list import Achieved, GotoList
+from engine.glider.integrate import MAX_DT_S
+from engine.glider.steering import heading_rad
+
+
+@dataclass(frozen=True)
+class DiveFlight:
+    """What the glider did over one dive, before the flow moved it."""
+
+    times: np.ndarray            # n+1 step times: the dive start to its end
+    water_u: np.ndarray          # through-water velocity per step, m/s east
+    water_v: np.ndarray          # ... and north
+    headings_rad: np.ndarray     # per step, clockwise from north in [0, 2π)
+    indices: np.ndarray          # the waypoint index steered for, per step
+    achieved: tuple[tuple[float, Achieved], ...]   # (time, what), in order
+    states: tuple[GotoList, ...]  # the goto_list just after each achievement (if asked for)
+    completed_s: float | None    # seconds into the dive when the list completed
+    goto: GotoList               # the goto_list at the end of the dive (the caller's own copy)
+    water_dx: float              # through-water displacement over the dive, metres
+    water_dy: float
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.times[-1] - self.times[0])
+
+
+def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple[float, float] | None, *,
+             correction: bool, speed_mps: float, t0: float, duration_s: float,
+             end_after_completion: Callable[[float], float] | None = None, max_dt_s: float = MAX_DT_S,
+             keep_states: bool = False) -> DiveFlight:
+    """Fly `goto` (not changed: the flight works on a copy) from `t0` for `duration_s` seconds.
+
+    `dr_fix` is (x, y, time) of the fix dead reckoning starts from, in the frame of
+    `goto`'s waypoints; `estimate` the glider's current estimate (None: none).
+    Steps are `max_dt_s` long, the last one shorter.
+    """
+    if not speed_mps > 0:
+        raise ValueError(f"glider speed must be positive, got {speed_mps!r}")
+    goto = goto.copy()
+    x0, y0, t_fix = (float(v) for v in dr_fix)
+    cx, cy = (float(estimate[0]), float(estimate[1])) if estimate is not None else (0.0, 0.0)
+    aim = (cx, cy) if correction and estimate is not None else None
+    end_after = end_after_completion or (lambda elapsed: elapsed)
+    radius = goto.radius_m
+    t, t_end = float(t0), float(t0) + float(duration_s)
+    times, us, vs, headings, indices = [t], [], [], [], []
+    achieved, states = [], []
+    completed_s = 0.0 if goto.completed else None
+    if goto.completed:
+        t_end = t + float(end_after(0.0))
+    twx = twy = 0.0
+    heading = 0.0
+    wx, wy = goto.current_xy
+    while t < t_end:
+        if completed_s is None:
+            bx = x0 + twx + cx * (t - t_fix)
+            by = y0 + twy + cy * (t - t_fix)
+            if math.hypot(wx - bx, wy - by) <= radius:
+                a = goto.achieve(t)
+                achieved.append((t, a))
+                if keep_states:
+                    states.append(goto.copy())
+                if a.completed:
+                    completed_s = t - t0
+                    t_end = min(t_end, t0 + float(end_after(completed_s)))
+                else:
+                    wx, wy = goto.current_xy
+            if completed_s is None:
+                heading = heading_rad(wx - bx, wy - by, speed_mps, aim)
+        dt = min(max_dt_s, t_end - t)
+        if dt <= 1e-9:
+            break
+        u, v = speed_mps * math.sin(heading), speed_mps * math.cos(heading)
+        us.append(u)
+        vs.append(v)
+        headings.append(heading)
+        indices.append(goto.index)
+        twx += u * dt
+        twy += v * dt
+        t = t + dt if t + dt < t_end else t_end
+        times.append(t)
+    return DiveFlight(
+        times=np.array(times), water_u=np.array(us), water_v=np.array(vs), headings_rad=np.array(headings),
+        indices=np.array(indices, dtype=int), achieved=tuple(achieved), states=tuple(states),
+        completed_s=completed_s, goto=goto, water_dx=twx, water_dy=twy,
+    )

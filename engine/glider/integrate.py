@@ -1,0 +1,143 @@
+"""The glider's true motion: through-water velocity plus the flow, integrated with classic RK4.
+
+Ground velocity = (wx[i], wy[i]) + f(x, t) over step i, from times[i] to times[i+1]
+(steps of any length; `step_times` makes them at most 60 s with chosen times as
+step ends). The through-water velocity is held over each step: the glider's
+headings come from its own dead reckoning (`engine.glider.dive`), never from the
+true flow, so a whole dive's velocities are known before its path is.
+
+`rk4_path` finds the RK4 recurrence's solution by sweeps over the whole path:
+evaluate the flow at every stage point of every step in four vectorised calls,
+rebuild the path, repeat until it stops moving. The answer is the one stepping
+one RK4 step at a time gives (`rk4_path_stepwise`, kept as the reference), tens of
+times faster. On ocean scales (flow gradient x dive time small) a few sweeps
+converge; where they do not, it falls back to stepping.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from engine.flow.base import FlowStatus
+from engine.glider.flow_frame import FlowInFrame
+
+MAX_DT_S = 60.0
+SWEEP_TOL_M = 1e-4
+MAX_SWEEPS = 40
+
+
+@dataclass(frozen=True)
+class Path:
+    """Positions (x, y) metres at times t (n+1 points); flow statuses over the n steps."""
+
+    x: np.ndarray
+    y: np.ndarray
+    t: np.ndarray
+    water_x: float        # through-water displacement over the path, metres
+    water_y: float
+    worst_status: int     # worst FlowStatus met at any RK4 stage
+    not_ok_steps: int     # steps with a stage where the flow had no value (taken as zero)
+
+    @property
+    def steps(self) -> int:
+        return len(self.t) - 1
+
+    @property
+    def not_ok_fraction(self) -> float:
+        return self.not_ok_steps / self.steps if self.steps else 0.0
+
+    @property
+    def end(self) -> tuple[float, float]:
+        return float(self.x[-1]), float(self.y[-1])
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    def mean_flow(self) -> tuple[float, float]:
+        """The flow averaged along the path: ground minus through-water displacement, per second."""
+        d = self.duration_s
+        if d <= 0:
+            return 0.0, 0.0
+        return ((self.x[-1] - self.x[0] - self.water_x) / d, (self.y[-1] - self.y[0] - self.water_y) / d)
+
+
+def step_times(t0: float, t1: float, must=(), max_dt_s: float = MAX_DT_S) -> np.ndarray:
+    """t0, t1 and every time in `must` between them, with no step longer than `max_dt_s` (equal pieces)."""
+    marks = sorted({float(t0), float(t1), *(float(t) for t in must if t0 < t < t1)})
+    out = [marks[0]]
+    for a, b in zip(marks, marks[1:]):
+        pieces = max(1, math.ceil((b - a) / max_dt_s - 1e-9))
+        out.extend(a + (b - a) * k / pieces for k in range(1, pieces))
+        out.append(b)
+    return np.array(out)
+
+
+def still_path(x: float, y: float, t: float) -> Path:
+    """No time passes: a path of one point."""
+    return Path(np.array([float(x)]), np.array([float(y)]), np.array([float(t)]), 0.0, 0.0, 0, 0)
+
+
+def _finish(x, y, t, h, wx, wy, statuses) -> Path:
+    worst = max((int(s.max()) for s in statuses if s.size), default=0)
+    bad = np.zeros(len(h), dtype=bool)
+    for s in statuses:
+        bad |= np.broadcast_to(s != FlowStatus.OK, bad.shape)
+    return Path(x=x, y=y, t=t, water_x=float(np.dot(h, wx)), water_y=float(np.dot(h, wy)),
+                worst_status=worst, not_ok_steps=int(bad.sum()))
+
+
+def rk4_path(flow: FlowInFrame, x0: float, y0: float, times, wx, wy, *,
+             tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS) -> Path:
+    """RK4 of ground velocity (wx[i], wy[i]) + flow over the steps between `times`, by sweeps."""
+    t = np.asarray(times, dtype=float)
+    wx, wy = np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)
+    if len(t) < 2:
+        return still_path(x0, y0, t[0])
+    h = np.diff(t)
+    ti, tm, te = t[:-1], t[:-1] + 0.5 * h, t[1:]
+    u0, v0, _ = flow.sample(x0, y0, t[0])
+    # first guess: through-water motion plus the flow where the path starts
+    x = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + float(u0)))))
+    y = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + float(v0)))))
+    half = 0.5 * h
+    for _ in range(max_sweeps):
+        xi, yi = x[:-1], y[:-1]
+        u1, v1, s1 = flow.sample(xi, yi, ti)
+        u2, v2, s2 = flow.sample(xi + half * (wx + u1), yi + half * (wy + v1), tm)
+        u3, v3, s3 = flow.sample(xi + half * (wx + u2), yi + half * (wy + v2), tm)
+        u4, v4, s4 = flow.sample(xi + h * (wx + u3), yi + h * (wy + v3), te)
+        xn = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + (u1 + 2 * u2 + 2 * u3 + u4) / 6.0))))
+        yn = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + (v1 + 2 * v2 + 2 * v3 + v4) / 6.0))))
+        moved = max(float(np.max(np.abs(xn - x))), float(np.max(np.abs(yn - y))))
+        x, y = xn, yn
+        if moved < tol_m:
+            return _finish(x, y, t, h, wx, wy, (s1, s2, s3, s4))
+    return rk4_path_stepwise(flow, x0, y0, t, wx, wy)
+
+
+def rk4_path_stepwise(flow: FlowInFrame, x0: float, y0: float, times, wx, wy) -> Path:
+    """The same RK4, one step and one flow call per stage at a time: the plain reference."""
+    t = np.asarray(times, dtype=float)
+    n = len(t) - 1
+    xs, ys = [float(x0)], [float(y0)]
+    statuses = np.zeros(max(n, 0), dtype=np.int8)
+    x, y = float(x0), float(y0)
+    for i in range(n):
+        ti, h = float(t[i]), float(t[i + 1] - t[i])
+        a, b = float(wx[i]), float(wy[i])
+        u1, v1, s1 = flow.sample(x, y, ti)
+        u2, v2, s2 = flow.sample(x + 0.5 * h * (a + u1), y + 0.5 * h * (b + v1), ti + 0.5 * h)
+        u3, v3, s3 = flow.sample(x + 0.5 * h * (a + u2), y + 0.5 * h * (b + v2), ti + 0.5 * h)
+        u4, v4, s4 = flow.sample(x + h * (a + u3), y + h * (b + v3), ti + h)
+        x += h * (a + float(u1 + 2 * u2 + 2 * u3 + u4) / 6.0)
+        y += h * (b + float(v1 + 2 * v2 + 2 * v3 + v4) / 6.0)
+        xs.append(x)
+        ys.append(y)
+        statuses[i] = max(int(s1), int(s2), int(s3), int(s4))
+    if n <= 0:
+        return still_path(x0, y0, t[0])
+    return _finish(np.array(xs), np.array(ys), t, np.diff(t), np.asarray(wx, dtype=float)[:n],
+                   np.asarray(wy, dtype=float)[:n], (statuses,))
