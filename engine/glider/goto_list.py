@@ -26,6 +26,7 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 
 class WaypointListError(ValueError):
@@ -75,9 +76,11 @@ class WaypointList:
         )
 
 
-@dataclass(frozen=True)
-class Achieved:
-    """A waypoint reached: which, where it is, and whether that completed the list."""
+class Achieved(NamedTuple):
+    """A waypoint reached: which, where it is, and whether that completed the list.
+
+    (A named tuple: a glider circling one looped waypoint achieves it every step.)
+    """
 
     index: int
     lat: float

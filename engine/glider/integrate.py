@@ -24,7 +24,7 @@ from engine.flow.base import FlowStatus
 from engine.glider.flow_frame import FlowInFrame
 
 MAX_DT_S = 60.0
-SWEEP_TOL_M = 1e-4
+SWEEP_TOL_M = 1e-3       # metres the path may still move when the sweeps stop
 MAX_SWEEPS = 40
 
 

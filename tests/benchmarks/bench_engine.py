@@ -249,7 +249,7 @@ def grays_reef_case(fix=GRAYS_REEF_FIX):
 
 def time_plan(runs: int, integrator: str, fix=GRAYS_REEF_FIX) -> tuple[float, object]:
     from bench_waypoints import median_time_s   # the waypoint benchmark's own timer, shared
-    from engine.gplan import plan_genios
+    from engine.gplan.tracking import plan_genios
 
     g, t, current, horizon_s = grays_reef_case(fix)
 

@@ -17,7 +17,8 @@ import time
 from datetime import datetime, timezone
 
 from engine.flow import flow_from_spec
-from engine.gplan import GliderModel, Mission, plan_genios
+from engine.gplan.model import GliderModel, Mission
+from engine.gplan.tracking import plan_genios
 
 SHELF_FLOW = {
     "type": "sum",

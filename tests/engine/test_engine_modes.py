@@ -7,7 +7,7 @@ import pytest
 
 from engine.cli import main
 from engine.geo import bearing_deg, distance_m
-from engine.safety import SafetyRules, check_goto_text
+from engine.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import read_goto
 from engine.store import Journal
 
@@ -102,8 +102,9 @@ def test_mode_set_is_persisted_and_followed(site, real_logs, capsys):
 
 
 def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs):
-    # An operating area that excludes the target side: every waypoint toward the target is outside it.
-    site.write_config(mode="autonomous", safety={"operating_area": [[61.4, 2.3], [61.6, 2.3], [61.6, 2.6], [61.4, 2.6]]})
+    # An operating area 100 km from the glider: no waypoint within 30 km of the fix is inside it,
+    # so the planner cannot plan within the rules, says so, and the check refuses the plan.
+    site.write_config(mode="autonomous", safety={"operating_area": [[60.0, 0.0], [60.1, 0.0], [60.1, 0.2], [60.0, 0.2]]})
     site.drop_log(real_logs[0])
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
     assert not site.goto.exists()
@@ -111,6 +112,22 @@ def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs):
     [plan] = j.plans("unit_1033")
     assert plan.state == "refused"
     assert "operating area" in plan.reason
+    assert any("no waypoint 1 fits the safety rules" in w for w in plan.details["warnings"])
+    j.close()
+
+
+def test_the_plan_stays_inside_an_operating_area_that_cuts_off_the_target(site, real_logs):
+    # The target (61.25 N 2.75 E) is outside this box around the fix: the planner pulls the
+    # waypoint back inside it instead of writing one the check would refuse.
+    box = [[61.4, 2.3], [61.6, 2.3], [61.6, 2.6], [61.4, 2.6]]
+    site.write_config(mode="autonomous", safety={"operating_area": box})
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert site.goto.exists()
+    j = journal(site)
+    [plan] = j.plans("unit_1033")
+    assert plan.state == "verified"
+    assert all(point_in_polygon(lat, lon, box) for lat, lon in plan.details["waypoints"])
     j.close()
 
 

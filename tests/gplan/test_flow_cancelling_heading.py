@@ -4,7 +4,8 @@ import math
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from engine.gplan import flow_cancelling_heading, line_components, speed_made_good_mps
+from engine.glider.steering import line_components
+from engine.gplan.heading import flow_cancelling_heading, speed_made_good_mps
 
 
 def ground_velocity(heading, speed, flow):

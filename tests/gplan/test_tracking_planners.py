@@ -10,7 +10,19 @@ import yaml
 import engine.flow.spec as flow_spec
 from engine.flow import Bounded, Uniform, flow_from_spec
 from engine.geo import LocalFrame, distance_m
-from engine.gplan import MAX_LEG_M, GliderModel, Mission, plan_genios, plan_naive
+from engine.gplan.model import GliderModel, Mission
+from engine.gplan.tracking import plan_genios, plan_naive
+from engine.safety import SafetyRules, check_goto_text
+from engine.slocum.goto import format_goto, make_goto
+
+MAX_LEG_M = 30_000.0  # the default safety rules' max_leg_km
+FAR = SafetyRules(max_first_waypoint_km=100.0, max_leg_km=100.0)  # rules that let a 60 km target be the waypoint
+
+
+def passes_the_safety_check(plan, rules=SafetyRules(), fix=None):
+    text = format_goto(make_goto(plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0))
+    verdict = check_goto_text(text, last_fix=fix or FIX, rules=rules)
+    return verdict.ok or verdict.problems
 from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 
 FIX = (31.4, -80.9)
@@ -73,7 +85,7 @@ def test_in_cross_flow_genios_stays_on_the_line_while_naive_drifts_off_by_curren
     target = at_xy(0.0, 60_000.0)
     flow = Uniform(0.1, 0.0)
     genios = plan_genios(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow)
-    naive = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow=flow)
+    naive = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER, flow=flow, rules=FAR)
     assert len(genios.legs) == len(naive.legs) == 6  # 24 h of 4 h dives and 12 min surfacings
     for leg in genios.legs:
         assert abs(cross_track_m(leg.start, leg.end, target)) < 10.0
@@ -88,7 +100,7 @@ def test_in_cross_flow_genios_stays_on_the_line_while_naive_drifts_off_by_curren
         assert 0.9 * f_left * TAU > cross_track_m(leg.start, leg.end, target) > f_left * TAU
     assert naive.waypoints == (target,)
     # what the naive pilot expects (still water) is off by the same 1.4 km
-    expected = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER)
+    expected = plan_naive(FIX, T0, mooring(*xy(target)), 0, GLIDER, rules=FAR)
     offset = distance_m(*expected.predicted_surfacing[:2], *naive.predicted_surfacing[:2])
     assert offset == pytest.approx(0.1 * (TAU + 720.0), rel=0.01)
 
@@ -285,17 +297,27 @@ def test_a_strong_current_pulls_a_waypoint_in_to_keep_the_leg_limit():
     assert all(g < MAX_LEG_M for g in gaps)
 
 
-def test_a_current_that_outruns_the_leg_limit_stops_the_list_with_a_warning():
-    # 2 m/s carries the glider 33 km a dive: any waypoint 2 within 30 km of waypoint 1 is passed mid-dive
+def test_a_current_that_outruns_the_leg_limit_has_the_glider_fly_through_waypoints_within_it():
+    # 2 m/s carries the glider 33 km a dive: waypoints within 30 km of each other are achieved
+    # mid-dive, and the glider heads for the next; the prediction follows it through the list
     plan = plan_genios(FIX, T0, mooring(300_000.0, 0.0), 0, GLIDER, Uniform(2.0, 0.0))
-    assert len(plan.legs) == len(plan.waypoints) == 1
-    assert any(w.startswith("planned 1 of 6 legs") for w in plan.warnings)
-    assert plan.predicted_surfacing[2] == T0 + 720.0 + TAU
+    assert passes_the_safety_check(plan) is True
+    assert plan.num_legs_to_run == -2 and len(plan.waypoints) >= 5
+    first = plan.legs[0]
+    assert xy(first.end)[0] > xy(plan.waypoints[0])[0] + 1000.0       # on past waypoint 1, toward waypoint 2
+    assert plan.predicted_surfacing[2] == T0 + 720.0 + TAU            # a whole dive: the list goes on
+    assert "pulled in to 29.5 km" in plan.legs[1].note and "may achieve it mid-dive" in plan.legs[1].note
+    assert any(w.startswith("the glider would fly the whole list by leg") for w in plan.warnings)
 
 
-def test_naive_targets_beyond_the_leg_limit_are_flagged():
+def test_naive_targets_beyond_the_limits_get_waypoints_along_the_way():
     plan = plan_naive(FIX, T0, mooring(45_000.0, 0.0), 0, GLIDER)
-    assert "the fix to waypoint 1 is 45.0 km: more than the 30 km leg limit" in plan.warnings
+    assert "target 1 is 45.0 km from the fix and max_first_waypoint_km is 30: heading for a point 29.5 km " \
+           "along the way (1 waypoint before the target)" in plan.warnings
+    assert len(plan.waypoints) == 2 and distance_m(*plan.waypoints[1], *at_xy(45_000.0, 0.0)) < 1.0
+    assert distance_m(*FIX, *plan.waypoints[0]) == pytest.approx(29_500.0, abs=150.0)
+    assert plan.num_legs_to_run == -2          # flown once: it ends at the target, never back
+    assert passes_the_safety_check(plan) is True
 
 
 # --- the glider's own current correction ---------------------------------------------------
@@ -311,7 +333,7 @@ def test_genios_allows_for_the_gliders_own_current_correction():
     assert distance_m(*corrected.predicted_surfacing[:2], *plain.predicted_surfacing[:2]) < 1.0
     assert abs(cross_track_m(corrected.legs[0].start, corrected.waypoints[0], at_xy(*target))) < 1.0
     assert abs(cross_track_m(plain.legs[0].start, plain.waypoints[0], at_xy(*target))) > 1000.0
-    naive = plan_naive(FIX, T0, mooring(*target), 0, corrected_glider, flow=flow, glider_current=(0.1, 0.0))
+    naive = plan_naive(FIX, T0, mooring(*target), 0, corrected_glider, flow=flow, glider_current=(0.1, 0.0), rules=FAR)
     assert abs(cross_track_m(naive.legs[0].start, naive.legs[0].end, at_xy(*target))) < 1.0
 
 
