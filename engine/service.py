@@ -204,12 +204,13 @@ class GliderEngine:
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
         index = self._target_index()
         if self.cfg.controller == "naive":
-            return plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s)
+            return plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s,
+                              rules=self.cfg.safety)
         sensors = s.data.get("sensors") or {}
         vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
         current = (vx, vy) if vx is not None and vy is not None else None
         return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
-                           horizon_s=self.horizon_s, glider_current=current)
+                           horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
 
     def _record_plan(self, s, plan, sha, text, state, reason, predicted, details) -> PlanRow:
         return self.journal.record_plan(
