@@ -15,11 +15,16 @@ rather than to limits of its own:
   out of the operating area: judged with the check's own geometry
   (`engine.safety.point_in_polygon`, `segment_crosses_polygon`).
 
+Positions are judged as the file will hold them (rounded to 0.0001 minute), so a
+waypoint fitted against a boundary is not rounded across it.
+
 The check sees straight legs between waypoints; the glider flies curves between
-them (its dive starts where the surface drift left it, the flow sets it). So the
-planner also keeps the glider's predicted track TRACK_CLEARANCE_M clear of every
-exclusion area (or no closer than where the dive starts) and inside the operating
-area (`track_problem`).
+them (its dive starts where the surface drift left it, the flow sets it), and a
+waypoint hugging a boundary leaves the next leg nowhere to go. So the planner also
+keeps CLEARANCE_M: its waypoints and legs that far from every exclusion area and
+its waypoints that far inside the operating area (or no closer than the leg's
+start already is), and the glider's predicted track that far from exclusion areas
+and inside the operating area (`track_problem`).
 
 A waypoint that breaks a rule is fitted by one deterministic rule (`candidates`):
 shorten it along its line from the anchor (GENIoS: the glider's dive position;
@@ -40,11 +45,12 @@ import numpy as np
 from engine.geo import LocalFrame, distance_m
 from engine.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
 from engine.slocum.goto import MAX_WAYPOINTS as GOTO_FILE_MAX_WAYPOINTS
+from engine.slocum.positions import ddmm_to_deg, format_ddmm
 
 LIMIT_MARGIN_M = 500.0       # aim this far inside a distance limit ...
 LIMIT_MARGIN_FRACTION = 0.02  # ... or 2 % of it, whichever is less
 ROUNDING_M = 1.0             # what the file's DDMM.MMMM rounding may add to a distance (0.1 m) and then some
-TRACK_CLEARANCE_M = 300.0
+CLEARANCE_M = 300.0
 TURN_STEP_DEG = 15
 WIDEST_TURN_DEG = 90          # ... and 180 for waypoint 1: a glider must always have somewhere to go
 MIN_FRACTION = 0.5
@@ -90,6 +96,13 @@ class RuleFit:
         lat, lon = self.frame.to_latlon(xy[0], xy[1])
         return float(lat), float(lon)
 
+    def on_file(self, xy) -> tuple[float, float]:
+        """(lat, lon) of a waypoint as the goto file will hold it; the fix (the origin) as it is."""
+        if xy[0] == 0.0 and xy[1] == 0.0:
+            return self.fix
+        lat, lon = self.latlon(xy)
+        return (ddmm_to_deg(float(format_ddmm(lat)), limit=90.0), ddmm_to_deg(float(format_ddmm(lon)), limit=180.0))
+
     def distance_m(self, a_xy, b_xy) -> float:
         """As the safety check measures it: great-circle metres between the positions."""
         return float(distance_m(*self.latlon(a_xy), *self.latlon(b_xy)))
@@ -98,13 +111,29 @@ class RuleFit:
 
     def problem(self, prev_xy, w_xy, *, first: bool) -> str | None:
         """The rule waypoint `w_xy` breaks as the next after `prev_xy` (the fix when `first`), or None."""
-        a, b = self.latlon(prev_xy), self.latlon(w_xy)
+        a, b = self.on_file(prev_xy), self.on_file(w_xy)
         d = float(distance_m(*a, *b))
         limit = self.limit_m(first)
         if d > limit - ROUNDING_M:
             what = "the fix" if first else "the waypoint before"
             return f"{d / 1000:.1f} km from {what}: more than {self.limit_name(first)} {limit / 1000:g}"
-        return self.area_problem(a, b)
+        return self.area_problem(a, b) or self.clearance_problem(prev_xy, w_xy)
+
+    def clearance_problem(self, prev_xy, w_xy) -> str | None:
+        """The planner's own margin: CLEARANCE_M from exclusion areas, and inside the operating area."""
+        px, py, wx, wy = float(prev_xy[0]), float(prev_xy[1]), float(w_xy[0]), float(w_xy[1])
+        for k, poly in enumerate(self._exclusions_xy, start=1):
+            start = _point_to_edges(px, py, poly)
+            allowed = min(CLEARANCE_M, start) - ROUNDING_M
+            if _point_to_edges(wx, wy, poly) < allowed:
+                return f"within {CLEARANCE_M:g} m of exclusion area {k}"
+            if _segment_to_edges(px, py, wx, wy, poly) < allowed:
+                return f"the leg to it passes within {CLEARANCE_M:g} m of exclusion area {k}"
+        if self._area_xy is not None:
+            allowed = min(CLEARANCE_M, _point_to_edges(px, py, self._area_xy)) - ROUNDING_M
+            if _point_to_edges(wx, wy, self._area_xy) < allowed:
+                return f"within {CLEARANCE_M:g} m of the operating area's edge"
+        return None
 
     def area_problem(self, a, b) -> str | None:
         """Waypoint b, and the leg a -> b, against the operating and exclusion areas ((lat, lon) ends)."""
@@ -146,10 +175,10 @@ class RuleFit:
         xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
         for k, poly in enumerate(self._exclusions_xy, start=1):
             d = np.where(_inside(xs, ys, poly), 0.0, _distance_to_edges(xs, ys, poly))
-            allowed = min(TRACK_CLEARANCE_M, float(d[0]))
+            allowed = min(CLEARANCE_M, float(d[0]))
             if float(d.min()) < allowed - 1.0:
                 return (f"the predicted track comes within {float(d.min()):.0f} m of exclusion area {k} "
-                        f"(the planner keeps {TRACK_CLEARANCE_M:g} m)")
+                        f"(the planner keeps {CLEARANCE_M:g} m)")
         if self._area_xy is not None:
             inside = _inside(xs, ys, self._area_xy)
             if inside[0] and not inside.all():
@@ -220,3 +249,33 @@ def _distance_to_edges(xs, ys, poly: np.ndarray) -> np.ndarray:
         u = np.clip(((xs - x1) * ex + (ys - y1) * ey) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(xs.shape)
         best = np.minimum(best, np.hypot(xs - (x1 + u * ex), ys - (y1 + u * ey)))
     return best
+
+
+def _point_to_edges(x: float, y: float, poly: np.ndarray) -> float:
+    return float(_distance_to_edges(np.array([x]), np.array([y]), poly)[0])
+
+
+def _segment_to_edges(x1: float, y1: float, x2: float, y2: float, poly: np.ndarray) -> float:
+    """Least distance from the segment (x1, y1)-(x2, y2) to the polygon's edges (0 if it crosses one)."""
+    best = math.inf
+    for (a, b), (c, d) in zip(poly, np.roll(poly, -1, axis=0)):
+        best = min(best, _segments_distance(x1, y1, x2, y2, float(a), float(b), float(c), float(d)))
+    return best
+
+
+def _segments_distance(ax, ay, bx, by, cx, cy, dx, dy) -> float:
+    def side(ox, oy, px, py, qx, qy):
+        return (px - ox) * (qy - oy) - (py - oy) * (qx - ox)
+
+    if side(ax, ay, bx, by, cx, cy) * side(ax, ay, bx, by, dx, dy) < 0 and \
+            side(cx, cy, dx, dy, ax, ay) * side(cx, cy, dx, dy, bx, by) < 0:
+        return 0.0
+
+    def to_segment(px, py, ox, oy, qx, qy):
+        ex, ey = qx - ox, qy - oy
+        length2 = ex * ex + ey * ey
+        u = 0.0 if length2 == 0 else min(1.0, max(0.0, ((px - ox) * ex + (py - oy) * ey) / length2))
+        return math.hypot(px - (ox + u * ex), py - (oy + u * ey))
+
+    return min(to_segment(ax, ay, cx, cy, dx, dy), to_segment(bx, by, cx, cy, dx, dy),
+               to_segment(cx, cy, ax, ay, bx, by), to_segment(dx, dy, ax, ay, bx, by))

@@ -396,8 +396,9 @@ class _Planner:
 
         Its dead reckoning moves at v = s·(sin psi, cos psi) + its estimate. With current
         correction it makes good the direction to the waypoint, so the waypoint goes on
-        that line; without, it points at the waypoint from its DR position, so the
-        waypoint goes along psi beyond the dive's DR midpoint (the heading then swings
+        that line (or, when its estimate beats it head-on, square to psi: saturated, its
+        correction heads psi into the current); without, it points at the waypoint from
+        its DR position, so the waypoint goes along psi beyond the dive's DR midpoint (the heading then swings
         symmetrically about psi, and the iteration in `_genios_leg` absorbs the rest).
         It is pulled in along that line to stay within the distance limit of `previous`
         (the fix, for waypoint 1). None when no waypoint within the limit is further
@@ -411,8 +412,14 @@ class _Planner:
         notes = []
         dx, dy = hx, hy
         if g.current_correction and self.estimate is not None:
-            if dr_speed > 1e-3:
+            if g.speed_mps + cx * hx + cy * hy > 1e-3:
                 dx, dy = vx / dr_speed, vy / dr_speed
+            else:
+                # its estimate beats it head-on: its correction flies psi only saturated, toward a
+                # waypoint square to psi (the side nearer the target)
+                tx, ty = self.targets_xy[self.index]
+                side = 1.0 if hy * (tx - x) - hx * (ty - y) >= 0 else -1.0
+                dx, dy = side * hy, -side * hx
             flown = flow_cancelling_heading((0.0, 0.0), (dx, dy), self.estimate, g.speed_mps)[0]
             if abs(_angle_diff(flown, psi)) > math.radians(1.0):
                 notes.append(f"the glider's own current correction will not fly {math.degrees(psi):.0f} deg "

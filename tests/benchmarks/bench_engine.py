@@ -255,7 +255,7 @@ def time_plan(runs: int, integrator: str, fix=GRAYS_REEF_FIX) -> tuple[float, ob
 
     def plan():
         return plan_genios(fix, t, g.mission, 0, g.glider, g.flow, horizon_s=horizon_s,
-                           glider_current=current, integrator=integrator)
+                           glider_current=current, rules=g.safety, integrator=integrator)
 
     return median_time_s(plan, runs), plan()
 
@@ -269,7 +269,7 @@ def measure_waypoints(fix=GRAYS_REEF_FIX, what: str = "in transit") -> tuple[dic
             abs(a - b) for w, v in zip(plan.waypoints, base_plan.waypoints) for a, b in zip(w, v)) > 1e-6:
         raise SystemExit("bench_engine: the stepwise baseline planned different waypoints: not a fair baseline")
     figure = {
-        "name": f"waypoint generation {what}: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + residual",
+        "name": f"waypoint generation {what}: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + residual, its safety rules",
         "value": round(value, 4),
         "unit": "s",
         "baseline": {"name": "same plan, path integrated one scalar RK4 step at a time (integrator=stepwise)",

@@ -9,7 +9,9 @@ import pytest
 from engine.cli import main
 from engine.config import load_config
 from engine.flow.analytic import Uniform
+from engine.safety import point_in_polygon
 from engine.simloop import simulate
+from engine.store import Journal
 from tests_paths import CONFIG_DIR
 
 MOORING = CONFIG_DIR / "sim-grays-reef-mooring.yaml"
@@ -88,3 +90,36 @@ def test_simulate_refuses_a_config_without_simulation(tmp_path, capsys):
                    "    mission: {type: virtual_mooring, target: [31.3, -80.1]}\n")
     assert main(["simulate", "--config", str(cfg), "--hours", "1"]) == 2
     assert "no `simulation:` section" in capsys.readouterr().err
+
+
+def _with_rules(config, **rules):
+    return dataclasses.replace(config, gliders=tuple(
+        dataclasses.replace(g, safety=dataclasses.replace(g.safety, **rules)) for g in config.gliders))
+
+
+def _plan_states(workdir) -> list[str]:
+    journal = Journal(workdir / "state" / "journal.sqlite")
+    try:
+        return [p.state for p in journal.plans("usf-sam")]
+    finally:
+        journal.close()
+
+
+def test_with_six_km_limits_the_mooring_still_arrives_and_no_plan_is_refused(tmp_path):
+    config = _with_rules(load_config(MOORING), max_first_waypoint_km=6, max_leg_km=6)
+    run = simulate(config, 84, tmp_path)[0]
+    states = _plan_states(tmp_path)
+    assert len(states) == len(run.surfacings) and "refused" not in states
+    assert run.time_to_target_h is not None and run.time_to_target_h < 84      # within 500 m
+    assert len(run.uploads) == len(run.surfacings)
+
+
+def test_an_exclusion_area_across_the_route_is_never_entered_and_no_plan_is_refused(tmp_path):
+    # a 10 km box astride the straight line from Gray's Reef to the mooring, half way there
+    zone = ((31.30, -80.55), (31.40, -80.55), (31.40, -80.45), (31.30, -80.45))
+    config = _with_rules(load_config(MOORING), exclusion_areas=(zone,))
+    run = simulate(config, 72, tmp_path)[0]
+    assert "refused" not in _plan_states(tmp_path)
+    lons = [lon for _, _, lon in run.track]
+    assert min(lons) < -80.55 and max(lons) > -80.45          # it got past the box ...
+    assert not any(point_in_polygon(lat, lon, zone) for _, lat, lon in run.track)   # ... never through it
