@@ -135,13 +135,20 @@ class RuleFit:
                 return f"within {CLEARANCE_M:g} m of the operating area's edge"
         return None
 
-    def area_problem(self, a, b) -> str | None:
-        """Waypoint b, and the leg a -> b, against the operating and exclusion areas ((lat, lon) ends)."""
-        if self.area is not None and not point_in_polygon(*b, self.area):
+    def point_problem(self, lat: float, lon: float) -> str | None:
+        """A position against the operating and exclusion areas."""
+        if self.area is not None and not point_in_polygon(lat, lon, self.area):
             return "outside the operating area"
         for k, zone in enumerate(self.exclusions, start=1):
-            if point_in_polygon(*b, zone):
+            if point_in_polygon(lat, lon, zone):
                 return f"inside exclusion area {k}"
+        return None
+
+    def area_problem(self, a, b) -> str | None:
+        """Waypoint b, and the leg a -> b, against the operating and exclusion areas ((lat, lon) ends)."""
+        where = self.point_problem(*b)
+        if where:
+            return where
         if self.area is not None and point_in_polygon(*a, self.area) \
                 and segment_crosses_polygon(a, b, self.area, touching=False):
             return "the leg to it leaves the operating area"

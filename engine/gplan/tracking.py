@@ -178,7 +178,7 @@ class _Planner:
         self.warnings: list[str] = []
         self._stop_reason = ""
         for i, (lat, lon) in enumerate(mission.targets):
-            where = self.fit.area_problem((lat, lon), (lat, lon))
+            where = self.fit.point_problem(lat, lon)
             if where:
                 self.warnings.append(f"target {i + 1} is {where}: the glider can get only as near as the "
                                      "safety rules allow")
@@ -343,7 +343,7 @@ class _Planner:
         u, v, _ = self.predict.flow.sample(np.full(9, x), np.full(9, y), times)
         command = flow_cancelling_heading((x, y), target, (float(np.mean(u)), float(np.mean(v))), g.speed_mps)[0]
         for _ in range(MAX_HEADING_ITERATIONS):
-            waypoint, note = self._heading_waypoint(k, x, y, command, previous, first)
+            waypoint, note, pulled = self._heading_waypoint(k, x, y, command, previous, first)
             if waypoint is None:
                 return None
             flight, path = self._dive(x, y, t, [waypoint], TRAVERSE_ONCE)
@@ -353,7 +353,12 @@ class _Planner:
             if abs(error) * g.speed_mps * g.surfacing_interval_s < HEADING_TOL_M:
                 break
             command += error
-        notes = [n for n in (law_note, note) if n]
+        if pulled:
+            if flight.achieved:
+                pulled += f": the glider achieves it mid-dive and heads on for waypoint {k + 2}"
+            if first:
+                self.warnings.append(pulled)
+        notes = [n for n in (law_note, note, pulled) if n]
         problem = self.fit.problem(previous, waypoint, first=first) or self.fit.track_problem(path.x, path.y)
         if problem:
             fitted = self._fitted(k, x, y, t, waypoint, previous, first, problem, (x, y))
@@ -398,11 +403,12 @@ class _Planner:
         correction it makes good the direction to the waypoint, so the waypoint goes on
         that line (or, when its estimate beats it head-on, square to psi: saturated, its
         correction heads psi into the current); without, it points at the waypoint from
-        its DR position, so the waypoint goes along psi beyond the dive's DR midpoint (the heading then swings
-        symmetrically about psi, and the iteration in `_genios_leg` absorbs the rest).
-        It is pulled in along that line to stay within the distance limit of `previous`
-        (the fix, for waypoint 1). None when no waypoint within the limit is further
-        than twice the waypoint radius from (x, y).
+        its DR position, so the waypoint goes along psi beyond the dive's DR midpoint
+        (the heading then swings symmetrically about psi, and the iteration in
+        `_genios_leg` absorbs the rest). It is pulled in along that line to stay within
+        the distance limit of `previous` (the fix, for waypoint 1), and the third value
+        then says so. None when no waypoint within the limit is further than twice the
+        waypoint radius from (x, y).
         """
         g, tau = self.glider, self.glider.surfacing_interval_s
         hx, hy = math.sin(psi), math.cos(psi)
@@ -440,18 +446,12 @@ class _Planner:
                 self._stop_reason = (f"no waypoint {k + 1} within {name} {self.fit.limit_m(first) / 1000:g} of "
                                      f"{'the fix' if first else f'waypoint {k}'} is more than "
                                      f"{2 * g.waypoint_radius_m:g} m ahead of the glider as it dives")
-                return None, ""
-            reached = beyond_m < 0.5 * dr_speed * tau + g.waypoint_radius_m + 100.0
-            gap = self.fit.distance_m(previous, point) / 1000
-            if first:
-                self.warnings.append(
-                    f"waypoint 1 is pulled in to {gap:.1f} km from the fix (max_first_waypoint_km "
-                    f"{self.fit.rules.max_first_waypoint_km:g})" + (
-                        ": the glider may achieve it before surfacing, and then heads for waypoint 2" if reached else ""))
-            notes.append(f"waypoint {k + 1} pulled in to {gap:.1f} km from {'the fix' if first else f'waypoint {k}'} "
-                         f"({self.fit.limit_name(first)} {self.fit.limit_m(first) / 1000:g})"
-                         + ("; the glider may achieve it mid-dive" if reached else ""))
-        return (mid_x + beyond_m * dx, mid_y + beyond_m * dy), "; ".join(notes)
+                return None, "", None
+            pulled = (f"waypoint {k + 1} is pulled in to {self.fit.distance_m(previous, point) / 1000:.1f} km "
+                      f"from {'the fix' if first else f'waypoint {k}'} ({self.fit.limit_name(first)} "
+                      f"{self.fit.limit_m(first) / 1000:g})")
+            return point, "; ".join(notes), pulled
+        return (mid_x + beyond_m * dx, mid_y + beyond_m * dy), "; ".join(notes), None
 
     # --- arriving: station keeping (virtual mooring), turning (line control) ----------------------
 

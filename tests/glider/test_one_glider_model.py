@@ -103,7 +103,8 @@ def test_with_six_km_limits_waypoints_achieved_mid_dive_are_flown_as_predicted(t
     rules = SafetyRules(max_first_waypoint_km=6, max_leg_km=6)
     gliders = []
     flown = fly_plans(tmp_path, east, 4, rules=rules, glider_out=gliders)
-    assert all("may achieve it mid-dive" in p.legs[0].note for p, _, _ in flown[1:])
+    assert all("the glider achieves it mid-dive and heads on for waypoint 2" in p.legs[0].note
+               for p, _, _ in flown[1:])
     achieved = [e.detail.split()[0] for e in gliders[0].events if e.kind == "waypoint_achieved"]
     assert achieved.count("0") >= 3 and "1" not in achieved     # waypoint 1 each dive, then on for waypoint 2
     for plan, miss_m, late_s in flown:

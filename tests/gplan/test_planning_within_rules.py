@@ -47,8 +47,7 @@ def test_genios_pulls_its_waypoints_in_to_six_km_and_passes_the_check():
     assert verdict(plan, SIX_KM).ok
     points = [FIX, *plan.waypoints]
     assert all(distance_m(*a, *b) < 6000.0 for a, b in zip(points, points[1:]))
-    assert any(w.startswith("waypoint 1 is pulled in to 5.9 km from the fix (max_first_waypoint_km 6)")
-               for w in plan.warnings)
+    assert "waypoint 1 is pulled in to 5.9 km from the fix (max_first_waypoint_km 6)" in plan.warnings
     assert len(plan.legs) == 6 and all(leg.feasible for leg in plan.legs)
 
 

@@ -10,11 +10,18 @@ import yaml
 import engine.flow.spec as flow_spec
 from engine.flow import Bounded, Uniform, flow_from_spec
 from engine.geo import LocalFrame, distance_m
+from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.tracking import plan_genios, plan_naive
 from engine.safety import SafetyRules, check_goto_text
 from engine.slocum.goto import format_goto, make_goto
 
+FIX = (31.4, -80.9)
+T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
+FRAME = LocalFrame(*FIX)  # the planner works in a frame about the fix too
+GLIDER = GliderModel()    # 0.3 m/s, 4 h dives, 12 min at the surface
+TAU = GLIDER.surfacing_interval_s
+STILL = Uniform(0.0, 0.0)
 MAX_LEG_M = 30_000.0  # the default safety rules' max_leg_km
 FAR = SafetyRules(max_first_waypoint_km=100.0, max_leg_km=100.0)  # rules that let a 60 km target be the waypoint
 
@@ -23,14 +30,6 @@ def passes_the_safety_check(plan, rules=SafetyRules(), fix=None):
     text = format_goto(make_goto(plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0))
     verdict = check_goto_text(text, last_fix=fix or FIX, rules=rules)
     return verdict.ok or verdict.problems
-from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
-
-FIX = (31.4, -80.9)
-T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
-FRAME = LocalFrame(*FIX)  # the planner works in a frame about the fix too
-GLIDER = GliderModel()    # 0.3 m/s, 4 h dives, 12 min at the surface
-TAU = GLIDER.surfacing_interval_s
-STILL = Uniform(0.0, 0.0)
 
 
 def at_xy(x, y):
@@ -306,7 +305,8 @@ def test_a_current_that_outruns_the_leg_limit_has_the_glider_fly_through_waypoin
     first = plan.legs[0]
     assert xy(first.end)[0] > xy(plan.waypoints[0])[0] + 1000.0       # on past waypoint 1, toward waypoint 2
     assert plan.predicted_surfacing[2] == T0 + 720.0 + TAU            # a whole dive: the list goes on
-    assert "pulled in to 29.5 km" in plan.legs[1].note and "may achieve it mid-dive" in plan.legs[1].note
+    assert "waypoint 2 is pulled in to 29.5 km from waypoint 1 (max_leg_km 30): the glider achieves it " \
+           "mid-dive and heads on for waypoint 3" in plan.legs[1].note
     assert any(w.startswith("the glider would fly the whole list by leg") for w in plan.warnings)
 
 
