@@ -7,7 +7,7 @@ headings come from its own dead reckoning (`engine.glider.dive`), never from the
 true flow, so a whole dive's velocities are known before its path is.
 
 `rk4_path` finds the RK4 recurrence's solution by sweeps over the whole path:
-evaluate the flow at every stage point of every step in four vectorised calls,
+evaluate the flow at every stage point of every step in one vectorised call,
 rebuild the path, repeat until it stops moving. The answer is the one stepping
 one RK4 step at a time gives (`rk4_path_stepwise`, kept as the reference), tens of
 times faster. On ocean scales (flow gradient x dive time small) a few sweeps
@@ -91,30 +91,39 @@ def _finish(x, y, t, h, wx, wy, statuses) -> Path:
 
 def rk4_path(flow: FlowInFrame, x0: float, y0: float, times, wx, wy, *,
              tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS) -> Path:
-    """RK4 of ground velocity (wx[i], wy[i]) + flow over the steps between `times`, by sweeps."""
+    """RK4 of ground velocity (wx[i], wy[i]) + flow over the steps between `times`, by sweeps.
+
+    Each sweep places every stage point of every step from the last sweep's path and
+    stage flows and samples them all in one flow call (per-call overhead, not the
+    points, is what a sweep costs), until the path moves less than `tol_m`.
+    """
     t = np.asarray(times, dtype=float)
     wx, wy = np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)
     if len(t) < 2:
         return still_path(x0, y0, t[0])
     h = np.diff(t)
-    ti, tm, te = t[:-1], t[:-1] + 0.5 * h, t[1:]
+    n, half = len(h), 0.5 * np.diff(t)
+    stage_t = np.concatenate([t[:-1], t[:-1] + half, t[:-1] + half, t[1:]])
     u0, v0, _ = flow.sample(x0, y0, t[0])
-    # first guess: through-water motion plus the flow where the path starts
+    # first guess: through-water motion plus the flow where the path starts, at every stage
+    u = [np.full(n, float(u0))] * 4
+    v = [np.full(n, float(v0))] * 4
     x = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + float(u0)))))
     y = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + float(v0)))))
-    half = 0.5 * h
     for _ in range(max_sweeps):
         xi, yi = x[:-1], y[:-1]
-        u1, v1, s1 = flow.sample(xi, yi, ti)
-        u2, v2, s2 = flow.sample(xi + half * (wx + u1), yi + half * (wy + v1), tm)
-        u3, v3, s3 = flow.sample(xi + half * (wx + u2), yi + half * (wy + v2), tm)
-        u4, v4, s4 = flow.sample(xi + h * (wx + u3), yi + h * (wy + v3), te)
-        xn = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + (u1 + 2 * u2 + 2 * u3 + u4) / 6.0))))
-        yn = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + (v1 + 2 * v2 + 2 * v3 + v4) / 6.0))))
+        su, sv, status = flow.sample(
+            np.concatenate([xi, xi + half * (wx + u[0]), xi + half * (wx + u[1]), xi + h * (wx + u[2])]),
+            np.concatenate([yi, yi + half * (wy + v[0]), yi + half * (wy + v[1]), yi + h * (wy + v[2])]),
+            stage_t)
+        u = [su[k * n:(k + 1) * n] for k in range(4)]
+        v = [sv[k * n:(k + 1) * n] for k in range(4)]
+        xn = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + (u[0] + 2 * u[1] + 2 * u[2] + u[3]) / 6.0))))
+        yn = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + (v[0] + 2 * v[1] + 2 * v[2] + v[3]) / 6.0))))
         moved = max(float(np.max(np.abs(xn - x))), float(np.max(np.abs(yn - y))))
         x, y = xn, yn
         if moved < tol_m:
-            return _finish(x, y, t, h, wx, wy, (s1, s2, s3, s4))
+            return _finish(x, y, t, h, wx, wy, tuple(status[k * n:(k + 1) * n] for k in range(4)))
     return rk4_path_stepwise(flow, x0, y0, t, wx, wy)
 
 

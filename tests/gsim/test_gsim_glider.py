@@ -300,3 +300,15 @@ def test_a_waypoint_across_the_antimeridian_is_flown_the_short_way(tmp_path):
     last = glider.surfacings[-1]
     assert -180.0 <= last.fix_lon <= 180.0
     assert distance_m(last.fix_lat, last.fix_lon, wlat, wlon) < 100 + 30 / 0.15 * glider.speed_mps
+
+
+def test_a_true_ocean_with_holes_is_reported_at_the_next_fix(tmp_path):
+    # the field ends 1 km north of the start: a glider heading north flies out of it
+    boxed = {"type": "bounded", "lat_min": 31.0, "lat_max": 31.409, "lon_min": -81.5, "lon_max": -80.0,
+             "field": {"type": "uniform", "u_mps": 0.1, "v_mps": 0.0}}
+    spec = glider_spec(flow=boxed, gps_noise_m=0, goto={"waypoints": [[31.60, -80.87]]})
+    glider = fly(sim_config(spec), tmp_path, 5).gliders[0]
+    missing = [e for e in glider.events if e.kind == "flow_missing"]
+    assert missing and missing[0].time_s == glider.surfacings[1].time_s
+    steps = int(missing[0].detail.split()[0])
+    assert 150 < steps < 241 and missing[0].detail.endswith("met no flow value (taken as still water)")
