@@ -10,7 +10,8 @@ from engine.flow import Uniform
 from engine.geo import LocalFrame, distance_m
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.rules import RuleFit
-from engine.gplan.tracking import plan_genios, plan_naive
+from engine.gplan.naive import plan_naive
+from engine.gplan.tracking import plan_genios
 from engine.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import format_goto, make_goto
 

@@ -12,7 +12,8 @@ from engine.flow import Bounded, Uniform, flow_from_spec
 from engine.geo import LocalFrame, distance_m
 from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 from engine.gplan.model import GliderModel, Mission
-from engine.gplan.tracking import plan_genios, plan_naive
+from engine.gplan.naive import plan_naive
+from engine.gplan.tracking import plan_genios
 from engine.safety import SafetyRules, check_goto_text
 from engine.slocum.goto import format_goto, make_goto
 
