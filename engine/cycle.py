@@ -279,17 +279,19 @@ class GliderEngine:
         report.plans.append(row)
 
     def _make_plan(self, s: SurfacingRow):
+        import engine.gplan.naive as naive
         import engine.gplan.tracking as tracking
 
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
         index = self._target_index()
-        if self.cfg.controller == "naive":
-            return tracking.plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s)
         sensors = s.data.get("sensors") or {}
         vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
         current = (vx, vy) if vx is not None and vy is not None else None
+        if self.cfg.controller == "naive":
+            return naive.plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s,
+                                    glider_current=current, rules=self.cfg.safety)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
-                                    horizon_s=self.horizon_s, glider_current=current)
+                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
         """The safety check of a goto file's parsed-back text, against the fix it was made from."""

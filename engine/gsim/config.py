@@ -22,7 +22,7 @@ from pydantic import Field, PlainValidator, field_validator, model_validator
 
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
-from engine.gsim.goto_list import WaypointList
+from engine.glider.goto_list import WaypointList
 from engine.gsim.kinematics import DiveProfile
 from engine.schema import (
     DocType, Flag, GliderName, NotEmpty, Number, Position, SchemaModel, Text, UtcTime, Whole, check, cross_checks,

@@ -7,7 +7,7 @@ import pytest
 
 from engine.cli import main
 from engine.geo import bearing_deg, distance_m
-from engine.safety import SafetyRules, check_goto_text
+from engine.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import read_goto
 from engine.journal import Journal
 
@@ -123,6 +123,22 @@ def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs, monk
     [plan] = j.plans("unit_1033")
     assert plan.state == "refused"
     assert "operating area" in plan.reason
+    j.close()
+
+
+def test_the_plan_stays_inside_an_operating_area_that_cuts_off_the_straight_line(site, real_logs):
+    # An L-shaped area: the straight line from the fix (61.46 N 2.47 E) to the target (61.25 N
+    # 2.75 E) leaves it; the planner keeps every waypoint and leg inside instead of writing a
+    # file the check would refuse.
+    box = [[61.40, 2.30], [61.55, 2.30], [61.55, 2.85], [61.20, 2.85], [61.20, 2.65], [61.40, 2.65]]
+    site.write_config(mode="autonomous", safety={"operating_area": box})
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    assert site.goto.exists()
+    j = journal(site)
+    [plan] = j.plans("unit_1033")
+    assert plan.state == "verified"
+    assert all(point_in_polygon(lat, lon, box) for lat, lon in plan.details["waypoints"])
     j.close()
 
 
