@@ -10,6 +10,8 @@ a lazy import is still a dependency. The rules:
   or the cycle; the simulator (`engine.gsim`) never for the planner, the journal or the cycle;
 - nothing under `engine/` imports the TUI (`genios_tui`), Textual or Rich;
 - the netCDF stack (xarray, netCDF4, h5netcdf, dask, cftime) only from the forecast readers;
+- a package's `__init__.py` imports nothing, so asking for `engine.flow.base` never
+  drags in every flow field (or numpy-heavy planning) as a side effect;
 - only the command layer imports `engine.commands` and `engine.cli`.
 """
 from __future__ import annotations
@@ -122,6 +124,24 @@ def test_only_forecast_readers_touch_the_netcdf_stack():
     def rule(name, imported):
         if imported.partition(".")[0] in NETCDF_STACK and not within(name, *FORECAST_READERS):
             return f"only {', '.join(FORECAST_READERS)} may read netCDF"
+        return None
+    assert violations(rule) == []
+
+
+def test_package_inits_import_nothing():
+    eager = []
+    for init in sorted(ENGINE.rglob("__init__.py")):
+        found = imports(init, top_level_only=True) - {"__future__"}
+        if found:
+            eager.append(f"{module_name(init)} imports {', '.join(sorted(found))}")
+    assert eager == [], "package __init__ files must not import (callers ask for the module they need)"
+
+
+def test_the_glider_model_stands_alone():
+    def rule(name, imported):
+        if within(name, "engine.glider") and within(imported, "engine") and not within(
+                imported, "engine.glider", "engine.geo", "engine.flow.base"):
+            return "the one glider model knows geometry and the flow interface, nothing of planner or simulator"
         return None
     assert violations(rule) == []
 

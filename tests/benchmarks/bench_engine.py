@@ -107,7 +107,13 @@ def simulated_dialog() -> tuple[str, bytes]:
 def dialog_source() -> tuple[str, bytes, str]:
     """(log file name, bytes of the first dialog, where they came from)."""
     if REAL_LOG.is_file():
-        return REAL_LOG.name, first_dialog(REAL_LOG.read_bytes()), str(REAL_LOG)
+        # relived (tests/relive.py): the same bytes with the clock moved to now, since the engine
+        # never plans from a fix hours old
+        from tests.relive import relive_bytes, relive_name, shift_to_now
+
+        shift = shift_to_now()
+        return (relive_name(REAL_LOG.name, shift), first_dialog(relive_bytes(REAL_LOG.read_bytes(), shift)),
+                str(REAL_LOG))
     name, data = simulated_dialog()
     return name, first_dialog(data), "engine.gsim.dialog_writer (shared data absent)"
 

@@ -16,7 +16,7 @@ import statistics
 import time
 from datetime import datetime, timezone
 
-from engine.flow import flow_from_spec
+from engine.flow.spec import flow_from_spec
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.tracking import plan_genios
 

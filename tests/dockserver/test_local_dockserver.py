@@ -14,14 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from engine.dockserver import (
-    Dockserver,
-    DockserverError,
-    LocalDockserver,
-    RemoteFileError,
-    RemoteFileMissing,
-    parse_archive_name,
-)
+from engine.dockserver.base import Dockserver, DockserverError, parse_archive_name, RemoteFileError, RemoteFileMissing
+from engine.dockserver.local import LocalDockserver
 
 GLIDER = "unit_1033"
 GOTO = "goto_l10.ma"
@@ -163,7 +157,8 @@ def test_a_write_failing_midway_leaves_the_old_goto_intact(ds):
     script = textwrap.dedent(
         f"""
         import resource, signal
-        from engine.dockserver import LocalDockserver, RemoteFileError
+        from engine.dockserver.local import LocalDockserver
+        from engine.dockserver.base import RemoteFileError
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         ds = LocalDockserver({str(ds.root)!r}, {GLIDER!r})
         resource.setrlimit(resource.RLIMIT_FSIZE, (4096, resource.RLIM_INFINITY))

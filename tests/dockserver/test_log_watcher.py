@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from engine.dockserver import DockserverError, LocalDockserver
+from engine.dockserver.base import DockserverError
+from engine.dockserver.local import LocalDockserver
 from engine.dockserver.watch import QUIET_BEFORE_FINISH, LogWatcher, WatchUpdate
 from engine.slocum.dialog import merge_log_parses, parse_log_bytes, same_fix
 

@@ -4,9 +4,9 @@ from datetime import datetime, timezone
 import numpy as np
 import pytest
 
-from engine.flow import (
-    M2_PERIOD_S, Bounded, DoubleGyre, FlowStatus, Jet, RankineVortex, Sum, Tide, Uniform,
-)
+from engine.flow.tide import M2_PERIOD_S, Tide
+from engine.flow.analytic import Bounded, DoubleGyre, Jet, RankineVortex, Sum, Uniform
+from engine.flow.base import FlowStatus
 from engine.geo import LocalFrame, destination
 
 REEF = (31.4, -80.9)
@@ -227,7 +227,7 @@ def test_sum_status_prefers_no_data_over_outside():
     class Dry:
         def velocity(self, lat, lon, t):
             shape = np.broadcast(np.asarray(lat), np.asarray(lon), np.asarray(t)).shape
-            from engine.flow import FlowSample
+            from engine.flow.base import FlowSample
             return FlowSample(np.full(shape, np.nan), np.full(shape, np.nan),
                               np.full(shape, FlowStatus.NO_DATA, dtype=np.int8))
     boxed = Bounded(Uniform(0.1, 0.0), lat_min=31.0, lat_max=31.5, lon_min=-81.0, lon_max=-80.0)

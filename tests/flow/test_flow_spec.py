@@ -9,9 +9,9 @@ import yaml
 
 import engine.flow.spec as spec_module
 from engine.errors import ConfigError
-from engine.flow import (
-    M2_PERIOD_S, Bounded, DoubleGyre, Jet, RankineVortex, Sum, Tide, Uniform, flow_from_spec,
-)
+from engine.flow.tide import M2_PERIOD_S, Tide
+from engine.flow.analytic import Bounded, DoubleGyre, Jet, RankineVortex, Sum, Uniform
+from engine.flow.spec import flow_from_spec
 from engine.geo import destination
 
 REEF = (31.4, -80.9)

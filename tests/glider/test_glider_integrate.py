@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from engine.flow import M2_PERIOD_S, Bounded, FlowStatus, Jet, RankineVortex, Sum, Tide, Uniform
+from engine.flow.tide import M2_PERIOD_S, Tide
+from engine.flow.analytic import Bounded, Jet, RankineVortex, Sum, Uniform
+from engine.flow.base import FlowStatus
 from engine.flow.spec import flow_from_spec
 from engine.geo import LocalFrame
 from engine.glider.flow_frame import FlowInFrame
@@ -136,7 +138,7 @@ def test_the_flow_counts_as_zero_where_the_field_has_none_and_says_so():
 
 
 def test_a_source_giving_nan_as_ok_is_no_data_and_no_flow_is_still_water():
-    from engine.flow import FlowSample
+    from engine.flow.base import FlowSample
 
     class NanInside:
         def velocity(self, lat, lon, t):

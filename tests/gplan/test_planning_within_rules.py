@@ -6,7 +6,7 @@ from datetime import datetime, timezone
 import numpy as np
 import pytest
 
-from engine.flow import Uniform
+from engine.flow.analytic import Uniform
 from engine.geo import LocalFrame, distance_m
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.rules import RuleFit

@@ -8,7 +8,8 @@ import pytest
 import yaml
 
 import engine.flow.spec as flow_spec
-from engine.flow import Bounded, Uniform, flow_from_spec
+from engine.flow.analytic import Bounded, Uniform
+from engine.flow.spec import flow_from_spec
 from engine.geo import LocalFrame, distance_m
 from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 from engine.gplan.model import GliderModel, Mission
@@ -396,7 +397,7 @@ def test_a_target_across_the_antimeridian_is_reached_the_short_way():
 
 
 def test_a_flow_source_giving_nan_as_ok_counts_as_no_data_not_nan_waypoints():
-    from engine.flow import FlowSample
+    from engine.flow.base import FlowSample
 
     class NanInside:  # a broken source: NaN velocities with status OK
         def velocity(self, lat, lon, t):
