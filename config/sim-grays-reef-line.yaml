@@ -15,6 +15,7 @@ gliders:
     mission: {type: line_control, targets: [[31.3000, -80.1333], [31.1667, -80.0000]], radius_m: 500}
     mode: autonomous
     controller: genios
+    coast_angle_deg: 30           # the shelf runs NNE (along-shore toward 30 deg; cross-shore + toward 120, offshore)
     glider:                       # the engine's model of usf-sam (the simulator's truth is below)
       speed_mps: 0.28
       surfacing_interval_h: 4

@@ -58,6 +58,7 @@ class GliderConfig:
     controller: str
     glider: Any             # engine.gplan.model.GliderModel: the engine's model of the vehicle
     safety: Any             # engine.safety.SafetyRules
+    coast_angle_deg: float | None = None  # along-shore bearing for flow figures (None: east/north)
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class GeniosConfig:
     gliders: tuple[GliderConfig, ...]
     simulation: Any = None  # engine.gsim.config.SimConfig, when the file has a `simulation:` section
     raw: dict = field(default_factory=dict, repr=False, compare=False)
+    report: Any = None      # ReportConfig: figures refreshed by the running engine (None: off)
 
     def glider(self, name: str | None) -> GliderConfig:
         """The named glider, or the only one; a one-line error otherwise."""
@@ -199,13 +201,37 @@ class GliderSettings(SchemaModel):
     glider: VehicleSettings = Field(VehicleSettings(), description="the engine's model of the vehicle")
     safety: SafetySettings = Field(SafetySettings(), description="the rules every upload must pass")
 
+    coast_angle_deg: Number | None = Field(
+        None, ge=0, lt=360, description="the along-shore direction at the glider's station, as a true bearing "
+        "(degrees clockwise from north): `genios report`'s flow figure splits every current into along-shore "
+        "(toward this bearing) and cross-shore (toward this bearing + 90) components; unset: east and north")
+
     def build(self, written_flow: Any):
         return GliderConfig(
             name=self.name, dockserver=DockserverConfig(self.dockserver.path), mission=self.mission.build(),
             flow_spec=dict(written_flow) if isinstance(written_flow, Mapping) else dict(DEFAULT_FLOW),
             flow=self.flow.build(), mode=self.mode, controller=self.controller, glider=self.glider.build(),
-            safety=self.safety.build(),
+            safety=self.safety.build(), coast_angle_deg=self.coast_angle_deg,
         )
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    every_surfacing: bool
+    out: Path | None        # None: <state_dir>/report
+
+
+class ReportSettings(SchemaModel):
+    """The figures, KML and CSV of `genios report`, refreshed by the running engine."""
+
+    every_surfacing: Flag = Field(False, description="the headless engine rewrites the report after each "
+                                                     "surfacing, in the background (a cycle never waits for it)")
+    out: ConfigPath | None = Field(None, description="the folder it writes into, one subfolder per glider "
+                                                     "(`<out>/<glider>/track.png`, ...); default: "
+                                                     "`<state_dir>/report`")
+
+    def build(self) -> ReportConfig:
+        return ReportConfig(every_surfacing=self.every_surfacing, out=self.out)
 
 
 def _surfacing_within_horizon(data: Mapping) -> list:
@@ -237,6 +263,8 @@ class ConfigFile(SchemaModel):
     gliders: Annotated[list[GliderSettings], NotEmpty("glider")] = Field(description="one entry per glider")
     simulation: SimulationSettings | None = Field(None, description="the simulated gliders and the true ocean "
                                                                     "(see Simulation settings)")
+    report: ReportSettings = Field(ReportSettings(), description="figures refreshed while flying "
+                                                                 "(see `genios report`)")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -250,7 +278,7 @@ class ConfigFile(SchemaModel):
             poll_interval_s=self.poll_interval_s, horizon_h=self.horizon_h,
             gliders=tuple(g.build(raw_gliders[i].get("flow", DEFAULT_FLOW)) for i, g in enumerate(self.gliders)),
             simulation=self.simulation.build(raw.get("simulation")) if self.simulation is not None else None,
-            raw=dict(raw),
+            raw=dict(raw), report=self.report.build(),
         )
 
 

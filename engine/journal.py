@@ -170,6 +170,7 @@ class SurfacingRow:
     predicted_lon: float | None
     data: dict
     rejected: str | None = None     # why this fix is never planned from (None: it may be)
+    predicted_from_plan: int | None = None  # the plan (flown before this fix) whose prediction is predicted_lat/lon
 
 
 @dataclass(frozen=True)
@@ -677,7 +678,7 @@ def _surfacing_row(row: sqlite3.Row) -> SurfacingRow:
         id=row["id"], glider=row["glider"], fix_time=parse_utc(row["fix_time"]), lat=row["lat"],
         lon=row["lon"], log_file=row["log_file"], recorded_at=parse_utc(row["recorded_at"]),
         predicted_lat=row["predicted_lat"], predicted_lon=row["predicted_lon"], data=json.loads(row["data"]),
-        rejected=row["rejected"],
+        rejected=row["rejected"], predicted_from_plan=row["predicted_from_plan"],
     )
 
 
