@@ -95,7 +95,7 @@ def flow_rows(mission: MissionRecord) -> list[dict]:
 
 def _write(path: Path, columns, rows) -> Path:
     with replace_atomically(path) as tmp:
-        with open(tmp, "w", newline="", encoding="utf-8") as f:
+        with open(tmp, "w", newline="", encoding="utf-8", errors="replace") as f:   # a log name may not be UTF-8
             writer = csv.DictWriter(f, fieldnames=columns)
             writer.writeheader()
             writer.writerows(rows)

@@ -71,7 +71,7 @@ class Components:
 
 def components(coast_angle_deg: float | None) -> Components:
     if coast_angle_deg is None:
-        return Components("north (no coast_angle_deg configured)", "east", None)
+        return Components("north", "east", None)
     return Components(f"along-shore (toward {coast_angle_deg:g}°)",
                       f"cross-shore (toward {(coast_angle_deg + 90) % 360:g}°)", coast_angle_deg)
 
@@ -151,7 +151,7 @@ def engine_forecast(mission: MissionRecord) -> list[FlowSeries]:
         pt = np.array([p.time_s for p in plan.track])
         lats = np.interp(times, pt, [p.lat for p in plan.track])
         lons = np.interp(times, pt, [p.lon for p in plan.track])
-        where = "along the predicted track"
+        where = f"along plan {plan.plan.id}'s predicted track"
     else:
         last = fixes[-1] if fixes else mission.surfacings[-1]
         lats, lons = np.full(times.shape, last.lat), np.full(times.shape, last.lon)

@@ -9,6 +9,7 @@ against the OGC schema); coordinates are `lon,lat,0` as KML wants.
 """
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -33,10 +34,19 @@ STYLES = {
 }
 
 
+# Characters XML 1.0 cannot carry at all (ElementTree would write them and break the file): a log
+# file's name or a reason quoted from a dialog could hold one.
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def xml_text(text: str) -> str:
+    return _NOT_XML.sub("\ufffd", text)
+
+
 def _el(parent, tag: str, text: str | None = None, **attrs) -> ET.Element:
     e = ET.SubElement(parent, f"{{{KML_NS}}}{tag}", attrs)
     if text is not None:
-        e.text = text
+        e.text = xml_text(text)
     return e
 
 

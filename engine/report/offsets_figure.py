@@ -24,10 +24,11 @@ def draw_offsets(mission: MissionRecord, path: Path) -> Path:
     offsets = mission.offsets
     fig.suptitle(f"{mission.glider.name}: surfacing position, predicted vs actual", x=0.09, ha="left", fontsize=12)
     if not offsets:
-        for ax in (top, bottom):
-            ax.set_xticks([])
-            ax.set_yticks([])
-        top.text(0.5, 0.5, "no surfacing has a prediction yet:\nthe first plan's surfacing is still to come",
+        top.set_xticks([])
+        top.set_yticks([])
+        bottom.set_visible(False)
+        top.text(0.5, 0.5, "no surfacing has a prediction yet: each is measured against the plan\n"
+                 "the glider flew before it, and no plan has been delivered and flown to a surfacing",
                  transform=top.transAxes, ha="center", va="center", fontsize=12)
         return save_png(fig, path)
 

@@ -160,6 +160,9 @@ def _layers(ax, mission: MissionRecord, *, labels: bool, skip_arrows_in=None) ->
     if older:
         ax.plot([w[1] for w in older], [w[0] for w in older], marker="x", markersize=5, color=WAYPOINT,
                 alpha=0.35, linestyle="none", zorder=4, label=label("waypoints sent earlier"))
+    if not sent and labels:
+        ax.text(0.02, 0.93, "no goto file has reached the glider yet (plans withheld or refused)",
+                transform=ax.transAxes, fontsize=9, color=WAYPOINT, va="top")
     if sent:
         newest = sent[-1]
         wps = newest.waypoints
