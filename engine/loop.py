@@ -90,6 +90,7 @@ class Engine:
         self._workers: dict[str, _Worker] = {}
         self._stop: threading.Event | None = None
         self.last_event_id = 0
+        self.report_refresher = None   # engine.report.live.ReportRefresher, with report.every_surfacing
 
     def open(self) -> "Engine":
         """Take the gliders' locks and open the journal; StartupError (one line) when it cannot."""
@@ -115,6 +116,11 @@ class Engine:
         except BaseException:
             self.close()
             raise
+        if self.config.report is not None and self.config.report.every_surfacing:
+            from engine.report.live import ReportRefresher   # its renders run in a process of their own
+
+            self.report_refresher = ReportRefresher(self.config)
+            self.add_sink(self.report_refresher)
         return self
 
     def _glider_engine(self, g: GliderConfig, journal: Journal) -> GliderEngine:
@@ -231,6 +237,9 @@ class Engine:
                     log.debug("an event sink failed", exc_info=True)
 
     def close(self) -> None:
+        if self.report_refresher is not None:   # the report the last events asked for is still written
+            self.report_refresher.close()
+            self.report_refresher = None
         for g in self.gliders:
             g.close(release=True)
         self.gliders.clear()
