@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: venv run test bench clean
+.PHONY: venv run test bench clean report-examples
 
 $(BIN)/genios: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,16 @@ test: venv
 
 bench: venv
 	@for b in tests/benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+# The README's figures: ten simulated days of the Gray's Reef mooring drawn by `genios report`,
+# reduced to 256 colours so the repository stays small.
+EXAMPLES := engine/report/examples
+report-examples: venv
+	@set -e; run=$$(mktemp -d); \
+	$(BIN)/genios simulate --config config/sim-grays-reef-mooring.yaml --hours 240 --state-dir $$run/sim >/dev/null; \
+	$(BIN)/genios report --config config/sim-grays-reef-mooring.yaml --state-dir $$run/sim --out $$run/report >/dev/null; \
+	$(BIN)/python -c "import sys; from PIL import Image; [Image.open(f'{sys.argv[1]}/{n}').convert('RGB').quantize(256).save(f'{sys.argv[2]}/{n}', optimize=True) for n in ('track.png', 'flow.png', 'offsets.png')]" $$run/report $(EXAMPLES); \
+	rm -rf $$run; ls -l $(EXAMPLES)/*.png
 
 clean:
 	rm -rf $(VENV) build *.egg-info
