@@ -4,10 +4,11 @@
 what the report draws (a surfacing, a plan, an upload, a delivery) only marks its
 glider as due: the call returns at once. A thread of the refresher's own waits until
 the glider's events have been quiet for a moment (a surfacing brings several in a
-burst), then renders in a separate process, at low priority: matplotlib never runs in
-the engine's process, so it competes neither for the engine's interpreter lock nor,
-on a busy machine, for its CPU, and whatever goes wrong there stays there. One render
-at a time; renders asked for meanwhile collapse into one.
+burst), then runs `genios report` for it as a process of its own, at low priority:
+matplotlib never runs in the engine's process, so it competes neither for the engine's
+interpreter lock nor, on a busy machine, for its CPU, and whatever goes wrong there
+stays there (a render is the very command a pilot runs, so it fails the same way, in
+one line). One render at a time; renders asked for meanwhile collapse into one.
 
 A render that fails is logged once, with its reason, until one succeeds again
 ("report refreshed again"); the engine flies on either way. Each glider's files go to
@@ -16,9 +17,9 @@ A render that fails is logged once, with its reason, until one succeeds again
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import os
-import signal
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -32,7 +33,7 @@ REDRAW_ON = (ev.SURFACING, ev.PLAN, ev.UPLOAD, ev.DELIVERY, ev.DECISION)
 QUIET_S = 1.0             # wait for a glider's burst of events to end before drawing
 RENDER_TIMEOUT_S = 300.0  # a render still running after this is stopped (and reported)
 FINISH_S = 60.0           # on close, how long renders already asked for may take to finish
-WORKER_NICE = 10          # the render process's priority below the engine's
+WORKER_NICE = 10          # how much nicer the render process is than the engine
 
 
 def report_folder(config, glider: str) -> Path:
@@ -55,7 +56,6 @@ class ReportRefresher:
         self._process = None
         self.attempts = 0                       # renders tried ...
         self.renders = 0                        # ... and those that wrote the report
-        self._context = multiprocessing.get_context("spawn")   # never fork a threaded engine
         self._thread = threading.Thread(target=self._run, name="report-refresher", daemon=True)
         self._thread.start()
 
@@ -100,30 +100,33 @@ class ReportRefresher:
             return None, max(self.quiet_s - (now - min(self._due.values())), 0.01)
 
     def _render(self, glider: str) -> None:
+        """`genios report` for the glider, as a process of its own (what a pilot would run, one line on failure)."""
         out = report_folder(self.config, glider)
-        receive, send = self._context.Pipe(duplex=False)
-        process = self._context.Process(
-            target=_render_in_child, name=f"genios-report-{glider}", daemon=True,
-            args=(str(self.config.path), str(self.config.state_dir), glider, str(out), send))
+        command = [sys.executable, "-m", "engine.cli", "report", "--config", str(self.config.path),
+                   "--state-dir", str(self.config.state_dir), "--glider", glider, "--out", str(out)]
         try:
-            process.start()
-        except Exception as exc:  # noqa: BLE001 - no process, no report; the engine flies on
+            # A process group of its own: a Ctrl-C meant for the engine is not this process's (the engine
+            # stops it). Not a session of its own: Linux schedules each session as a group with an equal
+            # share of CPU, whatever its nice value, and the render would compete with the engine as equal.
+            process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                       stderr=subprocess.PIPE, process_group=0)
+        except OSError as exc:
             self.attempts += 1
-            self._failed(glider, out, f"cannot start the report renderer: {type(exc).__name__}: {exc}")
+            self._failed(glider, out, f"cannot start the report renderer: {exc.strerror or exc}")
             return
-        finally:
-            send.close()
+        try:   # below the engine, however nice the engine itself is
+            os.setpriority(os.PRIO_PROCESS, process.pid, min(os.getpriority(os.PRIO_PROCESS, 0) + WORKER_NICE, 19))
+        except OSError:
+            pass
         self._process = process
-        process.join(self._join_s())
-        if process.is_alive():
-            process.terminate()
-            process.join(5.0)
-            error = f"the render took longer than {self._join_s():.0f} s and was stopped"
-        else:
-            error = receive.recv() if receive.poll() else None
-            if error is None and process.exitcode != 0:
-                error = f"the report renderer died (exit status {process.exitcode})"
-        receive.close()
+        try:
+            _, stderr = process.communicate(timeout=self._join_s())
+            error = None if process.returncode == 0 else _one_line(stderr, process.returncode)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.communicate()
+            error = ("stopped unfinished: the engine is stopping" if self._deadline is not None
+                     else f"the render took longer than {self.timeout_s:.0f} s and was stopped")
         self._process = None
         self.attempts += 1
         if error:
@@ -154,27 +157,12 @@ class ReportRefresher:
         self._wake.set()
         self._thread.join(finish_s + 10.0)
         process = self._process
-        if process is not None and process.is_alive():
-            process.terminate()
+        if process is not None and process.poll() is None:
+            process.kill()
 
 
-def _render_in_child(config_path: str, state_dir: str, glider: str, out: str, send) -> None:
-    """The render process: load the configuration as the engine did, write the report, say how it went."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is for the engine, which stops us itself
-    try:
-        os.nice(WORKER_NICE)
-    except OSError:
-        pass
-    error = None
-    try:
-        from engine.config import load_config
-        from engine.report.write import write_report
-
-        config = load_config(config_path, state_dir=state_dir)
-        write_report(config.journal_path, config, glider, out)
-    except Exception as exc:  # noqa: BLE001 - reported to the engine in one line, never a traceback
-        text = " ".join(str(exc).split())
-        error = text if type(exc).__name__ in ("ReportError", "JournalError", "ConfigError") \
-            else f"{type(exc).__name__}: {text}"
-    send.send(error)
-    send.close()
+def _one_line(stderr: bytes, status: int) -> str:
+    """What `genios report` said (one line each, "genios report: ..."), as one line."""
+    lines = [line.strip() for line in stderr.decode(errors="replace").splitlines() if line.strip()]
+    lines = [line.removeprefix("genios report: ") for line in lines]
+    return "; ".join(lines) or f"the report renderer ended with exit status {status}"

@@ -30,19 +30,9 @@ def write_report(journal_path: Path | str, config: GeniosConfig, glider: str | G
     ReportError when it holds nothing of this glider or out_dir cannot be made,
     ConfigError for an unknown glider: each one line.
     """
-    from engine.report import csv_tables, kml
-    from engine.report.flow_figure import draw_flow
-    from engine.report.offsets_figure import draw_offsets
-    from engine.report.track_figure import draw_track
-
     gcfg = glider if isinstance(glider, GliderConfig) else config.glider(glider)
     out = Path(out_dir)
-    writers = (
-        (TRACK_PNG, draw_track), (FLOW_PNG, draw_flow), (OFFSETS_PNG, draw_offsets),
-        (TRACK_KML, kml.write_kml), (SURFACINGS_CSV, csv_tables.write_surfacings_csv),
-        (FLOW_CSV, csv_tables.write_flow_csv),
-    )
-    total = len(writers) + 1
+    total = len(OUTPUTS) + 1
     say = progress or (lambda done, total, what: None)
     say(0, total, "reading the journal")
     mission = read_mission(journal_path, gcfg)
@@ -53,6 +43,18 @@ def write_report(journal_path: Path | str, config: GeniosConfig, glider: str | G
     if not out.is_dir():
         raise ReportError(f"the report folder {out} is not a folder")
     remove_leftovers(out)
+
+    # Only now the drawing stack: nothing to draw or nowhere to put it is said without waiting for it.
+    from engine.report import csv_tables, kml
+    from engine.report.flow_figure import draw_flow
+    from engine.report.offsets_figure import draw_offsets
+    from engine.report.track_figure import draw_track
+
+    writers = (
+        (TRACK_PNG, draw_track), (FLOW_PNG, draw_flow), (OFFSETS_PNG, draw_offsets),
+        (TRACK_KML, kml.write_kml), (SURFACINGS_CSV, csv_tables.write_surfacings_csv),
+        (FLOW_CSV, csv_tables.write_flow_csv),
+    )
     written = []
     for done, (name, write) in enumerate(writers, start=1):
         say(done, total, name)
