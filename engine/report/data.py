@@ -128,7 +128,7 @@ def read_mission(journal_path: Path | str, glider: GliderConfig) -> MissionRecor
             raise ReportError(f"the journal {journal_path} holds no surfacing of {glider.name} yet: nothing to "
                               "draw (has the engine seen the glider call in?)")
         by_id = {s.id: s for s in surfacings}
-        plans = tuple(_plan_record(p, by_id[p.surfacing_id]) for p in journal.plans(glider.name)
+        plans = tuple(plan_record(p, by_id[p.surfacing_id]) for p in journal.plans(glider.name)
                       if p.surfacing_id in by_id)
         estimates = tuple(
             FlowEstimate(r["source"], r["surfacing_id"], parse_utc(r["time"]), r["lat"], r["lon"], r["u_mps"],
@@ -141,7 +141,7 @@ def read_mission(journal_path: Path | str, glider: GliderConfig) -> MissionRecor
         journal.close()
 
 
-def _plan_record(plan: PlanRow, made_from: SurfacingRow) -> PlanRecord:
+def plan_record(plan: PlanRow, made_from: SurfacingRow) -> PlanRecord:
     track = [PredictedPoint(made_from.fix_time.timestamp(), made_from.lat, made_from.lon, True)]
     for leg in plan.details.get("legs", []):
         track.append(PredictedPoint(float(leg["start_time_s"]), *map(float, leg["start"]), False))

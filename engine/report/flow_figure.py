@@ -11,18 +11,11 @@ from __future__ import annotations
 import textwrap
 from pathlib import Path
 
-import numpy as np
-from matplotlib.dates import AutoDateLocator, ConciseDateFormatter
-
 from engine.report.canvas import FLOW_PX, new_figure, save_png
 from engine.report.data import MissionRecord
 from engine.report.flow_series import AHEAD, AHEAD_S, ALONG_TRACK, AT_SURFACINGS, components, flow_series
+from engine.report.time_axes import time_axis, to_dates
 from engine.utc import utc_iso
-
-
-def to_dates(time_s) -> np.ndarray:
-    """POSIX seconds as numpy datetimes (UTC, as matplotlib's dates assume)."""
-    return (np.asarray(time_s, dtype=float) * 1000.0).astype("datetime64[ms]")
 
 
 def draw_flow(mission: MissionRecord, path: Path) -> Path:
@@ -52,18 +45,12 @@ def draw_flow(mission: MissionRecord, path: Path) -> Path:
             elif s.kind == AHEAD:
                 ax.plot(t, value, color=s.color, linewidth=2.5, zorder=4, label=label)
         ax.set_ylabel(f"{title}\nm/s")
-        ax.grid(True, color="#e5e5e5", linewidth=0.6)
-    top.text(to_dates(now), 1.0, f" now {utc_iso(mission.now)[5:16].replace('T', ' ')}Z", transform=top.get_xaxis_transform(),
-             va="bottom", ha="left", fontsize=9)
+    top.text(to_dates(now), 1.0, f" now {utc_iso(mission.now)[5:16].replace('T', ' ')}Z",
+             transform=top.get_xaxis_transform(), va="bottom", ha="left", fontsize=9)
     if not mission.estimates_of("glider"):
         top.text(0.02, 0.92, "the glider has not reported a depth-averaged current yet", transform=top.transAxes,
                  fontsize=9, va="top", color="#d62728")
-    top.tick_params(labelbottom=False)
-    top.xaxis.get_offset_text().set_visible(False)
-    locator = AutoDateLocator()
-    bottom.xaxis.set_major_locator(locator)
-    bottom.xaxis.set_major_formatter(ConciseDateFormatter(locator))
-    bottom.set_xlabel("time (UTC)")
+    time_axis(top, bottom, "time (UTC)")
     _same_scale(top, bottom)
     what = "along-shore and cross-shore" if comp.coast_angle_deg is not None else "north and east"
     fig.suptitle(f"{mission.glider.name}: depth-averaged current, {what}", x=0.08, y=0.985, ha="left",

@@ -123,8 +123,9 @@ def build_kml(mission: MissionRecord) -> ET.ElementTree:
         _point(pm, s.lat, s.lon)
     fixes = mission.fixes
     if len(fixes) >= 2:
+        span = f"{utc_iso(fixes[0].fix_time)} to {utc_iso(fixes[-1].fix_time)}"
         pm = _placemark(fixes_folder, "track through the fixes", style="track",
-                        description=f"{len(fixes)} fixes, {utc_iso(fixes[0].fix_time)} to {utc_iso(fixes[-1].fix_time)}")
+                        description=f"{len(fixes)} fixes, {span}")
         _line(pm, [(s.lat, s.lon) for s in fixes])
 
     predicted = _el(doc, "Folder")

@@ -10,11 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.dates import AutoDateLocator, ConciseDateFormatter
 
 from engine.report.canvas import OFFSETS_PX, new_figure, save_png
 from engine.report.data import MissionRecord
-from engine.report.flow_figure import to_dates
+from engine.report.time_axes import time_axis, to_dates
 
 
 def draw_offsets(mission: MissionRecord, path: Path) -> Path:
@@ -54,12 +53,5 @@ def draw_offsets(mission: MissionRecord, path: Path) -> Path:
     east, north = float(np.mean([o.east_m for o in offsets])), float(np.mean([o.north_m for o in offsets]))
     bottom.text(0.01, 0.95, f"mean east {east:+.0f} m, north {north:+.0f} m: a steady offset is a current the "
                 "forecast misses", transform=bottom.transAxes, fontsize=9, va="top")
-    for ax in (top, bottom):
-        ax.grid(True, color="#e5e5e5", linewidth=0.6)
-    top.tick_params(labelbottom=False)
-    top.xaxis.get_offset_text().set_visible(False)
-    locator = AutoDateLocator()
-    bottom.xaxis.set_major_locator(locator)
-    bottom.xaxis.set_major_formatter(ConciseDateFormatter(locator))
-    bottom.set_xlabel("fix time (UTC)")
+    time_axis(top, bottom, "fix time (UTC)")
     return save_png(fig, path)

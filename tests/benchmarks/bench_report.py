@@ -123,7 +123,7 @@ def flying_cost(tmp: Path) -> dict:
     }
     return cpu, {
         "name": f"the engine flying {FLYING_HOURS} simulated hours with report.every_surfacing, renders back to "
-                f"back beside it (at least {renders} started during each run), the final render not counted, fastest of "
+                f"back beside it (at least {renders} started in each run), the final render not counted, fastest of "
                 f"{FLYING_ROUNDS}",
         "value": round(with_report, 2), "unit": "s",
         "baseline": {"name": f"the same mission without the refresher, fastest of {FLYING_ROUNDS}",

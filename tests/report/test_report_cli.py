@@ -65,6 +65,7 @@ def test_an_unknown_glider_is_one_line(mooring_day, tmp_path):
     assert "no glider named 'usf-bass' (configured: usf-sam)" in line
 
 
+@pytest.mark.slow
 def test_the_state_folder_may_be_the_one_genios_simulate_kept(mooring_day, tmp_path):
     """Both the simulate folder and its state/ subfolder find the same journal."""
     for i, folder in enumerate((mooring_day.journal.parent.parent, mooring_day.journal.parent)):

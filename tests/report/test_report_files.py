@@ -81,6 +81,7 @@ def kml_schema() -> etree.XMLSchema:
     return etree.XMLSchema(etree.parse(str(schemas / "ogckml22.xsd")))
 
 
+@pytest.mark.slow      # the line-control day is flown and drawn for it
 @pytest.mark.parametrize("run", ["mooring_day", "line_day"])
 def test_the_kml_is_valid_ogc_kml_2_2(run, request):
     path = request.getfixturevalue(run).out / "track.kml"
@@ -148,6 +149,7 @@ def test_the_kml_holds_each_plans_predicted_track_and_the_waypoints_sent(mooring
         assert flat(got) == pytest.approx(flat(plan.details["waypoints"]), abs=1e-6)
 
 
+@pytest.mark.slow
 def test_the_kml_has_the_targets_and_the_operating_area(line_day):
     layers = folders(line_day.out / "track.kml")
     targets = [coordinates(p.find(f"{KML}Point/{KML}coordinates"))[0]

@@ -6,6 +6,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from tests_paths import REPO_ROOT
 
 from report_helpers import MOORING
@@ -35,6 +37,7 @@ def test_the_engine_and_the_report_api_load_without_matplotlib():
     assert done.stdout.strip() == "[]"
 
 
+@pytest.mark.slow
 def test_a_report_needs_no_display(mooring_day, tmp_path):
     """No DISPLAY, and a backend that would need one asked for: the Agg canvas is used regardless."""
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
