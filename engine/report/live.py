@@ -32,7 +32,7 @@ log = logging.getLogger("genios.report")
 REDRAW_ON = (ev.SURFACING, ev.PLAN, ev.UPLOAD, ev.DELIVERY, ev.DECISION)
 QUIET_S = 1.0             # wait for a glider's burst of events to end before drawing
 RENDER_TIMEOUT_S = 300.0  # a render still running after this is stopped (and reported)
-FINISH_S = 60.0           # on close, how long renders already asked for may take to finish
+FINISH_S = 30.0           # on close, how long renders already asked for may take to finish
 WORKER_NICE = 10          # how much nicer the render process is than the engine
 
 
@@ -115,7 +115,8 @@ class ReportRefresher:
             self._failed(glider, out, f"cannot start the report renderer: {exc.strerror or exc}")
             return
         try:   # below the engine, however nice the engine itself is
-            os.setpriority(os.PRIO_PROCESS, process.pid, min(os.getpriority(os.PRIO_PROCESS, 0) + WORKER_NICE, 19))
+            nice = min(os.getpriority(os.PRIO_PROCESS, 0) + WORKER_NICE, 19)
+            os.setpriority(os.PRIO_PROCESS, process.pid, nice)
         except OSError:
             pass
         self._process = process
@@ -155,7 +156,7 @@ class ReportRefresher:
             self._stop = True
             self._deadline = time.monotonic() + finish_s
         self._wake.set()
-        self._thread.join(finish_s + 10.0)
+        self._thread.join(finish_s + 5.0)
         process = self._process
         if process is not None and process.poll() is None:
             process.kill()

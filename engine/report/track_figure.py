@@ -264,6 +264,7 @@ def _title(mission: MissionRecord) -> str:
     target = g.mission.targets[0]
     away = float(distance_m(last.lat, last.lon, *target)) / 1000.0
     kind = g.mission.kind.replace("_", " ")
-    return (f"{g.name}: {kind}, {len(fixes)} surfacings {utc_iso(first.fix_time)[:16]}Z to "
+    count = f"{len(fixes)} surfacing{'s' if len(fixes) != 1 else ''}"
+    return (f"{g.name}: {kind}, {count} {utc_iso(first.fix_time)[:16]}Z to "
             f"{utc_iso(last.fix_time)[:16]}Z\nlast fix {away:.2f} km from target 1; controller {g.controller}; "
             f"drawn from {mission.journal_path.name} at {utc_iso(mission.now)[:16]}Z")
