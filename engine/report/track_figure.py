@@ -182,9 +182,9 @@ def _layers(ax, mission: MissionRecord, *, labels: bool, skip_arrows_in=None) ->
         ax.plot([p.lon for p in ends], [p.lat for p in ends], marker="o", markersize=5, color=PREDICTED,
                 linestyle="none", zorder=6)
 
-    ax.plot([s.lon for s in fixes], [s.lat for s in fixes], color=FIX, linewidth=1, marker="o", markersize=4,
-            zorder=8, label=label(f"surfacings: GPS fixes ({len(fixes)})"))
     if fixes:
+        ax.plot([s.lon for s in fixes], [s.lat for s in fixes], color=FIX, linewidth=1, marker="o", markersize=4,
+                zorder=8, label=label(f"surfacings: GPS fixes ({len(fixes)})"))
         ax.plot(fixes[0].lon, fixes[0].lat, marker="s", markersize=8, color=FIX, linestyle="none", zorder=8)
         ax.annotate("start", (fixes[0].lon, fixes[0].lat), textcoords="offset points", xytext=(-10, 8),
                     ha="right", fontsize=9, zorder=8, annotation_clip=True)
