@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "engine.commands.plan",
     "engine.commands.mode",
     "engine.commands.config",
+    "engine.commands.report",
 )
 
 
