@@ -175,13 +175,17 @@ class SafetySettings(SchemaModel):
     exclusion_areas: list[Polygon] = Field([], description="every waypoint and leg must stay outside each")
     max_fix_age_h: Number = Field(6.0, ge=0.1, le=48, description="a fix older than this is never planned from, "
                                                                   "nor a plan made from it uploaded (h)")
+    max_forecast_age_h: Number = Field(48.0, ge=1, le=24 * 30, description="a forecast (flow from files) issued "
+                                                                           "longer ago than this is never planned "
+                                                                           "on (h)")
 
     def build(self):
         from engine.safety import SafetyRules
 
         return SafetyRules(max_first_waypoint_km=self.max_first_waypoint_km, max_leg_km=self.max_leg_km,
                            max_waypoints=self.max_waypoints, operating_area=self.operating_area,
-                           exclusion_areas=tuple(self.exclusion_areas), max_fix_age_h=self.max_fix_age_h)
+                           exclusion_areas=tuple(self.exclusion_areas), max_fix_age_h=self.max_fix_age_h,
+                           max_forecast_age_h=self.max_forecast_age_h)
 
 
 class GliderSettings(SchemaModel):

@@ -26,6 +26,7 @@ from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
+from engine.flow.forecast import current_field, forecast_of
 from engine.health import health_path, write_health
 from engine.lease import ClaimConflict, Lease
 from engine.outage import Outages
@@ -78,6 +79,7 @@ class GliderEngine:
         self.outages = Outages(journal, cfg.name)
         self._log_states_written: dict[str, tuple] = {}
         self._held: set[int] = set()
+        self._forecast_refusals: set[tuple] = set()   # (surfacing id, which forecast): journaled once
         self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
@@ -252,7 +254,10 @@ class GliderEngine:
         if latest is None or self.journal.plan_for_surfacing(latest.id) is not None:
             return
         now = self.clock()
-        plan = self._make_plan(latest)
+        flow = current_field(self.cfg.flow)   # a forecast folder's newest cycle, or the configured field
+        if self._forecast_refused(flow, latest, now):
+            return
+        plan = self._make_plan(latest, flow)
         # The planner says whether the list loops (a station point) or is flown once.
         goto = make_goto(
             plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0,
@@ -270,7 +275,7 @@ class GliderEngine:
         row = self.journal.record_plan(
             self.name, latest.id, created_at=now, controller=plan.controller, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
-            details=_plan_details(plan),
+            details={**_plan_details(plan), **_forecast_details(flow)},
         )
         for warning in plan.warnings:
             log.warning("%s: plan %d: %s", self.name, row.id, warning)
@@ -278,7 +283,31 @@ class GliderEngine:
                                               plan.controller, len(plan.waypoints), reason)
         report.plans.append(row)
 
-    def _make_plan(self, s: SurfacingRow):
+    def _forecast_refused(self, flow, latest: SurfacingRow, now: datetime) -> bool:
+        """The gate's word on the forecast a plan would use; refusals journaled once per surfacing.
+
+        Only forecasts read from files have a life (analytic fields have none); the
+        naive controller ignores the flow, so it never waits for a forecast.
+        """
+        info, missing = forecast_of(flow), getattr(flow, "problem", None)
+        if self.cfg.controller == "naive" or (info is None and missing is None):
+            return False
+        from engine.flow.base import from_epoch_s
+
+        why = gate.forecast_problem(
+            source=info.source if info is not None else missing, issued=info.issued if info is not None else None,
+            valid_until=from_epoch_s(info.valid_until_s) if info is not None else None, now=now,
+            max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
+        if why is None:
+            return False
+        said = (latest.id, info.issued_s if info is not None else missing)   # not the age: it grows each poll
+        if said not in self._forecast_refusals:
+            self._forecast_refusals.add(said)
+            self.journal.record_decision(now, self.name, "forecast refused", why, surfacing_id=latest.id)
+            log.warning("%s: %s", self.name, why)
+        return True
+
+    def _make_plan(self, s: SurfacingRow, flow=None):
         from engine.gplan import plan_genios, plan_naive
 
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
@@ -288,7 +317,7 @@ class GliderEngine:
         sensors = s.data.get("sensors") or {}
         vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
         current = (vx, vy) if vx is not None and vy is not None else None
-        return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, self.cfg.flow,
+        return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, flow if flow is not None else self.cfg.flow,
                            horizon_s=self.horizon_s, glider_current=current)
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
@@ -430,6 +459,12 @@ def _predicted(plan) -> tuple[float, float, datetime]:
 
     lat, lon, t = plan.predicted_surfacing
     return lat, lon, from_epoch_s(t)
+
+
+def _forecast_details(flow) -> dict:
+    """Which forecast a plan used (for fields read from files), in the plan's details."""
+    info = forecast_of(flow)
+    return {"forecast": info.describe()} if info is not None else {}
 
 
 def _plan_details(plan) -> dict:

@@ -28,7 +28,9 @@ The rules, in the order they are applied:
 
 Which fixes may be planned from at all is `fix_problem`'s answer: a fix in the
 future (a glider clock hours off, a garbled date) or older than the age limit is
-recorded but never becomes "the latest surfacing".
+recorded but never becomes "the latest surfacing". Which forecasts may be planned
+on is `forecast_problem`'s: none older than `max_forecast_age_h`, none whose span
+has ended.
 """
 from __future__ import annotations
 
@@ -69,6 +71,25 @@ def fix_problem(fix_time: datetime, now: datetime, max_fix_age_s: float) -> str 
     if age_s > max_fix_age_s:
         return (f"fix time {fix_time:%Y-%m-%d %H:%M:%SZ} is {_span(age_s)} old, more than max_fix_age_h "
                 f"{max_fix_age_s / 3600:g}: recorded, never planned from")
+    return None
+
+
+def forecast_problem(*, source: str, issued: datetime | None, valid_until: datetime | None, now: datetime,
+                     max_forecast_age_s: float) -> str | None:
+    """Why the engine must not plan on this forecast now (one sentence), or None when it may.
+
+    `issued` None: there is no forecast to plan on at all (`source` says why). A
+    forecast issued longer ago than the limit is stale even where it still has
+    values; one whose span ended before now has nothing left to say.
+    """
+    if issued is None:
+        return f"no forecast to plan on ({source}): not planning until one can be read"
+    age_s = (now - issued).total_seconds()
+    if age_s > max_forecast_age_s:
+        return (f"forecast {source} was issued {issued:%Y-%m-%d %H:%M:%SZ}, {_span(age_s)} ago, more than "
+                f"max_forecast_age_h {max_forecast_age_s / 3600:g}: not planning on it")
+    if valid_until is not None and valid_until < now:
+        return (f"forecast {source} ends at {valid_until:%Y-%m-%d %H:%M:%SZ}, before now: not planning on it")
     return None
 
 

@@ -34,6 +34,7 @@ class SafetyRules:
     operating_area: Polygon | None = None  # (lat, lon) vertices; every waypoint must be inside
     exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint, and every leg, must be outside each
     max_fix_age_h: float = 6.0  # a fix older than this is never planned from, nor a plan made from it uploaded
+    max_forecast_age_h: float = 48.0  # a forecast issued longer ago than this is never planned on
 
 
 @dataclass(frozen=True)

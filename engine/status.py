@@ -36,7 +36,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     out: dict = {"name": g.name, "mode": g.mode, "mode_source": "config", "engine_running": running,
                  "engine_pid": lock.holder_pid() if running else None, "last_cycle": None, "last_cycle_error": None,
                  "last_surfacing": None, "last_rejected_fix": None, "last_plan": None, "last_upload": None,
-                 "outage": None, "health": None}
+                 "outage": None, "health": None, "forecast": forecast_status(g, now)}
     # "Now" comes from the engine's health file, written after every cycle even when the
     # journal cannot be (engine.health); the journal holds the history.
     live = read_health(health_path(config.state_dir, g.name)) or {}
@@ -78,6 +78,26 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     return out
 
 
+def forecast_status(g, now: datetime) -> dict | None:
+    """The forecast the engine would plan on now, and the gate's word on it (None: an analytic flow)."""
+    from engine import gate
+    from engine.flow.base import from_epoch_s
+    from engine.flow.forecast import current_field, forecast_of
+
+    flow = current_field(g.flow)
+    info, missing = forecast_of(flow), getattr(flow, "problem", None)
+    if info is None and missing is None:
+        return None
+    out = info.describe() if info is not None else {"source": missing}
+    if info is not None:
+        out["age_h"] = round(info.age_s(now.timestamp()) / 3600.0, 1)
+    out["problem"] = gate.forecast_problem(
+        source=info.source if info is not None else missing, issued=info.issued if info is not None else None,
+        valid_until=from_epoch_s(info.valid_until_s) if info is not None else None, now=now,
+        max_forecast_age_s=g.safety.max_forecast_age_h * 3600.0)
+    return out
+
+
 def _outage(row: dict | None) -> dict | None:
     if row is None:
         return None
@@ -113,6 +133,11 @@ def format_status(status: dict) -> str:
             lines.append(f"  rejected fix: {r['fix_time']} at {r['lat']:.5f} {r['lon']:.5f} ({r['log_file']}): {r['why']}")
         p = g["last_plan"]
         lines.append(f"  last plan: #{p['id']} {p['state']} ({p['reason']})" if p else "  last plan: none yet")
+        f = g.get("forecast")
+        if f:
+            when = f" issued {f['issued']} ({f['age_h']:g} h ago), valid {f['valid_from']} to {f['valid_until']}" \
+                if "issued" in f else ""
+            lines.append(f"  forecast: {f['source']}{when}" + (f": {f['problem']}" if f["problem"] else ""))
         u = g["last_upload"]
         lines.append(f"  last upload: plan #{u['plan_id']} at {u['time']}" if u else "  last upload: none yet")
     return "\n".join(lines)

@@ -17,16 +17,27 @@ import numpy as np
 class FlowStatus(IntEnum):
     OK = 0
     OUTSIDE = 1   # outside the field's domain (off the mesh, outside the grid)
-    NO_DATA = 2   # inside, but no value (dry node, masked cell, time out of range)
+    NO_DATA = 2   # inside, but no value (dry node, masked cell, a hole between forecast records)
+    OUT_OF_TIME = 3  # before or after the span the forecast is valid for (its `forecast` says which)
+
+
+def status_name(status) -> str:
+    """"ok", "outside", "no_data", "out_of_time": the words of JSON output."""
+    return FlowStatus(int(status)).name.lower()
 
 
 @dataclass(frozen=True)
 class FlowSample:
-    """East (u) and north (v) velocity in m/s and a FlowStatus per point; NaN where not OK."""
+    """East (u) and north (v) velocity in m/s and a FlowStatus per point; NaN where not OK.
+
+    `forecast` (an engine.flow.forecast.Forecast) says which forecast the values came
+    from, for fields read from forecast files; None for analytic fields.
+    """
 
     u: np.ndarray
     v: np.ndarray
     status: np.ndarray  # int8 array of FlowStatus values
+    forecast: object = None
 
     @property
     def ok(self) -> np.ndarray:

@@ -47,14 +47,15 @@ so 0.15 m/s offshore, about 0.11 m/s at the reef, 0.05 m/s far inshore:
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Literal, Mapping
 
-from pydantic import Field, model_validator
+from pydantic import Field, PrivateAttr, model_validator
 
 from engine.flow.base import FlowField
 from engine.flow.tide import M2_PERIOD_S
 from engine.schema import (
-    Epoch, Number, Pair, Position, SchemaModel, check, problem, problems, tagged_union,
+    ConfigPath, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
 )
 
 FLOW_MODELS: dict[str, type["FlowModel"]] = {}
@@ -190,7 +191,9 @@ class RankineVortexFlow(FlowModel):
                              clockwise=self.rotation == "clockwise")
 
 
-class _Box(FlowModel):
+class BoxFields(SchemaModel):
+    """A lat/lon box: a bounded flow's domain, a forecast's deployment region."""
+
     lat_min: Number = Field(ge=-90, le=90, description="south edge of the box (degrees)")
     lat_max: Number = Field(ge=-90, le=90, description="north edge of the box, > lat_min")
     lon_min: Number = Field(ge=-180, le=180, description="west edge of the box (degrees)")
@@ -208,6 +211,10 @@ class _Box(FlowModel):
     @property
     def box(self) -> tuple[float, float, float, float]:
         return self.lat_min, self.lat_max, self.lon_min, self.lon_max
+
+
+class _Box(BoxFields, FlowModel):
+    pass
 
 
 @flow_type
@@ -251,6 +258,80 @@ class BoundedFlow(_Box):
         from engine.flow.analytic import Bounded
 
         return Bounded(self.field.build(), *self.box)
+
+
+class Region(BoxFields):
+    """The deployment region: a forecast is cropped to it before anything is indexed."""
+
+
+class _ForecastFiles(FlowModel):
+    """Forecast files, or a folder watched for new forecast cycles (engine.flow.folder)."""
+
+    files: list[ConfigPath] | None = Field(None, min_length=1, description="the forecast files (cycles of "
+                                           "one model on one mesh or grid, joined in time: the newest issued "
+                                           "wins where they overlap); or give folder")
+    folder: ConfigPath | None = Field(None, description="a folder the engine watches: each plan uses the newest "
+                                                        "cycles in it, picked up without a restart")
+    pattern: Text = Field("*.nc", description="which files of folder are forecasts (a glob)")
+    max_cycles: Whole = Field(4, ge=1, le=100, description="how many of folder's newest files are joined")
+    region: Region | None = Field(None, description="crop to this lat/lon box (lat_min, lat_max, lon_min, "
+                                                    "lon_max) before indexing; default the whole file")
+    max_frames_in_memory: Whole = Field(64, ge=2, le=100_000, description="time records kept in memory; the "
+                                                                          "others are read when needed")
+    _field: Any = PrivateAttr(None)
+    _kind = "auto"
+
+    @model_validator(mode="after")
+    def _files_or_folder(self):
+        if (self.files is None) == (self.folder is None):
+            raise problem("give either files (a list) or folder, not both" if self.files else
+                          "missing: give files (a list of forecast files) or folder (watched for new cycles)")
+        if self.folder is not None:
+            if not self.folder.is_dir():
+                raise problem(f"{self.folder}: no such folder", at=("folder",))
+            return self
+        missing = [(("files", i), f"{p}: no such file") for i, p in enumerate(self.files) if not p.is_file()]
+        if missing:
+            raise problems(missing)
+        from engine.flow.forecast import ForecastError
+
+        try:
+            self._field = self._read(self.files)
+        except ForecastError as exc:
+            message = str(exc)
+            at = next((("files", i) for i, p in enumerate(self.files) if message.startswith(f"{p}:")), ("files",))
+            raise problem(message, at=("region",) if "the region" in message else at) from None
+        return self
+
+    def _read(self, paths: list[Path]):
+        from engine.flow.ncfile_forecast import read_forecast
+
+        region = self.region.box if self.region is not None else None
+        return read_forecast(paths, region, kind=self._kind, max_frames=self.max_frames_in_memory)
+
+    def build(self) -> FlowField:
+        if self.folder is not None:
+            from engine.flow.folder import ForecastFolder
+
+            return ForecastFolder(self.folder, self.pattern, self._read, max_cycles=self.max_cycles)
+        return self._field if self._field is not None else self._read(self.files)
+
+
+@flow_type
+class AdcircFlow(_ForecastFiles):
+    """ADCIRC depth-averaged currents (fort.64.nc, a hotstart fort.67/68.nc, or UGRID post-processed
+    files); geographic meshes only. Outside the forecast's time span there is no value."""
+
+    type: Literal["adcirc"]
+    _kind = "adcirc"
+
+
+@flow_type
+class GridFlow(_ForecastFiles):
+    """Currents on a regular lon/lat grid: HF-radar totals or gridded model output (CF conventions)."""
+
+    type: Literal["grid"]
+    _kind = "grid"
 
 
 # The union of every registered type, chosen by `type:`; built after the last @flow_type.

@@ -1,0 +1,114 @@
+"""A forecast on the model's own triangles: barycentric in space, linear in time.
+
+`MeshForecast` is the FlowField of an unstructured-mesh model (ADCIRC): the
+triangle holding each point comes from `TriangleLocator` (exact; each particle's last
+triangle is tried first), the value is the barycentric blend of the triangle's three
+nodes, at the two records around the time, blended linearly. It never makes a value
+up: off the mesh the status is OUTSIDE; before or after the forecast's span it is
+OUT_OF_TIME; a dry node (NaN) with any weight in the blend, or a hole between
+forecast cycles, is NO_DATA. A node with zero weight (a point on the opposite edge,
+or a record the time does not use) is never read, so a wet node next to a dry one
+samples to its own value.
+
+The records come from a `read_frame(j)` callback (the file readers give one) through
+a FrameCache, so only the records a query needs are read.
+"""
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from engine.flow.analytic import broadcast_points
+from engine.flow.base import FlowSample, FlowStatus
+from engine.flow.forecast import Forecast, FrameCache, Timeline
+from engine.flow.mesh import EDGE_TOL, TriangleLocator
+from engine.geo import wrap_lon_deg
+
+DEFAULT_MAX_FRAMES = 64   # records kept in memory (a 250 000-node mesh: 2 MB per record)
+
+
+class MeshForecast:
+    """FlowField over a triangle mesh (nodes in degrees) with records on a Timeline."""
+
+    def __init__(self, lon, lat, triangles, timeline: Timeline, read_frame, forecast: Forecast, *,
+                 max_frames: int = DEFAULT_MAX_FRAMES, on_close=None):
+        self.node_lon = np.asarray(lon, dtype=float)
+        self.node_lat = np.asarray(lat, dtype=float)
+        self.locator = TriangleLocator(self.node_lon, self.node_lat, triangles)
+        self.triangles = self.locator.triangles
+        self.timeline = timeline
+        self.frames = FrameCache(read_frame, max_frames)
+        self.forecast = forecast
+        # each particle's last triangle: the hint for the next call with as many points
+        self._hint: tuple[int, np.ndarray] | None = None
+        self._hint_lock = threading.Lock()
+        self._on_close = on_close
+
+    def close(self) -> None:
+        """Release the files the records are read from (a field replaced by a newer cycle)."""
+        if self._on_close is not None:
+            on_close, self._on_close = self._on_close, None
+            on_close()
+
+    @property
+    def node_count(self) -> int:
+        return self.node_lon.size
+
+    def velocity(self, lat, lon, t) -> FlowSample:
+        lat, lon, t = broadcast_points(lat, lon, t)
+        shape = lat.shape
+        lat, lon, t = lat.ravel(), wrap_lon_deg(lon.ravel()), t.ravel()
+        n = lat.size
+        with self._hint_lock:
+            hint = self._hint
+        loc = self.locator.locate(lon, lat, hint=hint[1] if hint is not None and hint[0] == n else None)
+        with self._hint_lock:
+            self._hint = (n, loc.triangle)
+        found = loc.found
+        status = np.where(found, FlowStatus.OK, FlowStatus.OUTSIDE).astype(np.int8)
+        j0, j1, w, in_span, hole = self.timeline.bracket(t)
+        status[found & ~in_span] = FlowStatus.OUT_OF_TIME
+        status[found & in_span & hole] = FlowStatus.NO_DATA
+        u = np.full(n, np.nan)
+        v = np.full(n, np.nan)
+        good = np.nonzero(status == FlowStatus.OK)[0]
+        if good.size:
+            nodes = self.triangles[loc.triangle[good]]
+            bw = _snap(loc.weights[good])
+            tw = w[good]
+            for first in np.unique(j0[good]):
+                sel = np.nonzero(j0[good] == first)[0]
+                uu, vv = self._blend_in_time(int(first), int(j1[good][sel[0]]), nodes[sel], bw[sel], tw[sel])
+                u[good[sel]], v[good[sel]] = uu, vv
+            dry = good[~(np.isfinite(u[good]) & np.isfinite(v[good]))]
+            status[dry] = FlowStatus.NO_DATA
+            u[dry] = v[dry] = np.nan
+        return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
+                          forecast=self.forecast)
+
+    def _blend_in_time(self, j0: int, j1: int, nodes, bw, tw):
+        u = np.zeros(len(nodes))
+        v = np.zeros(len(nodes))
+        records = [(j0, 1.0 - tw)] + ([(j1, tw)] if j1 != j0 else [])
+        for j, weight in records:
+            used = weight > 0.0
+            if not used.any():
+                continue
+            fu, fv = self.frames.get(j)
+            u += np.where(used, weight * _at_nodes(fu, nodes, bw), 0.0)
+            v += np.where(used, weight * _at_nodes(fv, nodes, bw), 0.0)
+        return u, v
+
+
+def _snap(w: np.ndarray) -> np.ndarray:
+    """Weights within rounding of zero are zero (so a dry node across an edge stays unread),
+    and the rest sum to exactly one: a node samples to its stored value."""
+    w = np.where(np.abs(w) <= EDGE_TOL, 0.0, w)
+    return w / w.sum(axis=1, keepdims=True)
+
+
+def _at_nodes(values: np.ndarray, nodes: np.ndarray, bw: np.ndarray) -> np.ndarray:
+    """Barycentric blend of node values; a node with zero weight does not count (NaN or not)."""
+    vals = values[nodes].astype(float)
+    return np.where(bw != 0.0, bw * vals, 0.0).sum(axis=1)
