@@ -91,6 +91,10 @@ class TriangleLocator:
         tx, ty = x[tri], y[tri]
         xmin, xmax = tx.min(axis=1), tx.max(axis=1)
         ymin, ymax = ty.min(axis=1), ty.max(axis=1)
+        # A point "inside" within EDGE_TOL may lie just outside the box, by at most
+        # EDGE_TOL x the triangle's size: pad each box by that, so its bucket still holds it.
+        pad = 2.0 * EDGE_TOL * ((xmax - xmin) + (ymax - ymin)) + 1e-300
+        xmin, xmax, ymin, ymax = xmin - pad, xmax + pad, ymin - pad, ymax + pad
         x0, x1, y0, y1 = xmin.min(), xmax.max(), ymin.min(), ymax.max()
         width, height = max(x1 - x0, 1e-12), max(y1 - y0, 1e-12)
         cells = max(1.0, CELLS_PER_TRIANGLE * n_tri)
