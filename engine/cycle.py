@@ -13,6 +13,7 @@ that reached `verified` is never uploaded again.
 from __future__ import annotations
 
 import hashlib
+import json
 import logging
 import os
 import sqlite3
@@ -79,7 +80,7 @@ class GliderEngine:
         self.outages = Outages(journal, cfg.name)
         self._log_states_written: dict[str, tuple] = {}
         self._held: set[int] = set()
-        self._forecast_refusals: set[tuple] = set()   # (surfacing id, which forecast): journaled once
+        self._forecast_refusals: set[str] = set()   # "surfacing id, forecast" already journaled
         self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
@@ -300,11 +301,15 @@ class GliderEngine:
             max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
         if why is None:
             return False
-        said = (latest.id, info.issued_s if info is not None else missing)   # not the age: it grows each poll
-        if said not in self._forecast_refusals:
-            self._forecast_refusals.add(said)
-            self.journal.record_decision(now, self.name, "forecast refused", why, surfacing_id=latest.id)
-            log.warning("%s: %s", self.name, why)
+        # said once per surfacing and forecast, across restarts too (not per reason: the age grows each poll)
+        which = f"{latest.id} {info.source} {info.issued_s}" if info is not None else f"{latest.id} {missing}"
+        if which not in self._forecast_refusals:
+            self._forecast_refusals.add(which)
+            if not any(json.loads(d["details"] or "{}").get("which") == which
+                       for d in self.journal.decisions(self.name, "forecast refused")):
+                self.journal.record_decision(now, self.name, "forecast refused", why, surfacing_id=latest.id,
+                                             which=which)
+                log.warning("%s: %s", self.name, why)
         return True
 
     def _make_plan(self, s: SurfacingRow, flow=None):

@@ -34,7 +34,7 @@ import numpy as np
 
 from engine.flow.forecast import Cycle, Forecast, ForecastError, Timeline
 from engine.flow.ncfile import (
-    attr, decode, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
+    attr, decode, in_mps, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
 )
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES, MeshForecast
 
@@ -214,8 +214,8 @@ def read_adcirc(paths: Sequence[Path | str], region: Region | None = None, *,
     def read_frame(j: int):
         f = files[int(timeline.cycle[j])]
         k = int(timeline.index[j])
-        u = decode(f.u_var, read_raw(f.u_var, (k, slice(lo, hi))))[rows] * f.u_scale
-        v = decode(f.v_var, read_raw(f.v_var, (k, slice(lo, hi))))[rows] * f.v_scale
+        u = in_mps(decode(f.u_var, read_raw(f.u_var, (k, slice(lo, hi))))[rows], f.u_scale)
+        v = in_mps(decode(f.v_var, read_raw(f.v_var, (k, slice(lo, hi))))[rows], f.v_scale)
         if f.wet_var is not None:
             dry = read_raw(f.wet_var, (k, slice(lo, hi)))[rows] == 0
             u[dry] = np.nan

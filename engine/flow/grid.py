@@ -24,7 +24,7 @@ from engine.flow.adcirc import Region
 from engine.flow.analytic import broadcast_points
 from engine.flow.base import FlowSample, FlowStatus
 from engine.flow.forecast import Cycle, Forecast, ForecastError, FrameCache, Timeline
-from engine.flow.ncfile import decode, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by
+from engine.flow.ncfile import decode, in_mps, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES
 from engine.geo import wrap_lon_deg
 
@@ -168,7 +168,7 @@ class _GridFile:
         kept = [d for d in self.dims if d in (self.lat_name, self.lon_name)]
         out = []
         for var, scale in ((self.u, self.u_scale), (self.v, self.v_scale)):
-            a = decode(var, read_raw(var, index)) * scale
+            a = in_mps(decode(var, read_raw(var, index)), scale)
             if kept[0] == self.lon_name:
                 a = a.T
             if flip_lat:

@@ -99,6 +99,11 @@ def decode(var, raw: np.ndarray) -> np.ndarray:
     return out
 
 
+def in_mps(values: np.ndarray, to_mps: float) -> np.ndarray:
+    """Values in m/s; a conversion is done in double precision (float32 x 0.01 would round)."""
+    return values if to_mps == 1.0 else values.astype(float) * to_mps
+
+
 def parse_date(value: str) -> datetime | None:
     """A CF reference date ("2008-08-23 00:00:00 UTC", "1970-01-01T00:00:00+00:00"); None if not one."""
     m = _DATE.match(value.strip())
