@@ -322,7 +322,8 @@ class GliderEngine:
         sensors = s.data.get("sensors") or {}
         vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
         current = (vx, vy) if vx is not None and vy is not None else None
-        return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, flow if flow is not None else self.cfg.flow,
+        flow = flow if flow is not None else self.cfg.flow
+        return plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, flow,
                            horizon_s=self.horizon_s, glider_current=current)
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:

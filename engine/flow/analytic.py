@@ -181,7 +181,13 @@ class Sum:
         v = samples[0].v + sum(s.v for s in samples[1:])
         status = np.maximum.reduce([np.asarray(s.status) for s in samples]).astype(np.int8)
         bad = status != FlowStatus.OK
-        return FlowSample(u=np.where(bad, np.nan, u), v=np.where(bad, np.nan, v), status=status)
+        return FlowSample(u=np.where(bad, np.nan, u), v=np.where(bad, np.nan, v), status=status,
+                          forecast=next((s.forecast for s in samples if s.forecast is not None), None))
+
+    @property
+    def forecast(self):
+        """The forecast of the first part read from files (a model plus a correction), if any."""
+        return next((f.forecast for f in self.fields if getattr(f, "forecast", None) is not None), None)
 
 
 @dataclass(frozen=True)
@@ -200,4 +206,9 @@ class Bounded:
         inside = (lat >= self.lat_min) & (lat <= self.lat_max) & (lon >= self.lon_min) & (lon <= self.lon_max)
         status = np.where(inside, inner.status, FlowStatus.OUTSIDE).astype(np.int8)
         ok = status == FlowStatus.OK
-        return FlowSample(u=np.where(ok, inner.u, np.nan), v=np.where(ok, inner.v, np.nan), status=status)
+        return FlowSample(u=np.where(ok, inner.u, np.nan), v=np.where(ok, inner.v, np.nan), status=status,
+                          forecast=inner.forecast)
+
+    @property
+    def forecast(self):
+        return getattr(self.field, "forecast", None)

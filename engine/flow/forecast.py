@@ -20,7 +20,6 @@ import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from datetime import datetime
-from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
@@ -139,14 +138,14 @@ class Timeline:
 class FrameCache:
     """The last `capacity` records read, least recently used dropped first; thread-safe."""
 
-    def __init__(self, read: Callable[[int], tuple[np.ndarray, np.ndarray]], capacity: int):
+    def __init__(self, read: Callable[[int], object], capacity: int):
         self._read = read
         self.capacity = max(2, int(capacity))
-        self._frames: OrderedDict[int, tuple[np.ndarray, np.ndarray]] = OrderedDict()
+        self._frames: OrderedDict[int, object] = OrderedDict()
         self._lock = threading.Lock()
         self.reads = 0
 
-    def get(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+    def get(self, j: int):
         with self._lock:
             frame = self._frames.get(j)
             if frame is not None:
@@ -164,8 +163,5 @@ class FrameCache:
     @property
     def nbytes(self) -> int:
         with self._lock:
-            return sum(u.nbytes + v.nbytes for u, v in self._frames.values())
+            return sum(sum(a.nbytes for a in f) if isinstance(f, tuple) else f.nbytes for f in self._frames.values())
 
-
-def describe_files(paths: Sequence[Path]) -> tuple[str, ...]:
-    return tuple(str(p) for p in paths)

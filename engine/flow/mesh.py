@@ -105,13 +105,17 @@ class TriangleLocator:
         self._x1, self._y1 = x1, y1   # the exact far edges (x0 + nx·cw may round below them)
         ix0, ix1 = self._col(xmin), self._col(xmax)
         iy0, iy1 = self._row(ymin), self._row(ymax)
-        wide = ix1 - ix0 + 1
-        count = wide * (iy1 - iy0 + 1)
-        owner = np.repeat(np.arange(n_tri, dtype=np.int64), count)
-        k = np.arange(owner.size, dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
-        cell = (iy0[owner] + k // wide[owner]) * nx + ix0[owner] + k % wide[owner]
-        order = np.argsort(cell, kind="stable")
-        self._cell_tris = owner[order]
+        # int32 throughout: the cell numbers fit (nx, ny <= 2**15), and it halves the memory traffic
+        wide = (ix1 - ix0 + 1).astype(np.int32)
+        count = wide * (iy1 - iy0 + 1).astype(np.int32)
+        owner = np.repeat(np.arange(n_tri, dtype=np.int32), count)
+        first_cell = (iy0 * nx + ix0).astype(np.int32)
+        k = np.arange(owner.size, dtype=np.int32) - np.repeat((np.cumsum(count) - count).astype(np.int32), count)
+        w = wide[owner]
+        row_k = k // w
+        cell = first_cell[owner] + row_k * nx + (k - row_k * w)
+        order = np.argsort(cell)
+        self._cell_tris = owner[order].astype(np.int64)
         self._start = np.concatenate([[0], np.cumsum(np.bincount(cell, minlength=nx * ny))]).astype(np.int64)
 
     def _col(self, x):
@@ -122,22 +126,25 @@ class TriangleLocator:
 
     # --- the predicate -----------------------------------------------------------------
 
-    def weights(self, triangles, x, y) -> np.ndarray:
-        """(n, 3) barycentric weights of points (x, y relative to origin) in the given triangles."""
+    def _bary(self, triangles, x, y):
+        """Weights (l1, l2) of nodes 1 and 2 (node 0's is 1 - l1 - l2), and whether each point is inside."""
         c = self._coef[triangles]
         dx, dy = x - c[:, 0], y - c[:, 1]
         l1 = dx * c[:, 2] + dy * c[:, 3]
         l2 = dx * c[:, 4] + dy * c[:, 5]
-        return np.stack([1.0 - l1 - l2, l1, l2], axis=-1)
+        # NaN (a flat triangle) is never inside
+        inside = (l1 >= -EDGE_TOL) & (l2 >= -EDGE_TOL) & ((1.0 - l1) - l2 >= -EDGE_TOL)
+        return l1, l2, inside
 
-    @staticmethod
-    def inside(w) -> np.ndarray:
-        return np.min(w, axis=-1) >= -EDGE_TOL   # NaN (a flat triangle) is never inside
+    def weights(self, triangles, x, y) -> np.ndarray:
+        """(n, 3) barycentric weights of points (x, y relative to origin) in the given triangles."""
+        l1, l2, _ = self._bary(np.asarray(triangles), x, y)
+        return np.stack([(1.0 - l1) - l2, l1, l2], axis=-1)
 
     def contains(self, triangles, lon, lat) -> np.ndarray:
         """Whether each point lies in the given triangle: THE definition of "inside"."""
         x, y = np.asarray(lon, float) - self.origin[0], np.asarray(lat, float) - self.origin[1]
-        return self.inside(self.weights(np.asarray(triangles), x, y))
+        return self._bary(np.asarray(triangles), x, y)[2]
 
     # --- location ----------------------------------------------------------------------
 
@@ -157,13 +164,26 @@ class TriangleLocator:
             self._locate_cold(x, y, todo[s:s + CHUNK], tri, w)
         return Location(tri, w)
 
+    @staticmethod
+    def _keep(at, triangles, l1, l2, tri, w) -> None:
+        tri[at] = triangles
+        w[at, 0] = (1.0 - l1) - l2
+        w[at, 1] = l1
+        w[at, 2] = l2
+
     def _try_hint(self, x, y, hint, tri, w) -> np.ndarray:
         """Points found in their hinted triangle or one of its neighbours; returns the rest."""
+        if hint.min() >= 0:   # every particle has a triangle: the usual step along a track
+            l1, l2, hit = self._bary(hint, x, y)
+            if hit.all():
+                tri[:] = hint
+                w[:, 0], w[:, 1], w[:, 2] = (1.0 - l1) - l2, l1, l2
+                return np.zeros(0, dtype=np.int64)
         cand = np.nonzero(hint >= 0)[0]
         if cand.size:
-            wc = self.weights(hint[cand], x[cand], y[cand])
-            hit = self.inside(wc)
-            tri[cand[hit]], w[cand[hit]] = hint[cand[hit]], wc[hit]
+            h = hint[cand]
+            l1, l2, hit = self._bary(h, x[cand], y[cand])
+            self._keep(cand[hit], h[hit], l1[hit], l2[hit], tri, w)
             rest = cand[~hit]
             for j in range(3):
                 if not rest.size:
@@ -172,9 +192,8 @@ class TriangleLocator:
                 ok = nb >= 0
                 probe, nbp = rest[ok], nb[ok]
                 if probe.size:
-                    wn = self.weights(nbp, x[probe], y[probe])
-                    hit = self.inside(wn)
-                    tri[probe[hit]], w[probe[hit]] = nbp[hit], wn[hit]
+                    l1, l2, hit = self._bary(nbp, x[probe], y[probe])
+                    self._keep(probe[hit], nbp[hit], l1[hit], l2[hit], tri, w)
                 rest = rest[tri[rest] < 0]
         return np.nonzero(tri < 0)[0]
 
@@ -192,16 +211,15 @@ class TriangleLocator:
         point = np.repeat(np.arange(idx.size), count)
         k = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
         cand = self._cell_tris[np.repeat(first, count) + k]
-        wc = self.weights(cand, px[point], py[point])
-        hit = np.nonzero(self.inside(wc))[0]
+        l1, l2, inside = self._bary(cand, px[point], py[point])
+        hit = np.nonzero(inside)[0]
         if not hit.size:
             return
         # the first containing candidate of each point (candidates are grouped by point)
         p = point[hit]
         keep = np.concatenate([[True], p[1:] != p[:-1]])
         chosen = hit[keep]
-        tri[idx[point[chosen]]] = cand[chosen]
-        w[idx[point[chosen]]] = wc[chosen]
+        self._keep(idx[point[chosen]], cand[chosen], l1[chosen], l2[chosen], tri, w)
 
 
 def brute_force_contains(locator: TriangleLocator, lon: float, lat: float) -> np.ndarray:
@@ -217,15 +235,16 @@ def _neighbours(tri: np.ndarray) -> np.ndarray:
     if n == 0:
         return out
     # edge opposite node j joins the other two nodes; key each edge by its sorted node pair
-    a = np.concatenate([tri[:, 1], tri[:, 2], tri[:, 0]])
-    b = np.concatenate([tri[:, 2], tri[:, 0], tri[:, 1]])
+    a = tri[:, [1, 2, 0]].T.ravel()      # slot-major: entry e is slot e // n of triangle e % n
+    b = tri[:, [2, 0, 1]].T.ravel()
     key = np.minimum(a, b) * (int(tri.max()) + 1) + np.maximum(a, b)
     order = np.argsort(key)
     key_s = key[order]
     i = np.nonzero(key_s[1:] == key_s[:-1])[0]
     # an edge shared by exactly two triangles: each is the other's neighbour
     first, second = order[i], order[i + 1]
-    owner_first, owner_second = first % n, second % n
-    out[owner_first, first // n] = owner_second
-    out[owner_second, second // n] = owner_first
+    slot_first, owner_first = np.divmod(first, n)
+    slot_second, owner_second = np.divmod(second, n)
+    out[owner_first, slot_first] = owner_second
+    out[owner_second, slot_second] = owner_first
     return out

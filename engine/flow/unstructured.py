@@ -38,7 +38,8 @@ class MeshForecast:
         self.locator = TriangleLocator(self.node_lon, self.node_lat, triangles)
         self.triangles = self.locator.triangles
         self.timeline = timeline
-        self.frames = FrameCache(read_frame, max_frames)
+        # each record as one (node, 2) array of (u, v): one gather fetches both components
+        self.frames = FrameCache(lambda j: np.column_stack(read_frame(j)), max_frames)
         self.forecast = forecast
         # each particle's last triangle: the hint for the next call with as many points
         self._hint: tuple[int, np.ndarray] | None = None
@@ -76,39 +77,55 @@ class MeshForecast:
         if good.size:
             nodes = self.triangles[loc.triangle[good]]
             bw = _snap(loc.weights[good])
-            tw = w[good]
-            for first in np.unique(j0[good]):
-                sel = np.nonzero(j0[good] == first)[0]
-                uu, vv = self._blend_in_time(int(first), int(j1[good][sel[0]]), nodes[sel], bw[sel], tw[sel])
-                u[good[sel]], v[good[sel]] = uu, vv
-            dry = good[~(np.isfinite(u[good]) & np.isfinite(v[good]))]
+            tw, first, second = w[good], j0[good], j1[good]
+            if first.min() == first.max():   # one pair of records (a step of a trajectory)
+                uu, vv = self._blend_in_time(int(first[0]), int(second[0]), nodes, bw, tw)
+            else:   # points grouped by their pair of records: each group reads its records once
+                order = np.argsort(first, kind="stable")
+                cuts = np.flatnonzero(np.diff(first[order])) + 1
+                uu, vv = np.empty(good.size), np.empty(good.size)
+                for sel in np.split(order, cuts):
+                    uu[sel], vv[sel] = self._blend_in_time(int(first[sel[0]]), int(second[sel[0]]), nodes[sel],
+                                                           bw[sel], tw[sel])
+            u[good], v[good] = uu, vv
+            dry = good[~(np.isfinite(uu) & np.isfinite(vv))]
             status[dry] = FlowStatus.NO_DATA
             u[dry] = v[dry] = np.nan
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
 
     def _blend_in_time(self, j0: int, j1: int, nodes, bw, tw):
-        u = np.zeros(len(nodes))
-        v = np.zeros(len(nodes))
+        uv = np.zeros((len(nodes), 2))
         records = [(j0, 1.0 - tw)] + ([(j1, tw)] if j1 != j0 else [])
         for j, weight in records:
             used = weight > 0.0
             if not used.any():
                 continue
-            fu, fv = self.frames.get(j)
-            u += np.where(used, weight * _at_nodes(fu, nodes, bw), 0.0)
-            v += np.where(used, weight * _at_nodes(fv, nodes, bw), 0.0)
-        return u, v
+            blend = _at_nodes(self.frames.get(j), nodes, bw)
+            if used.all():
+                uv += weight[:, None] * blend
+            else:
+                uv += np.where(used[:, None], weight[:, None] * blend, 0.0)
+        return uv[:, 0], uv[:, 1]
 
 
 def _snap(w: np.ndarray) -> np.ndarray:
     """Weights within rounding of zero are zero (so a dry node across an edge stays unread),
     and the rest sum to exactly one: a node samples to its stored value."""
-    w = np.where(np.abs(w) <= EDGE_TOL, 0.0, w)
-    return w / w.sum(axis=1, keepdims=True)
+    near_zero = np.abs(w) <= EDGE_TOL
+    if not near_zero.any():   # no point on an edge or node: the weights already sum to one
+        return w
+    w = np.where(near_zero, 0.0, w)
+    return w / (w[:, 0] + w[:, 1] + w[:, 2])[:, None]
 
 
-def _at_nodes(values: np.ndarray, nodes: np.ndarray, bw: np.ndarray) -> np.ndarray:
-    """Barycentric blend of node values; a node with zero weight does not count (NaN or not)."""
-    vals = values[nodes].astype(float)
-    return np.where(bw != 0.0, bw * vals, 0.0).sum(axis=1)
+def _at_nodes(uv: np.ndarray, nodes: np.ndarray, bw: np.ndarray) -> np.ndarray:
+    """Barycentric blend of node values (n, 2); a node with zero weight does not count (NaN or not)."""
+    a, b, c = uv[nodes[:, 0]], uv[nodes[:, 1]], uv[nodes[:, 2]]
+    out = bw[:, 0, None] * a + bw[:, 1, None] * b + bw[:, 2, None] * c
+    odd = np.flatnonzero(np.isnan(out).any(axis=1))
+    if odd.size:   # a dry node: it counts only where it has weight
+        for col in range(2):
+            vals = np.stack([a[odd, col], b[odd, col], c[odd, col]], axis=1).astype(float)
+            out[odd, col] = np.where(bw[odd] != 0.0, bw[odd] * vals, 0.0).sum(axis=1)
+    return out

@@ -79,6 +79,7 @@ def test_the_gate_on_forecasts():
         return gate.forecast_problem(source="ADCIRC f.nc", issued=issued, valid_until=until, now=now,
                                      max_forecast_age_s=limit_h * 3600)
     assert ask(now - timedelta(hours=47), now + timedelta(hours=10)) is None
-    assert "00:00:00Z, 48.0 h ago, more than max_forecast_age_h 24" in ask(now - timedelta(days=2), now + timedelta(1), 24)
+    two_days_old = ask(now - timedelta(days=2), now + timedelta(days=1), 24)
+    assert "issued 2023-03-10 00:00:00Z, 48.0 h ago, more than max_forecast_age_h 24" in two_days_old
     assert "ends at 2023-03-11 23:00:00Z, before now" in ask(now - timedelta(hours=6), now - timedelta(hours=1))
     assert ask(None, None).startswith("no forecast to plan on (ADCIRC f.nc)")

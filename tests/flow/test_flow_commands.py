@@ -44,8 +44,8 @@ def test_sample_refuses_bad_files_and_points_in_one_line(shared_data, capsys):
     cartesian = shared_data / "adcirc/example30a_internal_overflow/fort.64.nc"
     for args, says in [
         (["--model", str(cartesian), "--at", "-72.5,40.7,2008-09-01T00:00:00Z"], "a Cartesian mesh"),
-        (["--model", str(shared_data / "adcirc/shinnecock_inlet/fort.64.nc"), "--at", "-72.5,40.7,2008-09-01T00:00:00Z"],
-         "no time records"),
+        (["--model", str(shared_data / "adcirc/shinnecock_inlet/fort.64.nc"),
+          "--at", "-72.5,40.7,2008-09-01T00:00:00Z"], "no time records"),
         (["--model", str(shared_data / GUANABARA), "--at", "-43,-23,2019-09-10T00:10:00"], "no time zone"),
         (["--model", str(shared_data / GUANABARA), "--at", "-43,-95,2019-09-10T00:10:00Z"], "latitude -95"),
         (["--model", str(shared_data / "slocum/goto/glyder_goto_l00_good.ma"), "--at", "1,2,2019-09-10T00:10:00Z"],

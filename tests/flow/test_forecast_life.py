@@ -95,3 +95,12 @@ def test_configuration_mistakes_name_the_setting(tmp_path, shared_data):
             flow_from_spec(spec)
         lines = str(err.value).splitlines()
         assert len(lines) == 1 and lines[0].startswith(where) and says in lines[0], lines
+
+
+def test_a_forecast_inside_a_sum_still_says_which_it_is(tmp_path, mesh):
+    cycle = write_cycle(tmp_path / "c.nc", mesh, T0, 12, 0.1, 0.0)
+    flow = flow_from_spec({"type": "sum", "fields": [{"type": "adcirc", "files": [str(cycle)]},
+                                                      {"type": "uniform", "u": 0.0, "v": 0.05}]})
+    assert flow.forecast.issued == T0
+    s = flow.velocity(31.4, -80.9, T0.timestamp() + 3600)
+    assert (float(s.u), float(s.v)) == pytest.approx((0.1, 0.05)) and s.forecast is flow.forecast
