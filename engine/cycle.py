@@ -27,7 +27,7 @@ from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
-from engine.flow.forecast import current_field, forecast_of
+from engine.flow.forecast import current_field, forecast_facts, forecast_of
 from engine.health import health_path, write_health
 from engine.lease import ClaimConflict, Lease
 from engine.outage import Outages
@@ -290,19 +290,14 @@ class GliderEngine:
         Only forecasts read from files have a life (analytic fields have none); the
         naive controller ignores the flow, so it never waits for a forecast.
         """
-        info, missing = forecast_of(flow), getattr(flow, "problem", None)
-        if self.cfg.controller == "naive" or (info is None and missing is None):
+        facts = forecast_facts(flow)
+        if self.cfg.controller == "naive" or facts is None:
             return False
-        from engine.flow.base import from_epoch_s
-
-        why = gate.forecast_problem(
-            source=info.source if info is not None else missing, issued=info.issued if info is not None else None,
-            valid_until=from_epoch_s(info.valid_until_s) if info is not None else None, now=now,
-            max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
+        why = gate.forecast_problem(**facts, now=now, max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
         if why is None:
             return False
         # said once per surfacing and forecast, across restarts too (not per reason: the age grows each poll)
-        which = f"{latest.id} {info.source} {info.issued_s}" if info is not None else f"{latest.id} {missing}"
+        which = f"{latest.id} {facts['source']} {facts['issued']}"
         if which not in self._forecast_refusals:
             self._forecast_refusals.add(which)
             if not any(json.loads(d["details"] or "{}").get("which") == which

@@ -81,20 +81,17 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
 def forecast_status(g, now: datetime) -> dict | None:
     """The forecast the engine would plan on now, and the gate's word on it (None: an analytic flow)."""
     from engine import gate
-    from engine.flow.base import from_epoch_s
-    from engine.flow.forecast import current_field, forecast_of
+    from engine.flow.forecast import current_field, forecast_facts, forecast_of
 
     flow = current_field(g.flow)
-    info, missing = forecast_of(flow), getattr(flow, "problem", None)
-    if info is None and missing is None:
+    facts = forecast_facts(flow)
+    if facts is None:
         return None
-    out = info.describe() if info is not None else {"source": missing}
+    info = forecast_of(flow)
+    out = info.describe() if info is not None else {"source": facts["source"]}
     if info is not None:
         out["age_h"] = round(info.age_s(now.timestamp()) / 3600.0, 1)
-    out["problem"] = gate.forecast_problem(
-        source=info.source if info is not None else missing, issued=info.issued if info is not None else None,
-        valid_until=from_epoch_s(info.valid_until_s) if info is not None else None, now=now,
-        max_forecast_age_s=g.safety.max_forecast_age_h * 3600.0)
+    out["problem"] = gate.forecast_problem(**facts, now=now, max_forecast_age_s=g.safety.max_forecast_age_h * 3600.0)
     return out
 
 

@@ -68,6 +68,15 @@ def forecast_of(flow) -> Forecast | None:
     return getattr(flow, "forecast", None)
 
 
+def forecast_facts(flow) -> dict | None:
+    """What the gate (`engine.gate.forecast_problem`) judges of a flow: None for analytic fields,
+    else its source, issue time and end of span (issued None: no forecast could be read)."""
+    info, missing = forecast_of(flow), getattr(flow, "problem", None)
+    if info is None:
+        return None if missing is None else {"source": missing, "issued": None, "valid_until": None}
+    return {"source": info.source, "issued": info.issued, "valid_until": from_epoch_s(info.valid_until_s)}
+
+
 def current_field(flow):
     """The field to plan on now: a forecast-folder watcher's newest cycle, or the field itself.
 

@@ -49,6 +49,7 @@ FIX = (31.40, -80.87)
 MISSION = Mission("virtual_mooring", ((31.3, -80.1333),), radius_m=500.0)
 N_POINTS = 1_000_000
 N_PARTICLES, N_STEPS = 100_000, 20
+SCIPY_SAMPLE = 1000      # scipy locates ~1e3 points/s here: a sample of the points is timed
 
 
 def median_s(fn, repeats: int) -> float:
@@ -116,11 +117,11 @@ def main() -> int:
         u0 = field.frames.get(0)[:, 0]
         interp = LinearNDInterpolator(triangulation, u0)
         # scipy walks its triangulation from scratch for each point: a sample of the points is enough
-        few = N_POINTS // 500
-        scipy_s = median_s(lambda: interp(qlon[:few], qlat[:few]), 2) * (N_POINTS / few)
+        few = N_POINTS // SCIPY_SAMPLE
+        scipy_s = median_s(lambda: interp(qlon[:few], qlat[:few]), 1) * (N_POINTS / few)
         figures.append(figure(f"batched cold lookups (locate + barycentric + time), {N_POINTS} points, "
                               f"{ok:.0%} on the mesh", N_POINTS / cold_s, "points/s",
-                              f"scipy LinearNDInterpolator, the first {N_POINTS // 500} of the points, one record",
+                              f"scipy LinearNDInterpolator, the first {few} of the points, one record",
                               N_POINTS / scipy_s,
                               scipy_s / cold_s, ">= 2e5 points/s"))
 
