@@ -7,8 +7,9 @@ the shelf flow of config/sim-grays-reef-mooring.yaml, then read back with
 engine.flow.adcirc. Each figure has a baseline measured in the same run:
 
 - index build (TriangleLocator on the model's triangles) vs scipy's Delaunay of the
-  same nodes (what LinearNDInterpolator builds; it re-triangulates, so it is not
-  usable, but it is the cost a pilot would compare with);
+  same nodes with the transforms it sets up on its first query (what
+  LinearNDInterpolator builds; it re-triangulates, so it is not usable, but it is
+  the cost one would compare with);
 - batched cold lookups (locate + barycentric + time blend) vs LinearNDInterpolator
   on the same points (one record, no time blend: a flattering baseline);
 - lookups along particle tracks with each particle's last triangle remembered vs
@@ -49,7 +50,7 @@ FIX = (31.40, -80.87)
 MISSION = Mission("virtual_mooring", ((31.3, -80.1333),), radius_m=500.0)
 N_POINTS = 1_000_000
 N_PARTICLES, N_STEPS = 100_000, 20
-SCIPY_SAMPLE = 1000      # scipy locates ~1e3 points/s here: a sample of the points is timed
+SCIPY_SAMPLE = 100       # scipy locates ~6e3 points/s here: a sample of the points is timed
 
 
 def median_s(fn, repeats: int) -> float:
@@ -84,11 +85,15 @@ def main() -> int:
         # 1. index build
         build = median_s(lambda: TriangleLocator(mesh.lon, mesh.lat, mesh.triangles), 3)
         points = np.column_stack([mesh.lon, mesh.lat])
+        # scipy's index: the Delaunay triangulation, then the barycentric transforms it sets up on
+        # its first query (LinearNDInterpolator pays both before its first answer)
         start = time.perf_counter()
         triangulation = Delaunay(points)
+        triangulation.find_simplex(points[:1])
         delaunay = time.perf_counter() - start
         figures.append(figure(f"index build, {mesh.lon.size} nodes / {len(mesh.triangles)} triangles", build, "s",
-                              "scipy Delaunay of the same nodes", delaunay, delaunay / build, "<= 2 s"))
+                              "scipy Delaunay of the same nodes and its first-query set-up", delaunay,
+                              delaunay / build, "<= 2 s"))
 
         # 5. memory (first: the field as the engine holds it, every record read)
         tracemalloc.start()
@@ -116,9 +121,9 @@ def main() -> int:
         cold_s = median_s(cold, 3)
         u0 = field.frames.get(0)[:, 0]
         interp = LinearNDInterpolator(triangulation, u0)
-        # scipy walks its triangulation from scratch for each point: a sample of the points is enough
+        # scipy locates a few thousand points per second: a sample of the points is enough
         few = N_POINTS // SCIPY_SAMPLE
-        scipy_s = median_s(lambda: interp(qlon[:few], qlat[:few]), 1) * (N_POINTS / few)
+        scipy_s = median_s(lambda: interp(qlon[:few], qlat[:few]), 2) * (N_POINTS / few)
         figures.append(figure(f"batched cold lookups (locate + barycentric + time), {N_POINTS} points, "
                               f"{ok:.0%} on the mesh", N_POINTS / cold_s, "points/s",
                               f"scipy LinearNDInterpolator, the first {few} of the points, one record",

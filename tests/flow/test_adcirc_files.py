@@ -76,6 +76,15 @@ def test_the_shinnecock_hotstart_is_one_snapshot_with_its_dry_nodes(shared_data)
     np.testing.assert_array_equal(s.u[~dry], u[0, ~dry])     # exactly the stored doubles
     np.testing.assert_array_equal(s.v[~dry], v[0, ~dry])
     assert np.all(field.velocity(lat[:5], lon[:5], t + 60).status == OUT_OF_TIME)
+    # inside triangles: the exact blend where all three nodes are wet, no data where any is dry
+    with netCDF4.Dataset(path) as ds:
+        tri = ds["element"][:] - 1
+    w = np.random.default_rng(6).dirichlet([1, 1, 1], len(tri)) * 0.98 + 0.02 / 3
+    s = field.velocity((w * lat[tri]).sum(axis=1), (w * lon[tri]).sum(axis=1), t)
+    wet_tri = ~dry[tri].any(axis=1)
+    assert np.all(s.status[wet_tri] == OK) and np.all(s.status[~wet_tri] == NO_DATA) and (~wet_tri).sum() > 29
+    np.testing.assert_allclose(s.u[wet_tri], (w * u[0, tri]).sum(axis=1)[wet_tri], atol=1e-12)
+    np.testing.assert_allclose(s.v[wet_tri], (w * v[0, tri]).sum(axis=1)[wet_tri], atol=1e-12)
 
 
 def test_cropping_to_the_region_keeps_only_the_triangles_that_reach_it(shared_data):
