@@ -118,7 +118,7 @@ def main() -> int:
             return field.velocity(qlat, qlon, qt)
         s = cold()
         ok = float((s.status == 0).mean())
-        cold_s = median_s(cold, 3)
+        cold_s = median_s(cold, 2)
         u0 = field.frames.get(0)[:, 0]
         interp = LinearNDInterpolator(triangulation, u0)
         # scipy locates a few thousand points per second: a sample of the points is enough
@@ -143,7 +143,7 @@ def main() -> int:
                 field.velocity(lat_k, lon_k, t_k)
         along(True)
         tracked = median_s(lambda: along(True), 3)
-        untracked = median_s(lambda: along(False), 2)
+        untracked = median_s(lambda: along(False), 1)
         n = N_PARTICLES * N_STEPS
         figures.append(figure(f"lookups along {N_PARTICLES} particle tracks ({N_STEPS} steps of 60 s), "
                               "last triangle remembered", n / tracked, "points/s",
@@ -158,8 +158,8 @@ def main() -> int:
             return plan_genios(FIX, fix_time, MISSION, 0, glider, flow, horizon_s=24 * 3600,
                                glider_current=(0.05, 0.08))
         on_mesh, analytic = plan(field), plan(truth)
-        plan_s = median_s(lambda: plan(field), 5)
-        analytic_s = median_s(lambda: plan(truth), 5)
+        plan_s = median_s(lambda: plan(field), 3)
+        analytic_s = median_s(lambda: plan(truth), 3)
         miss_m = float(np.hypot(*np.subtract(on_mesh.predicted_surfacing[:2], analytic.predicted_surfacing[:2]))
                        * 111_000)
         figures.append(figure(f"genios waypoints for 24 h on the ADCIRC forecast ({len(on_mesh.waypoints)} "
