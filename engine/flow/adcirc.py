@@ -34,7 +34,7 @@ import numpy as np
 
 from engine.flow.forecast import Cycle, Forecast, ForecastError, Timeline
 from engine.flow.ncfile import (
-    attr, decode, in_mps, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
+    attr, decode, in_mps, issue_time, open_cycles, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
 )
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES, MeshForecast
 
@@ -188,19 +188,7 @@ def read_adcirc(paths: Sequence[Path | str], region: Region | None = None, *,
     paths = [Path(p) for p in paths]
     if not paths:
         raise ForecastError("no ADCIRC files given")
-    files: list[_MeshFile] = []
-    try:
-        for p in paths:
-            f = _open_mesh_file(p)
-            files.append(f)
-            first = files[0]
-            if f is not first and (f.lon.size != first.lon.size or not np.array_equal(f.lon, first.lon)
-                                   or not np.array_equal(f.lat, first.lat)):
-                raise ForecastError(f"{p}: its mesh differs from {first.path}'s: forecast cycles must share a mesh")
-    except Exception:
-        for f in files:
-            f.ds.close()
-        raise
+    files: list[_MeshFile] = open_cycles(paths, _open_mesh_file, "mesh")
     first = files[0]
     keep, triangles = crop(first.lon, first.lat, first.triangles, region)
     if keep.size == 0:

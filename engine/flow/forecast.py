@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from engine.flow.base import from_epoch_s
+from engine.flow.base import FlowStatus, from_epoch_s
 from engine.utc import utc_iso
 
 # Records further apart than this many times the usual spacing leave a hole between them.
@@ -142,6 +142,16 @@ class Timeline:
         w = np.clip((t - times[j0]) / dt, 0.0, 1.0)
         hole = (dt > self.max_gap_s) & (w > 0.0) & (w < 1.0)
         return j0, j1, w, in_span, hole
+
+
+def statuses(timeline: "Timeline", t_s, inside):
+    """(status, j0, j1, w): OUTSIDE off the field, OUT_OF_TIME outside the span, NO_DATA in a hole,
+    else OK; with each time's two records and the weight of the second (Timeline.bracket)."""
+    status = np.where(inside, FlowStatus.OK, FlowStatus.OUTSIDE).astype(np.int8)
+    j0, j1, w, in_span, hole = timeline.bracket(t_s)
+    status[inside & ~in_span] = FlowStatus.OUT_OF_TIME
+    status[inside & in_span & hole] = FlowStatus.NO_DATA
+    return status, j0, j1, w
 
 
 class FrameCache:

@@ -23,8 +23,10 @@ import numpy as np
 from engine.flow.adcirc import Region
 from engine.flow.analytic import broadcast_points
 from engine.flow.base import FlowSample, FlowStatus
-from engine.flow.forecast import Cycle, Forecast, ForecastError, FrameCache, Timeline
-from engine.flow.ncfile import decode, in_mps, issue_time, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by
+from engine.flow.forecast import Cycle, Forecast, ForecastError, FrameCache, Timeline, statuses
+from engine.flow.ncfile import (
+    decode, in_mps, issue_time, open_cycles, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
+)
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES
 from engine.geo import wrap_lon_deg
 
@@ -59,10 +61,7 @@ class GridForecast:
         i, fx, in_x = _axis_position(self.lon, lon)
         k, fy, in_y = _axis_position(self.lat, lat)
         inside = in_x & in_y
-        status = np.where(inside, FlowStatus.OK, FlowStatus.OUTSIDE).astype(np.int8)
-        j0, j1, w, in_span, hole = self.timeline.bracket(t)
-        status[inside & ~in_span] = FlowStatus.OUT_OF_TIME
-        status[inside & in_span & hole] = FlowStatus.NO_DATA
+        status, j0, j1, w = statuses(self.timeline, t, inside)
         u = np.full(n, np.nan)
         v = np.full(n, np.nan)
         good = np.nonzero(status == FlowStatus.OK)[0]
@@ -192,17 +191,7 @@ def read_grid(paths: Sequence[Path | str], region: Region | None = None, *,
     paths = [Path(p) for p in paths]
     if not paths:
         raise ForecastError("no grid files given")
-    files: list[_GridFile] = []
-    try:
-        for p in paths:
-            f = _GridFile(p)
-            files.append(f)
-            if not (np.array_equal(f.lon, files[0].lon) and np.array_equal(f.lat, files[0].lat)):
-                raise ForecastError(f"{p}: its grid differs from {files[0].path}'s: cycles must share a grid")
-    except Exception:
-        for f in files:
-            f.ds.close()
-        raise
+    files: list[_GridFile] = open_cycles(paths, _GridFile, "grid")
     first = files[0]
     flip_lon, flip_lat = first.lon.size > 1 and first.lon[0] > first.lon[-1], \
         first.lat.size > 1 and first.lat[0] > first.lat[-1]

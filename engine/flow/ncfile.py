@@ -53,6 +53,24 @@ def open_nc(path: Path) -> netCDF4.Dataset:
     return ds
 
 
+def open_cycles(paths, open_one, what: str) -> list:
+    """Every file opened with `open_one` (objects with `.path`, `.ds`, `.lon`, `.lat`); each later
+    one must be on the first's `what` (mesh or grid). All are closed again if any fails."""
+    files = []
+    try:
+        for p in paths:
+            f = open_one(p)
+            files.append(f)
+            if not (np.array_equal(f.lon, files[0].lon) and np.array_equal(f.lat, files[0].lat)):
+                raise ForecastError(f"{p}: its {what} differs from {files[0].path}'s: forecast cycles must "
+                                    f"share a {what}")
+    except Exception:
+        for f in files:
+            f.ds.close()
+        raise
+    return files
+
+
 def attr(obj, name: str, default=None):
     """An attribute of a variable or dataset, strings stripped; `default` when absent."""
     if name not in obj.ncattrs():

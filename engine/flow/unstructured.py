@@ -21,7 +21,7 @@ import numpy as np
 
 from engine.flow.analytic import broadcast_points
 from engine.flow.base import FlowSample, FlowStatus
-from engine.flow.forecast import Forecast, FrameCache, Timeline
+from engine.flow.forecast import Forecast, FrameCache, Timeline, statuses
 from engine.flow.mesh import EDGE_TOL, TriangleLocator
 from engine.geo import wrap_lon_deg
 
@@ -67,10 +67,7 @@ class MeshForecast:
         with self._hint_lock:
             self._hint = (n, loc.triangle)
         found = loc.found
-        status = np.where(found, FlowStatus.OK, FlowStatus.OUTSIDE).astype(np.int8)
-        j0, j1, w, in_span, hole = self.timeline.bracket(t)
-        status[found & ~in_span] = FlowStatus.OUT_OF_TIME
-        status[found & in_span & hole] = FlowStatus.NO_DATA
+        status, j0, j1, w = statuses(self.timeline, t, found)
         u = np.full(n, np.nan)
         v = np.full(n, np.nan)
         good = np.nonzero(status == FlowStatus.OK)[0]

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import tempfile
 import time
@@ -45,21 +44,15 @@ from engine.flow.demo_ocean import shelf_mesh, write_fort64  # noqa: E402
 from engine.flow.mesh import TriangleLocator  # noqa: E402
 from engine.gplan import GliderModel, Mission, plan_genios  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_waypoints import median_time_s as median_s  # noqa: E402
+
 START = datetime(2023, 3, 10, tzinfo=timezone.utc)
 FIX = (31.40, -80.87)
 MISSION = Mission("virtual_mooring", ((31.3, -80.1333),), radius_m=500.0)
 N_POINTS = 1_000_000
 N_PARTICLES, N_STEPS = 100_000, 20
 SCIPY_SAMPLE = 100       # scipy locates ~6e3 points/s here: a sample of the points is timed
-
-
-def median_s(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
