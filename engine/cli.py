@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "engine.commands.mode",
     "engine.commands.config",
     "engine.commands.report",
+    "engine.commands.flow",
 )
 
 
