@@ -44,6 +44,7 @@ gliders:
 simulation:
   seed: 2023                      # the same seed gives the same run, byte for byte
   start_time: 2023-03-10T00:00:00Z  # ISO-8601 with a time zone; the glider is at `start` then
+  speedup: 240                    # live (`genios engine run`, `genios tui`, `make run`): a surfacing a minute
 
   gliders:
     - name: usf-sam               # dockserver folder <root>/usf-sam/ and the log's Vehicle Name

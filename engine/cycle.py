@@ -17,7 +17,7 @@ import logging
 import os
 import sqlite3
 from dataclasses import dataclass, field
-from datetime import datetime, timedelta
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Callable
 
@@ -160,8 +160,11 @@ class GliderEngine:
                 self.outages.failed(kind, error, now)
         except Exception:  # noqa: BLE001
             log.debug("%s: outage bookkeeping failed", self.name, exc_info=True)
+        # wall_time beside the engine's clock: a simulation's clock is not the wall's, and status
+        # tells a stalled engine by the wall.
         write_health(self.health_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
-                                        "error": error, "outage": self.outages.current})
+                                        "error": error, "outage": self.outages.current,
+                                        "wall_time": utc_iso(datetime.now(timezone.utc))})
 
     def _connected(self) -> Dockserver:
         if self.dockserver is None:

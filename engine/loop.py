@@ -57,6 +57,7 @@ class Answer:
 
     ok: bool
     text: str
+    details: dict = field(default_factory=dict)     # e.g. {"plan_id": 7}: what a client acts on next
 
 
 @dataclass
@@ -205,14 +206,16 @@ class Engine:
             return Answer(False, f"{c.name}: say which glider ({', '.join(targets)})")
         name, now = targets[0], self.clock()
         by = str(c.args.get("by") or "a client")
+        details: dict = {}
         if c.name == "mode":
             text = pilot.set_mode(self.journal, name, str(c.args.get("mode")), default=self.config.glider(name).mode,
                                   by=by, reason=str(c.args.get("reason") or ""), now=now)
         else:
             plan = pilot.approve(self.journal, name, c.args.get("plan_id"), by=by, now=now)
             text = f"plan #{plan.id} approved; uploading it now"
+            details = {"plan_id": plan.id}
         self._workers[name].wake.set()
-        return Answer(True, text)
+        return Answer(True, text, details)
 
     def _send_events(self) -> None:
         if self.journal is None:

@@ -26,8 +26,9 @@ def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:
     finally:
         if journal is not None:
             journal.close()
+    # "running": an engine holds at least one of the configured gliders (its lock is taken).
     return {"config": str(config.path), "journal": str(config.journal_path), "journal_error": problem,
-            "time": utc_iso(now), "gliders": gliders}
+            "time": utc_iso(now), "running": any(g["engine_running"] for g in gliders), "gliders": gliders}
 
 
 def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: datetime, problem: str | None) -> dict:
@@ -41,13 +42,15 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     # journal cannot be (engine.health); the journal holds the history.
     live = read_health(health_path(config.state_dir, g.name)) or {}
     out["last_cycle"] = live.get("time")
+    # A simulation's engine runs on the simulated clock: how long ago it cycled is told by the wall.
+    beat, beat_now = (live.get("wall_time"), datetime.now(timezone.utc)) if live.get("wall_time") else (None, now)
     out["last_cycle_error"] = live.get("error")
     outage = live.get("outage")
     if journal is None:
         if outage is None and problem:
             outage = {"kind": "journal", "started_at": None, "cycles": 0, "last_error": problem}
         out["outage"] = _outage(outage)
-        out["health"] = (_health(running, out["last_cycle"], out["outage"], config.poll_interval_s, now)
+        out["health"] = (_health(running, beat or out["last_cycle"], out["outage"], config.poll_interval_s, beat_now)
                          if problem or live else "no journal yet: the engine has never run with this state folder")
         return out
     mode = journal.mode(g.name)
@@ -74,7 +77,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     if not live:
         outage = journal.open_outage(g.name)
     out["outage"] = _outage(outage)
-    out["health"] = _health(running, out["last_cycle"], out["outage"], config.poll_interval_s, now)
+    out["health"] = _health(running, beat or out["last_cycle"], out["outage"], config.poll_interval_s, beat_now)
     return out
 
 

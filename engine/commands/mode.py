@@ -5,6 +5,7 @@ import getpass
 from datetime import datetime, timezone
 
 from engine.commands.common import add_config_args, load
+from engine.errors import UsageError
 from engine import pilot
 from engine.journal import MODES, Journal
 
@@ -26,8 +27,24 @@ def register(sub) -> None:
 
 
 def set_mode(args) -> int:
+    """Through the running engine when there is one (it answers at once), else straight into the journal."""
+    from engine.control.client import ConnectionLost, engine_flying
+
     config = load(args)
     g = config.glider(args.glider)
+    by = f"pilot {getpass.getuser()}"
+    client = engine_flying(config.state_dir, g.name, client=f"genios mode set ({by})")
+    if client is not None:
+        try:
+            answer = client.command("mode", g.name, mode=args.mode, reason=args.reason, by=by)
+        except ConnectionLost as exc:
+            raise UsageError(f"the engine went away before answering ({exc}): see genios mode show") from None
+        finally:
+            client.close()
+        if not answer.ok:
+            raise UsageError(answer.text)
+        print(answer.text)
+        return 0
     journal = Journal(config.journal_path)
     try:
         print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=f"pilot {getpass.getuser()}",

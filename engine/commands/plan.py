@@ -91,6 +91,17 @@ def approve_plan(args) -> int:
     from engine.pilot import Refused, approve
 
     setup_logging()
+    config = load(args)
+    g = config.glider(args.glider)
+    by = f"pilot {getpass.getuser()}"
+    from engine.control.client import engine_flying
+
+    client = engine_flying(config.state_dir, g.name, client=f"genios plan approve ({by})")
+    if client is not None:
+        try:
+            return _approve_through(client, g.name, args.plan, by)
+        finally:
+            client.close()
     config, g, journal = _journal_and_glider(args, readonly=False)
     try:
         plan = approve(journal, g.name, args.plan, by=f"pilot {getpass.getuser()}", now=datetime.now(timezone.utc))
@@ -103,6 +114,37 @@ def approve_plan(args) -> int:
               f"(within {config.poll_interval_s:g} s)")
         return 0
     return _one_cycle(config, g.name, plan.id)
+
+
+UPLOAD_WAIT_S = 60.0   # the engine uploads at once; a slow dockserver link may take a while
+_OUTCOMES = ("plan verified", "plan refused", "plan withheld", "plan superseded")
+
+
+def _approve_through(client, glider: str, plan_id: int | None, by: str) -> int:
+    """Ask the engine, print its answer, then what became of the upload (its events say)."""
+    import time
+
+    from engine.control.client import ConnectionLost
+
+    try:
+        answer = client.command("approve", glider, plan_id=plan_id, by=by)
+        if not answer.ok:
+            raise UsageError(answer.text)
+        print(answer.text)
+        approved = answer.details.get("plan_id", plan_id)
+        deadline = time.monotonic() + UPLOAD_WAIT_S
+        while time.monotonic() < deadline:
+            message = client.read(deadline - time.monotonic())
+            if message is None:
+                break
+            event = message.get("event") if message.get("type") == "event" else None
+            if event and event.get("plan_id") == approved and event.get("what") in _OUTCOMES:
+                print(f"plan #{approved} {event['what'].split(' ', 1)[1]}: {event['text']}")
+                return 0 if event["what"] == "plan verified" else 1
+    except ConnectionLost as exc:
+        raise UsageError(f"the engine went away before answering ({exc}): see genios plan list") from None
+    print(f"the engine has not confirmed the upload within {UPLOAD_WAIT_S:g} s: see genios plan list")
+    return 1
 
 
 def _one_cycle(config, glider: str, plan_id: int) -> int:

@@ -87,6 +87,7 @@ class SimConfig:
     seed: int
     start_time: datetime            # aware UTC
     gliders: tuple[GliderSim, ...]
+    speedup: float = 1.0            # simulated seconds per wall second when flown beside a live engine
 
     @property
     def start_time_s(self) -> float:
@@ -266,6 +267,10 @@ class SimulationSettings(SchemaModel):
     start_time: UtcTime = Field(description="when the simulation starts (UTC recommended)")
     flow: FlowSpec | None = Field(None, description="the TRUE ocean for every glider without a flow of its own")
     gliders: Annotated[list[SimGliderSettings], NotEmpty("glider")] = Field(description="the simulated gliders")
+    speedup: Number = Field(1.0, gt=0, le=100_000, description="`genios engine run` (and `genios tui`) fly the "
+                            "simulated gliders beside the engine on the wall clock this many times faster than real "
+                            "time, in the dockserver tree <state_dir>/dockserver; the engine's clock is the simulation's "
+                            "(240: a 4-hour dive a minute)")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -287,7 +292,7 @@ class SimulationSettings(SchemaModel):
                 gps_noise_m=g.gps_noise_m, current_correction=g.current_correction, battery=g.battery.build(),
                 mission_name=g.mission_name,
             ))
-        return SimConfig(seed=self.seed, start_time=self.start_time, gliders=tuple(gliders))
+        return SimConfig(seed=self.seed, start_time=self.start_time, gliders=tuple(gliders), speedup=self.speedup)
 
 
 # ---------------------------------------------------------------------------- entry points

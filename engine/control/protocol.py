@@ -1,0 +1,134 @@
+"""The control socket's wire format: newline-delimited JSON objects, each carrying the protocol version.
+
+A conversation (server lines `<`, client lines `>`):
+
+    < {"v": 1, "type": "hello", "protocol": 1, "engine_pid": 4242, "gliders": ["usf-sam"]}
+    > {"v": 1, "type": "hello", "client": "genios-tui", "after": 1187}
+    < {"v": 1, "type": "snapshot", "snapshot": {...}}          (again whenever it changes)
+    < {"v": 1, "type": "event", "event": {"id": 1188, "kind": "surfacing", ...}}
+    > {"v": 1, "type": "command", "id": "c7", "name": "mode", "glider": "usf-sam", "args": {"mode": "manual"}}
+    < {"v": 1, "type": "ack", "id": "c7", "text": "usf-sam: mode autonomous -> manual"}
+    < {"v": 1, "type": "reject", "id": "c8", "reason": "usf-sam: no plan to approve"}
+
+`after` (optional) is the id of the last event the client saw: the server sends the
+events after it first (a reconnecting client misses nothing). A line that is not a
+JSON object, names another protocol version, or is not a message this version knows
+is answered with a `reject` saying why (with the command's id when it had one); a
+client that said hello with another version is told so and disconnected. Nothing a
+client sends can stop the server.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+PROTOCOL_VERSION = 1
+SOCKET_NAME = "engine.sock"
+MAX_LINE_BYTES = 64 * 1024      # a command is a few hundred bytes; a longer line is refused, not buffered
+COMMAND_NAMES = ("mode", "approve", "poll", "stop")
+CLIENT_TYPES = ("hello", "command", "snapshot")
+# sun_path holds 108 bytes on Linux, the terminating NUL included.
+MAX_SOCKET_PATH_BYTES = 107
+
+
+class ProtocolError(Exception):
+    """A line that is not a message of this protocol: str() is the reason, `id` the command's id if it had one."""
+
+    def __init__(self, reason: str, message_id: str | None = None):
+        super().__init__(reason)
+        self.id = message_id
+
+
+def socket_path(state_dir: Path | str) -> Path:
+    return Path(state_dir) / SOCKET_NAME
+
+
+def encode(kind: str, **fields) -> bytes:
+    """One message as its line (with the newline)."""
+    return (json.dumps({"v": PROTOCOL_VERSION, "type": kind, **fields}, separators=(",", ":"), default=str)
+            + "\n").encode("utf-8")
+
+
+def decode(line: bytes) -> dict:
+    """A line from the other side as a message; ProtocolError (with the reason) if it is not one.
+
+    Checks only the envelope (a JSON object of this version with a type); what the
+    fields of each type must hold is checked by `check_client_message`.
+    """
+    if len(line) > MAX_LINE_BYTES:
+        raise ProtocolError(f"line too long ({len(line)} bytes, at most {MAX_LINE_BYTES})")
+    try:
+        message = json.loads(line.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ProtocolError("not UTF-8 text") from None
+    except ValueError as exc:
+        raise ProtocolError(f"not JSON ({exc})") from None
+    if not isinstance(message, dict):
+        raise ProtocolError(f"not a JSON object (a {type(message).__name__})")
+    message_id = message.get("id") if isinstance(message.get("id"), str) else None
+    version = message.get("v")
+    if version != PROTOCOL_VERSION:
+        raise ProtocolError(f"protocol version {version!r} is not spoken here (this engine speaks "
+                            f"{PROTOCOL_VERSION})", message_id)
+    if not isinstance(message.get("type"), str):
+        raise ProtocolError("no message type", message_id)
+    return message
+
+
+def check_client_message(message: dict) -> None:
+    """ProtocolError unless `message` is a client message this version knows, with sound fields."""
+    kind, message_id = message["type"], message.get("id")
+    if kind not in CLIENT_TYPES:
+        raise ProtocolError(f"unknown message type {kind!r} (a client sends one of {', '.join(CLIENT_TYPES)})",
+                            message_id if isinstance(message_id, str) else None)
+    if kind == "hello":
+        after = message.get("after")
+        if after is not None and (isinstance(after, bool) or not isinstance(after, int) or after < 0):
+            raise ProtocolError(f"hello: after must be the id of an event (a whole number >= 0), got {after!r}")
+    if kind == "command":
+        if not isinstance(message_id, str) or not message_id or len(message_id) > 64:
+            raise ProtocolError("command without an id (a string of 1 to 64 characters)")
+        name = message.get("name")
+        if name not in COMMAND_NAMES:
+            raise ProtocolError(f"unknown command {name!r} (one of {', '.join(COMMAND_NAMES)})", message_id)
+        glider = message.get("glider")
+        if glider is not None and not isinstance(glider, str):
+            raise ProtocolError(f"{name}: glider must be a name, got {glider!r}", message_id)
+        args = message.get("args", {})
+        if not isinstance(args, dict):
+            raise ProtocolError(f"{name}: args must be an object, got {args!r}", message_id)
+        if name == "mode" and not isinstance(args.get("mode"), str):
+            raise ProtocolError("mode: args.mode must be manual, autonomous or dry_run", message_id)
+        if name == "approve":
+            plan_id = args.get("plan_id")
+            if plan_id is not None and (isinstance(plan_id, bool) or not isinstance(plan_id, int)
+                                        or not 1 <= plan_id < 2 ** 63):
+                raise ProtocolError(f"approve: args.plan_id must be a plan number, got {plan_id!r}", message_id)
+
+
+class LineReader:
+    """Splits a byte stream into lines; a line longer than MAX_LINE_BYTES is cut off and reported."""
+
+    def __init__(self):
+        self._buffer = bytearray()
+        self._discarding = False
+
+    def feed(self, data: bytes) -> list[bytes | ProtocolError]:
+        out: list[bytes | ProtocolError] = []
+        self._buffer += data
+        while True:
+            end = self._buffer.find(b"\n")
+            if end < 0:
+                if len(self._buffer) > MAX_LINE_BYTES:
+                    if not self._discarding:
+                        out.append(ProtocolError(f"line too long (over {MAX_LINE_BYTES} bytes)"))
+                    self._discarding = True
+                    self._buffer.clear()
+                return out
+            line = bytes(self._buffer[:end])
+            del self._buffer[:end + 1]
+            if self._discarding:    # the tail of a line already refused
+                self._discarding = False
+                continue
+            if line.strip():
+                out.append(line)
