@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "engine.commands.plan",
     "engine.commands.mode",
     "engine.commands.config",
+    "genios_tui.command",       # the TUI registers here by name; engine/ never imports it
 )
 
 

@@ -1,0 +1,1 @@
+"""Pure text renderers: data in, strings out (no Textual, no clock), tested with exact strings."""
