@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: venv run test bench clean
+.PHONY: venv run stop test bench clean
 
 $(BIN)/genios: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -13,9 +13,13 @@ $(BIN)/genios: pyproject.toml
 
 venv: $(BIN)/genios
 
-# The main job: five simulated days of the GENIoS virtual mooring off Gray's Reef, real engine in the loop.
+# The main job: the pilot's screen on the GENIoS virtual mooring off Gray's Reef, flown live (a surfacing
+# a minute) by the real engine, which keeps flying after the screen is closed (`make stop` stops it).
 run: venv
-	$(BIN)/genios simulate --config config/sim-grays-reef-mooring.yaml --hours 120
+	$(BIN)/genios tui --config config/sim-grays-reef-mooring.yaml
+
+stop: venv
+	$(BIN)/genios engine stop --config config/sim-grays-reef-mooring.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q
