@@ -72,6 +72,7 @@ class GeniosApp(App):
         self.snapshots_shown = 0
         self._monotonic = monotonic
         self._received_at = 0.0
+        self._title_shown = ""
         self._link = (link_factory or EngineLink)(self.state_dir, self.post_message)
         self.animation_level = "none"              # nothing moves unless the data did
 
@@ -195,7 +196,10 @@ class GeniosApp(App):
         which = self.glider if self.glider in names else ""
         if which and len(names) > 1:
             which += f" ({names.index(self.glider) + 1} of {len(names)}, g: pick)"
-        self.query_one("#title", Static).update(f"GENIoS  {which}" if which else "GENIoS")
+        title = f"GENIoS  {which}" if which else "GENIoS"
+        if title != self._title_shown:      # nothing is redrawn that did not change
+            self._title_shown = title
+            self.query_one("#title", Static).update(title)
         if not self.connected:
             link.show("engine disconnected: reconnecting" + (" (last state shown)" if self.snapshot else ""),
                       down=True)

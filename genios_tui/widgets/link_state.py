@@ -13,4 +13,4 @@ class LinkState(Static):
         self.set_class(down, "-down")
         if text != self.shown:
             self.shown = text
-            self.update(text)
+            self.update(text, layout=False)    # its width is the bar's rest: no relayout
