@@ -114,7 +114,9 @@ def _dialog_values(s) -> dict:
     return {
         "fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon, "current": _current(s.data),
         "connection_start": s.data.get("connection_start"), "because": s.data.get("because"),
-        "mission_name": s.data.get("mission_name"), "waypoint": s.data.get("waypoint"), **values,
+        "mission_name": s.data.get("mission_name"), "waypoint": s.data.get("waypoint"),
+        "device_errors": s.data.get("device_errors"), "device_warnings": s.data.get("device_warnings"),
+        "aborts_since_reset": s.data.get("aborts_since_reset"), **values,
     }
 
 

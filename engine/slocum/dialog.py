@@ -100,6 +100,10 @@ def merge_same_fix(earlier: Surfacing, later: Surfacing) -> Surfacing:
         because=earlier.because or later.because,
         sensors=MappingProxyType({**earlier.sensors, **later.sensors}),
         waypoint=later.waypoint or earlier.waypoint,
+        device_errors=later.device_errors or earlier.device_errors,
+        device_warnings=later.device_warnings or earlier.device_warnings,
+        aborts_since_reset=(later.aborts_since_reset if later.aborts_since_reset is not None
+                            else earlier.aborts_since_reset),
         connection_start=min(starts) if starts else None,
         connection_end=connection_end,
         dialogs=earlier.dialogs + later.dialogs,
@@ -355,6 +359,11 @@ class DialogParser:
             self._header.mission_name, self._header.mission_num = dl.parse_mission(text)
         elif kind == "waypoint":
             self._read_waypoint(text)
+        elif kind == "devices":
+            errors, warnings = dl.parse_devices(text)
+            self._update_last(device_errors=errors, device_warnings=warnings)
+        elif kind == "aborts":
+            self._update_last(aborts_since_reset=dl.parse_abort_history(text))
 
     def _read_dialog_head(self, kind: str, text: str) -> None:
         d = self._dialog
@@ -395,6 +404,11 @@ class DialogParser:
         i = self._last
         self._set(i, replace(self._records[i],
                              waypoint=WaypointReport(lat, lon, range_m, bearing, age)))
+
+    def _update_last(self, **values) -> None:
+        """Health lines printed after a dialog's sensors belong to the surfacing just read."""
+        if self._last is not None:
+            self._set(self._last, replace(self._records[self._last], **values))
 
     def _read_event(self, text: str) -> None:
         low = text.lower()
@@ -546,6 +560,9 @@ def surfacing_to_json(s: Surfacing) -> dict:
         "connection_start": _iso(s.connection_start),
         "connection_end": _iso(s.connection_end),
         "dialogs": s.dialogs,
+        "device_errors": None if s.device_errors is None else list(s.device_errors),
+        "device_warnings": None if s.device_warnings is None else list(s.device_warnings),
+        "aborts_since_reset": s.aborts_since_reset,
         "log_file": s.log_file,
         "line": s.line,
     }

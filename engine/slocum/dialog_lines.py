@@ -33,7 +33,7 @@ class GarbledLine(ValueError):
 # name is the kind of line; `engine.slocum.dialog` dispatches on it. KIND_PREFIXES
 # (the first three characters) lets chatter skip the regex.
 KIND_PREFIXES = frozenset(("sen", "Veh", "Cur", "DR ", "DRL", "DR\t", "GPS", "Gli", "Bec",
-                           "Mis", "Way"))
+                           "Mis", "Way", "dev", "ABO"))
 LINE_KIND = re.compile(
     r"(?P<sensor>sensor:)"
     r"|(?P<vehicle>Vehicle\s*Name\s*:)"
@@ -45,6 +45,8 @@ LINE_KIND = re.compile(
     r"|(?P<because>Because\s*:)"
     r"|(?P<mission>MissionName\s*:)"
     r"|(?P<waypoint>Waypoint\s*:)"
+    r"|(?P<devices>devices\s*:\s*\(t/m/s\))"
+    r"|(?P<aborts>ABORT\s+HISTORY\s*:)"
 )
 
 # Lines that matter wherever they appear in a line (wording varies between
@@ -226,6 +228,32 @@ def parse_mission(line: str) -> tuple[str | None, str | None]:
     if m is None:
         raise GarbledLine("unreadable MissionName line")
     return m["name"] or None, (m["num"] or None)
+
+
+_COUNTS = r"\s*(\d+)\s*/\s*(\d+)\s*/\s*(\d+)"
+_DEVICES = re.compile(r"devices\s*:\s*\(t/m/s\)\s*errs\s*:" + _COUNTS + r"\s+warn\s*:" + _COUNTS
+                      + r"(?:\s+odd\s*:" + _COUNTS + r")?\s*$", re.ASCII)
+_ABORTS = re.compile(r"ABORT\s+HISTORY\s*:\s*total\s+since\s+reset\s*:\s*(\d+)\s*$", re.ASCII)
+
+
+def parse_devices(line: str) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+    """`devices:(t/m/s) errs:   0/   0/   0 warn:  34/   6/   1 odd: 277/  72/   4`.
+
+    Returns (errors, warnings), each (total, this mission, this segment).
+    """
+    m = _DEVICES.match(line)
+    if m is None:
+        raise GarbledLine("unreadable devices line (cut short?)")
+    counts = [int(x) for x in m.groups()[:6]]
+    return (counts[0], counts[1], counts[2]), (counts[3], counts[4], counts[5])
+
+
+def parse_abort_history(line: str) -> int:
+    """`ABORT HISTORY: total since reset: 0`: the number of aborts since the glider was reset."""
+    m = _ABORTS.match(line)
+    if m is None:
+        raise GarbledLine("unreadable ABORT HISTORY line (cut short?)")
+    return int(m[1])
 
 
 def parse_waypoint(line: str):

@@ -75,6 +75,9 @@ class Surfacing:
     connection_end: datetime | None = None    # carrier detect lost, if seen
     dialogs: int = 1                          # how many repeated dialogs were merged
     line: int = 0                             # 1-based line of the first dialog
+    device_errors: tuple[int, int, int] | None = None     # devices: errs total/mission/segment
+    device_warnings: tuple[int, int, int] | None = None   # devices: warn total/mission/segment
+    aborts_since_reset: int | None = None                 # ABORT HISTORY: total since reset
 
     def sensor_value(self, name: str) -> float | None:
         s = self.sensors.get(name)

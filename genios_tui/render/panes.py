@@ -93,10 +93,13 @@ def _leak_and_aborts(s: dict) -> list[Segment]:
     leak = s.get("leak_v")
     out: list[Segment] = [(f"{leak:.2f} V" if leak is not None else "-",
                            "alarm" if leak is not None and leak < limits.LEAK_MIN_V else None)]
-    because = s.get("because") or ""
-    aborted = "abort" in because.lower()
-    # The dialog's "Because:" line says why the glider surfaced; an abort is the one to see.
-    out += [("  aborts ", "dim"), (because.split("[")[0].strip() if aborted else "none", "alarm" if aborted else None)]
+    # The dialog's "Because:" says why the glider surfaced: an abort now is the one to see.
+    aborted = "abort" in (s.get("because") or "").lower()
+    aborts = s.get("aborts_since_reset")
+    out += [("  aborts ", "dim"), ("-" if aborts is None else str(aborts),
+                                   "alarm" if aborted else "warn" if aborts else None)]
+    errors = s.get("device_errors")     # total / this mission / this segment
+    out += [("  errors ", "dim"), ("-" if not errors else str(errors[1]), "warn" if errors and errors[1] else None)]
     return out
 
 

@@ -1,4 +1,4 @@
-"""Manual mode's gate: the proposed goto file, its diff from the last uploaded one, and `y` to upload."""
+"""Manual mode's gate: the proposed goto file's diff from the last uploaded one, the file, and `y` to upload."""
 from __future__ import annotations
 
 from rich.text import Text
@@ -35,12 +35,13 @@ class ApproveScreen(ModalScreen[bool]):
         with Vertical(id="approve"):
             yield Static(f"Upload plan #{plan['id']} to {self.glider}? {plan['reason']}", id="question")
             with VerticalScroll(id="files"):
-                yield Static(Text(f"goto_l10.ma, proposed (plan #{plan['id']}):", style="bold"))
-                yield Static(Text(plan["goto_text"].rstrip("\n"), no_wrap=True), id="goto")
-                yield Static(Text(f"\nchanges from the last uploaded file, {against}:", style="bold"))
+                # What changes first: that is what the pilot approves; the whole file follows.
+                yield Static(Text(f"changes from the last uploaded file, {against}:", style="bold"))
                 yield Static(_diff_text(goto_diff(previous["goto_text"] if previous else None, plan["goto_text"],
                                                   previous_name=against, proposed_name=f"plan #{plan['id']}")),
                              id="diff")
+                yield Static(Text(f"\ngoto_l10.ma, proposed (plan #{plan['id']}):", style="bold"))
+                yield Static(Text(plan["goto_text"].rstrip("\n"), no_wrap=True), id="goto")
             yield Static("y: upload it   n or Esc: not now   (arrows/PgUp/PgDn scroll)", id="keys")
 
     def on_mount(self) -> None:

@@ -500,3 +500,25 @@ def test_split_points_never_change_the_result(lines, cuts, bom):
         last = c
     parser.finish()
     assert _whole(parser) == reference
+
+
+# ---------------------------------------------------------------- device errors and aborts
+
+def test_the_devices_and_abort_history_lines_belong_to_the_surfacing_just_read():
+    lines = log_lines(dialog())
+    i = line_of(lines, "devices:") - 1
+    lines[i] = "devices:(t/m/s) errs:   3/   1/   0 warn:  34/   6/   1 odd: 277/  72/   4"
+    lines[i + 1] = "ABORT HISTORY: total since reset: 2"
+    s = only(parse(lines))
+    assert (s.device_errors, s.device_warnings, s.aborts_since_reset) == ((3, 1, 0), (34, 6, 1), 2)
+    assert s.waypoint.range_m == 24780          # the waypoint line after them still counts
+
+
+def test_a_devices_line_cut_short_is_a_warning_and_nothing_else_is_lost():
+    lines = log_lines(dialog())
+    i = line_of(lines, "devices:") - 1
+    lines[i] = "devices:(t/m/s) errs:   3/   1/"
+    got = parse(lines)
+    s = only(got)
+    assert s.device_errors is None and s.aborts_since_reset == 0
+    assert [(w.line, w.message) for w in got.warnings] == [(i + 1, "unreadable devices line (cut short?)")]

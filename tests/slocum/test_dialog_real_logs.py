@@ -253,3 +253,10 @@ def test_every_truncation_of_the_second_log(second):
     seen_at, dialogs = _check_every_truncation(second, SECOND, pytest.approx(fix, abs=1e-9), fix_time)
     assert seen_at == second.index(b"40.737 secs ago") + len(b"40.737 secs ago")
     assert dialogs == 5
+
+
+def test_the_real_logs_device_counts_and_abort_history(first):
+    # Lines 86-87 of the first log: "devices:(t/m/s) errs:   0/   0/   0 warn:  34/   6/   1 odd: ..."
+    # and "ABORT HISTORY: total since reset: 0".
+    s = parse_log_bytes(first, FIRST).surfacings[0]
+    assert (s.device_errors, s.device_warnings, s.aborts_since_reset) == ((0, 0, 0), (34, 6, 1), 0)

@@ -1,0 +1,56 @@
+"""What the panes write, and which values stand out (out of their safe range: "alarm")."""
+from __future__ import annotations
+
+import copy
+from datetime import timedelta
+
+from engine.utc import parse_utc
+from genios_tui.render.panes import flow_rows, plain, status_rows, surfacing_rows
+from tests.tui.conftest import recorded_snapshot
+
+
+def glider():
+    snapshot = recorded_snapshot()
+    return copy.deepcopy(snapshot["gliders"][0]), parse_utc(snapshot["time"])
+
+
+def tagged(rows, tag):
+    return [text for row in rows for text, t in row if t == tag]
+
+
+def test_a_healthy_glider_has_nothing_standing_out():
+    g, now = glider()
+    rows = status_rows(g, now)
+    assert tagged(rows, "alarm") == [] and tagged(rows, "warn") == []
+    assert plain(rows)[1:4] == ["fix      31.36337N 80.57147W", "         30 min ago (03-11 05:29Z)",
+                                "next     surfacing in 3 h 41 min"]
+
+
+def test_values_out_of_their_safe_range_stand_out():
+    g, now = glider()
+    s = g["surfacing"]
+    s.update(battery_v=9.6, charge_pct=12.0, vacuum_inhg=4.2, leak_v=1.1, aborts_since_reset=1,
+             because="abort: leak detected [behavior abend]", device_errors=[5, 2, 0], current=[0.3, 0.3])
+    rows = status_rows(g, now + timedelta(hours=7))
+    assert set(tagged(rows, "alarm")) >= {"9.6 V", "12 %", "4.2 inHg", "1.10 V", "1", "7 h 30 min ago"}
+    assert "surfacing overdue by 3 h 18 min" in tagged(rows, "alarm")
+    assert {"2", "0.42 m/s toward 045"} <= set(tagged(rows, "warn"))
+
+
+def test_a_refused_plan_and_a_rejected_fix_say_why_in_the_surfacing_log():
+    g, _ = glider()
+    g["surfacings"][0]["plan"] = {"id": 9, "state": "refused", "reason": "refused by the safety check: leg 2 "
+                                  "leaves the operating area"}
+    g["surfacings"][1]["rejected"] = "fix time is 7.7 h old, more than max_fix_age_h 6"
+    rows = surfacing_rows(g)
+    assert plain([rows[0]])[0].startswith("03-11 05:29Z42.2 km29 m#9 refused")
+    assert ("#9 refused", "alarm") in rows[0] and rows[0][-1][0].endswith("leaves the operating area")
+    assert ("not planned", "warn") in rows[1] and rows[1][-1][0] == "fix time is 7.7 h old, more than max_fix_age_h 6"
+
+
+def test_currents_above_0_3_m_s_are_flagged_in_the_flow_comparison():
+    g, _ = glider()
+    g["flow_estimates"][0].update(u_mps=0.25, v_mps=0.25)    # 0.35 m/s
+    rows = flow_rows(g)
+    assert rows[0] == [("03-11 05:29Z", None), ("0.35", "alarm"), ("045", "alarm")]
+    assert all(t is None for row in rows[1:] for _, t in row)
