@@ -38,7 +38,7 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
         rows.append([_label("fix"), (t.position(s["lat"], s["lon"]), None)])
         old = fix_age is not None and fix_age > g.get("max_fix_age_s", float("inf"))
         rows.append([_label(""), (f"{t.age(fix_age)} ago", "alarm" if old else None),
-                     (f" ({t.utc_short(s['fix_time'])})", "dim")])
+                     (f" ({t.utc_time(s['fix_time'])})", "dim")])
         rows.append([_label("next")] + _next_surfacing(g, s, now))
         uv = s.get("current")
         fast = uv is not None and t.speed_mps(*uv) > limits.FAST_CURRENT_MPS

@@ -65,6 +65,13 @@ def utc_short(iso: str | None) -> str:
     return parse_utc(iso).strftime("%m-%d %H:%MZ")
 
 
+def utc_time(iso: str | None) -> str:
+    """04:12Z: hour:minute, UTC (where the date is plain from the age beside it)."""
+    if not iso:
+        return "-"
+    return parse_utc(iso).strftime("%H:%MZ")
+
+
 def seconds_between(earlier_iso: str | None, later: datetime) -> float | None:
     if not earlier_iso:
         return None

@@ -39,18 +39,13 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-import yaml  # noqa: E402
-
+from bench_engine import GLIDER, REAL_LOG, logs_dir, make_site  # noqa: E402  (the same unit_1033 tree)
 from engine.control.client import ControlClient  # noqa: E402
 from engine.control.launch import start_engine  # noqa: E402
 from engine.slocum.dialog import parse_log_bytes  # noqa: E402
 from genios_tui.render.text import utc_short  # noqa: E402
 from tests.relive import relive_bytes, relive_name, shift_to_now  # noqa: E402
 
-SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
-REAL_LOG = SHARED_DATA / "slocum" / "dialog_logs" / "unit_1033_20250126T072155_network_net_0.log"
-GLIDER = "unit_1033"
-NORTH_SEA = [[60.5, 1.0], [62.5, 1.0], [62.5, 4.5], [60.5, 4.5]]
 SIZE = (120, 40)
 REPS = 5
 IDLE_S = 60.0          # a whole minute: the clock and the ages tick once in it
@@ -110,24 +105,12 @@ def pump_all(terminals, until, what: str) -> float:
     return time.perf_counter()
 
 
-def make_site(root: Path) -> Path:
-    for sub in ("logs", "to-glider", "from-glider", "archive"):
-        (root / "ds" / GLIDER / sub).mkdir(parents=True, exist_ok=True)
-    config = root / "genios.yaml"
-    config.write_text(yaml.safe_dump({
-        "state_dir": str(root / "state"), "poll_interval_s": 10, "horizon_h": 24,
-        "gliders": [{"name": GLIDER, "dockserver": {"path": str(root / "ds")}, "mode": "autonomous",
-                     "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
-                     "safety": {"operating_area": NORTH_SEA}}]}, sort_keys=False))
-    return config
-
-
 def drop(root: Path, shift: timedelta) -> tuple[Path, str]:
     """Write the real log, relived by `shift`, into logs/; returns it and its fix time as the panes write it."""
     data = relive_bytes(REAL_LOG.read_bytes(), shift)
     name = relive_name(REAL_LOG.name, shift)
     fix = parse_log_bytes(data, name).surfacings[0].fix_time
-    path = root / "ds" / GLIDER / "logs" / name
+    path = logs_dir(root) / name
     path.write_bytes(data)
     return path, utc_short(fix.isoformat())
 
@@ -176,7 +159,7 @@ def run() -> tuple[list[dict], str]:
                 shown = pump_all(terminals, lambda: marker.encode() in tui.output[seen:], f"surfacing {marker}")
                 to_screen.append(shown - written)
                 next_event(watcher, "plan verified")   # let the cycle finish before the next one
-            # Idle: no news for IDLE_S (the engine still polls every 10 s; ages tick once a minute).
+            # Idle: no news for IDLE_S (the engine still polls every second; ages tick once a minute).
             pump_all(terminals, lambda: False if time.perf_counter() < shown + 3 else True, "settling")
             cpu0 = [t.cpu_s() for t in terminals]
             bytes0 = [len(t.output) for t in terminals]

@@ -90,32 +90,6 @@ def messages():
     return Messages()
 
 
-# --- a real engine, in-process, serving its real control socket -----------------------------------
+# --- a real engine, in-process, serving its real control socket (the control tests' fixtures) -----
 
-from tests.control.conftest import Served  # noqa: E402
-from tests.engine.conftest import LATER_LOG, REAL_LOG, Site  # noqa: E402
-
-
-@pytest.fixture
-def site(tmp_path) -> Site:
-    return Site(tmp_path)
-
-
-@pytest.fixture
-def real_logs(dialog_logs):
-    return [dialog_logs / REAL_LOG, dialog_logs / LATER_LOG]
-
-
-@pytest.fixture
-def served(site):
-    started: list[Served] = []
-
-    def start(**engine_kwargs) -> Served:
-        s = Served(site.config, **engine_kwargs)
-        started.append(s)
-        return s
-
-    yield start
-    for s in started:
-        if s.thread.is_alive():
-            s.shut()
+from tests.control.conftest import real_logs, served, site  # noqa: E402,F401

@@ -22,7 +22,7 @@ def test_a_healthy_glider_has_nothing_standing_out():
     g, now = glider()
     rows = status_rows(g, now)
     assert tagged(rows, "alarm") == [] and tagged(rows, "warn") == []
-    assert plain(rows)[1:4] == ["fix      31.36337N 80.57147W", "         30 min ago (03-11 05:29Z)",
+    assert plain(rows)[1:4] == ["fix      31.36337N 80.57147W", "         30 min ago (05:29Z)",
                                 "next     surfacing in 3 h 41 min"]
 
 
