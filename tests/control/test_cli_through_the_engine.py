@@ -66,3 +66,17 @@ def test_the_pilots_commands_go_through_the_running_engine(site, real_logs):
         assert genios("mode", "set", "autonomous", *cfg).stdout == "unit_1033: mode manual -> autonomous\n"
     finally:
         genios("engine", "stop", *cfg, check=False)
+
+
+@pytest.mark.slow
+def test_engine_stop_without_a_socket_sends_sigterm_to_the_lock_holder(site):
+    site.write_config(mode="autonomous")
+    pid = start_engine(site.config, site.state)
+    (site.state / "engine.sock").unlink()       # the socket gone (deleted by hand): the lock still says who
+    try:
+        stopped = genios("engine", "stop", "--config", str(site.config))
+        assert stopped.stdout == f"engine stopped (pid {pid})\n"
+        assert not GliderLock(site.state, site.glider).is_held_elsewhere()
+        assert "engine stopped cleanly" in engine_log(site.state).read_text()
+    finally:
+        genios("engine", "stop", "--config", str(site.config), check=False)
