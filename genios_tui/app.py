@@ -127,13 +127,14 @@ class GeniosApp(App):
         if self.glider not in names and names:
             self.glider = names[0]
         self._show_link()
+        self.refresh_bindings()
 
     def on_engine_disconnected(self, message: m.EngineDisconnected) -> None:
         self.connected = False
-        self.disconnect_reason = message.reason
         for answer_id in list(self.pending):
-            self._say(f"no answer to {self.pending.pop(answer_id)}: the engine went away")
+            self._say(f"no answer to {self.pending.pop(answer_id)}: the engine went away", refused=True)
         self._show_link()
+        self.refresh_bindings()     # what needs the engine is greyed out until it is back
 
     def on_snapshot_arrived(self, message: m.SnapshotArrived) -> None:
         self.snapshot = message.snapshot
@@ -175,7 +176,8 @@ class GeniosApp(App):
         g = self.current_glider()
         now = self.engine_now()
         self.query_one(ModeBadge).show(g["mode"] if g else None)
-        self.query_one(GliderStatus).show(g, now) if now else None
+        if now is not None:
+            self.query_one(GliderStatus).show(g, now)
         self.query_one(TrackPane).show(track_scene(g) if g else None)
         self.query_one(SurfacingLog).show(g)
         self.query_one(FlowComparison).show(g)
@@ -250,7 +252,7 @@ class GeniosApp(App):
 
         def answered(yes: bool | None) -> None:
             if yes:
-                self._send(f"mode {target} for {g['name']}", "mode", mode=target, reason=f"switched in the TUI")
+                self._send(f"mode {target} for {g['name']}", "mode", mode=target, reason="switched in the TUI")
         self.push_screen(ConfirmScreen(question, detail), answered)
 
     def action_approve(self) -> None:

@@ -47,7 +47,7 @@ def set_mode(args) -> int:
         return 0
     journal = Journal(config.journal_path)
     try:
-        print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=f"pilot {getpass.getuser()}",
+        print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=by,
                              reason=args.reason, now=datetime.now(timezone.utc)))
     finally:
         journal.close()

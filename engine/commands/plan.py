@@ -104,7 +104,7 @@ def approve_plan(args) -> int:
             client.close()
     config, g, journal = _journal_and_glider(args, readonly=False)
     try:
-        plan = approve(journal, g.name, args.plan, by=f"pilot {getpass.getuser()}", now=datetime.now(timezone.utc))
+        plan = approve(journal, g.name, args.plan, by=by, now=datetime.now(timezone.utc))
     except Refused as exc:
         raise UsageError(str(exc)) from None
     finally:

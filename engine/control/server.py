@@ -28,7 +28,7 @@ from engine import events as ev
 from engine.control import protocol as p
 from engine.control.snapshot import build_snapshot
 from engine.errors import StartupError
-from engine.journal import Journal, JournalError
+from engine.journal import Journal
 
 log = logging.getLogger("genios.engine")
 
@@ -282,7 +282,7 @@ class ControlServer:
             if self._replay_journal is None:
                 self._replay_journal = Journal(self.config.journal_path, create=False, readonly=True)
             rows = self._replay_journal.decisions_since(max(after, last - MAX_REPLAY), limit=MAX_REPLAY)
-        except (JournalError, OSError, Exception) as exc:  # noqa: BLE001 - the snapshot still tells the state
+        except Exception as exc:  # noqa: BLE001 - a journal that cannot be read now: the snapshot still tells the state
             log.debug("control socket: replay failed: %s", exc)
             return
         for row in rows:

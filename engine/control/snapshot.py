@@ -19,7 +19,6 @@ from engine.utc import utc_iso
 
 RECENT_SURFACINGS = 50      # rows a Surfacing log can show; older ones are in `genios log`/the journal
 RECENT_FLOW_ESTIMATES = 50
-UPLOADED = ("verified", "delivered", "superseded", "withdrawn")   # states of plans that reached to-glider
 
 
 def build_snapshot(config: GeniosConfig, *, now: datetime, clock_rate: float = 1.0, engine_pid: int | None = None,
@@ -82,9 +81,11 @@ def _glider(config: GeniosConfig, g, status: dict, journal: Journal | None) -> d
             [plan.predicted_lat, plan.predicted_lon, utc_iso(plan.predicted_time) if plan.predicted_time else None],
             "track": _predicted_track(plan.details.get("legs", [])),
         }
-    uploaded = [p for p in journal.plans(g.name, UPLOADED) if plan is None or p.id != plan.id]
+    # The goto file last put in to-glider (whatever became of it since), for the approval's diff.
+    uploaded = [d["plan_id"] for d in journal.decisions(g.name, "plan verified")
+                if plan is None or d["plan_id"] != plan.id]
     if uploaded:
-        last = uploaded[-1]
+        last = journal.plan(uploaded[-1])
         out["previous_goto"] = {"plan_id": last.id, "state": last.state, "goto_text": last.goto_text}
     estimates = journal.flow_estimates(g.name, "glider")[-RECENT_FLOW_ESTIMATES:]
     out["flow_estimates"] = [{"time": e["time"], "lat": e["lat"], "lon": e["lon"], "u_mps": e["u_mps"],
