@@ -134,10 +134,10 @@ def run() -> tuple[list[dict], str]:
         # The real log's fix is 4.75 h before the relived "now": move each copy to within the last 3 h.
         drop(root, now_shift + timedelta(hours=2))      # one surfacing on screen from the start
         start_engine(config, root / "state")
-        watcher = ControlClient.connect(root / "state", client="bench", after=0)   # from the first event
-        next_event(watcher, "surfacing")
-        terminals = []
+        terminals, watcher = [], None
         try:
+            watcher = ControlClient.connect(root / "state", client="bench", after=0)   # from the first event
+            next_event(watcher, "surfacing")
             base = Terminal([sys.executable, "-c", BASELINE_APP], REPO)
             terminals.append(base)
             base_up = pump_all(terminals, lambda: b"bare textual app ready" in base.output, "the bare app") \
@@ -171,7 +171,8 @@ def run() -> tuple[list[dict], str]:
         finally:
             for t in terminals:
                 t.close()
-            watcher.close()
+            if watcher is not None:
+                watcher.close()
             subprocess.run([sys.executable, "-m", "engine.cli", "engine", "stop", "--config", str(config)],
                            capture_output=True, timeout=120, cwd=REPO)
     screen, client = statistics.median(to_screen), statistics.median(to_client)
