@@ -17,17 +17,18 @@ used in that model's `build()`, then `python -m engine.config_docs --write`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Annotated, Any, Literal, Mapping, get_args
 
 from pydantic import Field, model_validator
 
+from engine.dockserver.ssh import SshConfig
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
 from engine.gsim.config import SimulationSettings
 from engine.schema import (
-    ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Whole, check, cross_checks, problem,
-    read_yaml, tagged_union, unique_names,
+    ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
+    problem, read_yaml, tagged_union, unique_names,
 )
 
 Mode = Literal["manual", "autonomous", "dry_run"]
@@ -42,9 +43,13 @@ DEFAULT_FLOW = {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}
 
 @dataclass(frozen=True)
 class DockserverConfig:
-    """Where the glider's dockserver folders are: `<path>/<glider>/logs`, `to-glider`, ..."""
+    """Where the glider's dockserver folders are: `<path>/<glider>/logs`, `to-glider`, ...
+
+    `path` is on this machine, or on the dockserver (a PurePosixPath) when `ssh` says how to reach it.
+    """
 
     path: Path
+    ssh: SshConfig | None = None
 
 
 @dataclass(frozen=True)
@@ -91,11 +96,58 @@ class GeniosConfig:
 # ---------------------------------------------------------------------------- the schema
 
 
+class SshSettings(SchemaModel):
+    """The dockserver is another machine: reach it over SSH and SFTP (see README, "The dockserver over SSH")."""
+
+    host: Text = Field(description="the dockserver's host name or address")
+    port: Whole = Field(22, ge=1, le=65535, description="its SSH port")
+    user: Text = Field(description="the account GENIoS logs in as; it must be able to write `<path>/<name>/to-glider` "
+                                   "and create `.genios-staging` beside it")
+    key_file: ConfigPath = Field(description="the private key GENIoS logs in with, without a passphrase (the engine "
+                                             "runs unattended); no agent and no other key is tried")
+    known_hosts: ConfigPath = Field(description="the dockserver's pinned host key, an OpenSSH known_hosts file "
+                                                "(`ssh-keyscan -p PORT HOST`, fingerprint checked with the "
+                                                "dockserver's administrator); an unknown or changed key is refused")
+    timeout_s: Number = Field(15.0, ge=1, le=120, description="the longest any dockserver operation (connect, list, "
+                                                              "read, upload) may take before the connection is "
+                                                              "dropped and rebuilt; also each network wait's timeout")
+    reconnect_max_s: Number = Field(10.0, ge=1, le=3600, description="after failures, reconnecting waits 1 s, 2 s, "
+                                                                     "4 s ... (jittered) up to this long; at most "
+                                                                     "poll_interval_s, a dockserver that comes back is "
+                                                                     "flown again within two polls")
+
+    def build(self) -> SshConfig:
+        return SshConfig(host=self.host, port=self.port, user=self.user, key_file=self.key_file,
+                         known_hosts=self.known_hosts, timeout_s=self.timeout_s, reconnect_max_s=self.reconnect_max_s)
+
+
+def _remote_path_absolute(data: Mapping) -> list:
+    """Over SSH the path is on the dockserver: relative (or ~) would be taken from this machine."""
+    path = data.get("path")
+    if data.get("ssh") is not None and isinstance(path, str) and not path.startswith("/"):
+        return [(("path",), f"{path!r} must be an absolute path on the dockserver when ssh is set "
+                            "(e.g. /var/opt/sfmc-dockserver/stations/default/gliders)")]
+    return []
+
+
 class DockserverSettings(SchemaModel):
     """Where the dockserver keeps the glider's folders."""
 
     path: ConfigPath = Field(description="the folder holding `<name>/logs`, `<name>/to-glider`, "
-                                                   "`<name>/archive`")
+                                         "`<name>/archive`: on this machine, or on the dockserver (absolute) when "
+                                         "`ssh` is set")
+    ssh: SshSettings | None = Field(None, description="how to reach the dockserver over SSH/SFTP; without it, "
+                                                      "`path` is a folder on this machine")
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _remote_path(cls, data, handler):
+        return cross_checks(data, handler, _remote_path_absolute)
+
+    def build(self) -> DockserverConfig:
+        if self.ssh is None:
+            return DockserverConfig(self.path)
+        return DockserverConfig(PurePosixPath(str(self.path)), self.ssh.build())
 
 
 _RADIUS = dict(gt=0, le=50_000, description="the glider is on station (at a target) within this range (m)")
@@ -201,7 +253,7 @@ class GliderSettings(SchemaModel):
 
     def build(self, written_flow: Any):
         return GliderConfig(
-            name=self.name, dockserver=DockserverConfig(self.dockserver.path), mission=self.mission.build(),
+            name=self.name, dockserver=self.dockserver.build(), mission=self.mission.build(),
             flow_spec=dict(written_flow) if isinstance(written_flow, Mapping) else dict(DEFAULT_FLOW),
             flow=self.flow.build(), mode=self.mode, controller=self.controller, glider=self.glider.build(),
             safety=self.safety.build(),

@@ -41,11 +41,16 @@ def utc_now() -> datetime:
 
 
 def dockserver_for(cfg: GliderConfig) -> Dockserver:
-    """The backend a glider's configuration names (a local folder tree for now).
+    """The backend a glider's configuration names: SFTP when `dockserver.ssh` is set, else a local folder tree.
 
-    Called inside the glider's cycle (lazily, and again after a failure), never at
-    start-up: a dockserver that is missing makes its glider degraded, not the engine dead.
+    Called inside the glider's cycle, in that glider's own thread (lazily, and again
+    after a failure), never at start-up: a dockserver that is missing makes its glider
+    degraded, not the engine dead.
     """
+    if cfg.dockserver.ssh is not None:
+        from engine.dockserver.sftp import SftpDockserver
+
+        return SftpDockserver(cfg.dockserver.ssh, cfg.dockserver.path, cfg.name)
     from engine.dockserver.local import LocalDockserver
 
     return LocalDockserver(cfg.dockserver.path, cfg.name)

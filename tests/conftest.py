@@ -40,3 +40,53 @@ def dialog_logs(shared_data: Path) -> Path:
 @pytest.fixture(scope="session")
 def goto_files(shared_data: Path) -> Path:
     return shared_data / "slocum" / "goto"
+
+
+# ---------------------------------------------------------------------------- a real OpenSSH server
+
+
+@pytest.fixture(scope="session")
+def sshd_installed() -> None:
+    """Skip (with the reason) where OpenSSH's server is not installed; in CI that is a failure."""
+    from tests.sshd import missing_reason
+
+    reason = missing_reason()
+    if reason is not None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(reason + " (CI must have it: .ci/run installs openssh-server)")
+        pytest.skip(reason + "; the SSH/SFTP tests need a real sshd")
+
+
+@pytest.fixture
+def make_sshd(tmp_path_factory, sshd_installed):
+    """`make_sshd()` starts a fresh sshd on 127.0.0.1 (throwaway keys); all are stopped after the test."""
+    from engine.dockserver import ssh
+    from tests.sshd import Sshd
+
+    started = []
+
+    def make():
+        server = Sshd(tmp_path_factory.mktemp("sshd")).start()
+        started.append(server)
+        return server
+
+    ssh._BACKOFFS.clear()       # a failure of an earlier test must not delay this one's first connect
+    yield make
+    for server in started:
+        server.stop()
+
+
+@pytest.fixture
+def make_relay():
+    """`make_relay(port)`: a TCP relay to 127.0.0.1:port for link faults (tests/tcp_relay.py)."""
+    from tests.tcp_relay import Relay
+
+    relays = []
+
+    def make(port: int) -> Relay:
+        relays.append(Relay(port))
+        return relays[-1]
+
+    yield make
+    for relay in relays:
+        relay.stop()

@@ -1,10 +1,12 @@
 """The dockserver as GENIoS sees it: one glider's logs, to-glider queue and archive.
 
-A backend (a local folder tree now, SFTP later) implements `Dockserver`. Every
-operation maps onto plain file calls an SFTP client also has: list + stat a
-folder, read a file from an offset, write a staging file + fsync + posix_rename,
-read back, remove. Failures are `DockserverError`s whose text is one line a
-pilot can act on (it names the path and the problem).
+A backend (`local.LocalDockserver`, a folder tree; `sftp.SftpDockserver`, the same
+tree over SSH) implements `Dockserver`. Every operation maps onto plain file calls
+an SFTP client also has: list + stat a folder, read a file from an offset, write a
+staging file + posix_rename, read back, remove. Failures are `DockserverError`s
+whose text is one line a pilot can act on (it names the path and the problem);
+`RemoteFileError` when one file could not be read or written while the dockserver
+itself still answers.
 """
 from __future__ import annotations
 
@@ -24,6 +26,9 @@ GLIDER_FOLDERS = (LOGS, TO_GLIDER, FROM_GLIDER, ARCHIVE)
 # dockserver sends whatever sits in to-glider, partial files included.
 STAGING = ".genios-staging"
 
+# `probe_to_glider`'s folder inside to-glider (a folder, so nothing there can be sent).
+PROBE_FOLDER = ".genios-write-check"
+
 _ARCHIVE_NAME = re.compile(r"^(\d{8}T\d{6})_(.+)$")
 _PLAIN_NAME = re.compile(r"^[^/\\\x00]+$")
 
@@ -34,8 +39,9 @@ class RemoteFile:
 
     name: str
     size: int
-    mtime: float        # POSIX seconds
-    identity: str       # e.g. "dev:inode"; compare for equality only
+    mtime: float        # POSIX seconds (whole seconds over SFTP)
+    identity: str       # what the backend can see of the file itself ("dev:inode"; over SFTP, which
+                        # shows no inode, a constant): compare for equality only
 
 
 class DockserverError(Exception):
@@ -66,14 +72,28 @@ class Dockserver(Protocol):
         ...
 
     def read_log(self, name: str, offset: int) -> bytes:
-        """The bytes of log `name` from `offset` to its current end (b"" past the end)."""
+        """The bytes of log `name` from `offset` towards its current end (b"" past the end).
+
+        A backend may return fewer than are there (a slow link, a huge catch-up); the
+        caller asks again from where it got to.
+        """
         ...
 
     def upload_to_glider(self, name: str, data: bytes) -> str:
-        """Stage outside to-glider, fsync, rename over to-glider/name, read back.
+        """Stage outside to-glider, rename over to-glider/name, read back.
 
         Returns the SHA-256 hex digest of what to-glider now holds; raises
-        `UploadVerifyError` when it differs from `data`.
+        `UploadVerifyError` when it differs from `data`. to-glider holds the old file
+        or the whole new one, never a part of it nor a temporary file.
+        """
+        ...
+
+    def probe_to_glider(self) -> None:
+        """Prove a staged file can be renamed into to-glider, leaving nothing there to send.
+
+        For `genios dockserver check`: a file staged beside to-glider is renamed into a
+        probe folder inside it (a folder is never sent to a glider), then both are
+        removed. Raises `RemoteFileError` naming the step that failed.
         """
         ...
 

@@ -56,6 +56,9 @@ class DryRunDockserver:
     def remove_staging(self, name: str) -> None:
         raise RemoteFileError(f"dry run: not removing {name} from the dockserver")
 
+    def probe_to_glider(self) -> None:
+        raise RemoteFileError("dry run: not probing to-glider")
+
     def recorded(self, name: str) -> Path:
         return self.record_dir / check_file_name(name, "to-glider file")
 

@@ -13,6 +13,7 @@ from engine.dockserver.base import (
     ARCHIVE,
     GLIDER_FOLDERS,
     LOGS,
+    PROBE_FOLDER,
     STAGING,
     TO_GLIDER,
     DockserverError,
@@ -247,6 +248,30 @@ class LocalDockserver:
         except OSError:
             pass    # the file is gone either way; durability of the removal is best effort
         return True
+
+    def probe_to_glider(self) -> None:
+        to_glider = self.glider_dir / TO_GLIDER
+        probe_dir = to_glider / f"{PROBE_FOLDER}.{secrets.token_hex(4)}"
+        tmp = self._stage("probe", b"GENIoS write check\n")
+        step = f"create a folder in {to_glider}"
+        try:
+            os.mkdir(probe_dir)
+            step = f"rename a file from {self.staging_dir} into {to_glider}"
+            os.replace(tmp, probe_dir / "probe")
+            step = f"remove a file from {to_glider}"
+            os.unlink(probe_dir / "probe")
+            os.rmdir(probe_dir)
+        except OSError as exc:
+            for leftover in (tmp, probe_dir / "probe"):
+                try:
+                    leftover.unlink()
+                except OSError:
+                    pass
+            try:
+                probe_dir.rmdir()
+            except OSError:
+                pass
+            raise RemoteFileError(f"cannot {step}: {_why(exc)}") from None
 
     def close(self) -> None:
         """Nothing to release for a local folder."""

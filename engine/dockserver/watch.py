@@ -1,9 +1,11 @@
 """Surfacing detection: poll a dockserver's dialog logs and parse only what is new.
 
 For each log the watcher remembers (identity, mtime, bytes read) and keeps one
-`DialogParser`; a poll stats the logs and reads only the bytes appended since the
-last one. A log that shrinks or is replaced is read again from the start with a
-fresh parser (and a warning). A surfacing reported by several dialogs or several
+`DialogParser`; a poll lists the logs (as cheaply as the backend can: over SFTP a
+stat of the folder and of the newest log) and reads only the bytes appended since
+the last one; a backend may hand over less than all of them (a slow link), and the
+rest comes with the next poll. A log that shrinks or is replaced is read again from
+the start with a fresh parser (and a warning). A surfacing reported by several dialogs or several
 log files (a reconnect) comes out as one, merged the way `parse_log_files` merges
 whole files, so the same logs always give the same surfacings however they were
 polled. The first poll reads every log there is (unless `skip` says the caller
@@ -17,9 +19,8 @@ from functools import reduce
 from typing import Callable
 
 from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, RemoteFileMissing
-from engine.slocum.dialog import (
-    DialogParser, ParseUpdate, connection_start_from_name, merge_same_fix, report_order, same_fix,
-)
+from engine.dockserver.listing import log_order
+from engine.slocum.dialog import DialogParser, ParseUpdate, merge_same_fix, report_order, same_fix
 from engine.slocum.surfacing import LogWarning, Surfacing
 
 # The newest log may be a connection still going; once it has not grown for this
@@ -51,6 +52,7 @@ class _Log:
     offset: int                          # bytes read (and handed to the parser)
     parser: DialogParser | None          # None once finished, or when skipped
     grew_at: datetime | None = None      # watcher clock at the last read that found new bytes
+    replay_until: int = 0                # bytes before this were reported once: re-read only for context
 
 
 @dataclass
@@ -60,11 +62,6 @@ class _Fix:
     parts: dict[tuple[str, int], Surfacing]
     merged: Surfacing
     emitted: Surfacing | None = None
-
-
-def _log_order(name: str) -> tuple:
-    stamp = connection_start_from_name(name)
-    return (stamp is None, stamp or datetime.min.replace(tzinfo=timezone.utc), name)
 
 
 class LogWatcher:
@@ -117,7 +114,7 @@ class LogWatcher:
     def _order_of(self, name: str) -> tuple:
         key = self._order.get(name)
         if key is None:
-            key = self._order[name] = _log_order(name)
+            key = self._order[name] = log_order(name)
         return key
 
     def _warn(self, name: str, message: str) -> None:
@@ -128,7 +125,6 @@ class LogWatcher:
 
     def _poll_log(self, f: RemoteFile, *, newest: bool, now: datetime) -> None:
         log = self._logs.get(f.name)
-        replay = 0      # bytes already reported once, re-read only to rebuild the parser
         if log is None:
             if self._skip is not None and self._skip(f):
                 self._logs[f.name] = _Log(f.identity, f.mtime, f.size, None)
@@ -144,6 +140,7 @@ class LogWatcher:
             # needs the whole file for context, but only the new part is news.
             replay = log.offset
             log = self._fresh(f, now)
+            log.replay_until = replay
 
         if f.size <= log.offset:
             self._logs[f.name] = log
@@ -165,16 +162,19 @@ class LogWatcher:
             self._said = {k for k in self._said if k[0] != f.name}
         self._logs[f.name] = log
         self._pending.bytes_read += len(data)
-        log.offset += len(data)
+        start, log.offset = log.offset, log.offset + len(data)
         log.identity, log.mtime, log.grew_at = f.identity, f.mtime, now
         assert log.parser is not None
-        if replay:
+        replayed = max(0, min(len(data), log.replay_until - start))
+        if replayed:
             # Events and warnings of the replayed part were reported before; its
             # surfacings go through so the merged state is rebuilt (callers dedupe them).
-            self._take(log.parser.feed(data[:replay]), events=False)
-            data = data[replay:]
+            self._take(log.parser.feed(data[:replayed]), events=False)
+            data = data[replayed:]
         self._take(log.parser.feed(data))
-        if not newest:
+        # A backend may hand over less than the whole file (a slow link): a closed
+        # connection's log is finished only once all of it has been read.
+        if not newest and log.offset >= f.size:
             self._maybe_finish(log, newest=False, now=now)
 
     def _maybe_finish(self, log: _Log, *, newest: bool, now: datetime) -> None:
