@@ -109,13 +109,13 @@ class SftpDockserver:
         sftp = self._conn.sftp
         try:
             entries = {a.filename: a for a in sftp.listdir_attr(str(self.glider_dir))}
-        except OSError as exc:
-            if not is_link_failure(exc):
-                if exc.errno == errno.ENOENT and not self._is_dir(str(self.root)):
-                    raise DockserverError(f"{self.location}: dockserver folder {self.root} does not exist") from None
-                raise DockserverError(f"{self.location}: dockserver has no folder for glider {self.glider} "
-                                      f"({file_error(exc, str(self.glider_dir))})") from None
-            raise
+        except Exception as exc:  # noqa: BLE001 - every paramiko failure becomes one line
+            if is_link_failure(exc) or not self._alive():
+                raise DockserverError(link_error(exc, self.ssh.where, "checking the glider's folders")) from None
+            if isinstance(exc, OSError) and exc.errno == errno.ENOENT and not self._is_dir(str(self.root)):
+                raise DockserverError(f"{self.location}: dockserver folder {self.root} does not exist") from None
+            raise DockserverError(f"{self.location}: dockserver has no folder for glider {self.glider} "
+                                  f"({file_error(exc, str(self.glider_dir))})") from None
         for folder in GLIDER_FOLDERS:
             a = entries.get(folder)
             if a is None or not stat_mode.S_ISDIR(a.st_mode or 0):
@@ -127,6 +127,14 @@ class SftpDockserver:
         except OSError:
             return False
 
+    def _alive(self) -> bool:
+        """Is the session still up? paramiko reports a closed socket as a plain OSError, like a file's trouble."""
+        conn = self._conn
+        if conn is None:
+            return False
+        transport = conn.client.get_transport()
+        return transport is not None and transport.is_active() and not conn.sftp.get_channel().closed
+
     def _drop(self) -> None:
         conn, self._conn = self._conn, None
         if conn is not None:
@@ -137,14 +145,23 @@ class SftpDockserver:
         def run() -> T:
             if self._conn is None:
                 raise DockserverError(f"{self.location}: not connected")
+            where = self.ssh.where
             try:
                 return job(self._conn.sftp)
-            except (DockserverError, ValueError):
+            except (ValueError, UploadVerifyError):
+                raise
+            except RemoteFileError as exc:
+                # Already a sentence (a staging step), but paramiko reports a closed socket as
+                # a plain OSError, like a file's trouble: ask the session whether it is still up.
+                if not self._alive():
+                    raise _LinkLost(f"{where}: {exc} (connection dropped)") from None
+                raise type(exc)(f"{where}: {exc}") from None
+            except DockserverError:
                 raise
             except Exception as exc:  # noqa: BLE001 - every paramiko failure becomes one line
-                if is_link_failure(exc):
-                    raise _LinkLost(link_error(exc, self.ssh.where, what)) from None
-                raise file_error(exc, what) from None
+                if is_link_failure(exc) or not self._alive():
+                    raise _LinkLost(link_error(exc, where, what)) from None
+                raise file_error(exc, f"{where}: {what}") from None
 
         if self._owner.broken is not None:
             raise DockserverError(self._owner.broken)

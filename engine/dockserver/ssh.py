@@ -187,6 +187,8 @@ def link_error(exc: BaseException, where: str, what: str) -> str:
     text = _text(exc)
     if isinstance(exc, TimeoutError) or text in ("timed out", "TimeoutError"):
         text = "no answer in time"
+    elif isinstance(exc, EOFError) or text in ("EOFError", "Server connection dropped"):
+        text = "the server closed the connection"
     return f"{where}: {what}: {text} (connection dropped)"
 
 
