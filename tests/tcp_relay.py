@@ -143,11 +143,11 @@ class Relay:
                         for t in (client, server):
                             _shut(t)
                         return
-                    other[s].sendall(data)
-                    if s is client:
+                    if s is client:     # counted before it is passed on: a reader never sees it uncounted
                         self.up += len(data)
                     else:
                         self.down += len(data)
+                    other[s].sendall(data)
                     if throttled:
                         credit[s] -= len(data)
         except OSError:

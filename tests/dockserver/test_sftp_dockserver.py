@@ -113,9 +113,12 @@ def test_an_idle_poll_costs_the_same_with_3_or_300_logs(remote):
         ds.list_logs()
         time.sleep(SETTLE_S)     # the listing is vouched for once a second has passed since the change
         ds.list_logs()
-        before = remote.relay.counted()
-        ds.list_logs()
-        return remote.relay.counted() - before
+        costs = []
+        for _ in range(3):     # the least of three: SSH flow control may add a window adjust to one
+            before = remote.relay.counted()
+            ds.list_logs()
+            costs.append(remote.relay.counted() - before)
+        return min(costs)
 
     for i in range(3):
         (logs / f"{GLIDER}_202501{i + 1:02d}T000000_network_net_0.log").write_bytes(b"x" * 50_000)
