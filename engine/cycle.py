@@ -400,11 +400,13 @@ class GliderEngine:
         seen = self.journal.get_state(self.name, "archive_seen", "")
         newest = seen
         digests: dict[str, str] = {}
+        sizes = {len(plan.goto_text.encode()) for plan in waiting}   # names and sizes first: a read costs bytes
         for f in ds.list_archive():
             if f.name <= seen or not f.name.endswith("_" + GOTO_FILE_NAME):
                 continue
-            digests[hashlib.sha256(ds.read_archive(f.name)).hexdigest()] = f.name
             newest = max(newest, f.name)
+            if f.size in sizes:
+                digests[hashlib.sha256(ds.read_archive(f.name)).hexdigest()] = f.name
         if newest != seen:
             self.journal.set_state(self.name, "archive_seen", newest)
         for plan in waiting:
