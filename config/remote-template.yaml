@@ -1,13 +1,24 @@
 # A starting point for a real deployment. Copy it, fill in the glider, the target
-# and the dockserver folder, and start in manual mode: the engine proposes, the
-# pilot approves (`genios plan approve`). Every key: config/README.md.
+# and the dockserver, check it (`genios config check`, then `genios dockserver check`),
+# and start in manual mode: the engine proposes, the pilot approves
+# (`genios plan approve`). Every key: config/README.md.
 state_dir: /var/lib/genios
 poll_interval_s: 10
 horizon_h: 24
 gliders:
   - name: usf-sam
     dockserver:
+      # The glider folders on the dockserver. Without `ssh:` this is a folder on this
+      # machine (GENIoS runs on the dockserver itself); with it, a path on the dockserver.
       path: /var/opt/sfmc-dockserver/stations/default/gliders
+      ssh:                                   # README: "The dockserver over SSH"
+        host: dockserver.example.org
+        port: 22
+        user: genios                         # may write <path>/usf-sam/to-glider and create .genios-staging
+        key_file: /etc/genios/genios_ed25519 # no passphrase, no agent: this key only
+        known_hosts: /etc/genios/known_hosts # the pinned host key; an unknown or changed key is refused
+        timeout_s: 15                        # the longest any dockserver call may take
+        reconnect_max_s: 10                  # backoff cap after failures (<= poll_interval_s)
     mission:
       type: virtual_mooring
       target: [31.3000, -80.1333]
