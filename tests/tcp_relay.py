@@ -28,6 +28,7 @@ class Relay:
         self.mode = "forward"
         self.rate_bps = 0.0
         self.up = self.down = 0
+        self.accepted = 0           # connections that reached the relay
         self._lock = threading.Lock()
         self._pairs: list[tuple[socket.socket, socket.socket]] = []
         self._stopped = False
@@ -99,6 +100,7 @@ class Relay:
                 client, _ = listener.accept()
             except (OSError, ValueError):
                 continue    # closed under us (refuse)
+            self.accepted += 1
             if self.mode in ("reset", "close"):
                 (_abort if self.mode == "reset" else _shut)(client)
                 continue

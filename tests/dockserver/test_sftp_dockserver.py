@@ -307,3 +307,32 @@ def test_a_missing_glider_folder_is_named(remote):
     with pytest.raises(DockserverError) as err:
         SftpDockserver(remote.ssh, ds_root / "nowhere", GLIDER)
     assert f"dockserver folder {ds_root / 'nowhere'} does not exist" in str(err.value)
+
+
+def test_reconnecting_backs_off_instead_of_hammering_a_failing_server(remote):
+    remote.relay.close()            # every connection closed at once: the server is in trouble
+    with pytest.raises(DockserverError) as first:
+        remote.connect()
+    assert remote.relay.accepted == 1 and "closed the connection" in str(first.value)
+    with pytest.raises(DockserverError) as again:   # a pilot's `poll` right after: no new attempt
+        remote.connect()
+    assert remote.relay.accepted == 1
+    assert "waiting before reconnecting (1 failed attempt in a row; last:" in str(again.value)
+    remote.relay.forward()
+    time.sleep(remote.ssh.reconnect_max_s)          # at most reconnect_max_s later it tries again
+    assert remote.connect().list_logs() == [] and remote.relay.accepted == 2
+
+
+def test_a_black_holed_call_returns_at_its_deadline_and_the_connection_is_never_reused(remote):
+    ds = remote.connect(timeout_s=1.0)
+    remote.relay.freeze()
+    started = time.monotonic()
+    with pytest.raises(DockserverError) as err:
+        ds.list_logs()
+    waited = time.monotonic() - started
+    assert waited < 1.0 + 1.0 and "no answer within 1 s (connection dropped)" in str(err.value)
+    started = time.monotonic()
+    with pytest.raises(DockserverError):
+        ds.read_to_glider(GOTO)                     # the broken session is not tried again
+    ds.close()
+    assert time.monotonic() - started < 0.5

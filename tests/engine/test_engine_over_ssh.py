@@ -147,3 +147,18 @@ def test_a_simulated_mission_flown_through_sftp(tmp_path, make_sshd):
     finally:
         journal.close()
     assert uploading and all(f"to {server.user}@127.0.0.1:{server.port}:" in r for r in uploading)
+
+
+def test_closing_the_engine_on_a_dead_link_takes_one_deadline_at_most(site, real_logs, make_sshd, make_relay):
+    server = make_sshd()
+    relay = make_relay(server.port)
+    server.pin_host_key(relay.port)
+    ssh_config(site, server, port=relay.port)
+    site.drop_log(real_logs[0])
+    engine = Engine(load_config(site.config)).open()
+    [report] = engine.run_once()
+    assert report.error is None and site.goto.exists()
+    relay.freeze()                 # the claim is released on close: that call meets the black hole
+    started = time.monotonic()
+    engine.close()
+    assert time.monotonic() - started < TIMEOUT_S + 1.0
