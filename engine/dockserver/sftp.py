@@ -77,7 +77,6 @@ class SftpDockserver:
         self.glider_dir = self.root / glider
         self.location = f"{ssh.where}:{self.glider_dir}"
         self.host_key: str | None = None
-        self.connect_s: float | None = None
         self._conn: Connection | None = None
         self._folders = {LOGS: Snapshot(), ARCHIVE: Snapshot()}
         self._files: dict[str, Snapshot] = {}
@@ -87,7 +86,6 @@ class SftpDockserver:
         if refusal is not None:
             raise DockserverError(refusal)
         self._owner = ConnectionOwner(f"sftp-{glider}", on_break=self._drop)
-        started = time.monotonic()
         try:
             self._owner.run(self._open, what=f"connecting to {ssh.where}", deadline_s=ssh.timeout_s)
         except DockserverError as exc:
@@ -95,7 +93,6 @@ class SftpDockserver:
                 self._backoff.failed(str(exc), ssh.reconnect_max_s)
             self._owner.break_off(str(exc))
             raise
-        self.connect_s = time.monotonic() - started
 
     def __repr__(self) -> str:
         return f"SftpDockserver({self.location!r})"
@@ -112,10 +109,12 @@ class SftpDockserver:
         except Exception as exc:  # noqa: BLE001 - every paramiko failure becomes one line
             if is_link_failure(exc) or not self._alive():
                 raise DockserverError(link_error(exc, self.ssh.where, "checking the glider's folders")) from None
-            if isinstance(exc, OSError) and exc.errno == errno.ENOENT and not self._is_dir(str(self.root)):
-                raise DockserverError(f"{self.location}: dockserver folder {self.root} does not exist") from None
-            raise DockserverError(f"{self.location}: dockserver has no folder for glider {self.glider} "
-                                  f"({file_error(exc, str(self.glider_dir))})") from None
+            if isinstance(exc, OSError) and exc.errno == errno.ENOENT:
+                if not self._is_dir(str(self.root)):
+                    raise DockserverError(f"{self.location}: dockserver folder {self.root} does not exist") from None
+                raise DockserverError(f"{self.location}: dockserver has no folder for glider {self.glider}: "
+                                      f"{self.glider_dir} is missing") from None
+            raise DockserverError(str(file_error(exc, f"{self.location}: cannot list {self.glider_dir}"))) from None
         for folder in GLIDER_FOLDERS:
             a = entries.get(folder)
             if a is None or not stat_mode.S_ISDIR(a.st_mode or 0):
@@ -124,7 +123,7 @@ class SftpDockserver:
     def _is_dir(self, path: str) -> bool:
         try:
             return stat_mode.S_ISDIR(self._conn.sftp.stat(path).st_mode or 0)
-        except OSError:
+        except Exception:  # noqa: BLE001 - only asked to word an error better
             return False
 
     def _alive(self) -> bool:
@@ -367,7 +366,7 @@ class SftpDockserver:
                     _remove_quietly(sftp, leftover)
                 try:
                     sftp.rmdir(str(folder))
-                except OSError:
+                except Exception:  # noqa: BLE001 - best effort, as above
                     pass
                 raise file_error(exc, step) from None
 
@@ -437,5 +436,5 @@ def _remote_file(name: str, a) -> RemoteFile:
 def _remove_quietly(sftp, path: PurePosixPath) -> None:
     try:
         sftp.remove(str(path))
-    except OSError:
-        pass    # best effort: the next upload removes leftovers again
+    except Exception:  # noqa: BLE001 - best effort, the link may be gone: the next upload removes leftovers
+        pass

@@ -94,7 +94,7 @@ def connect(cfg: SshConfig) -> Connection:
                               "GENIoS talks only to a server whose host key is pinned there") from None
     except OSError as exc:
         raise DockserverError(f"{where}: cannot read known_hosts {cfg.known_hosts}: {_text(exc)}") from None
-    client.set_missing_host_key_policy(_Refuse(cfg))
+    client.set_missing_host_key_policy(_refuse(cfg))
     t = cfg.timeout_s
     try:
         client.connect(cfg.host, cfg.port, username=cfg.user, pkey=key, allow_agent=False, look_for_keys=False,
@@ -112,19 +112,19 @@ def connect(cfg: SshConfig) -> Connection:
     return Connection(client, sftp, f"{server_key.get_name()} {server_key.fingerprint}")
 
 
-class _Refuse:
+def _refuse(cfg: SshConfig):
     """paramiko's RejectPolicy, with a message a pilot can act on."""
+    import paramiko
 
-    def __init__(self, cfg: SshConfig) -> None:
-        self.cfg = cfg
+    class Refuse(paramiko.RejectPolicy):
+        def missing_host_key(self, client, hostname, key) -> None:
+            port = f"-p {cfg.port} " if cfg.port != 22 else ""
+            raise DockserverError(
+                f"{cfg.where}: the server's host key ({key.get_name()} {key.fingerprint}) is not in "
+                f"{cfg.known_hosts}: refusing to connect; check that fingerprint with the dockserver's "
+                f"administrator, then pin it (ssh-keyscan {port}{cfg.host} >> {cfg.known_hosts})")
 
-    def missing_host_key(self, client, hostname, key) -> None:
-        c = self.cfg
-        port = f"-p {c.port} " if c.port != 22 else ""
-        raise DockserverError(
-            f"{c.where}: the server's host key ({key.get_name()} {key.fingerprint}) is not in {c.known_hosts}: "
-            f"refusing to connect; check that fingerprint with the dockserver's administrator, then pin it "
-            f"(ssh-keyscan {port}{c.host} >> {c.known_hosts})")
+    return Refuse()
 
 
 def connect_error(exc: Exception, cfg: SshConfig) -> str:

@@ -229,6 +229,7 @@ def test_the_write_probe_leaves_nothing_behind(remote):
     assert all(name.startswith(".genios-write-check") for _, name in events.names())  # a folder, never a file
 
 
+@pytest.mark.slow
 def test_the_watcher_over_a_slow_link_gets_the_whole_log_in_pieces(remote, real_logs):
     """A 4 KB/s link: each read hands over what it could within the deadline; the next poll goes on."""
     (remote.folder("logs") / real_logs[0].name).write_bytes(real_logs[0].read_bytes())

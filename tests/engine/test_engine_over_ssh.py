@@ -81,6 +81,7 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
         engine.close()
 
 
+@pytest.mark.slow
 def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, make_sshd, make_relay):
     """unit_1033 flies through a healthy server while `ghost`'s link swallows everything."""
     healthy, dead = make_sshd(), make_sshd()
