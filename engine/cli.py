@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "engine.commands.config",
     "engine.commands.report",
     "engine.commands.flow",
+    "engine.commands.dockserver",
     "genios_tui.command",       # the TUI registers here by name; engine/ never imports it
 )
 

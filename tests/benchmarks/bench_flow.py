@@ -42,7 +42,8 @@ from engine.config import load_config  # noqa: E402
 from engine.flow.adcirc import read_adcirc  # noqa: E402
 from engine.flow.demo_ocean import shelf_mesh, write_fort64  # noqa: E402
 from engine.flow.mesh import TriangleLocator  # noqa: E402
-from engine.gplan import GliderModel, Mission, plan_genios  # noqa: E402
+from engine.gplan.model import GliderModel, Mission  # noqa: E402
+from engine.gplan.tracking import plan_genios  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_waypoints import median_time_s as median_s  # noqa: E402
