@@ -24,7 +24,7 @@ from typing import Iterable
 from engine.slocum import dialog_lines as dl
 from engine.slocum.dialog_lines import GarbledLine
 from engine.slocum.surfacing import (
-    FileSent, LogWarning, MafilesReread, Sensor, Surfacing,
+    AbortHistory, DeviceCounts, FileSent, LogWarning, MafilesReread, Sensor, Surfacing,
     WaypointReport, same_fix_at,
 )
 from engine.utc import utc_iso
@@ -103,6 +103,8 @@ def merge_same_fix(earlier: Surfacing, later: Surfacing) -> Surfacing:
         connection_start=min(starts) if starts else None,
         connection_end=connection_end,
         dialogs=earlier.dialogs + later.dialogs,
+        devices=later.devices or earlier.devices,
+        abort_history=later.abort_history or earlier.abort_history,
     )
 
 
@@ -398,7 +400,11 @@ class DialogParser:
 
     def _read_event(self, text: str) -> None:
         low = text.lower()
-        if "carrier" in low and dl.CARRIER_LOST.search(low):
+        if low[:8] == "devices:":
+            self._read_devices(text)
+        elif low[:13] == "abort history":
+            self._read_abort_history(text)
+        elif "carrier" in low and dl.CARRIER_LOST.search(low):
             self._sensor_target = None
             if self._latest_curr_time is None:
                 return
@@ -415,6 +421,33 @@ class DialogParser:
             item = MafilesReread(self.log_file, self._line_no)
             self.mafiles_reread.append(item)
             self._update.mafiles_reread.append(item)
+
+    def _read_devices(self, text: str) -> None:
+        """The device counts printed after a dialog belong to that dialog's surfacing."""
+        errors, warnings, oddities = dl.parse_devices(text)
+        if self._last is not None:
+            i = self._last
+            self._set(i, replace(self._records[i], devices=DeviceCounts(errors, warnings, oddities)))
+
+    def _read_abort_history(self, text: str) -> None:
+        """`ABORT HISTORY:` lines, one field each, after a dialog: its surfacing's abort history.
+
+        A `total` line starts the block; when a repeated dialog prints the same total, what
+        the earlier block said is kept until its lines come again (an update cut mid-block
+        never loses the cause of an abort it has already reported).
+        """
+        field, value = dl.parse_abort_history(text)
+        if self._last is None:
+            return
+        i = self._last
+        r = self._records[i]
+        old = r.abort_history
+        if field == "total":
+            history = old if old is not None and old.total == value else AbortHistory(total=value)
+        else:
+            history = replace(old or AbortHistory(), **{field: value})
+        if history != old:
+            self._set(i, replace(r, abort_history=history))
 
     # -- dialogs into surfacings -------------------------------------------
 
@@ -548,4 +581,11 @@ def surfacing_to_json(s: Surfacing) -> dict:
         "dialogs": s.dialogs,
         "log_file": s.log_file,
         "line": s.line,
+        "devices": None if s.devices is None else {
+            "errors": list(s.devices.errors), "warnings": list(s.devices.warnings),
+            "oddities": list(s.devices.oddities)},
+        "abort_history": None if s.abort_history is None else {
+            "total": s.abort_history.total, "cause": s.abort_history.cause,
+            "details": s.abort_history.details, "time": _iso(s.abort_history.time),
+            "segment": s.abort_history.segment, "mission": s.abort_history.mission},
     }

@@ -86,6 +86,23 @@ _WAYPOINT = re.compile(
 )
 
 
+# After the sensor block: the device trouble counts (total/mission/segment each) and the
+# abort history. The counts are whole numbers; all three of each kind must be there.
+_COUNTS = r"(\d+)\s*/\s*(\d+)\s*/\s*(\d+)"
+_DEVICES = re.compile(
+    r"devices\s*:\s*\(\s*t\s*/\s*m\s*/\s*s\s*\)\s*errs\s*:\s*" + _COUNTS + r"\s+warn\s*:\s*" + _COUNTS
+    + r"\s+odd\s*:\s*" + _COUNTS + r"\s*$",
+    re.ASCII | re.IGNORECASE,
+)
+_ABORT_TOTAL = re.compile(r"ABORT\s*HISTORY\s*:\s*total\s+since\s+reset\s*:\s*(?P<n>\d+)\s*$",
+                          re.ASCII | re.IGNORECASE)
+_ABORT_FIELD = re.compile(r"ABORT\s*HISTORY\s*:\s*last\s+abort\s+(?P<field>cause|details|time|segment|mission)"
+                          r"\s*:\s*(?P<value>.*?)\s*$", re.IGNORECASE)
+# `last abort time:` as firmware 7.5+ prints it (2011-07-02T11:27:05) and as older
+# dockserver manuals show it (20050322T14:27:37); UTC.
+_ABORT_TIME = re.compile(r"(\d{4})-?(\d\d)-?(\d\d)T(\d\d):(\d\d):(\d\d)$", re.ASCII)
+
+
 def _c_float(text: str) -> float:
     """float() as the glider's C printf wrote it: Python's float() also takes other
     scripts' digits and '_' between digits, so a digit garbled to '_' would be read
@@ -267,3 +284,36 @@ def parse_file_sent(line: str) -> str | None:
 def is_mafiles_reread(line: str) -> bool:
     """`MAFILES will be re-read` (loosely), but not the Control-F menu offer."""
     return _MAFILES_REREAD.search(line) is not None and _MENU.match(line) is None
+
+
+def parse_devices(line: str) -> tuple[tuple[int, int, int], tuple[int, int, int], tuple[int, int, int]]:
+    """`devices:(t/m/s) errs: 0/ 0/ 0 warn: 34/ 6/ 1 odd: 277/ 72/ 4` -> (errors, warnings, oddities)."""
+    m = _DEVICES.match(line)
+    if m is None:
+        raise GarbledLine("unreadable devices: line")
+    n = [int(x) for x in m.groups()]
+    return (n[0], n[1], n[2]), (n[3], n[4], n[5]), (n[6], n[7], n[8])
+
+
+def parse_abort_history(line: str) -> tuple[str, object]:
+    """One `ABORT HISTORY:` line -> (field, value).
+
+    Fields: `total` (int), `cause`, `details`, `segment`, `mission` (text, None when
+    blank) and `time` (UTC datetime).
+    """
+    m = _ABORT_TOTAL.match(line)
+    if m is not None:
+        return "total", int(m["n"])
+    m = _ABORT_FIELD.match(line)
+    if m is None:
+        raise GarbledLine("unreadable ABORT HISTORY line")
+    field, value = m["field"].lower(), m["value"]
+    if field != "time":
+        return field, value or None
+    t = _ABORT_TIME.match(value)
+    if t is None:
+        raise GarbledLine(f"ABORT HISTORY last abort time {value!r} is not a time")
+    try:
+        return field, datetime(*(int(x) for x in t.groups()), tzinfo=timezone.utc)
+    except ValueError as exc:
+        raise GarbledLine(f"ABORT HISTORY last abort time {value!r} is not a time ({exc})") from None

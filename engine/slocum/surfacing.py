@@ -54,6 +54,35 @@ class WaypointReport:
 
 
 @dataclass(frozen=True)
+class DeviceCounts:
+    """`devices:(t/m/s) errs: 0/0/0 warn: 34/6/1 odd: 277/72/4`: the glider's device trouble counts.
+
+    Each is (total since reset, this mission, this segment). Errors take a device out of
+    service (and abort the mission); enough warnings become an error; oddities never do.
+    """
+
+    errors: tuple[int, int, int]
+    warnings: tuple[int, int, int]
+    oddities: tuple[int, int, int]
+
+
+@dataclass(frozen=True)
+class AbortHistory:
+    """The `ABORT HISTORY:` lines: how many aborts since the last reset, and the last one.
+
+    Only `exit reset` zeroes the count, so a count higher than at the previous surfacing
+    is an abort during the dive between them. Fields the glider did not print are None.
+    """
+
+    total: int | None = None          # `total since reset: N`
+    cause: str | None = None          # `last abort cause: MS_ABORT_OVERDEPTH`
+    details: str | None = None        # `last abort details: ...` (firmware 7.5+)
+    time: datetime | None = None      # `last abort time: 2011-07-02T11:27:05` (UTC)
+    segment: str | None = None        # `last abort segment: unit209-2011-182-4-0 (0078.0000)`
+    mission: str | None = None        # `last abort mission: IMOSGO20.MI`
+
+
+@dataclass(frozen=True)
 class Surfacing:
     """One surfacing = one GPS fix, however many dialog repeats or log files carried it."""
 
@@ -75,6 +104,8 @@ class Surfacing:
     connection_end: datetime | None = None    # carrier detect lost, if seen
     dialogs: int = 1                          # how many repeated dialogs were merged
     line: int = 0                             # 1-based line of the first dialog
+    devices: DeviceCounts | None = None       # the latest `devices:` line after its dialogs
+    abort_history: AbortHistory | None = None  # the latest `ABORT HISTORY:` block after its dialogs
 
     def sensor_value(self, name: str) -> float | None:
         s = self.sensors.get(name)

@@ -476,6 +476,9 @@ _REAL_LINES = log_lines(
     "zModem transfer DONE for file goto_l10.ma", "MAFILES will be re-read", MENU_F,
     "Connection Event: Carrier Detect lost.", "Curr Time: Sun Jan 26 07:22:01 2025 MT:  263979",
     "   sensor:m_lat(lat)=6127.509 1e+308 secs ago", "GPS Location:  1e400 N 5 E measured 1 secs ago",
+    "devices:(t/m/s) errs:   1/   1/   0 warn:  34/   6/   1 odd: 277/  72/   4",
+    "ABORT HISTORY: total since reset: 2", "ABORT HISTORY: last abort cause: MS_ABORT_OVERDEPTH",
+    "ABORT HISTORY: last abort time: 2023-03-13T12:41:07", "ABORT HISTORY: last abort details: x: y",
 ]
 _NOISE = st.text(alphabet=st.sampled_from(list("0123456789 .:-+eENSsecago()=\t\x00\ufffd\x85\x0c")),
                  max_size=40)
