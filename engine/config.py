@@ -22,6 +22,7 @@ from typing import Annotated, Any, Literal, Mapping, get_args
 
 from pydantic import Field, model_validator
 
+from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
 from engine.gsim.config import SimulationSettings
@@ -68,6 +69,7 @@ class GeniosConfig:
     horizon_h: float
     gliders: tuple[GliderConfig, ...]
     simulation: Any = None  # engine.gsim.config.SimConfig, when the file has a `simulation:` section
+    alerts: Any = None      # engine.alerts.settings.AlertConfig: who is called, and for what
     raw: dict = field(default_factory=dict, repr=False, compare=False)
 
     def glider(self, name: str | None) -> GliderConfig:
@@ -237,6 +239,8 @@ class ConfigFile(SchemaModel):
     gliders: Annotated[list[GliderSettings], NotEmpty("glider")] = Field(description="one entry per glider")
     simulation: SimulationSettings | None = Field(None, description="the simulated gliders and the true ocean "
                                                                     "(see Simulation settings)")
+    alerts: AlertSettings = Field(AlertSettings(), description="who is called when the glider or the engine needs "
+                                                               "a pilot, through what, and for what")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -250,6 +254,7 @@ class ConfigFile(SchemaModel):
             poll_interval_s=self.poll_interval_s, horizon_h=self.horizon_h,
             gliders=tuple(g.build(raw_gliders[i].get("flow", DEFAULT_FLOW)) for i, g in enumerate(self.gliders)),
             simulation=self.simulation.build(raw.get("simulation")) if self.simulation is not None else None,
+            alerts=self.alerts.build(),
             raw=dict(raw),
         )
 

@@ -32,7 +32,7 @@ from typing import Any
 from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, same_fix_at
 from engine.utc import parse_utc, utc_iso
 
-SCHEMA_VERSION = 2          # 2: outages, surfacings.rejected, application id
+SCHEMA_VERSION = 3          # 2: outages, surfacings.rejected, application id; 3: alerts, alert_deliveries
 APPLICATION_ID = 0x47454E49  # "GENI": PRAGMA application_id of every GENIoS journal
 ID_MARKER = ".genios-journal-id"   # beside the journal: the id of the journal this state folder holds
 BUSY_TIMEOUT_S = 5.0         # a locked journal fails the cycle (retried) instead of stalling every glider
@@ -155,6 +155,34 @@ CREATE TABLE IF NOT EXISTS log_files (
 );
 """
 
+# Schema 3 (engine.alerts): every alert message sent (append-only, like decisions), and its
+# delivery through each channel (one row per alert and channel, updated at each attempt).
+_ALERTS_SCHEMA = """
+CREATE TABLE IF NOT EXISTS alerts (
+    id INTEGER PRIMARY KEY,
+    glider TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    key TEXT NOT NULL,
+    event TEXT NOT NULL,
+    state TEXT NOT NULL,
+    time TEXT NOT NULL,
+    text TEXT NOT NULL,
+    details TEXT NOT NULL
+);
+CREATE INDEX IF NOT EXISTS alerts_by_key ON alerts (glider, key, id);
+CREATE TABLE IF NOT EXISTS alert_deliveries (
+    id INTEGER PRIMARY KEY,
+    alert_id INTEGER NOT NULL REFERENCES alerts (id),
+    channel TEXT NOT NULL,
+    state TEXT NOT NULL,
+    attempts INTEGER NOT NULL,
+    last_error TEXT,
+    updated_at TEXT NOT NULL,
+    UNIQUE (alert_id, channel)
+);
+"""
+ALERT_DELIVERY_STATES = ("pending", "delivered", "failed")
+
 
 
 @dataclass(frozen=True)
@@ -266,6 +294,9 @@ class Journal:
             columns = {r[1] for r in self._db.execute("PRAGMA table_info(surfacings)")}
             if "rejected" not in columns:   # schema 1
                 self._db.execute("ALTER TABLE surfacings ADD COLUMN rejected TEXT")
+            for statement in _ALERTS_SCHEMA.split(";"):   # schema 2
+                if statement.strip():
+                    self._db.execute(statement)
             self._db.execute("INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)",
                              (str(SCHEMA_VERSION),))
             self._db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
@@ -458,6 +489,11 @@ class Journal:
         return self._db.execute("SELECT 1 FROM plans WHERE glider = ? AND sha256 = ? LIMIT 1",
                                 (glider, sha256)).fetchone() is not None
 
+    def plan_states(self, glider: str, limit: int) -> list[tuple[int, str, str]]:
+        """(id, state, reason) of the newest `limit` plans, newest first (lean: no goto text)."""
+        return [tuple(r) for r in self._db.execute(
+            "SELECT id, state, reason FROM plans WHERE glider = ? ORDER BY id DESC LIMIT ?", (glider, limit))]
+
     def last_plan(self, glider: str) -> PlanRow | None:
         row = self._db.execute("SELECT * FROM plans WHERE glider = ? ORDER BY id DESC LIMIT 1", (glider,)).fetchone()
         return None if row is None else _plan_row(row)
@@ -557,6 +593,85 @@ class Journal:
 
     def outages(self, glider: str) -> list[dict]:
         return [dict(r) for r in self._db.execute("SELECT * FROM outages WHERE glider = ? ORDER BY id", (glider,))]
+
+    # --- alerts (engine.alerts): every message sent, and its delivery through each channel ------
+
+    def fixes(self, glider: str, after_id: int = 0) -> list[tuple[int, float, float, float]]:
+        """(surfacing id, fix time POSIX s, lat, lon) of every fix with a larger id, by id: the track, lean."""
+        return [tuple(r) for r in self._db.execute(
+            "SELECT id, fix_epoch, lat, lon FROM surfacings WHERE glider = ? AND id > ? ORDER BY id",
+            (glider, after_id))]
+
+    def record_alert(self, glider: str, kind: str, key: str, event: str, state: str, text: str, at: datetime,
+                     details: dict, channels: list[str]) -> int:
+        """Append one alert message, with a pending delivery for each channel, in one transaction."""
+        with self._tx():
+            cur = self._db.execute(
+                "INSERT INTO alerts (glider, kind, key, event, state, time, text, details)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?)", (glider, kind, key, event, state, utc_iso(at), text, _dumps(details)))
+            for channel in channels:
+                self._db.execute(
+                    "INSERT INTO alert_deliveries (alert_id, channel, state, attempts, last_error, updated_at)"
+                    " VALUES (?, ?, 'pending', 0, NULL, ?)", (cur.lastrowid, channel, utc_iso(at)))
+            return cur.lastrowid
+
+    def open_alerts(self, glider: str | None = None) -> list[dict]:
+        """The newest message of each (glider, key) whose trouble has not been cleared, oldest first."""
+        sql = ("SELECT a.* FROM alerts a JOIN (SELECT max(id) AS id FROM alerts WHERE kind != 'test'"
+               " GROUP BY glider, key) newest ON a.id = newest.id WHERE a.state != 'cleared'")
+        args: tuple = ()
+        if glider is not None:
+            sql += " AND a.glider = ?"
+            args = (glider,)
+        return [_alert_row(r) for r in self._db.execute(sql + " ORDER BY a.id", args)]
+
+    def alerts(self, glider: str | None = None, limit: int | None = None) -> list[dict]:
+        """Alert messages oldest first (the newest `limit`), each with its deliveries."""
+        sql, args = "SELECT * FROM alerts", []
+        if glider is not None:
+            sql += " WHERE glider = ?"
+            args.append(glider)
+        sql += " ORDER BY id DESC"
+        if limit is not None:
+            sql += " LIMIT ?"
+            args.append(limit)
+        rows = [_alert_row(r) for r in reversed(self._db.execute(sql, args).fetchall())]
+        if rows:
+            by_id = {r["id"]: r for r in rows}
+            for r in rows:
+                r["deliveries"] = []
+            marks = ",".join("?" * len(by_id))
+            for d in self._db.execute(f"SELECT * FROM alert_deliveries WHERE alert_id IN ({marks}) ORDER BY id",
+                                      list(by_id)):
+                by_id[d["alert_id"]]["deliveries"].append(dict(d))
+        return rows
+
+    def alert(self, alert_id: int) -> dict:
+        row = self._db.execute("SELECT * FROM alerts WHERE id = ?", (alert_id,)).fetchone()
+        if row is None:
+            raise KeyError(f"no alert {alert_id} in the journal {self.path}")
+        return _alert_row(row)
+
+    def pending_deliveries(self, gliders: list[str] | None = None) -> list[dict]:
+        """Deliveries not yet made nor given up (each with its alert's row as `alert`), oldest first."""
+        rows = self._db.execute(
+            "SELECT d.*, a.glider AS glider FROM alert_deliveries d JOIN alerts a ON a.id = d.alert_id"
+            " WHERE d.state = 'pending' ORDER BY d.id").fetchall()
+        out = []
+        for r in rows:
+            if gliders is None or r["glider"] in gliders:
+                out.append(dict(r, alert=self.alert(r["alert_id"])))
+        return out
+
+    def record_delivery(self, alert_id: int, channel: str, state: str, attempts: int, error: str | None,
+                        at: datetime) -> None:
+        if state not in ALERT_DELIVERY_STATES:
+            raise ValueError(f"unknown delivery state {state!r}")
+        self._db.execute(
+            "INSERT INTO alert_deliveries (alert_id, channel, state, attempts, last_error, updated_at)"
+            " VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (alert_id, channel) DO UPDATE SET state = excluded.state,"
+            " attempts = excluded.attempts, last_error = excluded.last_error, updated_at = excluded.updated_at",
+            (alert_id, channel, state, attempts, error, utc_iso(at)))
 
     # --- log files already read -----------------------------------------------------------
 
@@ -679,6 +794,12 @@ def _surfacing_row(row: sqlite3.Row) -> SurfacingRow:
         predicted_lat=row["predicted_lat"], predicted_lon=row["predicted_lon"], data=json.loads(row["data"]),
         rejected=row["rejected"],
     )
+
+
+def _alert_row(row: sqlite3.Row) -> dict:
+    out = dict(row)
+    out["details"] = json.loads(out["details"])
+    return out
 
 
 def _plan_row(row: sqlite3.Row) -> PlanRow:

@@ -26,6 +26,7 @@ from typing import Callable
 
 from engine import events as ev
 from engine import pilot
+from engine.alerts.watch import AlertWatch
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
 from engine.errors import StartupError
@@ -90,6 +91,7 @@ class Engine:
         self._workers: dict[str, _Worker] = {}
         self._stop: threading.Event | None = None
         self.last_event_id = 0
+        self.alerts: AlertWatch | None = None     # what calls a pilot (engine.alerts), checked once per loop
 
     def open(self) -> "Engine":
         """Take the gliders' locks and open the journal; StartupError (one line) when it cannot."""
@@ -102,6 +104,9 @@ class Engine:
             self.journal = Journal(self.config.journal_path)
             self.gliders = [self._glider_engine(g, self.journal) for g in self.chosen]
             self.last_event_id = self.journal.last_decision_id()
+            self.alerts = AlertWatch(self.config, self.journal, clock=self.clock, gliders=self.chosen,
+                                     started_at=self.clock())
+            self.add_sink(self.alerts.on_event)
         except OSError as exc:
             self.close()
             where = getattr(exc, "filename", None) or self.config.state_dir
@@ -125,6 +130,7 @@ class Engine:
     def run_once(self) -> list[CycleReport]:
         reports = [g.cycle() for g in self.gliders]
         self._send_events()
+        self.alerts.check()
         return reports
 
     # --- the running engine ----------------------------------------------------------------
@@ -160,6 +166,7 @@ class Engine:
                 if command is not None:
                     self._handle(command)
                 self._send_events()
+                self.alerts.check_if_due()
                 for name, w in list(self._workers.items()):
                     if not w.is_alive() and not stop.is_set():
                         log.error("%s: the glider's worker stopped unexpectedly; restarting it", name)
@@ -231,6 +238,9 @@ class Engine:
                     log.debug("an event sink failed", exc_info=True)
 
     def close(self) -> None:
+        if self.alerts is not None:
+            self.alerts.close()
+            self.alerts = None
         for g in self.gliders:
             g.close(release=True)
         self.gliders.clear()

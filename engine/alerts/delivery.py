@@ -1,0 +1,185 @@
+"""Delivering alerts off the engine's threads: one worker per channel, retries with backoff, all journaled.
+
+The engine only journals an alert (with a `pending` delivery row per channel) and hands
+it to the `Dispatcher`; it never waits for a mail server. Each channel has its own
+worker thread, so a dead SMTP server delays neither a cycle nor the webhook. A failed
+attempt is retried after `first_s`, then twice as long each time up to `max_s`, until
+`attempts` are spent; every attempt updates the delivery's journal row (state, attempts,
+last error), written from the worker's own journal connection. Deliveries still pending
+when the engine stops are sent by the next engine (`Journal.pending_deliveries`), so an
+alert raised a moment before a crash still goes out.
+"""
+from __future__ import annotations
+
+import heapq
+import itertools
+import logging
+import sqlite3
+import threading
+import time
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+from typing import Callable
+
+from engine.alerts.alert import Alert
+from engine.alerts.channels import DeliveryError
+from engine.journal import Journal, JournalError
+from engine.utc import parse_utc
+
+log = logging.getLogger("genios.alerts")
+
+
+@dataclass(frozen=True)
+class Retry:
+    attempts: int = 8
+    first_s: float = 30.0
+    max_s: float = 900.0
+
+    def delay_s(self, failed: int) -> float:
+        """How long after the `failed`-th failed attempt the next one comes."""
+        return min(self.first_s * 2 ** (failed - 1), self.max_s)
+
+
+def alert_of(row: dict) -> Alert:
+    """The Alert a journal row of `alerts` is."""
+    return Alert(id=row["id"], kind=row["kind"], glider=row["glider"], time=parse_utc(row["time"]),
+                 state=row["state"], text=row["text"])
+
+
+def attempt(channel, alert: Alert) -> tuple[bool, str]:
+    """One delivery attempt: (delivered, receipt or error), never raising."""
+    try:
+        return True, channel.send(alert)
+    except DeliveryError as exc:
+        return False, str(exc)
+    except Exception as exc:  # noqa: BLE001 - a channel's bug must not stop the other deliveries
+        log.debug("channel %s failed", channel.name, exc_info=True)
+        return False, f"internal error: {type(exc).__name__}: {exc}"
+
+
+class _Worker(threading.Thread):
+    def __init__(self, channel, journal_path: Path | None, clock: Callable[[], datetime], retry: Retry):
+        super().__init__(name=f"alerts-{channel.name}", daemon=True)
+        self.channel, self.journal_path, self.clock, self.retry = channel, journal_path, clock, retry
+        self._cv = threading.Condition()
+        self._queue: list[tuple[float, int, Alert, int]] = []   # (due, seq, alert, attempts made)
+        self._seq = itertools.count()
+        self._busy = False
+        self._stopping = False
+        self._journal: Journal | None = None
+        self.sent = 0
+
+    def put(self, alert: Alert, attempts_made: int = 0, due: float | None = None) -> None:
+        with self._cv:
+            heapq.heappush(self._queue, (time.monotonic() if due is None else due, next(self._seq), alert,
+                                         attempts_made))
+            self._cv.notify_all()
+
+    def settled(self) -> bool:
+        with self._cv:
+            return not self._queue and not self._busy
+
+    def due_now(self) -> bool:
+        with self._cv:
+            return self._busy or bool(self._queue and self._queue[0][0] <= time.monotonic())
+
+    def stop(self) -> None:
+        with self._cv:
+            self._stopping = True
+            self._cv.notify_all()
+
+    def run(self) -> None:
+        try:
+            while True:
+                with self._cv:
+                    while not self._stopping and (not self._queue or self._queue[0][0] > time.monotonic()):
+                        self._cv.wait(None if not self._queue else max(self._queue[0][0] - time.monotonic(), 0.0))
+                    if self._stopping:
+                        return
+                    _, _, alert, made = heapq.heappop(self._queue)
+                    self._busy = True
+                try:
+                    self._deliver(alert, made)
+                finally:
+                    with self._cv:
+                        self._busy = False
+                        self._cv.notify_all()
+        finally:
+            if self._journal is not None:
+                self._journal.close()
+
+    def _deliver(self, alert: Alert, made: int) -> None:
+        ok, said = attempt(self.channel, alert)
+        made += 1
+        name = self.channel.name
+        if ok:
+            state = "delivered"
+            self.sent += 1
+            log.info("alert %s (%s %s, %s) delivered through %s: %s", alert.id, alert.kind, alert.state, alert.glider,
+                     name, said)
+        elif made >= self.retry.attempts:
+            state = "failed"
+            log.error("alert %s (%s %s, %s) NOT delivered through %s after %d attempts: %s", alert.id, alert.kind,
+                      alert.state, alert.glider, name, made, said)
+        else:
+            state = "pending"
+            delay = self.retry.delay_s(made)
+            (log.warning if made == 1 else log.info)("alert %s through %s failed (attempt %d of %d): %s; retrying in "
+                                                     "%g s", alert.id, name, made, self.retry.attempts, said, delay)
+            self.put(alert, made, time.monotonic() + delay)
+        self._record(alert, state, made, None if ok else said)
+
+    def _record(self, alert: Alert, state: str, made: int, error: str | None) -> None:
+        if self.journal_path is None or alert.id is None:
+            return
+        try:
+            if self._journal is None:
+                self._journal = Journal(self.journal_path, create=False)
+            self._journal.record_delivery(alert.id, self.channel.name, state, made, error, self.clock())
+        except (JournalError, sqlite3.Error, OSError) as exc:
+            # The delivery itself happened (or not) all the same; the journal's trouble is the engine's outage.
+            log.debug("could not journal the delivery of alert %s through %s: %s", alert.id, self.channel.name, exc)
+            if self._journal is not None:
+                self._journal.close()
+                self._journal = None
+
+
+class Dispatcher:
+    """The delivery workers of every channel."""
+
+    def __init__(self, channels, journal_path: Path | None, *, clock: Callable[[], datetime], retry: Retry):
+        self.channels = {c.name: c for c in channels}
+        self._workers = {c.name: _Worker(c, journal_path, clock, retry) for c in channels}
+        for w in self._workers.values():
+            w.start()
+
+    def submit(self, alert: Alert, channel_names, attempts_made: int = 0) -> None:
+        for name in channel_names:
+            worker = self._workers.get(name)
+            if worker is not None:
+                worker.put(alert, attempts_made)
+
+    def settled(self) -> bool:
+        """Nothing queued nor being sent (retries waiting count as queued)."""
+        return all(w.settled() for w in self._workers.values())
+
+    def wait(self, timeout_s: float, *, first_attempts_only: bool = False) -> bool:
+        """Wait until settled (or, with `first_attempts_only`, until nothing is due now); True if so in time."""
+        end = time.monotonic() + timeout_s
+        done = (lambda: not any(w.due_now() for w in self._workers.values())) if first_attempts_only \
+            else self.settled
+        while not done():
+            if time.monotonic() >= end:
+                return False
+            time.sleep(0.02)
+        return True
+
+    def close(self, grace_s: float = 0.0) -> None:
+        """Stop the workers; give deliveries due now up to `grace_s` first. Retries left stay pending in the journal."""
+        if grace_s > 0:
+            self.wait(grace_s, first_attempts_only=True)
+        for w in self._workers.values():
+            w.stop()
+        for w in self._workers.values():
+            w.join(timeout=max(grace_s, 0.1))

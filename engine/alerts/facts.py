@@ -1,0 +1,106 @@
+"""What the journal and the health files say about a glider, read for the alert conditions.
+
+The I/O half of the alerts (engine.alerts.conditions is the pure half): the newest two
+surfacings with their Because: line, ABORT HISTORY, devices: counts and sensors; the
+glider's track of fixes (read incrementally: the journal only ever adds surfacings); the
+outage in progress and the last finished cycle from the health file (engine.health),
+which is written even when the journal cannot be; the newest plans' states.
+"""
+from __future__ import annotations
+
+from datetime import datetime, timedelta, timezone
+from pathlib import Path
+
+from engine.alerts.conditions import Expected, GliderFacts, Outage, Report
+from engine.config import GliderConfig
+from engine.gate import CLOCK_AHEAD_TOLERANCE_S
+from engine.health import health_path, read_health
+from engine.journal import Journal, SurfacingRow
+from engine.outage import LABELS
+from engine.utc import parse_utc
+
+
+def expected_of(cfg: GliderConfig) -> Expected:
+    """What the glider's configuration says it should be doing."""
+    m = cfg.mission
+    return Expected(dive_cycle_s=cfg.glider.surface_time_s + cfg.glider.surfacing_interval_s,
+                    targets=tuple(tuple(t) for t in m.targets), line=m.kind == "line_control", radius_m=m.radius_m,
+                    operating_area=cfg.safety.operating_area)
+
+
+def report_of(row: SurfacingRow) -> Report:
+    data = row.data or {}
+    history = data.get("abort_history") or {}
+    devices = data.get("devices") or {}
+    sensors = {}
+    for name, s in (data.get("sensors") or {}).items():
+        if isinstance(s, dict) and isinstance(s.get("value"), (int, float)):
+            sensors[name] = (float(s["value"]), str(s.get("unit") or ""))
+    abort_time = history.get("time")
+    return Report(
+        surfacing_id=row.id, fix_time=row.fix_time, lat=row.lat, lon=row.lon, because=data.get("because"),
+        abort_total=history.get("total"), abort_cause=history.get("cause"), abort_details=history.get("details"),
+        abort_time=parse_utc(abort_time) if abort_time else None,
+        device_errors=(devices.get("errors") or [None])[0], device_warnings=(devices.get("warnings") or [None])[0],
+        sensors=sensors,
+    )
+
+
+class FactReader:
+    """One glider's facts, read again at every check; its track is kept and only extended."""
+
+    def __init__(self, cfg: GliderConfig, state_dir: Path, *, started_at: datetime | None = None):
+        self.cfg = cfg
+        self.glider = cfg.name
+        self.health_file = health_path(state_dir, cfg.name)
+        self.started_at = started_at     # an engine that just started has not finished a cycle yet
+        self._track: list[tuple[int, float, float, float]] = []
+        self._last_id = 0
+
+    def read(self, journal: Journal, now: datetime, refused_window: int, *, engine_running: bool = True,
+             engine_pid: int | None = None) -> GliderFacts:
+        ahead = (now + timedelta(seconds=CLOCK_AHEAD_TOLERANCE_S)).timestamp()
+        # A fix in the future is a clock error: never the glider's latest surfacing.
+        recent = [r for r in journal.surfacings(self.glider, limit=4) if r.fix_time.timestamp() <= ahead]
+        new = journal.fixes(self.glider, self._last_id)
+        if new:
+            self._track.extend(new)
+            self._last_id = new[-1][0]
+        track = tuple(sorted((f for f in self._track if f[1] <= ahead), key=lambda f: (f[1], f[0])))
+        live = read_health(self.health_file) or {}
+        outage = live.get("outage") if live else journal.open_outage(self.glider)
+        last_cycle = parse_utc(live["time"]) if isinstance(live.get("time"), str) else None
+        if self.started_at is not None and (last_cycle is None or last_cycle < self.started_at):
+            last_cycle = self.started_at
+        plans = journal.plan_states(self.glider, refused_window)
+        streak = 0
+        for _, state, _ in plans:
+            if state != "refused":
+                break
+            streak += 1
+        return GliderFacts(
+            glider=self.glider,
+            latest=report_of(recent[-1]) if recent else None,
+            previous=report_of(recent[-2]) if len(recent) > 1 else None,
+            track=track,
+            outage=_outage(outage),
+            last_cycle=last_cycle,
+            engine_running=engine_running,
+            engine_pid=engine_pid,
+            refused_streak=streak,
+            last_refusal=plans[0][2] if streak else None,
+        )
+
+
+def _outage(row: dict | None) -> Outage | None:
+    if not isinstance(row, dict) or not row.get("started_at"):
+        return None
+    try:
+        started = parse_utc(row["started_at"])
+    except (TypeError, ValueError):
+        return None
+    if started.tzinfo is None:
+        started = started.replace(tzinfo=timezone.utc)
+    kind = row.get("kind") or "?"
+    return Outage(what=LABELS.get(kind, kind), started_at=started, cycles=int(row.get("cycles") or 0),
+                  error=str(row.get("last_error") or row.get("first_error") or ""))
