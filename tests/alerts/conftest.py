@@ -9,6 +9,7 @@ arrived twice.
 from __future__ import annotations
 
 import json
+import logging
 import socket
 import ssl
 import threading
@@ -101,6 +102,7 @@ def smtp_server(tmp_path):
             server.logins.append(auth_data.login.decode())
         return AuthResult(success=ok, handled=False)
 
+    logging.getLogger("mail.log").setLevel(logging.ERROR)   # aiosmtpd's own deprecation chatter
     controller = Controller(Handler(), hostname=server.host, port=server.port, tls_context=server_context,
                             require_starttls=True, auth_required=True, auth_require_tls=True,
                             authenticator=authenticator)
