@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "engine.commands.plan",
     "engine.commands.mode",
     "engine.commands.config",
+    "engine.commands.alerts",
 )
 
 

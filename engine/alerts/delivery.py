@@ -183,3 +183,38 @@ class Dispatcher:
             w.stop()
         for w in self._workers.values():
             w.join(timeout=max(grace_s, 0.1))
+
+
+@dataclass(frozen=True)
+class Attempt:
+    channel: str
+    ok: bool
+    said: str               # the receipt, or the one-line error
+
+
+def deliver_now(alert: Alert, channels, *, journal: Journal | None = None, attempts_made: dict | None = None,
+                clock: Callable[[], datetime], retry: Retry | None = None) -> list[Attempt]:
+    """One attempt through each channel at once (a thread each, so a dead one delays no other); journaled.
+
+    For the commands that run, report and exit (`genios alerts test`, `genios engine
+    watchdog`): no retry here; with `retry`, a failure short of its last attempt stays
+    `pending` for the next run (or the next engine) to retry.
+    """
+    results: dict[str, tuple[bool, str]] = {}
+    threads = []
+    for c in channels:
+        def one(c=c):
+            results[c.name] = attempt(c, alert)
+        t = threading.Thread(target=one, name=f"alert-{c.name}", daemon=True)
+        t.start()
+        threads.append((c, t))
+    out = []
+    for c, t in threads:
+        t.join(c.timeout_s + 5.0)
+        ok, said = results.get(c.name, (False, f"no answer within {c.timeout_s:g} s"))
+        out.append(Attempt(c.name, ok, said))
+        made = (attempts_made or {}).get(c.name, 0) + 1
+        state = "delivered" if ok else ("pending" if retry is not None and made < retry.attempts else "failed")
+        if journal is not None and alert.id is not None:
+            journal.record_delivery(alert.id, c.name, state, made, None if ok else said, clock())
+    return out

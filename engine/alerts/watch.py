@@ -11,6 +11,7 @@ It never raises: a failure is logged (once per kind of failure) and retried next
 from __future__ import annotations
 
 import logging
+import os
 import sqlite3
 import time
 from datetime import datetime
@@ -119,7 +120,7 @@ class AlertWatch:
     def _check(self, name: str) -> list[Alert]:
         now = self.clock()
         rules = self.settings.rules
-        facts = self.readers[name].read(self.journal, now, rules.refused_in_a_row)
+        facts = self.readers[name].read(self.journal, now, rules.refused_in_a_row, engine_pid=os.getpid())
         expected = self.expected[name]
         conditions = evaluate(facts, expected, rules, now)
         with self.journal.transaction():

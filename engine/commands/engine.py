@@ -27,6 +27,13 @@ def register(sub) -> None:
     status.add_argument("--json", action="store_true", help="one JSON object")
     status.set_defaults(func=show_status)
 
+    watchdog = actions.add_parser("watchdog", help="call a pilot when no engine is flying a glider (run by a timer)",
+                                  description="Checks that an engine holds every glider and finishes cycles; "
+                                              "raises (and later clears) an engine alert through the alert channels. "
+                                              "config/genios-watchdog.timer runs it; exit 1 while one is missing.")
+    add_config_args(watchdog, glider=False)
+    watchdog.set_defaults(func=run_watchdog)
+
 
 def run_engine(args) -> int:
     from engine.loop import Engine
@@ -57,3 +64,21 @@ def show_status(args) -> int:
     else:
         print(format_status(status))
     return 1 if status["journal_error"] else 0
+
+
+def run_watchdog(args) -> int:
+    from engine.alerts.watchdog import watch_engines
+
+    setup_logging(quiet=True)
+    config = load(args)
+    problems = 0
+    for w in watch_engines(config):
+        if w.running and not w.open:
+            print(f"{w.glider}: engine running (pid {w.pid}), last cycle {w.last_cycle or 'not yet'}")
+            continue
+        problems += 1
+        print(f"{w.glider}: {w.open[0] if w.open else 'no engine running'}")
+        for alert, attempts in w.sent:
+            for a in attempts:
+                print(f"    alert {alert.state} through {a.channel}: {'delivered' if a.ok else 'FAILED: ' + a.said}")
+    return 1 if problems else 0

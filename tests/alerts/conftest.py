@@ -21,6 +21,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.engine.conftest import real_logs, site  # noqa: F401 - the engine tests' dockserver site, shared
+
 WAIT_S = 30.0   # an upper bound for a delivery that should happen at once; never a speed assertion
 SMTP_USER, SMTP_PASSWORD = "genios", "correct horse battery staple"
 
@@ -150,7 +152,7 @@ class WebhookServer:
 
         self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
         self.url = f"http://127.0.0.1:{self.httpd.server_address[1]}/hooks/genios-secret-token"
-        self.thread = threading.Thread(target=self.httpd.serve_forever, daemon=True)
+        self.thread = threading.Thread(target=self.httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
         self.thread.start()
 
     def fail_next(self, n: int) -> None:
