@@ -67,7 +67,6 @@ class _Worker(threading.Thread):
         self._seq = itertools.count()
         self._busy = False
         self._stopping = False
-        self._journal: Journal | None = None
         self.sent = 0
 
     def put(self, alert: Alert, attempts_made: int = 0, due: float | None = None) -> None:
@@ -90,24 +89,20 @@ class _Worker(threading.Thread):
             self._cv.notify_all()
 
     def run(self) -> None:
-        try:
-            while True:
+        while True:
+            with self._cv:
+                while not self._stopping and (not self._queue or self._queue[0][0] > time.monotonic()):
+                    self._cv.wait(None if not self._queue else max(self._queue[0][0] - time.monotonic(), 0.0))
+                if self._stopping:
+                    return
+                _, _, alert, made = heapq.heappop(self._queue)
+                self._busy = True
+            try:
+                self._deliver(alert, made)
+            finally:
                 with self._cv:
-                    while not self._stopping and (not self._queue or self._queue[0][0] > time.monotonic()):
-                        self._cv.wait(None if not self._queue else max(self._queue[0][0] - time.monotonic(), 0.0))
-                    if self._stopping:
-                        return
-                    _, _, alert, made = heapq.heappop(self._queue)
-                    self._busy = True
-                try:
-                    self._deliver(alert, made)
-                finally:
-                    with self._cv:
-                        self._busy = False
-                        self._cv.notify_all()
-        finally:
-            if self._journal is not None:
-                self._journal.close()
+                    self._busy = False
+                    self._cv.notify_all()
 
     def _deliver(self, alert: Alert, made: int) -> None:
         ok, said = attempt(self.channel, alert)
@@ -133,16 +128,18 @@ class _Worker(threading.Thread):
     def _record(self, alert: Alert, state: str, made: int, error: str | None) -> None:
         if self.journal_path is None or alert.id is None:
             return
+        # A connection for each record, closed at once: deliveries are rare, and an idle second
+        # connection kept open slowed every commit of the engine's own (measured: bench_alerts.py).
+        journal = None
         try:
-            if self._journal is None:
-                self._journal = Journal(self.journal_path, create=False)
-            self._journal.record_delivery(alert.id, self.channel.name, state, made, error, self.clock())
+            journal = Journal(self.journal_path, create=False)
+            journal.record_delivery(alert.id, self.channel.name, state, made, error, self.clock())
         except (JournalError, sqlite3.Error, OSError) as exc:
             # The delivery itself happened (or not) all the same; the journal's trouble is the engine's outage.
             log.debug("could not journal the delivery of alert %s through %s: %s", alert.id, self.channel.name, exc)
-            if self._journal is not None:
-                self._journal.close()
-                self._journal = None
+        finally:
+            if journal is not None:
+                journal.close()
 
 
 class Dispatcher:
