@@ -130,7 +130,8 @@ class Engine:
     def run_once(self) -> list[CycleReport]:
         reports = [g.cycle() for g in self.gliders]
         self._send_events()
-        self.alerts.check()
+        if self.alerts is not None:
+            self.alerts.check()
         return reports
 
     # --- the running engine ----------------------------------------------------------------
@@ -166,7 +167,8 @@ class Engine:
                 if command is not None:
                     self._handle(command)
                 self._send_events()
-                self.alerts.check_if_due()
+                if self.alerts is not None:
+                    self.alerts.check_if_due()
                 for name, w in list(self._workers.items()):
                     if not w.is_alive() and not stop.is_set():
                         log.error("%s: the glider's worker stopped unexpectedly; restarting it", name)

@@ -54,6 +54,7 @@ class FactReader:
         self.glider = cfg.name
         self.health_file = health_path(state_dir, cfg.name)
         self.started_at = started_at     # an engine that just started has not finished a cycle yet
+        self.cycled = started_at is None  # a cycle has finished since: the journal has caught up
         self._track: list[tuple[int, float, float, float]] = []
         self._last_id = 0
 
@@ -72,6 +73,8 @@ class FactReader:
         last_cycle = parse_utc(live["time"]) if isinstance(live.get("time"), str) else None
         if self.started_at is not None and (last_cycle is None or last_cycle < self.started_at):
             last_cycle = self.started_at
+        elif last_cycle is not None:
+            self.cycled = True
         plans = journal.plan_states(self.glider, refused_window)
         streak = 0
         for _, state, _ in plans:

@@ -120,7 +120,10 @@ class AlertWatch:
     def _check(self, name: str) -> list[Alert]:
         now = self.clock()
         rules = self.settings.rules
-        facts = self.readers[name].read(self.journal, now, rules.refused_in_a_row, engine_pid=os.getpid())
+        reader = self.readers[name]
+        facts = reader.read(self.journal, now, rules.refused_in_a_row, engine_pid=os.getpid())
+        if not reader.cycled and (now - reader.started_at).total_seconds() < rules.stalled_s:
+            return []   # the first cycle has not caught up with the logs yet: "overdue" would be a false alarm
         expected = self.expected[name]
         conditions = evaluate(facts, expected, rules, now)
         with self.journal.transaction():

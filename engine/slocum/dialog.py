@@ -424,10 +424,9 @@ class DialogParser:
 
     def _read_devices(self, text: str) -> None:
         """The device counts printed after a dialog belong to that dialog's surfacing."""
-        errors, warnings, oddities = dl.parse_devices(text)
-        if self._last is not None:
-            i = self._last
-            self._set(i, replace(self._records[i], devices=DeviceCounts(errors, warnings, oddities)))
+        devices = DeviceCounts(*dl.parse_devices(text))
+        if self._last is not None and self._records[self._last].devices != devices:
+            self._set(self._last, replace(self._records[self._last], devices=devices))
 
     def _read_abort_history(self, text: str) -> None:
         """`ABORT HISTORY:` lines, one field each, after a dialog: its surfacing's abort history.

@@ -137,3 +137,22 @@ def test_plans_refused_in_a_row_call_a_pilot(site, real_logs, webhook_server):
     assert raised["kind"] == "engine" and raised["text"].startswith(
         "unit_1033: the last 2 plans were refused by the safety check, so nothing new goes to the glider; the "
         "newest: refused by the safety check: ")
+
+
+def test_a_restarted_engine_never_calls_overdue_before_its_first_cycle_caught_up(site, real_logs, webhook_server):
+    config = with_alerts(site, [webhook_server.channel()])
+    site.drop_log(real_logs[0])                                # fix 07:20:59 (log time), recorded by a first engine
+    first_fix = datetime(2025, 1, 26, 7, 20, 59, tzinfo=timezone.utc) + site.shift
+    engine = Engine(config, clock=lambda: first_fix + timedelta(minutes=5)).open()
+    engine.run_once()
+    engine.close()
+    site.drop_log(real_logs[1])                                # the glider surfaced again (11:57) while it was down
+    later = first_fix + timedelta(hours=6)                     # past the first fix's overdue time (5 h 12 min)
+    engine = Engine(load_config(site.config), clock=lambda: later).open()
+    try:
+        assert engine.alerts.check() == []                     # the journal has not caught up yet: no false alarm
+        engine.run_once()                                      # ... and once it has, the glider is not overdue
+        assert engine.alerts.check() == [] and len(engine.journal.surfacings("unit_1033")) == 2
+    finally:
+        engine.close()
+    assert webhook_server.posts == []
