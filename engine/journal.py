@@ -294,7 +294,7 @@ class Journal:
             columns = {r[1] for r in self._db.execute("PRAGMA table_info(surfacings)")}
             if "rejected" not in columns:   # schema 1
                 self._db.execute("ALTER TABLE surfacings ADD COLUMN rejected TEXT")
-            for statement in _ALERTS_SCHEMA.split(";"):   # schema 2
+            for statement in _ALERTS_SCHEMA.split(";"):   # schema 2 and older
                 if statement.strip():
                     self._db.execute(statement)
             self._db.execute("INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?)",
