@@ -230,7 +230,7 @@ def _off_mission(f: GliderFacts, x: Expected, rules: AlertRules, now: datetime) 
                                f"{f.glider} is outside its operating area: fix at {_t(s.fix_time)} ({_at(s)})"))
     if not f.track:
         return found
-    track = np.array([(t, lat, lon) for _, t, lat, lon in f.track], dtype=float)
+    track = np.array(f.track, dtype=float)[:, 1:]          # (time s, lat, lon)
     d = distance_from_mission_m(track[:, 1], track[:, 2], x)
     reached = np.nonzero(d <= x.radius_m)[0]
     if not len(reached):

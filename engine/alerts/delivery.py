@@ -4,27 +4,29 @@ The engine only journals an alert (with a `pending` delivery row per channel) an
 it to the `Dispatcher`; it never waits for a mail server. Each channel has its own
 worker thread, so a dead SMTP server delays neither a cycle nor the webhook. A failed
 attempt is retried after `first_s`, then twice as long each time up to `max_s`, until
-`attempts` are spent; every attempt updates the delivery's journal row (state, attempts,
-last error), written from the worker's own journal connection. Deliveries still pending
-when the engine stops are sent by the next engine (`Journal.pending_deliveries`), so an
-alert raised a moment before a crash still goes out.
+`attempts` are spent. Every attempt's outcome (state, attempts, last error) comes back
+through `take_results()` and the engine writes it into the delivery's journal row from
+its own thread (engine.alerts.watch): the workers never open the journal, whose writes
+from a second connection slowed the engine's next cycle (bench_alerts.py). Deliveries
+still pending when the engine stops are sent by the next engine
+(`Journal.pending_deliveries`), so an alert raised a moment before a crash still goes
+out (a delivery made but not yet journaled when the engine died goes out again).
 """
 from __future__ import annotations
 
 import heapq
 import itertools
 import logging
-import sqlite3
+import queue
 import threading
 import time
 from dataclasses import dataclass
 from datetime import datetime
-from pathlib import Path
 from typing import Callable
 
 from engine.alerts.alert import Alert
 from engine.alerts.channels import DeliveryError
-from engine.journal import Journal, JournalError
+from engine.journal import Journal
 from engine.utc import parse_utc
 
 log = logging.getLogger("genios.alerts")
@@ -59,9 +61,9 @@ def attempt(channel, alert: Alert) -> tuple[bool, str]:
 
 
 class _Worker(threading.Thread):
-    def __init__(self, channel, journal_path: Path | None, clock: Callable[[], datetime], retry: Retry):
+    def __init__(self, channel, results: queue.SimpleQueue, clock: Callable[[], datetime], retry: Retry):
         super().__init__(name=f"alerts-{channel.name}", daemon=True)
-        self.channel, self.journal_path, self.clock, self.retry = channel, journal_path, clock, retry
+        self.channel, self.results, self.clock, self.retry = channel, results, clock, retry
         self._cv = threading.Condition()
         self._queue: list[tuple[float, int, Alert, int]] = []   # (due, seq, alert, attempts made)
         self._seq = itertools.count()
@@ -126,28 +128,17 @@ class _Worker(threading.Thread):
         self._record(alert, state, made, None if ok else said)
 
     def _record(self, alert: Alert, state: str, made: int, error: str | None) -> None:
-        if self.journal_path is None or alert.id is None:
-            return
-        # A connection for each record, closed at once: deliveries are rare, and an idle second
-        # connection kept open slowed every commit of the engine's own (measured: bench_alerts.py).
-        journal = None
-        try:
-            journal = Journal(self.journal_path, create=False)
-            journal.record_delivery(alert.id, self.channel.name, state, made, error, self.clock())
-        except (JournalError, sqlite3.Error, OSError) as exc:
-            # The delivery itself happened (or not) all the same; the journal's trouble is the engine's outage.
-            log.debug("could not journal the delivery of alert %s through %s: %s", alert.id, self.channel.name, exc)
-        finally:
-            if journal is not None:
-                journal.close()
+        if alert.id is not None:
+            self.results.put((alert.id, self.channel.name, state, made, error, self.clock()))
 
 
 class Dispatcher:
     """The delivery workers of every channel."""
 
-    def __init__(self, channels, journal_path: Path | None, *, clock: Callable[[], datetime], retry: Retry):
+    def __init__(self, channels, *, clock: Callable[[], datetime], retry: Retry):
         self.channels = {c.name: c for c in channels}
-        self._workers = {c.name: _Worker(c, journal_path, clock, retry) for c in channels}
+        self._results: queue.SimpleQueue = queue.SimpleQueue()
+        self._workers = {c.name: _Worker(c, self._results, clock, retry) for c in channels}
         for w in self._workers.values():
             w.start()
 
@@ -156,6 +147,20 @@ class Dispatcher:
             worker = self._workers.get(name)
             if worker is not None:
                 worker.put(alert, attempts_made)
+
+    def record_results(self, journal: Journal) -> int:
+        """Write the outcomes of the attempts made since the last call into the journal (its caller's thread)."""
+        done = []
+        while True:
+            try:
+                done.append(self._results.get_nowait())
+            except queue.Empty:
+                break
+        if done:
+            with journal.transaction():
+                for alert_id, channel, state, made, error, at in done:
+                    journal.record_delivery(alert_id, channel, state, made, error, at)
+        return len(done)
 
     def settled(self) -> bool:
         """Nothing queued nor being sent (retries waiting count as queued)."""

@@ -8,6 +8,7 @@ which is written even when the journal cannot be; the newest plans' states.
 """
 from __future__ import annotations
 
+import bisect
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
@@ -55,19 +56,21 @@ class FactReader:
         self.health_file = health_path(state_dir, cfg.name)
         self.started_at = started_at     # an engine that just started has not finished a cycle yet
         self.cycled = started_at is None  # a cycle has finished since: the journal has caught up
-        self._track: list[tuple[int, float, float, float]] = []
+        self._track: tuple[tuple[int, float, float, float], ...] = ()   # by fix time, rebuilt when it grows
+        self._times: list[float] = []
         self._last_id = 0
 
     def read(self, journal: Journal, now: datetime, refused_window: int, *, engine_running: bool = True,
              engine_pid: int | None = None) -> GliderFacts:
         ahead = (now + timedelta(seconds=CLOCK_AHEAD_TOLERANCE_S)).timestamp()
         # A fix in the future is a clock error: never the glider's latest surfacing.
-        recent = [r for r in journal.surfacings(self.glider, limit=4) if r.fix_time.timestamp() <= ahead]
+        recent = [r for r in journal.surfacings(self.glider, limit=3) if r.fix_time.timestamp() <= ahead]
         new = journal.fixes(self.glider, self._last_id)
         if new:
-            self._track.extend(new)
-            self._last_id = new[-1][0]
-        track = tuple(sorted((f for f in self._track if f[1] <= ahead), key=lambda f: (f[1], f[0])))
+            self._track = tuple(sorted(self._track + tuple(new), key=lambda f: (f[1], f[0])))
+            self._times = [f[1] for f in self._track]
+            self._last_id = max(f[0] for f in new)
+        track = self._track[:bisect.bisect_right(self._times, ahead)]
         live = read_health(self.health_file) or {}
         outage = live.get("outage") if live else journal.open_outage(self.glider)
         last_cycle = parse_utc(live["time"]) if isinstance(live.get("time"), str) else None

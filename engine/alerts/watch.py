@@ -65,7 +65,7 @@ class AlertWatch:
         self.readers = {g.name: FactReader(g, config.state_dir, started_at=started_at) for g in self.gliders}
         self.expected = {g.name: expected_of(g) for g in self.gliders}
         s = self.settings
-        self.dispatcher = Dispatcher(s.channels, config.journal_path, clock=clock,
+        self.dispatcher = Dispatcher(s.channels, clock=clock,
                                      retry=Retry(s.retry_attempts, s.retry_first_s, s.retry_max_s))
         self._due = True
         self._next_s = 0.0
@@ -98,10 +98,19 @@ class AlertWatch:
     def check_if_due(self) -> list[Alert]:
         if self._due or time.monotonic() >= self._next_s:
             return self.check()
+        self.record_deliveries()
         return []
+
+    def record_deliveries(self) -> None:
+        """Journal what the channel workers did since the last time (never raises: retried next time)."""
+        try:
+            self.dispatcher.record_results(self.journal)
+        except Exception as exc:  # noqa: BLE001 - the journal's trouble is the cycle's outage to report
+            log.debug("could not journal alert deliveries: %s", exc)
 
     def check(self) -> list[Alert]:
         """Evaluate every glider now; journal, log and dispatch what is due. Never raises."""
+        self.record_deliveries()
         self._due = False
         self._next_s = time.monotonic() + CHECK_EVERY_S
         sent: list[Alert] = []
@@ -126,19 +135,28 @@ class AlertWatch:
             return []   # the first cycle has not caught up with the logs yet: "overdue" would be a false alarm
         expected = self.expected[name]
         conditions = evaluate(facts, expected, rules, now)
-        with self.journal.transaction():
-            pages = page(conditions=conditions, open_alerts=self.journal.open_alerts(name), now=now,
-                         reminder_s=self.settings.reminder_s, ended=lambda a: ended(a, facts, expected, now))
-            made = record_pages(self.journal, name, pages, now, self.settings.channels, by="engine")
+
+        def due(open_alerts):
+            return page(conditions=conditions, open_alerts=open_alerts, now=now, reminder_s=self.settings.reminder_s,
+                        ended=lambda a: ended(a, facts, expected, now))
+
+        if not due(self.journal.open_alerts(name)):
+            return []       # the usual case: nothing to send, and no write transaction for it
+        with self.journal.transaction():     # again under the write lock: the watchdog may have paged meanwhile
+            made = record_pages(self.journal, name, due(self.journal.open_alerts(name)), now, self.settings.channels,
+                                by="engine")
         for alert, channels in made:
             log_alert(alert)
             self.dispatcher.submit(alert, channels)
         return [a for a, _ in made]
 
-    def wait_for_deliveries(self, timeout_s: float) -> bool:
-        """Until every delivery is made or given up (tests, `engine run --once`)."""
-        return self.dispatcher.wait(timeout_s)
+    def wait_for_deliveries(self, timeout_s: float, *, first_attempts_only: bool = False) -> bool:
+        """Until every delivery is made or given up (or has had its first attempt), journaled; True if in time."""
+        done = self.dispatcher.wait(timeout_s, first_attempts_only=first_attempts_only)
+        self.record_deliveries()
+        return done
 
     def close(self, grace_s: float = CLOSE_GRACE_S) -> None:
         self.dispatcher.close(grace_s)
+        self.record_deliveries()
 

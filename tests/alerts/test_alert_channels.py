@@ -156,10 +156,11 @@ def test_a_failed_delivery_is_retried_with_backoff_and_journaled(tmp_path, webho
     [hook] = channels(webhook_server.channel(), retry_first_s=0.1, retry_max_s=0.4)
     journal, alert = journal_with_alert(tmp_path, [hook.name])
     webhook_server.fail_next(3)
-    dispatcher = Dispatcher([hook], journal.path, clock=lambda: T, retry=Retry(8, 0.1, 0.4))
+    dispatcher = Dispatcher([hook], clock=lambda: T, retry=Retry(8, 0.1, 0.4))
     try:
         dispatcher.submit(alert, [hook.name])
         assert dispatcher.wait(WAIT_S)
+        assert dispatcher.record_results(journal) == 4         # every attempt's outcome, journaled by the caller
     finally:
         dispatcher.close()
     assert webhook_server.refused == 3 and len(webhook_server.posts) == 1     # delivered once, on the 4th attempt
@@ -172,10 +173,11 @@ def test_a_delivery_is_given_up_after_its_attempts_and_says_why(tmp_path, webhoo
     [hook] = channels(webhook_server.channel())
     journal, alert = journal_with_alert(tmp_path, [hook.name])
     webhook_server.fail_next(100)
-    dispatcher = Dispatcher([hook], journal.path, clock=lambda: T, retry=Retry(3, 0.05, 0.05))
+    dispatcher = Dispatcher([hook], clock=lambda: T, retry=Retry(3, 0.05, 0.05))
     try:
         dispatcher.submit(alert, [hook.name])
         assert dispatcher.wait(WAIT_S)
+        dispatcher.record_results(journal)
     finally:
         dispatcher.close()
     state, attempts, error = deliveries(journal, alert.id)["team chat"]
@@ -188,10 +190,11 @@ def test_a_dead_mail_server_holds_up_neither_the_caller_nor_the_webhook(tmp_path
             "to": ["p@example.org"], "from_address": "g@example.org", "timeout_s": 30}
     mail, hook = channels(dead, webhook_server.channel())
     journal, alert = journal_with_alert(tmp_path, [mail.name, hook.name])
-    dispatcher = Dispatcher([mail, hook], journal.path, clock=lambda: T, retry=Retry(3, 1, 1))
+    dispatcher = Dispatcher([mail, hook], clock=lambda: T, retry=Retry(3, 1, 1))
     try:
         dispatcher.submit(alert, [mail.name, hook.name])     # returns at once: the sending is the workers'
-        wait_until(lambda: deliveries(journal, alert.id)["team chat"][0] == "delivered", what="the webhook delivery")
+        wait_until(lambda: dispatcher.record_results(journal) or deliveries(journal, alert.id)["team chat"][0]
+                   == "delivered", what="the webhook delivery")
         wait_until(lambda: black_hole.holding == 1, what="the mail connection")
         # The webhook went through while the mail server still had the connection and answered nothing.
         assert black_hole.holding == 1 and deliveries(journal, alert.id)["dead mail"] == ("pending", 0, None)

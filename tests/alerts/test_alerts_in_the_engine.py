@@ -77,7 +77,8 @@ def test_an_alert_raised_before_a_stop_is_delivered_by_the_next_engine_once(site
     engine = Engine(config).open()
     try:
         engine.run_once()
-        wait_until(lambda: deliveries(engine, "team chat") == [("pending", 1)], what="the first failed attempt")
+        engine.alerts.wait_for_deliveries(WAIT_S, first_attempts_only=True)
+        assert deliveries(engine, "team chat") == [("pending", 1)]            # the first attempt failed
     finally:
         engine.close()                                    # the retry (in 10 min) never comes from this engine
     assert webhook_server.posts == [] and webhook_server.refused == 1
