@@ -219,7 +219,7 @@ def test_off_its_mission_once_it_had_reached_it(distances_km, hours_after_last, 
     got = [c for c in evaluate(facts(latest, track=track), MOORING, RULES, now) if c.key == "off_mission:distance"]
     assert bool(got) is off
     if off:
-        assert f"km from its target at the fix at" in got[0].text and "farther than 5 km at every fix since" in got[0].text
+        assert "km from its target at the fix at" in got[0].text and "farther than 5 km at every fix since" in got[0].text
 
 
 def test_outside_the_operating_area_at_once():

@@ -20,14 +20,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import socket
 import statistics
 import sys
 import tempfile
-import threading
 import time
 from datetime import datetime, timedelta, timezone
-from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -39,6 +36,7 @@ import yaml  # noqa: E402
 from bench_engine import GLIDER, REAL_LOG, dialog_source, first_dialog, logs_dir, make_site  # noqa: E402
 from engine.config import load_config  # noqa: E402
 from engine.loop import Engine  # noqa: E402
+from tests.alerts.receivers import BlackHole, WebhookServer  # noqa: E402
 from tests.relive import relive_bytes, relive_name, shift_to_now  # noqa: E402
 
 TRIALS = 25
@@ -46,38 +44,6 @@ LATER_LOG = "unit_1033_20250126T115841_network_net_0.log"
 CHECKS = 200
 DAYS = 90
 LOW_BATTERY = [{"sensor": "m_battery", "label": "battery", "min": 16.0}]   # unit_1033 reports about 15.05 V
-
-
-class BlackHole:
-    def __init__(self):
-        self.sock = socket.socket()
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.listen(64)
-        self.port = self.sock.getsockname()[1]
-        self.held = []
-        threading.Thread(target=self._accept, daemon=True).start()
-
-    def _accept(self):
-        while True:
-            try:
-                self.held.append(self.sock.accept()[0])
-            except OSError:
-                return
-
-
-def webhook() -> tuple[ThreadingHTTPServer, str]:
-    class Handler(BaseHTTPRequestHandler):
-        def do_POST(self):  # noqa: N802
-            self.rfile.read(int(self.headers.get("Content-Length") or 0))
-            self.send_response(200)
-            self.end_headers()
-
-        def log_message(self, *args):
-            pass
-
-    httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-    threading.Thread(target=httpd.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True).start()
-    return httpd, f"http://127.0.0.1:{httpd.server_address[1]}/hook"
 
 
 def site_with_alerts(root: Path, channels: list) -> Path:
@@ -95,11 +61,11 @@ def upload_trial(root: Path, channels: list, first: tuple[str, bytes], second: t
     try:
         engine.run_once()
         (logs_dir(root) / first[0]).write_bytes(first[1])
-        held = len(hole.held) if hole is not None else 0
+        held = len(hole.accepted) if hole is not None else 0
         engine.run_once()                      # uploads, and raises the battery alert: the mail worker hangs
         if not engine.journal.alerts(GLIDER):
             raise SystemExit("bench_alerts: the first surfacing raised no alert")
-        while hole is not None and len(hole.held) == held:   # connected, waiting for a greeting
+        while hole is not None and len(hole.accepted) == held:   # connected, waiting for a greeting
             time.sleep(0.001)
         # ... and the webhook's delivery journaled: only the hung mail delivery overlaps what is timed.
         while hole is not None and not any(d["state"] == "delivered" for a in engine.journal.alerts(GLIDER)
@@ -117,7 +83,7 @@ def upload_trial(root: Path, channels: list, first: tuple[str, bytes], second: t
             raise SystemExit(f"bench_alerts: no verified upload: {report}")
     finally:
         if hole is not None:
-            for conn in hole.held:             # the dead server goes away: its worker gives up at once
+            for conn in hole.accepted:         # the dead server goes away: its worker gives up at once
                 conn.close()
         engine.close()
     return elapsed
@@ -132,11 +98,10 @@ def measure_upload() -> tuple[dict, str]:
     shift = shift_to_now()
     first = relive_name(name, shift), relive_bytes(chunk, shift)
     second = relive_name(later.name, shift), relive_bytes(first_dialog(later.read_bytes()), shift)
-    hole = BlackHole()
-    httpd, url = webhook()
+    hole, hook = BlackHole(), WebhookServer()
     dead = [{"type": "email", "name": "dead mail", "host": "127.0.0.1", "port": hole.port, "security": "none",
              "to": ["p@example.org"], "from_address": "g@example.org", "timeout_s": 60},
-            {"type": "webhook", "name": "chat", "url": url}]
+            hook.channel(name="chat")]
     with tempfile.TemporaryDirectory(prefix="bench_alerts_") as tmp:
         tmp = Path(tmp)
         upload_trial(tmp / "warm", [], first, second, None)
@@ -144,7 +109,8 @@ def measure_upload() -> tuple[dict, str]:
         for i in range(TRIALS):     # interleaved, so machine noise falls on both alike
             with_dead.append(upload_trial(tmp / f"dead{i}", dead, first, second, hole))
             without.append(upload_trial(tmp / f"none{i}", [], first, second, None))
-    httpd.shutdown()
+    hook.close()
+    hole.close()
     value, base = statistics.median(with_dead), statistics.median(without)
     figure = {"name": "log byte to verified upload of the next surfacing while the alert of the last one hangs "
                       "on a dead mail server (beside a working webhook), real unit_1033 logs",
