@@ -29,6 +29,7 @@ COMMAND_MODULES = (
     "engine.commands.report",
     "engine.commands.flow",
     "engine.commands.dockserver",
+    "engine.commands.alerts",
     "genios_tui.command",       # the TUI registers here by name; engine/ never imports it
 )
 

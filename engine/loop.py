@@ -26,6 +26,7 @@ from typing import Callable
 
 from engine import events as ev
 from engine import pilot
+from engine.alerts.watch import AlertWatch
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
 from engine.errors import StartupError
@@ -97,6 +98,7 @@ class Engine:
         self._stop: threading.Event | None = None
         self.last_event_id = 0
         self.report_refresher = None   # engine.report.live.ReportRefresher, with report.every_surfacing
+        self.alerts: AlertWatch | None = None     # what calls a pilot (engine.alerts), checked once per loop
 
     def open(self) -> "Engine":
         """Take the gliders' locks and open the journal; StartupError (one line) when it cannot."""
@@ -109,6 +111,9 @@ class Engine:
             self.journal = Journal(self.config.journal_path)
             self.gliders = [self._glider_engine(g, self.journal) for g in self.chosen]
             self.last_event_id = self.journal.last_decision_id()
+            self.alerts = AlertWatch(self.config, self.journal, clock=self.clock, gliders=self.chosen,
+                                     started_at=self.clock())
+            self.add_sink(self.alerts.on_event)
         except OSError as exc:
             self.close()
             where = getattr(exc, "filename", None) or self.config.state_dir
@@ -137,6 +142,8 @@ class Engine:
     def run_once(self) -> list[CycleReport]:
         reports = [g.cycle() for g in self.gliders]
         self._send_events()
+        if self.alerts is not None:
+            self.alerts.check()
         return reports
 
     # --- the running engine ----------------------------------------------------------------
@@ -172,6 +179,8 @@ class Engine:
                 if command is not None:
                     self._handle(command)
                 self._send_events()
+                if self.alerts is not None:
+                    self.alerts.check_if_due()
                 for name, w in list(self._workers.items()):
                     if not w.is_alive() and not stop.is_set():
                         log.error("%s: the glider's worker stopped unexpectedly; restarting it", name)
@@ -248,6 +257,9 @@ class Engine:
         if self.report_refresher is not None:   # the report the last events asked for is still written
             self.report_refresher.close()
             self.report_refresher = None
+        if self.alerts is not None:
+            self.alerts.close()
+            self.alerts = None
         for g in self.gliders:
             g.close(release=True)
         self.gliders.clear()

@@ -112,12 +112,14 @@ DIALOG_SENSORS = {
 def _dialog_values(s) -> dict:
     sensors = s.data.get("sensors") or {}
     values = {key: (sensors.get(name) or {}).get("value") for key, name in DIALOG_SENSORS.items()}
+    devices = s.data.get("devices") or {}
+    aborts = s.data.get("abort_history") or {}
     return {
         "fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon, "current": _current(s.data),
         "connection_start": s.data.get("connection_start"), "because": s.data.get("because"),
         "mission_name": s.data.get("mission_name"), "waypoint": s.data.get("waypoint"),
-        "device_errors": s.data.get("device_errors"), "device_warnings": s.data.get("device_warnings"),
-        "aborts_since_reset": s.data.get("aborts_since_reset"), **values,
+        "device_errors": devices.get("errors"), "device_warnings": devices.get("warnings"),
+        "aborts_since_reset": aborts.get("total"), "last_abort_cause": aborts.get("cause"), **values,
     }
 
 

@@ -476,6 +476,9 @@ _REAL_LINES = log_lines(
     "zModem transfer DONE for file goto_l10.ma", "MAFILES will be re-read", MENU_F,
     "Connection Event: Carrier Detect lost.", "Curr Time: Sun Jan 26 07:22:01 2025 MT:  263979",
     "   sensor:m_lat(lat)=6127.509 1e+308 secs ago", "GPS Location:  1e400 N 5 E measured 1 secs ago",
+    "devices:(t/m/s) errs:   1/   1/   0 warn:  34/   6/   1 odd: 277/  72/   4",
+    "ABORT HISTORY: total since reset: 2", "ABORT HISTORY: last abort cause: MS_ABORT_OVERDEPTH",
+    "ABORT HISTORY: last abort time: 2023-03-13T12:41:07", "ABORT HISTORY: last abort details: x: y",
 ]
 _NOISE = st.text(alphabet=st.sampled_from(list("0123456789 .:-+eENSsecago()=\t\x00\ufffd\x85\x0c")),
                  max_size=40)
@@ -510,7 +513,7 @@ def test_the_devices_and_abort_history_lines_belong_to_the_surfacing_just_read()
     lines[i] = "devices:(t/m/s) errs:   3/   1/   0 warn:  34/   6/   1 odd: 277/  72/   4"
     lines[i + 1] = "ABORT HISTORY: total since reset: 2"
     s = only(parse(lines))
-    assert (s.device_errors, s.device_warnings, s.aborts_since_reset) == ((3, 1, 0), (34, 6, 1), 2)
+    assert (s.devices.errors, s.devices.warnings, s.abort_history.total) == ((3, 1, 0), (34, 6, 1), 2)
     assert s.waypoint.range_m == 24780          # the waypoint line after them still counts
 
 
@@ -520,5 +523,5 @@ def test_a_devices_line_cut_short_is_a_warning_and_nothing_else_is_lost():
     lines[i] = "devices:(t/m/s) errs:   3/   1/"
     got = parse(lines)
     s = only(got)
-    assert s.device_errors is None and s.aborts_since_reset == 0
-    assert [(w.line, w.message) for w in got.warnings] == [(i + 1, "unreadable devices line (cut short?)")]
+    assert s.devices is None and s.abort_history.total == 0
+    assert [(w.line, w.message) for w in got.warnings] == [(i + 1, "unreadable devices: line")]

@@ -259,4 +259,4 @@ def test_the_real_logs_device_counts_and_abort_history(first):
     # Lines 86-87 of the first log: "devices:(t/m/s) errs:   0/   0/   0 warn:  34/   6/   1 odd: ..."
     # and "ABORT HISTORY: total since reset: 0".
     s = parse_log_bytes(first, FIRST).surfacings[0]
-    assert (s.device_errors, s.device_warnings, s.aborts_since_reset) == ((0, 0, 0), (34, 6, 1), 0)
+    assert (s.devices.errors, s.devices.warnings, s.abort_history.total) == ((0, 0, 0), (34, 6, 1), 0)
