@@ -37,7 +37,6 @@ APPLICATION_ID = 0x47454E49  # "GENI": PRAGMA application_id of every GENIoS jou
 ID_MARKER = ".genios-journal-id"   # beside the journal: the id of the journal this state folder holds
 LOST_NOTE = "JOURNAL-LOST.txt"     # beside the journal: it went missing under a running engine
 BUSY_TIMEOUT_S = 5.0         # a locked journal fails the cycle (retried) instead of stalling every glider
-_SQLITE_HEADER = b"SQLite format 3\x00"
 
 
 class JournalError(Exception):
@@ -244,8 +243,7 @@ class Journal:
         except sqlite3.OperationalError as exc:
             raise JournalError(f"cannot open the journal {self.path}: {exc}") from None
         except sqlite3.DatabaseError as exc:
-            raise JournalError(f"the journal {self.path} is damaged or not a database ({exc}): restore it from a "
-                               f"backup, or move it aside to start a new journal") from None
+            raise _unreadable(self.path, exc) from None
         try:
             self._db.row_factory = sqlite3.Row
             if existed:
@@ -258,13 +256,13 @@ class Journal:
                 self._claim_folder(existed)
         except sqlite3.DatabaseError as exc:
             self._db.close()
-            raise JournalError(f"the journal {self.path} is damaged or not a database ({exc}): restore it from a "
-                               f"backup, or move it aside to start a new journal") from None
+            raise _unreadable(self.path, exc) from None
         except BaseException:
             self._db.close()
             raise
         st = self.path.stat()
         self._identity = (st.st_dev, st.st_ino)
+        self._real_path = os.path.realpath(self.path)
 
     # --- is it ours, and is it still there ---------------------------------------------
 
@@ -348,7 +346,13 @@ class Journal:
         except FileNotFoundError:
             what = "removed"
         if what is None:
-            return
+            lost = _writes_lost(self._real_path)
+            if lost is None:
+                lock = _lock_lost(self._real_path, self._identity)
+                if lock is not None:    # nothing lost yet: a restart takes the locks again
+                    raise JournalError(f"{lock}: restart the engine (nothing is uploaded until then)")
+                return
+            what = lost
         message = f"the journal {self.path} was {what} while the engine ran"
         note = self.path.parent / LOST_NOTE
         if not note.exists():
@@ -756,15 +760,68 @@ def _check_file(path: Path, *, create: bool) -> bool:
         if not create:   # SQLite writes a new file's header a moment after creating it
             raise JournalError(f"no journal at {path} yet: the engine is creating it")
         return False
+    # Whether it is an SQLite file at all is SQLite's to say first (SQLITE_NOTADB on the first
+    # read): a plain open() and close() of a good journal here would drop every POSIX lock this
+    # process's SQLite connections hold on it, and the next reader to close would delete the WAL.
+    return True
+
+
+# What keeps the engine's writes visible to every other process is SQLite's POSIX locks, and
+# those belong to the process: closing any descriptor on the journal file that SQLite did not
+# open drops them all, and the next process to close its connection then checkpoints and
+# deletes the WAL under us. The engine never does that (see _check_file); these two checks,
+# on Linux, make sure nothing else in its process did, before the engine acts on what it wrote.
+
+def _writes_lost(real_path: str) -> str | None:
+    """Why this process's journal writes no longer reach the file others read (None: they do)."""
+    try:
+        fds = os.listdir("/proc/self/fd")
+    except OSError:
+        return None
+    deleted = {f"{real_path}-wal (deleted)", f"{real_path}-shm (deleted)"}
+    for fd in fds:
+        try:
+            if os.readlink(f"/proc/self/fd/{fd}") in deleted:
+                return ("left writing into its deleted write-ahead log (another program removed it: the engine's "
+                        "writes since are lost to every other reader)")
+        except OSError:
+            continue
+    return None
+
+
+def _lock_lost(real_path: str, identity: tuple[int, int]) -> str | None:
+    """Why this process no longer holds its lock on the journal (None: it does, or Linux cannot say)."""
+    try:
+        with open("/proc/locks", encoding="ascii", errors="replace") as f:
+            table = f.read()
+    except OSError:
+        return None
+    dev, ino = identity
+    where = f"{os.major(dev):02x}:{os.minor(dev):02x}:{ino}"
+    pid = str(os.getpid())
+    for line in table.splitlines():   # "1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335"
+        fields = line.split()
+        if len(fields) >= 6 and fields[4] == pid and fields[5] == where:
+            return None
+    return (f"the engine holds no lock on the journal {real_path} (something in its process opened the file "
+            "outside SQLite), so another program could delete its write-ahead log")
+
+
+def _unreadable(path: Path, exc: sqlite3.DatabaseError) -> JournalError:
+    if getattr(exc, "sqlite_errorname", "") == "SQLITE_NOTADB" and not _has_sqlite_header(path):
+        return JournalError(f"{path} is not an SQLite file, so not a GENIoS journal: restore it from a backup, or "
+                            "move it aside")
+    return JournalError(f"the journal {path} is damaged or not a database ({exc}): restore it from a backup, or "
+                        "move it aside to start a new journal")
+
+
+def _has_sqlite_header(path: Path) -> bool:
+    """Only once SQLite has refused the file: then no connection of ours holds locks on it worth keeping."""
     try:
         with open(path, "rb") as f:
-            head = f.read(len(_SQLITE_HEADER))
-    except OSError as exc:
-        raise JournalError(f"cannot read the journal {path}: {exc.strerror or exc}") from None
-    if head != _SQLITE_HEADER:
-        raise JournalError(f"{path} is not an SQLite file, so not a GENIoS journal: restore it from a backup, or move "
-                           "it aside")
-    return True
+            return f.read(16) == b"SQLite format 3\x00"
+    except OSError:
+        return False
 
 
 def _connect(path: Path, readonly: bool) -> sqlite3.Connection:
