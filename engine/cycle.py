@@ -24,7 +24,7 @@ from typing import Callable
 
 from engine import forecast_trust, gate, outage
 from engine.config import GliderConfig
-from engine.dockserver.base import Dockserver, DockserverError
+from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyError, parse_archive_name
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
 from engine.flow.forecast import current_field, forecast_facts, forecast_of
@@ -401,7 +401,8 @@ class GliderEngine:
         for plan in reversed(plans):
             plan = self.journal.plan(plan.id)   # an action on a newer plan may have moved this one
             made_from = self.journal.surfacing(plan.surfacing_id)
-            facts = gate.PlanFacts(plan.id, plan.state, plan.surfacing_id, made_from.fix_time, plan.sha256)
+            facts = gate.PlanFacts(plan.id, plan.state, plan.surfacing_id, made_from.fix_time, plan.sha256,
+                                   _sha(plan.goto_text.encode()))
             head = gate.Latest(latest.id, latest.fix_time) if latest is not None \
                 else gate.Latest(made_from.id, made_from.fix_time)
             problems = None if plan.state == "verified" else self._judge(plan.goto_text, made_from)
@@ -449,7 +450,11 @@ class GliderEngine:
         if plan.state != "uploading":
             self.journal.set_plan_state(plan.id, "uploading", f"{reason}; uploading {GOTO_FILE_NAME} to "
                                         f"{writer.location}", self.clock())
+        self.journal.check_still_there()   # the intent must be where every other reader sees it before we act
         digest = writer.upload_to_glider(GOTO_FILE_NAME, plan.goto_text.encode())
+        if digest != plan.sha256:   # the gate checked the text's hash; this is the file that arrived
+            raise UploadVerifyError(f"{GOTO_FILE_NAME} in to-glider reads back as SHA-256 {digest[:12]}, not plan "
+                                  f"{plan.id}'s {plan.sha256[:12]}")
         if writer is not ds:
             row = self.journal.set_plan_state(
                 plan.id, "withheld", f"dry run: would have uploaded {GOTO_FILE_NAME} (SHA-256 {digest[:12]}); "

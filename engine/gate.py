@@ -15,7 +15,8 @@ The rules, in the order they are applied:
 - A plan made from a fix older than `max_fix_age_s` is never uploaded (withheld),
   and one already in `to-glider` is withdrawn: the glider must not dive on
   directions made for where it was hours ago.
-- A plan the safety check refuses is refused, whatever the mode.
+- A plan the safety check refuses is refused, whatever the mode; so is one whose text
+  no longer has the SHA-256 recorded when it was made and checked (edited in the journal).
 - Then the mode: autonomous uploads; manual holds a proposed plan for the pilot
   and uploads an approved one; dry run uploads through the dry-run recorder
   (`engine.dockserver.dryrun`), which writes nothing to the dockserver, so dry run
@@ -111,7 +112,8 @@ class PlanFacts:
     state: str
     surfacing_id: int          # the surfacing it was made from
     fix_time: datetime         # that surfacing's GPS fix
-    sha256: str                # of its goto file text
+    sha256: str                # of its goto file text, recorded when the plan was made
+    text_sha256: str           # of the text the journal holds now (differs: edited after it was checked)
 
 
 @dataclass(frozen=True)
@@ -180,6 +182,9 @@ def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | No
                                    f"newer surfacing ({latest.fix_time:%Y-%m-%d %H:%M:%SZ}) came before it was sent")
     if in_to_glider:
         return Decision(CONFIRM, f"plan {plan.id} is already in to-glider (same SHA-256): recorded, not sent again")
+    if plan.text_sha256 != plan.sha256:
+        return Decision(REFUSE, f"plan {plan.id}'s goto text was changed after it was made and checked (SHA-256 "
+                                f"{plan.text_sha256[:12]} now, {plan.sha256[:12]} when made): never uploaded")
     if verdict_problems is None:
         raise ValueError(f"plan {plan.id} can still be uploaded: the gate needs its safety verdict")
     if verdict_problems:

@@ -25,10 +25,13 @@ NEWER_OUT = dict(FRESH, latest=2)
 TOO_OLD = dict(FRESH, fix=NOW - timedelta(hours=7))
 TOO_OLD_IN = dict(TOO_OLD, to_glider=SHA)
 REFUSED = dict(FRESH, problems=("waypoint 1 is outside the operating area (operating_area)",))
+EDITED = dict(FRESH, text="c" * 64)     # the journal's text no longer has the hash recorded when it was checked
+EDITED_IN = dict(EDITED, to_glider=SHA)
 
 SITUATIONS = {"fresh": FRESH, "in to-glider": IN_TO_GLIDER, "another file queued": OTHER_FILE,
               "newer surfacing, file queued": NEWER_IN, "newer surfacing, file gone": NEWER_OUT,
-              "too old": TOO_OLD, "too old, file queued": TOO_OLD_IN, "fails the safety check": REFUSED}
+              "too old": TOO_OLD, "too old, file queued": TOO_OLD_IN, "fails the safety check": REFUSED,
+              "text edited after the check": EDITED, "text edited, the checked file queued": EDITED_IN}
 
 # What a careful pilot expects, written out: situation -> state -> (autonomous, manual, dry_run).
 EXPECTED = {
@@ -48,11 +51,17 @@ EXPECTED = {
                              "verified": (WITHDRAW,) * 3},
     "fails the safety check": {"proposed": (REFUSE,) * 3, "approved": (REFUSE,) * 3, "uploading": (REFUSE,) * 3,
                                "verified": (KEEP,) * 3},
+    "text edited after the check": {"proposed": (REFUSE,) * 3, "approved": (REFUSE,) * 3,
+                                    "uploading": (REFUSE,) * 3, "verified": (KEEP,) * 3},
+    # what to-glider holds is the file that was checked: recorded as it is, the edit never sent
+    "text edited, the checked file queued": {"proposed": (CONFIRM,) * 3, "approved": (CONFIRM,) * 3,
+                                             "uploading": (CONFIRM,) * 3, "verified": (KEEP,) * 3},
 }
 
 
 def decide(state: str, mode: str, situation: dict) -> gate.Decision:
-    plan = PlanFacts(id=7, state=state, surfacing_id=1, fix_time=situation["fix"], sha256=SHA)
+    plan = PlanFacts(id=7, state=state, surfacing_id=1, fix_time=situation["fix"], sha256=SHA,
+                     text_sha256=situation.get("text", SHA))
     latest_time = situation["fix"] if situation["latest"] == 1 else situation["fix"] + timedelta(hours=4)
     return gate.decide(mode=mode, plan=plan, verdict_problems=situation["problems"],
                        to_glider_sha=situation["to_glider"], latest=Latest(situation["latest"], latest_time),
