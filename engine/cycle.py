@@ -83,6 +83,7 @@ class GliderEngine:
         self._held: set[int] = set()
         self._forecast_refusals: set[str] = set()   # "surfacing id, forecast" already journaled
         self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
+        self._impossible_stamps: set[str] = set()   # archive/ names stamped in the future, said once
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
 
@@ -489,15 +490,27 @@ class GliderEngine:
         waiting = self.journal.plans(self.name, ("verified", "uploading"))
         if not waiting:
             return
+        now = self.clock()
+        latest_true = now + timedelta(seconds=gate.CLOCK_AHEAD_TOLERANCE_S)
         seen = self.journal.get_state(self.name, "archive_seen", "")
+        if _archive_stamp(seen) is not None and _archive_stamp(seen) > latest_true:
+            seen = ""   # a cursor an impossible stamp once moved: it would hide every real delivery
         newest = seen
+        # A stamp cannot be true before the oldest plan waiting was made (the clocks' tolerance aside).
+        earliest_true = min(plan.created_at for plan in waiting) - timedelta(seconds=gate.CLOCK_AHEAD_TOLERANCE_S)
         digests: dict[str, str] = {}
         sizes = {len(plan.goto_text.encode()) for plan in waiting}   # names and sizes first: a read costs bytes
         for f in ds.list_archive():
-            if f.name <= seen or not f.name.endswith("_" + GOTO_FILE_NAME):
+            stamp = _archive_stamp(f.name)
+            if stamp is None or f.name <= seen:
+                continue
+            if stamp > latest_true:
+                if f.name not in self._impossible_stamps:   # said once
+                    self._impossible_stamps.add(f.name)
+                    log.warning("%s: archive/%s is stamped in the future: not taken as a delivery", self.name, f.name)
                 continue
             newest = max(newest, f.name)
-            if f.size in sizes:
+            if stamp >= earliest_true and f.size in sizes:
                 digests[hashlib.sha256(ds.read_archive(f.name)).hexdigest()] = f.name
         if newest != seen:
             self.journal.set_state(self.name, "archive_seen", newest)
@@ -513,6 +526,12 @@ class GliderEngine:
             row = self.journal.set_plan_state(plan.id, "delivered", f"the glider took it: {how}", self.clock())
             log.info("%s: plan %d delivered (%s)", self.name, plan.id, how)
             report.delivered.append(row)
+
+
+def _archive_stamp(name: str) -> datetime | None:
+    """When the dockserver sent a goto file it archived as `name` (None: not an archived goto file)."""
+    parsed = parse_archive_name(name)
+    return parsed[0] if parsed is not None and parsed[1] == GOTO_FILE_NAME else None
 
 
 def _sha(data: bytes | None) -> str | None:

@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from datetime import datetime, timezone
 
 import pytest
 
@@ -204,7 +205,8 @@ class SentBeforeReadBack(LocalDockserver):
 
         super().upload_to_glider(name, data)
         to_glider = self.glider_dir / "to-glider" / name
-        to_glider.rename(self.glider_dir / "archive" / f"20250126T072300_{name}")
+        sent = datetime.now(timezone.utc)   # the dockserver stamps what it sent with its (UTC) clock
+        to_glider.rename(self.glider_dir / "archive" / f"{sent:%Y%m%dT%H%M%S}_{name}")
         CountingDockserver.uploads["sent early"] += 1
         raise UploadVerifyError(f"{to_glider}: gone before it could be read back (look in archive/)")
 
