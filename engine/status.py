@@ -11,9 +11,14 @@ from engine.journal import ID_MARKER, Journal, JournalError
 from engine.utc import parse_utc, utc_iso
 
 
-def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:
-    """Every glider's status; read-only, so a pilot account that cannot write the journal can ask."""
+def engine_status(config: GeniosConfig, now: datetime | None = None, *, wall: datetime | None = None) -> dict:
+    """Every glider's status; read-only, so a pilot account that cannot write the journal can ask.
+
+    `now` is the engine's clock (a simulation's, in a live simulation); `wall` the wall clock,
+    by which a heartbeat's age is told (both default to the wall clock now).
+    """
     now = now or datetime.now(timezone.utc)
+    wall = wall or datetime.now(timezone.utc)
     journal, problem = None, None
     try:
         journal = Journal(config.journal_path, create=False, readonly=True)
@@ -23,7 +28,7 @@ def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:
     gliders = []
     try:
         for g in config.gliders:
-            gliders.append(_glider_status(config, g, journal, now, problem))
+            gliders.append(_glider_status(config, g, journal, now, wall, problem))
     finally:
         if journal is not None:
             journal.close()
@@ -32,7 +37,8 @@ def engine_status(config: GeniosConfig, now: datetime | None = None) -> dict:
             "time": utc_iso(now), "running": any(g["engine_running"] for g in gliders), "gliders": gliders}
 
 
-def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: datetime, problem: str | None) -> dict:
+def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: datetime, wall: datetime,
+                   problem: str | None) -> dict:
     lock = GliderLock(config.state_dir, g.name)
     running = lock.is_held_elsewhere()
     out: dict = {"name": g.name, "mode": g.mode, "mode_source": "config", "engine_running": running,
@@ -46,7 +52,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     out["last_cycle"] = live.get("time")
     out["forecast"] = forecast_status(g, _engine_clock(live, now))
     # A simulation's engine runs on the simulated clock: how long ago it cycled is told by the wall.
-    beat, beat_now = (live.get("wall_time"), datetime.now(timezone.utc)) if live.get("wall_time") else (None, now)
+    beat, beat_now = (live.get("wall_time"), wall) if live.get("wall_time") else (None, now)
     out["last_cycle_error"] = live.get("error")
     outage = live.get("outage")
     if journal is None:
@@ -139,9 +145,17 @@ def _health(running: bool, beat: str | None, outage: dict | None, poll_s: float,
     if beat is None:
         return "starting"
     age = (now - parse_utc(beat)).total_seconds()
-    if age > max(3 * poll_s, 60):
-        return f"stalled: last cycle {age:.0f} s ago"
+    if age > stale_after_s(poll_s):
+        return (f"stale: last heartbeat {age:.0f} s ago (cycles every {poll_s:g} s): the engine's cycles have "
+                "stopped or cannot write its state folder" + (f"; when last heard it was {trouble}" if trouble else ""))
+    if age < -stale_after_s(poll_s):     # a heartbeat from the future says nothing about now
+        return f"stale: last heartbeat {-age:.0f} s in the future (a clock set back?)"
     return trouble or "ok"
+
+
+def stale_after_s(poll_s: float) -> float:
+    """A heartbeat older than this is not news of a running engine: three polls (a slow cycle's time with them)."""
+    return max(3 * poll_s, 30.0)
 
 
 def format_status(status: dict) -> str:

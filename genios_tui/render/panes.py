@@ -106,7 +106,7 @@ def _leak_and_aborts(s: dict) -> list[Segment]:
 def _health(g: dict) -> list[Segment]:
     health = g.get("health") or "-"
     word = health.split(":")[0]
-    tag = None if word == "ok" else "alarm" if word in ("stopped", "stalled") else "warn"
+    tag = None if word == "ok" else "alarm" if word in ("stopped", "stale") else "warn"
     outage = g.get("outage")
     if outage and outage.get("kind") == "dockserver":
         ds: Segment = (f"failing ({outage.get('cycles')} cycles)", "alarm")

@@ -125,6 +125,44 @@ def test_a_full_state_folder_makes_the_glider_degraded_not_the_engine_dead(site,
         engine_.close()
 
 
+def _fill(filesystem: Path) -> Path:
+    filler = filesystem / "filler"
+    with open(filler, "wb", buffering=0) as f:                    # fill the disk to the last block
+        for block in (65536, 512, 1):
+            try:
+                while True:
+                    f.write(b"\0" * block)
+            except OSError:
+                pass
+    return filler
+
+
+def test_status_never_says_ok_while_a_full_state_disk_keeps_the_heartbeat_from_being_written(
+        site, real_logs, tiny_filesystem):
+    from engine.status import engine_status, stale_after_s
+
+    site.state = tiny_filesystem / "state"
+    site.write_config(mode="autonomous")
+    config = load_config(site.config)
+    engine_ = Engine(config).open()
+    try:
+        engine_.run_once()                                            # one good cycle: a heartbeat
+        assert engine_status(config)["gliders"][0]["health"] == "ok"
+        filler = _fill(tiny_filesystem)
+        site.drop_log(real_logs[0])                                   # a surfacing the engine cannot record
+        [report] = engine_.run_once()
+        assert report.error
+        later = datetime.now(timezone.utc) + timedelta(seconds=stale_after_s(config.poll_interval_s) + 1)
+        health = engine_status(config, wall=later)["gliders"][0]["health"]
+        assert health.startswith("stale: last heartbeat") and "cannot write its state folder" in health
+        filler.unlink()
+        [report] = engine_.run_once()
+        assert report.error is None and report.new_surfacings         # nothing lost
+        assert engine_status(config)["gliders"][0]["health"] == "ok"
+    finally:
+        engine_.close()
+
+
 def test_two_engines_with_their_own_state_folders_never_both_upload(site, real_logs, tmp_path, capsys):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
