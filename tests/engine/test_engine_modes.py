@@ -80,6 +80,31 @@ def test_manual_mode_waits_for_the_pilot(site, real_logs, capsys):
     assert "is verified" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("edit", ["a waypoint moved", "a line appended"])
+def test_a_plan_edited_in_the_journal_after_its_check_is_never_uploaded(site, real_logs, capsys, edit):
+    import sqlite3
+
+    site.write_config(mode="manual")
+    site.drop_log(real_logs[0])
+    assert run("engine", "run", "--once", "--config", str(site.config)) == 0
+    db = sqlite3.connect(site.state / "journal.sqlite")     # someone edits the stored text by hand
+    [(text,)] = db.execute("SELECT goto_text FROM plans").fetchall()
+    edited = text.replace("6114.3234", "6124.3234") if edit == "a waypoint moved" else text + "# edited\n"
+    assert edited != text
+    db.execute("UPDATE plans SET goto_text = ?", (edited,))
+    db.commit()
+    db.close()
+    capsys.readouterr()
+    assert run("plan", "approve", "--config", str(site.config)) != 0
+    out = capsys.readouterr()
+    assert "changed after it was made and checked" in out.out + out.err
+    assert "verified" not in out.out
+    assert not site.goto.exists()
+    j = journal(site)
+    assert [p.state for p in j.plans("unit_1033")] == ["refused"]
+    j.close()
+
+
 def test_dry_run_never_writes(site, real_logs):
     site.write_config(mode="dry_run")
     site.drop_log(real_logs[0])
