@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from datetime import datetime, timezone
 from typing import Protocol, runtime_checkable
+
+# Archive names are an SFMC format the dialog log prints too: defined once, beside it.
+from engine.slocum.archive_name import parse_archive_name  # noqa: F401 (re-exported)
 
 # The folders of one glider on an SFMC dockserver (SLOCUM.md section 1).
 LOGS = "logs"
@@ -29,7 +31,6 @@ STAGING = ".genios-staging"
 # `probe_to_glider`'s folder inside to-glider (a folder, so nothing there can be sent).
 PROBE_FOLDER = ".genios-write-check"
 
-_ARCHIVE_NAME = re.compile(r"^(\d{8}T\d{6})_(.+)$")
 _PLAIN_NAME = re.compile(r"^[^/\\\x00]+$")
 
 
@@ -133,15 +134,3 @@ def check_file_name(name: str, what: str = "file") -> str:
     if not isinstance(name, str) or not _PLAIN_NAME.match(name) or name in (".", ".."):
         raise DockserverError(f"refusing {what} name {name!r}: it must be a plain file name")
     return name
-
-
-def parse_archive_name(name: str) -> tuple[datetime, str] | None:
-    """`20250126T072301_goto_l10.ma` -> (2025-01-26 07:23:01 UTC, "goto_l10.ma"); None if not that form."""
-    m = _ARCHIVE_NAME.match(name)
-    if m is None:
-        return None
-    try:
-        stamp = datetime.strptime(m.group(1), "%Y%m%dT%H%M%S").replace(tzinfo=timezone.utc)
-    except ValueError:
-        return None
-    return stamp, m.group(2)
