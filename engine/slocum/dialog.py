@@ -5,7 +5,9 @@ menus, zmodem chatter and science-computer text, with CR, LF and CRLF line ends
 mixed. `DialogParser` reads one growing file a chunk at a time and reports a
 surfacing as soon as its first dialog's GPS fix and sensor block are complete, so
 the engine can upload while the glider is still on the surface; later repeats of
-the same fix update that surfacing instead of adding one.
+the same fix update that surfacing instead of adding one. What the glider loaded
+(its goto_list echo) and what SFMC sent it are read by `engine.slocum.dialog_loads`
+and handed out once each, when over (`goto_loaded`, `transfers`).
 
 Garbled lines are skipped with a `LogWarning` naming the file and line; no input
 makes `feed()` or `finish()` raise. Line numbers count CR, LF and CRLF each as one
@@ -23,9 +25,10 @@ from typing import Iterable
 
 from engine.slocum import dialog_lines as dl
 from engine.slocum.dialog_lines import GarbledLine
+from engine.slocum.dialog_loads import LoadsReader
 from engine.slocum.surfacing import (
-    AbortHistory, DeviceCounts, FileSent, LogWarning, MafilesReread, Sensor, Surfacing,
-    WaypointReport, same_fix_at,
+    AbortHistory, DeviceCounts, FileSent, FixRef, GotoListLoaded, LogWarning, MafilesReread, Sensor,
+    Surfacing, Transfer, WaypointReport, same_fix_at,
 )
 from engine.utc import utc_iso
 
@@ -39,20 +42,27 @@ __all__ = [
 
 @dataclass
 class ParseUpdate:
-    """What one `feed()`/`finish()` produced: surfacings new or changed (latest state)."""
+    """What one `feed()`/`finish()` produced: surfacings new or changed (latest state).
+
+    The other lists hold what happened, each item once: goto_list echoes and SFMC
+    transfers are handed out when they are over (see `engine.slocum.dialog_loads`).
+    """
 
     surfacings: list[Surfacing] = field(default_factory=list)
     files_sent: list[FileSent] = field(default_factory=list)
     mafiles_reread: list[MafilesReread] = field(default_factory=list)
     warnings: list[LogWarning] = field(default_factory=list)
+    goto_loaded: list[GotoListLoaded] = field(default_factory=list)
+    transfers: list[Transfer] = field(default_factory=list)
 
     def __bool__(self) -> bool:
-        return bool(self.surfacings or self.files_sent or self.mafiles_reread or self.warnings)
+        return bool(self.surfacings or self.files_sent or self.mafiles_reread or self.warnings
+                    or self.goto_loaded or self.transfers)
 
 
 @dataclass
 class LogParse(ParseUpdate):
-    """Everything read from one or several whole log files (the same four lists)."""
+    """Everything read from one or several whole log files (the same lists)."""
 
 
 # ---------------------------------------------------------------- identity
@@ -195,8 +205,8 @@ class DialogParser:
     """Incremental parser for ONE growing log file; keeps its place, never re-parses bytes.
 
     `feed(new_bytes)` as the file grows, `finish()` at end of input. Each returns a
-    `ParseUpdate`; `surfacings`, `files_sent`, `mafiles_reread` and `warnings` hold
-    everything so far.
+    `ParseUpdate`; `surfacings`, `files_sent`, `mafiles_reread`, `goto_loaded`,
+    `transfers` and `warnings` hold everything so far.
     """
 
     def __init__(self, log_file: str, *, now: datetime | None = None):
@@ -204,9 +214,14 @@ class DialogParser:
         self.bytes_consumed = 0
         self.files_sent: list[FileSent] = []
         self.mafiles_reread: list[MafilesReread] = []
+        self.goto_loaded: list[GotoListLoaded] = []
+        self.transfers: list[Transfer] = []
         self.warnings: list[LogWarning] = []
         self._now = now
         self._connection_start = connection_start_from_name(self.log_file)
+        self._loads = LoadsReader(self.log_file, self._connection_start)
+        self._fix_ref: FixRef | None = None     # the surfacing of the latest dialog with a fix
+        self._partial = False                   # reading a last line that has no line end
         self._name_glider = glider_from_name(self.log_file)
         self._tail = bytearray()        # bytes after the last line end
         self._after_cr = False          # the last byte fed ended a line with CR
@@ -249,13 +264,16 @@ class DialogParser:
         # Everything mutable is copied; records are frozen and their sensor dicts
         # are never changed once a dialog has become a record.
         other.files_sent, other.mafiles_reread = list(self.files_sent), list(self.mafiles_reread)
+        other.goto_loaded, other.transfers = list(self.goto_loaded), list(self.transfers)
         other.warnings = list(self.warnings)
+        other._loads = self._loads.copy()
         other._tail = bytearray(self._tail)
         other._records, other._public = list(self._records), list(self._public)
         other._dirty = dict(self._dirty)
         u = self._update
         other._update = ParseUpdate(list(u.surfacings), list(u.files_sent),
-                                    list(u.mafiles_reread), list(u.warnings))
+                                    list(u.mafiles_reread), list(u.warnings),
+                                    list(u.goto_loaded), list(u.transfers))
         other._header = self._header.copy()
         other._dialog = None if self._dialog is None else self._dialog.copy()
         return other
@@ -288,9 +306,15 @@ class DialogParser:
         try:
             if self._tail:
                 block, self._tail = bytes(self._tail), bytearray()
-                self._read_block(block)
+                self._partial = True
+                try:
+                    self._read_block(block)
+                finally:
+                    self._partial = False
             self._after_cr = False
             self._end_dialog()
+            self._loads.finish()
+            self._take_loads()
         except Exception as exc:  # noqa: BLE001
             self._warn(self._line_no, f"parser error ({type(exc).__name__}: {exc})")
         return self._take_update()
@@ -399,6 +423,9 @@ class DialogParser:
                              waypoint=WaypointReport(lat, lon, range_m, bearing, age)))
 
     def _read_event(self, text: str) -> None:
+        if self._loads.wants(text):
+            self._loads.read(text, self._line_no, self._fix_ref, partial=self._partial)
+            self._take_loads()
         low = text.lower()
         if low[:8] == "devices:":
             self._read_devices(text)
@@ -414,6 +441,8 @@ class DialogParser:
         elif "transfer" in low:
             name = dl.parse_file_sent(text)
             if name:
+                if not self._partial:
+                    self._loads.file_done(name)
                 item = FileSent(name, self.log_file, self._line_no)
                 self.files_sent.append(item)
                 self._update.files_sent.append(item)
@@ -490,6 +519,7 @@ class DialogParser:
             self._public.append(None)
             self._dirty[i] = None
         self._last = self._sensor_target = i
+        self._fix_ref = FixRef.of(self._records[i])
 
     def _set(self, i: int, record: Surfacing) -> None:
         self._records[i] = record
@@ -500,6 +530,19 @@ class DialogParser:
         w = LogWarning(self.log_file, line, message)
         self.warnings.append(w)
         self._update.warnings.append(w)
+
+    def _take_loads(self) -> None:
+        """What the echo and transfer reader finished, in the order it happened."""
+        for item in self._loads.take():
+            if isinstance(item, LogWarning):
+                self.warnings.append(item)
+                self._update.warnings.append(item)
+            elif isinstance(item, GotoListLoaded):
+                self.goto_loaded.append(item)
+                self._update.goto_loaded.append(item)
+            else:
+                self.transfers.append(item)
+                self._update.transfers.append(item)
 
     def _take_update(self) -> ParseUpdate:
         update, self._update = self._update, ParseUpdate()
@@ -516,7 +559,8 @@ def parse_log_bytes(data: bytes, log_file: str, *, now: datetime | None = None) 
     parser.feed(data)
     parser.finish()
     return LogParse(parser.surfacings, list(parser.files_sent),
-                    list(parser.mafiles_reread), list(parser.warnings))
+                    list(parser.mafiles_reread), list(parser.warnings),
+                    list(parser.goto_loaded), list(parser.transfers))
 
 
 def merge_log_parses(parses: Iterable[LogParse]) -> LogParse:
@@ -528,6 +572,8 @@ def merge_log_parses(parses: Iterable[LogParse]) -> LogParse:
         merged.files_sent.extend(p.files_sent)
         merged.mafiles_reread.extend(p.mafiles_reread)
         merged.warnings.extend(p.warnings)
+        merged.goto_loaded.extend(p.goto_loaded)
+        merged.transfers.extend(p.transfers)
     for s in sorted(arrivals, key=report_order):
         for j, m in enumerate(merged.surfacings):
             if same_fix(m, s):

@@ -1,7 +1,9 @@
 """What a glider tells the shore at a surfacing, as the dialog-log parser hands it on.
 
 These are plain frozen records; `engine.slocum.dialog` fills them from SFMC
-dialog logs and `engine.gsim` writes logs that parse back into them.
+dialog logs and `engine.gsim` writes logs that parse back into them. What the
+glider loaded (`GotoListLoaded`) and what SFMC sent it (`Transfer`) are read by
+`engine.slocum.dialog_loads`; `FixRef` ties them to the surfacing they happened at.
 """
 from __future__ import annotations
 
@@ -10,6 +12,8 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from types import MappingProxyType
 from typing import Mapping
+
+from engine.slocum.goto import BArg
 
 
 # What makes two reports the same surfacing (one GPS fix), for the parser, the log
@@ -119,8 +123,93 @@ class Surfacing:
 
 
 @dataclass(frozen=True)
+class FixRef:
+    """Which surfacing a record belongs to: its vehicle and GPS fix, as the parser first saw it.
+
+    Find the surfacing with `same_fix_at` (or `Journal.find_surfacing`): a fix seen in
+    several files is one surfacing, whose identity is its first report.
+    """
+
+    vehicle: str
+    fix_time: datetime
+    lat: float
+    lon: float
+
+    @classmethod
+    def of(cls, s: "Surfacing") -> "FixRef":
+        return cls(s.vehicle, s.fix_time, s.lat, s.lon)
+
+
+@dataclass(frozen=True)
+class GotoListLoaded:
+    """The glider's echo of a goto_list behavior reading its file: what it flies from then on.
+
+    `waypoints` are (lat, lon) decimal degrees in the order of the file. `complete` is True
+    only when the b_arg block and every one of `num_waypoints` waypoints were read intact
+    (from the file echo, or failing that from `print_waypoint_list()`); otherwise the
+    record holds what was read, `problems` says what is missing and the parser has warned.
+    `initial_wpt` is the index the glider picked (None when it printed no pick: a mission
+    that ended before steering, or a log cut short); `initial_wpt_how` is its reason as
+    printed (`CLOSEST`, `NEXT`, `User specified`). `fix` is the surfacing whose dialog came
+    before the echo in this log: the glider flies this list on the dive after that fix.
+    """
+
+    log_file: str
+    line: int                              # the `Reading b_args from` line (or the first echo line seen)
+    behavior: str | None                   # `goto_list_6`
+    file_name: str | None                  # `goto_l20.ma`; None when only print_waypoint_list() was seen
+    b_args: Mapping[str, BArg]             # name -> BArg(name, unit as printed, value), in echo order
+    waypoints: tuple[tuple[float, float], ...]
+    complete: bool
+    mission_time_s: float | None = None    # the glider's mission time on the first echo line
+    waypoints_from: str | None = None      # "file" (the echo of its rows) or "print_waypoint_list"
+    initial_wpt: int | None = None
+    initial_wpt_how: str | None = None
+    fix: FixRef | None = None
+    problems: tuple[str, ...] = ()
+
+    def arg(self, name: str, default=None):
+        """The value of b_arg `name` as the glider read it, or `default` (not in the file: its default)."""
+        b_arg = self.b_args.get(name)
+        return default if b_arg is None else b_arg.value
+
+
+@dataclass(frozen=True)
+class Transfer:
+    """One file SFMC sent the glider, as its `<dockserver command="...dockzr ...">` block reports it.
+
+    `sent` is SFMC's `sending >F< Sent`; `archived_as` the name it kept the file under in
+    `archive/` and `archived_at` that name's stamp (UTC). The zModem lines of the same
+    file just before the block give `zmodem_bytes` and `zmodem_done` (also reported as a
+    `FileSent`). A zModem transfer with no SFMC block (the connection dropped first) is
+    only a `FileSent`.
+    """
+
+    name: str
+    log_file: str                          # the connection it happened in
+    line: int                              # the `sending >F<` line (or the archive line when that was lost)
+    status: str | None                     # SFMC's word after `sending >F<` ("Sent"); None if not read
+    command: str | None = None             # `!dockzr *.*`
+    archived_as: str | None = None         # `20220101T145129_goto_l20.ma`
+    archived_at: datetime | None = None
+    deleted: bool = False                  # SFMC removed it from to-glider
+    zmodem_bytes: int | None = None
+    zmodem_done: bool = False
+    connection_start: datetime | None = None  # the log file name's stamp
+    fix: FixRef | None = None              # the surfacing whose dialog came before it in this log
+
+    @property
+    def sent(self) -> bool:
+        return self.status == "Sent"
+
+
+@dataclass(frozen=True)
 class FileSent:
-    """A log line confirming a file went to the glider (`zModem transfer DONE for file X`)."""
+    """A log line confirming a zModem transfer finished (`zModem transfer DONE for file X`).
+
+    Either way: files going to the glider and data coming from it print the same line.
+    SFMC's own account of what it sent the glider is a `Transfer`.
+    """
 
     name: str
     log_file: str
