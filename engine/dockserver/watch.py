@@ -10,6 +10,13 @@ log files (a reconnect) comes out as one, merged the way `parse_log_files` merge
 whole files, so the same logs always give the same surfacings however they were
 polled. The first poll reads every log there is (unless `skip` says the caller
 already has it): surfacings that happened while no one watched are caught up.
+
+Events pass through as the parser hands them out, each once: zModem `files_sent`,
+`mafiles_reread`, what the glider loaded (`goto_loaded`: goto_list echoes) and what
+SFMC sent it (`transfers`). A log read again from the start reports its events
+again; one that grew after it was finished is re-read for context and reports only
+what its new bytes completed (an echo cut short by `finish()` may so come twice, the
+second time whole: same log file and line).
 """
 from __future__ import annotations
 
@@ -48,7 +55,8 @@ class WatchUpdate(ParseUpdate):
     bytes_rechecked: int = 0     # bytes read again to check a log was not rewritten in place
 
     def __bool__(self) -> bool:
-        return bool(self.surfacings or self.files_sent or self.mafiles_reread or self.warnings)
+        return bool(self.surfacings or self.files_sent or self.mafiles_reread or self.warnings
+                    or self.goto_loaded or self.transfers)
 
 
 @dataclass
@@ -234,6 +242,8 @@ class LogWatcher:
         if events:
             self._pending.files_sent.extend(got.files_sent)
             self._pending.mafiles_reread.extend(got.mafiles_reread)
+            self._pending.goto_loaded.extend(got.goto_loaded)
+            self._pending.transfers.extend(got.transfers)
             self._pending.warnings.extend(got.warnings)
 
     def _add_report(self, s: Surfacing) -> None:
