@@ -26,7 +26,7 @@ def register(sub) -> None:
     parse.add_argument("files", nargs="+", metavar="FILE", help="dialog log files")
     parse.add_argument("--json", action="store_true",
                        help='print one JSON object {"surfacings", "warnings", "files_sent", '
-                       '"mafiles_reread"} instead of the table')
+                       '"mafiles_reread", "goto_loaded", "transfers"} instead of the table')
     parse.set_defaults(func=run_parse)
 
 
@@ -37,6 +37,7 @@ def run_parse(args) -> int:
 
     from engine.files import read_regular_file
     from engine.slocum.dialog import merge_log_parses, parse_log_bytes, surfacing_to_json
+    from engine.slocum.dialog_loads import goto_loaded_to_json, transfer_to_json
 
     now = datetime.now(timezone.utc)
     parses = []
@@ -57,6 +58,8 @@ def run_parse(args) -> int:
                            for f in result.files_sent],
             "mafiles_reread": [{"log_file": m.log_file, "line": m.line}
                                for m in result.mafiles_reread],
+            "goto_loaded": [goto_loaded_to_json(g) for g in result.goto_loaded],
+            "transfers": [transfer_to_json(t) for t in result.transfers],
         }, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
@@ -104,8 +107,28 @@ def _cells(s) -> list[str]:
     ]
 
 
+def _loaded_line(g) -> str:
+    """One goto_list echo: what the glider flies on the dive after the fix it follows."""
+    after = "-" if g.fix is None else g.fix.fix_time.strftime("%Y-%m-%d %H:%M:%S")
+    parts = [f"{len(g.waypoints)} waypoints"]
+    if g.initial_wpt is not None:
+        parts.append(f"first #{g.initial_wpt}" + (f" ({g.initial_wpt_how})" if g.initial_wpt_how else ""))
+    for name, unit in (("num_legs_to_run", ""), ("list_when_wpt_dist", " m")):
+        value = g.arg(name)
+        if value is not None:
+            parts.append(f"{name} {value:g}{unit}")
+    state = "" if g.complete else "  INCOMPLETE: " + "; ".join(g.problems)
+    return (f"  after {after}  {g.file_name or '?'} ({g.behavior or '?'}): {', '.join(parts)}"
+            f"{state}  ({g.log_file}:{g.line})\n")
+
+
+def _transfer_line(t) -> str:
+    archived = f"archived as {t.archived_as}" if t.archived_as else "not archived"
+    return f"  {t.name}  {t.status or '?'}, {archived}  ({t.log_file}:{t.line})\n"
+
+
 def format_table(result) -> str:
-    """The pilot's table: one row per surfacing, then the transfers seen."""
+    """The pilot's table: one row per surfacing, then the transfers seen and what the glider loaded."""
     def row(cells):
         return "  ".join(c.ljust(w) if i < len(_COLUMNS) - 1 else c
                          for i, (c, (_, w)) in enumerate(zip(cells, _COLUMNS))).rstrip() + "\n"
@@ -118,4 +141,10 @@ def format_table(result) -> str:
         out.append(f"zmodem transfer done: {f.name}  ({f.log_file}:{f.line})\n")
     for m in result.mafiles_reread:
         out.append(f"MAFILES re-read  ({m.log_file}:{m.line})\n")
+    if result.transfers:
+        out.append("SFMC sent the glider:\n")
+        out += [_transfer_line(t) for t in result.transfers]
+    if result.goto_loaded:
+        out.append("goto_list loaded (flown on the dive after the fix):\n")
+        out += [_loaded_line(g) for g in result.goto_loaded]
     return "".join(out)

@@ -76,3 +76,27 @@ def test_the_installed_command(dialog_logs):
     assert done.returncode == 0, done.stderr
     [s] = json.loads(done.stdout)["surfacings"]
     assert s["dialogs"] == 5 and s["waypoint"]["range_m"] == 21840
+
+
+SUNFISH = "sunfish_20220101T145107_network_net_0.log"
+
+
+def test_what_the_glider_loaded_and_what_sfmc_sent_it(shared_data, capsys):
+    log = shared_data / "slocum" / "deployments" / "sunfish_2022_01-02" / SUNFISH
+    assert main(["log", "parse", "--json", str(log)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    [loaded] = out["goto_loaded"]
+    assert (loaded["file_name"], loaded["complete"], loaded["initial_wpt"]) == ("goto_l20.ma", True, 0)
+    assert loaded["b_args"]["list_when_wpt_dist"] == {"value": 5000, "unit": "m"}
+    assert [(w["lat"], w["lon"]) for w in loaded["waypoints"]][0] == pytest.approx((50 + 35.76 / 60, -(46 + 47.95 / 60)))
+    assert (loaded["log_file"], loaded["line"]) == (SUNFISH, 194)
+    [sent] = out["transfers"]
+    assert (sent["name"], sent["sent"], sent["archived_as"], sent["archived_at"]) == (
+        "goto_l20.ma", True, "20220101T145129_goto_l20.ma", "2022-01-01T14:51:29Z")
+    assert loaded["fix"] == sent["fix"] and loaded["fix"]["fix_time"] == out["surfacings"][0]["fix_time"]
+
+    assert main(["log", "parse", str(log)]) == 0
+    table = capsys.readouterr().out
+    assert (f"  goto_l20.ma  Sent, archived as 20220101T145129_goto_l20.ma  ({SUNFISH}:50)\n") in table
+    assert ("  after 2022-01-01 14:47:29  goto_l20.ma (goto_list_6): 4 waypoints, first #0 (CLOSEST), "
+            f"num_legs_to_run -2, list_when_wpt_dist 5000 m  ({SUNFISH}:194)\n") in table
