@@ -313,6 +313,14 @@ class SafetySettings(SchemaModel):
     max_forecast_age_h: Number = Field(48.0, ge=1, le=24 * 30, description="a forecast (flow from files) issued "
                                                                            "longer ago than this is never planned "
                                                                            "on (h)")
+    max_current_mps: Number = Field(3.0, gt=0, le=10, description="the strongest current GENIoS believes in: a "
+                                    "forecast value faster than this at the glider is refused (a broken file, a "
+                                    "wrong unit), and a fix farther from the last trusted one than the glider's "
+                                    "speed plus this could carry it is never planned from (m/s)")
+    max_distance_from_deployment_km: Number = Field(
+        300.0, gt=0, le=20_000, description="a fix farther than this outside operating_area (or, without one, from "
+        "the nearest mission target) is implausible (a 0 N 0 E fix, a flipped sign): recorded, never planned "
+        "from (km)")
 
     def build(self):
         from engine.safety import SafetyRules
@@ -320,7 +328,8 @@ class SafetySettings(SchemaModel):
         return SafetyRules(max_first_waypoint_km=self.max_first_waypoint_km, max_leg_km=self.max_leg_km,
                            max_waypoints=self.max_waypoints, operating_area=self.operating_area,
                            exclusion_areas=tuple(self.exclusion_areas), max_fix_age_h=self.max_fix_age_h,
-                           max_forecast_age_h=self.max_forecast_age_h)
+                           max_forecast_age_h=self.max_forecast_age_h, max_current_mps=self.max_current_mps,
+                           max_distance_from_deployment_km=self.max_distance_from_deployment_km)
 
 
 class GliderSettings(SchemaModel):

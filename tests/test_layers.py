@@ -5,7 +5,8 @@ a lazy import is still a dependency. The rules:
 
 - the Slocum formats (`engine.slocum`) import nothing above them: the standard library,
   each other, `engine.utc` and `engine.errors`;
-- `engine.gate` is a pure decision and imports nothing of the engine;
+- `engine.gate` is a pure decision and imports nothing of the engine; `engine.plausibility`, beside
+  it, only the gate, geometry and the safety rules' polygons;
 - the planner (`engine.gplan`) never reaches for the simulator, the dockserver, the journal
   or the cycle; the simulator (`engine.gsim`) never for the planner, the journal or the cycle;
 - nothing under `engine/` imports the TUI (`genios_tui`), Textual or Rich;
@@ -96,6 +97,17 @@ def test_the_gate_is_pure():
         if name == "engine.gate" and (within(imported, "engine") or imported.partition(".")[0] not in STDLIB):
             return "the gate decides from its arguments alone"
         return None
+    assert violations(rule) == []
+
+
+def test_plausibility_is_pure():
+    def rule(name, imported):
+        if name != "engine.plausibility":
+            return None
+        allowed = ("engine.gate", "engine.geo", "engine.safety")
+        if imported.partition(".")[0] in STDLIB | {"numpy"} or imported in allowed:
+            return None
+        return "plausibility judges from its arguments alone (the gate's clock rule, geometry, polygons)"
     assert violations(rule) == []
 
 
