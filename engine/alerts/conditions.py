@@ -24,7 +24,12 @@ The rules (each on or off, thresholds in `alerts:`):
   running for the glider at all (only the watchdog can see that one).
 - off_mission: once the glider has been within its mission's radius of its target (or its
   line), every fix since some time farther than `max_distance` for `for`; or the newest
-  fix outside the operating area.
+  fix outside the operating area (unless that fix is doubted: then it is not where the glider is).
+- implausible: the plausibility stage (engine.plausibility) doubts the glider's input: the
+  newest dialog names another vehicle, the newest fix is one the glider cannot be at, the
+  forecast has no usable value at the glider. The cycle keeps these open doubts (the
+  journal state `doubts`); each ends when the cycle closes it (a dialog of the glider's
+  own, a trusted fix, a forecast planned on).
 """
 from __future__ import annotations
 
@@ -34,7 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
-from engine.alerts.alert import ABORT, ENGINE, HEALTH, OFF_MISSION, OVERDUE
+from engine.alerts.alert import ABORT, ENGINE, HEALTH, IMPLAUSIBLE, OFF_MISSION, OVERDUE
 from engine.alerts.settings import AlertRules
 from engine.geo import LocalFrame
 from engine.safety import point_in_polygon
@@ -81,6 +86,7 @@ class GliderFacts:
     engine_pid: int | None = None
     refused_streak: int = 0                  # the newest plans refused by the safety check, in a row
     last_refusal: str | None = None
+    doubts: Mapping[str, Mapping] = field(default_factory=dict)   # "vehicle"/"fix"/"forecast" -> event, text
 
 
 @dataclass(frozen=True)
@@ -116,6 +122,8 @@ def evaluate(facts: GliderFacts, expected: Expected, rules: AlertRules, now: dat
         found += _engine(facts, rules, now)
     if rules.off_mission:
         found += _off_mission(facts, expected, rules, now)
+    if rules.implausible:
+        found += _implausible(facts)
     return found
 
 
@@ -224,7 +232,8 @@ def _engine(f: GliderFacts, rules: AlertRules, now: datetime) -> list[Condition]
 def _off_mission(f: GliderFacts, x: Expected, rules: AlertRules, now: datetime) -> list[Condition]:
     s = f.latest
     found = []
-    if s is not None and rules.operating_area and x.operating_area \
+    doubted = (f.doubts.get("fix") or {}).get("event")
+    if s is not None and rules.operating_area and x.operating_area and doubted != str(s.surfacing_id) \
             and not point_in_polygon(s.lat, s.lon, x.operating_area):
         found.append(Condition(OFF_MISSION, "off_mission:area",
                                f"{f.glider} is outside its operating area: fix at {_t(s.fix_time)} ({_at(s)})"))
@@ -249,6 +258,19 @@ def _off_mission(f: GliderFacts, x: Expected, rules: AlertRules, now: datetime) 
         f"{f.glider} is off its mission: {d[-1] / 1000:.1f} km from its {what} at the fix at {_t(last)}, farther "
         f"than {rules.max_distance_m / 1000:g} km at every fix since {_t(since)} ({_span(now - since)})",
         str(f.track[first_far][0]), {"since": utc_iso(since)}))
+    return found
+
+
+DOUBTS = ("vehicle", "fix", "forecast")   # what the plausibility stage doubts (engine.cycle keeps them)
+
+
+def _implausible(f: GliderFacts) -> list[Condition]:
+    found = []
+    for what in DOUBTS:
+        doubt = f.doubts.get(what)
+        if isinstance(doubt, Mapping) and doubt.get("text"):   # the text says what, and that it is not used
+            found.append(Condition(IMPLAUSIBLE, f"implausible:{what}", f"{f.glider}: {doubt['text']}",
+                                   str(doubt.get("event", "")), {"since": doubt.get("since")}))
     return found
 
 
@@ -309,6 +331,13 @@ def ended(alert: Mapping, facts: GliderFacts, expected: Expected, now: datetime)
         d = float(distance_from_mission_m(s.lat, s.lon, expected)[0])
         return f"{g} is back on its mission: {d / 1000:.1f} km from its {'line' if expected.line else 'target'} " \
                f"at the fix at {_t(s.fix_time)}"
+    if key == "implausible:vehicle":
+        return f"{g}: the newest dialog in its folder is its own again" + (
+            f" (fix at {_t(s.fix_time)}, {_at(s)})" if s is not None else "")
+    if key == "implausible:fix" and s is not None:
+        return f"{g}: a fix is trusted again: {_t(s.fix_time)} ({_at(s)})"
+    if key == "implausible:forecast":
+        return f"{g}: the forecast has a usable value at the glider again (or is no longer used)"
     return f"{g}: no longer so (it was: {alert.get('text', key)})"
 
 

@@ -18,6 +18,7 @@ from engine.gate import CLOCK_AHEAD_TOLERANCE_S
 from engine.health import health_path, read_health
 from engine.journal import Journal, SurfacingRow
 from engine.outage import LABELS
+from engine.plausibility import vehicle_problem
 from engine.utc import parse_utc
 
 
@@ -63,8 +64,10 @@ class FactReader:
     def read(self, journal: Journal, now: datetime, refused_window: int, *, engine_running: bool = True,
              engine_pid: int | None = None) -> GliderFacts:
         ahead = (now + timedelta(seconds=CLOCK_AHEAD_TOLERANCE_S)).timestamp()
-        # A fix in the future is a clock error: never the glider's latest surfacing.
-        recent = [r for r in journal.surfacings(self.glider, limit=3) if r.fix_time.timestamp() <= ahead]
+        # A fix in the future is a clock error: never the glider's latest surfacing; another vehicle's
+        # dialog (in this glider's folder) says nothing of this glider's battery or aborts.
+        recent = [r for r in journal.surfacings(self.glider, limit=6) if r.fix_time.timestamp() <= ahead
+                  and vehicle_problem((r.data or {}).get("vehicle"), self.glider) is None][-3:]
         new = journal.fixes(self.glider, self._last_id)
         if new:
             self._track = tuple(sorted(self._track + tuple(new), key=lambda f: (f[1], f[0])))
@@ -95,6 +98,7 @@ class FactReader:
             engine_pid=engine_pid,
             refused_streak=streak,
             last_refusal=plans[0][2] if streak else None,
+            doubts=journal.get_state(self.glider, "doubts", None) or {},
         )
 
 

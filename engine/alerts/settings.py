@@ -29,7 +29,7 @@ from engine.schema import (
     ConfigPath, DocType, Flag, Number, SchemaModel, Text, Whole, cross_checks, describe, problem, tagged_union,
 )
 
-AlertKind = Literal["overdue", "abort", "health", "engine", "off_mission"]
+AlertKind = Literal["overdue", "abort", "health", "engine", "off_mission", "implausible"]
 assert set(AlertKind.__args__) == set(KINDS)   # one list of kinds: engine.alerts.alert
 
 _ENV_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -70,7 +70,8 @@ class _Channel(SchemaModel):
     name: Text | None = Field(None, description="what `genios alerts list` and `test` call it, and the journal "
                                                 "records deliveries under (default: made from its settings)")
     kinds: list[AlertKind] = Field(list(KINDS), min_length=1, description="the kinds of alert it takes: overdue, "
-                                                                          "abort, health, engine, off_mission")
+                                                                          "abort, health, engine, off_mission, "
+                                                                          "implausible")
     timeout_s: Number = Field(20.0, gt=0, le=300, description="one delivery attempt gives up after this long (s)")
 
 
@@ -262,6 +263,15 @@ class OffMissionSettings(SchemaModel):
                                                    "safety.operating_area")
 
 
+class ImplausibleSettings(SchemaModel):
+    """Input GENIoS doubts and will not plan from (engine.plausibility)."""
+
+    enabled: Flag = Field(True, description="call when a dialog names another vehicle, a fix is one the glider "
+                                            "cannot be at (safety.max_distance_from_deployment_km, "
+                                            "safety.max_current_mps), or the forecast has no usable value at the "
+                                            "glider")
+
+
 # ---------------------------------------------------------------------------- runtime objects
 
 
@@ -284,6 +294,7 @@ class AlertRules:
     max_distance_m: float
     off_for_s: float
     operating_area: bool
+    implausible: bool = True
 
 
 @dataclass(frozen=True)
@@ -328,6 +339,8 @@ class AlertSettings(SchemaModel):
     engine: EngineSettings = Field(EngineSettings(), description="the engine cannot do its job")
     off_mission: OffMissionSettings = Field(OffMissionSettings(), description="the glider is not where its mission "
                                                                               "wants it")
+    implausible: ImplausibleSettings = Field(ImplausibleSettings(), description="input GENIoS doubts and will not "
+                                                                                "plan from")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -350,7 +363,7 @@ class AlertSettings(SchemaModel):
             engine=e.enabled, degraded_s=e.degraded_min * 60.0, stalled_s=e.stalled_min * 60.0,
             refused_in_a_row=e.refused_in_a_row,
             off_mission=m.enabled, max_distance_m=m.max_distance_km * 1000.0, off_for_s=m.for_h * 3600.0,
-            operating_area=m.operating_area,
+            operating_area=m.operating_area, implausible=self.implausible.enabled,
         )
         return AlertConfig(channels=tuple(channels), rules=rules, reminder_s=self.reminder_min * 60.0,
                            retry_attempts=self.retry_attempts, retry_first_s=self.retry_first_s,

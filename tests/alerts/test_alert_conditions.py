@@ -229,6 +229,51 @@ def test_outside_the_operating_area_at_once():
     assert evaluate(facts(report(7, T0, lat=32.0)), MOORING, off, T0) == []
 
 
+# ---------------------------------------------------------------------------- implausible
+
+DOUBTS = {
+    "vehicle": {"event": "8",
+                "text": "dialog names vehicle unit_0999, not usf-sam (...): recorded, never planned from"},
+    "fix": {"event": "7", "text": "fix at 0.0000 N 0.0000 E (...) is 3,540.2 km outside safety.operating_area, "
+                                  "more than max_distance_from_deployment_km 300: recorded, never planned from"},
+    "forecast": {"event": "ADCIRC f.nc 2023-03-10", "text": "forecast ADCIRC f.nc has no usable value at the "
+                                                           "glider (...): not planning on it"},
+}
+
+
+def test_each_doubt_of_the_plausibility_stage_is_one_implausible_alert_in_its_own_words():
+    got = evaluate(facts(report(6, T0), doubts=DOUBTS), MOORING, RULES, T0)
+    assert keys(got) == ["implausible:fix", "implausible:forecast", "implausible:vehicle"]
+    for what, doubt in DOUBTS.items():
+        c = only(got, f"implausible:{what}")
+        assert c.kind == "implausible" and c.text == f"usf-sam: {doubt['text']}" and c.event == doubt["event"]
+    off = dataclasses.replace(RULES, implausible=False)
+    assert evaluate(facts(report(6, T0), doubts=DOUBTS), MOORING, off, T0) == []
+
+
+def test_a_doubted_fix_outside_the_area_is_not_also_off_mission():
+    doubted = {"fix": dict(DOUBTS["fix"], event="7")}
+    got = evaluate(facts(report(7, T0, lat=0.0, lon=0.0), doubts=doubted), MOORING, RULES, T0)
+    assert keys(got) == ["implausible:fix"]            # one alert: the fix is doubted, not the glider lost
+    trusted_but_out = evaluate(facts(report(8, T0, lat=32.0), doubts=doubted), MOORING, RULES, T0)
+    assert "off_mission:area" in keys(trusted_but_out)
+
+
+def test_an_implausible_alert_ends_when_the_cycle_closes_its_doubt():
+    back = facts(report(9, T0 + 4 * H))
+    assert ended({"key": "implausible:fix"}, back, MOORING, T0) == \
+        "usf-sam: a fix is trusted again: 2023-03-10 04:00Z (31.3000 -80.1333)"
+    assert "the newest dialog in its folder is its own again" in ended({"key": "implausible:vehicle"}, back,
+                                                                      MOORING, T0)
+    assert "usable value at the glider again" in ended({"key": "implausible:forecast"}, back, MOORING, T0)
+    conditions = evaluate(back, MOORING, RULES, T0 + 4 * H)
+    open_alert = {"kind": "implausible", "key": "implausible:fix", "event": "7", "state": RAISED,
+                  "time": utc_iso(T0), "details": {}}
+    [cleared] = page(conditions=conditions, open_alerts=[open_alert], now=T0 + 4 * H, reminder_s=7200,
+                     ended=lambda a: ended(a, back, MOORING, T0 + 4 * H))
+    assert cleared.state == CLEARED and cleared.key == "implausible:fix"
+
+
 def test_distance_from_a_line_is_from_its_nearest_leg():
     a, b = LINE.targets
     mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
