@@ -22,7 +22,7 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Callable
 
-from engine import forecast_trust, gate, outage
+from engine import forecast_trust, gate, outage, plausibility
 from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.dryrun import DryRunDockserver
@@ -41,6 +41,8 @@ from engine.journal import Journal, JournalError, PlanRow, SurfacingRow
 from engine.utc import utc_iso
 
 log = logging.getLogger("genios.engine")
+
+RECENT_FIXES = 20   # how far back the fix just before a new one is looked for (a re-anchoring's other half)
 
 @dataclass
 class CycleReport:
@@ -199,19 +201,44 @@ class GliderEngine:
 
     def _record_surfacing(self, s: Surfacing, report: CycleReport) -> None:
         now = self.clock()
-        rejected = gate.fix_problem(s.fix_time, now, self.cfg.safety.max_fix_age_h * 3600.0)
+        verdict = plausibility.FixVerdict()
+        if self.journal.find_surfacing(self.name, s.fix_time, s.lat, s.lon) is None:   # judged once, when new
+            rejected = plausibility.vehicle_problem(s.vehicle, self.name)
+            if rejected is not None:
+                verdict = plausibility.FixVerdict(rejected, plausibility.VEHICLE)
+            else:
+                rejected = gate.fix_problem(s.fix_time, now, self.cfg.safety.max_fix_age_h * 3600.0)
+                if rejected is None:
+                    verdict = self._judge_fix(s)
+                    rejected = verdict.problem
+        else:
+            rejected = None   # known: its row keeps the verdict it had
         row, is_new = self.journal.record_surfacing(
             self.name, s.fix_time, s.lat, s.lon, s.log_file, surfacing_to_json(s), now, rejected=rejected,
         )
         if not is_new:
             return
         report.new_surfacings.append(row)
+        if verdict.check != plausibility.VEHICLE:
+            self._doubt("vehicle", None, now)
         if row.rejected:
             log.warning("%s: surfacing at %.5f %.5f (%s:%d): %s", self.name, s.lat, s.lon, s.log_file, s.line,
                         row.rejected)
-            self.journal.record_decision(now, self.name, "fix rejected", row.rejected, surfacing_id=row.id)
+            self.journal.record_decision(now, self.name, "fix rejected", row.rejected, surfacing_id=row.id,
+                                         **({"check": verdict.check} if verdict.check else {}))
+            if verdict.check is not None:
+                # another vehicle's, or a position the glider cannot be at: neither its current estimate
+                # nor a prediction miss is this glider's
+                self._doubt("vehicle" if verdict.check == plausibility.VEHICLE else "fix", str(row.id), now,
+                            row.rejected)
+                return
             if s.fix_time > now:
                 return   # its time is wrong: neither its current estimate nor a prediction miss can be trusted
+        else:
+            self._doubt("fix", None, now)
+            if verdict.note:
+                log.warning("%s: %s", self.name, verdict.note)
+                self.journal.record_decision(now, self.name, "fix re-anchored", verdict.note, surfacing_id=row.id)
         current = s.depth_averaged_current
         if current is not None:
             self.journal.record_flow_estimate(self.name, row.id, "glider", s.fix_time, s.lat, s.lon, *current)
@@ -232,6 +259,34 @@ class GliderEngine:
                                      **({"miss_m": round(miss, 1)} if miss is not None else {}))
         if miss is not None and self.cfg.controller != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
+
+    def _judge_fix(self, s: Surfacing) -> plausibility.FixVerdict:
+        """The plausibility stage's word on a new fix of this glider, against the fixes the journal holds."""
+        trusted = self.journal.last_surfacing(self.name)
+        previous = None
+        for row in reversed(self.journal.surfacings(self.name, limit=RECENT_FIXES)):
+            if row.fix_time < s.fix_time and plausibility.vehicle_problem(row.data.get("vehicle"), self.name) is None:
+                previous = row if row.rejected else None   # the fix just before: doubted, it may confirm this one
+                break
+        return plausibility.judge_fix(plausibility.Fix(s.fix_time, s.lat, s.lon),
+                                      trusted=_fix_of(trusted), previous=_fix_of(previous),
+                                      limits=plausibility.limits_of(self.cfg))
+
+    def _doubt(self, what: str, event: str | None, now: datetime, text: str | None = None) -> None:
+        """Open (`event` given) or close one of the glider's doubts: "vehicle", "fix", "forecast".
+
+        The journal state `doubts` is what the `implausible` alerts read (engine.alerts.facts):
+        one open doubt per kind, its event telling a new occurrence from the same one.
+        """
+        doubts = dict(self.journal.get_state(self.name, "doubts", None) or {})
+        if event is None:
+            if doubts.pop(what, None) is None:
+                return
+        elif (doubts.get(what) or {}).get("event") == event:
+            return
+        else:
+            doubts[what] = {"event": event, "text": text, "since": utc_iso(now)}
+        self.journal.set_state(self.name, "doubts", doubts)
 
     # --- predicted vs actual: the forecast's trust (engine.forecast_trust) ----------------
 
@@ -508,6 +563,10 @@ class GliderEngine:
             row = self.journal.set_plan_state(plan.id, "delivered", f"the glider took it: {how}", self.clock())
             log.info("%s: plan %d delivered (%s)", self.name, plan.id, how)
             report.delivered.append(row)
+
+
+def _fix_of(row: SurfacingRow | None) -> plausibility.Fix | None:
+    return None if row is None else plausibility.Fix(row.fix_time, row.lat, row.lon)
 
 
 def _sha(data: bytes | None) -> str | None:

@@ -1,12 +1,12 @@
 """A real dockserver folder tree and a real config file for engine tests."""
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
 import yaml
 
+from engine.slocum.dialog import glider_from_name
 from tests.relive import relive_bytes, relive_name, shift_to_now
 
 REAL_LOG = "unit_1033_20250126T072155_network_net_0.log"
@@ -51,13 +51,21 @@ class Site:
         return self.config
 
     def drop_log(self, source: Path, name: str | None = None, *, relive: bool = True) -> Path:
-        """Put a dialog log into logs/, by default relived: its clock moved to now (tests/relive.py)."""
+        """Put a dialog log into logs/, by default relived: its clock moved to now (tests/relive.py).
+
+        A real log of another vehicle becomes this site's glider's (its name in the dialogs and the
+        file name replaced): the engine never takes another vehicle's dialog for its glider's.
+        """
+        name, data = name or source.name, source.read_bytes()
+        vehicle = glider_from_name(source.name)
+        if vehicle is not None and vehicle != self.glider:
+            name, data = name.replace(vehicle, self.glider, 1), data.replace(vehicle.encode(), self.glider.encode())
         if not relive:
-            target = self.logs / (name or source.name)
-            shutil.copyfile(source, target)
+            target = self.logs / name
+            target.write_bytes(data)
             return target
-        target = self.logs / relive_name(name or source.name, self.shift)
-        target.write_bytes(relive_bytes(source.read_bytes(), self.shift))
+        target = self.logs / relive_name(name, self.shift)
+        target.write_bytes(relive_bytes(data, self.shift))
         return target
 
 
