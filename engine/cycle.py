@@ -27,7 +27,7 @@ from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
-from engine.flow.forecast import current_field, forecast_facts, forecast_of
+from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
 from engine.health import health_path, write_health
 from engine.lease import ClaimConflict, Lease
@@ -395,6 +395,10 @@ class GliderEngine:
         if self.cfg.controller == "naive" or facts is None:
             return False
         why = gate.forecast_problem(**facts, now=now, max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
+        doubted = None
+        if why is None:   # a forecast the gate lets through: its value at the glider must be a current
+            why = doubted = forecast_doubt(flow, latest, now, self.cfg.safety)
+        self._doubt("forecast", f"{facts['source']} {facts['issued']}" if doubted else None, now, doubted)
         if why is None:
             return False
         # said once per surfacing and forecast, across restarts too (not per reason: the age grows each poll)
@@ -567,6 +571,15 @@ class GliderEngine:
 
 def _fix_of(row: SurfacingRow | None) -> plausibility.Fix | None:
     return None if row is None else plausibility.Fix(row.fix_time, row.lat, row.lon)
+
+
+def forecast_doubt(flow, at: SurfacingRow, now: datetime, safety) -> str | None:
+    """Why the forecast's value at the glider's fix cannot be planned on (engine.plausibility), or None."""
+    sample = forecast_at(flow, at.lat, at.lon, at.fix_time)
+    if sample is None:
+        return None
+    return plausibility.forecast_problem(plausibility.ForecastAtGlider(**sample), _fix_of(at), now=now,
+                                         max_current_mps=safety.max_current_mps)
 
 
 def _sha(data: bytes | None) -> str | None:

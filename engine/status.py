@@ -44,12 +44,13 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     # journal cannot be (engine.health); the journal holds the history.
     live = read_health(health_path(config.state_dir, g.name)) or {}
     out["last_cycle"] = live.get("time")
-    out["forecast"] = forecast_status(g, _engine_clock(live, now))
+    clock = _engine_clock(live, now)
     # A simulation's engine runs on the simulated clock: how long ago it cycled is told by the wall.
     beat, beat_now = (live.get("wall_time"), datetime.now(timezone.utc)) if live.get("wall_time") else (None, now)
     out["last_cycle_error"] = live.get("error")
     outage = live.get("outage")
     if journal is None:
+        out["forecast"] = forecast_status(g, clock)
         if outage is None and problem:
             outage = {"kind": "journal", "started_at": None, "cycles": 0, "last_error": problem}
         out["outage"] = _outage(outage)
@@ -63,6 +64,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
     if s is not None:
         out["last_surfacing"] = {"fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon,
                                  "log_file": s.log_file}
+    out["forecast"] = forecast_status(g, clock, s)
     rejected = journal.surfacings(g.name, limit=1, rejected=True)
     # A rejected fix matters while it claims to be newer than the one planned from (a clock
     # ahead), or came in after it (a fix too old, recorded since).
@@ -104,9 +106,11 @@ def _engine_clock(live: dict, now: datetime) -> datetime:
     return engine_time if abs((engine_time - wall_time).total_seconds()) > 60.0 else now
 
 
-def forecast_status(g, now: datetime) -> dict | None:
-    """The forecast the engine would plan on now, and the gate's word on it (None: an analytic flow)."""
+def forecast_status(g, now: datetime, at=None) -> dict | None:
+    """The forecast the engine would plan on now, and the gate's word on it (None: an analytic flow); with
+    `at`, the glider's last trusted fix, also the plausibility of its value there (what the cycle asks)."""
     from engine import gate
+    from engine.cycle import forecast_doubt
     from engine.flow.forecast import current_field, forecast_facts, forecast_of
 
     flow = current_field(g.flow)
@@ -118,6 +122,8 @@ def forecast_status(g, now: datetime) -> dict | None:
     if info is not None:
         out["age_h"] = round(info.age_s(now.timestamp()) / 3600.0, 1)
     out["problem"] = gate.forecast_problem(**facts, now=now, max_forecast_age_s=g.safety.max_forecast_age_h * 3600.0)
+    if out["problem"] is None and at is not None and g.controller != "naive":
+        out["problem"] = forecast_doubt(flow, at, now, g.safety)
     return out
 
 

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from engine.flow.base import FlowStatus, from_epoch_s
+from engine.flow.base import FlowStatus, from_epoch_s, status_name
 from engine.utc import utc_iso
 
 # Records further apart than this many times the usual spacing leave a hole between them.
@@ -75,6 +75,19 @@ def forecast_facts(flow) -> dict | None:
     if info is None:
         return None if missing is None else {"source": missing, "issued": None, "valid_until": None}
     return {"source": info.source, "issued": info.issued, "valid_until": from_epoch_s(info.valid_until_s)}
+
+
+def forecast_at(flow, lat: float, lon: float, when: datetime) -> dict | None:
+    """What a forecast read from files says at one place and time, for `engine.plausibility.ForecastAtGlider`:
+    its life and the value there (None for analytic fields, and when no forecast could be read)."""
+    info = forecast_of(flow)
+    if info is None:
+        return None
+    s = flow.velocity(float(lat), float(lon), when.timestamp())
+    return {"source": info.source, "issued": info.issued, "valid_from": from_epoch_s(info.valid_from_s),
+            "valid_until": from_epoch_s(info.valid_until_s), "u_mps": float(np.ravel(s.u)[0]),
+            "v_mps": float(np.ravel(s.v)[0]), "status": status_name(np.ravel(s.status)[0]),
+            "cycles": max(1, len(info.files))}
 
 
 def current_field(flow):

@@ -28,3 +28,23 @@ def write_cycle(path: Path, mesh: Mesh, start: datetime, hours: float, u: float,
                 step_s: float = 1800.0) -> Path:
     write_fort64(path, mesh, Uniform(u, v), start, hours, step_s=step_s)
     return path
+
+
+def overwrite(path: Path, *, velocity=None, attributes: dict | None = None, drop=()) -> Path:
+    """Edit a written forecast file in place, as a broken model run would have written it: every
+    u-vel/v-vel value set to `velocity` (raw: no fill masking), global `attributes` set, and the
+    velocities' attributes named in `drop` removed (an unmarked fill value)."""
+    import netCDF4
+
+    with netCDF4.Dataset(str(path), "a") as ds:
+        for name in ("u-vel", "v-vel"):
+            var = ds.variables[name]
+            var.set_auto_maskandscale(False)
+            if velocity is not None:
+                var[:] = np.full(var.shape, velocity)
+            for attr in drop:
+                if attr in var.ncattrs():
+                    var.delncattr(attr)
+        for key, value in (attributes or {}).items():
+            ds.setncattr(key, value)
+    return path
