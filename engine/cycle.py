@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import os
 import sqlite3
 from dataclasses import dataclass, field
@@ -22,11 +23,14 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from engine import forecast_trust, gate, outage, plausibility
 from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyError, parse_archive_name
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
+from engine.flow.base import FlowStatus
 from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
 from engine.health import health_path, write_health
@@ -271,7 +275,19 @@ class GliderEngine:
                 break
         return plausibility.judge_fix(plausibility.Fix(s.fix_time, s.lat, s.lon),
                                       trusted=_fix_of(trusted), previous=_fix_of(previous),
-                                      limits=plausibility.limits_of(self.cfg))
+                                      limits=plausibility.limits_of(self.cfg, self._strongest_current(trusted)))
+
+    def _strongest_current(self, trusted: SurfacingRow | None) -> float:
+        """The strongest current the glider has reported, or the forecast gives at its last trusted fix (m/s)."""
+        speeds = [math.hypot(e["u_mps"], e["v_mps"]) for e in self.journal.flow_estimates(self.name, "glider")]
+        if trusted is not None:
+            try:
+                s = current_field(self.cfg.flow).velocity(trusted.lat, trusted.lon, trusted.fix_time.timestamp())
+                if int(np.ravel(s.status)[0]) == FlowStatus.OK:
+                    speeds.append(math.hypot(float(np.ravel(s.u)[0]), float(np.ravel(s.v)[0])))
+            except Exception:  # noqa: BLE001 - a forecast that cannot be read says nothing of the currents
+                log.debug("%s: no forecast value at the last trusted fix", self.name, exc_info=True)
+        return max((v for v in speeds if math.isfinite(v)), default=0.0)
 
     def _doubt(self, what: str, event: str | None, now: datetime, text: str | None = None) -> None:
         """Open (`event` given) or close one of the glider's doubts: "vehicle", "fix", "forecast".

@@ -20,11 +20,12 @@ The rules:
   still be steered back), or, without an operating area, of the nearest mission target.
   A fix at 0 N 0 E, a sign flipped, a garbled degree are far outside it.
 - The fix is reachable from the last trusted one: the distance between them is at most
-  `GPS_ERROR_M` plus `REACH_SLACK` times (the glider's speed + `max_current_mps`) times
-  the time between them. `max_current_mps` is the strongest current GENIoS believes in
-  anywhere (a forecast value or a glider estimate faster than it is itself implausible),
-  so it stands for the strongest current the glider can have met. The GPS allowance
-  keeps a fix taken seconds after another from being rejected for a few metres.
+  `GPS_ERROR_M` plus `REACH_SLACK` times (the glider's speed + the strongest current)
+  times the time between them. The strongest current is the strongest the glider has
+  reported or the forecast gives where it was, but never less than `CURRENT_FLOOR_MPS`
+  (a current it has not met yet) nor more than `max_current_mps` (the strongest GENIoS
+  believes in anywhere). The GPS allowance keeps a fix taken seconds after another from
+  being rejected for a few metres.
 - Re-anchoring: a glider that really was moved (recovered and redeployed, towed) is
   not reachable from its last trusted fix, and never would be. A fix that fails only
   reachability, but is reachable from the fix just before it (itself in the region,
@@ -51,8 +52,11 @@ from engine.safety import point_in_polygon
 
 # Two GPS fixes may each be a few hundred metres off (a poor fix, few satellites).
 GPS_ERROR_M = 500.0
-# On top of the strongest believable current: the glider's speed is an estimate too.
+# On top of the strongest current: the glider's speed is an estimate too.
 REACH_SLACK = 1.25
+# The strongest current assumed however weak the ones reported so far: a shelf tide or a
+# wind-driven jet the glider has not met yet (a western boundary current shows in its reports).
+CURRENT_FLOOR_MPS = 1.0
 
 # What the cycle records as `check` for each kind of failure.
 VEHICLE, REGION, REACH = "vehicle", "region", "reach"
@@ -85,18 +89,25 @@ class Limits:
     max_distance_from_deployment_m: float       # safety.max_distance_from_deployment_km, in metres
     operating_area: Sequence[tuple[float, float]] | None = None
     targets: tuple[tuple[float, float], ...] = ()
+    reported_current_mps: float = 0.0           # the strongest current the glider or the forecast has given
+
+    @property
+    def current_mps(self) -> float:
+        """The strongest current the glider may have met since its last trusted fix."""
+        return min(self.max_current_mps, max(CURRENT_FLOOR_MPS, self.reported_current_mps))
 
     def reach_m(self, dt_s: float) -> float:
         """The farthest a glider gets in `dt_s` seconds (either way), GPS error included."""
-        return GPS_ERROR_M + REACH_SLACK * (self.speed_mps + self.max_current_mps) * abs(dt_s)
+        return GPS_ERROR_M + REACH_SLACK * (self.speed_mps + self.current_mps) * abs(dt_s)
 
 
-def limits_of(cfg) -> Limits:
-    """The limits of a glider's configuration (engine.config.GliderConfig)."""
+def limits_of(cfg, reported_current_mps: float = 0.0) -> Limits:
+    """The limits of a glider's configuration (engine.config.GliderConfig), with the strongest current seen."""
     s = cfg.safety
     return Limits(speed_mps=cfg.glider.speed_mps, max_current_mps=s.max_current_mps,
                   max_distance_from_deployment_m=s.max_distance_from_deployment_km * 1000.0,
-                  operating_area=s.operating_area, targets=tuple(cfg.mission.targets))
+                  operating_area=s.operating_area, targets=tuple(cfg.mission.targets),
+                  reported_current_mps=reported_current_mps)
 
 
 @dataclass(frozen=True)
@@ -171,8 +182,8 @@ def reach_problem(fix: Fix, source: Fix, limits: Limits, what: str = "the last t
         return None
     when = f"{_span(abs(dt_s))} {'earlier' if dt_s >= 0 else 'later'}"
     return (f"fix at {fix.where()} ({fix.when()}) is {_km(gap)} from {what} ({source.where()}, {when}): farther "
-            f"than the glider can go in that time (at most {_km(most)} at speed_mps {limits.speed_mps:g} + "
-            f"max_current_mps {limits.max_current_mps:g}): {NEVER}")
+            f"than the glider can go in that time (at most {_km(most)} at speed_mps {limits.speed_mps:g} + a current "
+            f"of {limits.current_mps:.2g} m/s): {NEVER}")
 
 
 def judge_fix(fix: Fix, *, trusted: Fix | None, previous: Fix | None, limits: Limits) -> FixVerdict:

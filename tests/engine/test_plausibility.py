@@ -20,6 +20,11 @@ WITH_AREA = Limits(speed_mps=0.3, max_current_mps=3.0, max_distance_from_deploym
                    targets=(STATION,))
 
 
+STRONG = Limits(**{**WITH_AREA.__dict__, "reported_current_mps": 1.5})
+AT_LIMIT = Limits(**{**WITH_AREA.__dict__, "reported_current_mps": 3.0})
+BEYOND = Limits(**{**WITH_AREA.__dict__, "reported_current_mps": 40.0})    # a broken estimate: capped
+
+
 def at(km: float, bearing: float = 0.0, *, after=4 * H, source=STATION, t0=NOW - 4 * H) -> Fix:
     lat, lon = destination(*source, bearing, km * 1000.0)
     return Fix(t0 + after, float(lat), float(lon))
@@ -59,11 +64,17 @@ FIXES = {
                                              NO_AREA, None, ""),
     "not a position": (Fix(NOW, math.nan, 0.0), TRUSTED, None, NO_AREA, REGION, "is not a position"),
     "20 km in 4 h": (at(20), TRUSTED, None, WITH_AREA, None, ""),
-    "59 km in 4 h (a 4 m/s ride: at the limit)": (at(59), TRUSTED, None, WITH_AREA, None, ""),
+    "30 km in 4 h, no current over 1 m/s reported": (at(30), TRUSTED, None, WITH_AREA, REACH,
+                                                       "(at most 23.9 km at speed_mps 0.3 + a current of 1 m/s)"),
+    "30 km in 4 h in a 1.5 m/s current the glider reported": (at(30), TRUSTED, None, STRONG, None, ""),
+    "59 km in 4 h, where a 3 m/s current was reported (the limit)": (at(59), TRUSTED, None, AT_LIMIT, None, ""),
     "100 km in 4 h, inside the area": (at(100, 90), TRUSTED, None, WITH_AREA, REACH,
                                        "is 100.0 km from the last trusted fix (31.3000 N 80.1333 W, 4.0 h earlier): "
-                                       "farther than the glider can go in that time (at most 59.9 km at speed_mps "
-                                       "0.3 + max_current_mps 3)"),
+                                       "farther than the glider can go in that time (at most 23.9 km at speed_mps "
+                                       "0.3 + a current of 1 m/s)"),
+    "100 km in 4 h, a current faster than the limit reported": (at(100, 90), TRUSTED, None, BEYOND, REACH,
+                                                                "(at most 59.9 km at speed_mps 0.3 + a current of "
+                                                                "3 m/s)"),
     "300 m at the same second: GPS error": (at(0.3, after=0 * H, t0=TRUSTED.time), TRUSTED, None, WITH_AREA, None, ""),
     "2 km at the same second": (at(2, after=0 * H, t0=TRUSTED.time), TRUSTED, None, WITH_AREA, REACH,
                                 "is 2.0 km from the last trusted fix (31.3000 N 80.1333 W, 0 min earlier)"),
@@ -192,7 +203,7 @@ def test_a_real_track_is_always_trusted_and_a_lone_wild_fix_never(steps):
             lat, lon = destination(true.lat, true.lon, where, beyond * LIMITS.reach_m(dt_s / 2))
             fixes.append((Fix(t, float(lat), float(lon)), False))
         lat, lon = destination(true.lat, true.lon, toward,
-                               ride * (LIMITS.speed_mps + LIMITS.max_current_mps) * dt_s)
+                               ride * (LIMITS.speed_mps + LIMITS.current_mps) * dt_s)
         true = Fix(true.time + timedelta(seconds=dt_s), float(lat), float(lon))
         fixes.append((true, True))
         for fix, real in fixes:

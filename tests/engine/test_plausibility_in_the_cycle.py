@@ -133,7 +133,8 @@ def test_a_fix_100_km_from_the_last_in_4_h_is_doubted_until_a_second_fix_agrees(
     first, far = j.surfacings("unit_1033")
     assert far.rejected.startswith("fix at 62.3578 N 2.4686 E (")
     assert "is 100.0 km from the last trusted fix (61.4585 N 2.4686 E, 4.6 h earlier)" in far.rejected
-    assert "(at most 69.0 km at speed_mps 0.3 + max_current_mps 3)" in far.rejected
+    # the glider reported weak currents: the strongest assumed is the 1 m/s floor, not the 3 m/s limit
+    assert "(at most 27.5 km at speed_mps 0.3 + a current of 1 m/s)" in far.rejected
     assert [p.surfacing_id for p in j.plans("unit_1033")] == [first.id]
     j.close()
     [alert] = implausible_alerts(site)
@@ -141,8 +142,8 @@ def test_a_fix_100_km_from_the_last_in_4_h_is_doubted_until_a_second_fix_agrees(
     g, _ = status(site, capsys)
     assert "farther than the glider can go" in g["last_rejected_fix"]["why"]
 
-    # Five minutes later the glider calls again, 1 km from the doubted fix: two fixes agree, so it is there.
-    drop_edited(site, real_logs[1], position=(jumped[0] + 0.009, jumped[1]), later=timedelta(minutes=5))
+    # Five minutes later the glider calls again, 500 m from the doubted fix: two fixes agree, so it is there.
+    drop_edited(site, real_logs[1], position=(jumped[0] + 0.0045, jumped[1]), later=timedelta(minutes=5))
     assert run(site) == 0
     j = journal(site)
     *_, again = j.surfacings("unit_1033")
@@ -153,3 +154,23 @@ def test_a_fix_100_km_from_the_last_in_4_h_is_doubted_until_a_second_fix_agrees(
     j.close()
     assert site.goto.exists() and site.goto.read_bytes() != sent
     assert [a["state"] for a in implausible_alerts(site)] == ["raised", "cleared"]
+
+
+@pytest.mark.parametrize("north_km, doubted", [(20, False), (40, True)])
+def test_reach_is_judged_with_the_currents_the_glider_reported_not_the_strongest_anywhere(
+        site, real_logs, capsys, north_km, doubted):
+    """4.6 h at 0.3 m/s in the weak currents unit_1033 reports: 20 km is possible, 40 km is not
+    (it was, against the 3 m/s limit: 69 km)."""
+    from engine.geo import destination
+
+    site.write_config(mode="autonomous", safety={"max_first_waypoint_km": 30, "max_leg_km": 50,
+                                                 "operating_area": NORTH_SEA})
+    site.drop_log(real_logs[0])                                    # 61.4585 N 2.4686 E
+    assert run(site) == 0
+    lat, lon = destination(61.45848, 2.46862, 0.0, north_km * 1000.0)
+    drop_edited(site, real_logs[1], position=(float(lat), float(lon)))
+    assert run(site) == 0
+    j = journal(site)
+    _, second = j.surfacings("unit_1033")
+    assert bool(second.rejected) is doubted, second.rejected
+    j.close()
