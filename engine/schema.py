@@ -478,14 +478,21 @@ def format_problem(source: str, p: Problem) -> str:
     return ": ".join(parts + [p.message])
 
 
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
 def format_loc(loc: Loc, where: str | None = None) -> str:
-    """('gliders', 0, 'mission', 'radius_m') -> 'gliders[0].mission.radius_m'."""
+    """('gliders', 0, 'mission', 'radius_m') -> 'gliders[0].mission.radius_m'.
+
+    A key that is not a plain word (' ', '', 'a.b', a number as a key) is quoted, so it can be seen.
+    """
     text = where or ""
     for part in loc:
-        if isinstance(part, int):
+        if isinstance(part, int) and not isinstance(part, bool):
             text += f"[{part}]"
         else:
-            text += f".{part}" if text else str(part)
+            name = part if isinstance(part, str) and _PLAIN_KEY.fullmatch(part) else repr(part)
+            text += f".{name}" if text else name
     return text
 
 

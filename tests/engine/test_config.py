@@ -423,3 +423,10 @@ def test_any_wrong_value_anywhere_reads_as_a_sentence_with_its_line(tmp_path):
                 for line in str(exc).splitlines():
                     assert re.match(rf"{re.escape(str(file))}:\d+: \S+: \S", line), (path, value, line)
                     assert "Input should" not in line and "Field required" not in line, (path, value, line)
+
+
+def test_a_key_that_is_not_a_word_is_quoted_so_it_can_be_seen(tmp_path):
+    text = GOOD.replace("    mode: dry_run\n", "    mode: dry_run\n    ' ': 1\n    a.b: 2\n")
+    path = write(tmp_path, text)
+    assert problems(path) == [f"{path}:8: gliders[0].' ': unknown setting (a typo?)",
+                              f"{path}:9: gliders[0].'a.b': unknown setting (a typo?)"]
