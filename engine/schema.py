@@ -21,6 +21,7 @@ the simulator in `engine.gsim.config`) is a pydantic model built from the pieces
 """
 from __future__ import annotations
 
+import errno
 import math
 import re
 from dataclasses import dataclass, field
@@ -336,12 +337,121 @@ class YamlDocument:
         return None
 
 
+# What a configuration may be, checked while the file is read, before anything is built from it:
+# a hand-written file is a few kilobytes, a few hundred values, a dozen levels deep. Without
+# these a seven-line file of aliases (each repeating the one before nine times) expands to
+# millions of values (a minute and gigabytes), and ten thousand nested brackets exhaust the
+# interpreter's stack.
+MAX_CONFIG_BYTES = 1_000_000    # the file
+MAX_VALUES = 50_000             # keys and values, each alias counting everything it repeats
+MAX_DEPTH = 32                  # lists and mappings inside one another
+
+
+class _Refused(yaml.YAMLError):
+    """A file that is YAML but not a configuration: one sentence, at the mark where it was seen."""
+
+    def __init__(self, message: str, mark):
+        super().__init__(message)
+        self.message, self.mark = message, mark
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, counting as it composes: depth, values (aliases expanded), merge keys.
+
+    Every limit is checked on the node graph, before a Python object is constructed,
+    so a refused file costs only the reading of its text up to the point refused.
+    """
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._values = 0
+        self._sizes: dict[int, int] = {}     # id(node) -> the values it holds, once composed
+
+    def fetch_flow_collection_start(self, TokenClass):  # noqa: N803 (PyYAML's name)
+        # '[' and '{' are counted as they are scanned: the scanner looks far ahead over
+        # brackets that may open a key, so waiting for the composer would read them all.
+        if self.flow_level >= MAX_DEPTH:
+            raise self._too_deep(self.get_mark())
+        super().fetch_flow_collection_start(TokenClass)
+
+    @staticmethod
+    def _too_deep(mark) -> "_Refused":
+        return _Refused(f"lists and mappings nested more than {MAX_DEPTH} deep: a configuration never is "
+                        "(the rest is not read)", mark)
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            node = self.anchors.get(event.anchor)
+            if node is not None:            # an undefined alias is PyYAML's own error
+                size = self._sizes.get(id(node))
+                if size is None:
+                    raise _Refused(f"the alias *{event.anchor} is inside the {_kind(node)} it names "
+                                   f"(&{event.anchor}, line {node.start_mark.line + 1}): a configuration cannot "
+                                   "contain itself", event.start_mark)
+                self._count(size, event.start_mark, f"the alias *{event.anchor} repeats {size} values, taking")
+            return super().compose_node(parent, index)
+        event = self.peek_event()
+        collection = isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent))
+        if collection:
+            self._depth += 1
+            if self._depth > MAX_DEPTH:
+                raise self._too_deep(event.start_mark)
+        before = self._values
+        self._count(1, event.start_mark, None)
+        node = super().compose_node(parent, index)
+        self._sizes[id(node)] = self._values - before
+        if collection:
+            self._depth -= 1
+        return node
+
+    def compose_mapping_node(self, anchor):
+        node = super().compose_mapping_node(anchor)
+        for key, _ in node.value:
+            if key.tag == "tag:yaml.org,2002:merge":
+                raise _Refused("'<<' (a YAML merge key) is refused: it hides which line sets a setting; write "
+                               "the settings out (an anchor and alias may share a whole section)", key.start_mark)
+        return node
+
+    def _count(self, n: int, mark, what: str | None) -> None:
+        self._values += n
+        if self._values > MAX_VALUES:
+            raise _Refused(f"{what or 'this value takes'} the file past {MAX_VALUES} keys and values (an alias "
+                           "counting all it repeats): a configuration never is this large", mark)
+
+    def construct_object(self, node, deep=False):
+        """A value Python cannot make (a 30 February, an integer of 5000 digits, `!!timestamp x`) is a YAML
+        error at its line, like any other."""
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - PyYAML's constructors raise what their parsing raises
+            what = describe(node.value) if isinstance(node.value, str) else f"this {_kind(node)}"
+            why = f": {exc}" if isinstance(exc, (ValueError, OverflowError)) else ""
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read {what} as {node.tag.replace('tag:yaml.org,2002:', '!!')}{why}",
+                node.start_mark) from None
+
+
+def _kind(node: yaml.Node) -> str:
+    return "list" if isinstance(node, yaml.SequenceNode) else "mapping"
+
+
 def read_yaml(path: Path | str) -> YamlDocument:
-    """Read a YAML file; anything that is not YAML text is ConfigError, one line naming the file."""
+    """Read a YAML file; anything that is not YAML text is ConfigError, one line naming the file.
+
+    The file is bounded before anything is built from it (MAX_CONFIG_BYTES, MAX_VALUES,
+    MAX_DEPTH), and merge keys (`<<`) are refused: each setting is on a line of its own.
+    """
     source = str(path)
     try:
-        raw = read_regular_file(path)
+        raw = read_regular_file(path, limit_bytes=MAX_CONFIG_BYTES)
     except OSError as exc:
+        if exc.errno == errno.EFBIG:
+            raise ConfigError(f"{source}: larger than {MAX_CONFIG_BYTES / 1e6:g} MB: a configuration never is "
+                              "(refused unread)") from None
         raise ConfigError(f"{source}: cannot read the configuration: {exc.strerror or exc}") from None
     try:
         text = raw.decode("utf-8-sig")
@@ -351,10 +461,12 @@ def read_yaml(path: Path | str) -> YamlDocument:
                           "save the file as UTF-8") from None
     loader = None
     try:
-        loader = yaml.SafeLoader(text)
+        loader = _BoundedLoader(text)
         node = loader.get_single_node()
         duplicates = _duplicate_keys(node, ()) if node is not None else []
         data = loader.construct_document(node) if node is not None else None
+    except _Refused as exc:
+        raise ConfigError(f"{source}:{exc.mark.line + 1}: {exc.message}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         if mark is None and getattr(exc, "position", None) is not None:  # a ReaderError: a bad character

@@ -1,4 +1,5 @@
 """A bad configuration refuses to load, naming the file, the line and every bad setting."""
+import math
 import re
 from pathlib import Path
 
@@ -423,6 +424,62 @@ def test_any_wrong_value_anywhere_reads_as_a_sentence_with_its_line(tmp_path):
                 for line in str(exc).splitlines():
                     assert re.match(rf"{re.escape(str(file))}:\d+: \S+: \S", line), (path, value, line)
                     assert "Input should" not in line and "Field required" not in line, (path, value, line)
+
+
+# ---------------------------------------------------------------------------- the loader's bounds
+
+BOMB = """\
+a: &a ["x","x","x","x","x","x","x","x","x"]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
+"""
+
+
+@pytest.mark.parametrize("text, message", [
+    (BOMB, ":5: the alias *d repeats 7381 values, taking the file past 50000 keys and values (an alias counting "
+           "all it repeats): a configuration never is this large"),
+    ("gliders: " + "[" * 10_000 + "]" * 10_000 + "\n",
+     ":1: lists and mappings nested more than 32 deep: a configuration never is (the rest is not read)"),
+    ("".join(" " * i + "a:\n" for i in range(40)) + " " * 40 + "1\n",
+     ":33: lists and mappings nested more than 32 deep: a configuration never is (the rest is not read)"),
+    ("gliders: &g\n  - name: a\n    loop: *g\n",
+     ":3: the alias *g is inside the list it names (&g, line 1): a configuration cannot contain itself"),
+    (GOOD.replace("    mode: dry_run\n", "    <<: {mode: autonomous}\n"),
+     ":7: '<<' (a YAML merge key) is refused: it hides which line sets a setting; write the settings out (an "
+     "anchor and alias may share a whole section)"),
+    (GOOD + SIM.replace("2023-03-10T00:00:00Z", "2023-02-30T00:00:00Z"),
+     ":11: not valid YAML: cannot read '2023-02-30T00:00:00Z' as !!timestamp: day is out of range for month"),
+    ("poll_interval_s: " + "9" * 5000 + "\n", ":1: not valid YAML: cannot read '999999999999999999999999999999999999..."
+     " as !!int: Exceeds the limit (4300 digits) for integer string conversion: value has 5000 digits; use "
+     "sys.set_int_max_str_digits() to increase the limit"),
+    ("a: !!timestamp x\n", ":1: not valid YAML: cannot read 'x' as !!timestamp"),
+])
+def test_a_file_no_configuration_could_be_is_refused_in_one_line_before_it_is_built(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert str(err.value) == f"{path}{message}"
+
+
+def test_a_file_larger_than_a_configuration_is_refused_unread(tmp_path):
+    path = write(tmp_path, GOOD + "#" * 1_000_000 + "\n")
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert str(err.value) == f"{path}: larger than 1 MB: a configuration never is (refused unread)"
+
+
+def test_aliases_within_the_budget_and_a_long_polygon_still_load(tmp_path):
+    ring = [[31.6 + 0.1 * math.sin(2 * math.pi * k / 1500), -80.8 + 0.1 * math.cos(2 * math.pi * k / 1500)]
+            for k in range(1500)]
+    text = GOOD.replace("max_leg_km: 20}", f"max_leg_km: 20, exclusion_areas: [&zone {ring}]}}")
+    text += GOOD.split("gliders:\n")[1].replace("usf-sam", "usf-bass").replace("max_leg_km: 20}", "max_leg_km: 20, "
+                                                                               "exclusion_areas: [*zone]}")
+    config = load_config(write(tmp_path, text.replace("[31.3, -80.1333], [31.1667", "[31.0, -80.4], [31.1667")))
+    assert [len(g.safety.exclusion_areas[0]) for g in config.gliders] == [1500, 1500]
 
 
 def test_a_key_that_is_not_a_word_is_quoted_so_it_can_be_seen(tmp_path):
