@@ -26,6 +26,7 @@ from engine.dockserver.ssh import SshConfig
 from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
+from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 from engine.gsim.config import SimulationSettings
 from engine.schema import (
     ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
@@ -191,8 +192,9 @@ class AstarFields(SchemaModel):
     def _speeds(cls, v):
         if v is not None:
             for i, speed in enumerate(v):
-                if not 0 < speed <= 2.0:
-                    raise problem(f"{speed:g} m/s is not in (0, 2]", at=(i,))
+                if not SLOWEST_SPEED_MPS <= speed <= FASTEST_SPEED_MPS:
+                    raise problem(f"{speed:g} m/s is not in [{SLOWEST_SPEED_MPS:g}, {FASTEST_SPEED_MPS:g}]",
+                                  at=(i,))
         return v
 
     def build(self):
@@ -254,7 +256,8 @@ MissionSpec = tagged_union((VirtualMooringSettings, LineControlSettings), "missi
 class VehicleSettings(SchemaModel):
     """The engine's model of the vehicle (the simulator's truth is in simulation:)."""
 
-    speed_mps: Number = Field(0.3, gt=0, le=2.0, description="through-water horizontal speed (m/s)")
+    speed_mps: Number = Field(0.3, ge=SLOWEST_SPEED_MPS, le=FASTEST_SPEED_MPS,
+                              description="through-water horizontal speed (m/s)")
     surfacing_interval_h: Number = Field(4.0, gt=0, le=24, description="underwater time between surfacings (h), "
                                                                         "at most horizon_h")
     surface_time_min: Number = Field(12.0, ge=0, le=120, description="time at the surface, drifting, before the "

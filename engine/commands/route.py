@@ -29,13 +29,15 @@ def register(sub) -> None:
 
 
 def _speeds(text: str) -> tuple[float, ...]:
-    """A comma-separated list of 1..6 speeds in (0, 2] m/s."""
+    """A comma-separated list of 1..6 speeds a glider flies (engine.gplan.model's range, m/s)."""
     import argparse
+
+    from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 
     parts = [t for t in text.split(",") if t.strip()]
     if not 1 <= len(parts) <= 6:
         raise argparse.ArgumentTypeError(f"{text!r}: give 1 to 6 speeds, comma-separated")
-    return tuple(number(above=0, high=2.0)(t.strip()) for t in parts)
+    return tuple(number(SLOWEST_SPEED_MPS, FASTEST_SPEED_MPS)(t.strip()) for t in parts)
 
 
 def _start(config, g):

@@ -14,6 +14,11 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 
+# The fastest depth-averaged current a glider can meet (the Gulf Stream's core is about 2 m/s): a
+# configured current beyond it is a typo, never an ocean.
+MAX_CURRENT_MPS = 3.0
+
+
 class FlowStatus(IntEnum):
     OK = 0
     OUTSIDE = 1   # outside the field's domain (off the mesh, outside the grid)

@@ -52,13 +52,21 @@ from typing import Any, Literal, Mapping
 
 from pydantic import Field, PrivateAttr, model_validator
 
-from engine.flow.base import FlowField
+from engine.flow.base import MAX_CURRENT_MPS, FlowField
 from engine.flow.tide import M2_PERIOD_S
 from engine.schema import (
     ConfigPath, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
 )
 
 FLOW_MODELS: dict[str, type["FlowModel"]] = {}
+
+# Bounds every configured current and period shares: a current is at most MAX_CURRENT_MPS
+# (a signed one, a component or a signed speed, as fast either way); no tide or flow cycles in
+# less than an hour (the shortest overtide, M8, takes 3.1 h): a period of 1e-300 s would turn
+# a tide into nothing at all.
+_VELOCITY = dict(ge=-MAX_CURRENT_MPS, le=MAX_CURRENT_MPS)
+_SPEED = dict(ge=0, le=MAX_CURRENT_MPS)
+SHORTEST_PERIOD_S = 3600.0
 
 
 class FlowModel(SchemaModel):
@@ -80,11 +88,11 @@ class UniformFlow(FlowModel):
     """The same current everywhere: give u_mps and v_mps (or u and v), or speed_mps and toward_deg."""
 
     type: Literal["uniform"]
-    u_mps: Number | None = Field(None, description="east component (m/s)")
-    v_mps: Number | None = Field(None, description="north component (m/s)")
-    u: Number | None = Field(None, description="short form of u_mps")
-    v: Number | None = Field(None, description="short form of v_mps")
-    speed_mps: Number | None = Field(None, ge=0, description="speed (m/s), with toward_deg instead of u/v")
+    u_mps: Number | None = Field(None, **_VELOCITY, description="east component (m/s)")
+    v_mps: Number | None = Field(None, **_VELOCITY, description="north component (m/s)")
+    u: Number | None = Field(None, **_VELOCITY, description="short form of u_mps")
+    v: Number | None = Field(None, **_VELOCITY, description="short form of v_mps")
+    speed_mps: Number | None = Field(None, **_SPEED, description="speed (m/s), with toward_deg instead of u/v")
     toward_deg: Number | None = Field(None, description="bearing the water flows toward (degrees true), with speed_mps")
 
     @model_validator(mode="after")
@@ -120,12 +128,13 @@ class TideFlow(FlowModel):
     """A tidal ellipse (engine.flow.tide has the formula)."""
 
     type: Literal["tide"]
-    major_mps: Number = Field(ge=0, description="semi-major axis: the peak current (m/s)")
+    major_mps: Number = Field(**_SPEED, description="semi-major axis: the peak current (m/s)")
     minor_mps: Number = Field(0.0, description="semi-minor axis (m/s), |minor| <= major_mps: > 0 turns "
                                                "counterclockwise, < 0 clockwise, 0 rectilinear")
     major_axis_deg: Number = Field(0.0, description="bearing of the major axis: where the current flows at phase 0")
     phase_deg: Number = Field(0.0, description="phase lag (degrees) at reference")
-    period_s: Number = Field(M2_PERIOD_S, gt=0, description="tidal period (s); the default is M2 (12.42 h)")
+    period_s: Number = Field(M2_PERIOD_S, ge=SHORTEST_PERIOD_S, description="tidal period (s); the default is M2 "
+                                                                             "(12.42 h)")
     epoch: Epoch = Field(0.0, description="when the phase angle is zero, before the lag (default 1970-01-01)")
     reference: Position | None = Field(None, description="the point the gradients are measured from; "
                                                          "required with gradients")
@@ -163,7 +172,7 @@ class JetFlow(FlowModel):
     type: Literal["jet"]
     center: Position = Field(description="a point on the jet's axis")
     toward_deg: Number = Field(description="bearing the jet flows toward (degrees true)")
-    peak_mps: Number = Field(description="speed on the axis (m/s)")
+    peak_mps: Number = Field(**_VELOCITY, description="speed on the axis (m/s); < 0 flows the other way")
     width_m: Number = Field(gt=0, description="width scale of the profile (m)")
     profile: Literal["sech2", "gaussian"] = Field("sech2", description="shape across the jet")
 
@@ -181,7 +190,7 @@ class RankineVortexFlow(FlowModel):
     type: Literal["rankine_vortex"]
     center: Position = Field(description="the eddy's centre")
     core_radius_m: Number = Field(gt=0, description="radius of the core, where the speed peaks (m)")
-    max_speed_mps: Number = Field(ge=0, description="speed at core_radius_m (m/s)")
+    max_speed_mps: Number = Field(**_SPEED, description="speed at core_radius_m (m/s)")
     rotation: Literal["counterclockwise", "clockwise"] = Field("counterclockwise", description="sense of rotation")
 
     def build(self) -> FlowField:
@@ -222,9 +231,10 @@ class DoubleGyreFlow(_Box):
     """The classic time-periodic double gyre in a lat/lon box; OUTSIDE beyond it."""
 
     type: Literal["double_gyre"]
-    speed_mps: Number = Field(description="peak east-west speed (m/s)")
+    speed_mps: Number = Field(**_VELOCITY, description="peak east-west speed (m/s)")
     epsilon: Number = Field(0.25, ge=0, le=0.5, description="wobble of the dividing line")
-    period_s: Number = Field(M2_PERIOD_S, gt=0, description="period of the wobble (s); the default is M2")
+    period_s: Number = Field(M2_PERIOD_S, ge=SHORTEST_PERIOD_S, description="period of the wobble (s); the "
+                                                                             "default is M2")
     epoch: Epoch = Field(0.0, description="when the wobble's phase is zero (default 1970-01-01)")
 
     def build(self) -> FlowField:

@@ -482,6 +482,34 @@ def test_aliases_within_the_budget_and_a_long_polygon_still_load(tmp_path):
     assert [len(g.safety.exclusion_areas[0]) for g in config.gliders] == [1500, 1500]
 
 
+# ---------------------------------------------------------------------------- what is physically possible
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("speed_mps: 0.25", "speed_mps: 1.0e-9", "gliders[0].glider.speed_mps: must be >= 0.1, got 1e-09"),
+    ("speed_mps: 0.25", "speed_mps: 2.5", "gliders[0].glider.speed_mps: must be <= 2, got 2.5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: tide, major_mps: 0.2, period_s: 1.0e-300}",
+     "gliders[0].flow.period_s: must be >= 3600, got 1e-300"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, u_mps: 1.0e+308, v_mps: 0}",
+     "gliders[0].flow.u_mps: must be <= 3, got 1e+308"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, u: 0.05, v: -3.5}", "gliders[0].flow.v: must be >= -3, got -3.5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, speed_mps: 4, toward_deg: 30}",
+     "gliders[0].flow.speed_mps: must be <= 3, got 4"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: jet, center: [31.3, -80.1], toward_deg: 30, peak_mps: -9, "
+     "width_m: 1000}", "gliders[0].flow.peak_mps: must be >= -3, got -9"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: rankine_vortex, center: [31.3, -80.1], core_radius_m: 1000, "
+     "max_speed_mps: 5}", "gliders[0].flow.max_speed_mps: must be <= 3, got 5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: double_gyre, lat_min: 30, lat_max: 32, lon_min: -82, lon_max: -79, "
+     "speed_mps: 0.2, period_s: 60}", "gliders[0].flow.period_s: must be >= 3600, got 60"),
+])
+def test_what_no_glider_could_meet_is_refused_in_one_line(tmp_path, old, new, message):
+    assert old in GOOD
+    text = GOOD.replace(old, new)
+    path = write(tmp_path, text)
+    line = line_of(text, "mission:" if message.startswith("gliders[0].mission") else new)
+    assert problems(path) == [f"{path}:{line}: {message}"]
+
+
 def test_a_key_that_is_not_a_word_is_quoted_so_it_can_be_seen(tmp_path):
     text = GOOD.replace("    mode: dry_run\n", "    mode: dry_run\n    ' ': 1\n    a.b: 2\n")
     path = write(tmp_path, text)

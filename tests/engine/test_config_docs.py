@@ -22,7 +22,7 @@ def test_the_table_covers_engine_keys_simulation_keys_and_flow_types():
                 "`gliders[].mission.radius_m` | number | `500` | > 0, <= 50000 |",
                 "`gliders[].safety.max_leg_km` | number | `30` | > 0, <= 500 |",
                 "`simulation.gliders[].dive.pitch_deg` | number | `26` | > 0, <= 80 |",
-                "`tide.major_mps` | number | required | >= 0 |",
+                "`tide.major_mps` | number | required | 0..3 |",
                 "**`type: bounded`**"):
         assert row in table, row
 
