@@ -27,6 +27,7 @@ from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
 from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
+from engine.gplan.rules import CLEARANCE_M
 from engine.gsim.config import SimulationSettings
 from engine.schema import (
     ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
@@ -309,8 +310,11 @@ class SafetySettings(SchemaModel):
                                                                           "last GPS fix (km)")
     max_leg_km: Number = Field(30.0, gt=0, le=500, description="each waypoint-to-waypoint leg (km)")
     max_waypoints: Whole = Field(8, ge=1, le=8, description="waypoints in one goto file (the firmware takes 8)")
-    operating_area: Polygon | None = Field(None, description="every waypoint and leg must lie inside (optional)")
-    exclusion_areas: list[Polygon] = Field([], description="every waypoint and leg must stay outside each")
+    operating_area: Polygon | None = Field(None, description="every waypoint and leg must lie inside (optional); "
+                                                     f"the targets inside too, at least {CLEARANCE_M:g} m from its "
+                                                     "edge (the planner's clearance)")
+    exclusion_areas: list[Polygon] = Field([], description="every waypoint and leg must stay outside each; the "
+                                                           f"targets too, at least {CLEARANCE_M:g} m from it")
     max_fix_age_h: Number = Field(6.0, ge=0.1, le=48, description="a fix older than this is never planned from, "
                                                                   "nor a plan made from it uploaded (h)")
     max_forecast_age_h: Number = Field(48.0, ge=1, le=24 * 30, description="a forecast (flow from files) issued "
@@ -355,21 +359,37 @@ class GliderSettings(SchemaModel):
 
     @model_validator(mode="after")
     def _targets_where_the_glider_may_go(self) -> "GliderSettings":
-        """A target the safety rules forbid could never be reached: refuse the file, not every plan."""
+        """A target the safety rules forbid could never be reached: refuse the file, not every plan.
+
+        Nor one on an area's edge or just inside it: the planner keeps its waypoints CLEARANCE_M
+        clear of every edge, so it could never steer the glider onto such a target.
+        """
+        from engine.gplan.rules import distance_to_edge_m
         from engine.safety import point_in_polygon
 
         targets = [self.mission.target] if self.mission.type == "virtual_mooring" else list(self.mission.targets)
         key = ("target",) if self.mission.type == "virtual_mooring" else None
         found = []
+        clear = (f"the planner keeps its waypoints {CLEARANCE_M:g} m clear of the edge, so it could never steer "
+                 "the glider there")
         for i, (lat, lon) in enumerate(targets):
             at = ("mission",) + (key or ("targets", i))
             area = self.safety.operating_area
-            if area is not None and not point_in_polygon(lat, lon, area):
-                found.append((at, f"[{lat:g}, {lon:g}] is outside safety.operating_area: the glider may never go there"))
+            if area is not None:
+                edge_m = distance_to_edge_m(lat, lon, area)
+                if not point_in_polygon(lat, lon, area):
+                    found.append((at, f"[{lat:g}, {lon:g}] is outside safety.operating_area: the glider may never "
+                                      "go there"))
+                elif edge_m < CLEARANCE_M:
+                    found.append((at, f"[{lat:g}, {lon:g}] is {edge_m:.0f} m from the edge of "
+                                      f"safety.operating_area: {clear}"))
             for k, zone in enumerate(self.safety.exclusion_areas):
                 if point_in_polygon(lat, lon, zone):
                     found.append((at, f"[{lat:g}, {lon:g}] is inside safety.exclusion_areas[{k}]: the glider may "
                                       "never go there"))
+                elif (edge_m := distance_to_edge_m(lat, lon, zone)) < CLEARANCE_M:
+                    found.append((at, f"[{lat:g}, {lon:g}] is {edge_m:.0f} m from safety.exclusion_areas[{k}]: "
+                                      f"{clear}"))
         if found:
             raise problems(found)
         return self

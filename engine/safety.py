@@ -19,6 +19,8 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+import numpy as np
+
 from engine.geo import distance_m
 from engine.slocum.goto import GotoFile, GotoFileError, parse_goto
 from engine.slocum.positions import ddmm_to_deg
@@ -95,15 +97,48 @@ def segment_crosses_polygon(a: tuple[float, float], b: tuple[float, float],
 
     p1, p2 = xy(a), xy(b)
     points = [xy(v) for v in polygon]
-    for q1, q2 in zip(points, points[1:] + points[:1]):
-        d1, d2 = _side(q1, q2, p1), _side(q1, q2, p2)
-        d3, d4 = _side(p1, p2, q1), _side(p1, p2, q2)
-        if d1 * d2 < 0 and d3 * d4 < 0:
-            return True  # a proper crossing
-        if touching and (_touches(d1, q1, q2, p1) or _touches(d2, q1, q2, p2)
-                         or _touches(d3, p1, p2, q1) or _touches(d4, p1, p2, q2)):
-            return True
-    return False
+    return any(_segments_meet(p1, p2, q1, q2, touching=touching) for q1, q2 in zip(points, points[1:] + points[:1]))
+
+
+def self_crossing(polygon: Sequence[tuple[float, float]]) -> tuple[int, int] | None:
+    """Two edges of the polygon of (lat, lon) vertices that cross or touch, or None for a simple polygon.
+
+    Edge k runs from vertex k to vertex k + 1 (the last back to vertex 0); the pair
+    returned is (i, j), i < j, the first found. Edges next to each other share their
+    vertex and nothing more: one folding back along the other counts. Give the
+    vertices without repeats (a closing copy of the first included); longitudes are
+    unwrapped about the first vertex, as in point_in_polygon.
+    """
+    ref = float(polygon[0][1])
+    pts = [((float(v[1]) - ref + 180.0) % 360.0 - 180.0 + ref, float(v[0])) for v in polygon]
+    n = len(pts)
+    ends = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
+    box = np.array([(min(a[0], b[0]), max(a[0], b[0]), min(a[1], b[1]), max(a[1], b[1])) for a, b in ends])
+    for i, (p1, p2) in enumerate(ends):
+        # only the edges whose boxes overlap this one's can meet it (a long coastline stays fast)
+        near = np.flatnonzero((box[i + 1:, 0] <= box[i, 1]) & (box[i + 1:, 1] >= box[i, 0])
+                              & (box[i + 1:, 2] <= box[i, 3]) & (box[i + 1:, 3] >= box[i, 2])) + i + 1
+        for j in near.tolist():
+            q1, q2 = ends[j]
+            if j == i + 1:           # q1 is p2: does either edge run back along the other?
+                if _touches(_side(p1, p2, q2), p1, p2, q2) or _touches(_side(q1, q2, p1), q1, q2, p1):
+                    return i, j
+            elif i == 0 and j == n - 1:  # q2 is p1
+                if _touches(_side(p1, p2, q1), p1, p2, q1) or _touches(_side(q1, q2, p2), q1, q2, p2):
+                    return i, j
+            elif _segments_meet(p1, p2, q1, q2, touching=True):
+                return i, j
+    return None
+
+
+def _segments_meet(p1, p2, q1, q2, *, touching: bool) -> bool:
+    """Do the segments p1-p2 and q1-q2 ((x, y) ends) cross, or (`touching`) touch?"""
+    d1, d2 = _side(q1, q2, p1), _side(q1, q2, p2)
+    d3, d4 = _side(p1, p2, q1), _side(p1, p2, q2)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return True  # a proper crossing
+    return touching and (_touches(d1, q1, q2, p1) or _touches(d2, q1, q2, p2)
+                         or _touches(d3, p1, p2, q1) or _touches(d4, p1, p2, q2))
 
 
 def _side(o, p, q) -> float:

@@ -210,13 +210,35 @@ def _polygon(value: Any) -> tuple[tuple[float, float], ...]:
             found.extend(((i,) + tuple(at), message) for at, message in exc.context["problems"])
     if found:
         raise problems(found)
+    _simple(out)
     return tuple(out)
+
+
+def _simple(vertices: list[tuple[float, float]]) -> None:
+    """A polygon is an area: three or more distinct vertices in order around it, no edge crossing another.
+
+    A vertex repeated next to itself (a closing copy of the first, say) adds no edge and is passed over.
+    """
+    from engine.safety import self_crossing
+
+    kept = [k for k in range(len(vertices)) if vertices[k] != vertices[k - 1]] or [0]
+    if len(kept) < 3:
+        raise problem(f"expected a polygon of at least three distinct vertices, got {len(kept)}")
+    crossing = self_crossing([vertices[k] for k in kept])
+    if crossing is not None:
+        i, j = crossing
+
+        def edge(e: int) -> str:
+            return f"[{kept[e]}]-[{kept[(e + 1) % len(kept)]}]"
+
+        raise problem(f"its edges {edge(i)} and {edge(j)} cross or touch: list the vertices in order around "
+                      "the area, each once (a bow-tie or a figure eight is two areas, not one)")
 
 
 Position = Annotated[tuple[float, float], PlainValidator(_position, json_schema_input_type=list), DocType("[lat, lon]")]
 Pair = Annotated[tuple[float, float], PlainValidator(_pair, json_schema_input_type=list), DocType("[east, north]")]
 Polygon = Annotated[tuple[tuple[float, float], ...], PlainValidator(_polygon, json_schema_input_type=list),
-                    DocType("[[lat, lon], ...] (3 or more)")]
+                    DocType("[[lat, lon], ...] (3 or more, in order round it)")]
 
 
 def _config_path(value: Any, info: ValidationInfo) -> Path:

@@ -116,3 +116,94 @@ def test_output_to_a_full_disk_is_one_line(bad):
         done = genios("goto", "write", "--waypoint", "1,2", stdout=full)
     assert done.returncode == 2
     assert done.stderr.strip() == "genios goto: cannot write the output: No space left on device"
+
+
+# ---------------------------------------------------------------------------- configurations no glider could fly
+
+MISSION = """\
+state_dir: ./state
+gliders:
+  - name: usf-sam
+    dockserver: {path: ./ds}
+    mission: {type: virtual_mooring, target: [31.3, -80.1333]}
+    mode: autonomous
+    glider: {speed_mps: 0.28}
+    flow: {type: uniform, u_mps: 0.05, v_mps: 0.1}
+    safety: {operating_area: [[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]}
+simulation:
+  start_time: 2023-03-10T00:00:00Z
+  gliders:
+    - name: usf-sam
+      start: [31.4, -80.87]
+      surfacing: {every_min: 240}
+      goto: {waypoints: [[31.3, -80.1333]]}
+      flow: {type: uniform, u_mps: 0.05, v_mps: 0.1}
+"""
+BOMB = """\
+a: &a ["x","x","x","x","x","x","x","x","x"]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
+"""
+UNFLYABLE = {
+    # name: (the file, the line the problem is on, what `genios config check` says after the file's name and line)
+    "bow-tie area": (MISSION.replace("[31.8, -79.6], [30.8, -79.6]", "[30.8, -79.6], [31.8, -79.6]"), 9,
+                     "gliders[0].safety.operating_area: its edges [1]-[2] and [3]-[0] cross or touch: list the "
+                     "vertices in order around the area, each once (a bow-tie or a figure eight is two areas, "
+                     "not one)"),
+    "target on the edge": (MISSION.replace("target: [31.3, -80.1333]", "target: [31.8, -80.1333]"), 5,
+                           "gliders[0].mission.target: [31.8, -80.1333] is 0 m from the edge of "
+                           "safety.operating_area: the planner keeps its waypoints 300 m clear of the edge, so it "
+                           "could never steer the glider there"),
+    "speed 1e-9 m/s": (MISSION.replace("speed_mps: 0.28", "speed_mps: 1.0e-9"), 7,
+                       "gliders[0].glider.speed_mps: must be >= 0.1, got 1e-09"),
+    "tide period 1e-300 s": (MISSION.replace("flow: {type: uniform, u_mps: 0.05, v_mps: 0.1}\n    safety",
+                                             "flow: {type: tide, major_mps: 0.2, period_s: 1.0e-300}\n    safety"),
+                             8, "gliders[0].flow.period_s: must be >= 3600, got 1e-300"),
+    "u_mps 1e308": (MISSION.replace("u_mps: 0.05, v_mps: 0.1}\n    safety", "u_mps: 1.0e+308, v_mps: 0.1}\n    safety"),
+                    8, "gliders[0].flow.u_mps: must be <= 3, got 1e+308"),
+    "a merge key supplying mode": (MISSION.replace("    mode: autonomous\n", "    <<: {mode: autonomous}\n"), 6,
+                                   "'<<' (a YAML merge key) is refused: it hides which line sets a setting; write the "
+                                   "settings out (an anchor and alias may share a whole section)"),
+    "a seven-line alias bomb": (BOMB, 5, "the alias *d repeats 7381 values, taking the file past 50000 keys and "
+                                         "values (an alias counting all it repeats): a configuration never is this "
+                                         "large"),
+    "10,000-deep nesting": ("gliders: " + "[" * 10_000 + "]" * 10_000 + "\n", 1,
+                            "lists and mappings nested more than 32 deep: a configuration never is (the rest is not "
+                            "read)"),
+}
+
+
+@pytest.fixture(scope="module")
+def unflyable(tmp_path_factory) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("unflyable")
+    out = {}
+    for n, (name, (text, _, _)) in enumerate(UNFLYABLE.items()):
+        out[name] = d / f"unflyable-{n}.yaml"
+        out[name].write_text(text)
+    (d / "flyable.yaml").write_text(MISSION)
+    return out
+
+
+def test_the_mission_the_unflyable_files_are_made_from_flies(unflyable, tmp_path):
+    """Each case below is one change to a file that loads and uploads plans."""
+    done = genios("simulate", "--config", str(unflyable["bow-tie area"].parent / "flyable.yaml"), "--hours", "8",
+                  "--state-dir", str(tmp_path / "run"))
+    assert done.returncode == 0, done.stderr
+    assert list((tmp_path / "run" / "dockserver" / "usf-sam" / "archive").glob("*goto_l10.ma"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(UNFLYABLE))
+def test_a_configuration_no_glider_could_fly_is_one_line_naming_its_line_and_nothing_is_flown(
+        unflyable, tmp_path, name):
+    path, (_, line, message) = unflyable[name], UNFLYABLE[name]
+    done = genios("config", "check", "--config", str(path))
+    assert (done.returncode, done.stdout, done.stderr) == (2, "", f"genios config: {path}:{line}: {message}\n")
+    done = genios("simulate", "--config", str(path), "--hours", "8", "--state-dir", str(tmp_path / "run"))
+    assert (done.returncode, done.stderr) == (2, f"genios simulate: {path}:{line}: {message}\n")
+    assert not (tmp_path / "run" / "dockserver").exists()    # no glider flown, nothing uploaded
+

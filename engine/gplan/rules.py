@@ -258,6 +258,14 @@ def _distance_to_edges(xs, ys, poly: np.ndarray) -> np.ndarray:
     return best
 
 
+def distance_to_edge_m(lat: float, lon: float, polygon) -> float:
+    """How far (lat, lon) is from the nearest edge of a polygon of (lat, lon) vertices, metres, in the planner's
+    geometry (the frame about the point), inside or out."""
+    frame = LocalFrame(float(lat), float(lon))
+    x, y = frame.to_xy(np.array([float(v[0]) for v in polygon]), np.array([float(v[1]) for v in polygon]))
+    return _point_to_edges(0.0, 0.0, np.column_stack([x, y]))
+
+
 def _point_to_edges(x: float, y: float, poly: np.ndarray) -> float:
     return float(_distance_to_edges(np.array([x]), np.array([y]), poly)[0])
 

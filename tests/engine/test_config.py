@@ -484,8 +484,30 @@ def test_aliases_within_the_budget_and_a_long_polygon_still_load(tmp_path):
 
 # ---------------------------------------------------------------------------- what is physically possible
 
+AREA = "[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]"
+
 
 @pytest.mark.parametrize("old, new, message", [
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [30.8, -79.6], [31.8, -79.6]]",
+     "gliders[0].safety.operating_area: its edges [1]-[2] and [3]-[0] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [31.3, -80.4], [31.8, -79.6], [30.8, -79.6], [31.3, -80.4]]",
+     "gliders[0].safety.operating_area: its edges [1]-[2] and [4]-[5] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [31.8, -81.2], [30.8, -81.2]]",
+     "gliders[0].safety.operating_area: expected a polygon of at least three distinct vertices, got 2"),
+    (AREA, "[[30.8, -81.2], [31.3, -81.2], [31.8, -81.2]]",
+     "gliders[0].safety.operating_area: its edges [0]-[1] and [2]-[0] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    ("[[31.3, -80.1333], [31.1667, -80.0]]", "[[31.8, -80.1333], [31.1667, -80.0]]",
+     "gliders[0].mission.targets[0]: [31.8, -80.1333] is 0 m from the edge of safety.operating_area: the planner "
+     "keeps its waypoints 300 m clear of the edge, so it could never steer the glider there"),
+    ("[[31.3, -80.1333], [31.1667, -80.0]]", "[[31.3, -80.1333], [31.1667, -79.6025]]",
+     "gliders[0].mission.targets[1]: [31.1667, -79.6025] is 238 m from the edge of safety.operating_area: the "
+     "planner keeps its waypoints 300 m clear of the edge, so it could never steer the glider there"),
+    ("max_leg_km: 20}", "max_leg_km: 20, exclusion_areas: [[[31.302, -80.2], [31.302, -80.0], [31.4, -80.1]]]}",
+     "gliders[0].mission.targets[0]: [31.3, -80.1333] is 222 m from safety.exclusion_areas[0]: the planner keeps "
+     "its waypoints 300 m clear of the edge, so it could never steer the glider there"),
     ("speed_mps: 0.25", "speed_mps: 1.0e-9", "gliders[0].glider.speed_mps: must be >= 0.1, got 1e-09"),
     ("speed_mps: 0.25", "speed_mps: 2.5", "gliders[0].glider.speed_mps: must be <= 2, got 2.5"),
     ("{type: uniform, u: 0.05, v: 0.1}", "{type: tide, major_mps: 0.2, period_s: 1.0e-300}",
@@ -508,6 +530,13 @@ def test_what_no_glider_could_meet_is_refused_in_one_line(tmp_path, old, new, me
     path = write(tmp_path, text)
     line = line_of(text, "mission:" if message.startswith("gliders[0].mission") else new)
     assert problems(path) == [f"{path}:{line}: {message}"]
+
+
+def test_a_polygon_closed_by_repeating_its_first_vertex_and_a_target_well_inside_load(tmp_path):
+    text = GOOD.replace(AREA, "[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6], [30.8, -81.2]]") \
+        .replace("[31.1667, -80.0]]", "[31.1667, -79.6035]]")
+    g = load_config(write(tmp_path, text)).gliders[0]
+    assert len(g.safety.operating_area) == 5 and g.mission.targets[1] == (31.1667, -79.6035)
 
 
 def test_a_key_that_is_not_a_word_is_quoted_so_it_can_be_seen(tmp_path):
