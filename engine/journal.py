@@ -19,6 +19,7 @@ file is refused in one line (`JournalError`) saying what was found and what to d
 from __future__ import annotations
 
 import json
+import math
 import os
 import sqlite3
 import stat
@@ -378,7 +379,7 @@ class Journal:
             (glider, epoch - FIX_TIME_TOLERANCE_S, epoch + FIX_TIME_TOLERANCE_S),
         ):
             if same_fix_at(row["fix_epoch"], row["lat"], row["lon"], epoch, lat, lon):
-                return _surfacing_row(row)
+                return _surfacing_row(row, self.path)
         return None
 
     def record_surfacing(
@@ -412,7 +413,7 @@ class Journal:
 
     def surfacing(self, surfacing_id: int) -> SurfacingRow:
         row = self._db.execute("SELECT * FROM surfacings WHERE id = ?", (surfacing_id,)).fetchone()
-        return _surfacing_row(row)
+        return _surfacing_row(row, self.path)
 
     def surfacings(self, glider: str, limit: int | None = None, *, rejected: bool | None = None) -> list[SurfacingRow]:
         """Oldest first; with `limit`, the most recent `limit` of them.
@@ -427,7 +428,7 @@ class Journal:
         if limit is not None:
             sql += " LIMIT ?"
             args = (glider, limit)
-        return [_surfacing_row(r) for r in reversed(self._db.execute(sql, args).fetchall())]
+        return [_surfacing_row(r, self.path) for r in reversed(self._db.execute(sql, args).fetchall())]
 
     def last_surfacing(self, glider: str) -> SurfacingRow | None:
         """The newest fix planning may use (rejected ones are history, never "the latest")."""
@@ -452,13 +453,13 @@ class Journal:
         if source is not None:
             sql += " AND source = ?"
             args.append(source)
-        return [dict(r) for r in self._db.execute(sql + " ORDER BY time, id", args)]
+        return [_flow_estimate_row(r, self.path) for r in self._db.execute(sql + " ORDER BY time, id", args)]
 
     # --- plans --------------------------------------------------------------------
 
     def plan_for_surfacing(self, surfacing_id: int) -> PlanRow | None:
         row = self._db.execute("SELECT * FROM plans WHERE surfacing_id = ?", (surfacing_id,)).fetchone()
-        return None if row is None else _plan_row(row)
+        return None if row is None else _plan_row(row, self.path)
 
     def record_plan(
         self, glider: str, surfacing_id: int, *, created_at: datetime, controller: str, sha256: str,
@@ -502,15 +503,25 @@ class Journal:
         row = self._db.execute("SELECT * FROM plans WHERE id = ?", (plan_id,)).fetchone()
         if row is None:
             raise KeyError(f"no plan {plan_id} in the journal {self.path}")
-        return _plan_row(row)
+        return _plan_row(row, self.path)
 
-    def plans(self, glider: str, states: tuple[str, ...] | None = None) -> list[PlanRow]:
+    def plans(self, glider: str, states: tuple[str, ...] | None = None, *,
+              damaged: list[DamagedRow] | None = None) -> list[PlanRow]:
+        """Oldest first. A damaged row is DamagedRow, or with `damaged` (a listing) left out and added to it."""
         sql = "SELECT * FROM plans WHERE glider = ?"
         args: list[Any] = [glider]
         if states:
             sql += f" AND state IN ({','.join('?' * len(states))})"
             args.extend(states)
-        return [_plan_row(r) for r in self._db.execute(sql + " ORDER BY id", args)]
+        out = []
+        for r in self._db.execute(sql + " ORDER BY id", args):
+            try:
+                out.append(_plan_row(r, self.path))
+            except DamagedRow as exc:
+                if damaged is None:
+                    raise
+                damaged.append(exc)
+        return out
 
     def knows_plan_sha(self, glider: str, sha256: str) -> bool:
         """Did GENIoS write this goto file for this glider (any plan, any state)?"""
@@ -524,7 +535,7 @@ class Journal:
 
     def last_plan(self, glider: str) -> PlanRow | None:
         row = self._db.execute("SELECT * FROM plans WHERE glider = ? ORDER BY id DESC LIMIT 1", (glider,)).fetchone()
-        return None if row is None else _plan_row(row)
+        return None if row is None else _plan_row(row, self.path)
 
     # --- decisions (append-only audit log) -------------------------------------------
 
@@ -556,7 +567,7 @@ class Journal:
         if kind is not None:
             sql += " AND kind = ?"
             args.append(kind)
-        return [dict(r) for r in self._db.execute(sql + " ORDER BY id", args)]
+        return [_decision_row(r, self.path) for r in self._db.execute(sql + " ORDER BY id", args)]
 
     # --- modes and per-glider state ------------------------------------------------------
 
@@ -584,7 +595,7 @@ class Journal:
         row = self._db.execute(
             "SELECT value FROM glider_state WHERE glider = ? AND key = ?", (glider, key)
         ).fetchone()
-        return default if row is None else json.loads(row["value"])
+        return default if row is None else _state_value(row, self.path, glider, key)
 
     def set_state(self, glider: str, key: str, value: Any) -> None:
         self._db.execute(
@@ -651,7 +662,7 @@ class Journal:
         if glider is not None:
             sql += " AND a.glider = ?"
             args = (glider,)
-        return [_alert_row(r) for r in self._db.execute(sql + " ORDER BY a.id", args)]
+        return [_alert_row(r, self.path) for r in self._db.execute(sql + " ORDER BY a.id", args)]
 
     def alerts(self, glider: str | None = None, limit: int | None = None) -> list[dict]:
         """Alert messages oldest first (the newest `limit`), each with its deliveries."""
@@ -663,7 +674,7 @@ class Journal:
         if limit is not None:
             sql += " LIMIT ?"
             args.append(limit)
-        rows = [_alert_row(r) for r in reversed(self._db.execute(sql, args).fetchall())]
+        rows = [_alert_row(r, self.path) for r in reversed(self._db.execute(sql, args).fetchall())]
         if rows:
             by_id = {r["id"]: r for r in rows}
             for r in rows:
@@ -678,7 +689,7 @@ class Journal:
         row = self._db.execute("SELECT * FROM alerts WHERE id = ?", (alert_id,)).fetchone()
         if row is None:
             raise KeyError(f"no alert {alert_id} in the journal {self.path}")
-        return _alert_row(row)
+        return _alert_row(row, self.path)
 
     def pending_deliveries(self, gliders: list[str] | None = None) -> list[dict]:
         """Deliveries not yet made nor given up (each with its alert's row as `alert`), oldest first."""
@@ -828,28 +839,156 @@ def _dumps(value: Any) -> str:
     return json.dumps(value, sort_keys=True, default=str)
 
 
-def _surfacing_row(row: sqlite3.Row) -> SurfacingRow:
+# ---------------------------------------------------------------------------- reading rows back
+#
+# A row is what GENIoS wrote, unless a hand (or a disk) changed it since: each is decoded
+# here, and anything that cannot be what was written (JSON that does not parse, a time that
+# is not one, a position that is not finite) is DamagedRow naming the table and the row,
+# never a Python error from somewhere downstream.
+
+
+class DamagedRow(JournalError):
+    """A journal row that cannot be what GENIoS wrote: one line naming the journal, the table, the row, the field."""
+
+    def __init__(self, path: Path | str, table: str, row_id: Any, what: str):
+        super().__init__(f"the journal {path}: {table} row {row_id} is damaged ({what}): restore the journal from "
+                         "a backup")
+        self.table, self.row_id, self.what = table, row_id, what
+
+
+class _Decoder:
+    """Reads the fields of one row, raising DamagedRow for the first that is not what was written."""
+
+    def __init__(self, path: Path | str, table: str, row: sqlite3.Row):
+        self.path, self.table, self.row = path, table, row
+        self.id = row["id"] if "id" in row.keys() else "?"
+
+    def damaged(self, what: str) -> DamagedRow:
+        return DamagedRow(self.path, self.table, self.id, what)
+
+    def text(self, key: str, *, optional: bool = False) -> str | None:
+        value = self.row[key]
+        if value is None and optional:
+            return None
+        if not isinstance(value, str):
+            raise self.damaged(f"{key} {_show(value)} is not text")
+        return value
+
+    def whole(self, key: str, *, optional: bool = False) -> int | None:
+        value = self.row[key]
+        if value is None and optional:
+            return None
+        if not isinstance(value, int):
+            raise self.damaged(f"{key} {_show(value)} is not a whole number")
+        return value
+
+    def time(self, key: str, *, optional: bool = False) -> datetime | None:
+        value = self.row[key]
+        if value is None and optional:
+            return None
+        try:
+            t = parse_utc(value) if isinstance(value, str) else None
+        except ValueError:
+            t = None
+        if t is None or t.utcoffset() is None:
+            raise self.damaged(f"{key} {_show(value)} is not a UTC time")
+        return t
+
+    def number(self, key: str, *, limit: float | None = None, optional: bool = False) -> float | None:
+        value = self.row[key]
+        if value is None and optional:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                or (limit is not None and abs(value) > limit):
+            what = "a finite number" if limit is None else f"a finite number within ±{limit:g}"
+            raise self.damaged(f"{key} {_show(value)} is not {what}")
+        return float(value)
+
+    def position(self, lat: str, lon: str, *, optional: bool = False) -> tuple[float | None, float | None]:
+        return (self.number(lat, limit=90.0, optional=optional), self.number(lon, limit=180.0, optional=optional))
+
+    def mapping(self, key: str) -> dict:
+        value = self.row[key]
+        try:
+            data = json.loads(value, parse_constant=_no_constant, parse_float=_finite) if isinstance(value, str) \
+                else None
+        except (ValueError, RecursionError) as exc:   # json.JSONDecodeError is a ValueError
+            raise self.damaged(f"{key} is not the JSON GENIoS writes: {exc}") from None
+        if not isinstance(data, dict):
+            raise self.damaged(f"{key} {_show(value)} is not a JSON object")
+        return data
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a number GENIoS writes")
+
+
+def _finite(text: str) -> float:
+    x = float(text)
+    if not math.isfinite(x):
+        raise ValueError(f"{text} is not a finite number")
+    return x
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _surfacing_row(row: sqlite3.Row, path: Path | str) -> SurfacingRow:
+    d = _Decoder(path, "surfacings", row)
+    lat, lon = d.position("lat", "lon")
+    predicted_lat, predicted_lon = d.position("predicted_lat", "predicted_lon", optional=True)
     return SurfacingRow(
-        id=row["id"], glider=row["glider"], fix_time=parse_utc(row["fix_time"]), lat=row["lat"],
-        lon=row["lon"], log_file=row["log_file"], recorded_at=parse_utc(row["recorded_at"]),
-        predicted_lat=row["predicted_lat"], predicted_lon=row["predicted_lon"], data=json.loads(row["data"]),
-        rejected=row["rejected"], predicted_from_plan=row["predicted_from_plan"],
+        id=d.whole("id"), glider=d.text("glider"), fix_time=d.time("fix_time"), lat=lat, lon=lon,
+        log_file=d.text("log_file"), recorded_at=d.time("recorded_at"), predicted_lat=predicted_lat,
+        predicted_lon=predicted_lon, data=d.mapping("data"), rejected=d.text("rejected", optional=True),
+        predicted_from_plan=d.whole("predicted_from_plan", optional=True),
     )
 
 
-def _alert_row(row: sqlite3.Row) -> dict:
+def _alert_row(row: sqlite3.Row, path: Path | str) -> dict:
+    d = _Decoder(path, "alerts", row)
     out = dict(row)
-    out["details"] = json.loads(out["details"])
+    d.time("time")
+    out["details"] = d.mapping("details")
     return out
 
 
-def _plan_row(row: sqlite3.Row) -> PlanRow:
+def _plan_row(row: sqlite3.Row, path: Path | str) -> PlanRow:
+    d = _Decoder(path, "plans", row)
+    state = d.text("state")
+    if state not in PLAN_STATES:
+        raise d.damaged(f"state {_show(state)} is not a plan state")
+    predicted_lat, predicted_lon = d.position("predicted_lat", "predicted_lon", optional=True)
     return PlanRow(
-        id=row["id"], glider=row["glider"], surfacing_id=row["surfacing_id"],
-        created_at=parse_utc(row["created_at"]), controller=row["controller"], sha256=row["sha256"],
-        goto_text=row["goto_text"], state=row["state"], reason=row["reason"],
-        target_index=row["target_index"], predicted_lat=row["predicted_lat"],
-        predicted_lon=row["predicted_lon"],
-        predicted_time=None if row["predicted_time"] is None else parse_utc(row["predicted_time"]),
-        details=json.loads(row["details"]), updated_at=parse_utc(row["updated_at"]),
+        id=d.whole("id"), glider=d.text("glider"), surfacing_id=d.whole("surfacing_id"),
+        created_at=d.time("created_at"), controller=d.text("controller"), sha256=d.text("sha256"),
+        goto_text=d.text("goto_text"), state=state, reason=d.text("reason"),
+        target_index=d.whole("target_index"), predicted_lat=predicted_lat, predicted_lon=predicted_lon,
+        predicted_time=d.time("predicted_time", optional=True), details=d.mapping("details"),
+        updated_at=d.time("updated_at"),
     )
+
+
+def _flow_estimate_row(row: sqlite3.Row, path: Path | str) -> dict:
+    d = _Decoder(path, "flow_estimates", row)
+    d.time("time")
+    d.position("lat", "lon")
+    d.number("u_mps")
+    d.number("v_mps")
+    return dict(row)
+
+
+def _state_value(row: sqlite3.Row, path: Path | str, glider: str, key: str) -> Any:
+    value = row["value"]
+    try:
+        return json.loads(value, parse_constant=_no_constant, parse_float=_finite)
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise DamagedRow(path, "glider_state", f"{glider}/{key}",
+                         f"value {_show(value)} is not the JSON GENIoS writes: {exc}") from None
+
+
+def _decision_row(row: sqlite3.Row, path: Path | str) -> dict:
+    _Decoder(path, "decisions", row).time("time")
+    return dict(row)

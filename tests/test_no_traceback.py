@@ -207,3 +207,71 @@ def test_a_configuration_no_glider_could_fly_is_one_line_naming_its_line_and_not
     assert (done.returncode, done.stderr) == (2, f"genios simulate: {path}:{line}: {message}\n")
     assert not (tmp_path / "run" / "dockserver").exists()    # no glider flown, nothing uploaded
 
+
+# ---------------------------------------------------------------------------- a journal damaged by hand
+
+DAMAGES = {
+    # name: (the SQL that damages a real journal, what the one line says is wrong)
+    "bad JSON": ("UPDATE surfacings SET data = '{not json' WHERE id = 2",
+                 "surfacings row 2 is damaged (data is not the JSON GENIoS writes: Expecting property name enclosed "
+                 "in double quotes: line 1 column 2 (char 1))"),
+    "a text fix_time": ("UPDATE surfacings SET fix_time = 'yesterday' WHERE id = 2",
+                        "surfacings row 2 is damaged (fix_time 'yesterday' is not a UTC time)"),
+    "lat = inf": ("UPDATE surfacings SET lat = 9e999 WHERE id = 2",
+                  "surfacings row 2 is damaged (lat inf is not a finite number within ±90)"),
+    "a plan's details": ("UPDATE plans SET details = '{\"legs\": [{\"start\": [Infinity, 0]}]}' WHERE id = 3",
+                         "plans row 3 is damaged (details is not the JSON GENIoS writes: Infinity is not a number "
+                         "GENIoS writes)"),
+}
+
+
+@pytest.fixture(scope="module")
+def flown(unflyable, tmp_path_factory) -> Path:
+    """Twelve hours of the mission (three surfacings, three plans): the real engine's journal, undamaged."""
+    run = tmp_path_factory.mktemp("flown") / "run"
+    done = genios("simulate", "--config", str(unflyable["bow-tie area"].parent / "flyable.yaml"), "--hours", "12",
+                  "--state-dir", str(run))
+    assert done.returncode == 0, done.stderr
+    return run / "state"
+
+
+def damaged(flown: Path, tmp_path: Path, name: str) -> Path:
+    import shutil
+    import sqlite3
+
+    state = tmp_path / "state"
+    shutil.copytree(flown, state)
+    db = sqlite3.connect(state / "journal.sqlite")
+    with db:
+        db.execute(DAMAGES[name][0])
+    db.close()
+    return state
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["report --out {out}", "flow compare", "engine status", "plan show"])
+@pytest.mark.parametrize("name", list(DAMAGES))
+def test_a_damaged_journal_row_is_one_line_naming_it(unflyable, flown, tmp_path, name, command):
+    """Every command that must read the row says which row is damaged and how, in one line (exit status 2)."""
+    state = damaged(flown, tmp_path, name)
+    config = unflyable["bow-tie area"].parent / "flyable.yaml"
+    args = command.format(out=tmp_path / "report").split()
+    done = genios(*args, "--config", str(config), "--state-dir", str(state))
+    if command.startswith("plan show") and name != "a plan's details":
+        assert done.returncode == 0, done.stderr      # the newest plan does not need the damaged surfacing
+        return
+    journal = state / "journal.sqlite"
+    assert (done.returncode, done.stderr) == (2, f"genios {args[0]}: the journal {journal}: {DAMAGES[name][1]}: "
+                                                 "restore the journal from a backup\n")
+
+
+@pytest.mark.slow
+def test_plan_list_leaves_a_damaged_plan_out_saying_so(unflyable, flown, tmp_path):
+    state = damaged(flown, tmp_path, "a plan's details")
+    config = unflyable["bow-tie area"].parent / "flyable.yaml"
+    done = genios("plan", "list", "--config", str(config), "--state-dir", str(state))
+    what = DAMAGES["a plan's details"][1]
+    assert done.returncode == 1
+    assert done.stderr == (f"genios plan: the journal {state / 'journal.sqlite'}: {what}: restore the journal from a "
+                           "backup (not listed)\n")
+    assert [line.split()[0] for line in done.stdout.splitlines()] == ["#1", "#2"]

@@ -42,23 +42,30 @@ def _journal_and_glider(args, *, readonly: bool = True):
 
 
 def list_plans(args) -> int:
+    """The plans, oldest first. A damaged row is left out with a line on stderr saying which (exit status 1):
+    the pilot still sees every plan that can be read, and that the journal needs restoring."""
+    import sys
+
     from engine.utc import utc_iso
 
     config, g, journal = _journal_and_glider(args)
+    damaged = []
     try:
-        plans = journal.plans(g.name)
+        plans = journal.plans(g.name, damaged=damaged)
     finally:
         journal.close()
+    for exc in damaged:
+        print(f"genios plan: {exc} (not listed)", file=sys.stderr)
     if args.json:
         print(json.dumps([{"id": p.id, "state": p.state, "reason": p.reason, "created_at": utc_iso(p.created_at),
                            "controller": p.controller, "sha256": p.sha256,
                            "waypoints": p.details.get("waypoints", [])} for p in plans], indent=2))
-        return 0
-    if not plans:
+        return 1 if damaged else 0
+    if not plans and not damaged:
         print(f"{g.name}: no plans yet")
     for p in plans:
         print(f"#{p.id:<4} {p.created_at:%Y-%m-%d %H:%M:%SZ} {p.controller:<6} {p.state:<10} {p.reason}")
-    return 0
+    return 1 if damaged else 0
 
 
 def show_plan(args) -> int:

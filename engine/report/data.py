@@ -14,7 +14,7 @@ from pathlib import Path
 
 from engine.config import GliderConfig
 from engine.geo import LocalFrame, distance_m
-from engine.journal import Journal, PlanRow, SurfacingRow
+from engine.journal import DamagedRow, Journal, PlanRow, SurfacingRow
 from engine.utc import parse_utc
 
 # Plans whose goto file reached to-glider and stayed there: the glider has taken
@@ -136,7 +136,7 @@ def mission_from(journal: Journal, glider: GliderConfig) -> MissionRecord:
     """The mission as an open journal holds it; with no surfacing yet, empty (and `now` None)."""
     surfacings = tuple(journal.surfacings(glider.name))
     by_id = {s.id: s for s in surfacings}
-    plans = tuple(plan_record(p, by_id[p.surfacing_id]) for p in journal.plans(glider.name)
+    plans = tuple(plan_record(p, by_id[p.surfacing_id], journal.path) for p in journal.plans(glider.name)
                   if p.surfacing_id in by_id)
     estimates = tuple(
         FlowEstimate(r["source"], r["surfacing_id"], parse_utc(r["time"]), r["lat"], r["lon"], r["u_mps"],
@@ -147,10 +147,22 @@ def mission_from(journal: Journal, glider: GliderConfig) -> MissionRecord:
     return MissionRecord(Path(journal.path), glider, surfacings, plans, estimates, max(times, default=None))
 
 
-def plan_record(plan: PlanRow, made_from: SurfacingRow) -> PlanRecord:
+def plan_record(plan: PlanRow, made_from: SurfacingRow, journal_path: Path | str) -> PlanRecord:
+    """The plan's predicted track and waypoints, from its details (DamagedRow when they are not what was written)."""
     track = [PredictedPoint(made_from.fix_time.timestamp(), made_from.lat, made_from.lon, True)]
-    for leg in plan.details.get("legs", []):
-        track.append(PredictedPoint(float(leg["start_time_s"]), *map(float, leg["start"]), False))
-        track.append(PredictedPoint(float(leg["end_time_s"]), *map(float, leg["end"]), True))
-    waypoints = tuple((float(a), float(b)) for a, b in plan.details.get("waypoints", []))
+    try:
+        for leg in plan.details.get("legs", []):
+            track.append(PredictedPoint(float(leg["start_time_s"]), *_latlon(leg["start"]), False))
+            track.append(PredictedPoint(float(leg["end_time_s"]), *_latlon(leg["end"]), True))
+        waypoints = tuple(_latlon(w) for w in plan.details.get("waypoints", []))
+    except (KeyError, TypeError, ValueError) as exc:
+        why = f"{exc} missing" if isinstance(exc, KeyError) else str(exc)
+        raise DamagedRow(journal_path, "plans", plan.id, f"details do not hold its legs and waypoints: {why}") from None
     return PlanRecord(plan, made_from, tuple(track), waypoints)
+
+
+def _latlon(pair) -> tuple[float, float]:
+    lat, lon = (float(x) for x in pair)
+    if not (abs(lat) <= 90 and abs(lon) <= 180):   # NaN too
+        raise ValueError(f"[{lat:g}, {lon:g}] is not a position")
+    return lat, lon

@@ -56,7 +56,7 @@ def missions(draw) -> MissionRecord:
                        sha256="0" * 64, goto_text="", state=draw(st.sampled_from(["delivered", "withheld", "refused"])),
                        reason=draw(texts), target_index=0, predicted_lat=None, predicted_lon=None, predicted_time=None,
                        details={"legs": legs, "waypoints": waypoints}, updated_at=s.fix_time)
-        plans.append(plan_record(plan, s))
+        plans.append(plan_record(plan, s, "journal.sqlite"))
     targets = tuple((draw(latitudes), draw(longitudes)) for _ in range(draw(st.integers(1, 3))))
     kind = "virtual_mooring" if len(targets) == 1 else "line_control"
     glider = dataclasses.replace(GLIDER, mission=Mission(kind, targets))
