@@ -13,6 +13,7 @@ import copy
 import re
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -20,6 +21,8 @@ from engine.config import load_config
 from engine.errors import ConfigError
 from engine.flow.spec import analytic_twin
 from tests_paths import CONFIG_DIR
+
+pytestmark = pytest.mark.slow   # about half a minute in all
 
 FUZZ = settings(max_examples=100, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                          HealthCheck.too_slow])
