@@ -93,9 +93,10 @@ def test_speeds_option_reads_back_what_was_written_or_refuses_it(speeds):
     import argparse
 
     from engine.commands.route import _speeds
+    from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 
     text = ",".join(repr(v) for v in speeds)
-    good = len(speeds) <= 6 and all(0 < v <= 2.0 for v in speeds)
+    good = len(speeds) <= 6 and all(SLOWEST_SPEED_MPS <= v <= FASTEST_SPEED_MPS for v in speeds)
     if good:
         assert _speeds(text) == tuple(speeds)
     else:
