@@ -1,4 +1,5 @@
 """A bad configuration refuses to load, naming the file, the line and every bad setting."""
+import math
 import re
 from pathlib import Path
 
@@ -423,3 +424,123 @@ def test_any_wrong_value_anywhere_reads_as_a_sentence_with_its_line(tmp_path):
                 for line in str(exc).splitlines():
                     assert re.match(rf"{re.escape(str(file))}:\d+: \S+: \S", line), (path, value, line)
                     assert "Input should" not in line and "Field required" not in line, (path, value, line)
+
+
+# ---------------------------------------------------------------------------- the loader's bounds
+
+BOMB = """\
+a: &a ["x","x","x","x","x","x","x","x","x"]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
+"""
+
+
+@pytest.mark.parametrize("text, message", [
+    (BOMB, ":5: the alias *d repeats 7381 values, taking the file past 50000 keys and values (an alias counting "
+           "all it repeats): a configuration never is this large"),
+    ("gliders: " + "[" * 10_000 + "]" * 10_000 + "\n",
+     ":1: lists and mappings nested more than 32 deep: a configuration never is (the rest is not read)"),
+    ("".join(" " * i + "a:\n" for i in range(40)) + " " * 40 + "1\n",
+     ":33: lists and mappings nested more than 32 deep: a configuration never is (the rest is not read)"),
+    ("gliders: &g\n  - name: a\n    loop: *g\n",
+     ":3: the alias *g is inside the list it names (&g, line 1): a configuration cannot contain itself"),
+    (GOOD.replace("    mode: dry_run\n", "    <<: {mode: autonomous}\n"),
+     ":7: '<<' (a YAML merge key) is refused: it hides which line sets a setting; write the settings out (an "
+     "anchor and alias may share a whole section)"),
+    (GOOD + SIM.replace("2023-03-10T00:00:00Z", "2023-02-30T00:00:00Z"),
+     ":11: not valid YAML: cannot read '2023-02-30T00:00:00Z' as !!timestamp: day is out of range for month"),
+    ("poll_interval_s: " + "9" * 5000 + "\n", ":1: not valid YAML: cannot read '999999999999999999999999999999999999..."
+     " as !!int: Exceeds the limit (4300 digits) for integer string conversion: value has 5000 digits; use "
+     "sys.set_int_max_str_digits() to increase the limit"),
+    ("a: !!timestamp x\n", ":1: not valid YAML: cannot read 'x' as !!timestamp"),
+])
+def test_a_file_no_configuration_could_be_is_refused_in_one_line_before_it_is_built(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert str(err.value) == f"{path}{message}"
+
+
+def test_a_file_larger_than_a_configuration_is_refused_unread(tmp_path):
+    path = write(tmp_path, GOOD + "#" * 1_000_000 + "\n")
+    with pytest.raises(ConfigError) as err:
+        load_config(path)
+    assert str(err.value) == f"{path}: larger than 1 MB: a configuration never is (refused unread)"
+
+
+def test_aliases_within_the_budget_and_a_long_polygon_still_load(tmp_path):
+    ring = [[31.6 + 0.1 * math.sin(2 * math.pi * k / 1500), -80.8 + 0.1 * math.cos(2 * math.pi * k / 1500)]
+            for k in range(1500)]
+    text = GOOD.replace("max_leg_km: 20}", f"max_leg_km: 20, exclusion_areas: [&zone {ring}]}}")
+    text += GOOD.split("gliders:\n")[1].replace("usf-sam", "usf-bass").replace("max_leg_km: 20}", "max_leg_km: 20, "
+                                                                               "exclusion_areas: [*zone]}")
+    config = load_config(write(tmp_path, text.replace("[31.3, -80.1333], [31.1667", "[31.0, -80.4], [31.1667")))
+    assert [len(g.safety.exclusion_areas[0]) for g in config.gliders] == [1500, 1500]
+
+
+# ---------------------------------------------------------------------------- what is physically possible
+
+AREA = "[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6]]"
+
+
+@pytest.mark.parametrize("old, new, message", [
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [30.8, -79.6], [31.8, -79.6]]",
+     "gliders[0].safety.operating_area: its edges [1]-[2] and [3]-[0] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [31.3, -80.4], [31.8, -79.6], [30.8, -79.6], [31.3, -80.4]]",
+     "gliders[0].safety.operating_area: its edges [1]-[2] and [4]-[5] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    (AREA, "[[30.8, -81.2], [31.8, -81.2], [31.8, -81.2], [30.8, -81.2]]",
+     "gliders[0].safety.operating_area: expected a polygon of at least three distinct vertices, got 2"),
+    (AREA, "[[30.8, -81.2], [31.3, -81.2], [31.8, -81.2]]",
+     "gliders[0].safety.operating_area: its edges [0]-[1] and [2]-[0] cross or touch: list the vertices in order "
+     "around the area, each once (a bow-tie or a figure eight is two areas, not one)"),
+    ("[[31.3, -80.1333], [31.1667, -80.0]]", "[[31.8, -80.1333], [31.1667, -80.0]]",
+     "gliders[0].mission.targets[0]: [31.8, -80.1333] is 0 m from the edge of safety.operating_area: the planner "
+     "keeps its waypoints 300 m clear of the edge, so it could never steer the glider there"),
+    ("[[31.3, -80.1333], [31.1667, -80.0]]", "[[31.3, -80.1333], [31.1667, -79.6025]]",
+     "gliders[0].mission.targets[1]: [31.1667, -79.6025] is 238 m from the edge of safety.operating_area: the "
+     "planner keeps its waypoints 300 m clear of the edge, so it could never steer the glider there"),
+    ("max_leg_km: 20}", "max_leg_km: 20, exclusion_areas: [[[31.302, -80.2], [31.302, -80.0], [31.4, -80.1]]]}",
+     "gliders[0].mission.targets[0]: [31.3, -80.1333] is 222 m from safety.exclusion_areas[0]: the planner keeps "
+     "its waypoints 300 m clear of the edge, so it could never steer the glider there"),
+    ("speed_mps: 0.25", "speed_mps: 1.0e-9", "gliders[0].glider.speed_mps: must be >= 0.1, got 1e-09"),
+    ("speed_mps: 0.25", "speed_mps: 2.5", "gliders[0].glider.speed_mps: must be <= 2, got 2.5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: tide, major_mps: 0.2, period_s: 1.0e-300}",
+     "gliders[0].flow.period_s: must be >= 3600, got 1e-300"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, u_mps: 1.0e+308, v_mps: 0}",
+     "gliders[0].flow.u_mps: must be <= 3, got 1e+308"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, u: 0.05, v: -3.5}", "gliders[0].flow.v: must be >= -3, got -3.5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: uniform, speed_mps: 4, toward_deg: 30}",
+     "gliders[0].flow.speed_mps: must be <= 3, got 4"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: jet, center: [31.3, -80.1], toward_deg: 30, peak_mps: -9, "
+     "width_m: 1000}", "gliders[0].flow.peak_mps: must be >= -3, got -9"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: rankine_vortex, center: [31.3, -80.1], core_radius_m: 1000, "
+     "max_speed_mps: 5}", "gliders[0].flow.max_speed_mps: must be <= 3, got 5"),
+    ("{type: uniform, u: 0.05, v: 0.1}", "{type: double_gyre, lat_min: 30, lat_max: 32, lon_min: -82, lon_max: -79, "
+     "speed_mps: 0.2, period_s: 60}", "gliders[0].flow.period_s: must be >= 3600, got 60"),
+])
+def test_what_no_glider_could_meet_is_refused_in_one_line(tmp_path, old, new, message):
+    assert old in GOOD
+    text = GOOD.replace(old, new)
+    path = write(tmp_path, text)
+    line = line_of(text, "mission:" if message.startswith("gliders[0].mission") else new)
+    assert problems(path) == [f"{path}:{line}: {message}"]
+
+
+def test_a_polygon_closed_by_repeating_its_first_vertex_and_a_target_well_inside_load(tmp_path):
+    text = GOOD.replace(AREA, "[[30.8, -81.2], [31.8, -81.2], [31.8, -79.6], [30.8, -79.6], [30.8, -81.2]]") \
+        .replace("[31.1667, -80.0]]", "[31.1667, -79.6035]]")
+    g = load_config(write(tmp_path, text)).gliders[0]
+    assert len(g.safety.operating_area) == 5 and g.mission.targets[1] == (31.1667, -79.6035)
+
+
+def test_a_key_that_is_not_a_word_is_quoted_so_it_can_be_seen(tmp_path):
+    text = GOOD.replace("    mode: dry_run\n", "    mode: dry_run\n    ' ': 1\n    a.b: 2\n")
+    path = write(tmp_path, text)
+    assert problems(path) == [f"{path}:8: gliders[0].' ': unknown setting (a typo?)",
+                              f"{path}:9: gliders[0].'a.b': unknown setting (a typo?)"]
