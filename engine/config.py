@@ -25,6 +25,7 @@ from pydantic import Field, field_validator, model_validator
 from engine.dockserver.ssh import SshConfig
 from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
+from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.spec import FlowSpec
 from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 from engine.gplan.rules import CLEARANCE_M
@@ -320,7 +321,7 @@ class SafetySettings(SchemaModel):
     max_forecast_age_h: Number = Field(48.0, ge=1, le=24 * 30, description="a forecast (flow from files) issued "
                                                                            "longer ago than this is never planned "
                                                                            "on (h)")
-    max_current_mps: Number = Field(3.0, gt=0, le=10, description="the strongest current GENIoS believes in: a "
+    max_current_mps: Number = Field(MAX_CURRENT_MPS, gt=0, le=10, description="the strongest current GENIoS believes in: a "
                                     "forecast value faster than this at the glider is refused (a broken file, a "
                                     "wrong unit), and a fix farther from the last trusted one than the glider's "
                                     "speed plus this could carry it is never planned from (m/s)")
