@@ -103,6 +103,8 @@ def merge_same_fix(earlier: Surfacing, later: Surfacing) -> Surfacing:
         earlier,
         dr_lat=dr[0], dr_lon=dr[1],
         curr_time=earlier.curr_time or later.curr_time,
+        last_dialog_time=max((t for t in (earlier.last_dialog_time, later.last_dialog_time) if t is not None),
+                             default=None),
         mission_time_s=(earlier.mission_time_s if earlier.mission_time_s is not None
                         else later.mission_time_s),
         mission_name=earlier.mission_name or later.mission_name,
@@ -503,7 +505,7 @@ class DialogParser:
             dr_lat = dr_lon = None
         record = Surfacing(
             vehicle=vehicle, fix_time=fix_time, lat=lat, lon=lon, log_file=self.log_file,
-            dr_lat=dr_lat, dr_lon=dr_lon, curr_time=d.curr_time,
+            dr_lat=dr_lat, dr_lon=dr_lon, curr_time=d.curr_time, last_dialog_time=d.curr_time,
             mission_time_s=d.mission_time_s, mission_name=d.mission_name,
             mission_num=d.mission_num, because=d.because,
             sensors=d.sensors, connection_start=self._connection_start,
@@ -616,6 +618,7 @@ def surfacing_to_json(s: Surfacing) -> dict:
         "because": s.because,
         "mission_time_s": _finite(s.mission_time_s),
         "curr_time": _iso(s.curr_time),
+        "last_dialog_time": _iso(s.last_dialog_time),
         "sensors": {name: {"value": _finite(x.value), "unit": x.unit, "age_s": _finite(x.age_s)}
                     for name, x in s.sensors.items()},
         "waypoint": None if wp is None else {

@@ -98,6 +98,7 @@ class Surfacing:
     dr_lat: float | None = None
     dr_lon: float | None = None
     curr_time: datetime | None = None        # Curr Time of the first dialog
+    last_dialog_time: datetime | None = None  # Curr Time of the latest dialog: the glider was still at the surface
     mission_time_s: float | None = None      # MT of the first dialog
     mission_name: str | None = None
     mission_num: str | None = None
