@@ -37,6 +37,7 @@ SCHEMA_VERSION = 3          # 2: outages, surfacings.rejected, application id; 3
 APPLICATION_ID = 0x47454E49  # "GENI": PRAGMA application_id of every GENIoS journal
 ID_MARKER = ".genios-journal-id"   # beside the journal: the id of the journal this state folder holds
 LOST_NOTE = "JOURNAL-LOST.txt"     # beside the journal: it went missing under a running engine
+ROW_CACHE = 5000             # decoded surfacing rows kept per connection (a year of 2 h dives)
 BUSY_TIMEOUT_S = 5.0         # a locked journal fails the cycle (retried) instead of stalling every glider
 
 
@@ -263,6 +264,7 @@ class Journal:
             raise
         st = self.path.stat()
         self._identity = (st.st_dev, st.st_ino)
+        self._rows: dict[tuple, SurfacingRow] = {}
         self._real_path = os.path.realpath(self.path)
 
     # --- is it ours, and is it still there ---------------------------------------------
@@ -432,7 +434,19 @@ class Journal:
         if limit is not None:
             sql += " LIMIT ?"
             args = (glider, limit)
-        return [_surfacing_row(r, self.path) for r in reversed(self._db.execute(sql, args).fetchall())]
+        return [self._decoded(r) for r in reversed(self._db.execute(sql, args).fetchall())]
+
+    def _decoded(self, row: sqlite3.Row) -> SurfacingRow:
+        """A surfacing row, decoded once: the cycle, the planner and the learners read the same rows
+        many times over, and decoding their JSON was most of a replay's time. Keyed by every column,
+        so a row refreshed since is decoded again. Read-only for callers (rows are shared)."""
+        key = tuple(row)
+        found = self._rows.get(key)
+        if found is None:
+            if len(self._rows) >= ROW_CACHE:
+                self._rows.clear()
+            found = self._rows[key] = _surfacing_row(row, self.path)
+        return found
 
     def last_surfacing(self, glider: str) -> SurfacingRow | None:
         """The newest fix planning may use (rejected ones are history, never "the latest")."""
