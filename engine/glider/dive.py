@@ -43,8 +43,8 @@ class DiveFlight:
     states: tuple[GotoList, ...]  # the goto_list just after each achievement (if asked for)
     completed_s: float | None    # seconds into the dive when the list completed
     goto: GotoList               # the goto_list at the end of the dive (the caller's own copy)
-    water_dx: float              # through-water displacement over the dive, metres
-    water_dy: float
+    water_dx: float              # through-water displacement over the dive as dead reckoning believes it, metres
+    water_dy: float              # (the real one, with a heading bias, is the sum of water_u/v over the steps)
 
     @property
     def duration_s(self) -> float:
@@ -54,12 +54,14 @@ class DiveFlight:
 def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple[float, float] | None, *,
              correction: bool, speed_mps: float, t0: float, duration_s: float,
              end_after_completion: Callable[[float], float] | None = None, max_dt_s: float = MAX_DT_S,
-             keep_states: bool = False) -> DiveFlight:
+             keep_states: bool = False, heading_bias_rad: float = 0.0) -> DiveFlight:
     """Fly `goto` (not changed: the flight works on a copy) from `t0` for `duration_s` seconds.
 
     `dr_fix` is (x, y, time) of the fix dead reckoning starts from, in the frame of
     `goto`'s waypoints; `estimate` the glider's current estimate (None: none).
-    Steps are `max_dt_s` long, the last one shorter.
+    Steps are `max_dt_s` long, the last one shorter. `heading_bias_rad`: the glider really
+    flies this far clockwise of the heading it steers (a compass error); its dead reckoning
+    believes the heading steered, and the flight's velocities are the real ones.
     """
     if not speed_mps > 0:
         raise ValueError(f"glider speed must be positive, got {speed_mps!r}")
@@ -98,11 +100,12 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
         if dt <= 1e-9:
             break
         u, v = speed_mps * math.sin(heading), speed_mps * math.cos(heading)
-        us.append(u)
-        vs.append(v)
+        flown = heading + heading_bias_rad
+        us.append(speed_mps * math.sin(flown) if heading_bias_rad else u)
+        vs.append(speed_mps * math.cos(flown) if heading_bias_rad else v)
         headings.append(heading)
         indices.append(goto.index)
-        twx += u * dt
+        twx += u * dt      # what dead reckoning believes
         twy += v * dt
         t = t + dt if t + dt < t_end else t_end
         times.append(t)

@@ -19,6 +19,7 @@ class GliderModel:
     surface_time_s: float = 12 * 60         # time at the surface (drifting with the flow)
     waypoint_radius_m: float = 100.0       # goto_list list_when_wpt_dist
     current_correction: bool = False       # the glider aims off by its own depth-averaged current estimate
+    heading_bias_deg: float = 0.0          # it flies this far clockwise of the heading it steers (learned)
 
     def __post_init__(self):
         for name in ("speed_mps", "surfacing_interval_s", "waypoint_radius_m"):

@@ -17,6 +17,8 @@ Two things the planner cannot know, and how it stands in for them:
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from engine.flow.base import FlowField
@@ -63,5 +65,6 @@ class Predictor:
         """One dive from (x, y) at t flying `goto`, with the current estimate the glider has then."""
         g = self.glider
         flight = fly_dive(goto, (x, y, t), estimate, correction=g.current_correction, speed_mps=g.speed_mps,
-                          t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s)
+                          t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s,
+                          heading_bias_rad=math.radians(g.heading_bias_deg))
         return flight, self.integrate(self.flow, x, y, flight.times, flight.water_u, flight.water_v)
