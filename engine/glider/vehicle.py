@@ -1,0 +1,183 @@
+"""The vehicle, learned from its own fixes: through-water speed, time at the surface and between fixes.
+
+A configured speed is a guess (0.3 m/s by default); a real Slocum's varies with its
+ballast, its yo depths, biofouling and its battery. What a glider reports says how fast it
+really went: over each dive between two trusted fixes its firmware estimates the
+depth-averaged current as what its dead reckoning cannot explain, so the through-water
+motion is what the current cannot explain:
+
+    water = (fix2 - fix1) - c * underwater          c: the estimate reported at fix2
+
+and its speed is |water| / underwater. `underwater` is the time between the fixes less the
+time it stayed up after the first (its last dialog there, plus the minute before it dives).
+The heading bias is the angle from the through-water motion the engine's model predicted
+for the dive (flying the list the glider flew, without any bias) to `water`: a compass
+error, a steering offset, or whatever the model gets wrong of where the glider points;
+flown with it, the replay of sunfish's two months misses by less (README).
+
+Each estimate is the median of the last `WINDOW` dives that tell something; until
+`MIN_DIVES` are in, the configured value stands (the prior). A dive is skipped, and the
+reason kept, when it cannot tell the truth: its end is an abort or its start one (the
+glider did not fly its list all dive), a missed surfacing (far longer than the others), a glider estimate
+missing, stale (older than the dive), the firmware's 0, 0 before its first, or faster than
+the glider; and a dive the model did not have it run straight (it reached its waypoint,
+turned, held station: on a virtual mooring most dives), whose through-water distance is
+no measure of its speed.
+
+Pure: fixes and estimates in, an estimate out; the cycle, status and the replay read it.
+"""
+from __future__ import annotations
+
+import math
+import statistics
+from dataclasses import dataclass, field, replace
+
+from engine.geo import LocalFrame
+
+WINDOW = 10                  # the last this many usable dives make each estimate
+MIN_DIVES = 3                # fewer: the configured values stand
+DIVE_DELAY_S = 60.0          # from the glider's last dialog at the surface to its dive (one printout cycle)
+LONGEST_DIVE = 1.5           # a dive this many times the median interval hides a missed surfacing
+SHORTEST_DIVE_S = 3600.0     # a "dive" shorter than this is a reconnect or a surfacing cut short
+STRAIGHT_RUN = 0.9           # a dive tells the speed when the model had it run at least this much of it straight
+
+
+@dataclass(frozen=True)
+class Fix:
+    """One trusted surfacing, as the learner needs it."""
+
+    time_s: float                              # the GPS fix, POSIX s
+    lat: float
+    lon: float
+    current: tuple[float, float] | None = None  # the glider's estimate for the dive that ended here (m/s)
+    current_age_s: float | None = None          # how old that estimate was when reported
+    last_dialog_s: float | None = None          # its latest dialog at this surfacing: still up then
+    abort_s: float | None = None                # its ABORT HISTORY's last abort (POSIX s), as reported here
+    heading_miss_deg: float | None = None       # the water motion's bearing less the unbiased model's, this dive
+    run_fraction: float | None = None           # the model's through-water distance / (speed x time), this dive
+
+
+@dataclass(frozen=True)
+class Dive:
+    """One dive between two fixes, and what it says (or why it says nothing)."""
+
+    start: Fix
+    end: Fix
+    surface_s: float                 # time at the surface after `start`
+    underwater_s: float
+    speed_mps: float | None = None
+    heading_bias_deg: float | None = None
+    skipped: str | None = None
+
+
+@dataclass(frozen=True)
+class VehicleEstimate:
+    """What the engine believes of the vehicle now, and where each number comes from."""
+
+    speed_mps: float
+    interval_s: float                # fix to fix: what the next fix's time is predicted with
+    surface_s: float                 # at the surface after a fix, before diving
+    heading_bias_deg: float          # median angle from the steered bearing to the through-water motion
+    dives: int                       # usable dives the estimates are made from (0: the configured values)
+    learned: bool                    # MIN_DIVES or more were usable
+    skipped: tuple[tuple[float, str], ...] = field(default=())   # (the dive's end fix time, why), newest last
+
+    @property
+    def underwater_s(self) -> float:
+        return max(self.interval_s - self.surface_s, 0.0)
+
+    def line(self) -> str:
+        """The pilot's one line: `speed 0.24 m/s from the last 10 dives (...)`."""
+        if not self.learned:
+            return (f"speed {self.speed_mps:.2f} m/s, a surfacing every {self.interval_s / 3600:.1f} h as configured "
+                    f"({self.dives} usable dive{'s' if self.dives != 1 else ''} so far, {MIN_DIVES} needed)")
+        return (f"speed {self.speed_mps:.2f} m/s from the last {self.dives} dives (a fix every "
+                f"{self.interval_s / 3600:.1f} h, {self.surface_s / 60:.0f} min at the surface, heading "
+                f"{self.heading_bias_deg:+.0f} deg from the bearing steered)")
+
+    def to_json(self) -> dict:
+        return {"speed_mps": round(self.speed_mps, 4), "interval_h": round(self.interval_s / 3600, 3),
+                "surface_min": round(self.surface_s / 60, 2), "underwater_h": round(self.underwater_s / 3600, 3),
+                "heading_bias_deg": round(self.heading_bias_deg, 2), "dives": self.dives, "learned": self.learned,
+                "skipped": [{"time_s": t, "why": why} for t, why in self.skipped], "line": self.line()}
+
+    def model(self, prior):
+        """The engine's glider model (`engine.gplan.model.GliderModel`) with what was learned."""
+        if not self.learned:
+            return prior
+        return replace(prior, speed_mps=self.speed_mps, surface_time_s=self.surface_s,
+                       surfacing_interval_s=max(self.underwater_s, 60.0), heading_bias_deg=self.heading_bias_deg)
+
+
+def dives(fixes: list[Fix], *, prior_interval_s: float, prior_surface_s: float, prior_speed_mps: float) -> list[Dive]:
+    """Every dive between consecutive fixes (oldest first), measured or skipped with the reason."""
+    ordered = sorted(fixes, key=lambda f: f.time_s)
+    gaps = [b.time_s - a.time_s for a, b in zip(ordered, ordered[1:]) if b.time_s - a.time_s >= SHORTEST_DIVE_S]
+    typical = statistics.median(gaps) if gaps else prior_interval_s
+    out = []
+    for a, b in zip(ordered, ordered[1:]):
+        dt = b.time_s - a.time_s
+        surface = (max(a.last_dialog_s - a.time_s, 0.0) + DIVE_DELAY_S) if a.last_dialog_s is not None \
+            else prior_surface_s
+        surface = min(surface, 0.5 * dt)
+        dive = Dive(a, b, surface, dt - surface)
+        why = _why_not(a, b, dt, typical, prior_speed_mps)
+        if why is None:
+            speed = _speed(a, b, dive.underwater_s)
+            why = None if speed <= 2.0 * max(prior_speed_mps, 0.1) else \
+                f"through-water speed {speed:.2f} m/s is not a glider's (a fix or an estimate is wrong)"
+            dive = replace(dive, speed_mps=speed, heading_bias_deg=b.heading_miss_deg) if why is None else dive
+        out.append(replace(dive, skipped=why) if why else dive)
+    return out
+
+
+def _why_not(a: Fix, b: Fix, dt: float, typical: float, speed: float) -> str | None:
+    aborts = {t for t in (a.abort_s, b.abort_s) if t is not None}
+    if any(a.time_s <= t <= b.time_s for t in aborts):
+        return "the glider aborted between these fixes: it did not fly its list all dive"
+    if dt < SHORTEST_DIVE_S:
+        return f"{dt / 60:.0f} min between fixes: a reconnect, not a dive"
+    if dt > LONGEST_DIVE * typical:
+        return f"{dt / 3600:.1f} h between fixes against {typical / 3600:.1f} h usually: a missed surfacing"
+    if b.current is None:
+        return "no current estimate reported for it"
+    if b.current == (0.0, 0.0):
+        return "the current estimate is 0, 0 (the firmware's value before its first)"
+    if b.current_age_s is not None and b.current_age_s > dt:
+        return "the current estimate reported is older than the dive"
+    if math.hypot(*b.current) > speed:
+        return f"the current estimate {math.hypot(*b.current):.2f} m/s is faster than the glider"
+    if b.run_fraction is None:
+        return "no prediction of it to tell a straight run (the first dive, or a list unknown)"
+    if b.run_fraction < STRAIGHT_RUN:
+        return (f"the list had it run {b.run_fraction:.0%} of a straight dive (a waypoint reached, a turn, "
+                "holding station): its motion says little of its speed")
+    return None
+
+
+def water_motion(a: Fix, b: Fix, underwater_s: float) -> tuple[float, float]:
+    """The through-water displacement (east, north metres) from `a` to `b`: what its current cannot explain."""
+    x, y = (float(v) for v in LocalFrame(a.lat, a.lon).to_xy(b.lat, b.lon))
+    return x - b.current[0] * underwater_s, y - b.current[1] * underwater_s
+
+
+def _speed(a: Fix, b: Fix, underwater_s: float) -> float:
+    return math.hypot(*water_motion(a, b, underwater_s)) / underwater_s
+
+
+def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, prior_surface_s: float) -> VehicleEstimate:
+    """The estimate from a glider's trusted fixes (any order); the priors stand until MIN_DIVES are usable."""
+    found = dives(fixes, prior_interval_s=prior_interval_s, prior_surface_s=prior_surface_s,
+                  prior_speed_mps=prior_speed_mps)
+    usable = [d for d in found if d.skipped is None][-WINDOW:]
+    skipped = tuple((d.end.time_s, d.skipped) for d in found if d.skipped is not None)
+    if len(usable) < MIN_DIVES:
+        return VehicleEstimate(prior_speed_mps, prior_interval_s, prior_surface_s, 0.0, len(usable), False, skipped)
+    biases = [d.heading_bias_deg for d in usable if d.heading_bias_deg is not None]
+    return VehicleEstimate(
+        speed_mps=statistics.median(d.speed_mps for d in usable),
+        interval_s=statistics.median(d.end.time_s - d.start.time_s for d in usable),
+        surface_s=statistics.median(d.surface_s for d in usable),
+        heading_bias_deg=statistics.median(biases) if biases else 0.0,
+        dives=len(usable), learned=True, skipped=skipped,
+    )
