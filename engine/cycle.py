@@ -25,7 +25,7 @@ from typing import Callable
 
 import numpy as np
 
-from engine import forecast_trust, gate, outage, plausibility
+from engine import flying, forecast_trust, gate, outage, plausibility
 from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyError, parse_archive_name
 from engine.dockserver.dryrun import DryRunDockserver
@@ -36,13 +36,17 @@ from engine.flow.gliadcirc import GliADCIRC
 from engine.health import health_path, write_health
 from engine.lease import ClaimConflict, Lease
 from engine.outage import Outages
-from engine.geo import distance_m
+from engine.geo import LocalFrame, distance_m
+from engine.glider import vehicle
+from engine.glider.goto_list import WaypointListError
+from engine.gplan.next_fix import NextFix, predict_next_fix
 from engine.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
+from engine.slocum.dialog_loads import goto_loaded_to_json, transfer_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
 from engine.journal import Journal, JournalError, PlanRow, SurfacingRow
-from engine.utc import utc_iso
+from engine.utc import parse_utc, utc_iso
 
 log = logging.getLogger("genios.engine")
 
@@ -90,6 +94,7 @@ class GliderEngine:
         self._forecast_refusals: set[str] = set()   # "surfacing id, forecast" already journaled
         self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
         self._impossible_stamps: set[str] = set()   # archive/ names stamped in the future, said once
+        self._predicted_at: tuple | None = None     # (latest surfacing, last decision) the prediction was made at
         if journal.mode(self.name) is None:
             journal.set_mode(self.name, cfg.mode, clock(), by="config", reason=f"initial mode {cfg.mode} from the configuration")
 
@@ -132,6 +137,7 @@ class GliderEngine:
             with self.journal.transaction():
                 for s in update.surfacings:
                     self._record_surfacing(s, report)
+                self._record_loads(update, now)
                 self._remember_log_files()
             self._unrecorded = False
             self._plan_latest(report)
@@ -139,6 +145,7 @@ class GliderEngine:
             if mode != "dry_run":   # only an engine that may write claims the glider (a dry run never writes)
                 self.lease.hold(ds, now)
             conflict = self._gate(ds, report, mode)
+            self._predict_next()
             for m in update.mafiles_reread:
                 self.journal.record_decision(now, self.name, "mafiles re-read",
                                              f"the glider re-read its mafiles ({m.log_file}:{m.line})")
@@ -249,19 +256,24 @@ class GliderEngine:
             self.journal.record_flow_estimate(self.name, row.id, "glider", s.fix_time, s.lat, s.lon, *current)
         if row.rejected:
             return
-        flown = self._plan_flown_before(s.fix_time)
         offset, miss = "", None
-        if flown is not None and flown.predicted_lat is not None:
-            self.journal.set_surfacing_prediction(row.id, flown.predicted_lat, flown.predicted_lon, flown.id)
-            miss = float(distance_m(s.lat, s.lon, flown.predicted_lat, flown.predicted_lon))
-            offset = f", {miss:.0f} m from the position plan {flown.id} predicted"
+        predicted = self._prediction_for(row)
+        if predicted is not None:
+            (plat, plon), made = predicted
+            self.journal.set_surfacing_prediction(row.id, plat, plon, made.get("plan_id"))
+            miss = float(distance_m(s.lat, s.lon, plat, plon))
+            offset = f", {miss:.0f} m from where the engine predicted it ({made['flying']['source']})"
         target = self._target()
         to_target = float(distance_m(s.lat, s.lon, *target))
         message = (f"surfacing at {s.lat:.5f} {s.lon:.5f} (fix {utc_iso(s.fix_time)}), "
                    f"{to_target / 1000:.2f} km from target {self._target_index() + 1}{offset}")
         log.info("%s: %s", self.name, message)
-        self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id,
-                                     **({"miss_m": round(miss, 1)} if miss is not None else {}))
+        said = {}
+        if predicted is not None:
+            said = {"miss_m": round(miss, 1), "predicted": [plat, plon],
+                    **{k: made.get(k) for k in ("flying", "speed_mps", "current_mps", "heading_bias_deg")}}
+            said.update(_dive_against_model(made, self.journal.surfacing(made["surfacing_id"]), row, (plat, plon)))
+        self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id, **said)
         if miss is not None and self.cfg.controller != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
 
@@ -339,15 +351,120 @@ class GliderEngine:
         if after != before:
             self.journal.set_state(self.name, "forecast_trust", after)
 
-    def _plan_flown_before(self, fix_time: datetime) -> PlanRow | None:
-        """The plan the glider was flying on the dive that ended with this fix."""
-        interval = timedelta(seconds=self.cfg.glider.surfacing_interval_s)
-        for plan in reversed(self.journal.plans(self.name, ("delivered",))):
-            if plan.created_at < fix_time and plan.predicted_time is not None:
-                if abs(plan.predicted_time - fix_time) <= interval:
-                    return plan
-                return None
-        return None
+    # --- what the glider flies, the vehicle, and where it will surface (engine.flying, engine.glider.vehicle) --
+
+    def _record_loads(self, update, now: datetime) -> None:
+        """The lists the glider echoed reading and the files SFMC sent, each journaled once beside its surfacing."""
+        known = {(d["log_file"], d["line"], d["complete"]) for d in (
+            json.loads(r["details"] or "{}") for r in self.journal.decisions(self.name, "goto loaded"))}
+        for g in update.goto_loaded:
+            row = self._row_of(g.fix)
+            if row is None or (g.log_file, g.line, g.complete) in known:
+                continue
+            details = {**goto_loaded_to_json(g), "fix": None}
+            state = "" if g.complete else f" (incomplete: {'; '.join(g.problems)})"
+            self.journal.record_decision(now, self.name, "goto loaded", (
+                f"the glider read {g.file_name or 'a goto list'} after the fix at {utc_iso(row.fix_time)}: "
+                f"{len(g.waypoints)} waypoints, heading for #{g.initial_wpt}{state} ({g.log_file}:{g.line})"),
+                surfacing_id=row.id, **details)
+        sent = {(d["log_file"], d["line"]) for d in (
+            json.loads(r["details"] or "{}") for r in self.journal.decisions(self.name, "file sent"))}
+        for t in update.transfers:
+            row = self._row_of(t.fix)
+            if (t.log_file, t.line) in sent:
+                continue
+            self.journal.record_decision(now, self.name, "file sent", (
+                f"the dockserver sent {t.name} ({t.status or 'status unread'}"
+                + (f", archived as {t.archived_as}" if t.archived_as else "") + f") ({t.log_file}:{t.line})"),
+                surfacing_id=None if row is None else row.id, **{**transfer_to_json(t), "fix": None})
+
+    def _row_of(self, fix) -> SurfacingRow | None:
+        return None if fix is None else self.journal.find_surfacing(self.name, fix.fix_time, fix.lat, fix.lon)
+
+    def _vehicle(self) -> vehicle.VehicleEstimate:
+        """The vehicle as learned from the glider's trusted fixes; the configured model until enough dives."""
+        g = self.cfg.glider
+        against = {}
+        for d in self.journal.decisions(self.name, "surfacing"):
+            details = json.loads(d["details"] or "{}")
+            against[details.get("surfacing_id")] = details
+        fixes = [_learner_fix(r, against.get(r.id) or {}) for r in self.journal.surfacings(self.name, rejected=False)]
+        return vehicle.learn(fixes, prior_speed_mps=g.speed_mps, prior_interval_s=g.surfacing_interval_s
+                             + g.surface_time_s, prior_surface_s=g.surface_time_s)
+
+    def _model(self, estimate: vehicle.VehicleEstimate | None = None):
+        """The glider model planning and prediction fly: the configured one, with what was learned."""
+        return (estimate or self._vehicle()).model(self.cfg.glider)
+
+    def _flying(self, latest: SurfacingRow, before: flying.Flying | None) -> flying.Flying | None:
+        """What the glider flies on the dive after `latest`; `before`: what it flew into it."""
+        loads = [json.loads(d["details"] or "{}") for d in self.journal.decisions(self.name, "goto loaded")]
+        echo = next((d for d in reversed(loads) if d.get("surfacing_id") == latest.id and d.get("complete")), None)
+        sent = [json.loads(d["details"] or "{}") for d in self.journal.decisions(self.name, "file sent")]
+        sensors = latest.data.get("sensors") or {}
+        lat, lon = ((sensors.get(k) or {}).get("value") for k in ("c_wpt_lat", "c_wpt_lon"))
+        return flying.resolve(surfacing_id=latest.id, echo=echo, plan=self.journal.plan_for_surfacing(latest.id),
+                              before=before, c_wpt=(lat, lon) if lat is not None and lon is not None else None,
+                              plans=self.journal.plans(self.name),
+                              transfers=[t for t in sent if t.get("log_file") == latest.log_file],
+                              radius_m=self.cfg.glider.waypoint_radius_m)
+
+    def _predict_next(self) -> None:
+        """Where the glider will surface next, flying what it flies: kept until the next fix measures it.
+
+        The journal state `flying` holds what it flies after the latest surfacing (`now`) and what
+        it flew into it (`before`): a list goes on from one dive to the next unless it loads another.
+        """
+        latest = self.journal.last_surfacing(self.name)
+        if latest is None:
+            return
+        news = (latest.id, self.journal.last_decision_id())   # nothing new in the journal: nothing to redo
+        if news == self._predicted_at:
+            return
+        self._predicted_at = news
+        kept = self.journal.get_state(self.name, "flying", None) or {}
+        if kept.get("now") and kept["now"].get("surfacing_id") != latest.id:
+            kept = {"before": kept["now"]}
+        now_flying = self._flying(latest, flying.Flying.from_json(kept["before"]) if kept.get("before") else None)
+        if now_flying is None:
+            return
+        estimate = self._vehicle()
+        model = self._model(estimate)
+        key = _sha(json.dumps([latest.id, now_flying.to_json(), estimate.to_json(), model.__dict__],
+                              sort_keys=True, default=str).encode())
+        if kept.get("now") != now_flying.to_json():
+            self.journal.set_state(self.name, "flying", {**kept, "now": now_flying.to_json()})
+        if self.journal.get_state(self.name, "vehicle", None) != estimate.to_json():
+            self.journal.set_state(self.name, "vehicle", estimate.to_json())
+        made = self.journal.get_state(self.name, "prediction", None)
+        if made and made.get("key") == key:
+            return
+        try:
+            wlist = now_flying.waypoint_list()
+        except WaypointListError as exc:
+            log.warning("%s: cannot predict the next fix: %s", self.name, exc)
+            return
+        flow = self._learned(current_field(self.cfg.flow))
+        nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow,
+                               _current_of(latest.data or {}))
+        here = flow.velocity(latest.lat, latest.lon, latest.fix_time.timestamp()) if flow is not None else None
+        self.journal.set_state(self.name, "prediction", {
+            "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
+            "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
+            "current_mps": None if here is None else [round(float(np.ravel(here.u)[0]), 4),
+                                                      round(float(np.ravel(here.v)[0]), 4)],
+            **nxt.to_json()})
+
+    def _prediction_for(self, row: SurfacingRow):
+        """((lat, lon) predicted at this fix's time, the prediction), when one was made at the fix just before."""
+        made = self.journal.get_state(self.name, "prediction", None)
+        if not made:
+            return None
+        earlier = [r for r in self.journal.surfacings(self.name, limit=RECENT_FIXES, rejected=False)
+                   if r.fix_time < row.fix_time]
+        if not earlier or earlier[-1].id != made.get("surfacing_id"):
+            return None
+        return NextFix.from_json(made).at(row.fix_time.timestamp()), made
 
     # --- planning ----------------------------------------------------------------------
 
@@ -435,23 +552,22 @@ class GliderEngine:
 
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
         index = self._target_index()
-        sensors = s.data.get("sensors") or {}
-        vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
-        current = (vx, vy) if vx is not None and vy is not None else None
+        current = _current_of(s.data)
+        model = self._model()
         if self.cfg.controller == "naive":
-            return naive.plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s,
+            return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     glider_current=current, rules=self.cfg.safety)
         flow = flow if flow is not None else self.cfg.flow
         if self.mode == "autonomous" and self._trust()["state"] == forecast_trust.DISTRUSTED:
             # not steering on the forecast, but predicting on it: the misses keep measuring it
-            return naive.plan_naive(fix, t, self.cfg.mission, index, self.cfg.glider, horizon_s=self.horizon_s,
+            return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     flow=flow, glider_current=current, rules=self.cfg.safety)
         if self.cfg.mission.planner == "astar":
             import engine.gplan.route as route
 
-            return route.plan_astar(fix, t, self.cfg.mission, index, self.cfg.glider, flow,
+            return route.plan_astar(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
-        return tracking.plan_genios(fix, t, self.cfg.mission, index, self.cfg.glider, flow,
+        return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
@@ -601,6 +717,56 @@ class GliderEngine:
             row = self.journal.set_plan_state(plan.id, "delivered", f"the glider took it: {how}", self.clock())
             log.info("%s: plan %d delivered (%s)", self.name, plan.id, how)
             report.delivered.append(row)
+
+
+def _current_of(data: dict) -> tuple[float, float] | None:
+    """The glider's depth-averaged current estimate in a surfacing's journaled data (m/s), if it gave one."""
+    sensors = data.get("sensors") or {}
+    vx, vy = ((sensors.get(k) or {}).get("value") for k in ("m_water_vx", "m_water_vy"))
+    return (vx, vy) if vx is not None and vy is not None else None
+
+
+def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:
+    """A trusted surfacing as the vehicle learner reads it."""
+    data = row.data or {}
+    sensors = data.get("sensors") or {}
+    last = data.get("last_dialog_time")
+    aborted = (data.get("abort_history") or {}).get("time")
+    return vehicle.Fix(row.fix_time.timestamp(), row.lat, row.lon, current=_current_of(data),
+                       current_age_s=(sensors.get("m_water_vx") or {}).get("age_s"),
+                       last_dialog_s=parse_utc(last).timestamp() if last else None,
+                       abort_s=_epoch_or_none(aborted), heading_miss_deg=(against or {}).get("heading_miss_deg"),
+                       run_fraction=(against or {}).get("run_fraction"))
+
+
+def _epoch_or_none(text) -> float | None:
+    try:
+        return parse_utc(text).timestamp() if text else None
+    except (TypeError, ValueError):
+        return None
+
+
+def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
+                        predicted: tuple[float, float]) -> dict:
+    """The dive flown against the one the model predicted, for the vehicle learner (engine.glider.vehicle):
+
+    `run_fraction`: the predicted through-water distance over speed x time (1: a straight run all dive;
+    less: a waypoint reached, a turn, holding station), and `heading_miss_deg`: degrees from the predicted
+    through-water motion (without the bias it was flown with) to the one flown. Empty when unknown.
+    """
+    c2 = _current_of(end.data or {})
+    underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - float(made.get("surface_s") or 0.0)
+    if c2 is None or underwater <= 0 or not made.get("speed_mps"):
+        return {}
+    pw = NextFix.from_json(made).water_at(end.fix_time.timestamp())
+    x, y = (float(v) for v in LocalFrame(start.lat, start.lon).to_xy(end.lat, end.lon))
+    w = (x - c2[0] * underwater, y - c2[1] * underwater)
+    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3)}
+    if math.hypot(*pw) >= 1.0 and math.hypot(*w) >= 1.0:
+        miss = math.degrees(math.atan2(w[0], w[1]) - math.atan2(pw[0], pw[1])) + float(made.get("heading_bias_deg")
+                                                                                       or 0.0)
+        out["heading_miss_deg"] = round((miss + 180.0) % 360.0 - 180.0, 2)
+    return out
 
 
 def _archive_stamp(name: str) -> datetime | None:
