@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "engine.commands.flow",
     "engine.commands.dockserver",
     "engine.commands.alerts",
+    "engine.commands.replay",
     "genios_tui.command",       # the TUI registers here by name; engine/ never imports it
 )
 
