@@ -108,7 +108,8 @@ class SftpDockserver:
             entries = {a.filename: a for a in sftp.listdir_attr(str(self.glider_dir))}
         except Exception as exc:  # noqa: BLE001 - every paramiko failure becomes one line
             if is_link_failure(exc) or not self._alive():
-                raise DockserverError(link_error(exc, self.ssh.where, "checking the glider's folders")) from None
+                raise DockserverError(link_error(exc, self.ssh.where, "checking the glider's folders",
+                                                 self.ssh.timeout_s)) from None
             if isinstance(exc, OSError) and exc.errno == errno.ENOENT:
                 if not self._is_dir(str(self.root)):
                     raise DockserverError(f"{self.location}: dockserver folder {self.root} does not exist") from None
@@ -159,7 +160,7 @@ class SftpDockserver:
                 raise
             except Exception as exc:  # noqa: BLE001 - every paramiko failure becomes one line
                 if is_link_failure(exc) or not self._alive():
-                    raise _LinkLost(link_error(exc, where, what)) from None
+                    raise _LinkLost(link_error(exc, where, what, self.ssh.timeout_s)) from None
                 raise file_error(exc, f"{where}: {what}") from None
 
         if self._owner.broken is not None:

@@ -183,10 +183,12 @@ def file_error(exc: OSError, what: str, after: str = "") -> RemoteFileError:
     return RemoteFileError(f"{what}: {why}{after}")
 
 
-def link_error(exc: BaseException, where: str, what: str) -> str:
+def link_error(exc: BaseException, where: str, what: str, timeout_s: float | None = None) -> str:
     text = _text(exc)
     if isinstance(exc, TimeoutError) or text in ("timed out", "TimeoutError"):
-        text = "no answer in time"
+        # worded as the call's deadline words it (engine.dockserver.deadline): the channel's
+        # timeout and the deadline are the same length, and either may fire first
+        text = "no answer in time" if timeout_s is None else f"no answer within {timeout_s:g} s"
     elif isinstance(exc, EOFError) or text in ("EOFError", "Server connection dropped"):
         text = "the server closed the connection"
     return f"{where}: {what}: {text} (connection dropped)"
