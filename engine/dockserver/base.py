@@ -31,6 +31,13 @@ STAGING = ".genios-staging"
 # `probe_to_glider`'s folder inside to-glider (a folder, so nothing there can be sent).
 PROBE_FOLDER = ".genios-write-check"
 
+# Reads are bounded whatever a file's size says (a link to /dev/zero says 0 and never ends).
+# A goto file is under 1 KB (8 waypoints at most), the engine's claim a few hundred bytes:
+# anything bigger in to-glider, staging or the archive is not what GENIoS reads.
+MAX_SMALL_FILE_BYTES = 16 * 1024
+# A log is read incrementally; one read hands over at most this much (the rest comes next poll).
+LOG_READ_LIMIT = 8 << 20
+
 _PLAIN_NAME = re.compile(r"^[^/\\\x00]+$")
 
 

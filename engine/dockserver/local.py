@@ -1,18 +1,26 @@
 """A dockserver that is a folder tree on this machine: `<root>/<glider>/{logs,to-glider,...}`.
 
 Used when GENIoS runs on the dockserver itself, by the simulator, and by tests.
+
+Only regular files are read or replaced: a named pipe in to-glider would block the
+glider's worker for ever, a link to /dev/zero would be read until memory runs out, a
+link out of the glider's folder is not the dockserver's. Every read is bounded
+(`engine.files`): a small file whole, a log a piece at a time.
 """
 from __future__ import annotations
 
 import hashlib
 import os
 import secrets
+import stat
 from pathlib import Path
 
 from engine.dockserver.base import (
     ARCHIVE,
     GLIDER_FOLDERS,
+    LOG_READ_LIMIT,
     LOGS,
+    MAX_SMALL_FILE_BYTES,
     PROBE_FOLDER,
     STAGING,
     TO_GLIDER,
@@ -23,6 +31,7 @@ from engine.dockserver.base import (
     UploadVerifyError,
     check_file_name,
 )
+from engine.files import not_regular, read_regular_file, read_regular_part
 
 
 def _why(exc: OSError) -> str:
@@ -97,16 +106,25 @@ class LocalDockserver:
         files.sort(key=lambda f: f.name)
         return files
 
-    def _read(self, path: Path, what: str, offset: int = 0) -> bytes:
+    def _read(self, path: Path, what: str, offset: int | None = None) -> bytes:
+        """A small file whole (None offset), or a piece of a log from `offset`."""
         try:
-            with open(path, "rb") as f:
-                if offset:
-                    f.seek(offset)
-                return f.read()
+            if offset is None:
+                return read_regular_file(path, MAX_SMALL_FILE_BYTES, inside=self.glider_dir)
+            return read_regular_part(path, offset, LOG_READ_LIMIT, inside=self.glider_dir)
         except FileNotFoundError:
             raise RemoteFileMissing(f"{what} {path} is not there (it may have vanished)") from None
         except OSError as exc:
             raise RemoteFileError(f"cannot read {what} {path}: {_why(exc)}") from None
+
+    @staticmethod
+    def _not_replaceable(path: Path) -> str | None:
+        """Why the file at `path` must not be renamed over (a pipe, a device, a link: someone's setup), or None."""
+        try:
+            mode = os.lstat(path).st_mode
+        except FileNotFoundError:
+            return None
+        return None if stat.S_ISREG(mode) else not_regular(mode)
 
     def list_logs(self) -> list[RemoteFile]:
         return self._list(LOGS, ".log")
@@ -175,6 +193,9 @@ class LocalDockserver:
         final = to_glider / name
         tmp = self._stage(name, data)
         try:
+            in_the_way = self._not_replaceable(final)
+            if in_the_way:
+                raise OSError(0, f"the {name} there {in_the_way}: refusing to replace it")
             os.replace(tmp, final)   # rename(2): atomic, replaces an existing file
         except OSError as exc:
             try:
@@ -212,6 +233,9 @@ class LocalDockserver:
         final = self.staging_dir / name
         tmp = self.staging_dir / f".{name}.{os.getpid()}.{secrets.token_hex(4)}.part"
         try:
+            in_the_way = self._not_replaceable(final)
+            if in_the_way:
+                raise OSError(0, f"it {in_the_way}: refusing to replace it")
             self.staging_dir.mkdir(exist_ok=True)
             with open(tmp, "wb") as f:
                 f.write(data)

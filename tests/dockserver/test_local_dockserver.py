@@ -5,7 +5,9 @@ import hashlib
 import os
 import subprocess
 import sys
+import stat
 import textwrap
+import threading
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -210,3 +212,100 @@ def test_a_logs_folder_removed_later_is_named(ds):
     folder(ds, "logs").rmdir()
     with pytest.raises(DockserverError, match=f"{folder(ds, 'logs')} is missing"):
         ds.list_logs()
+
+
+# ---------------------------------------------------------------------------- files that are not files
+
+
+def in_a_thread(fn, fifo: Path | None = None, wait_s: float = 30.0):
+    """fn()'s result or exception, from a thread; fails (and frees it) if it is still blocked after wait_s."""
+    out: dict = {}
+
+    def run():
+        try:
+            out["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001 - handed to the test
+            out["error"] = exc
+
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    t.join(wait_s)
+    if t.is_alive() and fifo is not None:
+        os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))    # a writer comes and goes: the reader is freed
+        t.join(wait_s)
+    assert "value" in out or "error" in out, f"{fn} was still blocked after {wait_s:g} s"
+    if "error" in out:
+        raise out["error"]
+    return out["value"]
+
+
+def test_a_named_pipe_in_to_glider_is_refused_in_one_line_not_waited_on(ds):
+    fifo = folder(ds, "to-glider") / GOTO
+    os.mkfifo(fifo)
+    with pytest.raises(RemoteFileError) as err:
+        in_a_thread(lambda: ds.read_to_glider(GOTO), fifo)
+    assert str(err.value) == f"cannot read queued file {fifo}: is a named pipe, not a regular file"
+    with pytest.raises(RemoteFileError, match="is a named pipe, not a regular file: refusing to replace it"):
+        ds.upload_to_glider(GOTO, NEW_GOTO)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)          # someone's setup, left as it was
+    assert not list(ds.staging_dir.glob("*.tmp"))
+
+
+MEMORY_CAP = """
+import resource, sys
+resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))   # an unbounded read dies here, not the machine
+from engine.dockserver.local import LocalDockserver
+from engine.dockserver.base import RemoteFileError
+try:
+    print(len(LocalDockserver(sys.argv[1], sys.argv[2]).read_to_glider(sys.argv[3])))
+except RemoteFileError as exc:
+    print(exc)
+"""
+
+
+def test_a_link_to_dev_zero_or_out_of_the_folder_is_never_read(ds, tmp_path):
+    goto = folder(ds, "to-glider") / GOTO
+    goto.symlink_to("/dev/zero")
+    done = subprocess.run([sys.executable, "-c", MEMORY_CAP, str(ds.root), GLIDER, GOTO], capture_output=True,
+                          text=True, timeout=120, cwd=Path(__file__).resolve().parents[2])
+    assert done.stdout == f"cannot read queued file {goto}: is a link to /dev/zero, outside {ds.glider_dir}: " \
+                          "not read\n", done.stderr[-500:]
+    outside = tmp_path / "elsewhere.txt"
+    outside.write_bytes(OLD_GOTO)
+    lease = ds.staging_dir / "lease.json"
+    ds.staging_dir.mkdir()
+    lease.symlink_to(outside)
+    with pytest.raises(RemoteFileError, match=f"is a link to {outside}, outside"):
+        ds.read_staging("lease.json")
+    log = folder(ds, "logs") / f"{GLIDER}_20250126T072155_network_net_0.log"
+    log.symlink_to(outside)
+    with pytest.raises(RemoteFileError, match="outside"):
+        ds.read_log(log.name, 0)
+    # A link that stays in the glider's folder is the dockserver's own business: it is read.
+    goto.unlink()
+    (folder(ds, "archive") / f"20250126T072301_{GOTO}").write_bytes(OLD_GOTO)
+    goto.symlink_to(Path("..") / "archive" / f"20250126T072301_{GOTO}")
+    assert ds.read_to_glider(GOTO) == OLD_GOTO
+
+
+def test_a_goto_file_far_too_big_is_refused_in_one_line(ds):
+    goto = folder(ds, "to-glider") / GOTO
+    with open(goto, "wb") as f:
+        f.truncate(100_000_000)             # 100 MB, sparse: no disk used, and never in memory
+    with pytest.raises(RemoteFileError) as err:
+        ds.read_to_glider(GOTO)
+    assert str(err.value) == (f"cannot read queued file {goto}: is 100 MB, larger than such a file can be "
+                              f"(at most 16 KB): not read")
+
+
+def test_a_huge_log_is_read_a_bounded_piece_per_poll(ds):
+    log = folder(ds, "logs") / f"{GLIDER}_20250126T072155_network_net_0.log"
+    with open(log, "wb") as f:
+        f.truncate(64 << 20)                # 64 MB, sparse
+    got, offset = [], 0
+    while offset < 64 << 20:
+        piece = ds.read_log(log.name, offset)
+        assert 0 < len(piece) <= 8 << 20
+        got.append(len(piece))
+        offset += len(piece)
+    assert sum(got) == 64 << 20 and len(got) >= 8
