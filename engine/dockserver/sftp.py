@@ -24,7 +24,13 @@ session per glider. The `Dockserver` promises, as SFTP keeps them:
   the engine's claim and the queued goto file are stat'ed and read only when their
   stamp changed. An idle poll costs a few hundred bytes however many logs there are.
 - A log is read from the offset asked, in chunks, for at most half the deadline per
-  call (a slow link hands over what it managed; the watcher asks for the rest).
+  call and at most `LOG_READ_LIMIT` bytes (a slow link hands over what it managed; the
+  watcher asks for the rest).
+- Only regular files are read or replaced, checked with lstat before any open: the
+  server's sftp-server would block for ever opening a named pipe (and the session with
+  it), a link to /dev/zero never ends, a link out of the glider's folder is not the
+  dockserver's. A goto file, the engine's claim and an archived goto are small files:
+  more than `MAX_SMALL_FILE_BYTES` is refused, whatever the size the server showed.
 """
 from __future__ import annotations
 
@@ -39,7 +45,9 @@ from typing import Callable, TypeVar
 from engine.dockserver.base import (
     ARCHIVE,
     GLIDER_FOLDERS,
+    LOG_READ_LIMIT,
     LOGS,
+    MAX_SMALL_FILE_BYTES,
     PROBE_FOLDER,
     STAGING,
     TO_GLIDER,
@@ -55,6 +63,7 @@ from engine.dockserver.listing import Snapshot, log_order
 from engine.dockserver.ssh import (
     Connection, SshConfig, backoff_for, connect, file_error, is_link_failure, link_error,
 )
+from engine.files import not_regular, size_text
 
 T = TypeVar("T")
 
@@ -63,7 +72,6 @@ IDENTITY = "sftp"          # SFTP shows no inode (see the module's docstring)
 # quickly and halves when one takes a quarter of the deadline, so a 2 KB/s link
 # still gets whole requests through within it.
 READ_CHUNK_MIN, READ_CHUNK_MAX = 2048, 32768
-READ_LIMIT = 8 << 20       # bytes handed over by one read_log call at most (memory)
 CLOSE_DEADLINE_S = 2.0     # closing is a courtesy to the server; never wait long for it
 
 
@@ -209,13 +217,39 @@ class SftpDockserver:
         return self._call(lambda sftp: self._list(sftp, ARCHIVE, newest_grows=False),
                           f"listing {self.glider}/{ARCHIVE}")
 
-    def _read(self, sftp, path: PurePosixPath, offset: int = 0, *, budget_s: float | None = None) -> bytes:
+    def _regular(self, sftp, path: PurePosixPath, what: str):
+        """The attributes of the regular file at `path` (lstat first: nothing is opened before it is known).
+
+        A link is followed only when it leads to a regular file inside the glider's folder.
+        """
+        a = sftp.lstat(str(path))
+        if stat_mode.S_ISLNK(a.st_mode or 0):
+            target, root = sftp.normalize(str(path)), sftp.normalize(str(self.glider_dir))
+            if target != root and not target.startswith(root.rstrip("/") + "/"):
+                raise RemoteFileError(f"cannot read {what} {path}: is a link to {target}, outside {root}: not read")
+            a = sftp.stat(str(path))
+        if not stat_mode.S_ISREG(a.st_mode or 0):
+            raise RemoteFileError(f"cannot read {what} {path}: {not_regular(a.st_mode or 0)}")
+        return a
+
+    def _read(self, sftp, path: PurePosixPath, what: str, offset: int = 0, *, budget_s: float | None = None,
+              limit: int = MAX_SMALL_FILE_BYTES, whole: bool = True, checked=None) -> bytes:
+        """A small file `whole` (more than `limit` bytes is refused), or up to `limit` bytes of a log from `offset`.
+
+        `checked`: the file's attributes from `_regular`, when the caller already has them.
+        """
+        a = checked if checked is not None else self._regular(sftp, path, what)
+        too_big = RemoteFileError(f"cannot read {what} {path}: is {size_text(int(a.st_size or 0))}, larger than such "
+                                  f"a file can be (at most {size_text(limit)}): not read")
+        if whole and (a.st_size or 0) > limit:
+            raise too_big
         data = bytearray()
         until = None if budget_s is None else time.monotonic() + budget_s
         with sftp.open(str(path), "rb") as f:
             if offset:
                 f.seek(offset)
-            while len(data) < READ_LIMIT:
+            enough = limit + 1 if whole else limit     # one byte more than a small file may hold tells it is too big
+            while len(data) < enough:
                 size, asked = self._chunk, time.monotonic()
                 chunk = f.read(size)     # unbuffered: paramiko asks for `size`, then once more at the end
                 took = time.monotonic() - asked
@@ -226,6 +260,8 @@ class SftpDockserver:
                 data += chunk
                 if len(chunk) < size or (until is not None and time.monotonic() >= until):
                     break               # the end (paramiko saw it), or out of time: the rest next poll
+        if whole and len(data) > limit:
+            raise too_big               # it grew while it was read
         return bytes(data)
 
     def read_log(self, name: str, offset: int) -> bytes:
@@ -233,19 +269,20 @@ class SftpDockserver:
         if offset < 0:
             raise ValueError(f"negative offset {offset} for log {name}")
         path = self.glider_dir / LOGS / name
-        return self._call(lambda sftp: self._read(sftp, path, offset, budget_s=self.ssh.timeout_s / 2),
+        return self._call(lambda sftp: self._read(sftp, path, "log", offset, budget_s=self.ssh.timeout_s / 2,
+                                                  limit=LOG_READ_LIMIT, whole=False),
                           f"cannot read log {path}")
 
     def read_archive(self, name: str) -> bytes:
         check_file_name(name, "archive file")
         path = self.glider_dir / ARCHIVE / name
-        return self._call(lambda sftp: self._read(sftp, path), f"cannot read archived file {path}")
+        return self._call(lambda sftp: self._read(sftp, path, "archived file"), f"cannot read archived file {path}")
 
-    def _read_small(self, sftp, path: PurePosixPath) -> bytes | None:
+    def _read_small(self, sftp, path: PurePosixPath, what: str) -> bytes | None:
         """A small file's bytes, or None when it is not there; read again only when its stamp changed."""
         snap = self._files.setdefault(str(path), Snapshot())
         try:
-            a = sftp.stat(str(path))
+            a = self._regular(sftp, path, what)
         except FileNotFoundError:
             snap.forget()
             return None
@@ -253,7 +290,7 @@ class SftpDockserver:
             return snap.value
         started = time.monotonic()
         try:
-            data = self._read(sftp, path)
+            data = self._read(sftp, path, what, checked=a)
         except FileNotFoundError:
             snap.forget()
             return None
@@ -263,7 +300,7 @@ class SftpDockserver:
     def read_to_glider(self, name: str) -> bytes | None:
         check_file_name(name, "to-glider file")
         path = self.glider_dir / TO_GLIDER / name
-        return self._call(lambda sftp: self._read_small(sftp, path), f"cannot read queued file {path}")
+        return self._call(lambda sftp: self._read_small(sftp, path, "queued file"), f"cannot read queued file {path}")
 
     # -- the to-glider queue ------------------------------------------------
 
@@ -301,6 +338,10 @@ class SftpDockserver:
                 _remove_quietly(sftp, tmp)
                 raise RemoteFileError(f"{step}: it holds {size} of {len(data)} bytes{unchanged}")
             step = f"cannot move {name} into {to_glider}"
+            in_the_way = _not_replaceable(sftp, final)
+            if in_the_way:
+                _remove_quietly(sftp, tmp)
+                raise RemoteFileError(f"{step}: the {name} there {in_the_way}: refusing to replace it{unchanged}")
             sftp.posix_rename(str(tmp), str(final))
         except OSError as exc:
             if is_link_failure(exc):
@@ -311,7 +352,7 @@ class SftpDockserver:
         try:
             a = sftp.stat(str(final))
             seen = time.monotonic()
-            back = self._read(sftp, final)
+            back = self._read(sftp, final, "queued file")
         except FileNotFoundError:
             raise UploadVerifyError(f"{final} vanished right after upload (the dockserver may already have sent "
                                     f"it; check {ARCHIVE}/)") from None
@@ -378,7 +419,8 @@ class SftpDockserver:
     def read_staging(self, name: str) -> bytes | None:
         check_file_name(name, "staging file")
         path = self.glider_dir / STAGING / name
-        return self._call(lambda sftp: self._read_small(sftp, path), f"cannot read staging file {path}")
+        return self._call(lambda sftp: self._read_small(sftp, path, "staging file"),
+                          f"cannot read staging file {path}")
 
     def write_staging(self, name: str, data: bytes) -> None:
         check_file_name(name, "staging file")
@@ -391,6 +433,10 @@ class SftpDockserver:
             try:
                 with sftp.open(str(tmp), "wbx") as f:
                     f.write(data)
+                in_the_way = _not_replaceable(sftp, final)
+                if in_the_way:
+                    _remove_quietly(sftp, tmp)
+                    raise RemoteFileError(f"cannot write {final}: it {in_the_way}: refusing to replace it")
                 sftp.posix_rename(str(tmp), str(final))
             except OSError as exc:
                 if is_link_failure(exc):
@@ -432,6 +478,15 @@ class _LinkLost(DockserverError):
 
 def _remote_file(name: str, a) -> RemoteFile:
     return RemoteFile(name, int(a.st_size or 0), float(a.st_mtime or 0), IDENTITY)
+
+
+def _not_replaceable(sftp, path: PurePosixPath) -> str | None:
+    """Why the file at `path` must not be renamed over (a pipe, a device, a link: someone's setup), or None."""
+    try:
+        mode = sftp.lstat(str(path)).st_mode or 0
+    except FileNotFoundError:
+        return None
+    return None if stat_mode.S_ISREG(mode) else not_regular(mode)
 
 
 def _remove_quietly(sftp, path: PurePosixPath) -> None:

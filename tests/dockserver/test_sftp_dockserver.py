@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -290,6 +291,15 @@ def test_a_missing_local_file_is_one_line(remote, tmp_path, setting, words):
     assert words.format(path=path) in str(err.value) and "\n" not in str(err.value)
 
 
+def test_a_known_hosts_file_with_bytes_that_are_not_text_is_one_line_naming_it(remote, tmp_path):
+    damaged = tmp_path / "known_hosts"
+    damaged.write_bytes(remote.sshd.known_hosts.read_bytes()[:40] + b"\xff\xfe\x00garbage\n")
+    with pytest.raises(DockserverError) as err:
+        remote.connect(known_hosts=damaged)
+    assert str(err.value) == (f"{remote.sshd.user}@127.0.0.1:{remote.relay.port}: known_hosts file {damaged} is not "
+                              "UTF-8 text (at byte 40): it must be an OpenSSH known_hosts file (ssh.known_hosts)")
+
+
 def test_a_key_with_a_passphrase_is_refused_with_the_reason(remote, tmp_path):
     import subprocess
 
@@ -340,3 +350,54 @@ def test_a_black_holed_call_returns_at_its_deadline_and_the_connection_is_never_
     ds.close()
     assert "listing" in str(again.value) and "connection dropped" in str(again.value)   # the first call's fault
     assert time.monotonic() - started < 1.0         # reusing it would wait out another 1 s deadline
+
+
+# ---------------------------------------------------------------------------- files that are not files
+
+
+def test_a_named_pipe_in_to_glider_is_refused_before_the_server_opens_it(remote):
+    fifo = remote.folder("to-glider") / GOTO
+    os.mkfifo(fifo)
+    ds = remote.connect()
+    with pytest.raises(RemoteFileError) as err:
+        ds.read_to_glider(GOTO)     # sftp-server would block opening it, and the session with it
+    assert str(err.value) == (f"{remote.sshd.user}@127.0.0.1:{remote.relay.port}: cannot read queued file {fifo}: "
+                              "is a named pipe, not a regular file")
+    with pytest.raises(RemoteFileError, match="the goto_l10.ma there is a named pipe, not a regular file: refusing to "
+                                              "replace it; to-glider left unchanged"):
+        ds.upload_to_glider(GOTO, NEW_GOTO)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert os.listdir(remote.glider_dir / STAGING) == []
+    assert ds.list_logs() == []                 # the session carries on
+
+
+def test_links_to_dev_zero_or_out_of_the_folder_are_never_read(remote, tmp_path):
+    staging = remote.glider_dir / STAGING
+    staging.mkdir()
+    (staging / "lease.json").symlink_to("/dev/zero")
+    outside = tmp_path / "elsewhere.ma"
+    outside.write_bytes(OLD_GOTO)
+    (remote.folder("to-glider") / GOTO).symlink_to(outside)
+    ds = remote.connect()
+    with pytest.raises(RemoteFileError, match=f"cannot read staging file {staging / 'lease.json'}: is a link to "
+                                              f"/dev/zero, outside {remote.glider_dir}: not read"):
+        ds.read_staging("lease.json")
+    with pytest.raises(RemoteFileError, match=f"is a link to {outside}, outside {remote.glider_dir}"):
+        ds.read_to_glider(GOTO)
+    # A link that stays in the glider's folder is the dockserver's own business.
+    (remote.folder("to-glider") / GOTO).unlink()
+    (remote.folder("archive") / f"20250126T072301_{GOTO}").write_bytes(OLD_GOTO)
+    (remote.folder("to-glider") / GOTO).symlink_to(Path("..") / "archive" / f"20250126T072301_{GOTO}")
+    assert ds.read_to_glider(GOTO) == OLD_GOTO
+
+
+def test_a_goto_file_far_too_big_is_refused_without_reading_it(remote):
+    goto = remote.folder("to-glider") / GOTO
+    with open(goto, "wb") as f:
+        f.truncate(100_000_000)                 # 100 MB, sparse
+    ds = remote.connect()
+    before = remote.relay.counted()
+    with pytest.raises(RemoteFileError, match=f"cannot read queued file {goto}: is 100 MB, larger than such a file "
+                                              "can be \\(at most 16 KB\\): not read"):
+        ds.read_to_glider(GOTO)
+    assert remote.relay.counted() - before < 5000    # a stat, not the file
