@@ -26,6 +26,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from engine.dockserver.base import DockserverError, RemoteFileError, RemoteFileMissing
+from engine.files import read_regular_file
+
+MAX_KNOWN_HOSTS_BYTES = 4 << 20     # a pinned host or a few hundred: far below this
 
 
 @dataclass(frozen=True)
@@ -88,12 +91,20 @@ def connect(cfg: SshConfig) -> Connection:
 
     client = paramiko.SSHClient()
     try:
+        # Checked as a small regular file first: paramiko would wait for ever on a named pipe.
+        read_regular_file(cfg.known_hosts, MAX_KNOWN_HOSTS_BYTES).decode("utf-8")
         client.load_host_keys(str(cfg.known_hosts))
     except FileNotFoundError:
         raise DockserverError(f"{where}: known_hosts file {cfg.known_hosts} does not exist (ssh.known_hosts): "
                               "GENIoS talks only to a server whose host key is pinned there") from None
     except OSError as exc:
         raise DockserverError(f"{where}: cannot read known_hosts {cfg.known_hosts}: {_text(exc)}") from None
+    except UnicodeDecodeError as exc:
+        raise DockserverError(f"{where}: known_hosts file {cfg.known_hosts} is not UTF-8 text (at byte {exc.start}): "
+                              "it must be an OpenSSH known_hosts file (ssh.known_hosts)") from None
+    except Exception as exc:  # noqa: BLE001 - paramiko's parser raises several kinds on a damaged line
+        raise DockserverError(f"{where}: known_hosts file {cfg.known_hosts} cannot be read as an OpenSSH "
+                              f"known_hosts file: {_text(exc)} (ssh.known_hosts)") from None
     client.set_missing_host_key_policy(_refuse(cfg))
     t = cfg.timeout_s
     try:
