@@ -13,11 +13,9 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import smtplib
 import socket
 import ssl
-import subprocess
 import urllib.error
 import urllib.parse
 import urllib.request
@@ -27,6 +25,7 @@ from email.utils import formatdate, make_msgid
 from pathlib import Path
 
 from engine.alerts.alert import Alert
+from engine.alerts.runner import run_bounded
 
 USER_AGENT = "GENIoS-alerts/1"
 _ERROR_TAIL = 300   # characters of a command's stderr or a server's answer kept in an error
@@ -223,27 +222,18 @@ class CommandChannel(_Channel):
     def send(self, alert: Alert) -> str:
         body = json.dumps(alert.to_json()).encode("utf-8") + b"\n"
         try:
-            # A session of its own, so a timeout kills whatever the program started too.
-            proc = subprocess.Popen(list(self.run), stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                    stderr=subprocess.PIPE, start_new_session=True, close_fds=True)
+            done = run_bounded(list(self.run), body, self.timeout_s)
         except FileNotFoundError:
             raise DeliveryError(f"cannot run {self.run[0]}: no such program") from None
         except PermissionError:
             raise DeliveryError(f"cannot run {self.run[0]}: permission denied") from None
         except OSError as exc:
             raise DeliveryError(f"cannot run {self.run[0]}: {exc.strerror or exc}") from None
-        try:
-            _, stderr = proc.communicate(body, timeout=self.timeout_s)
-        except subprocess.TimeoutExpired:
-            try:
-                os.killpg(proc.pid, signal.SIGKILL)
-            except OSError:
-                pass
-            proc.communicate()
-            raise DeliveryError(f"{self.run[0]} did not finish within {self.timeout_s:g} s (killed)") from None
-        if proc.returncode != 0:
-            said = _one_line(stderr.decode("utf-8", "replace")) or "no message"
-            raise DeliveryError(f"{self.run[0]} exited with status {proc.returncode}: {said}")
+        if done.status is None:
+            raise DeliveryError(f"{self.run[0]} did not finish within {self.timeout_s:g} s (killed)")
+        if done.status != 0:
+            said = _one_line(done.stderr.decode("utf-8", "replace")) or "no message"
+            raise DeliveryError(f"{self.run[0]} exited with status {done.status}: {said}")
         return f"{self.run[0]} exited 0"
 
 

@@ -6,6 +6,9 @@ the journal, a dead channel never holding up another.
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
 import sys
 import time
 from datetime import datetime, timezone
@@ -136,6 +139,50 @@ def test_a_failing_hanging_or_missing_command_is_one_line(tmp_path):
     [missing] = channels({"type": "command", "run": [str(tmp_path / "no-such-pager")]})
     with pytest.raises(DeliveryError, match="no such program"):
         missing.send(ALERT)
+
+
+MEASURED_SEND = """
+import resource, sys
+from datetime import datetime, timezone
+from engine.alerts.alert import Alert
+from engine.alerts.channels import CommandChannel, DeliveryError
+alert = Alert(1, "overdue", "usf-sam", datetime.now(timezone.utc), "raised", "overdue")
+try:
+    print(CommandChannel("pager", frozenset({"overdue"}), 120.0, tuple(sys.argv[1:])).send(alert))
+except DeliveryError as exc:
+    print(exc)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)   # MB, the sender's peak
+"""
+
+
+def test_a_command_that_floods_stderr_costs_the_engine_no_memory_and_says_its_first_words(tmp_path):
+    flood = "yes 'pager down' | head -c 300000000 >&2; exit 3"      # 300 MB on stderr, then a failure
+    done = subprocess.run([sys.executable, "-c", MEASURED_SEND, "sh", "-c", flood], capture_output=True, text=True,
+                          timeout=300, cwd=Path(__file__).resolve().parents[2])
+    said, peak_mb = done.stdout.splitlines()
+    assert said.startswith("sh exited with status 3: pager down pager down") and said.endswith("...")
+    assert len(said) < 400
+    assert int(peak_mb) < 150, f"the sender peaked at {peak_mb} MB"     # not the 300 MB the command wrote
+
+
+def test_a_child_that_outlives_the_command_holding_stderr_does_not_keep_the_delivery_pending(tmp_path):
+    pid_file = tmp_path / "child.pid"
+    # The command exits at once and well; the child it leaves has a session of its own and keeps stderr open.
+    script = f"setsid sleep 300 & echo $! > {pid_file}; echo paged >&2; exit 0"
+    [cmd] = channels({"type": "command", "name": "pager", "run": ["sh", "-c", script], "timeout_s": 20})
+    journal, alert = journal_with_alert(tmp_path, [cmd.name])
+    dispatcher = Dispatcher([cmd], clock=lambda: T, retry=Retry(8, 0.1, 0.4))
+    try:
+        dispatcher.submit(alert, [cmd.name])
+        assert dispatcher.wait(WAIT_S), "the delivery was still pending while the child lived"
+        dispatcher.record_results(journal)
+        assert deliveries(journal, alert.id) == {"pager": ("delivered", 1, None)}
+    finally:
+        dispatcher.close()
+        wait_until(pid_file.exists, what="the child's pid file")
+        pid = int(pid_file.read_text() or 0)
+        if pid:
+            os.kill(pid, signal.SIGKILL)
 
 
 # ---------------------------------------------------------------------------- the dispatcher
