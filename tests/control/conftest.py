@@ -1,12 +1,16 @@
 """A real engine (threads, journal, dockserver folder) serving its real control socket."""
 from __future__ import annotations
 
+import json
+import socket
 import threading
+import time
 
 import pytest
 
 from engine.config import load_config
 from tests.engine.conftest import REAL_LOG, LATER_LOG, Site
+from engine.control import protocol as p
 from engine.control.server import ControlServer
 from engine.loop import Engine
 
@@ -55,3 +59,44 @@ def served(site):
     yield start
     for s in started:
         s.shut()
+
+
+# ---------------------------------------------------------------------------- a client as raw as a hostile one
+
+
+def connect_raw(state_dir, *, hello: bool = True):
+    """A client socket, as raw as a hostile one: connected, the engine's first line read, hello said."""
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    s.settimeout(WAIT_S)
+    deadline = time.monotonic() + WAIT_S
+    while True:
+        try:
+            s.connect(str(p.socket_path(state_dir)))
+            break
+        except BlockingIOError:             # the backlog is full for a moment: the engine drains it
+            assert time.monotonic() < deadline, "the engine never took the connection"
+            time.sleep(0.01)
+    f = s.makefile("rwb")
+    first = json.loads(f.readline())
+    if hello and first["type"] == "hello":
+        say(f, {"v": 1, "type": "hello", "client": "abuse"})
+    return s, f, first
+
+
+def say(f, obj) -> None:
+    f.write((obj if isinstance(obj, bytes) else json.dumps(obj).encode()) + b"\n")
+    f.flush()
+
+
+def next_of(f, kind, message_id=None):
+    while True:
+        line = f.readline()
+        assert line, f"the server hung up while we waited for a {kind}"
+        message = json.loads(line)
+        if message["type"] == kind and (message_id is None or message.get("id") == message_id):
+            return message
+
+
+def no_tracebacks(caplog) -> None:
+    bad = [r for r in caplog.records if r.exc_info or r.levelname in ("ERROR", "CRITICAL")]
+    assert not bad, [r.getMessage() for r in bad[:3]]
