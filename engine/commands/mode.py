@@ -36,7 +36,8 @@ def set_mode(args) -> int:
     client = engine_flying(config.state_dir, g.name, client=f"genios mode set ({by})")
     if client is not None:
         try:
-            answer = client.command("mode", g.name, mode=args.mode, reason=args.reason, by=by)
+            # No `by`: the engine knows who asks from the socket itself (engine.control.peer).
+            answer = client.command("mode", g.name, mode=args.mode, reason=args.reason)
         except ConnectionLost as exc:
             raise UsageError(f"the engine went away before answering ({exc}): see genios mode show") from None
         finally:

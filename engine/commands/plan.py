@@ -106,7 +106,7 @@ def approve_plan(args) -> int:
     client = engine_flying(config.state_dir, g.name, client=f"genios plan approve ({by})")
     if client is not None:
         try:
-            return _approve_through(client, g.name, args.plan, by)
+            return _approve_through(client, g.name, args.plan)
         finally:
             client.close()
     config, g, journal = _journal_and_glider(args, readonly=False)
@@ -127,14 +127,15 @@ UPLOAD_WAIT_S = 60.0   # the engine uploads at once; a slow dockserver link may 
 _OUTCOMES = ("plan verified", "plan refused", "plan withheld", "plan superseded")
 
 
-def _approve_through(client, glider: str, plan_id: int | None, by: str) -> int:
+def _approve_through(client, glider: str, plan_id: int | None) -> int:
     """Ask the engine, print its answer, then what became of the upload (its events say)."""
     import time
 
     from engine.control.client import ConnectionLost
 
     try:
-        answer = client.command("approve", glider, plan_id=plan_id, by=by)
+        # No `by`: the engine knows who asks from the socket itself (engine.control.peer).
+        answer = client.command("approve", glider, plan_id=plan_id)
         if not answer.ok:
             raise UsageError(answer.text)
         print(answer.text)

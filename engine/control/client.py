@@ -20,6 +20,7 @@ from engine.control import protocol as p
 from engine.loop import Answer
 
 CONNECT_TIMEOUT_S = 5.0
+BACKLOG_RETRY_S = 0.05  # a full backlog has no event to wait on: try again this soon
 
 
 class EngineNotRunning(Exception):
@@ -35,6 +36,8 @@ class ControlClient:
         self._sock = sock
         self.hello = hello
         self._reader = p.LineReader()
+        self._poller = select.poll()
+        self._poller.register(sock, select.POLLIN)
         self._pending: list[dict] = []
         self._send_lock = threading.Lock()
         self._ids = itertools.count(1)
@@ -47,20 +50,33 @@ class ControlClient:
         path = p.socket_path(state_dir)
         sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         sock.settimeout(timeout_s)
-        try:
-            sock.connect(str(path))
-        except FileNotFoundError:
-            sock.close()
-            raise EngineNotRunning(f"no engine is running for {state_dir} (no {path})") from None
-        except OSError as exc:
-            sock.close()
-            raise EngineNotRunning(f"no engine answers on {path} ({exc.strerror or exc})") from None
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                sock.connect(str(path))
+                break
+            except FileNotFoundError:
+                sock.close()
+                raise EngineNotRunning(f"no engine is running for {state_dir} (no {path})") from None
+            except BlockingIOError:
+                # A Unix socket's backlog is full (a burst of clients): the engine is draining it.
+                if time.monotonic() < deadline:
+                    time.sleep(BACKLOG_RETRY_S)
+                    continue
+                sock.close()
+                raise EngineNotRunning(f"no engine took the connection on {path} within {timeout_s:g} s") from None
+            except OSError as exc:
+                sock.close()
+                raise EngineNotRunning(f"no engine answers on {path} ({exc.strerror or exc})") from None
         self = cls(sock, {})
         try:
             hello = self.read(timeout_s)
         except ConnectionLost as exc:
             self.close()
             raise EngineNotRunning(f"the engine on {path} hung up before saying hello ({exc})") from None
+        if hello is not None and hello.get("type") == "reject":     # full: it says why
+            self.close()
+            raise EngineNotRunning(f"the engine on {path} refused the connection: {hello.get('reason')}")
         if hello is None or hello.get("type") != "hello":
             self.close()
             raise EngineNotRunning(f"the engine on {path} did not say hello")
@@ -76,7 +92,8 @@ class ControlClient:
         while not self._pending:
             left = None if deadline is None else max(0.0, deadline - time.monotonic())
             try:
-                ready, _, _ = select.select([self._sock], [], [], left)
+                # poll, not select: select cannot watch a descriptor above 1023 (a busy process has those)
+                ready = self._poller.poll(None if left is None else left * 1000)
             except (OSError, ValueError) as exc:
                 raise ConnectionLost(str(exc)) from None
             if not ready:

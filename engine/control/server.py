@@ -1,10 +1,22 @@
-"""The engine's control socket: `<state_dir>/engine.sock`, owner-only, any number of clients.
+"""The engine's control socket: `<state_dir>/engine.sock`, owner-only, a bounded number of clients.
 
 One thread serves every client with `selectors` (non-blocking sockets, a write buffer
 each), so a client that stops reading holds up nobody: its buffer grows to
-MAX_CLIENT_BUFFER and then it is dropped. The engine's main thread hands events over
-through `on_event` (its sink) and command answers come back on the engine's Futures;
-both wake the server's thread through a socket pair.
+MAX_CLIENT_BUFFER and then it is dropped.
+
+Nothing a client does may cost the engine more than its share. At most `client_cap()`
+clients are served (a quarter of the descriptor limit at most: the cycles need the
+rest); one more is sent one `reject` line saying why and closed, and a spell of
+refusals is logged once. When the process is out of descriptors anyway, the listener
+rests a second (a reserve descriptor lets the waiting client be told why) instead of
+spinning on EMFILE. A client's snapshot requests are coalesced (one snapshot per turn
+of the loop however many it asked for), at most MAX_IN_FLIGHT of its commands wait
+for the engine at once, and each turn reads at most 64 KB from it. Who asked for a
+command is the socket's peer (`engine.control.peer`), whatever the client says.
+
+The engine's main thread hands events over through `on_event` (its sink) and command
+answers come back on the engine's Futures; both wake the server's thread through a
+socket pair.
 
 A client gets: the server's hello; after its own hello, the events after the id it
 names (replayed from the journal), a snapshot, then every event and a new snapshot
@@ -14,10 +26,12 @@ reject with the command's id. Nothing a client sends can raise out of this threa
 """
 from __future__ import annotations
 
+import errno
 import json
 import logging
 import os
 import queue
+import resource
 import selectors
 import socket
 import threading
@@ -26,6 +40,7 @@ from pathlib import Path
 
 from engine import events as ev
 from engine.control import protocol as p
+from engine.control.peer import peer_of, who_did_it
 from engine.control.snapshot import build_snapshot
 from engine.errors import StartupError
 from engine.journal import Journal
@@ -35,6 +50,13 @@ log = logging.getLogger("genios.engine")
 SNAPSHOT_CHECK_S = 2.0              # how often the health files are looked at for news to send
 MAX_CLIENT_BUFFER = 8 * 1024 * 1024  # unsent bytes a client may owe before it is dropped
 MAX_REPLAY = 1000                   # events replayed to a client coming back (the snapshot has the rest)
+MAX_CLIENTS = 64                    # served at once (the TUI, a few CLI commands); more are told why and closed
+MAX_IN_FLIGHT = 8                   # commands of one client waiting for the engine's answer at once
+ACCEPTS_PER_TURN = 64               # connections taken off the backlog per turn, so a flood never starves the served
+ACCEPT_PAUSE_S = 1.0                # out of descriptors: the listener rests this long before trying again
+LISTEN_BACKLOG = 256                # a burst of connections waits here while the loop refuses or serves them
+READ_BYTES = 65536                  # read from one client per turn at most
+_NO_DESCRIPTORS = (errno.EMFILE, errno.ENFILE, errno.ENOBUFS, errno.ENOMEM)
 # Fields that change on every poll without anything a pilot sees changing: not news on their own.
 _VOLATILE = ("time",)
 _VOLATILE_GLIDER = ("last_cycle",)
@@ -44,10 +66,39 @@ class SocketInUse(Exception):
     """Another live engine serves this state folder's socket (it flies other gliders of the folder)."""
 
 
+def client_cap() -> int:
+    """MAX_CLIENTS, or a quarter of the process's descriptor limit when that is lower."""
+    soft, _ = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft == resource.RLIM_INFINITY:
+        return MAX_CLIENTS
+    return max(2, min(MAX_CLIENTS, soft // 4))
+
+
+class _Spell:
+    """A trouble that comes back at every turn (clients refused, no descriptors): logged as it starts and ends."""
+
+    def __init__(self, starts: str, ends: str):
+        self.starts, self.ends = starts, ends
+        self.count = 0
+
+    def happened(self) -> None:
+        self.count += 1
+        if self.count == 1:
+            log.warning("control socket: %s", self.starts)
+
+    def over(self) -> None:
+        if self.count:
+            log.info("control socket: %s (%d in all)", self.ends, self.count)
+            self.count = 0
+
+
 class _Client:
-    def __init__(self, sock: socket.socket, number: int):
+    def __init__(self, sock: socket.socket, number: int, peer: str):
         self.sock = sock
         self.name = f"client {number}"
+        self.peer = peer                # who the kernel says is at the other end: the journal's `by`
+        self.in_flight = 0              # commands sent to the engine, not yet answered
+        self.wants_snapshot = False     # asked for one (or said hello) since the last sent: one per turn
         self.reader = p.LineReader()
         self.out = bytearray()
         self.said_hello = False
@@ -75,6 +126,15 @@ class ControlServer:
         self._snapshot_key: str | None = None     # the picture last broadcast, without its volatile fields
         self._checked_at = 0.0
         self._replay_journal: Journal | None = None
+        self.cap = client_cap()
+        self._full = _Spell(f"{self.cap} clients connected, the most this engine serves: refusing more, each told why",
+                            "taking clients again after refusing some")
+        self._starved = _Spell(f"out of file descriptors: cannot take clients now (the listener rests "
+                               f"{ACCEPT_PAUSE_S:g} s at a time)",
+                               "taking clients again after running out of descriptors")
+        self._resume_at: float | None = None        # the listener resting (out of descriptors) until then
+        self._reserve: int | None = None            # one descriptor kept back, to tell a client why it is refused
+        self._last_error: tuple | None = None
 
     # --- life ------------------------------------------------------------------------------
 
@@ -106,9 +166,10 @@ class ControlServer:
         finally:
             os.umask(old)
         os.chmod(self.path, 0o600)
-        listener.listen(16)
+        listener.listen(LISTEN_BACKLOG)
         listener.setblocking(False)
         self._listener = listener
+        self._reserve = _reserve_descriptor()
         self._selector.register(listener, selectors.EVENT_READ, "accept")
         self._selector.register(self._wake_r, selectors.EVENT_READ, "wake")
         self._thread = threading.Thread(target=self._serve, name="control-socket", daemon=True)
@@ -124,7 +185,8 @@ class ControlServer:
         for client in list(self._clients.values()):
             self._drop(client)
         if self._listener is not None:
-            self._selector.unregister(self._listener)
+            if self._resume_at is None:
+                self._selector.unregister(self._listener)
             self._listener.close()
             self._listener = None
             try:
@@ -134,6 +196,9 @@ class ControlServer:
         if self._replay_journal is not None:
             self._replay_journal.close()
             self._replay_journal = None
+        if self._reserve is not None:
+            os.close(self._reserve)
+            self._reserve = None
         self._selector.close()
         self._wake_r.close()
         self._wake_w.close()
@@ -156,7 +221,10 @@ class ControlServer:
     def _serve(self) -> None:
         while not self._stop.is_set():
             try:
-                ready = self._selector.select(timeout=SNAPSHOT_CHECK_S)
+                self._resume_listening_if_rested()
+                wait = SNAPSHOT_CHECK_S if self._resume_at is None else \
+                    max(0.0, min(SNAPSHOT_CHECK_S, self._resume_at - time.monotonic()))
+                ready = self._selector.select(timeout=wait)
                 for key, mask in ready:
                     if key.data == "accept":
                         self._accept()
@@ -170,24 +238,74 @@ class ControlServer:
                             self._flush(client)
                 self._answer_commands()
                 had_events = self._send_events()
+                self._send_asked_snapshots()
                 if had_events or time.monotonic() - self._checked_at >= SNAPSHOT_CHECK_S:
                     self._send_snapshot_if_changed(force=had_events)
-            except Exception:  # noqa: BLE001 - the socket must outlive any one bad moment
-                log.exception("control socket: unexpected error (serving on)")
+            except Exception as exc:  # noqa: BLE001 - the socket must outlive any one bad moment
+                # Once per kind of fault, and a rest after it: a fault that repeats must not
+                # spin this thread or fill the log (258,649 tracebacks in 45 s, once).
+                key = (type(exc).__name__, str(exc))
+                if key != self._last_error:
+                    self._last_error = key
+                    log.exception("control socket: unexpected error (serving on; the same again is not logged)")
+                else:
+                    log.debug("control socket: the same unexpected error again: %s: %s", *key)
+                self._stop.wait(0.1)
+
+    # --- taking clients ---------------------------------------------------------------------
 
     def _accept(self) -> None:
-        try:
-            sock, _ = self._listener.accept()
-        except (BlockingIOError, InterruptedError):
-            return
+        for _ in range(ACCEPTS_PER_TURN):
+            try:
+                sock, _ = self._listener.accept()
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError as exc:
+                self._cannot_accept(exc)
+                return
+            self._starved.over()
+            if len(self._clients) >= self.cap:
+                self._full.happened()
+                _refuse(sock, f"the engine serves {self.cap} clients already, the most it takes: try again later")
+                continue
+            self._full.over()
+            self._welcome(sock)
+
+    def _welcome(self, sock: socket.socket) -> None:
         sock.setblocking(False)
         self._numbers += 1
-        client = _Client(sock, self._numbers)
+        client = _Client(sock, self._numbers, peer_of(sock))
         self._clients[sock.fileno()] = client
         self._selector.register(sock, selectors.EVENT_READ, client)
         names = [g.name for g in self.engine.chosen]
         self._send(client, p.encode("hello", protocol=p.PROTOCOL_VERSION, engine_pid=os.getpid(), gliders=names,
                                     clock_rate=self.clock_rate))
+
+    def _cannot_accept(self, exc: OSError) -> None:
+        if exc.errno not in _NO_DESCRIPTORS:
+            return      # that connection's own trouble (ECONNABORTED...): the next one is taken next turn
+        self._starved.happened()
+        if self._reserve is not None:
+            # The reserve frees one descriptor: the client waiting is told why, not left hanging.
+            os.close(self._reserve)
+            self._reserve = None
+            try:
+                sock, _ = self._listener.accept()
+            except OSError:
+                pass
+            else:
+                _refuse(sock, "the engine is out of file descriptors: try again later")
+            self._reserve = _reserve_descriptor()
+        # The listener stays readable while the backlog holds connections: rest it, or this thread spins.
+        self._selector.unregister(self._listener)
+        self._resume_at = time.monotonic() + ACCEPT_PAUSE_S
+
+    def _resume_listening_if_rested(self) -> None:
+        if self._resume_at is not None and time.monotonic() >= self._resume_at:
+            self._resume_at = None
+            self._selector.register(self._listener, selectors.EVENT_READ, "accept")
+            if self._reserve is None:
+                self._reserve = _reserve_descriptor()
 
     def _drain_wake(self) -> None:
         try:
@@ -198,7 +316,7 @@ class ControlServer:
 
     def _read(self, client: _Client) -> None:
         try:
-            data = client.sock.recv(65536)
+            data = client.sock.recv(READ_BYTES)
         except (BlockingIOError, InterruptedError):
             return
         except OSError:
@@ -209,14 +327,9 @@ class ControlServer:
         for item in client.reader.feed(data):
             if client.closing:
                 return
-            if isinstance(item, p.ProtocolError):
-                self._reject(client, item)
-                continue
-            try:
-                message = p.decode(item)
-                p.check_client_message(message)
-            except p.ProtocolError as exc:
-                self._reject(client, exc)
+            message = item if isinstance(item, p.ProtocolError) else p.parse_client_line(item)
+            if isinstance(message, p.ProtocolError):
+                self._reject(client, message)
                 if not client.said_hello:   # wrong version (or nonsense) from the start: say why, hang up
                     client.closing = True
                     self._flush(client)
@@ -233,19 +346,25 @@ class ControlServer:
                 self._reject(client, p.ProtocolError("hello again: one hello per connection"))
                 return
             client.said_hello = True
-            client.name = f"{str(message.get('client') or 'client')[:40]} ({client.name})"
+            client.name = f"{str(message.get('client') or 'client')[:40]} ({client.name}, {client.peer})"
             self._replay(client, message.get("after"))
-            self._send(client, self._current_snapshot()[0])
+            client.wants_snapshot = True
             return
         if not client.said_hello:
             self._reject(client, p.ProtocolError(f"{kind} before hello: say hello first", message.get("id")))
             return
         if kind == "snapshot":
-            self._send(client, self._current_snapshot()[0])
+            client.wants_snapshot = True    # sent at the end of this turn: one however many were asked
+            return
+        name = message["name"]
+        if client.in_flight >= MAX_IN_FLIGHT:
+            self._reject(client, p.ProtocolError(f"{name}: {MAX_IN_FLIGHT} commands of this connection already wait "
+                                                 "for the engine's answer: wait for them", message["id"]))
             return
         args = dict(message.get("args") or {})
-        args.setdefault("by", client.name)
-        future = self.engine.submit(message["name"], message.get("glider"), **args)
+        args["by"] = who_did_it(client.peer, args.get("by"))
+        client.in_flight += 1
+        future = self.engine.submit(name, message.get("glider"), **args)
         future.add_done_callback(lambda f, c=client, i=message["id"]: self._answered(c, i, f))
 
     def _answered(self, client: _Client, message_id: str, future) -> None:
@@ -258,6 +377,7 @@ class ControlServer:
                 client, message_id, future = self._answers.get_nowait()
             except queue.Empty:
                 return
+            client.in_flight -= 1
             if client.sock.fileno() < 0:
                 continue
             try:
@@ -309,6 +429,16 @@ class ControlServer:
         snapshot = build_snapshot(self.config, now=self.engine.clock(), clock_rate=self.clock_rate,
                                   engine_pid=os.getpid(), last_event_id=self.engine.last_event_id)
         return p.encode("snapshot", snapshot=snapshot), _news(snapshot)
+
+    def _send_asked_snapshots(self) -> None:
+        """One snapshot, built once, to every client that asked for one (or said hello) this turn."""
+        asking = [c for c in self._clients.values() if c.wants_snapshot]
+        if not asking:
+            return
+        line, _ = self._current_snapshot()
+        for client in asking:
+            client.wants_snapshot = False
+            self._send(client, line)
 
     def _send_snapshot_if_changed(self, *, force: bool) -> None:
         """Every client gets the new picture when it differs from the last one broadcast (or after events)."""
@@ -362,6 +492,24 @@ class ControlServer:
         except (KeyError, ValueError):
             pass
         client.sock.close()
+
+
+def _refuse(sock: socket.socket, reason: str) -> None:
+    """One line saying why, then the connection closed: never a client left waiting in silence."""
+    try:
+        sock.setblocking(False)
+        sock.send(p.encode("reject", id=None, reason=reason))
+    except OSError:
+        pass
+    finally:
+        sock.close()
+
+
+def _reserve_descriptor() -> int | None:
+    try:
+        return os.open(os.devnull, os.O_RDONLY | os.O_CLOEXEC)
+    except OSError:
+        return None
 
 
 def _news(snapshot: dict) -> str:
