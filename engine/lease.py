@@ -66,17 +66,17 @@ def _parse(data: bytes) -> tuple[Claim | None, str | None]:
     except UnicodeDecodeError:
         return None, "not UTF-8 text"
     except (ValueError, RecursionError) as exc:
-        return None, f"not JSON ({' '.join(str(exc).split())[:80]})"
+        return None, f"not JSON: {' '.join(str(exc).split())[:80]}"
     except KeyError as exc:
         return None, f"no {exc.args[0]} field"
     except (TypeError, OverflowError):
-        return None, "not a claim (a JSON object with engine_id, host, pid, state_dir and heartbeat)"
+        return None, "not an object with engine_id, host, pid, state_dir and heartbeat"
     try:
         beat = parse_utc(claim.heartbeat)
     except ValueError:
         beat = None
     if beat is None or beat.tzinfo is None:
-        return None, f"heartbeat {claim.heartbeat[:40]!r} is not a UTC time"
+        return None, f"its heartbeat {claim.heartbeat[:40]!r} is not a UTC time"
     return claim, None
 
 
@@ -99,7 +99,8 @@ class Lease:
         data = ds.read_staging(LEASE_FILE)
         claim, problem = _parse(data) if data is not None else (None, None)
         if problem is not None:
-            self._warn(problem, f"{ds.glider}: the claim {lease_location(ds)} is {problem}: taking the glider over")
+            self._warn(problem, f"{ds.glider}: the claim {lease_location(ds)} cannot be read ({problem}): taking the "
+                                "glider over")
         elif claim is not None and claim.engine_id != self.engine_id:
             age_s = (now - parse_utc(claim.heartbeat)).total_seconds()
             if age_s < -FUTURE_SLACK_S:

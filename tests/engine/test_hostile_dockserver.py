@@ -104,14 +104,14 @@ def test_a_claim_with_a_heartbeat_in_the_future_is_stale_said_once_and_taken_ove
 
 
 @pytest.mark.parametrize("content, why", [
-    (a_claim(heartbeat="yesterday"), "heartbeat 'yesterday' is not a UTC time"),
-    (a_claim(heartbeat="2025-01-26T07:21:55"), "heartbeat '2025-01-26T07:21:55' is not a UTC time"),
+    (a_claim(heartbeat="yesterday"), "its heartbeat 'yesterday' is not a UTC time"),
+    (a_claim(heartbeat="2025-01-26T07:21:55"), "its heartbeat '2025-01-26T07:21:55' is not a UTC time"),
     (b"\xff\xfe\x00 binary garbage", "not UTF-8 text"),
-    (b"{not json", "not JSON (Expecting property name enclosed in double quotes: line 1 column 2 (char 1))"),
-    (b"[" * 10000, "not JSON (maximum recursion depth exceeded"),
+    (b"{not json", "not JSON: Expecting property name enclosed in double quotes: line 1 column 2 (char 1)"),
+    (b"[" * 10000, "not JSON: maximum recursion depth exceeded"),
     (b'{"engine_id": "x"}', "no host field"),
-    (b'["a", "list"]', "not a claim (a JSON object with engine_id, host, pid, state_dir and heartbeat)"),
-    (a_claim(pid=1e999), "not a claim"),
+    (b'["a", "list"]', "not an object with engine_id, host, pid, state_dir and heartbeat"),
+    (a_claim(pid=1e999), "not an object with engine_id"),
 ])
 def test_a_garbage_claim_is_one_line_naming_the_file_never_an_internal_error(site, real_logs, caplog, content, why):
     site.write_config(mode="autonomous")
@@ -123,7 +123,7 @@ def test_a_garbage_claim_is_one_line_naming_the_file_never_an_internal_error(sit
         [report] = engine.run_once()
         assert report.error is None and report.uploads
         [warning] = warnings_about(caplog, str(lease_file(site)))
-        assert warning.startswith(f"unit_1033: the claim {lease_file(site)} is {why}")
+        assert warning.startswith(f"unit_1033: the claim {lease_file(site)} cannot be read ({why}")
         assert warning.endswith(": taking the glider over") and "\n" not in warning
         lease_file(site).write_bytes(content)
         [report] = engine.run_once()
