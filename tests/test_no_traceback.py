@@ -275,3 +275,53 @@ def test_plan_list_leaves_a_damaged_plan_out_saying_so(unflyable, flown, tmp_pat
     assert done.stderr == (f"genios plan: the journal {state / 'journal.sqlite'}: {what}: restore the journal from a "
                            "backup (not listed)\n")
     assert [line.split()[0] for line in done.stdout.splitlines()] == ["#1", "#2"]
+
+
+# ---------------------------------------------------------------------------- a dockserver that lies
+
+
+@pytest.fixture(scope="module")
+def lying(tmp_path_factory) -> dict[str, Path]:
+    """Configs whose dockserver holds a named pipe, a link to /dev/zero, a garbage claim, a known_hosts of garbage."""
+    d = tmp_path_factory.mktemp("lying")
+    paths = {}
+    for case in ("fifo", "zero", "claim"):
+        glider = {"name": "usf-sam", "dockserver": {"path": str(d / case / "ds")},
+                  "mission": {"type": "virtual_mooring", "target": [31.3, -80.1333]}}
+        for sub in ("logs", "to-glider", "from-glider", "archive", ".genios-staging"):
+            (d / case / "ds" / "usf-sam" / sub).mkdir(parents=True)
+        paths[case] = d / case / "genios.yaml"
+        paths[case].write_text(yaml.safe_dump({"state_dir": str(d / case / "state"), "gliders": [glider]}))
+    goto = d / "{}" / "ds" / "usf-sam" / "to-glider" / "goto_l10.ma"
+    os.mkfifo(str(goto).format("fifo"))
+    os.symlink("/dev/zero", str(goto).format("zero"))
+    (d / "claim" / "ds" / "usf-sam" / ".genios-staging" / "lease.json").write_text('{"heartbeat": "whenever"}')
+    subprocess.run(["ssh-keygen", "-q", "-t", "ed25519", "-N", "", "-f", str(d / "key")], check=True)
+    (d / "known_hosts").write_bytes(b"127.0.0.1 ssh-ed25519 AAAA\xff\xfe\n")
+    ssh = {"host": "127.0.0.1", "port": 1, "user": "pilot", "key_file": str(d / "key"),
+           "known_hosts": str(d / "known_hosts")}
+    glider = {"name": "usf-sam", "dockserver": {"path": "/srv/ds", "ssh": ssh},
+              "mission": {"type": "virtual_mooring", "target": [31.3, -80.1333]}}
+    paths["known_hosts"] = d / "ssh.yaml"
+    paths["known_hosts"].write_text(yaml.safe_dump({"state_dir": str(d / "ssh-state"), "gliders": [glider]}))
+    return paths
+
+
+LIES = [
+    # (command line, expected exit status, words in the output)
+    ("engine run --once --config {fifo}", 1, "to-glider/goto_l10.ma: is a named pipe, not a regular file"),
+    ("engine run --once --config {zero}", 1, "to-glider/goto_l10.ma: is a link to /dev/zero, outside"),
+    ("engine run --once --config {claim}", 0, "lease.json cannot be read (no engine_id field): taking the glider over"),
+    ("dockserver check --config {known_hosts}", 1, "known_hosts file"),
+    ("engine run --once --config {known_hosts}", 1, "is not UTF-8 text (at byte 26)"),
+]
+
+
+@pytest.mark.parametrize("command, status, words", LIES, ids=[c[0] for c in LIES])
+def test_a_dockserver_that_lies_is_one_line_never_a_hang_or_a_traceback(lying, command, status, words):
+    args = [a.format(**{k: str(v) for k, v in lying.items()}) for a in command.split()]
+    done = genios(*args)
+    assert "Traceback" not in done.stderr + done.stdout, done.stderr
+    assert "internal error" not in done.stderr + done.stdout, done.stderr
+    assert done.returncode == status, (done.returncode, done.stderr)
+    assert words in done.stderr + done.stdout, done.stderr
