@@ -9,10 +9,12 @@ clients are served (a quarter of the descriptor limit at most: the cycles need t
 rest); one more is sent one `reject` line saying why and closed, and a spell of
 refusals is logged once. When the process is out of descriptors anyway, the listener
 rests a second (a reserve descriptor lets the waiting client be told why) instead of
-spinning on EMFILE. A client's snapshot requests are coalesced (one snapshot per turn
-of the loop however many it asked for), at most MAX_IN_FLIGHT of its commands wait
-for the engine at once, and each turn reads at most 64 KB from it. Who asked for a
-command is the socket's peer (`engine.control.peer`), whatever the client says.
+spinning on EMFILE. A connection that says no hello within HELLO_WAIT_S is let go, so
+idle sockets cannot hold the places. A client's snapshot requests are coalesced (one
+snapshot per turn of the loop however many it asked for), at most MAX_IN_FLIGHT of its
+commands wait for the engine at once, and each turn reads at most 64 KB from it. Who
+asked for a command is the socket's peer (`engine.control.peer`), whatever the client
+says.
 
 The engine's main thread hands events over through `on_event` (its sink) and command
 answers come back on the engine's Futures; both wake the server's thread through a
@@ -56,6 +58,7 @@ ACCEPTS_PER_TURN = 64               # connections taken off the backlog per turn
 ACCEPT_PAUSE_S = 1.0                # out of descriptors: the listener rests this long before trying again
 LISTEN_BACKLOG = 256                # a burst of connections waits here while the loop refuses or serves them
 READ_BYTES = 65536                  # read from one client per turn at most
+HELLO_WAIT_S = 10.0                 # a connection silent this long holds a place someone else may need
 _NO_DESCRIPTORS = (errno.EMFILE, errno.ENFILE, errno.ENOBUFS, errno.ENOMEM)
 # Fields that change on every poll without anything a pilot sees changing: not news on their own.
 _VOLATILE = ("time",)
@@ -104,6 +107,7 @@ class _Client:
         self.said_hello = False
         self.cursor = 0                 # the id of the last event this client was sent
         self.closing = False            # close once the buffer is written
+        self.since = time.monotonic()   # connected at: one that never says hello is let go (HELLO_WAIT_S)
 
 
 class ControlServer:
@@ -237,6 +241,7 @@ class ControlServer:
                         if mask & selectors.EVENT_WRITE and client.sock.fileno() >= 0:
                             self._flush(client)
                 self._answer_commands()
+                self._let_go_of_the_silent()
                 had_events = self._send_events()
                 self._send_asked_snapshots()
                 if had_events or time.monotonic() - self._checked_at >= SNAPSHOT_CHECK_S:
@@ -306,6 +311,16 @@ class ControlServer:
             self._selector.register(self._listener, selectors.EVENT_READ, "accept")
             if self._reserve is None:
                 self._reserve = _reserve_descriptor()
+
+    def _let_go_of_the_silent(self) -> None:
+        """Connections that never said hello are told why and closed: idle sockets must not fill the cap."""
+        if not self._clients:
+            return
+        too_old = time.monotonic() - HELLO_WAIT_S
+        for client in [c for c in self._clients.values() if not c.said_hello and not c.closing and c.since < too_old]:
+            self._reject(client, p.ProtocolError(f"no hello within {HELLO_WAIT_S:g} s: closing"))
+            client.closing = True
+            self._flush(client)
 
     def _drain_wake(self) -> None:
         try:

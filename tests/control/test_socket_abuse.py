@@ -18,6 +18,7 @@ import pytest
 
 from engine.control import protocol as p
 from engine.control.client import ControlClient, EngineNotRunning
+from engine.control import server
 from engine.control.server import MAX_IN_FLIGHT
 from engine.journal import Journal
 from tests.control.conftest import WAIT_S, connect_raw, next_of, no_tracebacks, say
@@ -127,6 +128,17 @@ def test_a_burst_of_commands_waits_for_a_few_answers_the_rest_is_told_to_wait(si
 # ---------------------------------------------------------------------------- too many clients
 
 
+def test_a_connection_that_never_says_hello_is_let_go(site, served, monkeypatch):
+    monkeypatch.setattr(server, "HELLO_WAIT_S", 0.5, raising=False)
+    site.write_config()
+    s = served()
+    sock, f, first = connect_raw(s.state_dir, hello=False)
+    assert first["type"] == "hello"
+    assert next_of(f, "reject")["reason"] == "no hello within 0.5 s: closing"
+    assert f.readline() == b""              # its place is free for someone who talks
+    sock.close()
+
+
 def test_a_thousand_clients_the_cap_is_served_the_rest_told_why_and_the_engine_flies_on(site, served, real_logs,
                                                                                           caplog):
     site.write_config(mode="manual")
@@ -135,7 +147,7 @@ def test_a_thousand_clients_the_cap_is_served_the_rest_told_why_and_the_engine_f
     held, firsts = [], []
     try:
         for _ in range(1000):
-            sock, f, first = connect_raw(s.state_dir, hello=False)
+            sock, f, first = connect_raw(s.state_dir)
             held.append((sock, f))
             firsts.append(first)
         hellos = [m for m in firsts if m["type"] == "hello"]
