@@ -240,10 +240,12 @@ class ControlServer:
                             self._read(client)
                         if mask & selectors.EVENT_WRITE and client.sock.fileno() >= 0:
                             self._flush(client)
+                # Asked-for snapshots before the engine's answers: a client's hello gets its
+                # picture before the ack of a command it sent at once (the engine may have it already).
+                self._send_asked_snapshots()
                 self._answer_commands()
                 self._let_go_of_the_silent()
                 had_events = self._send_events()
-                self._send_asked_snapshots()
                 if had_events or time.monotonic() - self._checked_at >= SNAPSHOT_CHECK_S:
                     self._send_snapshot_if_changed(force=had_events)
             except Exception as exc:  # noqa: BLE001 - the socket must outlive any one bad moment
