@@ -142,7 +142,7 @@ def test_a_failing_hanging_or_missing_command_is_one_line(tmp_path):
 
 
 MEASURED_SEND = """
-import resource, sys
+import sys
 from datetime import datetime, timezone
 from engine.alerts.alert import Alert
 from engine.alerts.channels import CommandChannel, DeliveryError
@@ -151,7 +151,9 @@ try:
     print(CommandChannel("pager", frozenset({"overdue"}), 120.0, tuple(sys.argv[1:])).send(alert))
 except DeliveryError as exc:
     print(exc)
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)   # MB, the sender's peak
+# The sender's peak resident memory in MB: VmHWM belongs to this program alone (ru_maxrss would
+# still count the pytest process this one was forked from).
+print(next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM:")) // 1024)
 """
 
 
