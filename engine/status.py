@@ -45,7 +45,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                  "engine_pid": lock.holder_pid() if running else None, "last_cycle": None, "last_cycle_error": None,
                  "last_surfacing": None, "last_rejected_fix": None, "last_plan": None, "last_upload": None,
                  "outage": None, "health": None, "forecast": None, "predictions": None,
-                 "gliadcirc": None}
+                 "gliadcirc": None, "flying": None, "vehicle": None}
     # "Now" comes from the engine's health file, written after every cycle even when the
     # journal cannot be (engine.health); the journal holds the history.
     live = read_health(health_path(config.state_dir, g.name)) or {}
@@ -89,6 +89,11 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                                                                    "route_arrival_time_h", "compute_s")}
             out["last_plan"]["route"]["points"] = [[q["lat"], q["lon"]] for q in route.get("path", [])]
     out["predictions"] = trust_status(journal, g.name, g.trust)
+    # what the glider flies and who sent it (engine.flying), the vehicle as learned (engine.glider.vehicle)
+    flying = (journal.get_state(g.name, "flying", None) or {}).get("now")
+    out["flying"] = None if not flying else {k: flying.get(k) for k in ("source", "file", "sent_by", "line",
+                                                                         "plan_id", "waypoints", "index")}
+    out["vehicle"] = journal.get_state(g.name, "vehicle", None)
     if p is not None and p.details.get("gliadcirc"):
         out["gliadcirc"] = {"plan_id": p.id, **p.details["gliadcirc"]}
     uploads = [d for d in journal.decisions(g.name, "plan verified")]
@@ -186,6 +191,10 @@ def format_status(status: dict) -> str:
             when = f" issued {f['issued']} ({f['age_h']:g} h ago), valid {f['valid_from']} to {f['valid_until']}" \
                 if "issued" in f else ""
             lines.append(f"  forecast: {f['source']}{when}" + (f": {f['problem']}" if f["problem"] else ""))
+        if g.get("flying"):
+            lines.append(f"  flying: {g['flying']['line']}")
+        if g.get("vehicle"):
+            lines.append(f"  vehicle: {g['vehicle']['line']}")
         lines.extend(_prediction_lines(g))
         u = g["last_upload"]
         lines.append(f"  last upload: plan #{u['plan_id']} at {u['time']}" if u else "  last upload: none yet")

@@ -73,14 +73,14 @@ def replay(config: GeniosConfig, recordings: list[Recording], workdir: Path, *, 
             arrivals.append(rec.started)
             if progress is not None:
                 progress(i + 1, len(recordings), rec.path.name)
-        return _record(engine.journal, g, cfg, arrivals)
+        return _record(engine.journal, g, cfg, arrivals, str(workdir))
     finally:
         engine.close()
 
 
 # --- reading the replay back ---------------------------------------------------------------
 
-def _record(journal, g, cfg, arrivals: list[datetime]) -> dict:
+def _record(journal, g, cfg, arrivals: list[datetime], workdir: str) -> dict:
     rows = sorted(journal.surfacings(g.name), key=lambda r: (r.fix_time, r.id))
     said = {}
     for d in journal.decisions(g.name, "surfacing"):
@@ -112,7 +112,8 @@ def _record(journal, g, cfg, arrivals: list[datetime]) -> dict:
                            "waypoints": [[round(x, 6) for x in w] for w in plan.details.get("waypoints", [])],
                            "predicted": None if plan.predicted_lat is None else
                            {"lat": round(plan.predicted_lat, 6), "lon": round(plan.predicted_lon, 6)}}
-            out["decision"] = {"state": plan.state, "reason": plan.reason}
+            # the replay's own folder is named relative to itself: the same logs, the same bytes
+            out["decision"] = {"state": plan.state, "reason": plan.reason.replace(workdir.rstrip("/") + "/", "")}
         surfacings.append(out)
     _attach_alerts(surfacings, rows, alerts)
     return {"surfacings": surfacings, "summary": _summary(pairs, alerts, journal.get_state(g.name, "vehicle", None))}

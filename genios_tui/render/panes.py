@@ -49,6 +49,11 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
         rows.append([_label("battery")] + _battery(s))
         rows.append([_label("leak")] + _leak_and_aborts(s))
     rows.append([_label("engine")] + _health(g))
+    rows.append([_label("flying")] + _flying(g.get("flying")))
+    v = g.get("vehicle")
+    if v:
+        rows.append([_label("vehicle"), (f"{v['speed_mps']:.2f} m/s", None),
+                     (f" learned from {v['dives']} dives" if v.get("learned") else " as configured", "dim")])
     p = g.get("plan")
     if p is None:
         rows.append([_label("plan"), ("none yet", "dim")])
@@ -56,6 +61,19 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
         tag = {"refused": "alarm", "proposed": "warn", "withdrawn": "warn"}.get(p["state"])
         rows.append([_label("plan"), (f"#{p['id']} {p['state']}", tag), (f" {p['reason']}", "dim")])
     return rows
+
+
+def _flying(f: dict | None) -> list[Segment]:
+    """What the glider flies and who sent it: a list GENIoS did not send is worth a look."""
+    if not f:
+        return [("unknown", "dim")]
+    what = {"echo": f"{f.get('file') or 'a list'} (it said so)", "genios": f"GENIoS plan #{f.get('plan_id')}",
+            "continued": f"{f.get('file') or 'its list'}, still", "c_wpt": "its waypoint only"}.get(f["source"], "-")
+    sent = f.get("sent_by") or ""
+    ours = f.get("plan_id") is not None
+    who = "GENIoS" if ours else "not GENIoS" if "not by GENIoS" in sent else "its own copy" if "own copy" in sent \
+        else ""
+    return [(what, None)] + ([("  ", None), (who, None if ours else "warn")] if who else [])
 
 
 def _next_surfacing(g: dict, s: dict, now: datetime) -> list[Segment]:

@@ -65,3 +65,17 @@ def test_a_surfacing_where_glider_and_prediction_are_both_fast_is_marked():
     rows = flow_rows(g)
     assert rows[4][0] == ("!05:29Z", "alarm") and all(tag == "alarm" for _, tag in rows[4][:3])
     assert not any(text.startswith("!") for row in rows[5:] for text, _ in row)
+
+
+def test_the_list_the_glider_flies_says_who_sent_it_and_a_list_not_genios_stands_out():
+    g, now = glider()
+    g["flying"] = {"source": "echo", "file": "goto_l20.ma", "plan_id": None,
+                   "sent_by": "sent by the dockserver, not by GENIoS (a pilot's or another tool's upload)"}
+    g["vehicle"] = {"speed_mps": 0.243, "dives": 10, "learned": True}
+    rows = status_rows(g, now)
+    text = plain(rows)
+    assert "flying   goto_l20.ma (it said so)  not GENIoS" in text and "not GENIoS" in tagged(rows, "warn")
+    assert "vehicle  0.24 m/s learned from 10 dives" in text
+    g["flying"] = {"source": "genios", "file": "goto_l10.ma", "plan_id": 12, "sent_by": "sent by GENIoS (plan #12)"}
+    rows = status_rows(g, now)
+    assert "flying   GENIoS plan #12  GENIoS" in plain(rows) and tagged(rows, "warn") == []

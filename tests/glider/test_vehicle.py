@@ -1,0 +1,81 @@
+"""The vehicle learned from its fixes: a glider of known speed is learned, the prior stands until enough dives,
+and every dive that cannot tell the truth is skipped with its reason."""
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given, strategies as st
+
+from engine.geo import destination
+from engine.glider import vehicle as v
+
+T0 = 1_700_000_000.0
+PRIOR = dict(prior_speed_mps=0.3, prior_interval_s=4 * 3600 + 720, prior_surface_s=720.0)
+
+
+def track(speed: float, n: int, *, interval_s: float = 10 * 3600, surface_s: float = 300.0, bearing: float = 20.0,
+          current=(0.05, -0.02), bias_deg: float = 0.0, **edits) -> list[v.Fix]:
+    """A glider running straight at `speed` through `current`, its fixes as it reports them."""
+    fixes, lat, lon, t = [], 52.0, -48.0, T0
+    for k in range(n):
+        fixes.append(v.Fix(t, lat, lon, current=current if k else None, current_age_s=100.0,
+                           last_dialog_s=t + surface_s - v.DIVE_DELAY_S, run_fraction=1.0 if k else None,
+                           heading_miss_deg=bias_deg if k else None, **edits.get(k, {})))
+        under = interval_s - surface_s
+        east = speed * under * math.sin(math.radians(bearing)) + current[0] * under
+        north = speed * under * math.cos(math.radians(bearing)) + current[1] * under
+        lat, lon = destination(lat, lon, math.degrees(math.atan2(east, north)), math.hypot(east, north))
+        lat, lon, t = float(lat), float(lon), t + interval_s
+    return fixes
+
+
+def test_a_glider_of_known_speed_interval_and_surface_time_is_learned():
+    got = v.learn(track(0.243, 12, bias_deg=4.0), **PRIOR)
+    assert got.learned and got.dives == v.WINDOW
+    assert got.speed_mps == pytest.approx(0.243, rel=0.01)
+    assert got.interval_s == pytest.approx(10 * 3600)
+    assert got.surface_s == pytest.approx(300.0)
+    assert got.heading_bias_deg == pytest.approx(4.0)
+    assert got.line().startswith("speed 0.24 m/s from the last 10 dives")
+
+
+def test_until_enough_dives_the_configured_vehicle_stands():
+    got = v.learn(track(0.2, v.MIN_DIVES), **PRIOR)      # MIN_DIVES fixes: one dive short
+    assert not got.learned and got.speed_mps == 0.3
+    assert "as configured" in got.line() and f"{v.MIN_DIVES} needed" in got.line()
+
+
+@pytest.mark.parametrize("edit, why", [
+    ({"current": (0.0, 0.0)}, "0, 0"),
+    ({"current": None}, "no current estimate"),
+    ({"current_age_s": 50 * 3600.0}, "older than the dive"),
+    ({"current": (0.5, 0.3)}, "faster than the glider"),
+    ({"run_fraction": 0.4}, "run 40% of a straight dive"),
+    ({"abort_s": T0 + 3.5 * 10 * 3600}, "aborted between these fixes"),
+])
+def test_a_dive_that_cannot_tell_the_truth_is_skipped_and_says_why(edit, why):
+    fixes = track(0.243, 8)
+    fixes[4] = v.Fix(**{**fixes[4].__dict__, **edit})
+    got = v.learn(fixes, **PRIOR)
+    [(when, said)] = got.skipped
+    assert when == fixes[4].time_s and why in said
+    assert got.speed_mps == pytest.approx(0.243, rel=0.01)      # the others still tell it
+
+
+def test_a_missed_surfacing_is_not_a_dive():
+    fixes = track(0.243, 8)
+    late = fixes[5:]
+    fixes = fixes[:5] + [v.Fix(**{**f.__dict__, "time_s": f.time_s + 10 * 3600}) for f in late]
+    got = v.learn(fixes, **PRIOR)
+    assert any("a missed surfacing" in why for _, why in got.skipped)
+    assert got.interval_s == pytest.approx(10 * 3600)
+
+
+@given(speed=st.floats(0.12, 0.6), bias=st.floats(-20, 20), interval_h=st.floats(3, 12), n=st.integers(4, 20))
+def test_whatever_the_vehicle_the_learner_finds_it(speed, bias, interval_h, n):
+    got = v.learn(track(speed, n, interval_s=interval_h * 3600, bias_deg=bias), prior_speed_mps=speed,
+                  prior_interval_s=4 * 3600, prior_surface_s=600)
+    assert got.learned
+    assert got.speed_mps == pytest.approx(speed, rel=0.02)
+    assert got.heading_bias_deg == pytest.approx(bias)
