@@ -445,14 +445,16 @@ class GliderEngine:
             log.warning("%s: cannot predict the next fix: %s", self.name, exc)
             return
         flow = self._learned(current_field(self.cfg.flow))
+        if self._forecast_problem(flow, latest) is not None:
+            return      # never a prediction on a forecast the gate would not plan on: its misses would mislead
         nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow,
                                _current_of(latest.data or {}))
         here = flow.velocity(latest.lat, latest.lon, latest.fix_time.timestamp()) if flow is not None else None
+        u, v = (math.nan, math.nan) if here is None else (float(np.ravel(here.u)[0]), float(np.ravel(here.v)[0]))
         self.journal.set_state(self.name, "prediction", {
             "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
             "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
-            "current_mps": None if here is None else [round(float(np.ravel(here.u)[0]), 4),
-                                                      round(float(np.ravel(here.v)[0]), 4)],
+            "current_mps": [round(u, 4), round(v, 4)] if math.isfinite(u) and math.isfinite(v) else None,
             **nxt.to_json()})
 
     def _prediction_for(self, row: SurfacingRow):
@@ -545,6 +547,15 @@ class GliderEngine:
                                              which=which)
                 log.warning("%s: %s", self.name, why)
         return True
+
+    def _forecast_problem(self, flow, latest: SurfacingRow) -> str | None:
+        """The gate's and the plausibility stage's word on a forecast read from files (None: usable, or analytic)."""
+        facts = forecast_facts(flow)
+        if facts is None:
+            return None
+        now = self.clock()
+        return (gate.forecast_problem(**facts, now=now, max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
+                or forecast_doubt(flow, latest, now, self.cfg.safety))
 
     def _make_plan(self, s: SurfacingRow, flow=None):
         import engine.gplan.naive as naive

@@ -907,7 +907,8 @@ def _check_state(state: str) -> None:
 
 
 def _dumps(value: Any) -> str:
-    return json.dumps(value, sort_keys=True, default=str)
+    # NaN and infinity are not JSON: a row holding them could never be read back (it reads as damaged)
+    return json.dumps(value, sort_keys=True, default=str, allow_nan=False)
 
 
 # ---------------------------------------------------------------------------- reading rows back
