@@ -3,7 +3,7 @@
 The pydantic models below are the schema (every key documented at its field; the
 table in config/README.md is generated from them); `SimulationSettings.build()` makes
 the runtime objects the simulator uses (`SimConfig`, `GliderSim`, `DiveProfile`,
-`SurfacingPlan`, `WaypointList`, `Battery`). The true ocean (`flow:`) is configured
+`SurfacingPlan`, `WaypointList`, `Battery`, `Imperfections`). The true ocean (`flow:`) is configured
 here, separately from the engine's forecast `gliders[].flow`, so a forecast error
 can be simulated.
 
@@ -13,7 +13,7 @@ is listed, one line each: `config/x.yaml:52: simulation.gliders[0].dive.vertical
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime
 from pathlib import Path
 from typing import Annotated, Any, Mapping
@@ -23,6 +23,7 @@ from pydantic import Field, PlainValidator, field_validator, model_validator
 from engine.errors import ConfigError
 from engine.flow.spec import FlowSpec
 from engine.glider.goto_list import WaypointList
+from engine.gsim.imperfections import CLIP_SIGMA, Imperfections
 from engine.gsim.kinematics import DiveProfile
 from engine.schema import (
     DocType, Flag, GliderName, NotEmpty, Number, Position, SchemaModel, Text, UtcTime, Whole, check, cross_checks,
@@ -80,6 +81,7 @@ class GliderSim:
     current_correction: int = 1     # u_use_current_correction
     battery: Battery = Battery()
     mission_name: str = "genios.mi"
+    imperfections: Imperfections = Imperfections()   # all zero: the engine model's exact twin
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,10 @@ class SimConfig:
             if g.name == name:
                 return g
         raise KeyError(name)
+
+    def twin(self) -> "SimConfig":
+        """The same simulation with every glider the engine model's exact twin (imperfections off)."""
+        return replace(self, gliders=tuple(replace(g, imperfections=Imperfections()) for g in self.gliders))
 
 
 # ---------------------------------------------------------------------------- the schema
@@ -226,6 +232,35 @@ class BatterySettings(SchemaModel):
         return Battery(**self.model_dump())
 
 
+class ImperfectionSettings(SchemaModel):
+    """How the simulated glider differs from the engine's model of it, drawn per dive from the seed.
+
+    All zero (the default, and when the section is absent) keeps gsim's glider the exact twin of
+    the engine's model; engine/gsim/imperfections.py says what each one does.
+    """
+
+    speed_spread_mps: Number = Field(0.0, ge=0, le=0.5, description=(
+        "1-sigma of each dive's through-water speed about the dive: settings' speed (m/s; normal, clipped at 3 "
+        "sigma, so p10-p90 is the speed +- 1.28 sigma). The glider measures it: its dead reckoning and "
+        "m_avg_speed use it, the engine's model does not. Sunfish 2022: p10-p90 0.19-0.28 m/s"))
+    compass_bias_deg: Number = Field(0.0, ge=-30, le=30, description=(
+        "the heading the glider truly flies minus the one its compass reads (degrees, clockwise positive), "
+        "every dive; its dead reckoning, and so its current estimate m_water_vx/vy, follow the compass"))
+    compass_spread_deg: Number = Field(0.0, ge=0, le=20, description=(
+        "1-sigma per-dive jitter added to compass_bias_deg (degrees; normal, clipped at 3 sigma)"))
+    underwater_time_spread: Number = Field(0.0, ge=0, le=0.3, description=(
+        "1-sigma of each dive's length as a fraction of the configured one (normal, clipped at 3 sigma); with "
+        "surfacing.every_yos the yo count is drawn (rounded, at least 1) and the time follows it. "
+        "Sunfish 2022: 0.065 of its 10.5 h"))
+    missed_surfacing_probability: Number = Field(0.0, ge=0, lt=1, description=(
+        "chance that a surfacing's Iridium call fails: a GPS fix and a new current estimate but no log and "
+        "no to-glider pickup; the glider dives again after surface_time_min on the list it has, and calls at "
+        "the next surfacing, one interval later. The surfacing at start_time always connects"))
+
+    def build(self) -> Imperfections:
+        return Imperfections(**self.model_dump())
+
+
 def _correction(value: Any) -> int:
     if isinstance(value, bool):
         return int(value)
@@ -251,6 +286,16 @@ class SimGliderSettings(SchemaModel):
                                                           "(the glider aims off by its own current estimate)")
     goto: GotoSettings = Field(description="the waypoint list it starts flying")
     battery: BatterySettings = Field(BatterySettings(), description="the dialog's battery lines")
+    imperfections: ImperfectionSettings = Field(ImperfectionSettings(), description=(
+        "how the simulated glider differs from the engine's model of it (absent: not at all, the exact twin)"))
+
+    @model_validator(mode="after")
+    def _speed_stays_positive(self) -> "SimGliderSettings":
+        speed = self.dive.build().horizontal_speed_mps
+        if not CLIP_SIGMA * self.imperfections.speed_spread_mps < speed:
+            raise problem(f"{CLIP_SIGMA:g} sigma must stay below the dive's speed ({speed:.3f} m/s), got "
+                          f"{self.imperfections.speed_spread_mps:g}", at=("imperfections", "speed_spread_mps"))
+        return self
 
 
 def _true_flow_given(data: Mapping) -> list:
@@ -290,7 +335,7 @@ class SimulationSettings(SchemaModel):
                 surfacing=g.surfacing.build(), goto=g.goto.build(format_loc(("gliders", i, "goto"), where)),
                 flow=flow.build(), flow_spec=written.get("flow") if written.get("flow") is not None else shared_spec,
                 gps_noise_m=g.gps_noise_m, current_correction=g.current_correction, battery=g.battery.build(),
-                mission_name=g.mission_name,
+                mission_name=g.mission_name, imperfections=g.imperfections.build(),
             ))
         return SimConfig(seed=self.seed, start_time=self.start_time, gliders=tuple(gliders), speedup=self.speedup)
 

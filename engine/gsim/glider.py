@@ -30,6 +30,16 @@ estimate, which at the next fix it sets
     m_water_vx/vy = (fix - (dive-start fix + through-water motion)) / (time between the fixes)
 which, in a uniform current, is that current exactly (to GPS noise).
 
+Its imperfections (`engine.gsim.imperfections`, all off by default: then it is the
+model's exact twin) are drawn when each dive begins: the dive is flown by the
+same model at the dive's own speed for the dive's own length, and the
+through-water velocity it commands is then turned by the compass error before
+the flow moves it. The through-water motion in the estimate above stays the
+believed one (the compass heading), so the estimate absorbs the compass error
+as a real glider's does. A surfacing whose call fails gets its fix and estimate
+but no connection, log or pickup (`missed_calls`); the glider dives again at its
+usual time, or waits at the surface for the next call if it has nothing to fly.
+
 When the goto list is done (num_legs_to_run reached), the glider climbs to the
 surface and stays there, drifting; it calls in every surfacing interval (a new
 connection, fix and log each time) and dives again as soon as a goto file
@@ -56,6 +66,7 @@ from engine.glider.integrate import rk4_path, step_times
 from engine.gsim import dialog_writer as dw
 from engine.gsim.config import GliderSim
 from engine.gsim.dockserver_tree import DockserverTree
+from engine.gsim.imperfections import DiveDraw, Draws
 from engine.slocum.positions import format_ddmm
 
 GOTO_FILE_NAME = "goto_l10.ma"
@@ -66,7 +77,7 @@ _UNSEEN = frozenset({"achieved"})  # actions nothing outside the glider can obse
 
 @dataclass(frozen=True)
 class SimEvent:
-    """Something the simulated glider did. kinds: surfaced, gps_fix, connected, dialog,
+    """Something the simulated glider did. kinds: surfaced, gps_fix, connected, call_failed, dialog,
     file_received, goto_loaded, goto_rejected, resumed, hung_up, dived, waypoint_achieved,
     list_completed, flow_missing."""
 
@@ -91,12 +102,30 @@ class SurfacingRecord:
     water_vy: float | None
     true_water_vx: float | None     # the true flow averaged along the path between the dive-start
     true_water_vy: float | None     # fix and this fix (None when no dive came before this fix)
-    log_file: str
-    connection_start_s: float
+    log_file: str                   # "" when the call failed
+    connection_start_s: float       # when the call was (or would have been) connected
+    called: bool = True             # False: the Iridium call failed, no log was written
 
     @property
     def time(self) -> datetime:
         return datetime.fromtimestamp(self.time_s, tz=timezone.utc)
+
+
+@dataclass(frozen=True)
+class DiveRecord:
+    """The truth about one dive: what gsim drew for it beside what the engine's model assumes."""
+
+    segment: int                    # MissionNum segment
+    start_s: float                  # left the surface
+    end_s: float                    # reached it again
+    speed_mps: float                # through-water speed flown (and measured by the glider)
+    compass_error_deg: float        # true heading minus compass heading
+    climb_from_s: float             # seconds into the dive the final climb began
+    yos: int | None                 # the yo count that ended it (every_yos), else None
+
+    @property
+    def underwater_s(self) -> float:
+        return self.end_s - self.start_s
 
 
 @dataclass
@@ -122,9 +151,12 @@ class SimulatedGlider:
         self.flow = FlowInFrame(cfg.flow, self.frame)
         self._flow_missing_steps = 0                # integration steps that met no flow value since the last fix
         self.rng = random.Random(f"gsim:{seed}:{cfg.name}")
+        self.draws = Draws(cfg.imperfections, seed, cfg.name)   # never touches self.rng: off is the twin
         self.mission_start_s = float(start_time_s)
         self.now_s = float(start_time_s)
-        self.surfacings: list[SurfacingRecord] = []
+        self.surfacings: list[SurfacingRecord] = []  # every surfacing that called in (one log each)
+        self.missed_calls: list[SurfacingRecord] = []  # the surfacings whose call failed
+        self.dives: list[DiveRecord] = []
         self.events: list[SimEvent] = []            # everything so far, in order
         self.speed_mps = cfg.dive.horizontal_speed_mps
 
@@ -144,12 +176,14 @@ class SimulatedGlider:
         self.surf_drift: tuple[float, float] | None = None   # m_surf_water_vx/vy
         self._dr0: tuple[float, float, float] | None = None  # dive-start fix x, y, t
         self._true0: tuple[float, float] | None = None       # true position then
-        self._tw = (0.0, 0.0)                       # through-water displacement since _dr0
+        self._tw = (0.0, 0.0)                       # through-water displacement since _dr0, as believed
+        self._tw_true = (0.0, 0.0)                  # ... and as flown (the compass error turns it)
         self._fix: tuple[float, float, float] | None = None  # last good fix x, y, t
         self._invalid: tuple[float, float, float] | None = None
         self._surfaced_s = self._t
         self._dive_s = self._t
         self._call: dict | None = None              # the connection in progress
+        self._call_fails = False                    # this surfacing's Iridium call will not connect
         self._because = "mission start [behavior surface_1 start_when = 0.0]"
         self.parked = False
         self._fixed_since_dive = False              # a fix after the last dive was already used
@@ -284,22 +318,27 @@ class SimulatedGlider:
         t_fix = t + sp.gps_fix_delay_s
         t_conn = t_fix + sp.call_delay_s
         t_resume = t_dive - sp.resume_before_dive_s
-        dialogs = []
-        td = t_conn + sp.FIRST_DIALOG_S
-        while td < t_resume:
-            dialogs.append(td)
-            td += sp.printout_cycle_s
-        t_pickup = t_dive - sp.pickup_before_dive_s
         t_final = t_dive - sp.resume_before_dive_s / 2.0
-        marks = [t + sp.gps_fix_delay_s / 3.0, t_fix, t_conn, *dialogs, t_pickup, t_resume, t_final]
+        # the call at deployment is made with a pilot watching; any later one may fail
+        self._call_fails = self.segment_number > 0 and self.draws.call_fails()
+        # a failed call has no dialogs and no pickup: it tries until the usual Control-R time
+        dialogs, pickup = [], []
+        if not self._call_fails:
+            td = t_conn + sp.FIRST_DIALOG_S
+            while td < t_resume:
+                dialogs.append(td)
+                td += sp.printout_cycle_s
+            pickup = [t_dive - sp.pickup_before_dive_s]
+        marks = [t + sp.gps_fix_delay_s / 3.0, t_fix, t_conn, *dialogs, *pickup, t_resume, t_final]
         self._drift_segment(t, t_dive, marks)
         self._schedule(marks[0], "invalid_fix", None)
         self._schedule(t_fix, "fix", None)
-        self._schedule(t_conn, "connect", None)
+        self._schedule(t_conn, "call_failed" if self._call_fails else "connect", None)
         for td in dialogs:
             self._schedule(td, "dialog", None)
-        self._schedule(t_pickup, "pickup", None)
-        self._schedule(t_resume, "resume", None)
+        for tp in pickup:
+            self._schedule(tp, "pickup", None)
+        self._schedule(t_resume, "give_up" if self._call_fails else "resume", None)
         lat, lon = self._latlon(self._x, self._y)
         return [self._event(t, "surfaced", f"{lat:.5f} {lon:.5f}")]
 
@@ -318,7 +357,8 @@ class SimulatedGlider:
                 dx, dy = self._tw
                 self.estimate = ((fx - (x0 + dx)) / span, (fy - (y0 + dy)) / span)
                 tx0, ty0 = self._true0
-                true_water = ((self._x - tx0 - dx) / span, (self._y - ty0 - dy) / span)
+                tdx, tdy = self._tw_true
+                true_water = ((self._x - tx0 - tdx) / span, (self._y - ty0 - tdy) / span)
         self._fix = (fx, fy, t)
         self._fixed_since_dive = True
         achieved = self.goto.check(fx, fy, t)
@@ -328,15 +368,16 @@ class SimulatedGlider:
         flat, flon = self._latlon(fx, fy)
         conn_s = t + self.cfg.surfacing.call_delay_s
         record = SurfacingRecord(
-            number=len(self.surfacings) + 1, time_s=t, surfaced_s=self._surfaced_s,
+            number=len(self.surfacings) + len(self.missed_calls) + 1, time_s=t, surfaced_s=self._surfaced_s,
             true_lat=lat, true_lon=lon, fix_lat=flat, fix_lon=flon,
             water_vx=None if self.estimate is None else self.estimate[0],
             water_vy=None if self.estimate is None else self.estimate[1],
             true_water_vx=None if true_water is None else true_water[0],
             true_water_vy=None if true_water is None else true_water[1],
-            log_file=dw.log_file_name(self.name, conn_s), connection_start_s=conn_s,
+            log_file="" if self._call_fails else dw.log_file_name(self.name, conn_s), connection_start_s=conn_s,
+            called=not self._call_fails,
         )
-        self.surfacings.append(record)
+        (self.missed_calls if self._call_fails else self.surfacings).append(record)
         events.insert(0, self._event(t, "gps_fix", f"{flat:.5f} {flon:.5f}"))
         if self._flow_missing_steps:
             events.append(self._event(t, "flow_missing", f"{self._flow_missing_steps} integration steps met no "
@@ -401,21 +442,37 @@ class SimulatedGlider:
         mt = t - self.mission_start_s
         name = self._call["log_file"]
         if self.goto.completed:
-            # nothing to fly: hang up, drift, call again one interval after this surfacing
             self._write(dw.hangup_text(mt, self._interval_s / 60.0))
             self._call = None
-            self.parked = True
-            self._because = "waypoint list completed, holding at the surface [behavior surface_3 start_when = 7.0]"
-            t_next = max(self._surfaced_s + self._interval_s, t + 1.0)
-            self._drift_segment(t, t_next, ())
-            self._schedule(t_next, "surfaced", None)
+            self._park(t)
             return [self._event(t, "hung_up", name)]
         self._write(dw.resume_text(mt))
         self._call = None
+        self._leave_surface(t)
+        return [self._event(t, "resumed", name)]
+
+    def _on_call_failed(self, t: float, _payload) -> list[SimEvent]:
+        return [self._event(t, "call_failed", "no Iridium connection: no log, nothing taken from to-glider")]
+
+    def _on_give_up(self, t: float, _payload) -> None:
+        """The call never came: leave the surface as after a call (nothing new to fly)."""
+        if self.goto.completed:
+            self._park(t)
+        else:
+            self._leave_surface(t)
+
+    def _park(self, t: float) -> None:
+        """Nothing to fly: drift, and call again one interval after this surfacing."""
+        self.parked = True
+        self._because = "waypoint list completed, holding at the surface [behavior surface_3 start_when = 7.0]"
+        t_next = max(self._surfaced_s + self._interval_s, t + 1.0)
+        self._drift_segment(t, t_next, ())
+        self._schedule(t_next, "surfaced", None)
+
+    def _leave_surface(self, t: float) -> None:
         self.parked = False
         self._schedule(t + self.cfg.surfacing.resume_before_dive_s / 2.0, "final_fix", None)
         self._schedule(self._dive_s, "dive", None)
-        return [self._event(t, "resumed", name)]
 
     def _on_final_fix(self, t: float, _payload) -> None:
         fx, fy = self._noisy(self._x, self._y, self.cfg.gps_noise_m)
@@ -427,6 +484,7 @@ class SimulatedGlider:
         self._dr0 = (fx, fy, t)
         self._true0 = (self._x, self._y)
         self._tw = (0.0, 0.0)
+        self._tw_true = (0.0, 0.0)
 
     # ------------------------------------------------------------------ the dive
 
@@ -436,10 +494,13 @@ class SimulatedGlider:
         self.underwater = True
         self._fixed_since_dive = False
         self.segment_number += 1
-        climb_from = sp.every_s if sp.every_s is not None else dive.climb_start_after_yos(sp.every_yos)
+        draw = self.draws.dive(dive.horizontal_speed_mps, sp.every_yos)
+        # it measures its own speed (depth rate and pitch): dead reckoning and m_avg_speed use it
+        self.speed_mps = draw.speed_mps
+        climb_from = self._climb_from(draw)
         self._because = (f"every {sp.every_s / 60:.0f} minutes [behavior surface_2 start_when = 9.0]"
                          if sp.every_s is not None else
-                         f"yo count {sp.every_yos} reached [behavior surface_2 start_when = 3.0]")
+                         f"yo count {draw.yos} reached [behavior surface_2 start_when = 3.0]")
         planned_climb = climb_from
         # a list completed during the final climb changes nothing: it is climbing already
         flight = fly_dive(
@@ -450,10 +511,18 @@ class SimulatedGlider:
         if flight.completed_s is not None and flight.completed_s < climb_from:
             climb_from = flight.completed_s
             self._because = "waypoint list completed [behavior surface_3 start_when = 7.0]"
-        self._set_segment(self._integrate(flight.times, flight.water_u, flight.water_v))
+        # what it commands (and dead-reckons) is its compass heading; what it flies is turned by the error
+        wu, wv = _turned(flight.water_u, flight.water_v, draw.compass_error_deg)
+        self._set_segment(self._integrate(flight.times, wu, wv))
         twx, twy = self._tw
+        flown = _turned(flight.water_dx, flight.water_dy, draw.compass_error_deg)
+        ttx, tty = self._tw_true
         self._pending_dive = (flight.goto, (twx + flight.water_dx, twy + flight.water_dy),
-                              dive.inflections(flight.duration_s, climb_from))
+                              dive.inflections(flight.duration_s, climb_from),
+                              (ttx + flown[0], tty + flown[1]))
+        self.dives.append(DiveRecord(
+            segment=self.segment_number, start_s=t0, end_s=float(flight.times[-1]), speed_mps=draw.speed_mps,
+            compass_error_deg=draw.compass_error_deg, climb_from_s=climb_from, yos=draw.yos))
         for (tm, achieved), snapshot in zip(flight.achieved, flight.states):
             self._schedule(tm, "achieved", (achieved, snapshot))
         self._schedule(float(flight.times[-1]), "surfaced_from_dive", None)
@@ -464,10 +533,18 @@ class SimulatedGlider:
         self.goto = snapshot.copy()
         return self._achieved_events(t, achieved)
 
+    def _climb_from(self, draw: DiveDraw) -> float:
+        """Seconds into the dive the final climb starts: the timer or the yo count, as drawn."""
+        sp, dive = self.cfg.surfacing, self.cfg.dive
+        if sp.every_s is not None:
+            return sp.every_s if draw.length_factor == 1.0 else sp.every_s * draw.length_factor
+        return dive.climb_start_after_yos(draw.yos)
+
     def _on_surfaced_from_dive(self, t: float, _payload) -> list[SimEvent]:
-        goto, tw, inflections = self._pending_dive
+        goto, tw, inflections, tw_true = self._pending_dive
         self.goto = goto
         self._tw = tw
+        self._tw_true = tw_true
         self.inflections += inflections
         return self._on_surfaced(t, None)
 
@@ -530,6 +607,15 @@ class SimulatedGlider:
             waypoint_age_s=shown - self.goto.current_since_s,
             time_until_dive_s=self._dive_s - t,
         )
+
+
+def _turned(u, v, degrees: float):
+    """Velocity or displacement (east, north) turned `degrees` clockwise; unchanged (the same objects) at 0."""
+    if degrees == 0.0:
+        return u, v
+    a = math.radians(degrees)
+    c, s = math.cos(a), math.sin(a)
+    return u * c + v * s, v * c - u * s
 
 
 class Simulation:
