@@ -48,13 +48,14 @@ class GliderRun:
     warnings: list[str] = field(default_factory=list)
     planner: str = "track"
     dive_errors: dict | None = None   # GliADCIRC's and its forecast's dive-averaged errors (engine.flow.gliadcirc)
+    missed_calls: list[str] = field(default_factory=list)   # fix times of surfacings whose call failed (no log)
 
     def to_json(self) -> dict:
         out = {
             "glider": self.name, "mission": self.mission, "controller": self.controller, "planner": self.planner,
             "surfacings": self.surfacings, "uploads": self.uploads,
             "final_distance_m": _round(self.final_distance_m), "time_to_target_h": _round(self.time_to_target_h, 2),
-            "mean_distance_m": _round(self.mean_distance_m),
+            "mean_distance_m": _round(self.mean_distance_m), "missed_calls": self.missed_calls,
         }
         if self.mission == "line_control":
             out["cross_track_rms_m"] = _round(self.cross_track_rms_m)
@@ -139,6 +140,7 @@ def _measure(gcfg, glider, journal, track, start_s: float, end_s: float) -> Glid
         name=gcfg.name, mission=mission.kind, controller=gcfg.controller, surfacings=surfacings,
         uploads=uploads, track=track, final_distance_m=None, time_to_target_h=None, mean_distance_m=None,
         warnings=warnings, planner=mission.planner, dive_errors=_dive_errors(gcfg, journal),
+        missed_calls=[utc_iso(from_epoch_s(rec.time_s)) for rec in glider.missed_calls],
     )
     if not len(track):
         return run

@@ -42,7 +42,8 @@ def register(sub) -> None:
     pace.add_argument("--speedup", type=number(high=1e7, above=0), metavar="X",
                       help="wall clock, X times faster than real time (e.g. 240: a 4-hour dive per minute)")
     run.add_argument("--json", action="store_true",
-                     help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], "wall_s"}')
+                     help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], '
+                          '"missed_calls": [{"glider", "time", "lat", "lon"}], "wall_s"}')
     run.set_defaults(func=run_sim)
 
 
@@ -75,11 +76,15 @@ def run_sim(args) -> int:
     wall_s = time.perf_counter() - wall0
     rows = [(g.name, r) for g in simulation.gliders for r in g.surfacings]
     rows.sort(key=lambda row: row[1].time_s)
+    # surfacings whose Iridium call failed (simulation.gliders[].imperfections): a fix, but no log
+    missed = sorted(((g.name, r) for g in simulation.gliders for r in g.missed_calls), key=lambda row: row[1].time_s)
     if args.json:
         print(json.dumps({
             "surfacings": [{"glider": name, "time": _iso(r.time_s), "lat": r.fix_lat, "lon": r.fix_lon,
                             "water_vx": r.water_vx, "water_vy": r.water_vy, "log_file": r.log_file}
                            for name, r in rows],
+            "missed_calls": [{"glider": name, "time": _iso(r.time_s), "lat": r.fix_lat, "lon": r.fix_lon}
+                             for name, r in missed],
             "wall_s": round(wall_s, 3),
         }, indent=2))
         return 0
@@ -89,7 +94,8 @@ def run_sim(args) -> int:
         vy = "-" if r.water_vy is None else f"{r.water_vy:+.3f}"
         print(f"{name:<12} {_iso(r.time_s):<20} {r.fix_lat:10.5f} {r.fix_lon:11.5f} {vx:>10} {vy:>10}")
     hours = args.hours
-    print(f"{len(rows)} surfacing(s) in {hours:g} simulated hours, {wall_s:.2f} s wall; logs in {args.dockserver}")
+    calls = f" and {len(missed)} whose call failed (no log)" if missed else ""
+    print(f"{len(rows)} surfacing(s){calls} in {hours:g} simulated hours, {wall_s:.2f} s wall; logs in {args.dockserver}")
     return 0
 
 

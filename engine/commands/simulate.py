@@ -1,6 +1,7 @@
 """`genios simulate`: the simulated glider and the real engine, on one virtual clock."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import tempfile
@@ -28,6 +29,9 @@ def register(sub) -> None:
     p.add_argument("--hours", type=number(high=MAX_SIM_HOURS, above=0), default=48.0,
                    help=f"simulated hours, up to {MAX_SIM_HOURS:g} (default 48)")
     p.add_argument("--controller", choices=("genios", "naive"), help="override the configured controller")
+    p.add_argument("--twin", action="store_true",
+                   help="fly the simulated glider as the engine model's exact twin: its configured "
+                        "imperfections (speed spread, compass error, dive length, missed calls) off")
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.set_defaults(func=run_simulate)
 
@@ -37,6 +41,8 @@ def run_simulate(args) -> int:
 
     setup_logging(quiet=True)
     config = load_config(args.config)
+    if args.twin and config.simulation is not None:
+        config = dataclasses.replace(config, simulation=config.simulation.twin())
     if args.state_dir:
         workdir = Path(args.state_dir)
         if workdir.exists() and any(workdir.iterdir()):
@@ -61,8 +67,9 @@ def run_simulate(args) -> int:
 
 
 def _summary(run, hours: float, wall_s: float) -> str:
+    missed = f", {len(run.missed_calls)} missed calls" if run.missed_calls else ""
     lines = [f"{run.name}: {hours:g} h of {run.mission.replace('_', ' ')} with the {run.controller} controller "
-             f"({len(run.surfacings)} surfacings, {len(run.uploads)} uploads, {wall_s:.1f} s wall)"]
+             f"({len(run.surfacings)} surfacings{missed}, {len(run.uploads)} uploads, {wall_s:.1f} s wall)"]
     lines.append(f"  {'fix time (UTC)':<21} {'lat':>10} {'lon':>11} {'predicted':>22} {'miss m':>7} "
                  f"{'current m/s':>13} {'to target 1':>12}")
     for s in run.surfacings:

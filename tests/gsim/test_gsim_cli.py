@@ -71,3 +71,20 @@ def test_speedup_runs_on_the_wall_clock(tmp_path, capsys):
                  "--speedup", "2400", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out["surfacings"]) == 1
+
+
+def test_sim_run_lists_the_calls_that_failed_and_they_left_no_log(tmp_path, capsys):
+    from gsim_helpers import glider_spec
+
+    cfg = tmp_path / "sim.yaml"
+    spec = glider_spec(imperfections={"missed_surfacing_probability": 0.5})
+    cfg.write_text(json.dumps({"simulation": {"seed": 1, "start_time": "2023-03-10T00:00:00Z", "gliders": [spec]}}))
+    ds = tmp_path / "ds"
+    assert main(["sim", "run", "--config", str(cfg), "--hours", "13", "--dockserver", str(ds), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    # seed 1: the calls of the second and fourth surfacings fail
+    assert [r["time"] for r in out["missed_calls"]] == ["2023-03-10T04:13:10Z", "2023-03-10T12:38:30Z"]
+    logs = sorted(p.name for p in (ds / "usf-sam" / "logs").glob("*.log"))
+    assert [r["log_file"] for r in out["surfacings"]] == logs and len(logs) == 2
+    assert main(["sim", "run", "--config", str(cfg), "--hours", "13", "--dockserver", str(tmp_path / "t")]) == 0
+    assert "2 surfacing(s) and 2 whose call failed (no log) in 13 simulated hours" in capsys.readouterr().out
