@@ -79,6 +79,17 @@ simulation:
         start_with_surfacing: true  # call in at start_time before the first dive
 
       gps_noise_m: 5              # 1-sigma error of each GPS fix, per axis
+
+      # How the simulated usf-sam differs from the engine's model of it (gliders[].glider above),
+      # drawn per dive from the seed. Without this section it is the model's exact twin, which
+      # only shows that the engine agrees with itself; these are a real Slocum's imperfections
+      # (sunfish, Labrador Sea 2022), scaled to usf-sam. `genios simulate --twin` turns them off.
+      imperfections:
+        speed_spread_mps: 0.032   # 1 sigma about 0.276 m/s: p10-p90 0.235-0.317, +-15 % (sunfish: 0.19-0.28 about 0.24)
+        compass_bias_deg: 3       # it flies 3 deg clockwise of its compass heading, every dive ...
+        compass_spread_deg: 1     # ... give or take 1 deg (1 sigma) from dive to dive
+        underwater_time_spread: 0.065  # dive length 1 sigma 6.5 % (4 h +- 16 min), as sunfish's 10.5 h
+        missed_surfacing_probability: 0.05  # one call in 20 fails: no log, the next one a dive later
       current_correction: 1       # u_use_current_correction: aim off by its own current estimate
 
       goto:                       # the list it flies until a goto_l10.ma replaces it

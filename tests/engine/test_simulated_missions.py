@@ -25,15 +25,24 @@ def perfect_forecast(config):
         dataclasses.replace(g, flow=truth[g.name]) for g in config.gliders))
 
 
+def twin(config):
+    """The simulated glider as the engine model's exact twin: the shipped imperfections off."""
+    return dataclasses.replace(config, simulation=config.simulation.twin())
+
+
+# The controllers' margins and the GPS-noise-sized prediction misses below are the twin's
+# figures (the README's "twin" columns): with the shipped imperfections on, naive reached the
+# mooring 15 min sooner on seed 2023 and a prediction misses by the dive's speed error
+# (0.032 m/s x 4 h = 460 m, 1 sigma), which the engine's model cannot know.
 @pytest.fixture(scope="module")
 def mooring_runs(tmp_path_factory):
-    config = perfect_forecast(load_config(MOORING))
+    config = twin(perfect_forecast(load_config(MOORING)))
     return {c: simulate(config, 120, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
 
 
 @pytest.fixture(scope="module")
 def line_runs(tmp_path_factory):
-    config = perfect_forecast(load_config(LINE))
+    config = twin(perfect_forecast(load_config(LINE)))
     return {c: simulate(config, 96, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
 
 
@@ -72,7 +81,9 @@ def test_a_forecast_error_shows_in_the_prediction_offsets(tmp_path):
         e = sorted(s["prediction_error_m"] for s in run.surfacings if s["prediction_error_m"] is not None)
         return e[len(e) // 2]
 
-    assert median_error(wrong) > 5 * median_error(perfect)
+    # on the imperfect glider a perfect forecast still misses by the dive's own errors (its speed
+    # alone: 460 m, 1 sigma, in transit); still water adds 2 km to them (5x on the twin)
+    assert median_error(wrong) > 3 * median_error(perfect)
 
 
 def test_simulate_command_json(capsys):
@@ -83,6 +94,21 @@ def test_simulate_command_json(capsys):
     assert {"time", "lat", "lon", "predicted_lat", "predicted_lon"} <= set(first)
     assert first["lat"] == pytest.approx(31.40, abs=0.001)    # deployed at Gray's Reef
     assert len(out["surfacings"]) == 3 and len(out["uploads"]) == 3
+
+
+def test_simulate_twin_flag_flies_the_exact_twin_on_its_regular_schedule(capsys):
+    def fix_times(*extra):
+        assert main(["simulate", "--config", str(MOORING), "--hours", "25", "--json", *extra]) == 0
+        out = json.loads(capsys.readouterr().out)
+        return [s["time"] for s in out["surfacings"]], out["missed_calls"]
+
+    imperfect, missed = fix_times()
+    regular, none = fix_times("--twin")
+    # the twin surfaces every 4 h 12 min 40 s (the timer, the climb, the surface time), on the dot
+    assert regular[:3] == ["2023-03-10T00:00:30Z", "2023-03-10T04:13:10Z", "2023-03-10T08:25:50Z"]
+    assert none == [] and len(regular) == 6
+    # the shipped glider does not: its dive lengths vary
+    assert imperfect[0] == regular[0] and not set(imperfect[1:]) & set(regular[1:])
 
 
 def test_simulate_line_command_reports_line_figures(capsys):
@@ -119,6 +145,41 @@ def test_with_six_km_limits_the_mooring_still_arrives_and_no_plan_is_refused(tmp
     assert len(states) == len(run.surfacings) and "refused" not in states
     assert run.time_to_target_h is not None and run.time_to_target_h < 84      # within 500 m
     assert len(run.uploads) == len(run.surfacings)
+
+
+@pytest.fixture(scope="module")
+def calls_failing(tmp_path_factory):
+    """The shipped imperfections with a call in four failing, a perfect forecast, 96 h."""
+    config = load_config(MOORING)
+    sim = config.simulation
+    imperfections = dataclasses.replace(sim.gliders[0].imperfections, missed_surfacing_probability=0.25)
+    config = dataclasses.replace(config, simulation=dataclasses.replace(
+        sim, gliders=(dataclasses.replace(sim.gliders[0], imperfections=imperfections),)))
+    workdir = tmp_path_factory.mktemp("calls")
+    run = simulate(perfect_forecast(config), 96, workdir)[0]
+    journal = Journal(workdir / "state" / "journal.sqlite")
+    try:
+        return run, [r.fix_time for r in journal.surfacings("usf-sam")], journal.decisions("usf-sam", "forecast distrusted")
+    finally:
+        journal.close()
+
+
+def test_the_imperfect_glider_is_flown_through_failed_calls(calls_failing):
+    # the engine plans at every call it gets, the glider flies on without one, the mooring is reached
+    run, seen, _ = calls_failing
+    assert len(run.missed_calls) >= 3
+    assert len(seen) == len(run.surfacings) and len(run.uploads) == len(run.surfacings)
+    assert not set(run.missed_calls) & {s["time"] for s in run.surfacings}
+    assert run.time_to_target_h is not None and run.time_to_target_h < 84
+
+
+@pytest.mark.xfail(strict=True, reason="engine/cycle.py pairs a plan's prediction with a fix up to one "
+                   "surfacing interval (4 h) from its predicted time; after a failed call the next fix comes "
+                   "4 h 12 min +- 16 min later, so it is sometimes taken for the predicted one, a 4 km 'miss', "
+                   "and three such or large misses distrust a perfect forecast")
+def test_a_failed_call_is_no_forecast_error(calls_failing):
+    _, _, distrusted = calls_failing
+    assert distrusted == []
 
 
 def test_an_exclusion_area_across_the_route_is_never_entered_and_no_plan_is_refused(tmp_path):

@@ -31,12 +31,19 @@ FORECASTS = {"raw": TIDE, "gliadcirc": {"type": "gliadcirc", "model": TIDE},
              "reversed gliadcirc": {"type": "gliadcirc", "model": REVERSED}}
 
 
-def configured(name: str, forecast: str, *, switch: bool = True):
-    """A shipped mission, its true ocean the tide + residual, the engine forecasting the tide alone."""
+def configured(name: str, forecast: str, *, switch: bool = True, twin: bool = True):
+    """A shipped mission, its true ocean the tide + residual, the engine forecasting the tide alone.
+
+    On the twin (the shipped imperfections off) unless `twin=False`: these tests measure the
+    forecast's error, and only on the twin is the glider's estimate the true current and a miss
+    the forecast's alone; on the imperfect glider the dive's speed error by itself misses by
+    0.032 m/s x 4 h = 460 m (1 sigma), so the 300 m bounds below are the twin's (the README
+    has both).
+    """
     config = load_config(CONFIG_DIR / f"sim-grays-reef-{name}.yaml")
     truth = flow_from_spec(TRUTH)
-    sim = dataclasses.replace(config.simulation, gliders=tuple(
-        dataclasses.replace(g, flow=truth) for g in config.simulation.gliders))
+    sim = config.simulation.twin() if twin else config.simulation
+    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(g, flow=truth) for g in sim.gliders))
     return dataclasses.replace(config, simulation=sim, gliders=tuple(
         dataclasses.replace(g, flow=flow_from_spec(FORECASTS[forecast]),
                             trust=dataclasses.replace(g.trust, enabled=switch)) for g in config.gliders))
@@ -65,6 +72,15 @@ def test_on_the_line_gliadcirc_beats_naive_and_the_raw_forecast_does_not(line):
     assert rms["gliadcirc"] < rms["naive"] < rms["raw"]
     assert median_miss_after_first_day(line["gliadcirc"][0]) < 300
     assert median_miss_after_first_day(line["raw"][0]) > 1000
+
+
+def test_on_the_imperfect_glider_gliadcirc_still_learns_the_missing_residual(tmp_path):
+    # the shipped imperfections on: its estimates now carry its compass error and its dives vary,
+    # yet the residual it measures is still learned and the line held better than without it
+    runs = {key: simulate(configured("line", forecast, switch=False, twin=False), 48, tmp_path / key)[0]
+            for key, forecast in (("gliadcirc", "gliadcirc"), ("raw", "raw"))}
+    assert runs["gliadcirc"].cross_track_rms_m < 0.6 * runs["raw"].cross_track_rms_m
+    assert median_miss_after_first_day(runs["gliadcirc"]) < 0.5 * median_miss_after_first_day(runs["raw"])
 
 
 def test_after_a_first_dive_on_a_forecast_wrong_by_0_2_mps_gliadcirc_is_back_on_the_line(line, tmp_path):

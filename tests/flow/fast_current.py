@@ -19,15 +19,19 @@ SHELF_TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_
 SHELF = {"type": "sum", "fields": [SHELF_TIDE, {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}]}
 
 
-def mooring_config(tmp: Path, forecast: dict, truth: dict | None = None, name: str = "mooring") -> Path:
+def mooring_config(tmp: Path, forecast: dict, truth: dict | None = None, name: str = "mooring", *,
+                   twin: bool = False) -> Path:
     """The shipped mooring config with the engine's `flow:` = `forecast` and the true ocean = `truth`
-    (no `simulation:` when None: a config to judge a flown journal with), its folders in `tmp`."""
+    (no `simulation:` when None: a config to judge a flown journal with), its folders in `tmp`;
+    `twin`: the simulated glider without its imperfections, the engine model's exact twin."""
     c = yaml.safe_load((CONFIG_DIR / "sim-grays-reef-mooring.yaml").read_text())
     c["gliders"][0]["flow"] = forecast
     if truth is None:
         c.pop("simulation")
     else:
         c["simulation"]["gliders"][0]["flow"] = truth
+        if twin:
+            c["simulation"]["gliders"][0].pop("imperfections", None)
     c["state_dir"] = str(tmp / "state")
     c["gliders"][0]["dockserver"] = {"path": str(tmp / "ds")}
     path = tmp / f"{name}.yaml"

@@ -89,6 +89,9 @@ def test_simulate_flies_with_the_demo_adcirc_forecast_and_the_analytic_truth(tmp
     doc["gliders"][0]["dockserver"]["path"] = str(tmp_path / "ds")
     doc["gliders"][0]["flow"] = {"type": "adcirc", "files": [str(demo)],
                                  "region": {"lat_min": 30.8, "lat_max": 31.8, "lon_min": -81.2, "lon_max": -79.6}}
+    # the twin: the misses below measure the mesh's sampling of the truth, not the glider's own
+    # errors (the imperfect glider's speed alone misses by 460 m a dive, 1 sigma)
+    doc["simulation"]["gliders"][0].pop("imperfections")
     config = tmp_path / "adcirc.yaml"
     config.write_text(yaml.safe_dump(doc, sort_keys=False))
     capsys.readouterr()

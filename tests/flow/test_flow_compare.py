@@ -63,9 +63,13 @@ def as_json(config: Path, run: Path, *more: str) -> dict:
 
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory) -> tuple[Path, Path]:
-    """24 h of the mooring with a perfect forecast: its config and the state folder `genios simulate` kept."""
+    """24 h of the mooring with a perfect forecast: its config and the state folder `genios simulate` kept.
+
+    On the twin: a perfect forecast then agrees with the glider's estimate to a centimetre per
+    second; the imperfect glider's estimate also holds its compass error (about 0.014 m/s).
+    """
     tmp = tmp_path_factory.mktemp("mooring")
-    config = mooring_config(tmp, SHELF, SHELF)
+    config = mooring_config(tmp, SHELF, SHELF, twin=True)
     return config, fly(tmp, config)
 
 
