@@ -85,7 +85,7 @@ simulation:
       # only shows that the engine agrees with itself; these are a real Slocum's imperfections
       # (sunfish, Labrador Sea 2022), scaled to usf-sam. `genios simulate --twin` turns them off.
       imperfections:
-        speed_spread_mps: 0.032   # 1 sigma about 0.276 m/s: p10-p90 0.235-0.317, +-15 % (sunfish: 0.19-0.28 about 0.24)
+        speed_spread_mps: 0.032   # 1 sigma about 0.276 m/s: p10-p90 0.235-0.317, +-15 % (sunfish: 0.19-0.27 about 0.24)
         compass_bias_deg: 3       # it flies 3 deg clockwise of its compass heading, every dive ...
         compass_spread_deg: 1     # ... give or take 1 deg (1 sigma) from dive to dive
         underwater_time_spread: 0.065  # dive length 1 sigma 6.5 % (4 h +- 16 min), as sunfish's 10.5 h

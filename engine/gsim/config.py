@@ -242,7 +242,7 @@ class ImperfectionSettings(SchemaModel):
     speed_spread_mps: Number = Field(0.0, ge=0, le=0.5, description=(
         "1-sigma of each dive's through-water speed about the dive: settings' speed (m/s; normal, clipped at 3 "
         "sigma, so p10-p90 is the speed +- 1.28 sigma). The glider measures it: its dead reckoning and "
-        "m_avg_speed use it, the engine's model does not. Sunfish 2022: p10-p90 0.19-0.28 m/s"))
+        "m_avg_speed use it, the engine's model does not. Sunfish 2022: p10-p90 0.19-0.27 m/s about 0.24"))
     compass_bias_deg: Number = Field(0.0, ge=-30, le=30, description=(
         "the heading the glider truly flies minus the one its compass reads (degrees, clockwise positive), "
         "every dive; its dead reckoning, and so its current estimate m_water_vx/vy, follow the compass"))

@@ -4,7 +4,7 @@ The engine's model of a glider (`engine.glider`, `engine.gplan`) flies at one sp
 on the heading it commands, for one dive length, and calls in at every surfacing.
 Left at that, gsim's glider is the model's twin, and a mission flown on gsim only
 shows that the code agrees with itself. A real Slocum (sunfish, Labrador Sea 2022:
-through-water speed p10-p90 0.19-0.28 m/s about a median of 0.24, a surfacing every
+through-water speed p10-p90 0.19-0.27 m/s about a median of 0.24, a surfacing every
 10.5 h +- 6.5 %, now and then a call that did not come) differs in the ways drawn
 here, each from a seeded stream of its own, so the same seed gives the same run
 and turning one knob does not move another's draws:

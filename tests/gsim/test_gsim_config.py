@@ -79,6 +79,11 @@ G = "simulation.gliders[0]"
     ({"speed": 3}, f"{G}.speed: unknown setting (a typo?)"),
     ({"battery": {"capacity_amphr": 0}}, f"{G}.battery.capacity_amphr: must be > 0, got 0"),
     ({"battery": {"capacity_amphr": "lots"}}, f"{G}.battery.capacity_amphr: expected a number, got 'lots'"),
+    ({"imperfections": {"speed_spread_mps": 0.1}}, f"{G}.imperfections.speed_spread_mps: 3 sigma must stay below "
+     "the dive's speed (0.276 m/s), got 0.1"),
+    ({"imperfections": {"missed_surfacing_probability": 1}},
+     f"{G}.imperfections.missed_surfacing_probability: must be < 1, got 1"),
+    ({"imperfections": {"compass_bias": 3}}, f"{G}.imperfections.compass_bias: unknown setting (a typo?)"),
 ])
 def test_each_mistake_is_one_line_naming_the_setting(over, expected):
     assert _problems(_section(**over)) == [expected]
