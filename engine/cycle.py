@@ -466,6 +466,9 @@ class GliderEngine:
                    if r.fix_time < row.fix_time]
         if not earlier or earlier[-1].id != made.get("surfacing_id"):
             return None
+        expected_s = made["surfacing"][0] - earlier[-1].fix_time.timestamp()
+        if row.fix_time.timestamp() - earlier[-1].fix_time.timestamp() > vehicle.LONGEST_DIVE * expected_s:
+            return None     # it surfaced unheard in between (a failed call): no forecast error to measure
         return NextFix.from_json(made).at(row.fix_time.timestamp()), made
 
     # --- planning ----------------------------------------------------------------------
@@ -747,7 +750,7 @@ def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:
                        current_age_s=(sensors.get("m_water_vx") or {}).get("age_s"),
                        last_dialog_s=parse_utc(last).timestamp() if last else None,
                        abort_s=_epoch_or_none(aborted), heading_miss_deg=(against or {}).get("heading_miss_deg"),
-                       run_fraction=(against or {}).get("run_fraction"))
+                       run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"))
 
 
 def _epoch_or_none(text) -> float | None:

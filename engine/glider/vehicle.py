@@ -55,6 +55,7 @@ class Fix:
     abort_s: float | None = None                # its ABORT HISTORY's last abort (POSIX s), as reported here
     heading_miss_deg: float | None = None       # the water motion's bearing less the unbiased model's, this dive
     run_fraction: float | None = None           # the model's through-water distance / (speed x time), this dive
+    miss_m: float | None = None                 # how far this fix landed from the engine's prediction of it
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,7 @@ class VehicleEstimate:
     dives: int                       # usable dives the estimates are made from (0: the configured values)
     learned: bool                    # MIN_DIVES or more were usable
     skipped: tuple[tuple[float, str], ...] = field(default=())   # (the dive's end fix time, why), newest last
+    miss_p90_m: float = 0.0          # the last WINDOW predictions' misses, 90th percentile (0: none yet)
 
     @property
     def underwater_s(self) -> float:
@@ -93,20 +95,23 @@ class VehicleEstimate:
                     f"({self.dives} usable dive{'s' if self.dives != 1 else ''} so far, {MIN_DIVES} needed)")
         return (f"speed {self.speed_mps:.2f} m/s from the last {self.dives} dives (a fix every "
                 f"{self.interval_s / 3600:.1f} h, {self.surface_s / 60:.0f} min at the surface, heading "
-                f"{self.heading_bias_deg:+.0f} deg from the bearing steered)")
+                f"{self.heading_bias_deg:+.0f} deg off the model's; its fixes within {self.miss_p90_m:.0f} m of the "
+                "predictions, p90)")
 
     def to_json(self) -> dict:
         return {"speed_mps": round(self.speed_mps, 4), "interval_h": round(self.interval_s / 3600, 3),
                 "surface_min": round(self.surface_s / 60, 2), "underwater_h": round(self.underwater_s / 3600, 3),
                 "heading_bias_deg": round(self.heading_bias_deg, 2), "dives": self.dives, "learned": self.learned,
+                "miss_p90_m": round(self.miss_p90_m, 1),
                 "skipped": [{"time_s": t, "why": why} for t, why in self.skipped], "line": self.line()}
 
     def model(self, prior):
         """The engine's glider model (`engine.gplan.model.GliderModel`) with what was learned."""
         if not self.learned:
-            return prior
+            return replace(prior, track_uncertainty_m=self.miss_p90_m)
         return replace(prior, speed_mps=self.speed_mps, surface_time_s=self.surface_s,
-                       surfacing_interval_s=max(self.underwater_s, 60.0), heading_bias_deg=self.heading_bias_deg)
+                       surfacing_interval_s=max(self.underwater_s, 60.0), heading_bias_deg=self.heading_bias_deg,
+                       track_uncertainty_m=self.miss_p90_m)
 
 
 def dives(fixes: list[Fix], *, prior_interval_s: float, prior_surface_s: float, prior_speed_mps: float) -> list[Dive]:
@@ -171,13 +176,16 @@ def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, 
                   prior_speed_mps=prior_speed_mps)
     usable = [d for d in found if d.skipped is None][-WINDOW:]
     skipped = tuple((d.end.time_s, d.skipped) for d in found if d.skipped is not None)
+    misses = sorted(f.miss_m for f in sorted(fixes, key=lambda f: f.time_s)[-WINDOW:] if f.miss_m is not None)
+    miss_p90 = misses[min(len(misses) - 1, int(0.9 * len(misses)))] if misses else 0.0
     if len(usable) < MIN_DIVES:
-        return VehicleEstimate(prior_speed_mps, prior_interval_s, prior_surface_s, 0.0, len(usable), False, skipped)
+        return VehicleEstimate(prior_speed_mps, prior_interval_s, prior_surface_s, 0.0, len(usable), False, skipped,
+                               miss_p90)
     biases = [d.heading_bias_deg for d in usable if d.heading_bias_deg is not None]
     return VehicleEstimate(
         speed_mps=statistics.median(d.speed_mps for d in usable),
         interval_s=statistics.median(d.end.time_s - d.start.time_s for d in usable),
         surface_s=statistics.median(d.surface_s for d in usable),
         heading_bias_deg=statistics.median(biases) if biases else 0.0,
-        dives=len(usable), learned=True, skipped=skipped,
+        dives=len(usable), learned=True, skipped=skipped, miss_p90_m=miss_p90,
     )

@@ -20,6 +20,7 @@ class GliderModel:
     waypoint_radius_m: float = 100.0       # goto_list list_when_wpt_dist
     current_correction: bool = False       # the glider aims off by its own depth-averaged current estimate
     heading_bias_deg: float = 0.0          # it flies this far clockwise of the heading it steers (learned)
+    track_uncertainty_m: float = 0.0       # how far its fixes land from the predictions lately (learned: p90)
 
     def __post_init__(self):
         for name in ("speed_mps", "surfacing_interval_s", "waypoint_radius_m"):

@@ -89,7 +89,7 @@ class Planner:
         self.frame = LocalFrame(*self.fix)
         self.predict = Predictor(glider, flow, self.frame, dt_s=self.dt_s, integrator=integrator)
         self.has_flow = flow is not None
-        self.fit = RuleFit(rules, self.frame)
+        self.fit = RuleFit(rules, self.frame, clearance_m=glider.track_uncertainty_m)
         self.targets_xy = [tuple(map(float, self.frame.to_xy(lat, lon))) for lat, lon in mission.targets]
         self.warnings: list[str] = []
         self._stop_reason = ""

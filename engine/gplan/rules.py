@@ -21,10 +21,14 @@ waypoint fitted against a boundary is not rounded across it.
 The check sees straight legs between waypoints; the glider flies curves between
 them (its dive starts where the surface drift left it, the flow sets it), and a
 waypoint hugging a boundary leaves the next leg nowhere to go. So the planner also
-keeps CLEARANCE_M: its waypoints and legs that far from every exclusion area and
+keeps a clearance: its waypoints and legs that far from every exclusion area and
 its waypoints that far inside the operating area (or no closer than the leg's
 start already is), and the glider's predicted track that far from exclusion areas
-and inside the operating area (`track_problem`).
+and inside the operating area (`track_problem`). The clearance is CLEARANCE_M, or how
+far the glider's fixes have lately landed from the engine's predictions of them
+(`GliderModel.track_uncertainty_m`, learned: `engine.glider.vehicle`), whichever is more:
+a glider that goes where it is predicted to may pass 300 m from a box, one whose fixes
+land 800 m off may not.
 
 A waypoint that breaks a rule is fitted by one deterministic rule (`candidates`):
 shorten it along its line from the anchor (GENIoS: the glider's dive position;
@@ -62,7 +66,7 @@ XY = tuple[float, float]
 class RuleFit:
     """The safety rules in the planner's frame (metres about the fix, which is the origin)."""
 
-    def __init__(self, rules: SafetyRules, frame: LocalFrame):
+    def __init__(self, rules: SafetyRules, frame: LocalFrame, clearance_m: float = CLEARANCE_M):
         for name in ("max_first_waypoint_km", "max_leg_km"):
             value = getattr(rules, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
@@ -72,6 +76,7 @@ class RuleFit:
             raise ValueError(f"the safety rule max_waypoints is {count!r}, not a count of at least 1")
         self.rules = rules
         self.frame = frame
+        self.clearance_m = max(CLEARANCE_M, float(clearance_m))   # wider when the glider is predicted less well
         self.fix = (float(frame.lat0), float(frame.lon0))
         self.max_waypoints = min(int(count), GOTO_FILE_MAX_WAYPOINTS)
         self.area = rules.operating_area
@@ -120,19 +125,19 @@ class RuleFit:
         return self.area_problem(a, b) or self.clearance_problem(prev_xy, w_xy)
 
     def clearance_problem(self, prev_xy, w_xy) -> str | None:
-        """The planner's own margin: CLEARANCE_M from exclusion areas, and inside the operating area."""
+        """The planner's own margin (its clearance) from exclusion areas, and inside the operating area."""
         px, py, wx, wy = float(prev_xy[0]), float(prev_xy[1]), float(w_xy[0]), float(w_xy[1])
         for k, poly in enumerate(self._exclusions_xy, start=1):
             start = _point_to_edges(px, py, poly)
-            allowed = min(CLEARANCE_M, start) - ROUNDING_M
+            allowed = min(self.clearance_m, start) - ROUNDING_M
             if _point_to_edges(wx, wy, poly) < allowed:
-                return f"within {CLEARANCE_M:g} m of exclusion area {k}"
+                return f"within {self.clearance_m:.0f} m of exclusion area {k}"
             if _segment_to_edges(px, py, wx, wy, poly) < allowed:
-                return f"the leg to it passes within {CLEARANCE_M:g} m of exclusion area {k}"
+                return f"the leg to it passes within {self.clearance_m:.0f} m of exclusion area {k}"
         if self._area_xy is not None:
-            allowed = min(CLEARANCE_M, _point_to_edges(px, py, self._area_xy)) - ROUNDING_M
+            allowed = min(self.clearance_m, _point_to_edges(px, py, self._area_xy)) - ROUNDING_M
             if _point_to_edges(wx, wy, self._area_xy) < allowed:
-                return f"within {CLEARANCE_M:g} m of the operating area's edge"
+                return f"within {self.clearance_m:.0f} m of the operating area's edge"
         return None
 
     def point_problem(self, lat: float, lon: float) -> str | None:
@@ -182,10 +187,10 @@ class RuleFit:
         xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
         for k, poly in enumerate(self._exclusions_xy, start=1):
             d = np.where(_inside(xs, ys, poly), 0.0, _distance_to_edges(xs, ys, poly))
-            allowed = min(CLEARANCE_M, float(d[0]))
+            allowed = min(self.clearance_m, float(d[0]))
             if float(d.min()) < allowed - 1.0:
                 return (f"the predicted track comes within {float(d.min()):.0f} m of exclusion area {k} "
-                        f"(the planner keeps {CLEARANCE_M:g} m)")
+                        f"(the planner keeps {self.clearance_m:.0f} m)")
         if self._area_xy is not None:
             inside = _inside(xs, ys, self._area_xy)
             if inside[0] and not inside.all():

@@ -49,17 +49,18 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
         rows.append([_label("battery")] + _battery(s))
         rows.append([_label("leak")] + _leak_and_aborts(s))
     rows.append([_label("engine")] + _health(g))
-    rows.append([_label("flying")] + _flying(g.get("flying")))
-    v = g.get("vehicle")
-    if v:
-        rows.append([_label("vehicle"), (f"{v['speed_mps']:.2f} m/s", None),
-                     (f" learned from {v['dives']} dives" if v.get("learned") else " as configured", "dim")])
     p = g.get("plan")
     if p is None:
         rows.append([_label("plan"), ("none yet", "dim")])
     else:
         tag = {"refused": "alarm", "proposed": "warn", "withdrawn": "warn"}.get(p["state"])
         rows.append([_label("plan"), (f"#{p['id']} {p['state']}", tag), (f" {p['reason']}", "dim")])
+    # below the plan: a pane too short for them loses these first
+    rows.append([_label("flying")] + _flying(g.get("flying")))
+    v = g.get("vehicle")
+    if v:
+        rows.append([_label("vehicle"), (f"{v['speed_mps']:.2f} m/s", None),
+                     (f" learned from {v['dives']} dives" if v.get("learned") else " as configured", "dim")])
     return rows
 
 

@@ -173,11 +173,9 @@ def test_the_imperfect_glider_is_flown_through_failed_calls(calls_failing):
     assert run.time_to_target_h is not None and run.time_to_target_h < 84
 
 
-@pytest.mark.xfail(strict=True, reason="engine/cycle.py pairs a plan's prediction with a fix up to one "
-                   "surfacing interval (4 h) from its predicted time; after a failed call the next fix comes "
-                   "4 h 12 min +- 16 min later, so it is sometimes taken for the predicted one, a 4 km 'miss', "
-                   "and three such or large misses distrust a perfect forecast")
 def test_a_failed_call_is_no_forecast_error(calls_failing):
+    # the fix after a failed call comes a whole dive late: it is not measured against the prediction
+    # made for the call that failed (it once was: a 4 km "miss", and a perfect forecast distrusted)
     _, _, distrusted = calls_failing
     assert distrusted == []
 

@@ -11,6 +11,7 @@ the same shape, so the recording cannot drift from what the engine sends.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import tempfile
@@ -30,6 +31,8 @@ OUT = Path(__file__).parent / "data" / "grays_reef_snapshot.json"
 
 def main() -> None:
     config = load_config(ROOT / "config" / "sim-grays-reef-mooring.yaml")
+    # the twin: the screen snapshots must not move when the simulated glider's imperfections are tuned
+    config = dataclasses.replace(config, simulation=config.simulation.twin())
     with tempfile.TemporaryDirectory() as tmp:
         simulate(config, HOURS, Path(tmp))
         cfg = prepare(config, Path(tmp))

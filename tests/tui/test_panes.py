@@ -22,7 +22,7 @@ def test_a_healthy_glider_has_nothing_standing_out():
     g, now = glider()
     rows = status_rows(g, now)
     assert tagged(rows, "alarm") == [] and tagged(rows, "warn") == []
-    assert plain(rows)[1:4] == ["fix      31.36337N 80.57147W", "         30 min ago (05:29Z)",
+    assert plain(rows)[1:4] == ["fix      31.37080N 80.57217W", "         30 min ago (05:29Z)",
                                 "next     surfacing in 3 h 41 min"]
 
 
@@ -43,7 +43,7 @@ def test_a_refused_plan_and_a_rejected_fix_say_why_in_the_surfacing_log():
                                   "leaves the operating area"}
     g["surfacings"][1]["rejected"] = "fix time is 7.7 h old, more than max_fix_age_h 6"
     rows = surfacing_rows(g)
-    assert plain([rows[0]])[0].startswith("03-11 05:29Z42.2 km29 m#9 refused")
+    assert plain([rows[0]])[0].startswith("03-11 05:29Z42.4 km37 m#9 refused")
     assert ("#9 refused", "alarm") in rows[0] and rows[0][-1][0].endswith("leaves the operating area")
     assert ("not planned", "warn") in rows[1] and rows[1][-1][0] == "fix time is 7.7 h old, more than max_fix_age_h 6"
 

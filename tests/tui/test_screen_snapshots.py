@@ -39,7 +39,7 @@ async def test_the_four_panes_at_the_sizes_a_pilot_uses(size, messages):
         text = screen_text(app)
     for title in PANE_TITLES:
         assert f" {title} " in text
-    assert "AUTONOMOUS" in text and "31.36337N 80.57147W" in text and "@" in text
+    assert "AUTONOMOUS" in text and "31.37080N 80.57217W" in text and "@" in text
     check_snapshot(f"grays_reef_{size[0]}x{size[1]}", text)
 
 
@@ -61,7 +61,7 @@ async def test_disconnected_the_last_state_stays_dimmed_and_says_so(messages):
         await messages.until(pilot, lambda: not app.connected, "the disconnection")
         text = screen_text(app)
         assert app.query_one("#panes").has_class("-disconnected")
-        assert "31.36337N 80.57147W" in text and "AUTONOMOUS" in text     # the last state, kept
+        assert "31.37080N 80.57217W" in text and "AUTONOMOUS" in text     # the last state, kept
         check_snapshot("grays_reef_disconnected_120x40", text)
         # Nothing can be asked of an engine that is not there: the keys are greyed out and do nothing.
         await pilot.press("m", "r")
