@@ -71,7 +71,9 @@ def test_cancelling_heading_keeps_the_ground_track_on_the_line(bearing, dist, sp
     across, along = -gx * ey + gy * ex, gx * ex + gy * ey
     if abs(f_cross) <= speed:
         assert across == pytest.approx(0.0, abs=1e-9)
-        assert along == pytest.approx(math.sqrt(speed ** 2 - f_cross ** 2) + f_along, abs=1e-9)
+        # squared: near the saturation the square root turns a rounding error of 1e-16 into 1e-8
+        assert along >= f_along - 1e-9
+        assert (along - f_along) ** 2 == pytest.approx(speed ** 2 - f_cross ** 2, abs=1e-9)
         if abs(along) > 1e-9:  # exactly zero progress may round either way
             assert feasible == (along > 0)
         assert feasible or "no heading makes progress" in note
