@@ -22,7 +22,7 @@ def test_a_healthy_glider_has_nothing_standing_out():
     g, now = glider()
     rows = status_rows(g, now)
     assert tagged(rows, "alarm") == [] and tagged(rows, "warn") == []
-    assert plain(rows)[1:4] == ["fix      31.36337N 80.57147W", "         30 min ago (05:29Z)",
+    assert plain(rows)[1:4] == ["fix      31.37080N 80.57217W", "         30 min ago (05:29Z)",
                                 "next     surfacing in 3 h 41 min"]
 
 
@@ -43,7 +43,7 @@ def test_a_refused_plan_and_a_rejected_fix_say_why_in_the_surfacing_log():
                                   "leaves the operating area"}
     g["surfacings"][1]["rejected"] = "fix time is 7.7 h old, more than max_fix_age_h 6"
     rows = surfacing_rows(g)
-    assert plain([rows[0]])[0].startswith("03-11 05:29Z42.2 km29 m#9 refused")
+    assert plain([rows[0]])[0].startswith("03-11 05:29Z42.4 km37 m#9 refused")
     assert ("#9 refused", "alarm") in rows[0] and rows[0][-1][0].endswith("leaves the operating area")
     assert ("not planned", "warn") in rows[1] and rows[1][-1][0] == "fix time is 7.7 h old, more than max_fix_age_h 6"
 
@@ -65,3 +65,17 @@ def test_a_surfacing_where_glider_and_prediction_are_both_fast_is_marked():
     rows = flow_rows(g)
     assert rows[4][0] == ("!05:29Z", "alarm") and all(tag == "alarm" for _, tag in rows[4][:3])
     assert not any(text.startswith("!") for row in rows[5:] for text, _ in row)
+
+
+def test_the_list_the_glider_flies_says_who_sent_it_and_a_list_not_genios_stands_out():
+    g, now = glider()
+    g["flying"] = {"source": "echo", "file": "goto_l20.ma", "plan_id": None,
+                   "sent_by": "sent by the dockserver, not by GENIoS (a pilot's or another tool's upload)"}
+    g["vehicle"] = {"speed_mps": 0.243, "dives": 10, "learned": True}
+    rows = status_rows(g, now)
+    text = plain(rows)
+    assert "flying   goto_l20.ma (it said so)  not GENIoS" in text and "not GENIoS" in tagged(rows, "warn")
+    assert "vehicle  0.24 m/s learned from 10 dives" in text
+    g["flying"] = {"source": "genios", "file": "goto_l10.ma", "plan_id": 12, "sent_by": "sent by GENIoS (plan #12)"}
+    rows = status_rows(g, now)
+    assert "flying   GENIoS plan #12  GENIoS" in plain(rows) and tagged(rows, "warn") == []
