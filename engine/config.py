@@ -22,6 +22,7 @@ from typing import Annotated, Any, Literal, Mapping, get_args
 
 from pydantic import Field, field_validator, model_validator
 
+from engine.dockserver.sfmc_settings import SfmcConfig, url_problem
 from engine.dockserver.ssh import SshConfig
 from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
@@ -49,11 +50,13 @@ DEFAULT_FLOW = {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}
 class DockserverConfig:
     """Where the glider's dockserver folders are: `<path>/<glider>/logs`, `to-glider`, ...
 
-    `path` is on this machine, or on the dockserver (a PurePosixPath) when `ssh` says how to reach it.
+    `path` is on this machine, or on the dockserver (a PurePosixPath) when `ssh` says how to reach it;
+    with `sfmc` there is no path: SFMC's web API names the folders.
     """
 
-    path: Path
+    path: Path | None
     ssh: SshConfig | None = None
+    sfmc: SfmcConfig | None = None
 
 
 @dataclass(frozen=True)
@@ -130,9 +133,61 @@ class SshSettings(SchemaModel):
                          known_hosts=self.known_hosts, timeout_s=self.timeout_s, reconnect_max_s=self.reconnect_max_s)
 
 
+class SfmcSettings(SchemaModel):
+    """The dockserver is behind Slocum Fleet Mission Control's web API (see README, "The dockserver behind SFMC")."""
+
+    url: Text = Field(description="the API's base address, https://HOST/sfmc/api; plain http only to this machine "
+                                  "(127.0.0.1, ::1), with a warning")
+    client_id_env: Text | None = Field(None, description="the environment variable holding the API client id "
+                                                         "(or client_id_file)")
+    client_id_file: ConfigPath | None = Field(None, description="a file holding the API client id alone")
+    secret_env: Text | None = Field(None, description="the environment variable holding the API secret "
+                                                      "(or secret_file); it never reaches a log or the journal")
+    secret_file: ConfigPath | None = Field(None, description="a file holding the API secret alone (mode 600)")
+    ca_file: ConfigPath | None = Field(None, description="a CA bundle (PEM) to trust for the server's certificate "
+                                                         "instead of the system's")
+    timeout_s: Number = Field(15.0, ge=1, le=120, description="the longest any one API operation (sign-in, a "
+                                                              "listing, a download, an upload) may take before it "
+                                                              "is given up and the glider marked degraded")
+    full_listing_every: Whole = Field(30, ge=1, le=10_000, description="polls between listings of a whole folder; "
+                                                                       "between them only files changed since the "
+                                                                       "last listing's newest time are asked for")
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _choices(cls, data, handler):
+        return cross_checks(data, handler, _sfmc_choices)
+
+    def build(self) -> SfmcConfig:
+        return SfmcConfig(url=self.url.rstrip("/"), client_id_env=self.client_id_env,
+                          client_id_file=self.client_id_file, secret_env=self.secret_env,
+                          secret_file=self.secret_file, ca_file=self.ca_file, timeout_s=self.timeout_s,
+                          full_listing_every=self.full_listing_every)
+
+
+def _sfmc_choices(data: Mapping) -> list:
+    found = []
+    for key in ("client_id", "secret"):
+        given = [k for k in (f"{key}_env", f"{key}_file") if data.get(k) is not None]
+        if len(given) != 1:
+            found.append(((f"{key}_env",), f"give exactly one of {key}_env and {key}_file (where the "
+                                           f"{key.replace('_', ' ')} is; never the value itself)"))
+    url = data.get("url")
+    if isinstance(url, str) and url.strip():
+        why = url_problem(url.strip())
+        if why:
+            found.append((("url",), why))
+    return found
+
+
 def _remote_path_absolute(data: Mapping) -> list:
     """Over SSH the path is on the dockserver: relative (or ~) would be taken from this machine."""
     path = data.get("path")
+    if data.get("sfmc") is not None:
+        return [((k,), f"not used with sfmc (SFMC's API names the glider's folders): remove {k}")
+                for k in ("path", "ssh") if data.get(k) is not None]
+    if path is None:
+        return [(("path",), "required: the folder holding the gliders' folders (or sfmc: to use SFMC's web API)")]
     if data.get("ssh") is not None and isinstance(path, str) and not path.startswith("/"):
         return [(("path",), f"{path!r} must be an absolute path on the dockserver when ssh is set "
                             "(e.g. /var/opt/sfmc-dockserver/stations/default/gliders)")]
@@ -142,11 +197,13 @@ def _remote_path_absolute(data: Mapping) -> list:
 class DockserverSettings(SchemaModel):
     """Where the dockserver keeps the glider's folders."""
 
-    path: ConfigPath = Field(description="the folder holding `<name>/logs`, `<name>/to-glider`, "
-                                         "`<name>/archive`: on this machine, or on the dockserver (absolute) when "
-                                         "`ssh` is set")
+    path: ConfigPath | None = Field(None, description="the folder holding `<name>/logs`, `<name>/to-glider`, "
+                                                      "`<name>/archive`: on this machine, or on the dockserver "
+                                                      "(absolute) when `ssh` is set; not with `sfmc`")
     ssh: SshSettings | None = Field(None, description="how to reach the dockserver over SSH/SFTP; without it, "
                                                       "`path` is a folder on this machine")
+    sfmc: SfmcSettings | None = Field(None, description="reach the dockserver through SFMC's web API instead "
+                                                        "(no SSH needed)")
 
     @model_validator(mode="wrap")
     @classmethod
@@ -154,6 +211,8 @@ class DockserverSettings(SchemaModel):
         return cross_checks(data, handler, _remote_path_absolute)
 
     def build(self) -> DockserverConfig:
+        if self.sfmc is not None:
+            return DockserverConfig(None, sfmc=self.sfmc.build())
         if self.ssh is None:
             return DockserverConfig(self.path)
         return DockserverConfig(PurePosixPath(str(self.path)), self.ssh.build())

@@ -81,7 +81,8 @@ def _parse(data: bytes) -> tuple[Claim | None, str | None]:
 
 
 def lease_location(ds: Dockserver) -> str:
-    return f"{ds.location}/{STAGING}/{LEASE_FILE}"
+    staging = getattr(ds, "staging_location", None)     # a backend with no staging folder says where instead
+    return f"{staging}{LEASE_FILE}" if staging else f"{ds.location}/{STAGING}/{LEASE_FILE}"
 
 
 class Lease:

@@ -42,12 +42,17 @@ def utc_now() -> datetime:
 
 
 def dockserver_for(cfg: GliderConfig) -> Dockserver:
-    """The backend a glider's configuration names: SFTP when `dockserver.ssh` is set, else a local folder tree.
+    """The backend a glider's configuration names: SFMC's web API when `dockserver.sfmc` is set, SFTP when
+    `dockserver.ssh` is, else a local folder tree.
 
     Called inside the glider's cycle, in that glider's own thread (lazily, and again
     after a failure), never at start-up: a dockserver that is missing makes its glider
     degraded, not the engine dead.
     """
+    if cfg.dockserver.sfmc is not None:
+        from engine.dockserver.sfmc import SfmcDockserver
+
+        return SfmcDockserver(cfg.dockserver.sfmc, cfg.name)
     if cfg.dockserver.ssh is not None:
         from engine.dockserver.sftp import SftpDockserver
 
