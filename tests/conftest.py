@@ -90,3 +90,32 @@ def make_relay():
     yield make
     for relay in relays:
         relay.stop()
+
+
+# ---------------------------------------------------------------------------- a stand-in SFMC web API
+
+
+@pytest.fixture
+def make_sfmc(monkeypatch):
+    """`make_sfmc(root)` starts the stand-in SFMC API (tests/sfmc_server.py) serving `<root>/<glider>/...`
+    in a process of its own on 127.0.0.1, with its credentials in SFMC_CLIENT_ID / SFMC_SECRET."""
+    from engine.dockserver import sfmc, sfmc_api
+    from tests.sfmc_server import StandIn
+
+    started = []
+
+    def make(root):
+        server = StandIn(root)
+        started.append(server)
+        monkeypatch.setenv("SFMC_CLIENT_ID", server.client_id)
+        monkeypatch.setenv("SFMC_SECRET", server.secret)
+        return server
+
+    # an earlier test's rate limit, token, backoff or unanswered upload must not reach this one
+    sfmc._BACKOFFS.clear()
+    sfmc._UNKNOWN.clear()
+    sfmc_api.RATE_LIMITS._until.clear()
+    sfmc_api.TOKENS._tokens.clear()
+    yield make
+    for server in started:
+        server.stop()

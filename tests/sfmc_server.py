@@ -22,13 +22,13 @@ Fault knobs, set with `POST /_control` (JSON), each for one glider or all, `coun
 times (-1: until cleared):
 
     {"faults": [{"kind": "500" | "429" | "empty200" | "drop_before" | "drop_after" | "slow" | "freeze"
-                        | "shift_pages", "glider": "g", "match": "upload", "count": 3,
+                        | "shift_pages" | "corrupt", "glider": "g", "match": "upload", "count": 3,
                  "retry_ms": 5000, "delay_s": 2.0}],
      "token_ttl_s": 30, "state": {"g": "connected"}}
 
 `drop_after` does the request's work and closes the connection without an answer (an
 upload whose outcome the client cannot know); `shift_pages` adds a file to the folder
-while a listing is being read page by page. `GET /_stats` counts the requests by glider
+while a listing is being read page by page; `corrupt` changes a download's last byte. `GET /_stats` counts the requests by glider
 and kind, `POST /_reset` clears them and the faults.
 
     python -m tests.sfmc_server ROOT --client-id ID --secret SECRET [--port 0]
@@ -75,10 +75,12 @@ class State:
             key = f"{glider} {kind}"
             self.stats[key] = self.stats.get(key, 0) + 1
 
-    def fault(self, glider: str, kind_of_call: str) -> dict | None:
-        """The first fault that applies to this call, used up once."""
+    def fault(self, glider: str, kind_of_call: str, later_page: bool = False) -> dict | None:
+        """The first fault that applies to this call, used up once (shift_pages: by a page after the first)."""
         with self.lock:
             for f in self.faults:
+                if f.get("kind") == "shift_pages" and not later_page:
+                    continue
                 if f.get("glider") not in (None, glider):
                     continue
                 if f.get("match") and f["match"] not in kind_of_call:
@@ -158,6 +160,9 @@ class Handler(BaseHTTPRequestHandler):
             with self.state.lock:
                 self.state.faults, self.state.stats = [], {}
             return self._json(200, {})
+        if path == "/_tokens":      # every token handed out: a test checks none leaked
+            with self.state.lock:
+                return self._json(200, list(self.state.tokens))
         if path == "/_stats":
             with self.state.lock:
                 return self._json(200, dict(self.state.stats))
@@ -174,7 +179,7 @@ class Handler(BaseHTTPRequestHandler):
         expires = self.state.tokens.get(token)
         if expires is None or time.monotonic() > expires:
             return self._json(401, {"error": "token missing or expired"})
-        fault = self.state.fault(glider, kind)
+        fault = self.state.fault(glider, kind, later_page=query.get("page", "0") != "0")
         after = None
         if fault is not None:
             k = fault["kind"]
@@ -243,7 +248,10 @@ class Handler(BaseHTTPRequestHandler):
             f = folder / parts[4] if folder is not None and "/" not in parts[4] else None
             if f is None or not f.is_file():
                 return self._json(404, {"error": "no such file"})
-            return self._reply(after, 200, f.read_bytes(), ctype="application/octet-stream")
+            data = f.read_bytes()
+            if after == "corrupt":      # a proxy or a disk that changes bytes on the way
+                data = data[:-1] + bytes([data[-1] ^ 1]) if data else b"?"
+            return self._reply(after, 200, data, ctype="application/octet-stream")
         if method == "PUT" and kind == "upload-glider-files" and len(parts) == 4:
             folder = self._folder(glider, parts[3])
             if folder is None or parts[3] not in UPLOADABLE:
@@ -357,6 +365,18 @@ class StandIn:
 
         with urllib.request.urlopen(self.base + "/_stats", timeout=10) as r:
             return json.loads(r.read())
+
+    def tokens(self) -> list[str]:
+        import urllib.request
+
+        with urllib.request.urlopen(self.base + "/_tokens", timeout=10) as r:
+            return json.loads(r.read())
+
+    def listings(self, glider: str) -> int:
+        return self.stats().get(f"{glider} GET glider-folder-file-listing", 0)
+
+    def count(self, glider: str, kind: str) -> int:
+        return self.stats().get(f"{glider} {kind}", 0)
 
     def stop(self) -> None:
         self.proc.kill()
