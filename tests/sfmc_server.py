@@ -19,10 +19,10 @@ mtime in UTC. The glider's folders are a folder tree on this machine
 new log, an 8.3 name renamed later keeping its time) and looks at what GENIoS left.
 
 Fault knobs, set with `POST /_control` (JSON), each for one glider or all, `count`
-times (-1: until cleared):
+times (-1: until cleared), `match` a part of "METHOD kind path":
 
     {"faults": [{"kind": "500" | "429" | "empty200" | "drop_before" | "drop_after" | "slow" | "freeze"
-                        | "shift_pages" | "corrupt", "glider": "g", "match": "upload", "count": 3,
+                        | "shift_pages" | "corrupt", "glider": "g", "match": "upload-glider-files/g/to-glider", "count": 3,
                  "retry_ms": 5000, "delay_s": 2.0}],
      "token_ttl_s": 30, "state": {"g": "connected"}}
 
@@ -175,11 +175,13 @@ class Handler(BaseHTTPRequestHandler):
         glider = parts[2] if len(parts) > 2 else ""
         kind = f"{method} {parts[1] if len(parts) > 1 else parts[0]}"
         self.state.count(glider, kind)
+        if method in ("PUT", "DELETE") and len(parts) > 3:
+            self.state.count(glider, f"{method} {parts[3]}")      # e.g. "PUT to-glider"
         token = (self.headers.get("Authorization") or "").removeprefix("Bearer ")
         expires = self.state.tokens.get(token)
         if expires is None or time.monotonic() > expires:
             return self._json(401, {"error": "token missing or expired"})
-        fault = self.state.fault(glider, kind, later_page=query.get("page", "0") != "0")
+        fault = self.state.fault(glider, f"{kind} {path}", later_page=query.get("page", "0") != "0")
         after = None
         if fault is not None:
             k = fault["kind"]
