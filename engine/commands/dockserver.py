@@ -8,6 +8,11 @@ removed in `.genios-staging`, and a staged file can be renamed into to-glider (i
 probe folder inside it, so nothing the dockserver could send is ever there). Nothing
 of the engine's (its claim, a queued goto file) is touched.
 
+Through SFMC's web API: signs in, finds the glider (its SFMC id and state), lists its
+folders and newest logs, writes, reads back and removes a file of GENIoS's own in
+from-glider, and proves to-glider writable with a dot file (never matched by the
+surfacing script's `*`) that it deletes again, only while the glider is not connected.
+
 Exit status 0 when every check passed, 1 when any failed, 2 for a bad configuration.
 """
 from __future__ import annotations
@@ -57,9 +62,12 @@ def _check_glider(g) -> bool:
     from engine.dockserver.listing import log_order
     from engine.loop import dockserver_for
 
-    ssh = g.dockserver.ssh
-    where = f"{ssh.where}:{g.dockserver.path}/{g.name}" if ssh is not None else f"{g.dockserver.path}/{g.name}"
-    print(f"{g.name}: {where}" + ("" if ssh is not None else " (a folder on this machine)"))
+    ssh, sfmc = g.dockserver.ssh, g.dockserver.sfmc
+    if sfmc is not None:
+        print(f"{g.name}: {sfmc.url} (SFMC's web API)")
+    else:
+        where = f"{ssh.where}:{g.dockserver.path}/{g.name}" if ssh is not None else f"{g.dockserver.path}/{g.name}"
+        print(f"{g.name}: {where}" + ("" if ssh is not None else " (a folder on this machine)"))
     started = time.monotonic()
     try:
         ds = dockserver_for(g)
@@ -71,7 +79,14 @@ def _check_glider(g) -> bool:
         if ssh is not None:
             _say("ok", f"connected in {time.monotonic() - started:.2f} s; host key {ds.host_key} is the one "
                        f"pinned in {ssh.known_hosts}")
-        _say("ok", f"folders {', '.join(GLIDER_FOLDERS)} are there")
+        if sfmc is not None:
+            _say("ok", f"signed in and found glider {g.name} in {time.monotonic() - started:.2f} s (SFMC id "
+                       f"{ds.glider_id}, state {ds.glider_state})")
+            if sfmc.plain_http:
+                _say("WARNING", "plain http: nothing is encrypted (allowed only to this machine)")
+            ok = _sfmc_folders(ds) and ok
+        else:
+            _say("ok", f"folders {', '.join(GLIDER_FOLDERS)} are there")
         try:
             logs = sorted(ds.list_logs(), key=lambda f: log_order(f.name))
             if not logs:
@@ -84,25 +99,44 @@ def _check_glider(g) -> bool:
         except DockserverError as exc:
             ok = False
             _say("FAILED", f"cannot list the logs: {exc}")
-        probe = f"check-{secrets.token_hex(4)}.probe"
+        # SFMC's API may not delete in from-glider (it is then emptied): one name, never a trail of them
+        probe = "check.probe" if sfmc is not None else f"check-{secrets.token_hex(4)}.probe"
+        staging = ds.staging_location if sfmc is not None else STAGING
         try:
             ds.write_staging(probe, b"GENIoS write check\n")
             back = ds.read_staging(probe)
             ds.remove_staging(probe)
             if back != b"GENIoS write check\n":
-                raise DockserverError(f"{STAGING}/{probe} read back differs from what was written")
-            _say("ok", f"{STAGING}: a file written, read back and removed")
+                raise DockserverError(f"{staging}/{probe} read back differs from what was written")
+            _say("ok", f"{staging}{probe if sfmc is not None else ''}: a file written, read back and removed")
         except DockserverError as exc:
             ok = False
-            _say("FAILED", f"{STAGING} is not writable: {exc}")
+            _say("FAILED", f"{staging} is not writable: {exc}")
         try:
             ds.probe_to_glider()
-            _say("ok", "to-glider: a staged file can be renamed into it (tried in a probe folder, removed again)")
+            _say("ok", "to-glider: a dot file uploaded, read back and deleted (never sent: the surfacing script "
+                       "sends *)" if sfmc is not None else
+                 "to-glider: a staged file can be renamed into it (tried in a probe folder, removed again)")
         except DockserverError as exc:
             ok = False
             _say("FAILED", f"to-glider is not writable: {exc}")
     finally:
         ds.close()
+    return ok
+
+
+def _sfmc_folders(ds) -> bool:
+    """How many files each folder SFMC shows for the glider holds (the logs are listed after)."""
+    from engine.dockserver.base import ARCHIVE, FROM_GLIDER, TO_GLIDER, DockserverError
+
+    ok = True
+    for folder in (TO_GLIDER, FROM_GLIDER, ARCHIVE):
+        try:
+            count = ds.count_files(folder)
+            _say("ok", f"{folder}: {count} file{'s' if count != 1 else ''}")
+        except DockserverError as exc:
+            ok = False
+            _say("FAILED", f"cannot list {folder}: {exc}")
     return ok
 
 

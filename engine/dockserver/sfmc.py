@@ -238,6 +238,10 @@ class SfmcDockserver:
     def list_archive(self) -> list[RemoteFile]:
         return self._call(lambda: [e.remote_file() for e in self._list(ARCHIVE)], f"listing {self.glider}/{ARCHIVE}")
 
+    def count_files(self, folder: str) -> int:
+        """How many files a folder holds (for `genios dockserver check`)."""
+        return self._call(lambda: len(self._pages(folder)[0]), f"listing {self.glider}/{folder}")
+
     # -- downloading -----------------------------------------------------------------------
 
     def _download(self, folder: str, name: str, what: str, limit: int) -> tuple[bytes, datetime | None]:

@@ -91,3 +91,47 @@ def test_a_bad_configuration_is_exit_status_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 2
     assert "gliders[0].dockserver.path: 'relative' must be an absolute path on the dockserver" in err
+
+
+def sfmc_site(site, server, **sfmc):
+    site.write_config(dockserver={"sfmc": {"url": server.url, "client_id_env": "SFMC_CLIENT_ID",
+                                           "secret_env": "SFMC_SECRET", "timeout_s": 3, **sfmc}})
+
+
+def test_all_well_through_sfmc(site, real_logs, make_sfmc, capsys):
+    server = make_sfmc(site.ds)
+    sfmc_site(site, server)
+    site.drop_log(real_logs[0])
+    site.drop_log(real_logs[1])
+    status, out = check(site, capsys)
+    assert status == 0, out
+    lines = out.splitlines()
+    assert lines[0] == f"unit_1033: {server.url} (SFMC's web API)"
+    assert "signed in and found glider unit_1033" in out and "state disconnected" in out
+    assert "WARNING plain http" in out
+    assert "archive: 0 files" in out and "logs: 2 files, newest unit_1033_" in out
+    assert "from-glider/genios-check.probe: a file written, read back and removed" in out
+    assert "to-glider: a dot file uploaded, read back and deleted" in out
+    assert lines[-1] == "all well: 1 glider checked"
+    assert os.listdir(site.ds / "unit_1033" / "to-glider") == []
+    assert server.secret not in out
+
+
+def test_sfmc_with_wrong_credentials_fails_the_check_in_one_line(site, make_sfmc, capsys, monkeypatch):
+    server = make_sfmc(site.ds)
+    sfmc_site(site, server)
+    monkeypatch.setenv("SFMC_SECRET", "wrong")
+    status, out = check(site, capsys)
+    assert status == 1
+    [failed] = [line for line in out.splitlines() if "FAILED" in line]
+    assert "refused the client id and secret (401)" in failed
+
+
+def test_sfmc_does_not_probe_to_glider_while_the_glider_is_connected(site, make_sfmc, capsys):
+    server = make_sfmc(site.ds)
+    sfmc_site(site, server)
+    server.control(state={"unit_1033": "connected"})
+    status, out = check(site, capsys)
+    assert status == 1
+    assert "FAILED  to-glider is not writable" in out and "while glider unit_1033 is connected" in out
+    assert server.count("unit_1033", "PUT to-glider") == 0
