@@ -13,8 +13,8 @@ import os
 import sys
 
 from engine.errors import ConfigError, StartupError, UsageError
-from engine.lock import LockHeld
-from engine.journal import JournalError
+from engine.run.lock import LockHeld
+from engine.journal.store import JournalError
 
 # Order is the order `genios --help` lists them in.
 COMMAND_MODULES = (

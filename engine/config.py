@@ -66,10 +66,10 @@ class GliderConfig:
     mode: str               # the mode a new journal starts with; the journal's mode wins after that
     controller: str
     glider: Any             # engine.gplan.model.GliderModel: the engine's model of the vehicle
-    safety: Any             # engine.safety.SafetyRules
+    safety: Any             # engine.checks.safety.SafetyRules
     coast_angle_deg: float | None = None  # along-shore bearing for flow figures (None: east/north)
     flow_warning_mps: float = 0.3         # the flow comparison flags a dive when glider and prediction exceed it
-    trust: Any = None       # engine.forecast_trust.TrustRules: when the forecast is not trusted (None: defaults)
+    trust: Any = None       # engine.checks.forecast_trust.TrustRules: when the forecast is not trusted (None: defaults)
 
 
 @dataclass(frozen=True)
@@ -278,7 +278,7 @@ class VehicleSettings(SchemaModel):
 
 
 class ForecastTrustSettings(SchemaModel):
-    """When the surfacings keep missing their predictions, stop steering on the forecast (engine.forecast_trust)."""
+    """When the surfacings keep missing their predictions, stop steering on the forecast (engine.checks.forecast_trust)."""
 
     misses: Whole = Field(3, ge=1, le=20, description="how many of the latest surfacings' prediction misses "
                                                       "are averaged")
@@ -298,7 +298,7 @@ class ForecastTrustSettings(SchemaModel):
         return self
 
     def build(self):
-        from engine.forecast_trust import TrustRules
+        from engine.checks.forecast_trust import TrustRules
 
         return TrustRules(misses=self.misses, distrust_above_m=self.distrust_above_m,
                           trust_below_m=self.trust_below_m, enabled=self.switch)
@@ -331,7 +331,7 @@ class SafetySettings(SchemaModel):
         "from (km)")
 
     def build(self):
-        from engine.safety import SafetyRules
+        from engine.checks.safety import SafetyRules
 
         return SafetyRules(max_first_waypoint_km=self.max_first_waypoint_km, max_leg_km=self.max_leg_km,
                            max_waypoints=self.max_waypoints, operating_area=self.operating_area,
@@ -375,7 +375,7 @@ class GliderSettings(SchemaModel):
         clear of every edge, so it could never steer the glider onto such a target.
         """
         from engine.gplan.rules import distance_to_edge_m
-        from engine.safety import point_in_polygon
+        from engine.checks.safety import point_in_polygon
 
         targets = [self.mission.target] if self.mission.type == "virtual_mooring" else list(self.mission.targets)
         key = ("target",) if self.mission.type == "virtual_mooring" else None

@@ -219,7 +219,7 @@ def _simple(vertices: list[tuple[float, float]]) -> None:
 
     A vertex repeated next to itself (a closing copy of the first, say) adds no edge and is passed over.
     """
-    from engine.safety import self_crossing
+    from engine.checks.safety import self_crossing
 
     kept = [k for k in range(len(vertices)) if vertices[k] != vertices[k - 1]] or [0]
     if len(kept) < 3:

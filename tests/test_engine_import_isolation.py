@@ -78,8 +78,8 @@ def test_no_engine_module_imports_the_tui_stack():
 
     # The walk really covered the engine, so an empty answer cannot pass by accident.
     walked = set(result["walked"])
-    for key in ("engine.cycle", "engine.loop", "engine.cli", "engine.slocum.dialog",
-                "engine.slocum.goto", "engine.safety", "engine.journal", "engine.dockserver.local"):
+    for key in ("engine.run.cycle", "engine.run.loop", "engine.cli", "engine.slocum.dialog",
+                "engine.slocum.goto", "engine.checks.safety", "engine.journal.store", "engine.dockserver.local"):
         assert key in walked, f"{key} was not found by the walk over engine/"
     assert len(walked) >= 20
 

@@ -5,7 +5,7 @@ a lazy import is still a dependency. The rules:
 
 - the Slocum formats (`engine.slocum`) import nothing above them: the standard library,
   each other, `engine.utc` and `engine.errors`;
-- `engine.gate` is a pure decision and imports nothing of the engine; `engine.plausibility`, beside
+- `engine.checks.gate` is a pure decision and imports nothing of the engine; `engine.checks.plausibility`, beside
   it, only the gate, geometry and the safety rules' polygons;
 - the planner (`engine.gplan`) never reaches for the simulator, the dockserver, the journal
   or the cycle; the simulator (`engine.gsim`) never for the planner, the journal or the cycle;
@@ -13,7 +13,11 @@ a lazy import is still a dependency. The rules:
 - the netCDF stack (xarray, netCDF4, h5netcdf, dask, cftime) only from the forecast readers;
 - a package's `__init__.py` imports nothing, so asking for `engine.flow.base` never
   drags in every flow field (or numpy-heavy planning) as a side effect;
-- only the command layer imports `engine.commands` and `engine.cli`.
+- only the command layer imports `engine.commands` and `engine.cli`;
+- the core (the formats, the forecasts, the glider model, the planner, the dockserver, the journal
+  and the checks) never imports the alerts or the report, which read the core's results;
+- the control socket's clients (`engine.control.client`, the TUI) never import the running engine
+  (`engine.run`): attaching to a socket must not load the cycle, the planner and numpy.
 """
 from __future__ import annotations
 
@@ -51,7 +55,7 @@ def imports(path: Path, *, top_level_only: bool = False) -> set[str]:
                 anchor = anchor[:len(anchor) - node.level + 1]
                 base = ".".join(anchor + ([base] if base else []))
             found.add(base)
-            # `from engine import gate` imports the module engine.gate
+            # `from engine import gate` imports the module engine.checks.gate
             found |= {f"{base}.{alias.name}" for alias in node.names
                       if (ENGINE.parent / (base + "." + alias.name).replace(".", "/")).with_suffix(".py").exists()}
     return found
@@ -77,7 +81,7 @@ def violations(rule) -> list[str]:
 
 def test_the_walk_sees_the_engine():
     names = engine_modules()
-    assert {"engine.slocum.dialog", "engine.gate", "engine.gplan.tracking", "engine.gsim.glider"} <= set(names)
+    assert {"engine.slocum.dialog", "engine.checks.gate", "engine.gplan.tracking", "engine.gsim.glider"} <= set(names)
     assert "engine.slocum.surfacing" in imports(names["engine.slocum.dialog"])
 
 
@@ -94,7 +98,7 @@ def test_formats_import_nothing_above_them():
 
 def test_the_gate_is_pure():
     def rule(name, imported):
-        if name == "engine.gate" and (within(imported, "engine") or imported.partition(".")[0] not in STDLIB):
+        if name == "engine.checks.gate" and (within(imported, "engine") or imported.partition(".")[0] not in STDLIB):
             return "the gate decides from its arguments alone"
         return None
     assert violations(rule) == []
@@ -102,9 +106,9 @@ def test_the_gate_is_pure():
 
 def test_plausibility_is_pure():
     def rule(name, imported):
-        if name != "engine.plausibility":
+        if name != "engine.checks.plausibility":
             return None
-        allowed = ("engine.gate", "engine.geo", "engine.safety")
+        allowed = ("engine.checks.gate", "engine.geo", "engine.checks.safety")
         if imported.partition(".")[0] in STDLIB | {"numpy"} or imported in allowed:
             return None
         return "plausibility judges from its arguments alone (the gate's clock rule, geometry, polygons)"
@@ -112,8 +116,7 @@ def test_plausibility_is_pure():
 
 
 def test_planner_and_simulator_keep_to_their_side():
-    engine_side = ("engine.dockserver", "engine.journal", "engine.journal", "engine.cycle", "engine.cycle",
-                   "engine.loop", "engine.loop", "engine.status", "engine.outage", "engine.lock")
+    engine_side = ("engine.dockserver", "engine.journal", "engine.run", "engine.simulate")
 
     def rule(name, imported):
         if within(name, "engine.gplan") and within(imported, "engine.gsim", *engine_side):
@@ -164,3 +167,31 @@ def test_only_commands_import_commands():
             return "commands are the top layer"
         return None
     assert violations(rule) == []
+
+
+CORE = ("engine.slocum", "engine.flow", "engine.glider", "engine.gplan", "engine.dockserver", "engine.journal",
+        "engine.checks", "engine.geo", "engine.utc", "engine.errors", "engine.files")
+
+
+def test_the_core_never_imports_alerts_or_report():
+    def rule(name, imported):
+        if within(name, *CORE) and within(imported, "engine.alerts", "engine.report"):
+            return "alerts and the report read the core's results; the core never calls up to them"
+        return None
+    assert violations(rule) == []
+
+
+def test_control_clients_never_import_the_running_engine():
+    clients = [p for p in sorted((ROOT / "genios_tui").rglob("*.py"))] + [ENGINE / "control" / "client.py",
+                                                                          ENGINE / "control" / "protocol.py"]
+    found = [f"{module_name(p)} imports {i}" for p in clients for i in sorted(imports(p))
+             if within(i, "engine.run", "engine.simulate", "engine.gplan", "engine.config")]
+    assert found == [], "a client attaches to a socket; the engine's cycle, planner and config stay in the engine"
+
+
+def test_a_fresh_tui_link_loads_neither_the_loop_nor_the_cycle():
+    import subprocess
+    probe = ("import sys, genios_tui.link; "
+             "print(sorted(m for m in sys.modules if m.startswith(('engine.run', 'engine.gplan', 'numpy'))))")
+    out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

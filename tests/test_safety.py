@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from engine.geo import LocalFrame, destination
-from engine.safety import SafetyRules, SafetyVerdict, check_goto_text, point_in_polygon
+from engine.checks.safety import SafetyRules, SafetyVerdict, check_goto_text, point_in_polygon
 from engine.slocum.goto import format_goto, make_goto, parse_goto
 
 FIX = (61.4, 2.5)  # the NoSE 2025 glider's patch of the North Sea
@@ -328,12 +328,12 @@ def assert_judged(verdict: SafetyVerdict) -> None:
 
 
 def test_assert_judged_catches_a_check_that_always_crashes(monkeypatch):
-    import engine.safety
+    import engine.checks.safety
 
     def broken(*args, **kwargs):
         raise RuntimeError("bug")
 
-    monkeypatch.setattr(engine.safety, "_judge", broken)
+    monkeypatch.setattr(engine.checks.safety, "_judge", broken)
     verdict = check_goto_text(text_for(TRIANGLE), last_fix=FIX, rules=RULES)
     assert not verdict.ok                       # still fails closed: nothing would be sent
     with pytest.raises(AssertionError):

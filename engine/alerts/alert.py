@@ -21,7 +21,7 @@ HEALTH = "health"            # leak detect, vacuum, battery, charge past their l
 ENGINE = "engine"            # the engine cannot do its job: degraded, stalled, plans refused, process gone
 OFF_MISSION = "off_mission"  # far from its target or line for too long, or outside its operating area
 IMPLAUSIBLE = "implausible"  # input GENIoS will not plan from: another vehicle's dialog, an impossible fix, a forecast
-                             # without a usable value at the glider (engine.plausibility)
+                             # without a usable value at the glider (engine.checks.plausibility)
 TEST = "test"                # `genios alerts test`: proves a channel works
 KINDS = (OVERDUE, ABORT, HEALTH, ENGINE, OFF_MISSION, IMPLAUSIBLE)
 ALL_KINDS = KINDS + (TEST,)

@@ -25,7 +25,7 @@ The rules (each on or off, thresholds in `alerts:`):
 - off_mission: once the glider has been within its mission's radius of its target (or its
   line), every fix since some time farther than `max_distance` for `for`; or the newest
   fix outside the operating area (unless that fix is doubted: then it is not where the glider is).
-- implausible: the plausibility stage (engine.plausibility) doubts the glider's input: the
+- implausible: the plausibility stage (engine.checks.plausibility) doubts the glider's input: the
   newest dialog names another vehicle, the newest fix is one the glider cannot be at, the
   forecast has no usable value at the glider. The cycle keeps these open doubts (the
   journal state `doubts`); each ends when the cycle closes it (a dialog of the glider's
@@ -42,7 +42,7 @@ import numpy as np
 from engine.alerts.alert import ABORT, ENGINE, HEALTH, IMPLAUSIBLE, OFF_MISSION, OVERDUE
 from engine.alerts.settings import AlertRules
 from engine.geo import LocalFrame
-from engine.safety import point_in_polygon
+from engine.checks.safety import point_in_polygon
 from engine.utc import parse_utc, utc_iso
 
 
@@ -261,7 +261,7 @@ def _off_mission(f: GliderFacts, x: Expected, rules: AlertRules, now: datetime) 
     return found
 
 
-DOUBTS = ("vehicle", "fix", "forecast")   # what the plausibility stage doubts (engine.cycle keeps them)
+DOUBTS = ("vehicle", "fix", "forecast")   # what the plausibility stage doubts (engine.run.cycle keeps them)
 
 
 def _implausible(f: GliderFacts) -> list[Condition]:

@@ -26,7 +26,7 @@ from typing import Callable
 
 from engine.alerts.alert import Alert
 from engine.alerts.channels import DeliveryError
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.utc import parse_utc
 
 log = logging.getLogger("genios.alerts")

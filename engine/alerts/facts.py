@@ -3,7 +3,7 @@
 The I/O half of the alerts (engine.alerts.conditions is the pure half): the newest two
 surfacings with their Because: line, ABORT HISTORY, devices: counts and sensors; the
 glider's track of fixes (read incrementally: the journal only ever adds surfacings); the
-outage in progress and the last finished cycle from the health file (engine.health),
+outage in progress and the last finished cycle from the health file (engine.journal.heartbeat),
 which is written even when the journal cannot be; the newest plans' states.
 """
 from __future__ import annotations
@@ -14,11 +14,11 @@ from pathlib import Path
 
 from engine.alerts.conditions import Expected, GliderFacts, Outage, Report
 from engine.config import GliderConfig
-from engine.gate import CLOCK_AHEAD_TOLERANCE_S
-from engine.health import health_path, read_health
-from engine.journal import Journal, SurfacingRow
-from engine.outage import LABELS
-from engine.plausibility import vehicle_problem
+from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S
+from engine.journal.heartbeat import health_path, read_health
+from engine.journal.store import Journal, SurfacingRow
+from engine.journal.outage import LABELS
+from engine.checks.plausibility import vehicle_problem
 from engine.utc import parse_utc
 
 

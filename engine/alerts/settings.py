@@ -264,7 +264,7 @@ class OffMissionSettings(SchemaModel):
 
 
 class ImplausibleSettings(SchemaModel):
-    """Input GENIoS doubts and will not plan from (engine.plausibility)."""
+    """Input GENIoS doubts and will not plan from (engine.checks.plausibility)."""
 
     enabled: Flag = Field(True, description="call when a dialog names another vehicle, a fix is one the glider "
                                             "cannot be at (safety.max_distance_from_deployment_km, "

@@ -17,14 +17,14 @@ import time
 from datetime import datetime
 from typing import Callable, Iterable
 
-from engine import events as ev
+from engine.journal import events as ev
 from engine.alerts.alert import Alert, RAISED
 from engine.alerts.conditions import ended, evaluate
 from engine.alerts.delivery import Dispatcher, Retry, alert_of
 from engine.alerts.facts import FactReader, expected_of
 from engine.alerts.pager import Page, page
 from engine.alerts.settings import AlertConfig, AlertSettings
-from engine.journal import Journal, JournalError
+from engine.journal.store import Journal, JournalError
 
 log = logging.getLogger("genios.alerts")
 

@@ -27,9 +27,9 @@ from engine.alerts.facts import expected_of
 from engine.alerts.pager import page
 from engine.alerts.watch import alert_config, log_alert, record_pages
 from engine.config import GeniosConfig
-from engine.health import health_path, read_health
-from engine.journal import Journal
-from engine.lock import GliderLock
+from engine.journal.heartbeat import health_path, read_health
+from engine.journal.store import Journal
+from engine.run.lock import GliderLock
 from engine.utc import parse_utc
 
 # What the watchdog can see, and so may raise and clear: whether an engine runs, and finishes cycles.

@@ -33,7 +33,7 @@ def register(sub) -> None:
 
 
 def list_alerts(args) -> int:
-    from engine.journal import Journal
+    from engine.journal.store import Journal
 
     config = load(args)
     glider = config.glider(args.glider).name if args.glider or len(config.gliders) == 1 else None
@@ -82,7 +82,7 @@ def _json(r: dict) -> dict:
 def test_channels(args) -> int:
     from engine.alerts.alert import Alert, RAISED, TEST
     from engine.alerts.delivery import deliver_now
-    from engine.journal import Journal, JournalError
+    from engine.journal.store import Journal, JournalError
 
     config = load(args)
     channels = list(config.alerts.channels)

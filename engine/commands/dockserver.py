@@ -1,7 +1,7 @@
 """`genios dockserver check --config F`: can the engine reach and use each glider's dockserver?
 
 What a pilot runs before trusting a deployment. For each configured glider (or the
-one named) it opens the backend exactly as the engine does (`engine.loop.dockserver_for`:
+one named) it opens the backend exactly as the engine does (`engine.run.loop.dockserver_for`:
 over SSH that means the pinned host key, the one key file, every timeout), then:
 the glider's folders are there, its newest logs, a file can be written, read back and
 removed in `.genios-staging`, and a staged file can be renamed into to-glider (into a
@@ -55,7 +55,7 @@ def _say(status: str, text: str) -> None:
 def _check_glider(g) -> bool:
     from engine.dockserver.base import GLIDER_FOLDERS, STAGING, DockserverError
     from engine.dockserver.listing import log_order
-    from engine.loop import dockserver_for
+    from engine.run.loop import dockserver_for
 
     ssh = g.dockserver.ssh
     where = f"{ssh.where}:{g.dockserver.path}/{g.name}" if ssh is not None else f"{g.dockserver.path}/{g.name}"

@@ -50,7 +50,7 @@ def register(sub) -> None:
 
 
 def run_engine(args) -> int:
-    from engine.loop import Engine
+    from engine.run.loop import Engine
 
     setup_logging(args.verbose)
     config = load(args)
@@ -68,8 +68,8 @@ def run_engine(args) -> int:
 def _run_served(config, gliders, stop: threading.Event) -> int:
     """The engine with its control socket, and (a `simulation:` section) its simulated gliders live."""
     from engine.control.server import ControlServer, SocketInUse
-    from engine.loop import Engine, utc_now
-    from engine.simlive import LiveSimulation
+    from engine.run.loop import Engine, utc_now
+    from engine.simulate.live import LiveSimulation
 
     live = LiveSimulation(config) if config.simulation is not None else None
     if live is not None:
@@ -102,7 +102,7 @@ STOP_WAIT_S = 120.0      # a cycle stuck on a dead dockserver link can take a wh
 
 def stop_engine(args) -> int:
     from engine.control.client import ConnectionLost, ControlClient, EngineNotRunning
-    from engine.lock import GliderLock
+    from engine.run.lock import GliderLock
 
     config = load(args)
     locks = [GliderLock(config.state_dir, g.name) for g in config.gliders]
@@ -145,7 +145,7 @@ def stop_engine(args) -> int:
 
 
 def show_status(args) -> int:
-    from engine.status import engine_status, format_status
+    from engine.run.status import engine_status, format_status
 
     config = load(args)
     status = engine_status(config)

@@ -149,7 +149,7 @@ def run_compare(args) -> int:
     from engine.commands.common import load
     from engine.commands.flow_table import comparison_csv, comparison_table
     from engine.commands.report import journal_path
-    from engine.journal import Journal
+    from engine.journal.store import Journal
     from engine.report.data import mission_from
     from engine.report.flow_compare import flow_comparison
 

@@ -6,8 +6,8 @@ from datetime import datetime, timezone
 
 from engine.commands.common import add_config_args, load
 from engine.errors import UsageError
-from engine import pilot
-from engine.journal import MODES, Journal
+from engine.run import pilot
+from engine.journal.store import MODES, Journal
 
 
 def register(sub) -> None:

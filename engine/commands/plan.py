@@ -34,7 +34,7 @@ def register(sub) -> None:
 
 
 def _journal_and_glider(args, *, readonly: bool = True):
-    from engine.journal import Journal
+    from engine.journal.store import Journal
 
     config = load(args)
     g = config.glider(args.glider)
@@ -94,8 +94,8 @@ def approve_plan(args) -> int:
     """
     from datetime import datetime, timezone
 
-    from engine.lock import GliderLock
-    from engine.pilot import Refused, approve
+    from engine.run.lock import GliderLock
+    from engine.run.pilot import Refused, approve
 
     setup_logging()
     config = load(args)
@@ -156,8 +156,8 @@ def _approve_through(client, glider: str, plan_id: int | None) -> int:
 
 
 def _one_cycle(config, glider: str, plan_id: int) -> int:
-    from engine.lock import LockHeld
-    from engine.loop import Engine
+    from engine.run.lock import LockHeld
+    from engine.run.loop import Engine
 
     try:
         engine = Engine(config, gliders=[glider]).open()
@@ -166,7 +166,7 @@ def _one_cycle(config, glider: str, plan_id: int) -> int:
         return 0
     try:
         [report] = engine.run_once()
-        plan = engine.journal.plan(plan_id)
+        plan = engine.journal.store.plan(plan_id)
     finally:
         engine.close()
     if plan.state == "verified":

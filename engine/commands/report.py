@@ -23,7 +23,7 @@ def register(sub) -> None:
 
 def journal_path(config, state_dir: str | None) -> Path:
     """The configured journal, or the one a `genios simulate --state-dir DIR` run kept in DIR/state."""
-    from engine.journal import ID_MARKER
+    from engine.journal.store import ID_MARKER
 
     path = config.journal_path
     # Only where this folder never held a journal itself: a journal gone missing is reported, never swapped.

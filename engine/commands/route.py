@@ -42,7 +42,7 @@ def _speeds(text: str) -> tuple[float, ...]:
 
 def _start(config, g):
     """(fix, fix time s, target index, the glider's current estimate) to plan from."""
-    from engine.journal import Journal
+    from engine.journal.store import Journal
 
     if config.journal_path.exists():
         journal = Journal(config.journal_path, create=False, readonly=True)

@@ -37,7 +37,7 @@ def register(sub) -> None:
 
 
 def run_simulate(args) -> int:
-    from engine.simloop import timed_simulation
+    from engine.simulate.virtual import timed_simulation
 
     setup_logging(quiet=True)
     config = load_config(args.config)

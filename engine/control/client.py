@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from engine.control import protocol as p
-from engine.loop import Answer
+from engine.control.protocol import Answer
 
 CONNECT_TIMEOUT_S = 5.0
 BACKLOG_RETRY_S = 0.05  # a full backlog has no event to wait on: try again this soon

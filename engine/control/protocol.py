@@ -22,6 +22,7 @@ type and size (`parse_client_line` gives the message or the reason, never raises
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
 
 PROTOCOL_VERSION = 1
@@ -35,6 +36,16 @@ MAX_TEXT = {"mode": 20, "reason": 500, "by": 80, "client": 80, "glider": 100}
 CLIENT_TYPES = ("hello", "command", "snapshot")
 # sun_path holds 108 bytes on Linux, the terminating NUL included.
 MAX_SOCKET_PATH_BYTES = 107
+
+
+@dataclass(frozen=True)
+class Answer:
+    """The engine's answer to a command: accepted (ok) or refused, with the one-line reason."""
+
+    ok: bool
+    text: str
+    details: dict = field(default_factory=dict)     # e.g. {"plan_id": 7}: what a client acts on next
+
 
 
 class ProtocolError(Exception):

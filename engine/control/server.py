@@ -40,12 +40,12 @@ import threading
 import time
 from pathlib import Path
 
-from engine import events as ev
+from engine.journal import events as ev
 from engine.control import protocol as p
 from engine.control.peer import peer_of, who_did_it
 from engine.control.snapshot import build_snapshot
 from engine.errors import StartupError
-from engine.journal import Journal
+from engine.journal.store import Journal
 
 log = logging.getLogger("genios.engine")
 

@@ -1,6 +1,6 @@
 """What a client needs to draw a glider's panes, read from the journal (read-only) in one go.
 
-The status `genios engine status --json` prints (engine.status), plus per glider: the
+The status `genios engine status --json` prints (engine.run.status), plus per glider: the
 newest surfacing's dialog values, the recent surfacings with the plan made from each,
 the newest plan (goto file, waypoints, predicted track), the last uploaded goto file
 (for a diff), the depth-averaged current estimates and the flow comparison (engine.flow.compare:
@@ -16,8 +16,8 @@ from datetime import datetime
 
 from engine.config import GeniosConfig
 from engine.geo import distance_m
-from engine.journal import Journal, JournalError
-from engine.status import engine_status
+from engine.journal.store import Journal, JournalError
+from engine.run.status import engine_status
 from engine.utc import utc_iso
 
 RECENT_SURFACINGS = 50      # rows a Surfacing log can show; older ones are in `genios log`/the journal

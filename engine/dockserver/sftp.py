@@ -327,7 +327,7 @@ class SftpDockserver:
         tmp = staging / f"{name}.{secrets.token_hex(4)}.tmp"
         step = f"cannot stage {name} in {staging}"
         try:
-            # Leftovers of an upload cut short; only one engine per glider uploads (engine.lease).
+            # Leftovers of an upload cut short; only one engine per glider uploads (engine.run.lease).
             for e in sftp.listdir_attr(str(staging)):
                 if e.filename.startswith(f"{name}.") and e.filename.endswith(".tmp"):
                     _remove_quietly(sftp, staging / e.filename)

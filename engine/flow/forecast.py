@@ -69,7 +69,7 @@ def forecast_of(flow) -> Forecast | None:
 
 
 def forecast_facts(flow) -> dict | None:
-    """What the gate (`engine.gate.forecast_problem`) judges of a flow: None for analytic fields,
+    """What the gate (`engine.checks.gate.forecast_problem`) judges of a flow: None for analytic fields,
     else its source, issue time and end of span (issued None: no forecast could be read)."""
     info, missing = forecast_of(flow), getattr(flow, "problem", None)
     if info is None:
@@ -78,7 +78,7 @@ def forecast_facts(flow) -> dict | None:
 
 
 def forecast_at(flow, lat: float, lon: float, when: datetime) -> dict | None:
-    """What a forecast read from files says at one place and time, for `engine.plausibility.ForecastAtGlider`:
+    """What a forecast read from files says at one place and time, for `engine.checks.plausibility.ForecastAtGlider`:
     its life and the value there (None for analytic fields, and when no forecast could be read)."""
     info = forecast_of(flow)
     if info is None:

@@ -90,7 +90,7 @@ from engine.glider.energy import SLOCUM, SlocumPower
 from engine.glider.flow_frame import FlowInFrame
 from engine.gplan.model import GliderModel
 from engine.gplan.rules import _inside
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 
 OBJECTIVES = ("time", "energy")
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)

@@ -18,7 +18,7 @@ from engine.glider.integrate import MAX_DT_S
 from engine.gplan.heading import flow_cancelling_heading
 from engine.gplan.model import GliderModel, Mission, Plan
 from engine.gplan.planner import LOOP, NO_RULES, TRAVERSE_ONCE, PlannedDive, Planner
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 
 
 def plan_naive(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,

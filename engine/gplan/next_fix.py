@@ -2,7 +2,7 @@
 
 At a surfacing the engine knows the fix, the goto list the glider will dive on (the one it
 echoed loading, GENIoS's plan it took, the list it was already flying, or only its active
-waypoint: `engine.flying`), the vehicle as learned from its fixes (`engine.glider.vehicle`)
+waypoint: `engine.run.flying`), the vehicle as learned from its fixes (`engine.glider.vehicle`)
 and the forecast. The one glider model (`Predictor`) flies that: a drift at the surface for
 the time it stays up, then the dive, dead reckoned as the firmware does. The dive is flown
 `OVERRUN` times longer than expected, so the prediction can be read at whatever time the

@@ -32,7 +32,7 @@ from engine.gplan.heading import mean_heading_deg
 from engine.gplan.model import Leg, Plan
 from engine.gplan.predict import INTEGRATORS, Predictor
 from engine.gplan.rules import RuleFit
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 from engine.slocum.goto import MAX_WAYPOINTS as GOTO_FILE_MAX_WAYPOINTS
 
 # num_legs_to_run for the goto file. A list of far heading waypoints is flown once: a glider

@@ -39,7 +39,7 @@ from engine.gplan.astar import AstarSettings, Route, plan_route
 from engine.gplan.model import GliderModel, Mission, Plan
 from engine.gplan.planner import NO_RULES
 from engine.gplan.tracking import _GeniosPlanner
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 

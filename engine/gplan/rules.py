@@ -1,6 +1,6 @@
 """Planning inside the safety rules: what the planner writes is what the safety check lets through.
 
-The rules are the configured `engine.safety.SafetyRules`, the ones the check applies
+The rules are the configured `engine.checks.safety.SafetyRules`, the ones the check applies
 to every goto file before it is uploaded. The planner fits its waypoints to them
 rather than to limits of its own:
 
@@ -13,7 +13,7 @@ rather than to limits of its own:
 - every waypoint inside the operating area and outside every exclusion area; no leg
   (the one from the fix to waypoint 1 included) crossing an exclusion area or cutting
   out of the operating area: judged with the check's own geometry
-  (`engine.safety.point_in_polygon`, `segment_crosses_polygon`).
+  (`engine.checks.safety.point_in_polygon`, `segment_crosses_polygon`).
 
 Positions are judged as the file will hold them (rounded to 0.0001 minute), so a
 waypoint fitted against a boundary is not rounded across it.
@@ -47,7 +47,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from engine.geo import LocalFrame, distance_m
-from engine.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
+from engine.checks.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
 from engine.slocum.goto import MAX_WAYPOINTS as GOTO_FILE_MAX_WAYPOINTS
 from engine.slocum.positions import ddmm_to_deg, format_ddmm
 

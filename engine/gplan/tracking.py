@@ -62,7 +62,7 @@ from engine.glider.integrate import MAX_DT_S, Path
 from engine.gplan.heading import flow_cancelling_heading
 from engine.gplan.model import GliderModel, Mission, Plan
 from engine.gplan.planner import LOOP, NO_RULES, TRAVERSE_ONCE, PlannedDive, Planner
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 
 WAYPOINT_FACTOR = 1.5
 WAYPOINT_MARGIN_M = 1000.0

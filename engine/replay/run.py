@@ -9,7 +9,7 @@ next one). Nothing is ever written to a dockserver, no alert leaves (no channels
 same logs give the same answer, byte for byte: every time comes from the logs.
 
 What is read back, from the replay's journal, per surfacing: the fix; the list the glider
-was flying into it and who sent it (`engine.flying`); the engine's prediction of it made at
+was flying into it and who sent it (`engine.run.flying`); the engine's prediction of it made at
 the fix before, and the miss; the baselines' misses (`engine.replay.baselines`); the plan
 GENIoS would have made from it and the gate's decision; the alerts it would have raised.
 """
@@ -25,7 +25,7 @@ from engine.alerts.watch import alert_config
 from engine.config import GeniosConfig
 from engine.errors import ConfigError
 from engine.geo import distance_m
-from engine.loop import Engine
+from engine.run.loop import Engine
 from engine.replay import baselines as b
 from engine.replay.logs import Recording
 from engine.utc import utc_iso
@@ -73,7 +73,7 @@ def replay(config: GeniosConfig, recordings: list[Recording], workdir: Path, *, 
             arrivals.append(rec.started)
             if progress is not None:
                 progress(i + 1, len(recordings), rec.path.name)
-        return _record(engine.journal, g, cfg, arrivals, str(workdir))
+        return _record(engine.journal.store, g, cfg, arrivals, str(workdir))
     finally:
         engine.close()
 

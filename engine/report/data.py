@@ -14,7 +14,7 @@ from pathlib import Path
 
 from engine.config import GliderConfig
 from engine.geo import LocalFrame, distance_m
-from engine.journal import DamagedRow, Journal, PlanRow, SurfacingRow
+from engine.journal.store import DamagedRow, Journal, PlanRow, SurfacingRow
 from engine.utc import parse_utc
 
 # Plans whose goto file reached to-glider and stayed there: the glider has taken

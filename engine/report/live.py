@@ -24,7 +24,7 @@ import threading
 import time
 from pathlib import Path
 
-from engine import events as ev
+from engine.journal import events as ev
 
 log = logging.getLogger("genios.report")
 

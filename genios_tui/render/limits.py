@@ -1,6 +1,6 @@
 """When a value a pilot reads at each surfacing stands out: the display's thresholds, in one place.
 
-These only colour the screen; the engine's safety rules (engine.safety) decide uploads.
+These only colour the screen; the engine's safety rules (engine.checks.safety) decide uploads.
 """
 FAST_CURRENT_MPS = 0.3      # a depth-averaged current above this beats a 0.3 m/s glider: flagged
 LOW_BATTERY_V = 11.0        # Slocum packs read about 15 V full; near 10 V the glider aborts for low power

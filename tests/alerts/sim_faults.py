@@ -1,6 +1,6 @@
 """The simulated glider and the real engine on one virtual clock, with faults a pilot is called for.
 
-Like engine/simloop.py: gsim (its public surface only: `SimulatedGlider`, `advance`,
+Like engine/simulate/virtual.py: gsim (its public surface only: `SimulatedGlider`, `advance`,
 `next_event_time_s`, its `surfacings`) writes real-format dialog logs into a dockserver
 folder and the real engine polls it. Between the two, `FaultyLink` post-processes the
 dockserver tree the way the faults would show on a real one:
@@ -24,7 +24,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from engine.flow.base import from_epoch_s
-from engine.loop import Engine
+from engine.run.loop import Engine
 from engine.slocum.dialog import connection_start_from_name
 
 ABORT_CAUSE = "MS_ABORT_OVERDEPTH"

@@ -21,7 +21,7 @@ from engine.alerts.channels import DeliveryError
 from engine.alerts.delivery import Dispatcher, Retry
 from engine.alerts.settings import AlertSettings
 from engine.errors import ConfigError
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.schema import check
 from tests.alerts.conftest import SMTP_PASSWORD, WAIT_S, wait_until
 

@@ -13,9 +13,9 @@ import yaml
 
 from engine.cli import main
 from engine.config import load_config
-from engine.health import health_path, read_health
-from engine.journal import Journal
-from engine.loop import Engine
+from engine.journal.heartbeat import health_path, read_health
+from engine.journal.store import Journal
+from engine.run.loop import Engine
 from tests.alerts.conftest import WAIT_S, free_port, wait_until
 
 

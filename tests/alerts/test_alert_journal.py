@@ -4,7 +4,7 @@ from __future__ import annotations
 import sqlite3
 from datetime import datetime, timedelta, timezone
 
-from engine.journal import SCHEMA_VERSION, Journal
+from engine.journal.store import SCHEMA_VERSION, Journal
 
 T = datetime(2023, 3, 10, tzinfo=timezone.utc)
 

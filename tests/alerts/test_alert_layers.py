@@ -10,7 +10,7 @@ from tests.test_layers import engine_modules, imports, within
 
 PURE = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert")
 ALLOWED = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert", "engine.alerts.settings",
-           "engine.geo", "engine.safety", "engine.utc", "engine.schema", "engine.errors")
+           "engine.geo", "engine.checks.safety", "engine.utc", "engine.schema", "engine.errors")
 IMPURE_STDLIB = {"sqlite3", "smtplib", "socket", "ssl", "subprocess", "threading", "urllib", "http", "os", "time",
                  "email", "json"}
 

@@ -48,8 +48,8 @@ import yaml  # noqa: E402
 
 from engine.config import load_config  # noqa: E402
 from engine.flow.spec import analytic_twin, flow_from_spec  # noqa: E402
-from engine.loop import Engine  # noqa: E402
-from engine.journal import Journal  # noqa: E402
+from engine.run.loop import Engine  # noqa: E402
+from engine.journal.store import Journal  # noqa: E402
 
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
 REAL_LOG = SHARED_DATA / "slocum" / "dialog_logs" / "unit_1033_20250126T072155_network_net_0.log"

@@ -40,11 +40,11 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
 from engine.config import ReportConfig, load_config  # noqa: E402
-from engine.events import SURFACING, Event  # noqa: E402
+from engine.journal.events import SURFACING, Event  # noqa: E402
 from engine.report import live  # noqa: E402
 from engine.report.data import read_mission  # noqa: E402
 from engine.report.write import write_report  # noqa: E402
-from engine.simloop import simulate  # noqa: E402
+from engine.simulate.virtual import simulate  # noqa: E402
 
 MOORING = REPO / "config" / "sim-grays-reef-mooring.yaml"
 HOURS = 240

@@ -48,8 +48,8 @@ from bench_engine import GLIDER, NORTH_SEA, dialog_source, genios_command  # noq
 from engine.config import load_config  # noqa: E402
 from engine.dockserver.listing import SETTLE_S  # noqa: E402
 from engine.dockserver.watch import LogWatcher  # noqa: E402
-from engine.journal import Journal  # noqa: E402
-from engine.loop import Engine, dockserver_for  # noqa: E402
+from engine.journal.store import Journal  # noqa: E402
+from engine.run.loop import Engine, dockserver_for  # noqa: E402
 from tests.relive import relive_bytes, relive_name  # noqa: E402
 from tests.sshd import Sshd, missing_reason  # noqa: E402
 from tests.tcp_relay import Relay  # noqa: E402
@@ -262,9 +262,9 @@ def measure_idle(work: Path, server: Server) -> tuple[list[dict], str]:
         engine = Engine(load_config(config)).open()
         try:
             # An engine that has been running for weeks has read the old logs already (the journal says so).
-            with engine.journal.transaction():
+            with engine.journal.store.transaction():
                 for path in old:
-                    engine.journal.record_log_file(GLIDER, path.name, IDENTITY, path.stat().st_size, complete=True)
+                    engine.journal.store.record_log_file(GLIDER, path.name, IDENTITY, path.stat().st_size, complete=True)
             [first] = engine.run_once()
             if first.error or not first.uploads:
                 raise SystemExit(f"bench_sftp: the first cycle over {mb} MB did not upload: {first.error}")

@@ -12,7 +12,7 @@ from engine.config import load_config
 from tests.engine.conftest import REAL_LOG, LATER_LOG, Site
 from engine.control import protocol as p
 from engine.control.server import ControlServer
-from engine.loop import Engine
+from engine.run.loop import Engine
 
 WAIT_S = 30.0   # an upper bound for what happens within a poll or two; never a speed assertion
 
@@ -28,7 +28,7 @@ class Served:
         self.state_dir = self.engine.config.state_dir
 
     def shut(self) -> None:
-        if self.engine.journal is None:
+        if self.engine.journal.store is None:
             return      # shut already
         self.stop.set()
         self.thread.join(timeout=WAIT_S)

@@ -9,7 +9,7 @@ import pytest
 
 from engine.control.client import ControlClient
 from engine.control.launch import engine_log, start_engine
-from engine.lock import GliderLock
+from engine.run.lock import GliderLock
 from tests.control.conftest import WAIT_S
 
 

@@ -20,7 +20,7 @@ from engine.control import protocol as p
 from engine.control.client import ControlClient, EngineNotRunning
 from engine.control import server
 from engine.control.server import MAX_IN_FLIGHT
-from engine.journal import Journal
+from engine.journal.store import Journal
 from tests.control.conftest import WAIT_S, connect_raw, next_of, no_tracebacks, say
 
 ME = f"uid {os.getuid()} ({pwd.getpwuid(os.getuid()).pw_name})"

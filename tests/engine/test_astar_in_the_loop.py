@@ -19,8 +19,8 @@ from engine.config import load_config
 from engine.control.snapshot import build_snapshot
 from engine.flow.base import from_epoch_s
 from engine.geo import destination
-from engine.journal import Journal
-from engine.simloop import prepare, simulate
+from engine.journal.store import Journal
+from engine.simulate.virtual import prepare, simulate
 from tests_paths import CONFIG_DIR
 
 CENTRE = (32.0, -65.0)

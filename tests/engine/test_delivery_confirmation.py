@@ -5,7 +5,7 @@ from datetime import datetime, timezone
 
 from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
-from engine.loop import Engine
+from engine.run.loop import Engine
 
 
 class ReadCounting(LocalDockserver):

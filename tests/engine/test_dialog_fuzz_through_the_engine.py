@@ -15,9 +15,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, event, given, settings, strategies as st
 
 from engine.config import load_config
-from engine.journal import Journal
-from engine.loop import Engine
-from engine.safety import check_goto_text
+from engine.journal.store import Journal
+from engine.run.loop import Engine
+from engine.checks.safety import check_goto_text
 from engine.slocum.goto import GOTO_FILE_NAME
 from tests.engine.conftest import REAL_LOG, Site
 

@@ -7,9 +7,9 @@ import pytest
 
 from engine.cli import main
 from engine.geo import bearing_deg, distance_m
-from engine.safety import SafetyRules, check_goto_text, point_in_polygon
+from engine.checks.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import read_goto
-from engine.journal import Journal
+from engine.journal.store import Journal
 
 FIX = (61 + 27.509 / 60, 2 + 28.117 / 60)   # GPS Location 6127.509 N 228.117 E
 TARGET = (61.25, 2.75)

@@ -18,9 +18,9 @@ import yaml
 
 from engine.config import load_config
 from engine.dockserver.ssh import SshConfig
-from engine.journal import Journal
-from engine.loop import Engine
-from engine.simloop import simulate
+from engine.journal.store import Journal
+from engine.run.loop import Engine
+from engine.simulate.virtual import simulate
 from tests.tests_paths import CONFIG_DIR
 
 TIMEOUT_S = 2.0
@@ -68,8 +68,8 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
         assert "host key has CHANGED" in report.error and "refusing to connect" in report.error
         assert not site.goto.exists()
         assert not (site.ds / site.glider / ".genios-staging").exists()   # not even the engine's claim
-        assert engine.journal.plans(site.glider) == []                    # the log was never read
-        [outage] = engine.journal.outages(site.glider)
+        assert engine.journal.store.plans(site.glider) == []                    # the log was never read
+        [outage] = engine.journal.store.outages(site.glider)
         assert "CHANGED" in outage["first_error"]
 
         server.pin_host_key()                   # the pilot checked the new fingerprint and pinned it

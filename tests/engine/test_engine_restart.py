@@ -14,9 +14,9 @@ import pytest
 
 from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
-from engine.loop import Engine
-from engine.cycle import GliderEngine
-from engine.journal import Journal, JournalError
+from engine.run.loop import Engine
+from engine.run.cycle import GliderEngine
+from engine.journal.store import Journal, JournalError
 
 
 class Crash(BaseException):

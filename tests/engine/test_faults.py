@@ -18,12 +18,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-import engine.journal
+import engine.journal.store
 from engine.cli import main
 from engine.config import load_config
 from engine.errors import StartupError
-from engine.journal import Journal
-from engine.loop import Engine
+from engine.journal.store import Journal
+from engine.run.loop import Engine
 from tests.relive import relive_bytes, relive_name, shift_to_now
 
 
@@ -59,7 +59,7 @@ def test_a_fix_a_day_in_the_future_never_becomes_the_latest_surfacing(site, real
 
 
 def test_a_locked_journal_loses_no_surfacing(site, real_logs, capsys, monkeypatch):
-    monkeypatch.setattr(engine.journal, "BUSY_TIMEOUT_S", 0.2)      # the engine's wait, shortened for the test
+    monkeypatch.setattr(engine.journal.store, "BUSY_TIMEOUT_S", 0.2)      # the engine's wait, shortened for the test
     site.write_config(mode="autonomous")
     engine_ = Engine(load_config(site.config)).open()
     try:
@@ -139,7 +139,7 @@ def _fill(filesystem: Path) -> Path:
 
 def test_status_never_says_ok_while_a_full_state_disk_keeps_the_heartbeat_from_being_written(
         site, real_logs, tiny_filesystem):
-    from engine.status import engine_status, stale_after_s
+    from engine.run.status import engine_status, stale_after_s
 
     site.state = tiny_filesystem / "state"
     site.write_config(mode="autonomous")

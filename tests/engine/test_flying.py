@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from engine import flying as f
+from engine.run import flying as f
 from engine.slocum.goto import format_goto, make_goto
 
 LIST = [(50.596, -46.7992), (51.3397, -46.8992), (51.977, -47.0268)]

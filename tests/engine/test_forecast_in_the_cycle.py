@@ -6,9 +6,9 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from engine import gate
+from engine.checks import gate
 from engine.cli import main
-from engine.journal import Journal
+from engine.journal.store import Journal
 from tests.flow.forecast_files import box_mesh, write_cycle
 
 NOW = datetime.now(timezone.utc).replace(minute=0, second=0, microsecond=0)
@@ -88,8 +88,8 @@ def test_the_gate_on_forecasts():
 def test_a_simulated_engines_forecast_is_judged_on_its_own_clock(tmp_path):
     """The shipped mooring flies March 2023 on the demo ADCIRC file: status must not call it years old."""
     from engine.config import load_config
-    from engine.simloop import prepare, simulate
-    from engine.status import engine_status, format_status
+    from engine.simulate.virtual import prepare, simulate
+    from engine.run.status import engine_status, format_status
     from tests_paths import CONFIG_DIR
 
     config = load_config(CONFIG_DIR / "sim-grays-reef-mooring.yaml")

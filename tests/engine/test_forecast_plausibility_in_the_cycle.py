@@ -13,7 +13,7 @@ from datetime import datetime, timedelta, timezone
 import pytest
 
 from engine.cli import main
-from engine.journal import Journal
+from engine.journal.store import Journal
 from tests.flow.forecast_files import box_mesh, overwrite, write_cycle
 
 NOW = datetime.now(timezone.utc).replace(minute=0, second=0, microsecond=0)

@@ -5,9 +5,9 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from engine import gate
-from engine.gate import CONFIRM, HOLD, KEEP, REFUSE, SUPERSEDE, UPLOAD, WITHDRAW, WITHHOLD, Latest, PlanFacts
-from engine.journal import PLAN_STATES, PLAN_TRANSITIONS
+from engine.checks import gate
+from engine.checks.gate import CONFIRM, HOLD, KEEP, REFUSE, SUPERSEDE, UPLOAD, WITHDRAW, WITHHOLD, Latest, PlanFacts
+from engine.journal.store import PLAN_STATES, PLAN_TRANSITIONS
 
 NOW = datetime(2023, 3, 10, 12, 0, tzinfo=timezone.utc)
 SHA = "a" * 64

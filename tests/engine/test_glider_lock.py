@@ -3,7 +3,7 @@ import sys
 
 import pytest
 
-from engine.lock import GliderLock, LockHeld
+from engine.run.lock import GliderLock, LockHeld
 
 
 def test_a_second_holder_is_refused_naming_the_glider(tmp_path):
@@ -20,7 +20,7 @@ def test_a_second_holder_is_refused_naming_the_glider(tmp_path):
 
 def test_lock_held_by_another_process_and_freed_when_it_dies(tmp_path):
     code = (
-        "import sys, time; from engine.lock import GliderLock; "
+        "import sys, time; from engine.run.lock import GliderLock; "
         f"l = GliderLock({str(tmp_path)!r}, 'usf-sam'); l.acquire(); print('held', flush=True); time.sleep(60)"
     )
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)

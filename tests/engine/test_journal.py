@@ -3,7 +3,7 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from engine.journal import Journal
+from engine.journal.store import Journal
 
 T0 = datetime(2023, 3, 10, 4, 0, tzinfo=timezone.utc)
 
@@ -187,7 +187,7 @@ def test_a_journal_whose_creation_was_cut_short_is_made_again(tmp_path):
 def test_an_empty_database_where_a_journal_was_is_refused(tmp_path):
     import sqlite3
 
-    from engine.journal import JournalError
+    from engine.journal.store import JournalError
 
     path = tmp_path / "journal.sqlite"
     Journal(path).close()                       # this folder held a journal...

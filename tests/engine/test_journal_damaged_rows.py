@@ -9,7 +9,7 @@ from datetime import datetime, timedelta, timezone
 
 import pytest
 
-from engine.journal import DamagedRow, Journal, JournalError
+from engine.journal.store import DamagedRow, Journal, JournalError
 
 T0 = datetime(2023, 3, 10, 4, 0, tzinfo=timezone.utc)
 

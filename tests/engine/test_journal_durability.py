@@ -160,7 +160,7 @@ def test_every_upload_the_engine_claims_is_in_the_journal_for_everyone_else(tmp_
 
 def _engine(site):
     from engine.config import load_config
-    from engine.loop import Engine
+    from engine.run.loop import Engine
 
     return Engine(load_config(site.config)).open()
 

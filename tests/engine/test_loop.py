@@ -9,7 +9,7 @@ import yaml
 
 from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
-from engine.loop import Engine
+from engine.run.loop import Engine
 
 WAIT_S = 30.0   # an upper bound for things that happen within a poll or two; never a speed assertion
 

@@ -7,9 +7,9 @@ from datetime import datetime, timedelta, timezone
 import pytest
 from hypothesis import given, strategies as st
 
-from engine import plausibility as p
+from engine.checks import plausibility as p
 from engine.geo import destination, distance_m
-from engine.plausibility import REACH, REGION, ForecastAtGlider, Fix, Limits
+from engine.checks.plausibility import REACH, REGION, ForecastAtGlider, Fix, Limits
 
 NOW = datetime(2023, 3, 10, 12, 0, tzinfo=timezone.utc)
 H = timedelta(hours=1)

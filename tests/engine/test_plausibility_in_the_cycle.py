@@ -14,7 +14,7 @@ from datetime import timedelta
 import pytest
 
 from engine.cli import main
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.slocum.positions import format_ddmm
 from tests.engine.conftest import NORTH_SEA
 from tests.relive import relive_bytes, relive_name

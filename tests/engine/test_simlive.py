@@ -5,9 +5,9 @@ import threading
 from datetime import timedelta
 
 from engine.config import load_config
-from engine.health import health_path, write_health
-from engine.loop import Engine
-from engine.simlive import REDEPLOY_GAP_S, LiveSimulation
+from engine.journal.heartbeat import health_path, write_health
+from engine.run.loop import Engine
+from engine.simulate.live import REDEPLOY_GAP_S, LiveSimulation
 from engine.utc import utc_iso
 from tests.tests_paths import REPO_ROOT
 

@@ -9,9 +9,9 @@ import pytest
 from engine.cli import main
 from engine.config import load_config
 from engine.flow.analytic import Uniform
-from engine.safety import point_in_polygon
-from engine.simloop import simulate
-from engine.journal import Journal
+from engine.checks.safety import point_in_polygon
+from engine.simulate.virtual import simulate
+from engine.journal.store import Journal
 from tests_paths import CONFIG_DIR
 
 MOORING = CONFIG_DIR / "sim-grays-reef-mooring.yaml"

@@ -5,8 +5,8 @@ import json
 
 from engine.cli import main
 from engine.config import load_config
-from engine.journal import Journal
-from engine.status import engine_status, format_status
+from engine.journal.store import Journal
+from engine.run.status import engine_status, format_status
 
 
 def run(site) -> int:

@@ -15,10 +15,10 @@ from engine.config import load_config
 from engine.control.snapshot import build_snapshot
 from engine.flow.gliadcirc import GliADCIRC
 from engine.flow.spec import flow_from_spec
-from engine.forecast_trust import DISTRUSTED, TRUSTED, TrustRules, judge
-from engine.journal import Journal
-from engine.simloop import prepare, simulate
-from engine.status import engine_status, format_status
+from engine.checks.forecast_trust import DISTRUSTED, TRUSTED, TrustRules, judge
+from engine.journal.store import Journal
+from engine.simulate.virtual import prepare, simulate
+from engine.run.status import engine_status, format_status
 from tests_paths import CONFIG_DIR
 
 TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,

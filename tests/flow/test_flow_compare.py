@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from engine.config import load_config
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.utc import parse_utc, utc_iso
 from tests.flow.fast_current import SHELF, SHELF_TIDE, mooring_config, mooring_in_a_faster_current
 from tests.flow.forecast_files import box_mesh, write_cycle

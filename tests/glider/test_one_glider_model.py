@@ -19,7 +19,7 @@ from engine.gplan.predict import Predictor
 from engine.gplan.tracking import plan_genios
 from engine.gsim.config import parse_simulation
 from engine.gsim.glider import SimulatedGlider
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 from engine.slocum.goto import format_goto, make_goto
 
 START = "2023-03-10T00:00:00Z"

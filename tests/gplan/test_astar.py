@@ -19,7 +19,7 @@ from engine.geo import LocalFrame, destination
 from engine.gplan.astar import AstarSettings, duty_speed, plan_route
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.route import plan_astar, predict_arrival
-from engine.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
+from engine.checks.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402

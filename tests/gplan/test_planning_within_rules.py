@@ -12,7 +12,7 @@ from engine.gplan.model import GliderModel, Mission
 from engine.gplan.rules import RuleFit
 from engine.gplan.naive import plan_naive
 from engine.gplan.tracking import plan_genios
-from engine.safety import SafetyRules, check_goto_text, point_in_polygon
+from engine.checks.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import format_goto, make_goto
 
 FIX = (31.4, -80.9)

@@ -8,7 +8,7 @@ import pytest
 
 from engine.geo import LocalFrame
 from engine.gplan.rules import CLEARANCE_M, RuleFit
-from engine.safety import SafetyRules
+from engine.checks.safety import SafetyRules
 
 FIX = (31.4, -80.9)
 FRAME = LocalFrame(*FIX)

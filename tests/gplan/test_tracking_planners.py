@@ -15,7 +15,7 @@ from engine.glider.steering import heading_rad as glider_heading_rad  # the stee
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.naive import plan_naive
 from engine.gplan.tracking import plan_genios
-from engine.safety import SafetyRules, check_goto_text
+from engine.checks.safety import SafetyRules, check_goto_text
 from engine.slocum.goto import format_goto, make_goto
 
 FIX = (31.4, -80.9)

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.report.progress import TerminalProgress
 from tests_paths import REPO_ROOT
 

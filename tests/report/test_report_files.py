@@ -16,7 +16,7 @@ from lxml import etree
 from PIL import Image
 
 from engine.geo import distance_m
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.report.write import OUTPUTS
 from engine.report.canvas import FLOW_PX, OFFSETS_PX, TRACK_PX
 from engine.utc import parse_utc, utc_iso

@@ -30,7 +30,7 @@ def test_only_the_report_package_imports_matplotlib():
 
 def test_the_engine_and_the_report_api_load_without_matplotlib():
     """The engine's cycle and a TUI importing write_report pay nothing for plotting until a report is drawn."""
-    probe = ("import sys, engine.loop, engine.cycle, engine.report, engine.report.live, engine.commands.report\n"
+    probe = ("import sys, engine.run.loop, engine.run.cycle, engine.report, engine.report.live, engine.commands.report\n"
              "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib'))")
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=REPO_ROOT, timeout=60)
     assert done.returncode == 0, done.stderr

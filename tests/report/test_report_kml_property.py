@@ -14,7 +14,7 @@ from lxml import etree
 
 from engine.config import load_config
 from engine.gplan.model import Mission
-from engine.journal import PlanRow, SurfacingRow
+from engine.journal.store import PlanRow, SurfacingRow
 from engine.report.data import MissionRecord, plan_record
 from engine.report.kml import KML_NS, build_kml
 from engine.utc import utc_iso

@@ -11,10 +11,10 @@ import time
 import pytest
 
 from engine.config import ReportConfig, load_config
-from engine.events import Event, SURFACING, MODE
-from engine.journal import Journal
+from engine.journal.events import Event, SURFACING, MODE
+from engine.journal.store import Journal
 from engine.report.live import ReportRefresher, report_folder
-from engine.simloop import simulate
+from engine.simulate.virtual import simulate
 
 from report_helpers import MOORING
 

@@ -3,7 +3,7 @@
     .venv/bin/python tests/tui/record_snapshot.py
 
 Flies 30 h of the Gray's Reef virtual mooring (config/sim-grays-reef-mooring.yaml) with the
-real engine on a virtual clock (engine.simloop), then builds the control socket's snapshot
+real engine on a virtual clock (engine.simulate.virtual), then builds the control socket's snapshot
 from its journal as a running engine would send it (engine.control.snapshot). The screen
 snapshots must not move whenever the planner or the simulator is tuned, so they are drawn
 from this recording; tests/tui/test_snapshot_format.py checks that a snapshot built now has
@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT))
 from engine.config import load_config  # noqa: E402
 from engine.control.snapshot import build_snapshot  # noqa: E402
 from engine.flow.base import from_epoch_s  # noqa: E402
-from engine.simloop import prepare, simulate  # noqa: E402
+from engine.simulate.virtual import prepare, simulate  # noqa: E402
 
 HOURS = 30.0
 OUT = Path(__file__).parent / "data" / "grays_reef_snapshot.json"

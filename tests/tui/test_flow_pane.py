@@ -2,7 +2,7 @@
 
 The mooring's shelf flow plus 0.2 m/s toward 30 degrees (forecast and truth alike):
 about 0.3 m/s, so some dives are faster than the warning threshold and some are not.
-The engine flies the day on a virtual clock (engine.simloop), the control socket's
+The engine flies the day on a virtual clock (engine.simulate.virtual), the control socket's
 snapshot is built from its journal, and the real app shows it.
 """
 from __future__ import annotations
@@ -14,8 +14,8 @@ import pytest
 from engine.config import load_config
 from engine.control.snapshot import build_snapshot
 from engine.flow.base import from_epoch_s
-from engine.loop import Engine
-from engine.simloop import prepare, simulate
+from engine.run.loop import Engine
+from engine.simulate.virtual import prepare, simulate
 from engine.utc import utc_iso
 from genios_tui.app import GeniosApp
 from tests.flow.fast_current import mooring_in_a_faster_current
@@ -86,7 +86,7 @@ def test_the_snapshot_comparison_follows_each_new_surfacing(site, real_logs):
         site.drop_log(real_logs[1])
         engine.run_once()
         second = build_snapshot(engine.config, now=datetime.now(timezone.utc))["gliders"][0]["flow_comparison"]
-        j = engine.journal
+        j = engine.journal.store
         fixes = j.surfacings(engine.config.gliders[0].name, rejected=False)
     finally:
         engine.close()

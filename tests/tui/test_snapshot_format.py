@@ -5,7 +5,7 @@ from datetime import datetime, timezone
 
 from engine.config import load_config
 from engine.control.snapshot import build_snapshot
-from engine.loop import Engine
+from engine.run.loop import Engine
 from tests.tui.conftest import recorded_snapshot
 
 

@@ -10,8 +10,8 @@ import threading
 
 from engine.config import load_config
 from engine.control import protocol as p
-from engine.journal import Journal
-from engine.status import engine_status
+from engine.journal.store import Journal
+from engine.run.status import engine_status
 from genios_tui.app import GeniosApp
 from genios_tui.screens.approve import ApproveScreen
 from genios_tui.screens.confirm import ConfirmScreen

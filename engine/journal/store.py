@@ -569,7 +569,7 @@ class Journal:
         )
 
     def decisions_since(self, after_id: int, limit: int = 1000) -> list[dict]:
-        """Decisions newer than `after_id`, oldest first: the engine's event stream (engine.events)."""
+        """Decisions newer than `after_id`, oldest first: the engine's event stream (engine.journal.events)."""
         return [dict(r) for r in self._db.execute(
             "SELECT * FROM decisions WHERE id > ? ORDER BY id LIMIT ?", (after_id, limit))]
 

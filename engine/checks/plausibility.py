@@ -1,8 +1,8 @@
 """Plausibility: is this input the glider's, and possible, before anything is planned from it?
 
-The stage between a parsed surfacing and planning, beside the gate (engine.gate says
+The stage between a parsed surfacing and planning, beside the gate (engine.checks.gate says
 what may be uploaded; this says what may be believed). Pure functions of small
-records: no I/O, no clock; the cycle (engine.cycle) gathers the facts from the
+records: no I/O, no clock; the cycle (engine.run.cycle) gathers the facts from the
 journal and the forecast, asks here, and records the answer: a fix that fails is
 kept with `rejected` set to the one line returned here, journaled once, raised as an
 `implausible` alert, and never becomes the latest surfacing; a forecast that fails is
@@ -46,9 +46,9 @@ from typing import Sequence
 
 import numpy as np
 
-from engine.gate import CLOCK_AHEAD_TOLERANCE_S, _span
+from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S, _span
 from engine.geo import LocalFrame, distance_m
-from engine.safety import point_in_polygon
+from engine.checks.safety import point_in_polygon
 
 # Two GPS fixes may each be a few hundred metres off (a poor fix, few satellites).
 GPS_ERROR_M = 500.0

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from engine.config import GeniosConfig
 from engine.flow.base import from_epoch_s
-from engine.health import health_path, read_health
+from engine.journal.heartbeat import health_path, read_health
 from engine.utc import parse_utc
 
 log = logging.getLogger("genios.engine")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from datetime import datetime
 
-from engine.journal import MODES, Journal
+from engine.journal.store import MODES, Journal
 
 
 class Refused(Exception):

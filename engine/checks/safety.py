@@ -38,7 +38,7 @@ class SafetyRules:
     exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint, and every leg, must be outside each
     max_fix_age_h: float = 6.0  # a fix older than this is never planned from, nor a plan made from it uploaded
     max_forecast_age_h: float = 48.0  # a forecast issued longer ago than this is never planned on
-    max_current_mps: float = MAX_CURRENT_MPS  # the strongest believable current (engine.plausibility)
+    max_current_mps: float = MAX_CURRENT_MPS  # the strongest believable current (engine.checks.plausibility)
     max_distance_from_deployment_km: float = 300.0  # a fix farther from the area / targets is implausible
 
 

@@ -24,7 +24,7 @@ from engine.config import GeniosConfig
 from engine.errors import ConfigError
 from engine.flow.base import from_epoch_s
 from engine.geo import LocalFrame, distance_m
-from engine.loop import Engine
+from engine.run.loop import Engine
 from engine.utc import utc_iso
 
 TRACK_STEP_S = 300.0  # true-track sampling for the station-keeping and cross-track figures
@@ -106,7 +106,7 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
             quiet_until = min(g.next_event_time_s() for g in gliders)
             step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
             t = min(t + step, end) if t < end else t + step
-        journal = engine.journal
+        journal = engine.journal.store
         return [_measure(gc, g, journal, _resampled_track(g, start, end), start, end)
                 for gc, g in zip(cfg.gliders, gliders)]
     finally:

@@ -3,7 +3,7 @@
     poll logs -> surfacings -> journal -> plan (tracking) -> goto text
         -> parse back + safety rules -> journal (proposed | refused)
     archive/ and the logs -> delivered
-    every open plan -> the gate (engine.gate) -> upload | hold | withdraw | withhold | ...
+    every open plan -> the gate (engine.checks.gate) -> upload | hold | withdraw | withhold | ...
 
 Every step writes the journal before it acts on the world, so a crash at any
 point is repaired by the next cycle: a surfacing without a plan gets one, a plan
@@ -25,7 +25,11 @@ from typing import Callable
 
 import numpy as np
 
-from engine import flying, forecast_trust, gate, outage, plausibility
+from engine.run import flying
+from engine.checks import forecast_trust
+from engine.checks import gate
+from engine.journal import outage
+from engine.checks import plausibility
 from engine.config import GliderConfig
 from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyError, parse_archive_name
 from engine.dockserver.dryrun import DryRunDockserver
@@ -33,19 +37,19 @@ from engine.dockserver.watch import LogWatcher
 from engine.flow.base import FlowStatus
 from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
-from engine.health import health_path, write_health
-from engine.lease import ClaimConflict, Lease
-from engine.outage import Outages
+from engine.journal.heartbeat import health_path, write_health
+from engine.run.lease import ClaimConflict, Lease
+from engine.journal.outage import Outages
 from engine.geo import LocalFrame, distance_m
 from engine.glider import vehicle
 from engine.glider.goto_list import WaypointListError
 from engine.gplan.next_fix import NextFix, predict_next_fix
-from engine.safety import check_goto_text
+from engine.checks.safety import check_goto_text
 from engine.slocum.dialog import surfacing_to_json
 from engine.slocum.dialog_loads import goto_loaded_to_json, transfer_to_json
 from engine.slocum.goto import GOTO_FILE_NAME, format_goto, make_goto
 from engine.slocum.surfacing import Surfacing
-from engine.journal import Journal, JournalError, PlanRow, SurfacingRow
+from engine.journal.store import Journal, JournalError, PlanRow, SurfacingRow
 from engine.utc import parse_utc, utc_iso
 
 log = logging.getLogger("genios.engine")
@@ -317,7 +321,7 @@ class GliderEngine:
             doubts[what] = {"event": event, "text": text, "since": utc_iso(now)}
         self.journal.set_state(self.name, "doubts", doubts)
 
-    # --- predicted vs actual: the forecast's trust (engine.forecast_trust) ----------------
+    # --- predicted vs actual: the forecast's trust (engine.checks.forecast_trust) ----------------
 
     def _trust(self) -> dict:
         return self.journal.get_state(self.name, "forecast_trust", None) or {"state": forecast_trust.TRUSTED}
@@ -351,7 +355,7 @@ class GliderEngine:
         if after != before:
             self.journal.set_state(self.name, "forecast_trust", after)
 
-    # --- what the glider flies, the vehicle, and where it will surface (engine.flying, engine.glider.vehicle) --
+    # --- what the glider flies, the vehicle, and where it will surface (engine.run.flying, engine.glider.vehicle) --
 
     def _record_loads(self, update, now: datetime) -> None:
         """The lists the glider echoed reading and the files SFMC sent, each journaled once beside its surfacing."""
@@ -794,7 +798,7 @@ def _fix_of(row: SurfacingRow | None) -> plausibility.Fix | None:
 
 
 def forecast_doubt(flow, at: SurfacingRow, now: datetime, safety) -> str | None:
-    """Why the forecast's value at the glider's fix cannot be planned on (engine.plausibility), or None."""
+    """Why the forecast's value at the glider's fix cannot be planned on (engine.checks.plausibility), or None."""
     sample = forecast_at(flow, at.lat, at.lon, at.fix_time)
     if sample is None:
         return None

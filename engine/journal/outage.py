@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 from datetime import datetime
 
-from engine.journal import Journal
+from engine.journal.store import Journal
 from engine.utc import parse_utc, utc_iso
 
 log = logging.getLogger("genios.engine")

@@ -4,10 +4,10 @@ from __future__ import annotations
 from datetime import datetime, timezone
 
 from engine.config import GeniosConfig
-from engine.forecast_trust import DISTRUSTED, trust_status
-from engine.health import health_path, read_health
-from engine.lock import GliderLock
-from engine.journal import ID_MARKER, Journal, JournalError
+from engine.checks.forecast_trust import DISTRUSTED, trust_status
+from engine.journal.heartbeat import health_path, read_health
+from engine.run.lock import GliderLock
+from engine.journal.store import ID_MARKER, Journal, JournalError
 from engine.utc import parse_utc, utc_iso
 
 
@@ -47,7 +47,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                  "outage": None, "health": None, "forecast": None, "predictions": None,
                  "gliadcirc": None, "flying": None, "vehicle": None}
     # "Now" comes from the engine's health file, written after every cycle even when the
-    # journal cannot be (engine.health); the journal holds the history.
+    # journal cannot be (engine.journal.heartbeat); the journal holds the history.
     live = read_health(health_path(config.state_dir, g.name)) or {}
     out["last_cycle"] = live.get("time")
     clock = _engine_clock(live, now)
@@ -89,7 +89,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                                                                    "route_arrival_time_h", "compute_s")}
             out["last_plan"]["route"]["points"] = [[q["lat"], q["lon"]] for q in route.get("path", [])]
     out["predictions"] = trust_status(journal, g.name, g.trust)
-    # what the glider flies and who sent it (engine.flying), the vehicle as learned (engine.glider.vehicle)
+    # what the glider flies and who sent it (engine.run.flying), the vehicle as learned (engine.glider.vehicle)
     flying = (journal.get_state(g.name, "flying", None) or {}).get("now")
     out["flying"] = None if not flying else {k: flying.get(k) for k in ("source", "file", "sent_by", "line",
                                                                          "plan_id", "waypoints", "index")}
@@ -120,8 +120,8 @@ def _engine_clock(live: dict, now: datetime) -> datetime:
 def forecast_status(g, now: datetime, at=None) -> dict | None:
     """The forecast the engine would plan on now, and the gate's word on it (None: an analytic flow); with
     `at`, the glider's last trusted fix, also the plausibility of its value there (what the cycle asks)."""
-    from engine import gate
-    from engine.cycle import forecast_doubt
+    from engine.checks import gate
+    from engine.run.cycle import forecast_doubt
     from engine.flow.forecast import current_field, forecast_facts, forecast_of
 
     flow = current_field(g.flow)

@@ -1,6 +1,6 @@
 """One engine per glider on a dockserver: a claim kept beside the glider's to-glider folder.
 
-The flock in the state folder (`engine.lock`) stops two engines sharing a state
+The flock in the state folder (`engine.run.lock`) stops two engines sharing a state
 folder; it cannot see an engine with another state folder, or on another computer,
 pointed at the same dockserver. Such a pair would upload over each other and both
 journals would say `verified`. So the engine that uploads claims the glider on the

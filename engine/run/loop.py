@@ -24,15 +24,16 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from typing import Callable
 
-from engine import events as ev
-from engine import pilot
+from engine.journal import events as ev
+from engine.run import pilot
 from engine.alerts.watch import AlertWatch
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
+from engine.control.protocol import Answer
 from engine.errors import StartupError
-from engine.lock import GliderLock
-from engine.cycle import CycleReport, GliderEngine
-from engine.journal import Journal, JournalError
+from engine.run.lock import GliderLock
+from engine.run.cycle import CycleReport, GliderEngine
+from engine.journal.store import Journal, JournalError
 
 log = logging.getLogger("genios.engine")
 
@@ -55,15 +56,6 @@ def dockserver_for(cfg: GliderConfig) -> Dockserver:
     from engine.dockserver.local import LocalDockserver
 
     return LocalDockserver(cfg.dockserver.path, cfg.name)
-
-
-@dataclass(frozen=True)
-class Answer:
-    """The engine's answer to a command: accepted (ok) or refused, with the one-line reason."""
-
-    ok: bool
-    text: str
-    details: dict = field(default_factory=dict)     # e.g. {"plan_id": 7}: what a client acts on next
 
 
 @dataclass
