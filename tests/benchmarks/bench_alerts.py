@@ -35,7 +35,7 @@ import yaml  # noqa: E402
 
 from bench_engine import GLIDER, REAL_LOG, dialog_source, first_dialog, logs_dir, make_site  # noqa: E402
 from engine.config import load_config  # noqa: E402
-from engine.loop import Engine  # noqa: E402
+from engine.run.loop import Engine  # noqa: E402
 from tests.alerts.receivers import BlackHole, WebhookServer  # noqa: E402
 from tests.relive import relive_bytes, relive_name, shift_to_now  # noqa: E402
 

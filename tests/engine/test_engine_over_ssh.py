@@ -18,9 +18,9 @@ import yaml
 
 from engine.config import load_config
 from engine.dockserver.ssh import SshConfig
-from engine.journal import Journal
-from engine.loop import Engine
-from engine.simloop import simulate
+from engine.journal.store import Journal
+from engine.run.loop import Engine
+from engine.simulate.virtual import simulate
 from tests.tests_paths import CONFIG_DIR
 
 TIMEOUT_S = 2.0
