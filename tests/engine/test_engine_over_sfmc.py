@@ -17,7 +17,7 @@ import yaml
 from engine.config import load_config
 from engine.dockserver import sfmc as sfmc_module
 from engine.dockserver import sfmc_api
-from engine.loop import Engine
+from engine.run.loop import Engine
 
 PUT = "PUT upload-glider-files"
 
