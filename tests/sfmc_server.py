@@ -99,6 +99,7 @@ def _stamp(t: float) -> str:
 
 class Handler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
+    disable_nagle_algorithm = True     # headers and body go in two writes: no 40 ms wait for an ACK
     state: State
 
     def log_message(self, *args) -> None:   # quiet
