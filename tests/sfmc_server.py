@@ -31,7 +31,7 @@ upload whose outcome the client cannot know); `shift_pages` adds a file to the f
 while a listing is being read page by page; `corrupt` changes a download's last byte. `GET /_stats` counts the requests by glider
 and kind, `POST /_reset` clears them and the faults.
 
-    python -m tests.sfmc_server ROOT --client-id ID --secret SECRET [--port 0]
+    python -m tests.sfmc_server ROOT --client-id ID --secret SECRET [--port 0] [--cert PEM --key PEM]
 
 prints `listening on PORT` once it answers.
 """
@@ -328,20 +328,25 @@ def _multipart_files(ctype: str, body: bytes) -> list[tuple[str, bytes]]:
 class StandIn:
     """The stand-in started in a process of its own: `url`, `control(**knobs)`, `stats()`, `stop()`."""
 
-    def __init__(self, root: Path, client_id: str = "genios-test", secret: str = "s3cret-Value-9f2c"):
+    def __init__(self, root: Path, client_id: str = "genios-test", secret: str = "s3cret-Value-9f2c",
+                 tls: tuple[Path, Path, Path] | None = None):
+        """`tls`: (certificate chain, key, CA) PEM files: HTTPS with that certificate."""
+        import ssl
         import subprocess
 
         self.root, self.client_id, self.secret = Path(root), client_id, secret
         self.root.mkdir(parents=True, exist_ok=True)
+        extra = ["--cert", str(tls[0]), "--key", str(tls[1])] if tls else []
+        self._context = ssl.create_default_context(cafile=str(tls[2])) if tls else None
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "tests.sfmc_server", str(self.root), "--client-id", client_id, "--secret", secret],
-            cwd=str(Path(__file__).resolve().parent.parent), stdout=subprocess.PIPE, text=True)
+            [sys.executable, "-m", "tests.sfmc_server", str(self.root), "--client-id", client_id, "--secret", secret,
+             *extra], cwd=str(Path(__file__).resolve().parent.parent), stdout=subprocess.PIPE, text=True)
         line = self.proc.stdout.readline()
         if not line.startswith("listening on "):
             self.proc.kill()
             raise RuntimeError(f"the SFMC stand-in did not start: {line!r}")
         self.port = int(line.split()[-1])
-        self.base = f"http://127.0.0.1:{self.port}"
+        self.base = f"{'https' if tls else 'http'}://127.0.0.1:{self.port}"
         self.url = self.base + API
 
     def glider(self, name: str) -> Path:
@@ -354,7 +359,7 @@ class StandIn:
 
         req = urllib.request.Request(self.base + path, data=json.dumps(obj).encode(), method="POST",
                                      headers={"Content-Type": "application/json"})
-        with urllib.request.urlopen(req, timeout=10) as r:
+        with urllib.request.urlopen(req, timeout=10, context=self._context) as r:
             return json.loads(r.read() or b"{}")
 
     def control(self, **knobs) -> None:
@@ -366,13 +371,13 @@ class StandIn:
     def stats(self) -> dict[str, int]:
         import urllib.request
 
-        with urllib.request.urlopen(self.base + "/_stats", timeout=10) as r:
+        with urllib.request.urlopen(self.base + "/_stats", timeout=10, context=self._context) as r:
             return json.loads(r.read())
 
     def tokens(self) -> list[str]:
         import urllib.request
 
-        with urllib.request.urlopen(self.base + "/_tokens", timeout=10) as r:
+        with urllib.request.urlopen(self.base + "/_tokens", timeout=10, context=self._context) as r:
             return json.loads(r.read())
 
     def listings(self, glider: str) -> int:
@@ -393,10 +398,18 @@ def main(argv=None) -> int:
     p.add_argument("--client-id", required=True)
     p.add_argument("--secret", required=True)
     p.add_argument("--port", type=int, default=0)
+    p.add_argument("--cert", help="a PEM certificate chain: serve HTTPS")
+    p.add_argument("--key", help="its PEM private key")
     args = p.parse_args(argv)
     Handler.state = State(args.root, args.client_id, args.secret)
     server = ThreadingHTTPServer(("127.0.0.1", args.port), Handler)
     server.daemon_threads = True
+    if args.cert:
+        import ssl
+
+        context = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
+        context.load_cert_chain(args.cert, args.key)
+        server.socket = context.wrap_socket(server.socket, server_side=True)
     print(f"listening on {server.server_address[1]}", flush=True)
     server.serve_forever(poll_interval=0.1)
     return 0

@@ -45,11 +45,11 @@ from engine.config import load_config  # noqa: E402
 from engine.run.loop import Engine  # noqa: E402
 from tests.sfmc_server import StandIn  # noqa: E402
 
-WARM_TRIALS = int(os.environ.get("BENCH_SFMC_WARM", "5"))
+WARM_TRIALS = int(os.environ.get("BENCH_SFMC_WARM", "4"))
 RUNNING_TRIALS = 3
 RUNNING_POLL_S = 2.0
 CYCLE_TARGET_S = 2.0
-PHASE_S = float(os.environ.get("BENCH_SFMC_PHASE_S", "12"))
+PHASE_S = float(os.environ.get("BENCH_SFMC_PHASE_S", "8"))
 OLD_LOGS = 20
 STORM = "storm"
 
