@@ -42,7 +42,7 @@ def prepare(config: GeniosConfig, glider: str, workdir: Path) -> GeniosConfig:
         names = ", ".join(x.name for x in config.gliders)
         raise ConfigError(f"{config.path}: no glider named {glider!r} to replay the logs of (configured: {names}); "
                           "the logs' vehicle must be a configured glider") from None
-    dockserver = dataclasses.replace(g.dockserver, path=workdir / "dockserver", ssh=None)
+    dockserver = dataclasses.replace(g.dockserver, path=workdir / "dockserver", ssh=None, sfmc=None)
     g = dataclasses.replace(g, dockserver=dockserver, mode="dry_run")
     for folder in GLIDER_FOLDERS:
         (dockserver.path / g.name / folder).mkdir(parents=True, exist_ok=True)

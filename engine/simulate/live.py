@@ -49,7 +49,7 @@ class LiveSimulation:
         # folder): another --state-dir is another deployment, never sharing a dockserver tree.
         self.dockserver_root = Path(config.state_dir) / "dockserver"
         self.config = dataclasses.replace(config, gliders=tuple(
-            dataclasses.replace(g, dockserver=dataclasses.replace(g.dockserver, path=self.dockserver_root))
+            dataclasses.replace(g, dockserver=dataclasses.replace(g.dockserver, path=self.dockserver_root, sfmc=None))
             if g.name in simulated else g for g in config.gliders))
         config = self.config
         start_s = _start_s(config)

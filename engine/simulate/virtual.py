@@ -75,7 +75,7 @@ def prepare(config: GeniosConfig, workdir: Path, controller: str | None = None) 
         raise ConfigError(f"{config.path}: simulation.gliders has no entry for {', '.join(missing)}")
     gliders = tuple(
         dataclasses.replace(
-            g, dockserver=dataclasses.replace(g.dockserver, path=workdir / "dockserver"),
+            g, dockserver=dataclasses.replace(g.dockserver, path=workdir / "dockserver", sfmc=None),
             controller=controller or g.controller,
         )
         for g in config.gliders

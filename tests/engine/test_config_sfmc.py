@@ -78,3 +78,14 @@ def test_a_secret_file_is_read_when_signing_in_and_never_shown(tmp_path):
     with pytest.raises(DockserverError) as err:
         d.secret()
     assert "must hold the secret alone, on one line" in str(err.value) and "two" not in str(err.value)
+
+
+def test_a_replay_of_an_sfmc_glider_runs_on_a_folder_of_its_own_never_the_real_sfmc(tmp_path):
+    from engine.replay.run import prepare
+    from engine.run.loop import dockserver_for
+
+    config = load_config(write(tmp_path, {"sfmc": GOOD}))
+    g = prepare(config, "usf-sam", tmp_path / "work").gliders[0]
+    assert g.dockserver.sfmc is None and g.mode == "dry_run"
+    ds = dockserver_for(g)
+    assert ds.location == str(tmp_path / "work" / "dockserver" / "usf-sam")
