@@ -22,13 +22,14 @@ Fault knobs, set with `POST /_control` (JSON), each for one glider or all, `coun
 times (-1: until cleared), `match` a part of "METHOD kind path":
 
     {"faults": [{"kind": "500" | "429" | "empty200" | "drop_before" | "drop_after" | "slow" | "freeze"
-                        | "shift_pages" | "corrupt", "glider": "g", "match": "upload-glider-files/g/to-glider", "count": 3,
+                        | "shift_pages" | "corrupt" | "drip", "glider": "g", "match": "upload-glider-files/g/to-glider", "count": 3,
                  "retry_ms": 5000, "delay_s": 2.0}],
      "token_ttl_s": 30, "state": {"g": "connected"}}
 
 `drop_after` does the request's work and closes the connection without an answer (an
 upload whose outcome the client cannot know); `shift_pages` adds a file to the folder
-while a listing is being read page by page; `corrupt` changes a download's last byte. `GET /_stats` counts the requests by glider
+while a listing is being read page by page; `corrupt` changes a download's last byte;
+`drip` sends the answer a byte every `delay_s` (a link that never quite times out). `GET /_stats` counts the requests by glider
 and kind, `POST /_reset` clears them and the faults.
 
     python -m tests.sfmc_server ROOT --client-id ID --secret SECRET [--port 0] [--cert PEM --key PEM]
@@ -200,6 +201,7 @@ class Handler(BaseHTTPRequestHandler):
                 return self._drop()
             if k == "slow":
                 time.sleep(fault.get("delay_s", 1.0))
+            self._drip = float(fault.get("delay_s", 0.2))
             after = k
         try:
             self._api(method, parts, query, body, glider, after)
@@ -282,7 +284,7 @@ class Handler(BaseHTTPRequestHandler):
             body = body.encode()
         if after == "drop_after":
             return self._drop()
-        self._send(status, body, ctype)
+        self._send(status, body, ctype, drip=self._drip if after == "drip" else 0.0)
 
     def _listing(self, glider, folder_name, query, after) -> None:
         folder = self._folder(glider, folder_name)

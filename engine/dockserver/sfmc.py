@@ -60,6 +60,7 @@ PROBE_NAME = ".genios-write-check"  # to-glider's write check: a dot file, which
 MAX_PAGES = 1000                  # 20 000 files in one folder: more is not a glider's folder
 MAX_LOG_BYTES = 64 << 20          # a log downloaded whole; a connection's log is tens of kB
 SETTLE = timedelta(seconds=2)     # a small file's download vouches for its listed time once this much later
+ARCHIVE_LISTING_FACTOR = 10
 CLOSE_DEADLINE_S = 2.0
 RECONNECT_MAX_S = 10.0
 
@@ -215,7 +216,10 @@ class SfmcDockserver:
 
     def _list(self, folder: str) -> list[Entry]:
         state = self._folders[folder]
-        full = state.cutoff is None or state.polls_since_full + 1 >= self.cfg.full_listing_every
+        # archive/ keeps every file ever sent (thousands of names, hundreds of pages by the end of a
+        # deployment) and SFMC names its files itself: listed whole ten times less often
+        every = self.cfg.full_listing_every * (ARCHIVE_LISTING_FACTOR if folder == ARCHIVE else 1)
+        full = state.cutoff is None or state.polls_since_full + 1 >= every
         entries, clock = self._pages(folder, after=None if full else state.cutoff)
         if full:
             state.entries = {e.name: e for e in entries}

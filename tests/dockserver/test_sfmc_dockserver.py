@@ -264,11 +264,12 @@ def test_a_long_429_holds_this_gliders_requests_back_until_then(remote):
     neighbour.close()
 
 
-@pytest.mark.parametrize("kind", ["500", "empty200", "drop_before", "freeze"])
-def test_a_failing_listing_is_one_line_and_the_backend_is_not_reused(remote, kind):
+@pytest.mark.parametrize("kind, delay_s", [("500", 0), ("empty200", 0), ("drop_before", 0), ("freeze", 5),
+                                           ("drip", 0.3)])
+def test_a_failing_listing_is_one_line_and_the_backend_is_not_reused(remote, kind, delay_s):
     ds = remote.connect(timeout_s=1.0)
     remote.server.control(faults=[{"kind": kind, "glider": GLIDER, "match": "listing", "count": 1,
-                                   "delay_s": 5}])
+                                   "delay_s": delay_s}])
     with pytest.raises(DockserverError) as err:
         ds.list_logs()
     assert "\n" not in str(err.value) and "listing unit_1033/logs" in str(err.value)
