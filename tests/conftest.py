@@ -114,6 +114,7 @@ def make_sfmc(monkeypatch):
     # an earlier test's rate limit, token, backoff or unanswered upload must not reach this one
     sfmc._BACKOFFS.clear()
     sfmc._UNKNOWN.clear()
+    sfmc._FOLDERS.clear()
     sfmc_api.RATE_LIMITS._until.clear()
     sfmc_api.TOKENS._tokens.clear()
     yield make

@@ -78,6 +78,7 @@ class _Unknown:
 
 
 _UNKNOWN: dict[tuple, _Unknown] = {}
+_FOLDERS: dict[tuple, dict] = {}
 
 
 @dataclass
@@ -106,7 +107,8 @@ class SfmcDockserver:
         self.staging_location = f"{self.location} {FROM_GLIDER}/{STAGING_PREFIX}"
         self.glider_id: int | None = None
         self.glider_state: str | None = None
-        self._folders = {LOGS: _Folder(), ARCHIVE: _Folder()}
+        with _LOCK:     # what was listed outlives a backend rebuilt after a failure (no whole listing each time)
+            self._folders = _FOLDERS.setdefault((cfg.url, glider), {LOGS: _Folder(), ARCHIVE: _Folder()})
         self._small: dict[tuple[str, str], _Small] = {}
         self._log: tuple[str, int, datetime, bytes] | None = None     # the last log downloaded, by its listing
         with _LOCK:

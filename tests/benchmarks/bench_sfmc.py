@@ -131,6 +131,7 @@ def fresh(kind: str, backends: Backends, root: Path, poll_interval_s: float = 1.
     if kind == "sfmc":
         sfmc_tree(backends, root)
         sfmc._BACKOFFS.clear()
+        sfmc._FOLDERS.clear()        # a fresh tree behind the same URL
         sfmc_api.RATE_LIMITS._until.clear()
     return config
 
