@@ -304,8 +304,13 @@ class SfmcDockserver:
         except RemoteFileMissing:
             self._small.pop(key, None)
             return None
+        if len(data) != entry.size:
+            # an empty 200, a cut answer, or a file rewritten between the listing and the download: never
+            # taken for the file (an empty goto file would read as one GENIoS did not write)
+            raise LinkFailure(f"{self.cfg.where}: downloading {folder}/{name}: {len(data)} bytes came, the listing "
+                              f"says {entry.size}: read again next poll")
         # Times are whole seconds: a download vouches for its listing's time only once that second is over.
-        vouched = clock is not None and clock >= entry.modified + SETTLE and len(data) == entry.size
+        vouched = clock is not None and clock >= entry.modified + SETTLE
         self._small[key] = _Small(entry, data, vouched)
         return data
 

@@ -335,3 +335,14 @@ def test_a_read_back_that_differs_is_not_verified(remote):
     with pytest.raises(UploadVerifyError) as err:
         ds.upload_to_glider(GOTO, NEW_GOTO)
     assert "read back differs from the upload" in str(err.value)
+
+
+def test_an_empty_200_for_the_queued_file_is_never_taken_for_an_empty_goto_file(remote):
+    ds = remote.connect()
+    ds.upload_to_glider(GOTO, NEW_GOTO)
+    remote.server.control(faults=[{"kind": "empty200", "glider": GLIDER, "match": "download", "count": 1}])
+    with pytest.raises(DockserverError) as err:
+        ds.read_to_glider(GOTO)
+    assert f"0 bytes came, the listing says {len(NEW_GOTO)}" in str(err.value)
+    sfmc_module._BACKOFFS.clear()
+    assert remote.connect().read_to_glider(GOTO) == NEW_GOTO
