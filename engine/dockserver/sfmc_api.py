@@ -172,8 +172,9 @@ class SfmcApi:
         """
         wait = RATE_LIMITS.wait_left(self.rate_key)
         if wait > 0:
+            # worded the same each time: an outage's new symptoms are said, the same one is not
             raise RateLimited(f"{self.where}: {what}: the server asked to wait (rate limit, 429); "
-                              f"no request for {self.glider} for {wait:.0f} s more")
+                              f"no request for {self.glider} until that wait is over")
         signed_again = False
         while True:
             token = TOKENS.get(self.token_key) or self.sign_in()
