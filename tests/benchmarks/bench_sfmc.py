@@ -332,7 +332,8 @@ def measure_interference(work: Path, backends: Backends) -> tuple[list[dict], st
     for phase in ("429 storm", "outage"):
         value = statistics.median(phases[phase])
         figures.append({
-            "name": f"sfmc: unit_1033's cycle (median) while another glider's SFMC requests meet a {phase}",
+            "name": f"sfmc: unit_1033's cycle (median) while another glider's SFMC requests meet "
+                    f"{'a 429 storm' if phase == '429 storm' else 'an outage (no answer)'}",
             "value": round(value, 4), "unit": "s",
             "baseline": {"name": "the same while the other glider is healthy (median, same run)",
                          "value": round(base, 4)},
