@@ -178,3 +178,40 @@ def test_the_secret_and_the_token_reach_no_log_journal_health_file_or_error(site
     everything = "\n".join(texts)
     for secret in [stand_in.secret, *tokens]:
         assert secret not in everything
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fault", [
+    {"kind": "500"}, {"kind": "empty200", "match": "listing"}, {"kind": "drop_before"},
+    {"kind": "freeze", "delay_s": 10}, {"kind": "drip", "match": "listing", "delay_s": 0.5},
+    {"kind": "shift_pages", "match": "listing"}, {"kind": "429", "retry_ms": 60_000},
+    {"kind": "drop_after", "match": "to-glider"},
+], ids=lambda f: f["kind"])
+def test_each_fault_degrades_the_glider_then_it_flies_with_nothing_lost_or_sent_twice(
+        site, real_logs, stand_in, caplog, fault):
+    for i in range(25):     # more than a page of logs, so a listing is read page by page
+        old = site.logs / f"unit_1033_2024{i % 12 + 1:02d}{i % 28 + 1:02d}T000000_network_net_0.log"
+        old.write_bytes(b"an old connection with no fix\r\n")
+    site.drop_log(real_logs[0])
+    caplog.set_level(logging.INFO, logger="genios.engine")
+    engine = Engine(load_config(site.config)).open()
+    try:
+        stand_in.control(faults=[{**fault, "glider": site.glider, "count": -1}])
+        [r] = engine.run_once()
+        assert r.error is not None and "\n" not in r.error and r.uploads == []
+        assert engine.gliders[0].outages.current["kind"] == "dockserver"
+        stand_in.control(faults=[])
+        sfmc_module._BACKOFFS.clear()       # the pilot's `poll` after it came back, not the backoff's wait
+        sfmc_api.RATE_LIMITS._until.clear()  # the server's wait is over
+        reports = []
+        for _ in range(3):
+            [r] = engine.run_once()
+            reports.append(r)
+        assert reports[-1].error is None, [x.error for x in reports]
+        assert [u.state for x in reports for u in x.uploads] == ["verified"]
+        assert stand_in.count(site.glider, "PUT to-glider") == 1         # nothing uploaded twice
+        assert engine.journal.plans(site.glider)[-1].sha256 == sha(site.goto)
+    finally:
+        engine.close()
+    said = [m for m in caplog.messages if "unit_1033: dockserver" in m]
+    assert len([m for m in said if "degraded" in m]) == 1 and len([m for m in said if "recovered" in m]) == 1
