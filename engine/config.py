@@ -187,7 +187,7 @@ def _remote_path_absolute(data: Mapping) -> list:
         return [((k,), f"not used with sfmc (SFMC's API names the glider's folders): remove {k}")
                 for k in ("path", "ssh") if data.get(k) is not None]
     if path is None:
-        return [(("path",), "required: the folder holding the gliders' folders (or sfmc: to use SFMC's web API)")]
+        return [(("path",), "missing (required)")]     # as pydantic says it of every other key
     if data.get("ssh") is not None and isinstance(path, str) and not path.startswith("/"):
         return [(("path",), f"{path!r} must be an absolute path on the dockserver when ssh is set "
                             "(e.g. /var/opt/sfmc-dockserver/stations/default/gliders)")]

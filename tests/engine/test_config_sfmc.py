@@ -62,7 +62,7 @@ def test_sfmc_with_a_path_or_ssh_is_refused(tmp_path):
 def test_no_path_and_no_sfmc_is_refused(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_config(write(tmp_path, {}))
-    assert "gliders[0].dockserver.path: required" in str(err.value)
+    assert "gliders[0].dockserver.path: missing (required)" in str(err.value)
 
 
 def test_a_secret_file_is_read_when_signing_in_and_never_shown(tmp_path):

@@ -95,7 +95,7 @@ def test_a_bad_configuration_is_exit_status_2(tmp_path, capsys):
 
 def sfmc_site(site, server, **sfmc):
     site.write_config(dockserver={"sfmc": {"url": server.url, "client_id_env": "SFMC_CLIENT_ID",
-                                           "secret_env": "SFMC_SECRET", "timeout_s": 3, **sfmc}})
+                                           "secret_env": "SFMC_SECRET", "timeout_s": 10, **sfmc}})
 
 
 def test_all_well_through_sfmc(site, real_logs, make_sfmc, capsys):

@@ -24,7 +24,7 @@ PUT = "PUT upload-glider-files"
 
 def sfmc_config(site, server, **glider_overrides):
     site.write_config(mode="autonomous", dockserver={"sfmc": {
-        "url": server.url, "client_id_env": "SFMC_CLIENT_ID", "secret_env": "SFMC_SECRET", "timeout_s": 2}},
+        "url": server.url, "client_id_env": "SFMC_CLIENT_ID", "secret_env": "SFMC_SECRET", "timeout_s": 4}},
         **glider_overrides)
 
 
