@@ -112,7 +112,7 @@ def test_all_well_through_sfmc(site, real_logs, make_sfmc, capsys):
     assert "archive: 0 files" in out and "logs: 2 files, newest unit_1033_" in out
     assert "from-glider/genios-check.probe: a file written, read back and removed" in out
     assert "to-glider: a dot file uploaded, read back and deleted" in out
-    assert lines[-1] == "all well: 1 glider checked"
+    assert "all well: 1 glider checked" in lines      # (the engine's plain-http warning may follow, on stderr)
     assert os.listdir(site.ds / "unit_1033" / "to-glider") == []
     assert server.secret not in out
 
