@@ -22,14 +22,14 @@ from typing import Annotated, Any, Literal, Mapping, get_args
 
 from pydantic import Field, field_validator, model_validator
 
-from engine.dockserver.ssh import SshConfig
-from engine.alerts.settings import AlertSettings
+from engine.settings.ssh import SshConfig, SshSettings
 from engine.errors import ConfigError
 from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.spec import FlowSpec
-from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
-from engine.gplan.rules import CLEARANCE_M
-from engine.gsim.config import SimulationSettings
+from engine.geo import distance_m, distance_to_edge_m, point_in_polygon
+from engine.settings.alerts import AlertSettings
+from engine.settings.bounds import CLEARANCE_M, FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
+from engine.settings.simulation import SimulationSettings
 from engine.schema import (
     ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
     problem, problems, read_yaml, tagged_union, unique_names,
@@ -80,7 +80,7 @@ class GeniosConfig:
     horizon_h: float
     gliders: tuple[GliderConfig, ...]
     simulation: Any = None  # engine.gsim.config.SimConfig, when the file has a `simulation:` section
-    alerts: Any = None      # engine.alerts.settings.AlertConfig: who is called, and for what
+    alerts: Any = None      # engine.settings.alerts.AlertConfig: who is called, and for what
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     report: Any = None      # ReportConfig: figures refreshed by the running engine (None: off)
 
@@ -103,31 +103,6 @@ class GeniosConfig:
 
 
 # ---------------------------------------------------------------------------- the schema
-
-
-class SshSettings(SchemaModel):
-    """The dockserver is another machine: reach it over SSH and SFTP (see README, "The dockserver over SSH")."""
-
-    host: Text = Field(description="the dockserver's host name or address")
-    port: Whole = Field(22, ge=1, le=65535, description="its SSH port")
-    user: Text = Field(description="the account GENIoS logs in as; it must be able to write `<path>/<name>/to-glider` "
-                                   "and create `.genios-staging` beside it")
-    key_file: ConfigPath = Field(description="the private key GENIoS logs in with, without a passphrase (the engine "
-                                             "runs unattended); no agent and no other key is tried")
-    known_hosts: ConfigPath = Field(description="the dockserver's pinned host key, an OpenSSH known_hosts file "
-                                                "(`ssh-keyscan -p PORT HOST`, fingerprint checked with the "
-                                                "dockserver's administrator); an unknown or changed key is refused")
-    timeout_s: Number = Field(15.0, ge=1, le=120, description="the longest any dockserver operation (connect, list, "
-                                                              "read, upload) may take before the connection is "
-                                                              "dropped and rebuilt; also each network wait's timeout")
-    reconnect_max_s: Number = Field(10.0, ge=1, le=3600, description="after failures, reconnecting waits 1 s, 2 s, "
-                                                                     "4 s ... (jittered) up to this long; at most "
-                                                                     "poll_interval_s, a dockserver that comes back is "
-                                                                     "flown again within two polls")
-
-    def build(self) -> SshConfig:
-        return SshConfig(host=self.host, port=self.port, user=self.user, key_file=self.key_file,
-                         known_hosts=self.known_hosts, timeout_s=self.timeout_s, reconnect_max_s=self.reconnect_max_s)
 
 
 def _remote_path_absolute(data: Mapping) -> list:
@@ -234,8 +209,6 @@ class LineControlSettings(SchemaModel):
 
     @model_validator(mode="after")
     def _targets_apart(self) -> "LineControlSettings":
-        from engine.geo import distance_m
-
         n = len(self.targets)
         for i in range(n if n > 2 else 1):
             j = (i + 1) % n
@@ -374,9 +347,6 @@ class GliderSettings(SchemaModel):
         Nor one on an area's edge or just inside it: the planner keeps its waypoints CLEARANCE_M
         clear of every edge, so it could never steer the glider onto such a target.
         """
-        from engine.gplan.rules import distance_to_edge_m
-        from engine.checks.safety import point_in_polygon
-
         targets = [self.mission.target] if self.mission.type == "virtual_mooring" else list(self.mission.targets)
         key = ("target",) if self.mission.type == "virtual_mooring" else None
         found = []

@@ -41,7 +41,7 @@ def key_table() -> str:
     """The Markdown of every key: engine settings, simulation settings, flow types."""
     from engine.config import ConfigFile
     from engine.flow.spec import FLOW_MODELS
-    from engine.gsim.config import SimulationSettings
+    from engine.settings.simulation import SimulationSettings
 
     flow_rows: list[Row] = []
     for name, model in FLOW_MODELS.items():

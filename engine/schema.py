@@ -219,7 +219,7 @@ def _simple(vertices: list[tuple[float, float]]) -> None:
 
     A vertex repeated next to itself (a closing copy of the first, say) adds no edge and is passed over.
     """
-    from engine.checks.safety import self_crossing
+    from engine.geo import self_crossing
 
     kept = [k for k in range(len(vertices)) if vertices[k] != vertices[k - 1]] or [0]
     if len(kept) < 3:
@@ -731,3 +731,10 @@ def unique_names(list_key: str) -> Callable[[Mapping], list[tuple[Loc, str]]]:
         return found
 
     return check_names
+
+
+def field_defaults(model: type[BaseModel]) -> dict[str, Any]:
+    """Each field's default (fields without one left out): a runtime record takes its defaults from here, so
+    they are written once, on the section."""
+    return {name: f.get_default(call_default_factory=True) for name, f in model.model_fields.items()
+            if not f.is_required()}

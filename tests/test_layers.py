@@ -17,7 +17,9 @@ a lazy import is still a dependency. The rules:
 - the core (the formats, the forecasts, the glider model, the planner, the dockserver, the journal
   and the checks) never imports the alerts or the report, which read the core's results;
 - the control socket's clients (`engine.control.client`, the TUI) never import the running engine
-  (`engine.run`): attaching to a socket must not load the cycle, the planner and numpy.
+  (`engine.run`): attaching to a socket must not load the cycle, the planner and numpy;
+- the configuration is the ground: `engine.config`, its sections (`engine.settings`) and `engine.schema`
+  import no feature package; only a section's `build()` asks its feature for the runtime object it makes.
 """
 from __future__ import annotations
 
@@ -195,3 +197,40 @@ def test_a_fresh_tui_link_loads_neither_the_loop_nor_the_cycle():
              "print(sorted(m for m in sys.modules if m.startswith(('engine.run', 'engine.gplan', 'numpy'))))")
     out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", out
+
+
+# What the configuration describes and never imports, but for a section's build(): the features.
+FEATURES = ("engine.alerts", "engine.report", "engine.dockserver", "engine.gplan", "engine.gsim", "engine.glider",
+            "engine.checks", "engine.journal", "engine.run", "engine.simulate", "engine.control", "engine.commands",
+            "engine.replay", "engine.cli")
+
+
+def imports_outside_build(path: Path) -> set[str]:
+    """The imports of a module but for those inside a function named `build`."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    builds = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == "build"]
+    inside = {id(m) for b in builds for m in ast.walk(b)}
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if id(node) in inside:
+            continue
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            found.add(node.module or "")
+    return found
+
+
+def test_the_configuration_is_the_ground():
+    ground = {n: p for n, p in engine_modules().items() if within(n, "engine.config", "engine.settings", "engine.schema")}
+    assert {"engine.config", "engine.schema", "engine.settings.alerts", "engine.settings.simulation"} <= set(ground)
+    found = [f"{name} imports {i}" for name, path in ground.items() for i in sorted(imports_outside_build(path))
+             if within(i, *FEATURES)]
+    assert found == [], "every feature reads the configuration; the configuration reads none of them"
+
+
+def test_the_features_read_the_configuration_not_the_other_way():
+    # alerts.facts reads GliderConfig: downward now, since engine.config imports nothing of the alerts
+    names = engine_modules()
+    assert "engine.config" in imports(names["engine.alerts.facts"])
+    assert not any(within(i, "engine.alerts") for i in imports_outside_build(names["engine.config"]))

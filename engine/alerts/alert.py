@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
+from engine.settings.alerts import KINDS
 from engine.utc import utc_iso
 
 # What calls a pilot.
@@ -23,7 +24,7 @@ OFF_MISSION = "off_mission"  # far from its target or line for too long, or outs
 IMPLAUSIBLE = "implausible"  # input GENIoS will not plan from: another vehicle's dialog, an impossible fix, a forecast
                              # without a usable value at the glider (engine.checks.plausibility)
 TEST = "test"                # `genios alerts test`: proves a channel works
-KINDS = (OVERDUE, ABORT, HEALTH, ENGINE, OFF_MISSION, IMPLAUSIBLE)
+assert KINDS == (OVERDUE, ABORT, HEALTH, ENGINE, OFF_MISSION, IMPLAUSIBLE)   # the names, in the settings' order
 ALL_KINDS = KINDS + (TEST,)
 
 RAISED, REMINDER, CLEARED = "raised", "reminder", "cleared"

@@ -6,7 +6,7 @@ abort is a new event of the same key) and the sentence a pilot reads. `ended(ale
 facts, expected, now)` says, in one sentence, how an open alert's trouble ended ("surfaced
 after 3.2 h overdue"). Both are pure, like the gate: the facts come from the journal and
 the health files (engine.alerts.facts), the thresholds from the configuration
-(engine.alerts.settings.AlertRules), the time from the engine's clock. What to send
+(engine.settings.alerts.AlertRules), the time from the engine's clock. What to send
 follows from these in engine.alerts.pager.
 
 The rules (each on or off, thresholds in `alerts:`):
@@ -40,9 +40,8 @@ from typing import Mapping
 import numpy as np
 
 from engine.alerts.alert import ABORT, ENGINE, HEALTH, IMPLAUSIBLE, OFF_MISSION, OVERDUE
-from engine.alerts.settings import AlertRules
-from engine.geo import LocalFrame
-from engine.checks.safety import point_in_polygon
+from engine.settings.alerts import AlertRules
+from engine.geo import LocalFrame, point_in_polygon
 from engine.utc import parse_utc, utc_iso
 
 

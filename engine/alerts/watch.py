@@ -23,7 +23,7 @@ from engine.alerts.conditions import ended, evaluate
 from engine.alerts.delivery import Dispatcher, Retry, alert_of
 from engine.alerts.facts import FactReader, expected_of
 from engine.alerts.pager import Page, page
-from engine.alerts.settings import AlertConfig, AlertSettings
+from engine.settings.alerts import AlertConfig, AlertSettings
 from engine.journal.store import Journal, JournalError
 
 log = logging.getLogger("genios.alerts")

@@ -47,8 +47,7 @@ from typing import Sequence
 import numpy as np
 
 from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S, _span
-from engine.geo import LocalFrame, distance_m
-from engine.checks.safety import point_in_polygon
+from engine.geo import LocalFrame, distance_m, point_in_polygon
 
 # Two GPS fixes may each be a few hundred metres off (a poor fix, few satellites).
 GPS_ERROR_M = 500.0

@@ -17,12 +17,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
 
-import numpy as np
 
 from engine.flow.base import MAX_CURRENT_MPS
-from engine.geo import distance_m
+from engine.geo import distance_m, point_in_polygon, segment_crosses_polygon, self_crossing  # noqa: F401
 from engine.slocum.goto import GotoFile, GotoFileError, parse_goto
 from engine.slocum.positions import ddmm_to_deg
 
@@ -54,111 +52,6 @@ class SafetyVerdict:
 
 def _distance_km(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
     return float(distance_m(lat1, lon1, lat2, lon2)) / 1000.0
-
-
-def point_in_polygon(lat: float, lon: float, polygon: Sequence[tuple[float, float]]) -> bool:
-    """Is (lat, lon) inside the polygon of (lat, lon) vertices? A point on an edge counts as inside.
-
-    Longitudes are unwrapped about the first vertex, so a polygon across the 180th
-    meridian works (one that encloses a pole does not). Fewer than three vertices or a
-    non-finite coordinate is never inside.
-    """
-    vertices = [(float(a), float(b)) for a, b in polygon]
-    if len(vertices) < 3 or not all(math.isfinite(v) for p in vertices + [(lat, lon)] for v in p):
-        return False
-    ref = vertices[0][1]
-
-    def unwrap(x: float) -> float:
-        return (x - ref + 180.0) % 360.0 - 180.0 + ref
-
-    x, y = unwrap(lon), lat
-    points = [(unwrap(b), a) for a, b in vertices]
-    inside = False
-    for (x1, y1), (x2, y2) in zip(points, points[1:] + points[:1]):
-        if _on_segment(x, y, x1, y1, x2, y2):
-            return True
-        if (y1 > y) != (y2 > y):  # the edge straddles the horizontal line through the point
-            crossing = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-            if crossing > x:
-                inside = not inside
-    return inside
-
-
-def segment_crosses_polygon(a: tuple[float, float], b: tuple[float, float],
-                            polygon: Sequence[tuple[float, float]], *, touching: bool) -> bool:
-    """Does the straight leg a-b, (lat, lon) ends, cross an edge of the polygon?
-
-    Legs are at most tens of kilometres, where a straight line in (lon, lat) is
-    within metres of the glider's track. `touching` counts a leg that only touches
-    an edge or a vertex (right for an exclusion area, which must not be grazed).
-    Longitudes are unwrapped about the leg's start, as in point_in_polygon.
-    """
-    ref = a[1]
-
-    def xy(p):
-        return ((float(p[1]) - ref + 180.0) % 360.0 - 180.0 + ref, float(p[0]))
-
-    p1, p2 = xy(a), xy(b)
-    points = [xy(v) for v in polygon]
-    return any(_segments_meet(p1, p2, q1, q2, touching=touching) for q1, q2 in zip(points, points[1:] + points[:1]))
-
-
-def self_crossing(polygon: Sequence[tuple[float, float]]) -> tuple[int, int] | None:
-    """Two edges of the polygon of (lat, lon) vertices that cross or touch, or None for a simple polygon.
-
-    Edge k runs from vertex k to vertex k + 1 (the last back to vertex 0); the pair
-    returned is (i, j), i < j, the first found. Edges next to each other share their
-    vertex and nothing more: one folding back along the other counts. Give the
-    vertices without repeats (a closing copy of the first included); longitudes are
-    unwrapped about the first vertex, as in point_in_polygon.
-    """
-    ref = float(polygon[0][1])
-    pts = [((float(v[1]) - ref + 180.0) % 360.0 - 180.0 + ref, float(v[0])) for v in polygon]
-    n = len(pts)
-    ends = [(pts[k], pts[(k + 1) % n]) for k in range(n)]
-    box = np.array([(min(a[0], b[0]), max(a[0], b[0]), min(a[1], b[1]), max(a[1], b[1])) for a, b in ends])
-    for i, (p1, p2) in enumerate(ends):
-        # only the edges whose boxes overlap this one's can meet it (a long coastline stays fast)
-        near = np.flatnonzero((box[i + 1:, 0] <= box[i, 1]) & (box[i + 1:, 1] >= box[i, 0])
-                              & (box[i + 1:, 2] <= box[i, 3]) & (box[i + 1:, 3] >= box[i, 2])) + i + 1
-        for j in near.tolist():
-            q1, q2 = ends[j]
-            if j == i + 1:           # q1 is p2: does either edge run back along the other?
-                if _touches(_side(p1, p2, q2), p1, p2, q2) or _touches(_side(q1, q2, p1), q1, q2, p1):
-                    return i, j
-            elif i == 0 and j == n - 1:  # q2 is p1
-                if _touches(_side(p1, p2, q1), p1, p2, q1) or _touches(_side(q1, q2, p2), q1, q2, p2):
-                    return i, j
-            elif _segments_meet(p1, p2, q1, q2, touching=True):
-                return i, j
-    return None
-
-
-def _segments_meet(p1, p2, q1, q2, *, touching: bool) -> bool:
-    """Do the segments p1-p2 and q1-q2 ((x, y) ends) cross, or (`touching`) touch?"""
-    d1, d2 = _side(q1, q2, p1), _side(q1, q2, p2)
-    d3, d4 = _side(p1, p2, q1), _side(p1, p2, q2)
-    if d1 * d2 < 0 and d3 * d4 < 0:
-        return True  # a proper crossing
-    return touching and (_touches(d1, q1, q2, p1) or _touches(d2, q1, q2, p2)
-                         or _touches(d3, p1, p2, q1) or _touches(d4, p1, p2, q2))
-
-
-def _side(o, p, q) -> float:
-    """Which side of o->p the point q is on (the sign of the cross product), 0 when on the line."""
-    value = (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
-    return 0.0 if abs(value) < 1e-15 else value
-
-
-def _touches(side: float, o, p, q) -> bool:
-    return side == 0.0 and min(o[0], p[0]) <= q[0] <= max(o[0], p[0]) and min(o[1], p[1]) <= q[1] <= max(o[1], p[1])
-
-
-def _on_segment(x, y, x1, y1, x2, y2, eps: float = 1e-12) -> bool:
-    cross = (x2 - x1) * (y - y1) - (y2 - y1) * (x - x1)
-    if abs(cross) > eps * max(1.0, abs(x2 - x1) + abs(y2 - y1)):
-        return False
-    return min(x1, x2) - eps <= x <= max(x1, x2) + eps and min(y1, y2) - eps <= y <= max(y1, y2) + eps
 
 
 # ---------------------------------------------------------------------------- the check

@@ -23,34 +23,12 @@ import socket
 import threading
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 from engine.dockserver.base import DockserverError, RemoteFileError, RemoteFileMissing
 from engine.files import read_regular_file
+from engine.settings.ssh import SshConfig
 
 MAX_KNOWN_HOSTS_BYTES = 4 << 20     # a pinned host or a few hundred: far below this
-
-
-@dataclass(frozen=True)
-class SshConfig:
-    """How to reach a dockserver over SSH (gliders[].dockserver.ssh)."""
-
-    host: str
-    user: str
-    key_file: Path            # on this machine
-    known_hosts: Path         # on this machine
-    port: int = 22
-    timeout_s: float = 15.0
-    reconnect_max_s: float = 10.0
-
-    @property
-    def where(self) -> str:
-        return f"{self.user}@{self.host}" + (f":{self.port}" if self.port != 22 else "")
-
-    @property
-    def known_hosts_name(self) -> str:
-        """The host as OpenSSH writes it in known_hosts."""
-        return self.host if self.port == 22 else f"[{self.host}]:{self.port}"
 
 
 # ------------------------------------------------------------------------------ connecting

@@ -4,12 +4,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from engine.settings.bounds import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS  # noqa: F401 (the planner's speeds)
+
 MISSION_KINDS = ("virtual_mooring", "line_control")
 PLANNERS = ("track", "astar")
-# The through-water speeds a glider flies: a Slocum 0.2 to 0.4 m/s, a thruster 1 m/s or so. Below
-# SLOWEST it drifts rather than flies (at 1e-9 m/s every waypoint of a plan is the fix itself).
-SLOWEST_SPEED_MPS = 0.1
-FASTEST_SPEED_MPS = 2.0
 
 
 @dataclass(frozen=True)

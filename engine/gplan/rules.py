@@ -46,15 +46,15 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from engine.geo import LocalFrame, distance_m
-from engine.checks.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
+from engine.geo import LocalFrame, distance_m, distance_to_edge_m, distance_to_edges, point_in_polygon, point_to_edges  # noqa: F401
+from engine.checks.safety import SafetyRules, segment_crosses_polygon
+from engine.settings.bounds import CLEARANCE_M
 from engine.slocum.goto import MAX_WAYPOINTS as GOTO_FILE_MAX_WAYPOINTS
 from engine.slocum.positions import ddmm_to_deg, format_ddmm
 
 LIMIT_MARGIN_M = 500.0       # aim this far inside a distance limit ...
 LIMIT_MARGIN_FRACTION = 0.02  # ... or 2 % of it, whichever is less
 ROUNDING_M = 1.0             # what the file's DDMM.MMMM rounding may add to a distance (0.1 m) and then some
-CLEARANCE_M = 300.0
 TURN_STEP_DEG = 15
 WIDEST_TURN_DEG = 90          # ... and 180 for waypoint 1: a glider must always have somewhere to go
 MIN_FRACTION = 0.5
@@ -128,15 +128,15 @@ class RuleFit:
         """The planner's own margin (its clearance) from exclusion areas, and inside the operating area."""
         px, py, wx, wy = float(prev_xy[0]), float(prev_xy[1]), float(w_xy[0]), float(w_xy[1])
         for k, poly in enumerate(self._exclusions_xy, start=1):
-            start = _point_to_edges(px, py, poly)
+            start = point_to_edges(px, py, poly)
             allowed = min(self.clearance_m, start) - ROUNDING_M
-            if _point_to_edges(wx, wy, poly) < allowed:
+            if point_to_edges(wx, wy, poly) < allowed:
                 return f"within {self.clearance_m:.0f} m of exclusion area {k}"
             if _segment_to_edges(px, py, wx, wy, poly) < allowed:
                 return f"the leg to it passes within {self.clearance_m:.0f} m of exclusion area {k}"
         if self._area_xy is not None:
-            allowed = min(self.clearance_m, _point_to_edges(px, py, self._area_xy)) - ROUNDING_M
-            if _point_to_edges(wx, wy, self._area_xy) < allowed:
+            allowed = min(self.clearance_m, point_to_edges(px, py, self._area_xy)) - ROUNDING_M
+            if point_to_edges(wx, wy, self._area_xy) < allowed:
                 return f"within {self.clearance_m:.0f} m of the operating area's edge"
         return None
 
@@ -186,7 +186,7 @@ class RuleFit:
             return None
         xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
         for k, poly in enumerate(self._exclusions_xy, start=1):
-            d = np.where(_inside(xs, ys, poly), 0.0, _distance_to_edges(xs, ys, poly))
+            d = np.where(_inside(xs, ys, poly), 0.0, distance_to_edges(xs, ys, poly))
             allowed = min(self.clearance_m, float(d[0]))
             if float(d.min()) < allowed - 1.0:
                 return (f"the predicted track comes within {float(d.min()):.0f} m of exclusion area {k} "
@@ -250,29 +250,6 @@ def _inside(xs, ys, poly: np.ndarray) -> np.ndarray:
         crossing = x1 + (ys - y1) * (x2 - x1) / (y2 - y1)
         inside ^= straddles & (crossing > xs)
     return inside
-
-
-def _distance_to_edges(xs, ys, poly: np.ndarray) -> np.ndarray:
-    """Distance from each point to the nearest edge of a polygon, metres."""
-    best = np.full(xs.shape, np.inf)
-    for (x1, y1), (x2, y2) in zip(poly, np.roll(poly, -1, axis=0)):
-        ex, ey = x2 - x1, y2 - y1
-        length2 = ex * ex + ey * ey
-        u = np.clip(((xs - x1) * ex + (ys - y1) * ey) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(xs.shape)
-        best = np.minimum(best, np.hypot(xs - (x1 + u * ex), ys - (y1 + u * ey)))
-    return best
-
-
-def distance_to_edge_m(lat: float, lon: float, polygon) -> float:
-    """How far (lat, lon) is from the nearest edge of a polygon of (lat, lon) vertices, metres, in the planner's
-    geometry (the frame about the point), inside or out."""
-    frame = LocalFrame(float(lat), float(lon))
-    x, y = frame.to_xy(np.array([float(v[0]) for v in polygon]), np.array([float(v[1]) for v in polygon]))
-    return _point_to_edges(0.0, 0.0, np.column_stack([x, y]))
-
-
-def _point_to_edges(x: float, y: float, poly: np.ndarray) -> float:
-    return float(_distance_to_edges(np.array([x]), np.array([y]), poly)[0])
 
 
 def _segment_to_edges(x1: float, y1: float, x2: float, y2: float, poly: np.ndarray) -> float:

@@ -32,7 +32,7 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass
 
-CLIP_SIGMA = 3.0
+from engine.settings.bounds import CLIP_SIGMA
 
 
 @dataclass(frozen=True)

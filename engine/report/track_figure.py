@@ -24,7 +24,7 @@ from engine.geo import M_PER_DEG_LAT, distance_m
 from engine.report.canvas import TRACK_PX, new_figure, save_png
 from engine.report.data import MissionRecord
 from engine.report.map_axes import circle, map_shape, north_arrow, scale_bar, setup_map
-from engine.checks.safety import point_in_polygon
+from engine.geo import point_in_polygon
 from engine.utc import utc_iso
 
 FIX, PREDICTED, WAYPOINT, TARGET, CURRENT = "#111111", "#ff7f0e", "#6a3d9a", "#d62728", "#1f77b4"

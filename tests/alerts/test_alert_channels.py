@@ -19,7 +19,7 @@ import pytest
 from engine.alerts.alert import Alert
 from engine.alerts.channels import DeliveryError
 from engine.alerts.delivery import Dispatcher, Retry
-from engine.alerts.settings import AlertSettings
+from engine.settings.alerts import AlertSettings
 from engine.errors import ConfigError
 from engine.journal.store import Journal
 from engine.schema import check

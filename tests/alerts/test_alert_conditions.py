@@ -11,7 +11,7 @@ from engine.alerts.conditions import (
     Condition, Expected, GliderFacts, Outage, Report, distance_from_mission_m, ended, evaluate,
 )
 from engine.alerts.pager import page
-from engine.alerts.settings import AlertSettings
+from engine.settings.alerts import AlertSettings
 from engine.geo import destination
 from engine.utc import utc_iso
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from tests.test_layers import engine_modules, imports, within
 
 PURE = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert")
-ALLOWED = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert", "engine.alerts.settings",
+ALLOWED = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert", "engine.settings.alerts",
            "engine.geo", "engine.checks.safety", "engine.utc", "engine.schema", "engine.errors")
 IMPURE_STDLIB = {"sqlite3", "smtplib", "socket", "ssl", "subprocess", "threading", "urllib", "http", "os", "time",
                  "email", "json"}
@@ -32,5 +32,5 @@ def test_the_alert_rules_and_the_pager_are_pure():
 def test_the_engine_reaches_the_channels_only_through_the_watch():
     users = sorted(name for name, path in engine_modules().items()
                    if any(within(i, "engine.alerts.channels", "engine.alerts.delivery") for i in imports(path))
-                   and not within(name, "engine.alerts", "engine.commands"))
+                   and not within(name, "engine.alerts", "engine.commands", "engine.settings.alerts"))  # its build()
     assert users == []

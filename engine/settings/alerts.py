@@ -20,17 +20,16 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, Mapping
+from typing import Annotated, Any, Literal, Mapping, get_args
 
 from pydantic import Field, PlainValidator, model_validator
 
-from engine.alerts.alert import KINDS
 from engine.schema import (
     ConfigPath, DocType, Flag, Number, SchemaModel, Text, Whole, cross_checks, describe, problem, tagged_union,
 )
 
 AlertKind = Literal["overdue", "abort", "health", "engine", "off_mission", "implausible"]
-assert set(AlertKind.__args__) == set(KINDS)   # one list of kinds: engine.alerts.alert
+KINDS = get_args(AlertKind)   # the one list of what calls a pilot (engine.alerts.alert names each)
 
 _ENV_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
