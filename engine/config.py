@@ -1,7 +1,8 @@
 """The GENIoS configuration file: what the engine does for each glider.
 
-The pydantic models below are the schema of the engine's keys (each documented at its
-field; config/README.md's key table is generated from them by `genios config keys`).
+The pydantic models here and in engine/settings/ (one module per section) are the schema
+of the engine's keys (each documented at its field; config/README.md's key table is
+generated from them by `genios config keys`).
 `load_config()` reads a file through the one loader (engine.schema), so relative paths
 are taken from the file's folder (a config works wherever it is started from: a
 systemd unit, a pilot's shell, CI), and a file with any problem refuses to load with
@@ -20,18 +21,21 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import Annotated, Any, Literal, Mapping, get_args
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from engine.settings.ssh import SshConfig, SshSettings
 from engine.errors import ConfigError
-from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.spec import FlowSpec
 from engine.geo import distance_m, distance_to_edge_m, point_in_polygon
 from engine.settings.alerts import AlertSettings
-from engine.settings.bounds import CLEARANCE_M, FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
+from engine.settings.astar import AstarFields
+from engine.settings.safety import SafetySettings
+from engine.settings.trust import ForecastTrustSettings
+from engine.settings.vehicle import VehicleSettings
+from engine.settings.bounds import CLEARANCE_M
 from engine.settings.simulation import SimulationSettings
 from engine.schema import (
-    ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
+    ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, check, cross_checks,
     problem, problems, read_yaml, tagged_union, unique_names,
 )
 
@@ -140,48 +144,6 @@ _PLANNER = dict(description="track: flow-cancelling path tracking toward the tar
                             "route through the whole forecast (settings in astar:) at each surfacing and track it")
 
 
-class AstarFields(SchemaModel):
-    """The route planner's grid and horizon (engine/gplan/astar.py)."""
-
-    cells: Whole = Field(200, ge=4, le=2000, description="grid cells along the longer side of the planning domain "
-                                                          "(the operating area's bounding box, else start and target "
-                                                          "padded by margin_km)")
-    neighbourhood: Whole = Field(3, ge=1, le=6, description="edges hop up to this many cells: 1 -> 8, 2 -> 16, "
-                                                             "3 -> 32, 4 -> 48 headings (a current stronger than the "
-                                                             "glider needs 32 or more)")
-    objective: Literal["time", "energy"] = Field(
-        "time", description="what the route minimises: time to the target's radius, or the glider's energy "
-                            "(joules, engine/glider/energy.py: hotel load + propulsion growing with speed cubed; "
-                            "at one speed that is the time route)")
-    speeds_mps: list[Number] | None = Field(
-        None, min_length=1, max_length=6,
-        description="through-water speeds the route may choose per leg (m/s; default: the glider's speed). Only "
-                    "for genios route: a Slocum goto file cannot command a speed (the mission's yo and pitch set "
-                    "it), so with planner: astar the engine plans at the glider's speed_mps and refuses any other")
-    horizon_days: Number = Field(14.0, gt=0, le=60, description="the route must arrive within this (days)")
-    margin_km: Number = Field(50.0, ge=0, le=2000, description="padding around start and target when there is no "
-                                                               "operating area (km)")
-    refine: Whole = Field(3, ge=1, le=8, description="search the route found again on a grid this many times finer, "
-                                                      "within 4 cells of it (1: off)")
-
-    @field_validator("speeds_mps")
-    @classmethod
-    def _speeds(cls, v):
-        if v is not None:
-            for i, speed in enumerate(v):
-                if not SLOWEST_SPEED_MPS <= speed <= FASTEST_SPEED_MPS:
-                    raise problem(f"{speed:g} m/s is not in [{SLOWEST_SPEED_MPS:g}, {FASTEST_SPEED_MPS:g}]",
-                                  at=(i,))
-        return v
-
-    def build(self):
-        from engine.gplan.astar import AstarSettings
-
-        return AstarSettings(cells=self.cells, neighbourhood=self.neighbourhood, objective=self.objective,
-                             horizon_days=self.horizon_days, margin_km=self.margin_km, refine=self.refine,
-                             speeds_mps=None if self.speeds_mps is None else tuple(self.speeds_mps))
-
-
 class VirtualMooringSettings(SchemaModel):
     """Hold station at one target."""
 
@@ -226,91 +188,6 @@ class LineControlSettings(SchemaModel):
 
 
 MissionSpec = tagged_union((VirtualMooringSettings, LineControlSettings), "mission")
-
-
-class VehicleSettings(SchemaModel):
-    """The engine's model of the vehicle (the simulator's truth is in simulation:)."""
-
-    speed_mps: Number = Field(0.3, ge=SLOWEST_SPEED_MPS, le=FASTEST_SPEED_MPS,
-                              description="through-water horizontal speed (m/s)")
-    surfacing_interval_h: Number = Field(4.0, gt=0, le=24, description="underwater time between surfacings (h), "
-                                                                        "at most horizon_h")
-    surface_time_min: Number = Field(12.0, ge=0, le=120, description="time at the surface, drifting, before the "
-                                                                     "next dive (min)")
-    waypoint_radius_m: Number = Field(100.0, ge=10, le=5000, description="list_when_wpt_dist written into the goto "
-                                                                         "file: a waypoint is achieved within it (m)")
-    current_correction: Flag = Field(False, description="whether the glider aims off by its own depth-averaged "
-                                                        "current estimate")
-
-    def build(self):
-        from engine.gplan.model import GliderModel
-
-        return GliderModel(speed_mps=self.speed_mps, surfacing_interval_s=self.surfacing_interval_h * 3600.0,
-                           surface_time_s=self.surface_time_min * 60.0, waypoint_radius_m=self.waypoint_radius_m,
-                           current_correction=self.current_correction)
-
-
-class ForecastTrustSettings(SchemaModel):
-    """When the surfacings keep missing their predictions, stop steering on the forecast (engine.checks.forecast_trust)."""
-
-    misses: Whole = Field(3, ge=1, le=20, description="how many of the latest surfacings' prediction misses "
-                                                      "are averaged")
-    distrust_above_m: Number = Field(1400.0, gt=0, le=100_000, description="their mean above this: the engine "
-                                     "says so, and in autonomous mode plans naive (aim at the target) until "
-                                     "they come down (m)")
-    trust_below_m: Number = Field(1000.0, gt=0, le=100_000, description="distrusted, their mean below this: "
-                                  "GENIoS steers on the forecast again (m), less than distrust_above_m")
-    switch: Flag = Field(True, description="false: the engine still says when misses are large, but never "
-                                           "stops steering on the forecast")
-
-    @model_validator(mode="after")
-    def _a_gap(self):
-        if not self.trust_below_m < self.distrust_above_m:
-            raise problem(f"must be less than distrust_above_m ({self.distrust_above_m:g}), got "
-                          f"{self.trust_below_m:g}", at=("trust_below_m",))
-        return self
-
-    def build(self):
-        from engine.checks.forecast_trust import TrustRules
-
-        return TrustRules(misses=self.misses, distrust_above_m=self.distrust_above_m,
-                          trust_below_m=self.trust_below_m, enabled=self.switch)
-
-
-class SafetySettings(SchemaModel):
-    """Nothing is uploaded unless it passes all of these (checked on the goto file parsed back)."""
-
-    max_first_waypoint_km: Number = Field(30.0, gt=0, le=500, description="the first waypoint's distance from the "
-                                                                          "last GPS fix (km)")
-    max_leg_km: Number = Field(30.0, gt=0, le=500, description="each waypoint-to-waypoint leg (km)")
-    max_waypoints: Whole = Field(8, ge=1, le=8, description="waypoints in one goto file (the firmware takes 8)")
-    operating_area: Polygon | None = Field(None, description="every waypoint and leg must lie inside (optional); "
-                                                     f"the targets inside too, at least {CLEARANCE_M:g} m from its "
-                                                     "edge (the planner's clearance)")
-    exclusion_areas: list[Polygon] = Field([], description="every waypoint and leg must stay outside each; the "
-                                                           f"targets too, at least {CLEARANCE_M:g} m from it")
-    max_fix_age_h: Number = Field(6.0, ge=0.1, le=48, description="a fix older than this is never planned from, "
-                                                                  "nor a plan made from it uploaded (h)")
-    max_forecast_age_h: Number = Field(48.0, ge=1, le=24 * 30, description="a forecast (flow from files) issued "
-                                                                           "longer ago than this is never planned "
-                                                                           "on (h)")
-    max_current_mps: Number = Field(MAX_CURRENT_MPS, gt=0, le=10, description="the strongest current GENIoS believes in: a "
-                                    "forecast value faster than this at the glider is refused (a broken file, a "
-                                    "wrong unit), and a fix farther from the last trusted one than the glider's "
-                                    "speed plus this could carry it is never planned from (m/s)")
-    max_distance_from_deployment_km: Number = Field(
-        300.0, gt=0, le=20_000, description="a fix farther than this outside operating_area (or, without one, from "
-        "the nearest mission target) is implausible (a 0 N 0 E fix, a flipped sign): recorded, never planned "
-        "from (km)")
-
-    def build(self):
-        from engine.checks.safety import SafetyRules
-
-        return SafetyRules(max_first_waypoint_km=self.max_first_waypoint_km, max_leg_km=self.max_leg_km,
-                           max_waypoints=self.max_waypoints, operating_area=self.operating_area,
-                           exclusion_areas=tuple(self.exclusion_areas), max_fix_age_h=self.max_fix_age_h,
-                           max_forecast_age_h=self.max_forecast_age_h, max_current_mps=self.max_current_mps,
-                           max_distance_from_deployment_km=self.max_distance_from_deployment_km)
 
 
 class GliderSettings(SchemaModel):

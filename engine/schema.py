@@ -738,3 +738,16 @@ def field_defaults(model: type[BaseModel]) -> dict[str, Any]:
     they are written once, on the section."""
     return {name: f.get_default(call_default_factory=True) for name, f in model.model_fields.items()
             if not f.is_required()}
+
+
+def check_record(model: type[BaseModel], values: Mapping[str, Any], what: str) -> None:
+    """Hold a runtime record built in code to its section's bounds: ValueError naming the first key broken.
+
+    The ranges stay written once, on the section's fields, though the record is not read from a file.
+    """
+    try:
+        model.model_validate(dict(values))
+    except ValidationError as e:
+        first = e.errors()[0]
+        key = ".".join(str(part) for part in first["loc"])
+        raise ValueError(f"{what} {key}: {first['msg']}, got {first.get('input')!r}") from None

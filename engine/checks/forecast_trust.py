@@ -31,16 +31,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from engine.geo import distance_m
+from engine.settings.trust import TrustRules  # noqa: F401 (the rules judge() reads)
 
 TRUSTED, DISTRUSTED = "trusted", "distrusted"
-
-
-@dataclass(frozen=True)
-class TrustRules:
-    misses: int = 3                 # how many of the latest surfacings are averaged
-    distrust_above_m: float = 1400.0
-    trust_below_m: float = 1000.0
-    enabled: bool = True            # off: the engine still says when misses are large, never switches
 
 
 @dataclass(frozen=True)

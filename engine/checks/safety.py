@@ -19,25 +19,11 @@ import math
 from dataclasses import dataclass
 
 
-from engine.flow.base import MAX_CURRENT_MPS
 from engine.geo import distance_m, point_in_polygon, segment_crosses_polygon, self_crossing  # noqa: F401
 from engine.slocum.goto import GotoFile, GotoFileError, parse_goto
 from engine.slocum.positions import ddmm_to_deg
+from engine.settings.safety import Polygon, SafetyRules  # noqa: F401 (the rules the check reads)
 
-Polygon = tuple[tuple[float, float], ...]
-
-
-@dataclass(frozen=True)
-class SafetyRules:
-    max_first_waypoint_km: float = 30.0  # first waypoint from the last good GPS fix
-    max_leg_km: float = 30.0  # each waypoint-to-waypoint leg
-    max_waypoints: int = 8
-    operating_area: Polygon | None = None  # (lat, lon) vertices; every waypoint must be inside
-    exclusion_areas: tuple[Polygon, ...] = ()  # every waypoint, and every leg, must be outside each
-    max_fix_age_h: float = 6.0  # a fix older than this is never planned from, nor a plan made from it uploaded
-    max_forecast_age_h: float = 48.0  # a forecast issued longer ago than this is never planned on
-    max_current_mps: float = MAX_CURRENT_MPS  # the strongest believable current (engine.checks.plausibility)
-    max_distance_from_deployment_km: float = 300.0  # a fix farther from the area / targets is implausible
 
 
 @dataclass(frozen=True)

@@ -91,8 +91,9 @@ from engine.glider.flow_frame import FlowInFrame
 from engine.gplan.model import GliderModel
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
+from engine.schema import check_record, field_defaults
+from engine.settings.astar import AstarFields
 
-OBJECTIVES = ("time", "energy")
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
 HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min / V · ε / (1 + ε)
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
@@ -103,7 +104,8 @@ CORRIDOR_CELLS = 4          # the refined search stays within this many coarse c
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
 LAMBDA_BISECTIONS = 2       # ... then bisected this many times
-MAX_SPEEDS = 6              # speeds the route may choose from (each multiplies the edges)
+
+_A = field_defaults(AstarFields)   # the section's defaults, written once
 
 # edge blocking causes, for the pilot
 BLOCKED_CURRENT, BLOCKED_LAND, BLOCKED_SLOW, BLOCKED_HORIZON = 1, 2, 3, 4
@@ -114,35 +116,28 @@ CAUSES = {BLOCKED_CURRENT: "a current stronger than the glider", BLOCKED_LAND: "
 
 @dataclass(frozen=True)
 class AstarSettings:
-    cells: int = 200                   # grid cells along the domain's longer side
-    neighbourhood: int = 3             # hops of up to this many cells: 1 -> 8, 2 -> 16, 3 -> 32, 4 -> 48 headings
-    objective: str = "time"
-    horizon_days: float = 14.0
-    margin_km: float = 50.0            # padding around start and target when no domain or operating area
+    """mission.astar as the planner reads it; defaults and ranges are the section's (AstarFields)."""
+
+    cells: int = _A["cells"]                   # grid cells along the domain's longer side
+    neighbourhood: int = _A["neighbourhood"]   # hops of up to this many cells: 1 -> 8, 2 -> 16, 3 -> 32, 4 -> 48 headings
+    objective: str = _A["objective"]
+    horizon_days: float = _A["horizon_days"]
+    margin_km: float = _A["margin_km"]         # padding around start and target when no domain or operating area
     domain: tuple[float, float, float, float] | None = None   # (lat_min, lat_max, lon_min, lon_max)
     substep_s: float = 900.0
-    refine: int = 3                    # search again this many times finer near the route found (1: off)
+    refine: int = _A["refine"]                 # search again this many times finer near the route found (1: off)
     speeds_mps: tuple[float, ...] | None = None   # speeds the route may choose per edge (None: the glider's)
 
     def __post_init__(self):
-        if not 4 <= int(self.cells) <= 2000:
-            raise ValueError(f"astar cells must be 4..2000, got {self.cells!r}")
-        if not 1 <= int(self.neighbourhood) <= 6:
-            raise ValueError(f"astar neighbourhood must be 1..6, got {self.neighbourhood!r}")
-        if self.objective not in OBJECTIVES:
-            raise ValueError(f"astar objective must be one of {', '.join(OBJECTIVES)}, not {self.objective!r}")
-        if not 0 < self.horizon_days <= 60:
-            raise ValueError(f"astar horizon_days must be in (0, 60], got {self.horizon_days!r}")
-        if not 1 <= int(self.refine) <= 8:
-            raise ValueError(f"astar refine must be 1..8, got {self.refine!r}")
+        check_record(AstarFields, {"cells": int(self.cells), "neighbourhood": int(self.neighbourhood),
+                                   "objective": self.objective, "horizon_days": float(self.horizon_days),
+                                   "margin_km": float(self.margin_km), "refine": int(self.refine),
+                                   "speeds_mps": None if self.speeds_mps is None
+                                   else [float(v) for v in self.speeds_mps]}, "astar")
         if not 0 < self.substep_s <= 900:
             raise ValueError(f"astar substep_s must be in (0, 900], got {self.substep_s!r}")
         if self.speeds_mps is not None:
-            speeds = tuple(float(v) for v in self.speeds_mps)
-            if not 1 <= len(speeds) <= MAX_SPEEDS or not all(math.isfinite(v) and 0 < v <= 2.0 for v in speeds):
-                raise ValueError(f"astar speeds_mps must be 1..{MAX_SPEEDS} speeds in (0, 2] m/s, "
-                                 f"got {self.speeds_mps!r}")
-            object.__setattr__(self, "speeds_mps", tuple(sorted(set(speeds))))
+            object.__setattr__(self, "speeds_mps", tuple(sorted(set(float(v) for v in self.speeds_mps))))
 
     @property
     def headings(self) -> int:

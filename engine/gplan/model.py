@@ -4,7 +4,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from engine.schema import field_defaults
 from engine.settings.bounds import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS  # noqa: F401 (the planner's speeds)
+from engine.settings.vehicle import VehicleSettings
+
+_V = field_defaults(VehicleSettings)   # the vehicle's defaults, written once on the section
 
 MISSION_KINDS = ("virtual_mooring", "line_control")
 PLANNERS = ("track", "astar")
@@ -12,11 +16,11 @@ PLANNERS = ("track", "astar")
 
 @dataclass(frozen=True)
 class GliderModel:
-    speed_mps: float = 0.3                 # through-water horizontal speed
-    surfacing_interval_s: float = 4 * 3600  # underwater time between surfacings
-    surface_time_s: float = 12 * 60         # time at the surface (drifting with the flow)
-    waypoint_radius_m: float = 100.0       # goto_list list_when_wpt_dist
-    current_correction: bool = False       # the glider aims off by its own depth-averaged current estimate
+    speed_mps: float = _V["speed_mps"]                              # through-water horizontal speed
+    surfacing_interval_s: float = _V["surfacing_interval_h"] * 3600.0  # underwater time between surfacings
+    surface_time_s: float = _V["surface_time_min"] * 60.0            # time at the surface (drifting with the flow)
+    waypoint_radius_m: float = _V["waypoint_radius_m"]              # goto_list list_when_wpt_dist
+    current_correction: bool = _V["current_correction"]             # aims off by its own depth-averaged current
     heading_bias_deg: float = 0.0          # it flies this far clockwise of the heading it steers (learned)
     track_uncertainty_m: float = 0.0       # how far its fixes land from the predictions lately (learned: p90)
 
