@@ -1,4 +1,4 @@
-"""Reading a file without being fooled by it: one a pilot named, or one on the dockserver.
+"""Reading a file without being fooled by it, and replacing one in a single step.
 
 `open()` on a named pipe blocks until someone writes to it (for ever, at 3 a.m.), a
 device may never end (a link to /dev/zero is read until the OOM killer comes), and a
@@ -9,12 +9,18 @@ sentence, so callers that already report `OSError.strerror` say the right thing.
 
 `inside` (a folder) also refuses a symbolic link that leads out of that folder: the
 dockserver's tree is GENIoS's to read, the rest of the machine is not.
+
+`write_atomically` is the one way GENIoS replaces a file (the heartbeat, the journal's
+marker, a goto file, a dry run's record, a report's figures, the local dockserver): a
+reader sees the old file or the new one, never half of either.
 """
 from __future__ import annotations
 
 import errno
 import os
+import secrets
 import stat
+from contextlib import contextmanager
 from pathlib import Path
 
 MAX_INPUT_BYTES = 256 * 1024 * 1024   # far beyond any dialog log, goto file or config
@@ -124,3 +130,84 @@ def read_regular_part(path: Path | str, offset: int, max_bytes: int, *, inside: 
         return _read_at_most(fd, max_bytes)
     finally:
         os.close(fd)
+
+
+# ---------------------------------------------------------------------------- replacing a file
+
+
+def temp_name(path: Path | str, folder: Path | str | None = None, *, prefix: str = ".") -> Path:
+    """A fresh temporary name for `path`'s next version, in `folder` (same filesystem) or beside it."""
+    path = Path(path)
+    where = Path(folder) if folder is not None else path.parent
+    return where / f"{prefix}{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
+
+
+def write_fresh(path: Path | str, data: bytes | str, *, fsync: bool = True, mode: int = 0o644) -> None:
+    """Write a file that must not exist yet, all of it, fsynced unless told not to; OSError as raised."""
+    blob = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), mode)
+    try:
+        view = memoryview(blob)
+        while view:
+            view = view[os.write(fd, view):]
+        if fsync:
+            os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def sync_folder(path: Path | str) -> None:
+    """A rename is durable only once its folder is synced."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def remove_quietly(path: Path | str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def write_atomically(path: Path | str, data: bytes | str, *, staging_dir: Path | str | None = None,
+                     fsync: bool = True, durable_rename: bool = False, mode: int | None = None) -> Path:
+    """Replace `path` with `data` in one rename: a temporary file (in `staging_dir`, on the same filesystem,
+    or beside `path`) written in full and fsynced, then renamed over it; removed again on any failure.
+
+    `durable_rename` also syncs the folder, so the rename survives a power cut; `fsync=False` for a file
+    rewritten so often that the last version lost to a crash does not matter (the heartbeat). `mode` sets
+    the permissions whatever the umask (a goto file the dockserver's account must read).
+    """
+    path = Path(path)
+    tmp = temp_name(path, staging_dir)
+    try:
+        write_fresh(tmp, data, fsync=fsync)
+        if mode is not None:
+            os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException:
+        remove_quietly(tmp)
+        raise
+    if durable_rename:
+        try:
+            sync_folder(path.parent)
+        except OSError:
+            pass   # the file is in place either way; the rename's durability is best effort
+    return path
+
+
+@contextmanager
+def replaced_atomically(path: Path | str, *, prefix: str = "."):
+    """For a writer that wants a path (a figure's savefig): yields a temporary one beside `path`, renamed over
+    it when the block succeeds, removed when it fails."""
+    path = Path(path)
+    tmp = path.with_name(f"{prefix}{os.getpid()}-{secrets.token_hex(4)}-{path.name}")   # keeps the extension
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            remove_quietly(tmp)

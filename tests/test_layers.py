@@ -4,7 +4,7 @@ Static (ast) rather than run-time, so an import tucked inside a function counts 
 a lazy import is still a dependency. The rules:
 
 - the Slocum formats (`engine.slocum`) import nothing above them: the standard library,
-  each other, `engine.utc` and `engine.errors`;
+  each other, `engine.utc`, `engine.errors` and `engine.files` (the one atomic write);
 - `engine.checks.gate` is a pure decision and imports nothing of the engine; `engine.checks.plausibility`, beside
   it, only the gate, geometry and the safety rules' polygons;
 - the planner (`engine.gplan`) never reaches for the simulator, the dockserver, the journal
@@ -92,9 +92,10 @@ def test_formats_import_nothing_above_them():
         if not within(name, "engine.slocum"):
             return None
         top = imported.partition(".")[0]
-        if top in STDLIB or within(imported, "engine.slocum", "engine.utc", "engine.errors"):
+        if top in STDLIB or within(imported, "engine.slocum", "engine.utc", "engine.errors", "engine.files"):
             return None
-        return "the Slocum formats may use only the standard library, each other, engine.utc and engine.errors"
+        return ("the Slocum formats may use only the standard library, each other, engine.utc, engine.errors "
+                "and engine.files")
     assert violations(rule) == []
 
 

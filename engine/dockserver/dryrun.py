@@ -12,9 +12,9 @@ SHA-256 first), and leaving such a file for the glider to take is never the safe
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
+from engine.files import write_atomically
 from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, UploadVerifyError, check_file_name
 
 
@@ -65,14 +65,9 @@ class DryRunDockserver:
     def upload_to_glider(self, name: str, data: bytes) -> str:
         """Record `data` as what would have been uploaded; returns its SHA-256."""
         final = self.recorded(name)
-        tmp = final.with_name(f".{final.name}.tmp")
         try:
             self.record_dir.mkdir(parents=True, exist_ok=True)
-            with open(tmp, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, final)
+            write_atomically(final, data)
             back = final.read_bytes()
         except OSError as exc:
             raise RemoteFileError(f"dry run: cannot record {name} in {self.record_dir}: "

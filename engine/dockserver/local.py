@@ -31,20 +31,14 @@ from engine.dockserver.base import (
     UploadVerifyError,
     check_file_name,
 )
-from engine.files import not_regular, read_regular_file, read_regular_part
+from engine.files import (
+    not_regular, read_regular_file, read_regular_part, remove_quietly, sync_folder, temp_name, write_atomically,
+    write_fresh,
+)
 
 
 def _why(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
-
-
-def _fsync_folder(path: Path) -> None:
-    # A rename is durable only once its folder is synced.
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 class LocalDockserver:
@@ -165,21 +159,11 @@ class LocalDockserver:
                 old.unlink()
             except OSError:
                 pass
-        tmp = self.staging_dir / f"{name}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
+        tmp = temp_name(name, self.staging_dir, prefix="")
         try:
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
-            try:
-                view = memoryview(data)
-                while view:
-                    view = view[os.write(fd, view):]
-                os.fsync(fd)
-            finally:
-                os.close(fd)
+            write_fresh(tmp, data)
         except OSError as exc:
-            try:
-                tmp.unlink()
-            except OSError:
-                pass
+            remove_quietly(tmp)
             raise RemoteFileError(
                 f"cannot stage {name} in {self.staging_dir}: {_why(exc)}; to-glider left unchanged"
             ) from None
@@ -204,7 +188,7 @@ class LocalDockserver:
                 pass
             raise RemoteFileError(f"cannot move {name} into {to_glider}: {_why(exc)}; to-glider left unchanged") from None
         try:
-            _fsync_folder(to_glider)
+            sync_folder(to_glider)
         except OSError as exc:
             raise RemoteFileError(f"cannot sync {to_glider} after writing {name}: {_why(exc)}") from None
         back = self.read_to_glider(name)
@@ -231,22 +215,13 @@ class LocalDockserver:
     def write_staging(self, name: str, data: bytes) -> None:
         check_file_name(name, "staging file")
         final = self.staging_dir / name
-        tmp = self.staging_dir / f".{name}.{os.getpid()}.{secrets.token_hex(4)}.part"
         try:
             in_the_way = self._not_replaceable(final)
             if in_the_way:
                 raise OSError(0, f"it {in_the_way}: refusing to replace it")
             self.staging_dir.mkdir(exist_ok=True)
-            with open(tmp, "wb") as f:
-                f.write(data)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, final)
+            write_atomically(final, data)
         except OSError as exc:
-            try:
-                tmp.unlink()
-            except OSError:
-                pass
             raise RemoteFileError(f"cannot write {final}: {_why(exc)}") from None
 
     def remove_staging(self, name: str) -> None:
@@ -268,7 +243,7 @@ class LocalDockserver:
         except OSError as exc:
             raise RemoteFileError(f"cannot withdraw {to_glider / name}: {_why(exc)}") from None
         try:
-            _fsync_folder(to_glider)
+            sync_folder(to_glider)
         except OSError:
             pass    # the file is gone either way; durability of the removal is best effort
         return True

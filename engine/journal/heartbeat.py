@@ -10,8 +10,9 @@ in seconds, and a crash loses nothing the journal does not have.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
+
+from engine.files import write_atomically
 
 
 def health_path(state_dir: Path | str, glider: str) -> Path:
@@ -20,17 +21,11 @@ def health_path(state_dir: Path | str, glider: str) -> Path:
 
 def write_health(path: Path, health: dict) -> bool:
     """Replace the health file; False (never an exception) when it cannot be written."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_text(json.dumps(health, sort_keys=True), encoding="utf-8")
-        os.replace(tmp, path)
+        write_atomically(path, json.dumps(health, sort_keys=True), fsync=False)
         return True
     except OSError:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
         return False
 
 

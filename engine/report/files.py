@@ -6,27 +6,18 @@ killed mid-way leaves only a temporary file, removed by the next report.
 """
 from __future__ import annotations
 
-import os
 import time
-import uuid
-from contextlib import contextmanager
 from pathlib import Path
+
+from engine.files import replaced_atomically
 
 TMP_MARK = ".genios-tmp-"
 LEFTOVER_AGE_S = 600.0   # older than any render: another report writing right now is left alone
 
 
-@contextmanager
 def replace_atomically(path: Path):
-    """Yields a temporary path beside `path`; on success it replaces `path`, on failure it is removed."""
-    path = Path(path)
-    tmp = path.with_name(f"{TMP_MARK}{os.getpid()}-{uuid.uuid4().hex[:8]}-{path.name}")
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    """Yields a temporary path beside `path` (marked as the report's); renamed over `path` on success."""
+    return replaced_atomically(path, prefix=TMP_MARK)
 
 
 def remove_leftovers(folder: Path) -> None:

@@ -28,12 +28,12 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Sequence
 
+from engine.files import write_atomically
 from engine.slocum.positions import PositionError, ddmm_to_deg, format_ddmm
 
 GOTO_FILE_NAME = "goto_l10.ma"
@@ -464,30 +464,5 @@ def write_goto(path, goto: GotoFile, *, staging_dir: Path | str | None = None) -
     outside it: the dockserver sends whatever sits in to-glider, partial files included.
     """
     path = Path(path)
-    text = format_goto(goto)
-    stage = Path(staging_dir) if staging_dir is not None else path.parent
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=stage)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; the dockserver side must read it
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    try:  # make the rename itself durable
-        dir_fd = os.open(path.parent, os.O_RDONLY)
-    except OSError:
-        return path
-    try:
-        os.fsync(dir_fd)
-    except OSError:
-        pass
-    finally:
-        os.close(dir_fd)
-    return path
+    return write_atomically(path, format_goto(goto), staging_dir=staging_dir, durable_rename=True,
+                            mode=0o644)   # the dockserver's account must read it
