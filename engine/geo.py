@@ -82,6 +82,11 @@ class LocalFrame:
         return lat, lon
 
 
+def toward_deg(u: float, v: float) -> float:
+    """Which way a current flows: the true bearing it sets toward, degrees in [0, 360) (east u, north v)."""
+    return math.degrees(math.atan2(u, v)) % 360.0
+
+
 def along_across(u, v, along_deg: float):
     """(along, across) components of east/north velocities: along toward bearing `along_deg`, across
     toward `along_deg` + 90 (for a coast angle: along-shore and cross-shore, offshore positive)."""
@@ -198,15 +203,37 @@ def _on_segment(x, y, x1, y1, x2, y2, eps: float = 1e-12) -> bool:
     return min(x1, x2) - eps <= x <= max(x1, x2) + eps and min(y1, y2) - eps <= y <= max(y1, y2) + eps
 
 
+def point_segment_distance(px, py, ax, ay, bx, by):
+    """Distance from the point(s) (px, py) to the segment (ax, ay)-(bx, by), in one metre frame.
+
+    The one point-to-segment distance: px, py may be arrays (numpy out) or floats (a float out, without
+    numpy's cost per call in the planner's loops); the segment's ends are numbers.
+    """
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    u = 0.0 if length2 == 0 else ((px - ax) * dx + (py - ay) * dy) / length2
+    if isinstance(u, np.ndarray):
+        u = np.clip(u, 0.0, 1.0)
+        return np.hypot(px - (ax + u * dx), py - (ay + u * dy))
+    u = min(1.0, max(0.0, float(u)))
+    return math.hypot(float(px) - (ax + u * dx), float(py) - (ay + u * dy))
+
+
+def distance_to_polyline(xs, ys, points, *, closed: bool):
+    """Least distance of each point (xs, ys) to the line through `points` ((x, y) in the same frame), segment by
+    segment; `closed` adds the segment from the last point back to the first (a polygon, a looped line)."""
+    xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    pts = [(float(x), float(y)) for x, y in points]
+    ends = list(zip(pts, pts[1:] + pts[:1])) if closed else list(zip(pts, pts[1:])) or [(pts[0], pts[0])]
+    best = np.full(xs.shape, np.inf)
+    for (ax, ay), (bx, by) in ends:
+        best = np.minimum(best, point_segment_distance(xs, ys, ax, ay, bx, by))
+    return best
+
+
 def distance_to_edges(xs, ys, poly: np.ndarray) -> np.ndarray:
     """Distance from each point to the nearest edge of a polygon, metres."""
-    best = np.full(xs.shape, np.inf)
-    for (x1, y1), (x2, y2) in zip(poly, np.roll(poly, -1, axis=0)):
-        ex, ey = x2 - x1, y2 - y1
-        length2 = ex * ex + ey * ey
-        u = np.clip(((xs - x1) * ex + (ys - y1) * ey) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(xs.shape)
-        best = np.minimum(best, np.hypot(xs - (x1 + u * ex), ys - (y1 + u * ey)))
-    return best
+    return distance_to_polyline(xs, ys, poly, closed=True)
 
 
 def distance_to_edge_m(lat: float, lon: float, polygon) -> float:

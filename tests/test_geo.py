@@ -56,3 +56,35 @@ def test_wrap_lon_leaves_ordinary_longitudes_exactly_alone():
     lons = np.array([-180.0, -80.9, 0.0, 1e-9, 179.99, 180.0])
     assert np.array_equal(wrap_lon_deg(lons), lons)
     assert wrap_lon_deg(180.5) == pytest.approx(-179.5) and wrap_lon_deg(-190.0) == pytest.approx(170.0)
+
+
+# ---------------------------------------------------------------------------- the one point-to-segment distance
+
+from engine.geo import distance_to_polyline, point_segment_distance  # noqa: E402
+
+coord = st.floats(-5e4, 5e4, allow_nan=False)
+
+
+@given(coord, coord, coord, coord, coord, coord)
+def test_a_point_is_no_farther_from_a_segment_than_from_its_ends(px, py, ax, ay, bx, by):
+    d = point_segment_distance(px, py, ax, ay, bx, by)
+    assert isinstance(d, float)
+    assert d <= math.hypot(px - ax, py - ay) + 1e-6 and d <= math.hypot(px - bx, py - by) + 1e-6
+    # the same answer for an array of points, as the alert conditions and the simulator ask it
+    many = point_segment_distance(np.array([px, px]), np.array([py, py]), ax, ay, bx, by)
+    assert np.allclose(many, d, atol=1e-6)
+
+
+@given(coord, coord, coord, coord, st.floats(0, 1))
+def test_a_point_on_the_segment_is_on_it(ax, ay, bx, by, u):
+    assert point_segment_distance(ax + u * (bx - ax), ay + u * (by - ay), ax, ay, bx, by) < 1e-6 * (
+        1 + abs(ax) + abs(ay) + abs(bx) + abs(by))
+
+
+def test_a_line_of_three_targets_measures_every_leg():
+    line = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)]   # A-B east, B-C north
+    on_bc = distance_to_polyline([1000.0], [500.0], line, closed=False)
+    assert on_bc[0] == pytest.approx(0.0)                 # on B-C, though 500 m from A-B
+    assert distance_to_polyline([500.0], [600.0], line, closed=False)[0] == pytest.approx(500.0)
+    # looped (line control goes back from C to A): the point on C-A is on the line too
+    assert distance_to_polyline([500.0], [500.0], line, closed=True)[0] == pytest.approx(0.0, abs=1e-9)

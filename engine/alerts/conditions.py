@@ -41,7 +41,7 @@ import numpy as np
 
 from engine.alerts.alert import ABORT, ENGINE, HEALTH, IMPLAUSIBLE, OFF_MISSION, OVERDUE
 from engine.settings.alerts import AlertRules
-from engine.geo import LocalFrame, point_in_polygon
+from engine.geo import LocalFrame, distance_to_polyline, point_in_polygon
 from engine.utc import parse_utc, utc_iso
 
 
@@ -282,12 +282,7 @@ def distance_from_mission_m(lats, lons, x: Expected) -> np.ndarray:
     if len(points) == 1:
         return np.hypot(px - points[0][0], py - points[0][1])
     # The line is flown target to target and round again: every leg, the last back to the first.
-    best = np.full(px.shape, np.inf)
-    for (ax, ay), (bx, by) in zip(points, points[1:] + points[:1]):
-        dx, dy = bx - ax, by - ay
-        u = np.clip(((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(px - (ax + u * dx), py - (ay + u * dy)))
-    return best
+    return distance_to_polyline(px, py, points, closed=True)
 
 
 # ---------------------------------------------------------------------------- how it ended

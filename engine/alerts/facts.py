@@ -34,10 +34,7 @@ def report_of(row: SurfacingRow) -> Report:
     data = row.data or {}
     history = data.get("abort_history") or {}
     devices = data.get("devices") or {}
-    sensors = {}
-    for name, s in (data.get("sensors") or {}).items():
-        if isinstance(s, dict) and isinstance(s.get("value"), (int, float)):
-            sensors[name] = (float(s["value"]), str(s.get("unit") or ""))
+    sensors = row.numeric_sensors()
     abort_time = history.get("time")
     return Report(
         surfacing_id=row.id, fix_time=row.fix_time, lat=row.lat, lon=row.lon, because=data.get("because"),

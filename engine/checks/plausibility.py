@@ -44,10 +44,9 @@ from dataclasses import dataclass
 from datetime import datetime
 from typing import Sequence
 
-import numpy as np
 
 from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S, _span
-from engine.geo import LocalFrame, distance_m, point_in_polygon
+from engine.geo import distance_m, distance_to_edge_m, point_in_polygon
 
 # Two GPS fixes may each be a few hundred metres off (a poor fix, few satellites).
 GPS_ERROR_M = 500.0
@@ -138,17 +137,7 @@ def _km(metres: float) -> str:
 
 def distance_outside_m(lat: float, lon: float, polygon: Sequence[tuple[float, float]]) -> float:
     """0 inside the polygon (or on its edge), else the distance to its nearest edge (m)."""
-    if point_in_polygon(lat, lon, polygon):
-        return 0.0
-    frame = LocalFrame(lat, lon)
-    xs, ys = frame.to_xy(np.array([p[0] for p in polygon], float), np.array([p[1] for p in polygon], float))
-    best = math.inf
-    for (ax, ay), (bx, by) in zip(zip(xs, ys), list(zip(xs, ys))[1:] + [(xs[0], ys[0])]):
-        dx, dy = bx - ax, by - ay
-        length2 = dx * dx + dy * dy
-        u = 0.0 if length2 == 0 else min(1.0, max(0.0, -(ax * dx + ay * dy) / length2))
-        best = min(best, math.hypot(ax + u * dx, ay + u * dy))
-    return float(best)
+    return 0.0 if point_in_polygon(lat, lon, polygon) else distance_to_edge_m(lat, lon, polygon)
 
 
 def region_problem(fix: Fix, limits: Limits) -> str | None:

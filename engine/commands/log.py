@@ -79,13 +79,14 @@ _COLUMNS = (  # (header, width) - fixed so rows line up in a terminal or a mail
 def _cells(s) -> list[str]:
     import math
 
+    from engine.geo import toward_deg
     from engine.slocum.positions import format_ddmm
 
     current = "-"
     dac = s.depth_averaged_current
     if dac is not None:
         vx, vy = dac
-        toward = math.degrees(math.atan2(vx, vy)) % 360.0   # the way the water goes
+        toward = toward_deg(vx, vy)
         current = f"{math.hypot(vx, vy):.3f} m/s {toward:03.0f}T"
     waypoint = "-"
     wp = s.waypoint

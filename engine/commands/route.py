@@ -52,10 +52,8 @@ def _start(config, g):
         finally:
             journal.close()
         if s is not None:
-            sensors = s.data.get("sensors") or {}
-            vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
-            current = (vx, vy) if vx is not None and vy is not None else None
-            return (s.lat, s.lon), s.fix_time.timestamp(), index % len(g.mission.targets), current, "last fix"
+            return ((s.lat, s.lon), s.fix_time.timestamp(), index % len(g.mission.targets), s.depth_averaged_current,
+                    "last fix")
     sim = config.simulation
     if sim is not None:
         for gs in sim.gliders:

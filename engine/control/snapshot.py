@@ -66,7 +66,7 @@ def _glider(config: GeniosConfig, g, status: dict, journal: Journal | None) -> d
     for s in reversed(journal.surfacings(g.name, limit=RECENT_SURFACINGS)):
         plan = journal.plan_for_surfacing(s.id)
         plans_by_surfacing[s.id] = plan
-        current = _current(s.data)
+        current = _current(s)
         miss = (None if s.predicted_lat is None else
                 round(float(distance_m(s.lat, s.lon, s.predicted_lat, s.predicted_lon)), 1))
         out["surfacings"].append({
@@ -126,10 +126,9 @@ def _flow_comparison(config: GeniosConfig, g, journal: Journal, news: tuple) -> 
     return found
 
 
-def _current(data: dict) -> list[float] | None:
-    sensors = data.get("sensors") or {}
-    vx, vy = (sensors.get(k, {}).get("value") for k in ("m_water_vx", "m_water_vy"))
-    return None if vx is None or vy is None else [vx, vy]
+def _current(s) -> list[float] | None:
+    current = s.depth_averaged_current
+    return None if current is None else list(current)
 
 
 # The dialog's sensor lines a pilot reads at every surfacing (name in the snapshot: sensor name).
@@ -143,12 +142,11 @@ DIALOG_SENSORS = {
 
 
 def _dialog_values(s) -> dict:
-    sensors = s.data.get("sensors") or {}
-    values = {key: (sensors.get(name) or {}).get("value") for key, name in DIALOG_SENSORS.items()}
+    values = {key: s.sensor_value(name) for key, name in DIALOG_SENSORS.items()}
     devices = s.data.get("devices") or {}
     aborts = s.data.get("abort_history") or {}
     return {
-        "fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon, "current": _current(s.data),
+        "fix_time": utc_iso(s.fix_time), "lat": s.lat, "lon": s.lon, "current": _current(s),
         "connection_start": s.data.get("connection_start"), "because": s.data.get("because"),
         "mission_name": s.data.get("mission_name"), "waypoint": s.data.get("waypoint"),
         "device_errors": devices.get("errors"), "device_warnings": devices.get("warnings"),

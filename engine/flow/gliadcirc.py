@@ -199,7 +199,7 @@ class GliADCIRC:
         GliderModel (the time at the surface before each dive; a dive longer than two intervals is not one)."""
         return self.update(journal.flow_estimates(glider, "glider"), journal.surfacings(glider, rejected=False),
                            surface_time_s=vehicle.surface_time_s,
-                           longest_dive_s=2 * (vehicle.surfacing_interval_s + vehicle.surface_time_s))
+                           longest_dive_s=vehicle.longest_dive_s)
 
     def _unusable(self, glider: tuple[float, float], model: tuple[float, float]) -> str:
         if glider == ZERO_ESTIMATE:

@@ -32,6 +32,11 @@ class GliderModel:
         if not (math.isfinite(self.surface_time_s) and self.surface_time_s >= 0):
             raise ValueError(f"glider surface_time_s must be >= 0, got {self.surface_time_s!r}")
 
+    @property
+    def longest_dive_s(self) -> float:
+        """A fix further than this after the one before it: surfacings were missed, the dive's path is unknown."""
+        return 2 * (self.surfacing_interval_s + self.surface_time_s)
+
 
 @dataclass(frozen=True)
 class Mission:

@@ -46,7 +46,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from engine.geo import LocalFrame, distance_m, distance_to_edge_m, distance_to_edges, point_in_polygon, point_to_edges  # noqa: F401
+from engine.geo import LocalFrame, distance_m, distance_to_edge_m, distance_to_edges, point_in_polygon, point_segment_distance, point_to_edges  # noqa: F401
 from engine.checks.safety import SafetyRules, segment_crosses_polygon
 from engine.settings.bounds import CLEARANCE_M
 from engine.slocum.goto import MAX_WAYPOINTS as GOTO_FILE_MAX_WAYPOINTS
@@ -268,11 +268,5 @@ def _segments_distance(ax, ay, bx, by, cx, cy, dx, dy) -> float:
             side(cx, cy, dx, dy, ax, ay) * side(cx, cy, dx, dy, bx, by) < 0:
         return 0.0
 
-    def to_segment(px, py, ox, oy, qx, qy):
-        ex, ey = qx - ox, qy - oy
-        length2 = ex * ex + ey * ey
-        u = 0.0 if length2 == 0 else min(1.0, max(0.0, ((px - ox) * ex + (py - oy) * ey) / length2))
-        return math.hypot(px - (ox + u * ex), py - (oy + u * ey))
-
-    return min(to_segment(ax, ay, cx, cy, dx, dy), to_segment(bx, by, cx, cy, dx, dy),
-               to_segment(cx, cy, ax, ay, bx, by), to_segment(dx, dy, ax, ay, bx, by))
+    return min(point_segment_distance(ax, ay, cx, cy, dx, dy), point_segment_distance(bx, by, cx, cy, dx, dy),
+               point_segment_distance(cx, cy, ax, ay, bx, by), point_segment_distance(dx, dy, ax, ay, bx, by))

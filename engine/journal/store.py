@@ -30,7 +30,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, same_fix_at
+from engine.files import write_atomically
+from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, SensorReadings, same_fix_at
 from engine.utc import parse_utc, utc_iso
 
 SCHEMA_VERSION = 3          # 2: outages, surfacings.rejected, application id; 3: alerts, alert_deliveries
@@ -189,7 +190,7 @@ ALERT_DELIVERY_STATES = ("pending", "delivered", "failed")
 
 
 @dataclass(frozen=True)
-class SurfacingRow:
+class SurfacingRow(SensorReadings):
     id: int
     glider: str
     fix_time: datetime
@@ -202,6 +203,21 @@ class SurfacingRow:
     data: dict
     rejected: str | None = None     # why this fix is never planned from (None: it may be)
     predicted_from_plan: int | None = None  # the plan (flown before this fix) whose prediction is predicted_lat/lon
+
+    def sensor(self, name: str) -> dict:
+        """A journaled sensor line, {"value", "unit", "age_s"} ({} when the glider did not report it)."""
+        found = ((self.data or {}).get("sensors") or {}).get(name)
+        return found if isinstance(found, dict) else {}
+
+    def sensor_value(self, name: str) -> float | None:
+        value = self.sensor(name).get("value")
+        return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+    def numeric_sensors(self) -> dict[str, tuple[float, str]]:
+        """Every sensor reported with a number: name -> (value, unit)."""
+        names = ((self.data or {}).get("sensors") or {})
+        return {name: (value, str(self.sensor(name).get("unit") or "")) for name in names
+                if (value := self.sensor_value(name)) is not None}
 
 
 @dataclass(frozen=True)
@@ -874,12 +890,7 @@ def _read_marker(marker: Path) -> str:
 
 
 def _write_marker(marker: Path, journal_id: str) -> None:
-    tmp = marker.with_name(f"{marker.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    with open(tmp, "w", encoding="ascii") as f:
-        f.write(journal_id + "\n")
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, marker)
+    write_atomically(marker, journal_id + "\n")
 
 
 class _Transaction:

@@ -127,12 +127,7 @@ def _flying(f: dict | None) -> dict | None:
 
 
 def _pair_fix(row) -> b.PairFix:
-    sensors = (row.data or {}).get("sensors") or {}
-
-    def value(name):
-        return (sensors.get(name) or {}).get("value")
-
-    vx, vy, wlat, wlon = (value(n) for n in ("m_water_vx", "m_water_vy", "c_wpt_lat", "c_wpt_lon"))
+    vx, vy, wlat, wlon = (row.sensor_value(n) for n in ("m_water_vx", "m_water_vy", "c_wpt_lat", "c_wpt_lon"))
     return b.PairFix(row.fix_time.timestamp(), row.lat, row.lon,
                      current=(vx, vy) if vx is not None and vy is not None else None,
                      aim=(wlat, wlon) if wlat is not None and wlon is not None else None)

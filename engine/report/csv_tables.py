@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 
 from engine.flow.base import from_epoch_s
-from engine.geo import distance_m
+from engine.geo import distance_m, toward_deg
 from engine.report.data import MissionRecord
 from engine.report.files import replace_atomically
 from engine.report.flow_series import components, flow_series
@@ -40,10 +40,6 @@ def _num(x, digits: int) -> str:
     return "" if not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def _toward_deg(u: float, v: float) -> float:
-    return math.degrees(math.atan2(u, v)) % 360.0
-
-
 def surfacing_rows(mission: MissionRecord) -> list[dict]:
     offsets = {o.surfacing.id: o for o in mission.offsets}
     currents = {e.surfacing_id: e for e in mission.estimates_of("glider")}
@@ -53,7 +49,7 @@ def surfacing_rows(mission: MissionRecord) -> list[dict]:
         o, c, plan = offsets.get(s.id), currents.get(s.id), mission.plan_made_from(s.id)
         index = (plan.plan.target_index if plan is not None else 0) % len(targets)
         wpt = s.data.get("waypoint") or {}
-        battery = (s.data.get("sensors") or {}).get("m_battery", {}).get("value")
+        battery = s.sensor_value("m_battery")
         rows.append({
             "surfacing_id": s.id, "fix_time_utc": utc_iso(s.fix_time), "lat": _num(s.lat, 6), "lon": _num(s.lon, 6),
             "rejected": s.rejected or "", "log_file": s.log_file, "mission_name": s.data.get("mission_name") or "",
@@ -63,7 +59,7 @@ def surfacing_rows(mission: MissionRecord) -> list[dict]:
             "offset_north_m": _num(o and o.north_m, 1),
             "current_u_mps": _num(c and c.u_mps, 4), "current_v_mps": _num(c and c.v_mps, 4),
             "current_speed_mps": _num(c and math.hypot(c.u_mps, c.v_mps), 4),
-            "current_toward_deg": _num(c and _toward_deg(c.u_mps, c.v_mps), 1),
+            "current_toward_deg": _num(c and toward_deg(c.u_mps, c.v_mps), 1),
             "target": index + 1, "to_target_m": _num(float(distance_m(s.lat, s.lon, *targets[index])), 1),
             "waypoint_lat": _num(wpt.get("lat"), 6), "waypoint_lon": _num(wpt.get("lon"), 6),
             "waypoint_range_m": _num(wpt.get("range_m"), 0), "waypoint_bearing_deg": _num(wpt.get("bearing_deg"), 0),
@@ -86,7 +82,7 @@ def flow_rows(mission: MissionRecord) -> list[dict]:
                 "time_utc": utc_iso(from_epoch_s(s.time_s[k])), "source": s.source, "series": s.kind,
                 "lat": _num(s.lat[k], 6), "lon": _num(s.lon[k], 6), "u_mps": _num(u, 4), "v_mps": _num(v, 4),
                 "speed_mps": _num(math.hypot(u, v) if have else None, 4),
-                "toward_deg": _num(_toward_deg(u, v) if have else None, 1),
+                "toward_deg": _num(toward_deg(u, v) if have else None, 1),
                 "along_shore_mps": _num(along[k] if comp.coast_angle_deg is not None else None, 4),
                 "cross_shore_mps": _num(cross[k] if comp.coast_angle_deg is not None else None, 4),
             })

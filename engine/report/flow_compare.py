@@ -34,11 +34,6 @@ def forecast_name(flow_spec: dict) -> tuple[str, str]:
     return "forecast", f"engine forecast ({kind})"
 
 
-def longest_dive_s(vehicle) -> float:
-    """A fix further than this after the one before it: surfacings were missed, the dive's path is unknown."""
-    return 2 * (vehicle.surfacing_interval_s + vehicle.surface_time_s)
-
-
 def forecast_model(glider) -> tuple:
     """(the forecast, its spec as written, a GliADCIRC over it still to learn) of a glider's `flow:`.
 
@@ -61,7 +56,7 @@ def comparison_fields(glider, mission: MissionRecord):
     estimates = [{"surfacing_id": e.surfacing_id, "time": e.time, "lat": e.lat, "lon": e.lon, "u_mps": e.u_mps,
                   "v_mps": e.v_mps} for e in mission.estimates_of("glider")]
     corrected.update(estimates, mission.fixes, surface_time_s=glider.glider.surface_time_s,
-                     longest_dive_s=longest_dive_s(glider.glider))
+                     longest_dive_s=glider.glider.longest_dive_s)
     gli = "GliADCIRC" if name == "ADCIRC" else f"GliADCIRC over {name}"
     return model, corrected, {"adcirc": name, "gliadcirc": gli}
 
@@ -79,4 +74,4 @@ def flow_comparison(mission: MissionRecord, **options) -> FlowComparison:
         track_from = f"along plan {plan.plan.id}'s predicted track"
     return compare_flow(fixes, model, corrected.correction_at, glider=g.name, labels=labels,
                         coast_angle_deg=g.coast_angle_deg, warning_mps=g.flow_warning_mps, surface_time_s=g.glider.surface_time_s,
-                        longest_dive_s=longest_dive_s(g.glider), track=track, track_from=track_from, **options)
+                        longest_dive_s=g.glider.longest_dive_s, track=track, track_from=track_from, **options)

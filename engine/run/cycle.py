@@ -405,8 +405,7 @@ class GliderEngine:
         loads = [json.loads(d["details"] or "{}") for d in self.journal.decisions(self.name, "goto loaded")]
         echo = next((d for d in reversed(loads) if d.get("surfacing_id") == latest.id and d.get("complete")), None)
         sent = [json.loads(d["details"] or "{}") for d in self.journal.decisions(self.name, "file sent")]
-        sensors = latest.data.get("sensors") or {}
-        lat, lon = ((sensors.get(k) or {}).get("value") for k in ("c_wpt_lat", "c_wpt_lon"))
+        lat, lon = latest.sensor_value("c_wpt_lat"), latest.sensor_value("c_wpt_lon")
         return flying.resolve(surfacing_id=latest.id, echo=echo, plan=self.journal.plan_for_surfacing(latest.id),
                               before=before, c_wpt=(lat, lon) if lat is not None and lon is not None else None,
                               plans=self.journal.plans(self.name),
@@ -452,7 +451,7 @@ class GliderEngine:
         if self._forecast_problem(flow, latest) is not None:
             return      # never a prediction on a forecast the gate would not plan on: its misses would mislead
         nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow,
-                               _current_of(latest.data or {}))
+                               latest.depth_averaged_current)
         here = flow.velocity(latest.lat, latest.lon, latest.fix_time.timestamp()) if flow is not None else None
         u, v = (math.nan, math.nan) if here is None else (float(np.ravel(here.u)[0]), float(np.ravel(here.v)[0]))
         self.journal.set_state(self.name, "prediction", {
@@ -570,7 +569,7 @@ class GliderEngine:
 
         fix, t = (s.lat, s.lon), s.fix_time.timestamp()
         index = self._target_index()
-        current = _current_of(s.data)
+        current = s.depth_averaged_current
         model = self._model()
         if self.cfg.controller == "naive":
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
@@ -737,21 +736,13 @@ class GliderEngine:
             report.delivered.append(row)
 
 
-def _current_of(data: dict) -> tuple[float, float] | None:
-    """The glider's depth-averaged current estimate in a surfacing's journaled data (m/s), if it gave one."""
-    sensors = data.get("sensors") or {}
-    vx, vy = ((sensors.get(k) or {}).get("value") for k in ("m_water_vx", "m_water_vy"))
-    return (vx, vy) if vx is not None and vy is not None else None
-
-
 def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:
     """A trusted surfacing as the vehicle learner reads it."""
     data = row.data or {}
-    sensors = data.get("sensors") or {}
     last = data.get("last_dialog_time")
     aborted = (data.get("abort_history") or {}).get("time")
-    return vehicle.Fix(row.fix_time.timestamp(), row.lat, row.lon, current=_current_of(data),
-                       current_age_s=(sensors.get("m_water_vx") or {}).get("age_s"),
+    return vehicle.Fix(row.fix_time.timestamp(), row.lat, row.lon, current=row.depth_averaged_current,
+                       current_age_s=row.sensor("m_water_vx").get("age_s"),
                        last_dialog_s=parse_utc(last).timestamp() if last else None,
                        abort_s=_epoch_or_none(aborted), heading_miss_deg=(against or {}).get("heading_miss_deg"),
                        run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"))
@@ -772,7 +763,7 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
     less: a waypoint reached, a turn, holding station), and `heading_miss_deg`: degrees from the predicted
     through-water motion (without the bias it was flown with) to the one flown. Empty when unknown.
     """
-    c2 = _current_of(end.data or {})
+    c2 = end.depth_averaged_current
     underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - float(made.get("surface_s") or 0.0)
     if c2 is None or underwater <= 0 or not made.get("speed_mps"):
         return {}

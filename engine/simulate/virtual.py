@@ -23,7 +23,7 @@ import numpy as np
 from engine.config import GeniosConfig
 from engine.errors import ConfigError
 from engine.flow.base import from_epoch_s
-from engine.geo import LocalFrame, distance_m
+from engine.geo import LocalFrame, distance_m, distance_to_polyline
 from engine.run.loop import Engine
 from engine.utc import utc_iso
 
@@ -178,14 +178,9 @@ def _measure_line(run: GliderRun, mission, times, lats, lons, start_s: float, en
     run.legs_completed = max(legs - 1, 0)  # the first arrival only reaches the line
     run.time_to_target_h = None if first_arrival is None else float((first_arrival - start_s) / 3600.0)
     frame = LocalFrame(*targets[0])
-    ax, ay = frame.to_xy(*targets[0])
-    bx, by = frame.to_xy(*targets[1])
     px, py = frame.to_xy(lats, lons)
-    # Distance from the segment A-B, measured once the glider first reached the line.
-    seg = np.array([bx - ax, by - ay])
-    length2 = float(seg @ seg)
-    u = np.clip(((px - ax) * seg[0] + (py - ay) * seg[1]) / length2, 0.0, 1.0)
-    cross = np.hypot(px - (ax + u * seg[0]), py - (ay + u * seg[1]))
+    # Distance from the line, every leg of it (A-B, B-C, ... and back to A), once the glider first reached it.
+    cross = distance_to_polyline(px, py, [frame.to_xy(*t) for t in targets], closed=True)
     on_line = times >= (first_arrival if first_arrival is not None else end_s + 1)
     run.cross_track_rms_m = float(np.sqrt(np.mean(cross[on_line] ** 2))) if on_line.any() else None
     last_quarter = times >= start_s + 0.75 * (end_s - start_s)

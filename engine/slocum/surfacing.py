@@ -86,8 +86,21 @@ class AbortHistory:
     mission: str | None = None        # `last abort mission: IMOSGO20.MI`
 
 
+class SensorReadings:
+    """What a surfacing's sensors say, read the one way whether parsed (Surfacing) or journaled (SurfacingRow)."""
+
+    def sensor_value(self, name: str) -> float | None:
+        raise NotImplementedError
+
+    @property
+    def depth_averaged_current(self) -> tuple[float, float] | None:
+        """The glider's own (east, north) current estimate over its last dive, m/s."""
+        vx, vy = self.sensor_value("m_water_vx"), self.sensor_value("m_water_vy")
+        return None if vx is None or vy is None else (vx, vy)
+
+
 @dataclass(frozen=True)
-class Surfacing:
+class Surfacing(SensorReadings):
     """One surfacing = one GPS fix, however many dialog repeats or log files carried it."""
 
     vehicle: str
@@ -115,12 +128,6 @@ class Surfacing:
     def sensor_value(self, name: str) -> float | None:
         s = self.sensors.get(name)
         return None if s is None else s.value
-
-    @property
-    def depth_averaged_current(self) -> tuple[float, float] | None:
-        """The glider's own (east, north) current estimate over its last dive, m/s."""
-        vx, vy = self.sensor_value("m_water_vx"), self.sensor_value("m_water_vy")
-        return None if vx is None or vy is None else (vx, vy)
 
 
 @dataclass(frozen=True)

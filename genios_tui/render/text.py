@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 from datetime import datetime
 
+from engine.geo import toward_deg  # noqa: F401 (the panes read it here)
 from engine.utc import parse_utc
 
 
@@ -37,11 +38,6 @@ def distance(metres: float | None) -> str:
 
 def speed_mps(u: float, v: float) -> float:
     return math.hypot(u, v)
-
-
-def toward_deg(u: float, v: float) -> float:
-    """The direction a current sets toward, degrees true (east u, north v)."""
-    return math.degrees(math.atan2(u, v)) % 360.0
 
 
 def current(uv) -> str:
