@@ -18,8 +18,6 @@
 """
 from __future__ import annotations
 
-import argparse
-import json
 import statistics
 import sys
 import tempfile
@@ -38,6 +36,7 @@ from engine.config import load_config  # noqa: E402
 from engine.run.loop import Engine  # noqa: E402
 from tests.alerts.receivers import BlackHole, WebhookServer  # noqa: E402
 from tests.relive import relive_bytes, relive_name, shift_to_now  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 TRIALS = 25
 LATER_LOG = "unit_1033_20250126T115841_network_net_0.log"
@@ -163,16 +162,10 @@ def measure_check() -> tuple[dict, str]:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     upload, upload_text = measure_upload()
     check, check_text = measure_check()
-    if args.json:
-        print(json.dumps({"figures": [upload, check]}))
-    else:
-        print(upload_text)
-        print(check_text)
+    show([upload, check], args.json, text=f"{upload_text}\n{check_text}")
     return 0
 
 

@@ -12,8 +12,6 @@ Figures, each beside a baseline measured in the same run:
 """
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import re
 import sys
@@ -24,6 +22,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
 from engine.slocum.dialog import DialogParser, parse_log_bytes  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 LOGS = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data")) / "slocum" / "dialog_logs"
 
@@ -49,9 +48,7 @@ def reparse_each_time(data: bytes, step: int) -> None:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     paths = sorted(LOGS.glob("*.log"))
     if not paths:
         print(f"no real dialog logs in {LOGS}; set GENIOS_SHARED_DATA", file=sys.stderr)
@@ -85,12 +82,7 @@ def main() -> int:
         "baseline": {"name": "re-parsing the whole file after each append", "value": round(base * 1e3, 2)},
         "ratio": round(value / base, 3), "target": "ratio << 1"})
 
-    if args.json:
-        print(json.dumps({"figures": figures}))
-    else:
-        for f in figures:
-            print(f"{f['name']}: {f['value']} {f['unit']} (baseline {f['baseline']['name']}: "
-                  f"{f['baseline']['value']} {f['unit']}; ratio {f['ratio']}; target {f['target']})")
+    show(figures, args.json)
     return 0
 
 

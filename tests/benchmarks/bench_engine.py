@@ -50,6 +50,7 @@ from engine.config import load_config  # noqa: E402
 from engine.flow.spec import analytic_twin, flow_from_spec  # noqa: E402
 from engine.run.loop import Engine  # noqa: E402
 from engine.journal.store import Journal  # noqa: E402
+from tests.benchmarks.figures import figure  # noqa: E402
 
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
 REAL_LOG = SHARED_DATA / "slocum" / "dialog_logs" / "unit_1033_20250126T072155_network_net_0.log"
@@ -228,22 +229,16 @@ def measure_upload(profile: bool) -> tuple[dict, str, str]:
             pstats.Stats(prof, stream=out).sort_stats("cumulative").print_stats(30)
             profile_text = out.getvalue()
     value, base = statistics.median(warm), statistics.median(cold)
-    figure = {
-        "name": "log byte to verified upload (local dockserver, warm engine, first dialog of "
-                + ("the real unit_1033 log)" if source == str(REAL_LOG) else "a simulated unit_1033 log)"),
-        "value": round(value, 4),
-        "unit": "s",
-        "baseline": {"name": "cold start: a fresh `genios engine run --once` process on the same tree",
-                     "value": round(base, 4)},
-        "ratio": round(base / value, 1),
-        "target": f"< {TARGET_S} s",
-    }
+    result = figure("log byte to verified upload (local dockserver, warm engine, first dialog of "
+                    + ("the real unit_1033 log)" if source == str(REAL_LOG) else "a simulated unit_1033 log)"),
+                    value, "s", "cold start: a fresh `genios engine run --once` process on the same tree", base,
+                    f"< {TARGET_S} s")
     summary = (f"log byte -> verified upload: median {value * 1000:.1f} ms over {WARM_TRIALS} fresh trees "
                f"(min {min(warm) * 1000:.1f}, max {max(warm) * 1000:.1f} ms; cycles needed: "
                f"{sorted(set(cycles))}) from {source}\n"
                f"  baseline cold `genios engine run --once`: median {base * 1000:.0f} ms over {COLD_TRIALS} "
                f"-> ratio {base / value:.1f}; target < {TARGET_S} s: {'met' if value < TARGET_S else 'NOT met'}")
-    return figure, summary, profile_text
+    return result, summary, profile_text
 
 
 # --- 2. waypoint generation ---------------------------------------------------------------
@@ -283,21 +278,16 @@ def measure_waypoints(fix=GRAYS_REEF_FIX, what: str = "in transit") -> tuple[dic
     if len(plan.waypoints) != len(base_plan.waypoints) or max(
             abs(a - b) for w, v in zip(plan.waypoints, base_plan.waypoints) for a, b in zip(w, v)) > 1e-6:
         raise SystemExit("bench_engine: the stepwise baseline planned different waypoints: not a fair baseline")
-    figure = {
-        "name": f"waypoint generation {what}: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + residual, its safety rules",
-        "value": round(value, 4),
-        "unit": "s",
-        "baseline": {"name": "same plan, path integrated one scalar RK4 step at a time (integrator=stepwise)",
-                     "value": round(base, 4)},
-        "ratio": round(base / value, 1),
-        "target": f"< {TARGET_S} s",
-    }
+    result = figure(f"waypoint generation {what}: plan_genios, 24 h horizon, 4 h surfacings, Gray's Reef tide + "
+                    "residual, its safety rules", value, "s",
+                    "same plan, path integrated one scalar RK4 step at a time (integrator=stepwise)", base,
+                    f"< {TARGET_S} s")
     summary = (f"waypoint generation {what}: median {value * 1000:.1f} ms over {PLAN_RUNS} runs, "
                f"{len(plan.waypoints)} waypoints, next surfacing {end[0]:.4f} {end[1]:.4f}\n"
                f"  baseline stepwise RK4: median {base * 1000:.0f} ms over {STEPWISE_RUNS} runs "
                f"(same surfacing {base_end[0]:.4f} {base_end[1]:.4f}) -> ratio {base / value:.1f}; "
                f"target < {TARGET_S} s: {'met' if value < TARGET_S else 'NOT met'}")
-    return figure, summary
+    return result, summary
 
 
 def main() -> int:

@@ -14,7 +14,6 @@ Figures, each beside its baseline from the same run (README, "Proven on a real g
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import resource
@@ -22,6 +21,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
@@ -66,16 +66,10 @@ def figures() -> list[dict]:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    p = arguments(__doc__)
     args = p.parse_args()
     result = {"figures": figures()}
-    if args.json:
-        print(json.dumps(result))
-        return
-    for f in result["figures"]:
-        print(f"{f['name']}: {f['value']} {f['unit']} (baseline {f['baseline']['name']}: {f['baseline']['value']}; "
-              f"ratio {f['ratio']}; target {f['target']})")
+    show(result["figures"], args.json, document=result)
 
 
 if __name__ == "__main__":

@@ -27,9 +27,7 @@
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import statistics
 import sys
 import tempfile
@@ -45,6 +43,7 @@ from engine.report import live  # noqa: E402
 from engine.report.data import read_mission  # noqa: E402
 from engine.report.write import write_report  # noqa: E402
 from engine.simulate.virtual import simulate  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 MOORING = REPO / "config" / "sim-grays-reef-mooring.yaml"
 HOURS = 240
@@ -158,18 +157,11 @@ def sink_cost(tmp: Path) -> dict:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     with tempfile.TemporaryDirectory(prefix="genios-bench-report-") as tmp:
         tmp = Path(tmp)
         figures = [report_time(tmp), *flying_cost(tmp), sink_cost(tmp)]
-    if args.json:
-        print(json.dumps({"figures": figures}))
-    else:
-        for f in figures:
-            print(f"{f['name']}: {f['value']} {f['unit']} (baseline {f['baseline']['name']}: "
-                  f"{f['baseline']['value']}; ratio {f['ratio']}; target {f['target']})")
+    show(figures, args.json)
     return 0
 
 

@@ -23,7 +23,6 @@ minutes); `--speedup 240` is the pace of `make run` (6 minutes).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import re
 import signal
@@ -41,6 +40,7 @@ sys.path.insert(0, str(REPO))
 import yaml  # noqa: E402
 
 from engine.control.client import ControlClient, EngineNotRunning  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 MOORING = REPO / "config" / "sim-grays-reef-mooring.yaml"
 CLIENTS = 50
@@ -228,18 +228,12 @@ def run(hours: float, speedup: float) -> dict:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    p = arguments(__doc__)
     p.add_argument("--hours", type=float, default=24.0, help="simulated hours (default 24)")
     p.add_argument("--speedup", type=float, default=960.0, help="simulated time per wall time (default 960)")
     args = p.parse_args()
     result = run(args.hours, args.speedup)
-    if args.json:
-        print(json.dumps(result))
-        return
-    for f in result["figures"]:
-        print(f"{f['name']}: {f['value']} {f['unit']} (baseline {f['baseline']['name']}: {f['baseline']['value']}; "
-              f"ratio {f['ratio']}; target {f['target']})")
+    show(result["figures"], args.json, document=result)
 
 
 if __name__ == "__main__":

@@ -20,9 +20,7 @@ baseline: the smallest Textual app (one line of text), Textual's own floor.
 """
 from __future__ import annotations
 
-import argparse
 import fcntl
-import json
 import os
 import pty
 import select
@@ -45,6 +43,7 @@ from engine.control.launch import start_engine  # noqa: E402
 from engine.slocum.dialog import parse_log_bytes  # noqa: E402
 from genios_tui.render.text import utc_short  # noqa: E402
 from tests.relive import relive_bytes, relive_name, shift_to_now  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 SIZE = (120, 40)
 REPS = 5
@@ -204,11 +203,9 @@ def run() -> tuple[list[dict], str]:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     figures, text = run()
-    print(json.dumps({"figures": figures}) if args.json else text)
+    show(figures, args.json, text=text)
     return 0
 
 
