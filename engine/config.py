@@ -33,15 +33,15 @@ from engine.settings.safety import SafetySettings
 from engine.settings.trust import ForecastTrustSettings
 from engine.settings.vehicle import VehicleSettings
 from engine.settings.bounds import CLEARANCE_M
+from engine.settings.modes import MODES
 from engine.settings.simulation import SimulationSettings
 from engine.schema import (
     ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, check, cross_checks,
     problem, problems, read_yaml, tagged_union, unique_names,
 )
 
-Mode = Literal["manual", "autonomous", "dry_run"]
+Mode = Literal[MODES]
 Controller = Literal["genios", "naive"]
-MODES = get_args(Mode)
 CONTROLLERS = get_args(Controller)
 DEFAULT_FLOW = {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}
 

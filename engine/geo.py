@@ -212,7 +212,7 @@ def point_segment_distance(px, py, ax, ay, bx, by):
     dx, dy = bx - ax, by - ay
     length2 = dx * dx + dy * dy
     u = 0.0 if length2 == 0 else ((px - ax) * dx + (py - ay) * dy) / length2
-    if isinstance(u, np.ndarray):
+    if isinstance(px, np.ndarray) or isinstance(py, np.ndarray):
         u = np.clip(u, 0.0, 1.0)
         return np.hypot(px - (ax + u * dx), py - (ay + u * dy))
     u = min(1.0, max(0.0, float(u)))

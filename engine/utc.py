@@ -10,3 +10,8 @@ def utc_iso(t: datetime) -> str:
 
 def parse_utc(text: str) -> datetime:
     return datetime.fromisoformat(text.replace("Z", "+00:00"))
+
+
+def from_epoch_s(seconds: float) -> datetime:
+    """POSIX seconds (the planner's and the simulator's clock) as an aware UTC datetime."""
+    return datetime.fromtimestamp(float(seconds), tz=timezone.utc)

@@ -10,18 +10,16 @@ from __future__ import annotations
 
 import sys
 
-from engine.commands.common import add_config_args, load
+from engine.commands.common import add_command, load
 from engine.errors import UsageError
 
 
 def register(sub) -> None:
-    p = sub.add_parser("tui", help="the pilot's terminal screen (starts the engine in the background if needed)",
-                       description="Four panes (Glider status, Surfacing log, Track, Flow comparison) and the "
+    add_command(sub, "tui", run_tui, "the pilot's terminal screen (starts the engine in the background if needed)",
+                "Four panes (Glider status, Surfacing log, Track, Flow comparison) and the "
                                    "autonomy switch, attached to the engine running for the state folder; one is "
                                    "started in the background when none runs. Quitting leaves the engine running "
-                                   "(stop it with genios engine stop).")
-    add_config_args(p)
-    p.set_defaults(func=run_tui)
+                                   "(stop it with genios engine stop).", config="glider")
 
 
 def run_tui(args) -> int:

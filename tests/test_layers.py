@@ -5,7 +5,7 @@ a lazy import is still a dependency. The rules:
 
 - the Slocum formats (`engine.slocum`) import nothing above them: the standard library,
   each other, `engine.utc`, `engine.errors` and `engine.files` (the one atomic write);
-- `engine.checks.gate` is a pure decision and imports nothing of the engine; `engine.checks.plausibility`, beside
+- `engine.checks.gate` is a pure decision and imports nothing of the engine but the modes' words; `engine.checks.plausibility`, beside
   it, only the gate, geometry and the safety rules' polygons;
 - the planner (`engine.gplan`) never reaches for the simulator, the dockserver, the journal
   or the cycle; the simulator (`engine.gsim`) never for the planner, the journal or the cycle;
@@ -101,6 +101,8 @@ def test_formats_import_nothing_above_them():
 
 def test_the_gate_is_pure():
     def rule(name, imported):
+        if imported == "engine.settings.modes":
+            return None   # the modes' words, nothing more
         if name == "engine.checks.gate" and (within(imported, "engine") or imported.partition(".")[0] not in STDLIB):
             return "the gate decides from its arguments alone"
         return None

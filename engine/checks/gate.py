@@ -38,6 +38,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
+from engine.settings.modes import MODES
+
 # What the cycle does with a plan.
 UPLOAD = "upload"        # write it into to-glider (through the dry-run recorder in dry run)
 HOLD = "hold"            # keep it proposed: the pilot decides (manual mode)
@@ -55,7 +57,6 @@ STATE_AFTER = {UPLOAD: None, HOLD: None, WITHDRAW: "withdrawn", WITHHOLD: "withh
                SUPERSEDE: "superseded", CONFIRM: "verified", KEEP: None}
 
 OPEN_STATES = ("proposed", "approved", "uploading", "verified")   # states the gate still rules on
-MODES = ("manual", "autonomous", "dry_run")
 
 # How far ahead of the engine's clock a fix may be: the glider's clock is GPS-set, the
 # shore computer's NTP-set; more than this is a clock error or a garbled date.

@@ -9,6 +9,29 @@ import sys
 from engine.config import GeniosConfig, load_config
 
 
+def add_command(sub, name: str, func, help: str, description: str, *,
+                config: str | None = None) -> argparse.ArgumentParser:
+    """A pilot's tool without actions, `genios NAME ...`, run by `func(args)` (`config` as in add_action)."""
+    return add_action(sub, name, func, help, description, config=config)
+
+
+def add_tool(sub, name: str, help: str, description: str, *, dest: str | None = None):
+    """A pilot's tool with actions, `genios NAME ACTION ...`: returns the actions' subparsers."""
+    p = sub.add_parser(name, help=help, description=description)
+    return p.add_subparsers(dest=dest or f"{name}_action", metavar="ACTION", required=True)
+
+
+def add_action(actions, name: str, func, help: str, description: str | None = None, *,
+               config: str | None = None) -> argparse.ArgumentParser:
+    """One action of a tool, run by `func(args)`; `config`: "glider" adds --config, --state-dir and --glider,
+    "all" the first two (every glider)."""
+    a = actions.add_parser(name, help=help, description=description)
+    if config is not None:
+        add_config_args(a, glider=config == "glider")
+    a.set_defaults(func=func)
+    return a
+
+
 def add_config_args(p: argparse.ArgumentParser, *, glider: bool = True) -> None:
     p.add_argument("--config", required=True, metavar="F", help="the GENIoS configuration file (YAML)")
     p.add_argument("--state-dir", metavar="DIR", help="overrides state_dir: where the journal and locks live")
@@ -49,6 +72,26 @@ plan_id = number(1, 2 ** 63 - 1, integer=True)
 
 def load(args) -> GeniosConfig:
     return load_config(args.config, state_dir=args.state_dir)
+
+
+def pilot_name() -> str:
+    import getpass
+
+    return f"pilot {getpass.getuser()}"
+
+
+def through_the_engine(config: GeniosConfig, glider: str, command: str, ask):
+    """A pilot's request goes through the running engine when one flies `glider` (it answers at once):
+    `ask(client)`'s result, the client closed after. None when no engine runs: the caller writes the journal."""
+    from engine.control.client import engine_flying
+
+    client = engine_flying(config.state_dir, glider, client=f"{command} ({pilot_name()})")
+    if client is None:
+        return None
+    try:
+        return ask(client)
+    finally:
+        client.close()
 
 
 class _UtcFormatter(logging.Formatter):

@@ -16,24 +16,20 @@ import secrets
 import time
 from datetime import datetime, timezone
 
-from engine.commands.common import add_config_args, load
+from engine.commands.common import add_action, add_tool, load
 
 NAME = "dockserver"
 NEWEST_SHOWN = 3
 
 
 def register(sub) -> None:
-    p = sub.add_parser(NAME, help="check that each glider's dockserver can be reached and written",
-                       description="Check the dockserver of each configured glider as the engine would use it.")
-    actions = p.add_subparsers(dest="dockserver_action", metavar="ACTION", required=True)
-    check = actions.add_parser(
-        "check", help="connect, verify the host key, list the folders and newest logs, test writing",
-        description="Connect to each glider's dockserver as the engine does (over SSH: the pinned host key, the "
-        "key file, the timeouts), list its folders and newest logs, and check that .genios-staging and "
-        "to-glider are writable (to-glider through a probe folder: no file the dockserver could send is ever "
-        "put there). Prints a report; exit status 0 when all is well, 1 otherwise.")
-    add_config_args(check)
-    check.set_defaults(func=run_check)
+    actions = add_tool(sub, NAME, "check that each glider's dockserver can be reached and written",
+                       "Check the dockserver of each configured glider as the engine would use it.")
+    add_action(actions, "check", run_check, "connect, verify the host key, list the folders and newest logs, test "
+               "writing", "Connect to each glider's dockserver as the engine does (over SSH: the pinned host key, "
+               "the key file, the timeouts), list its folders and newest logs, and check that .genios-staging and "
+               "to-glider are writable (to-glider through a probe folder: no file the dockserver could send is ever "
+               "put there). Prints a report; exit status 0 when all is well, 1 otherwise.", config="glider")
 
 
 def run_check(args) -> int:

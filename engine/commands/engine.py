@@ -9,44 +9,30 @@ import time
 
 import logging
 
-from engine.commands.common import add_config_args, load, setup_logging
+from engine.commands.common import add_action, add_tool, load, setup_logging
 from engine.errors import UsageError
 
 log = logging.getLogger("genios.engine")
 
 
 def register(sub) -> None:
-    p = sub.add_parser("engine", help="run the headless engine, or show its status",
-                       description="The GENIoS engine: polls the dockserver, plans, checks and uploads.")
-    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
-
-    run = actions.add_parser("run", help="run the engine loop (or one cycle with --once)",
-                             description="Run the engine for every configured glider until SIGTERM/SIGINT.")
-    add_config_args(run, glider=False)
+    actions = add_tool(sub, "engine", "run the headless engine, or show its status",
+                       "The GENIoS engine: polls the dockserver, plans, checks and uploads.", dest="action")
+    run = add_action(actions, "run", run_engine, "run the engine loop (or one cycle with --once)",
+                     "Run the engine for every configured glider until SIGTERM/SIGINT.", config="all")
     run.add_argument("--glider", action="append", metavar="NAME", help="only this glider (repeatable)")
     run.add_argument("--once", action="store_true", help="run one cycle and exit")
     run.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    run.set_defaults(func=run_engine)
-
-    stop = actions.add_parser("stop", help="stop the running engine (it finishes the cycles in progress)",
-                              description="Asks the engine running for this state folder to stop, through its "
-                                          "control socket (or with SIGTERM to the process holding the gliders' "
-                                          "locks), and waits until it has.")
-    add_config_args(stop, glider=False)
-    stop.set_defaults(func=stop_engine)
-
-    status = actions.add_parser("status", help="mode, last surfacing, last plan, health (from the journal)",
-                                description="Status from the journal, whether or not an engine is running.")
-    add_config_args(status, glider=False)
+    add_action(actions, "stop", stop_engine, "stop the running engine (it finishes the cycles in progress)",
+               "Asks the engine running for this state folder to stop, through its control socket (or with "
+               "SIGTERM to the process holding the gliders' locks), and waits until it has.", config="all")
+    status = add_action(actions, "status", show_status, "mode, last surfacing, last plan, heartbeat (from the "
+                        "journal)", "Status from the journal, whether or not an engine is running.", config="all")
     status.add_argument("--json", action="store_true", help="one JSON object")
-    status.set_defaults(func=show_status)
-
-    watchdog = actions.add_parser("watchdog", help="call a pilot when no engine is flying a glider (run by a timer)",
-                                  description="Checks that an engine holds every glider and finishes cycles; "
-                                              "raises (and later clears) an engine alert through the alert channels. "
-                                              "config/genios-watchdog.timer runs it; exit 1 while one is missing.")
-    add_config_args(watchdog, glider=False)
-    watchdog.set_defaults(func=run_watchdog)
+    add_action(actions, "watchdog", run_watchdog, "call a pilot when no engine is flying a glider (run by a timer)",
+               "Checks that an engine holds every glider and finishes cycles; raises (and later clears) an engine "
+               "alert through the alert channels. config/genios-watchdog.timer runs it; exit 1 while one is "
+               "missing.", config="all")
 
 
 def run_engine(args) -> int:

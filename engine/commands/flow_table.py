@@ -4,7 +4,7 @@ from __future__ import annotations
 import csv
 import io
 
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.flow.compare import FlowComparison, Value
 from engine.utc import utc_iso
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from engine.commands.common import number
+from engine.commands.common import add_action, add_tool, number
 from engine.errors import UsageError
 from engine.slocum.goto import MAX_WAYPOINTS, MIN_WPT_DIST_M
 
@@ -12,30 +12,19 @@ NAME = "goto"
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        NAME,
-        help="read or write Slocum goto files (goto_lNN.ma)",
-        description="Read a goto_list file and show its waypoints, or write a new one.",
-    )
-    actions = p.add_subparsers(dest="goto_action", metavar="ACTION", required=True)
+    actions = add_tool(sub, NAME, "read or write Slocum goto files (goto_lNN.ma)",
+                       "Read a goto_list file and show its waypoints, or write a new one.")
 
-    read = actions.add_parser(
-        "read",
-        help="check a goto file and list its waypoints",
-        description="Parse a goto file. An invalid file is refused with one line naming "
-        "the line at fault (exit status 2).",
-    )
+    read = add_action(actions, "read", run_read, "check a goto file and list its waypoints",
+               "Parse a goto file. An invalid file is refused with one line naming "
+               "the line at fault (exit status 2).")
     read.add_argument("file", metavar="FILE", help="the goto file, e.g. goto_l10.ma")
     read.add_argument("--json", action="store_true",
                       help='print {"b_args", "waypoints": [{"lat", "lon"}], "warnings"} as JSON')
-    read.set_defaults(func=run_read)
 
-    write = actions.add_parser(
-        "write",
-        help="write a goto file from decimal-degree waypoints",
-        description="Write a goto_list file. Waypoints are LAT,LON in signed decimal degrees "
-        "(--waypoint -33.5,151.25 for a southern latitude).",
-    )
+    write = add_action(actions, "write", run_write, "write a goto file from decimal-degree waypoints",
+               "Write a goto_list file. Waypoints are LAT,LON in signed decimal degrees "
+               "(--waypoint -33.5,151.25 for a southern latitude).")
     write.add_argument("--waypoint", action="append", required=True, metavar="LAT,LON",
                        help="a waypoint in decimal degrees, latitude first; repeat in order")
     write.add_argument("--legs", type=number(-2, 1000, integer=True), default=-1, metavar="N",
@@ -49,7 +38,6 @@ def register(sub) -> None:
     write.add_argument("--comment", default=None, metavar="TEXT", help="a header comment line")
     write.add_argument("-o", "--output", default=None, metavar="FILE",
                        help="write FILE atomically instead of printing the file")
-    write.set_defaults(func=run_write)
 
 
 def _parse_waypoint(text: str) -> tuple[float, float]:

@@ -3,31 +3,24 @@ from __future__ import annotations
 
 import sys
 
+from engine.commands.common import add_action, add_tool
 from engine.errors import UsageError
 
 NAME = "log"
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        NAME,
-        help="read SFMC dialog logs",
-        description="Read SFMC dockserver dialog logs (logs/<glider>_<stamp>_....log).",
-    )
-    actions = p.add_subparsers(dest="log_action", metavar="ACTION", required=True)
-    parse = actions.add_parser(
-        "parse",
-        help="list the surfacings in dialog logs",
-        description="Parse dialog logs and list one row per surfacing (GPS fix). Repeated "
-        "dialogs of one fix, in one file or in several (a reconnect), are one surfacing. "
-        "Garbled lines are skipped with a warning on stderr (file:line: message); a file "
-        "that cannot be read stops the command (exit status 2).",
-    )
+    actions = add_tool(sub, NAME, "read SFMC dialog logs",
+                       "Read SFMC dockserver dialog logs (logs/<glider>_<stamp>_....log).")
+    parse = add_action(actions, "parse", run_parse, "list the surfacings in dialog logs",
+               "Parse dialog logs and list one row per surfacing (GPS fix). Repeated "
+               "dialogs of one fix, in one file or in several (a reconnect), are one surfacing. "
+               "Garbled lines are skipped with a warning on stderr (file:line: message); a file "
+               "that cannot be read stops the command (exit status 2).")
     parse.add_argument("files", nargs="+", metavar="FILE", help="dialog log files")
     parse.add_argument("--json", action="store_true",
                        help='print one JSON object {"surfacings", "warnings", "files_sent", '
                        '"mafiles_reread", "goto_loaded", "transfers"} instead of the table')
-    parse.set_defaults(func=run_parse)
 
 
 def run_parse(args) -> int:

@@ -1,13 +1,13 @@
 """`genios mode set MODE` and `genios mode show`: the per-glider mode, kept in the journal."""
 from __future__ import annotations
 
-import getpass
 from datetime import datetime, timezone
 
-from engine.commands.common import add_config_args, load
+from engine.commands.common import add_config_args, load, pilot_name, through_the_engine
 from engine.errors import UsageError
 from engine.run import pilot
-from engine.journal.store import MODES, Journal
+from engine.journal.store import Journal
+from engine.settings.modes import MODES
 
 
 def register(sub) -> None:
@@ -28,30 +28,31 @@ def register(sub) -> None:
 
 def set_mode(args) -> int:
     """Through the running engine when there is one (it answers at once), else straight into the journal."""
-    from engine.control.client import ConnectionLost, engine_flying
-
     config = load(args)
     g = config.glider(args.glider)
-    by = f"pilot {getpass.getuser()}"
-    client = engine_flying(config.state_dir, g.name, client=f"genios mode set ({by})")
-    if client is not None:
-        try:
-            # No `by`: the engine knows who asks from the socket itself (engine.control.peer).
-            answer = client.command("mode", g.name, mode=args.mode, reason=args.reason)
-        except ConnectionLost as exc:
-            raise UsageError(f"the engine went away before answering ({exc}): see genios mode show") from None
-        finally:
-            client.close()
-        if not answer.ok:
-            raise UsageError(answer.text)
-        print(answer.text)
-        return 0
+    done = through_the_engine(config, g.name, "genios mode set", lambda client: _set_through(client, g.name, args))
+    if done is not None:
+        return done
     journal = Journal(config.journal_path)
     try:
-        print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=by,
+        print(pilot.set_mode(journal, g.name, args.mode, default=g.mode, by=pilot_name(),
                              reason=args.reason, now=datetime.now(timezone.utc)))
     finally:
         journal.close()
+    return 0
+
+
+def _set_through(client, glider: str, args) -> int:
+    from engine.control.client import ConnectionLost
+
+    try:
+        # No `by`: the engine knows who asks from the socket itself (engine.control.peer).
+        answer = client.command("mode", glider, mode=args.mode, reason=args.reason)
+    except ConnectionLost as exc:
+        raise UsageError(f"the engine went away before answering ({exc}): see genios mode show") from None
+    if not answer.ok:
+        raise UsageError(answer.text)
+    print(answer.text)
     return 0
 
 

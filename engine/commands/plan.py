@@ -1,10 +1,9 @@
 """`genios plan list|show|approve`: the pilot's view of plans and the manual-mode gate."""
 from __future__ import annotations
 
-import getpass
 import json
 
-from engine.commands.common import add_config_args, load, plan_id, setup_logging
+from engine.commands.common import add_config_args, load, pilot_name, plan_id, setup_logging, through_the_engine
 from engine.errors import UsageError
 
 
@@ -100,15 +99,11 @@ def approve_plan(args) -> int:
     setup_logging()
     config = load(args)
     g = config.glider(args.glider)
-    by = f"pilot {getpass.getuser()}"
-    from engine.control.client import engine_flying
-
-    client = engine_flying(config.state_dir, g.name, client=f"genios plan approve ({by})")
-    if client is not None:
-        try:
-            return _approve_through(client, g.name, args.plan)
-        finally:
-            client.close()
+    by = pilot_name()
+    done = through_the_engine(config, g.name, "genios plan approve",
+                              lambda client: _approve_through(client, g.name, args.plan))
+    if done is not None:
+        return done
     config, g, journal = _journal_and_glider(args, readonly=False)
     try:
         plan = approve(journal, g.name, args.plan, by=by, now=datetime.now(timezone.utc))

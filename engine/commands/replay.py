@@ -6,16 +6,17 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import setup_logging
+from engine.commands.common import add_command, setup_logging
 from engine.config import load_config
 from engine.errors import UsageError
 from engine.utc import parse_utc
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        "replay", help="what GENIoS would have done on a recorded deployment (dry run, the logs' own clock)",
-        description="Feeds recorded SFMC dialog logs, in the order their connections began, to the real engine "
+    p = add_command(
+        sub, "replay", run_replay, "what GENIoS would have done on a recorded deployment (dry run, the logs' own "
+        "clock)",
+        "Feeds recorded SFMC dialog logs, in the order their connections began, to the real engine "
                     "in dry run on a virtual clock set to the logs' time, and reports per surfacing the fix, what "
                     "the glider was flying, the engine's prediction of it and the miss beside simple baselines, "
                     "what GENIoS would have planned and the gate's decision, and the alerts it would have raised. "
@@ -30,7 +31,6 @@ def register(sub) -> None:
                                                     "empty); default: a temporary folder, removed afterwards")
     p.add_argument("--out", metavar="DIR", help="also write `genios report`'s files for the replay into DIR")
     p.add_argument("--json", action="store_true", help="one JSON object")
-    p.set_defaults(func=run_replay)
 
 
 def _time(text: str | None, option: str):

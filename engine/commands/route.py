@@ -64,7 +64,7 @@ def _start(config, g):
 
 
 def run_route(args) -> int:
-    from engine.flow.base import from_epoch_s
+    from engine.utc import from_epoch_s
     from engine.flow.forecast import current_field
     from engine.gplan.astar import AstarSettings
     from engine.gplan.route import energy_kj, plan_astar, predict_arrival, route_json

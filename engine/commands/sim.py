@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import time
 
-from engine.commands.common import number
+from engine.commands.common import add_action, add_tool, number
 from engine.commands.simulate import MAX_SIM_HOURS
 from engine.errors import UsageError
 
@@ -17,20 +17,13 @@ NAME = "sim"
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        NAME,
-        help="run the glider and dockserver simulator (gsim) on its own",
-        description="The simulated Slocum glider(s) of a configuration's simulation: section, "
-        "talking to a dockserver folder tree.",
-    )
-    actions = p.add_subparsers(dest="sim_action", metavar="ACTION", required=True)
-    run = actions.add_parser(
-        "run",
-        help="fly the simulated gliders for some hours, writing dialog logs",
-        description="Fly the gliders of the configuration's simulation: section for HOURS of "
-        "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
-        "files put into DIR/<glider>/to-glider are taken at the next surfacing.",
-    )
+    actions = add_tool(sub, NAME, "run the glider and dockserver simulator (gsim) on its own",
+                       "The simulated Slocum glider(s) of a configuration's simulation: section, "
+                       "talking to a dockserver folder tree.")
+    run = add_action(actions, "run", run_sim, "fly the simulated gliders for some hours, writing dialog logs",
+               "Fly the gliders of the configuration's simulation: section for HOURS of "
+               "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
+               "files put into DIR/<glider>/to-glider are taken at the next surfacing.")
     run.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
     run.add_argument("--hours", required=True, type=number(high=MAX_SIM_HOURS, above=0), metavar="H",
                      help=f"simulated hours to fly, up to {MAX_SIM_HOURS:g}")
@@ -44,7 +37,6 @@ def register(sub) -> None:
     run.add_argument("--json", action="store_true",
                      help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], '
                           '"missed_calls": [{"glider", "time", "lat", "lon"}], "wall_s"}')
-    run.set_defaults(func=run_sim)
 
 
 def run_sim(args) -> int:
@@ -100,6 +92,6 @@ def run_sim(args) -> int:
 
 
 def _iso(t_s: float) -> str:
-    from datetime import datetime, timezone
+    from engine.utc import from_epoch_s, utc_iso
 
-    return datetime.fromtimestamp(t_s, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return utc_iso(from_epoch_s(t_s).replace(microsecond=0))

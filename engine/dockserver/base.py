@@ -10,6 +10,8 @@ itself still answers.
 """
 from __future__ import annotations
 
+import hashlib
+
 import re
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -66,6 +68,23 @@ class RemoteFileMissing(RemoteFileError):
 
 class UploadVerifyError(DockserverError):
     """The file read back from to-glider is not the file uploaded."""
+
+
+def sha256_hex(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def read_back(final, data: bytes, back: bytes | None, *, what: str = "the upload") -> str:
+    """An upload's read-back judged, the one way for every backend: the SHA-256 of what `final` now holds,
+    or UploadVerifyError when it is gone or is not `data`."""
+    if back is None:
+        raise UploadVerifyError(f"{final} vanished right after upload (the dockserver may already have sent it; "
+                                f"check {ARCHIVE}/)")
+    want, got = sha256_hex(data), sha256_hex(back)
+    if got != want:
+        raise UploadVerifyError(f"{final} read back differs from {what} (SHA-256 {got[:12]}..., "
+                                f"expected {want[:12]}...)")
+    return got
 
 
 @runtime_checkable

@@ -11,11 +11,10 @@ SHA-256 first), and leaving such a file for the glider to take is never the safe
 """
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 from engine.files import write_atomically
-from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, UploadVerifyError, check_file_name
+from engine.dockserver.base import Dockserver, RemoteFile, RemoteFileError, check_file_name, read_back
 
 
 class DryRunDockserver:
@@ -72,10 +71,7 @@ class DryRunDockserver:
         except OSError as exc:
             raise RemoteFileError(f"dry run: cannot record {name} in {self.record_dir}: "
                                   f"{exc.strerror or exc}") from None
-        want, got = hashlib.sha256(data).hexdigest(), hashlib.sha256(back).hexdigest()
-        if got != want:
-            raise UploadVerifyError(f"dry run: {final} read back differs from what was recorded")
-        return got
+        return read_back(final, data, back, what="what the dry run recorded")
 
     def close(self) -> None:
         """The real dockserver belongs to the engine, which closes it."""

@@ -9,27 +9,14 @@ link out of the glider's folder is not the dockserver's. Every read is bounded
 """
 from __future__ import annotations
 
-import hashlib
 import os
 import secrets
 import stat
 from pathlib import Path
 
 from engine.dockserver.base import (
-    ARCHIVE,
-    GLIDER_FOLDERS,
-    LOG_READ_LIMIT,
-    LOGS,
-    MAX_SMALL_FILE_BYTES,
-    PROBE_FOLDER,
-    STAGING,
-    TO_GLIDER,
-    DockserverError,
-    RemoteFile,
-    RemoteFileError,
-    RemoteFileMissing,
-    UploadVerifyError,
-    check_file_name,
+    ARCHIVE, GLIDER_FOLDERS, LOGS, LOG_READ_LIMIT, MAX_SMALL_FILE_BYTES, PROBE_FOLDER, STAGING, TO_GLIDER,
+    DockserverError, RemoteFile, RemoteFileError, RemoteFileMissing, check_file_name, read_back,
 )
 from engine.files import (
     not_regular, read_regular_file, read_regular_part, remove_quietly, sync_folder, temp_name, write_atomically,
@@ -172,7 +159,6 @@ class LocalDockserver:
     def upload_to_glider(self, name: str, data: bytes) -> str:
         check_file_name(name, "to-glider file")
         data = bytes(data)
-        want = hashlib.sha256(data).hexdigest()
         to_glider = self.glider_dir / TO_GLIDER
         final = to_glider / name
         tmp = self._stage(name, data)
@@ -191,17 +177,7 @@ class LocalDockserver:
             sync_folder(to_glider)
         except OSError as exc:
             raise RemoteFileError(f"cannot sync {to_glider} after writing {name}: {_why(exc)}") from None
-        back = self.read_to_glider(name)
-        if back is None:
-            raise UploadVerifyError(
-                f"{final} vanished right after upload (the dockserver may already have sent it; check {ARCHIVE}/)"
-            )
-        got = hashlib.sha256(back).hexdigest()
-        if got != want:
-            raise UploadVerifyError(
-                f"{final} read back differs from the upload (SHA-256 {got[:12]}..., expected {want[:12]}...)"
-            )
-        return got
+        return read_back(final, data, self.read_to_glider(name))
 
     # -- GENIoS's own small files beside to-glider (the engine's claim on the glider) --
 

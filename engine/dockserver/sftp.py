@@ -35,7 +35,6 @@ session per glider. The `Dockserver` promises, as SFTP keeps them:
 from __future__ import annotations
 
 import errno
-import hashlib
 import secrets
 import stat as stat_mode
 import time
@@ -43,20 +42,8 @@ from pathlib import PurePosixPath
 from typing import Callable, TypeVar
 
 from engine.dockserver.base import (
-    ARCHIVE,
-    GLIDER_FOLDERS,
-    LOG_READ_LIMIT,
-    LOGS,
-    MAX_SMALL_FILE_BYTES,
-    PROBE_FOLDER,
-    STAGING,
-    TO_GLIDER,
-    DockserverError,
-    RemoteFile,
-    RemoteFileError,
-    RemoteFileMissing,
-    UploadVerifyError,
-    check_file_name,
+    ARCHIVE, GLIDER_FOLDERS, LOGS, LOG_READ_LIMIT, MAX_SMALL_FILE_BYTES, PROBE_FOLDER, STAGING, TO_GLIDER,
+    DockserverError, RemoteFile, RemoteFileError, UploadVerifyError, check_file_name, read_back,
 )
 from engine.dockserver.deadline import ConnectionOwner
 from engine.dockserver.listing import Snapshot, log_order
@@ -319,7 +306,6 @@ class SftpDockserver:
         return staging
 
     def _upload(self, sftp, name: str, data: bytes) -> str:
-        want = hashlib.sha256(data).hexdigest()
         to_glider = self.glider_dir / TO_GLIDER
         final = to_glider / name
         unchanged = "; to-glider left unchanged"
@@ -338,11 +324,8 @@ class SftpDockserver:
                 _remove_quietly(sftp, tmp)
                 raise RemoteFileError(f"{step}: it holds {size} of {len(data)} bytes{unchanged}")
             step = f"cannot move {name} into {to_glider}"
-            in_the_way = _not_replaceable(sftp, final)
-            if in_the_way:
-                _remove_quietly(sftp, tmp)
-                raise RemoteFileError(f"{step}: the {name} there {in_the_way}: refusing to replace it{unchanged}")
-            sftp.posix_rename(str(tmp), str(final))
+            _rename_over(sftp, tmp, final,
+                         lambda why: f"{step}: the {name} there {why}: refusing to replace it{unchanged}")
         except OSError as exc:
             if is_link_failure(exc):
                 raise
@@ -354,12 +337,8 @@ class SftpDockserver:
             seen = time.monotonic()
             back = self._read(sftp, final, "queued file")
         except FileNotFoundError:
-            raise UploadVerifyError(f"{final} vanished right after upload (the dockserver may already have sent "
-                                    f"it; check {ARCHIVE}/)") from None
-        got = hashlib.sha256(back).hexdigest()
-        if got != want:
-            raise UploadVerifyError(f"{final} read back differs from the upload (SHA-256 {got[:12]}..., "
-                                    f"expected {want[:12]}...)")
+            back = None
+        got = read_back(final, data, back)
         snap = self._files[str(final)] = Snapshot()
         snap.vouches((a.st_mtime, a.st_size), seen)
         snap.store(back, seen)
@@ -433,11 +412,7 @@ class SftpDockserver:
             try:
                 with sftp.open(str(tmp), "wbx") as f:
                     f.write(data)
-                in_the_way = _not_replaceable(sftp, final)
-                if in_the_way:
-                    _remove_quietly(sftp, tmp)
-                    raise RemoteFileError(f"cannot write {final}: it {in_the_way}: refusing to replace it")
-                sftp.posix_rename(str(tmp), str(final))
+                _rename_over(sftp, tmp, final, lambda why: f"cannot write {final}: it {why}: refusing to replace it")
             except OSError as exc:
                 if is_link_failure(exc):
                     raise
@@ -487,6 +462,16 @@ def _not_replaceable(sftp, path: PurePosixPath) -> str | None:
     except FileNotFoundError:
         return None
     return None if stat_mode.S_ISREG(mode) else not_regular(mode)
+
+
+def _rename_over(sftp, tmp, final, refusal) -> None:
+    """posix_rename `tmp` over `final`, unless what `final` is may not be replaced: then `tmp` is removed and
+    RemoteFileError(refusal(why)) raised."""
+    in_the_way = _not_replaceable(sftp, final)
+    if in_the_way:
+        _remove_quietly(sftp, tmp)
+        raise RemoteFileError(refusal(in_the_way))
+    sftp.posix_rename(str(tmp), str(final))
 
 
 def _remove_quietly(sftp, path: PurePosixPath) -> None:

@@ -32,9 +32,9 @@ from typing import Sequence
 
 import numpy as np
 
-from engine.flow.forecast import Cycle, Forecast, ForecastError, Timeline
+from engine.flow.forecast import ForecastError, Timeline
 from engine.flow.ncfile import (
-    attr, decode, in_mps, issue_time, open_cycles, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
+    attr, decode, in_mps, issue_time, open_nc, read_cycles, read_raw, speed_to_mps, text, time_axis, variable_by,
 )
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES, MeshForecast
 
@@ -185,17 +185,15 @@ def crop(lon, lat, triangles, region: Region | None):
 def read_adcirc(paths: Sequence[Path | str], region: Region | None = None, *,
                 max_frames: int = DEFAULT_MAX_FRAMES) -> MeshForecast:
     """The forecast in one or more ADCIRC files (forecast cycles on one mesh), cropped to `region`."""
-    paths = [Path(p) for p in paths]
-    if not paths:
-        raise ForecastError("no ADCIRC files given")
-    files: list[_MeshFile] = open_cycles(paths, _open_mesh_file, "mesh")
+    files, timeline, forecast = read_cycles(
+        paths, _open_mesh_file, "mesh", "ADCIRC",
+        label=lambda timeline: "ADCIRC hotstart" if timeline.times_s.size == 1 else "ADCIRC")
     first = files[0]
     keep, triangles = crop(first.lon, first.lat, first.triangles, region)
     if keep.size == 0:
         lat_min, lat_max, lon_min, lon_max = region
         raise ForecastError(f"{first.path}: no part of the mesh lies in the region lat {lat_min:g}..{lat_max:g}, "
                             f"lon {lon_min:g}..{lon_max:g}")
-    timeline = Timeline([Cycle(str(f.path), f.issued_s, f.times_s) for f in files])
     lo, hi = int(keep.min()), int(keep.max()) + 1
     rows = keep - lo
 
@@ -210,12 +208,6 @@ def read_adcirc(paths: Sequence[Path | str], region: Region | None = None, *,
             v[dry] = np.nan
         return u, v
 
-    newest = max(files, key=lambda f: f.issued_s)
-    what = "ADCIRC hotstart" if timeline.times_s.size == 1 else "ADCIRC"
-    forecast = Forecast(source=f"{what} {newest.path.name}" + (f" (+{len(files) - 1} older cycles)"
-                                                                if len(files) > 1 else ""),
-                        issued_s=newest.issued_s, valid_from_s=timeline.start_s, valid_until_s=timeline.end_s,
-                        files=tuple(str(f.path) for f in files))
     # the files stay open for lazy reads; the field's close() releases them
     return MeshForecast(first.lon[keep], first.lat[keep], triangles, timeline, read_frame, forecast,
                         max_frames=max_frames, on_close=lambda: [f.ds.close() for f in files])

@@ -7,7 +7,7 @@ answer it says why in `status` (and returns NaN), never a silent zero.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import datetime
 from enum import IntEnum
 from typing import Protocol, runtime_checkable
 
@@ -61,10 +61,6 @@ def to_epoch_s(t) -> np.ndarray:
     if arr.dtype == object:
         return np.array([to_epoch_s(x) for x in arr.ravel()], dtype=float).reshape(arr.shape)
     return arr.astype(float)
-
-
-def from_epoch_s(seconds: float) -> datetime:
-    return datetime.fromtimestamp(float(seconds), tz=timezone.utc)
 
 
 @runtime_checkable

@@ -30,7 +30,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from engine.flow.base import FlowField, FlowStatus, from_epoch_s, status_name
+from engine.flow.base import FlowField, FlowStatus, status_name
+from engine.utc import from_epoch_s
 from engine.flow.dive_mean import DIVE_SAMPLES, Dive, dive_points
 from engine.flow.forecast import forecast_of
 from engine.geo import along_across

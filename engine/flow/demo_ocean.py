@@ -35,6 +35,7 @@ import xarray as xr
 
 from engine.flow.base import FlowField
 from engine.geo import LocalFrame
+from engine.utc import utc_iso
 
 BOX = (30.5, 32.2, -81.4, -79.4)          # lat_min, lat_max, lon_min, lon_max
 COAST_POINT = (31.40, -81.28)             # Sapelo Sound, near Gray's Reef's meridian
@@ -163,7 +164,7 @@ def write_fort64(path: Path, mesh: Mesh, flow: FlowField, start: datetime, hours
     ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding, unlimited_dims=["time"])
     tmp.replace(path)   # a watcher never sees half a file
     return {"file": str(path), "nodes": int(mesh.lon.size), "triangles": int(len(mesh.triangles)),
-            "records": int(times.size), "step_s": step_s, "start": start.isoformat().replace("+00:00", "Z"),
+            "records": int(times.size), "step_s": step_s, "start": utc_iso(start),
             "bytes": path.stat().st_size}
 
 

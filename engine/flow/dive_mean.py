@@ -22,6 +22,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from engine.flow.base import FlowField, FlowSample, FlowStatus
+from engine.utc import parse_utc
 
 DIVE_SAMPLES = 24          # points averaged along each dive
 
@@ -47,7 +48,7 @@ def _seconds(t) -> float:
     if isinstance(t, datetime):
         return t.timestamp()
     if isinstance(t, str):
-        return datetime.fromisoformat(t.replace("Z", "+00:00")).timestamp()
+        return parse_utc(t).timestamp()
     return float(t)
 
 

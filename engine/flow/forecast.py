@@ -24,8 +24,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from engine.flow.base import FlowStatus, from_epoch_s, status_name
-from engine.utc import utc_iso
+from engine.flow.base import FlowSample, FlowStatus, status_name
+from engine.utc import from_epoch_s, utc_iso
 
 # Records further apart than this many times the usual spacing leave a hole between them.
 MAX_GAP_FACTOR = 1.5
@@ -165,6 +165,16 @@ def statuses(timeline: "Timeline", t_s, inside):
     status[inside & ~in_span] = FlowStatus.OUT_OF_TIME
     status[inside & in_span & hole] = FlowStatus.NO_DATA
     return status, j0, j1, w
+
+
+def interpolated_sample(u, v, status, good, uu, vv, shape, forecast):
+    """A forecast reader's sample: the values interpolated at the `good` points (`uu`, `vv`) put in, any of them
+    not finite (land, a dry node, a fill value) marked NO_DATA, everything shaped as the points asked."""
+    u[good], v[good] = uu, vv
+    missing = good[~(np.isfinite(uu) & np.isfinite(vv))]
+    status[missing] = FlowStatus.NO_DATA
+    u[missing] = v[missing] = np.nan
+    return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape), forecast=forecast)
 
 
 class FrameCache:

@@ -23,9 +23,9 @@ import numpy as np
 from engine.flow.adcirc import Region
 from engine.flow.analytic import broadcast_points
 from engine.flow.base import FlowSample, FlowStatus
-from engine.flow.forecast import Cycle, Forecast, ForecastError, FrameCache, Timeline, statuses
+from engine.flow.forecast import Forecast, ForecastError, FrameCache, Timeline, interpolated_sample, statuses
 from engine.flow.ncfile import (
-    decode, in_mps, issue_time, open_cycles, open_nc, read_raw, speed_to_mps, text, time_axis, variable_by,
+    decode, in_mps, issue_time, open_nc, read_cycles, read_raw, speed_to_mps, text, time_axis, variable_by,
 )
 from engine.flow.unstructured import DEFAULT_MAX_FRAMES
 from engine.geo import wrap_lon_deg
@@ -84,10 +84,7 @@ class GridForecast:
                         c = np.minimum(cols[use], self.lon.size - 1)
                         uu[use] += tw[use] * cw[use] * fu[r, c]
                         vv[use] += tw[use] * cw[use] * fv[r, c]
-            u[good], v[good] = uu, vv
-            masked = good[~(np.isfinite(uu) & np.isfinite(vv))]
-            status[masked] = FlowStatus.NO_DATA
-            u[masked] = v[masked] = np.nan
+            return interpolated_sample(u, v, status, good, uu, vv, shape, self.forecast)
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
 
@@ -188,10 +185,7 @@ def _window(axis: np.ndarray, lo: float, hi: float) -> slice:
 def read_grid(paths: Sequence[Path | str], region: Region | None = None, *,
               max_frames: int = DEFAULT_MAX_FRAMES) -> GridForecast:
     """The currents of one or more grid files (cycles on one grid), cropped to `region`."""
-    paths = [Path(p) for p in paths]
-    if not paths:
-        raise ForecastError("no grid files given")
-    files: list[_GridFile] = open_cycles(paths, _GridFile, "grid")
+    files, timeline, forecast = read_cycles(paths, _GridFile, "grid", "grid")
     first = files[0]
     flip_lon, flip_lat = first.lon.size > 1 and first.lon[0] > first.lon[-1], \
         first.lat.size > 1 and first.lat[0] > first.lat[-1]
@@ -210,15 +204,10 @@ def read_grid(paths: Sequence[Path | str], region: Region | None = None, *,
         return slice(size - sel.stop, size - sel.start) if flipped else sel
     f_lat = file_slice(lat_sel, lat.size, flip_lat)
     f_lon = file_slice(lon_sel, lon.size, flip_lon)
-    timeline = Timeline([Cycle(str(f.path), f.issued_s, f.times_s) for f in files])
 
     def read_frame(j: int):
         f = files[int(timeline.cycle[j])]
         return f.frame(int(timeline.index[j]), f_lat, f_lon, flip_lat, flip_lon)
 
-    newest = max(files, key=lambda f: f.issued_s)
-    forecast = Forecast(source=f"grid {newest.path.name}" + (f" (+{len(files) - 1} older)" if len(files) > 1 else ""),
-                        issued_s=newest.issued_s, valid_from_s=timeline.start_s, valid_until_s=timeline.end_s,
-                        files=tuple(str(f.path) for f in files))
     return GridForecast(lon[lon_sel], lat[lat_sel], timeline, read_frame, forecast, max_frames=max_frames,
                         on_close=lambda: [f.ds.close() for f in files])

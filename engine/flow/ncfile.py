@@ -21,7 +21,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
-from engine.flow.forecast import ForecastError
+from engine.flow.forecast import Cycle, Forecast, ForecastError, Timeline
 
 NC_LOCK = threading.RLock()
 
@@ -69,6 +69,22 @@ def open_cycles(paths, open_one, what: str) -> list:
             f.ds.close()
         raise
     return files
+
+
+def read_cycles(paths, open_one, what: str, kind: str, *, label=None):
+    """The forecast readers' skeleton: the files of one forecast (cycles on one `what`, mesh or grid) opened,
+    their timeline, and the Forecast record naming the newest (`label(timeline)` overrides `kind` there)."""
+    paths = [Path(p) for p in paths]
+    if not paths:
+        raise ForecastError(f"no {kind} files given")
+    files = open_cycles(paths, open_one, what)
+    timeline = Timeline([Cycle(str(f.path), f.issued_s, f.times_s) for f in files])
+    newest = max(files, key=lambda f: f.issued_s)
+    older = f" (+{len(files) - 1} older cycles)" if len(files) > 1 else ""
+    forecast = Forecast(source=f"{label(timeline) if label else kind} {newest.path.name}{older}",
+                        issued_s=newest.issued_s, valid_from_s=timeline.start_s, valid_until_s=timeline.end_s,
+                        files=tuple(str(f.path) for f in files))
+    return files, timeline, forecast
 
 
 def attr(obj, name: str, default=None):

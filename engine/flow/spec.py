@@ -345,7 +345,7 @@ class DemoOcean(SchemaModel):
     coast_spacing_km: Number = Field(1.0, ge=0.05, le=50, description="mesh node spacing at the coast (km)")
 
     def write(self, path: Path) -> bool:
-        from engine.flow.base import from_epoch_s
+        from engine.utc import from_epoch_s
         from engine.flow.demo_ocean import ensure_demo_file
 
         key = self.model_dump(mode="json", warnings=False)

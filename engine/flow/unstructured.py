@@ -21,7 +21,7 @@ import numpy as np
 
 from engine.flow.analytic import broadcast_points
 from engine.flow.base import FlowSample, FlowStatus
-from engine.flow.forecast import Forecast, FrameCache, Timeline, statuses
+from engine.flow.forecast import Forecast, FrameCache, Timeline, interpolated_sample, statuses
 from engine.flow.mesh import EDGE_TOL, TriangleLocator
 from engine.geo import wrap_lon_deg
 
@@ -84,10 +84,7 @@ class MeshForecast:
                 for sel in np.split(order, cuts):
                     uu[sel], vv[sel] = self._blend_in_time(int(first[sel[0]]), int(second[sel[0]]), nodes[sel],
                                                            bw[sel], tw[sel])
-            u[good], v[good] = uu, vv
-            dry = good[~(np.isfinite(uu) & np.isfinite(vv))]
-            status[dry] = FlowStatus.NO_DATA
-            u[dry] = v[dry] = np.nan
+            return interpolated_sample(u, v, status, good, uu, vv, shape, self.forecast)
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
 

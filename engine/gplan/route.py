@@ -181,7 +181,7 @@ def route_json(plan: Plan, glider: GliderModel | None = None) -> dict:
     r = plan.route
     if r is None:
         return {}
-    from engine.flow.base import from_epoch_s
+    from engine.utc import from_epoch_s
     from engine.utc import utc_iso
 
     start = r.start_time_s

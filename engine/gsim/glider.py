@@ -67,9 +67,8 @@ from engine.gsim import dialog_writer as dw
 from engine.gsim.config import GliderSim
 from engine.gsim.dockserver_tree import DockserverTree
 from engine.gsim.imperfections import DiveDraw, Draws
+from engine.slocum.goto import GOTO_FILE_NAME
 from engine.slocum.positions import format_ddmm
-
-GOTO_FILE_NAME = "goto_l10.ma"
 MAX_STEP_S = 60.0
 INVALID_FIX_NOISE_M = 150.0       # the rejected first fix is this far off (1 sigma)
 _UNSEEN = frozenset({"achieved"})  # actions nothing outside the glider can observe

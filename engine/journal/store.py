@@ -32,6 +32,7 @@ from typing import Any
 
 from engine.files import write_atomically
 from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, SensorReadings, same_fix_at
+from engine.settings.modes import MODES
 from engine.utc import parse_utc, utc_iso
 
 SCHEMA_VERSION = 3          # 2: outages, surfacings.rejected, application id; 3: alerts, alert_deliveries
@@ -67,7 +68,6 @@ PLAN_TRANSITIONS = {
     "verified": ("delivered", "superseded", "withdrawn"),
     "refused": (), "delivered": (), "superseded": (), "withdrawn": (), "withheld": (),
 }
-MODES = ("manual", "autonomous", "dry_run")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);

@@ -13,7 +13,7 @@ import csv
 import math
 from pathlib import Path
 
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.geo import distance_m, toward_deg
 from engine.report.data import MissionRecord
 from engine.report.files import replace_atomically

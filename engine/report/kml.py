@@ -13,7 +13,7 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.geo import distance_m
 from engine.report.data import MissionRecord, PlanRecord
 from engine.report.files import replace_atomically

@@ -802,7 +802,7 @@ def _sha(data: bytes | None) -> str | None:
 
 
 def _predicted(plan) -> tuple[float, float, datetime]:
-    from engine.flow.base import from_epoch_s
+    from engine.utc import from_epoch_s
 
     lat, lon, t = plan.predicted_surfacing
     return lat, lon, from_epoch_s(t)

@@ -29,7 +29,7 @@ from engine.run import pilot
 from engine.alerts.watch import AlertWatch
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
-from engine.control.protocol import Answer
+from engine.control.protocol import COMMAND_NAMES, Answer
 from engine.errors import StartupError
 from engine.run.lock import GliderLock
 from engine.run.cycle import CycleReport, GliderEngine
@@ -66,7 +66,6 @@ class Command:
     future: Future = field(default_factory=Future)
 
 
-COMMANDS = ("mode", "approve", "poll", "stop")
 EVENT_TAIL_S = 0.25     # how often the main thread looks for new journal decisions to send as events
 
 
@@ -201,8 +200,8 @@ class Engine:
             command.future.set_result(answer)
 
     def _answer(self, c: Command) -> Answer:
-        if c.name not in COMMANDS:
-            return Answer(False, f"unknown command {c.name!r} (one of {', '.join(COMMANDS)})")
+        if c.name not in COMMAND_NAMES:
+            return Answer(False, f"unknown command {c.name!r} (one of {', '.join(COMMAND_NAMES)})")
         if c.name == "stop":
             self._stop.set()
             return Answer(True, "stopping after the cycles in progress")

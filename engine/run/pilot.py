@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from datetime import datetime
 
-from engine.journal.store import MODES, Journal
+from engine.journal.store import Journal
+from engine.settings.modes import MODES
 
 
 class Refused(Exception):

@@ -26,7 +26,7 @@ from datetime import datetime
 from pathlib import Path
 
 from engine.config import GeniosConfig
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.journal.heartbeat import health_path, read_health
 from engine.utc import parse_utc
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from engine.config import GeniosConfig
 from engine.errors import ConfigError
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.geo import LocalFrame, distance_m, distance_to_polyline
 from engine.run.loop import Engine
 from engine.utc import utc_iso
@@ -83,6 +83,33 @@ def prepare(config: GeniosConfig, workdir: Path, controller: str | None = None) 
     return dataclasses.replace(config, gliders=gliders, state_dir=workdir / "state")
 
 
+def fly_on_the_virtual_clock(engine, gliders, now: list, start_s: float, end_s: float, poll_s: float, *,
+                             max_step_s: float = math.inf, advance=None, on_step=None, last_at_end: bool = True):
+    """The simulated gliders and the engine on one virtual clock (`now[0]`, what the engine's clock reads).
+
+    Each step the gliders fly to t (`advance(glider, t0, t)`, else `glider.advance(t)`), then the engine
+    runs one cycle; while every glider is underwater with nothing to log the clock skips ahead in whole
+    polls (at most `max_step_s`), so days fly in seconds yet no surfacing is polled late. `last_at_end`:
+    one last cycle exactly at `end_s`.
+    """
+    t, last = start_s, start_s
+    while t <= end_s:
+        now[0] = t
+        for g in gliders:
+            if advance is None:
+                g.advance(t)
+            else:
+                advance(g, last, t)
+        engine.run_once()
+        if on_step is not None:
+            on_step(t, engine)
+        last = t
+        quiet_until = min(g.next_event_time_s() for g in gliders)
+        step = poll_s if quiet_until <= t + poll_s else math.ceil((quiet_until - t) / poll_s) * poll_s
+        step = min(step, max_step_s)
+        t = min(t + step, end_s) if last_at_end and t < end_s else t + step
+
+
 def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: str | None = None) -> list[GliderRun]:
     """Fly `hours` of mission with the engine in the loop; returns one GliderRun per glider."""
     from engine.gsim.glider import SimulatedGlider
@@ -95,17 +122,8 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
     # The engine's first cycle must find the folders the glider creates.
     now = [start]
     engine = Engine(cfg, clock=lambda: from_epoch_s(now[0])).open()
-    poll = cfg.poll_interval_s
     try:
-        t = start
-        while t <= end:
-            now[0] = t
-            for g in gliders:
-                g.advance(t)
-            engine.run_once()
-            quiet_until = min(g.next_event_time_s() for g in gliders)
-            step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
-            t = min(t + step, end) if t < end else t + step
+        fly_on_the_virtual_clock(engine, gliders, now, start, end, cfg.poll_interval_s)
         journal = engine.journal
         return [_measure(gc, g, journal, _resampled_track(g, start, end), start, end)
                 for gc, g in zip(cfg.gliders, gliders)]

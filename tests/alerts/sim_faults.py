@@ -17,14 +17,14 @@ not disturbed. The clock steps on the engine's poll grid and never jumps more th
 """
 from __future__ import annotations
 
-import math
 import shutil
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.run.loop import Engine
+from engine.simulate.virtual import fly_on_the_virtual_clock
 from engine.slocum.dialog import connection_start_from_name
 
 ABORT_CAUSE = "MS_ABORT_OVERDEPTH"
@@ -106,20 +106,13 @@ def fly(config, glider, link: FaultyLink, hours: float, *, max_step_s: float = 6
     end = start + hours * 3600.0
     now = [start]
     engine = Engine(config, clock=lambda: from_epoch_s(now[0])).open()
+    def advance(g, t0: float, t1: float) -> None:
+        link.before_advance(t0, t1)
+        link.after_advance(g.advance(t1))
+
     try:
-        poll = config.poll_interval_s
-        t, last = start, start
-        while t <= end:
-            now[0] = t
-            link.before_advance(last, t)
-            link.after_advance(glider.advance(t))
-            engine.run_once()
-            if on_step is not None:
-                on_step(t, engine)
-            last = t
-            quiet_until = glider.next_event_time_s()
-            step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
-            t += min(step, max_step_s)
+        fly_on_the_virtual_clock(engine, [glider], now, start, end, config.poll_interval_s, max_step_s=max_step_s,
+                                 advance=advance, on_step=on_step, last_at_end=False)
     except BaseException:
         engine.close()
         raise

@@ -17,7 +17,7 @@ import yaml
 from engine.cli import main
 from engine.config import load_config
 from engine.control.snapshot import build_snapshot
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.geo import destination
 from engine.journal.store import Journal
 from engine.simulate.virtual import prepare, simulate

@@ -22,7 +22,8 @@ sys.path.insert(0, str(ROOT))
 
 from engine.config import load_config  # noqa: E402
 from engine.control.snapshot import build_snapshot  # noqa: E402
-from engine.flow.base import from_epoch_s  # noqa: E402
+from engine.utc import from_epoch_s  # noqa: E402
+from engine.utc import from_epoch_s
 from engine.simulate.virtual import prepare, simulate  # noqa: E402
 
 HOURS = 30.0

@@ -13,7 +13,7 @@ import pytest
 
 from engine.config import load_config
 from engine.control.snapshot import build_snapshot
-from engine.flow.base import from_epoch_s
+from engine.utc import from_epoch_s
 from engine.run.loop import Engine
 from engine.simulate.virtual import prepare, simulate
 from engine.utc import utc_iso
