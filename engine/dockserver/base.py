@@ -19,7 +19,7 @@ from typing import Protocol, runtime_checkable
 # Archive names are an SFMC format the dialog log prints too: defined once, beside it.
 from engine.slocum.archive_name import parse_archive_name  # noqa: F401 (re-exported)
 
-# The folders of one glider on an SFMC dockserver (SLOCUM.md section 1).
+# The folders of one glider on an SFMC dockserver (docs/slocum.md section 1).
 LOGS = "logs"
 TO_GLIDER = "to-glider"
 FROM_GLIDER = "from-glider"

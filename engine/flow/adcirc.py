@@ -1,6 +1,6 @@
 """ADCIRC depth-averaged currents from netCDF: native fort.64.nc, hotstarts, UGRID post-processed files.
 
-What is read, and how it is found (NAVIGATION.md section 4):
+What is read, and how it is found (docs/navigation.md section 4):
 
 - The mesh, from its metadata, not from names: the variable with `cf_role =
   mesh_topology` names the node coordinates and the `face_node_connectivity`

@@ -1,6 +1,6 @@
 """The flow comparison for pilots: per surfacing, the glider's estimate beside ADCIRC and GliADCIRC.
 
-NAVIGATION.md section 5. For every surfacing, three depth-averaged currents over the
+docs/navigation.md section 5. For every surfacing, three depth-averaged currents over the
 dive that ended there:
 
 - the glider's own estimate (m_water_vx/vy: its mean over the dive; None when the

@@ -1,7 +1,7 @@
 """A forecast averaged over a dive: like with like beside the glider's own estimate.
 
 The glider's m_water_vx/vy is the mean current over its last dive (hours underwater),
-not the current at the fix (NAVIGATION.md section 5). Anything compared with it, or
+not the current at the fix (docs/navigation.md section 5). Anything compared with it, or
 subtracted from it, is the forecast averaged over the same dive: along the straight
 line from the fix before the dive to the fix after it, over the dive's hours (from
 the fix before plus the time at the surface, to the fix after).

@@ -1,52 +1,22 @@
-"""GliADCIRC: a forecast corrected by what the glider measured (NAVIGATION.md section 5).
+"""GliADCIRC: a forecast corrected by what the glider measured (docs/navigation.md section 5).
 
     GliADCIRC(t) = forecast(t) + correction(t)
 
-The forecast (`model`: any FlowField, ADCIRC or analytic) keeps what it is good at,
-the tide's high frequencies; the correction is the low-frequency part of what it gets
-wrong, learned from the glider. At each surfacing the glider reports its mean current
-over the dive just flown (m_water_vx/vy); the forecast is averaged over the same dive
-(`engine.flow.dive_mean`: same path, same hours), and their difference, the dive's
-residual, goes through a low-pass filter: the correction after dive k is the mean of
-the residuals accepted from the dives that ended within `window` before it (t_k -
-t_i < window), by default one M2 period (12.42 h: three 4 h dives). A mean over a
-whole tidal cycle keeps the steady part of the residual (a wind-driven flow, the
-mean flow a tide-only model lacks), learned from the first dive on, and takes out the
-part that turns with the tide (a tide whose phase or amplitude is wrong), which a
-correction could only chase a dive late. Measured on the Gray's Reef mooring with the
-tide 1.5 h late: an exponential filter (e-folding 12.42 h) made the prediction miss
-worse than the raw forecast's (median 1,036 m against 879 m); this mean does not
-(861 m). README, "Navigation that survives a wrong forecast".
+The forecast keeps the tide's high frequencies; the correction is the slow part of what
+it gets wrong: each dive's residual (the glider's m_water_vx/vy less the forecast averaged
+over the same dive, engine.flow.dive_mean) averaged over the dives of the last `window`
+(one M2 period: it keeps a steady residual and cancels one that turns with the tide).
+With six dives or more over `tide_fit_h` the residuals are fitted as a steady part plus an
+M2 harmonic, so a forecast tide that is early, late, too strong or too weak is carried too
+(`tide_fit_h: null`: the mean only). Ahead of the last estimate the correction decays as
+exp(-dt / decay); `correction_at(t)` is only what was known at t, never a hindcast; before
+the first estimate the field is the forecast. The correction is uniform in space.
 
-Beyond the low-pass (GENIoS's GliADCIRC stops there): once six dives or more, over
-`tide_fit_h` (default 37.26 h, three M2 periods) and spanning one M2 period, have been
-used, the residuals are fitted by least squares as a steady part plus an M2 harmonic,
-each dive by its own mean of cos and sin over its hours (like with like: a 4 h dive
-sees 84 % of an M2 amplitude). A tide the forecast has early, late, too strong or too
-weak leaves exactly such a harmonic, and the correction then carries it: on the demo
-ADCIRC run, whose tide is 30 min early, it lowers the cross-shore dive-averaged error
-where the mean alone left it slightly higher. With the tide right the fitted harmonic
-is noise-sized. `tide_fit_h: null` keeps the mean only.
-
-Ahead of the last estimate (the plan's horizon) the correction decays toward zero,
-`exp(-(t - t_k) / decay)`, default 48 h (the harmonic too): a residual seen now is likely there for the
-next day, less so the day after. `correction_at(t)` is the correction known at time t
-(the filter's state after the last estimate at or before t, decayed since), so the
-field at a past time is what GliADCIRC would have predicted then, never a hindcast.
-Before the first estimate it is zero: the field is the forecast.
-
-A bad estimate must not steer the glider, so a dive's residual is not used when:
-- the estimate is missing (no m_water_vx/vy: no journal row, nothing to use);
-- it is exactly 0, 0: the firmware's value before its first estimate;
-- the glider's estimate is faster than `max_estimate_mps` (no shelf current is);
-- the residual differs from the correction so far by more than `outlier_mps` (an
-  outlier) ... unless the next dive's residual agrees with it: two dives in a row
-  saying the same new thing are a change in the ocean, and the filter restarts from
-  them;
-- the forecast has no value along part of the dive (off the mesh, outside its time).
-
-The correction is uniform in space: a glider measures where it is, and the
-correction is used where the glider will be next, within a day's flight of it.
+A residual is not used when the estimate is missing, exactly 0, 0 (the firmware's value
+before its first), faster than `max_estimate_mps`, off the forecast along the dive, or an
+outlier (`outlier_mps`) that the next dive does not confirm; two dives in a row saying the
+same new thing restart the filter. Measured: README, "Navigation that survives a wrong
+forecast".
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ forecast is linear inside each of its triangles. So a value between nodes is the
 barycentric blend of that triangle's three nodes, and finding the triangle must use
 the model's triangles: `scipy.spatial.Delaunay` re-triangulates the nodes (its
 triangles are not the model's, and it bridges islands and bays), and a KD-tree on
-centroids alone misses points near long thin triangles (NAVIGATION.md section 4).
+centroids alone misses points near long thin triangles (docs/navigation.md section 4).
 
 `TriangleLocator` is exact by construction: a uniform grid of buckets, each holding
 every triangle whose bounding box touches it, so the triangle containing a point is

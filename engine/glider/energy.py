@@ -13,7 +13,7 @@ abstracts and excerpts of the sources were read):
 
 - hotel 1.0 W and propulsion 3.0 W at 0.35 m/s: the orders of magnitude usually quoted
   for a Slocum (about 1 W of electronics and sensors; a few W of buoyancy-pump work at
-  its 0.3-0.4 m/s, SLOCUM.md section 4's speed range). The propulsion-speed-cubed budget
+  its cruising speed, docs/slocum.md section 4). The propulsion-speed-cubed budget
   is the one Bruvik et al. (2020, Ocean Science 16, 291, "A revised ocean glider concept
   to realize Stommel's vision") use to argue that gliders flown at half the speed meet
   long missions' energy needs;

@@ -1,7 +1,7 @@
 """The glider's steering: the heading that makes good the direction to its waypoint.
 
 Headings are compass headings, radians clockwise from north; x is east, y north,
-so a through-water velocity is s·(sin ψ, cos ψ). The law is NAVIGATION.md section 2
+so a through-water velocity is s·(sin ψ, cos ψ). The law is docs/navigation.md section 2
 in compass form, with c the current the glider allows for:
 
     ψ = ψ_LOS + asin(c⊥ / s)      c⊥: the component of c to the left of the line

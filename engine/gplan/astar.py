@@ -2,7 +2,7 @@
 
 Path tracking (`engine.gplan.tracking`) looks only at the flow where the glider is.
 This planner considers the whole forecast field over a horizon of days and finds
-a time-optimal (or energy-optimal) route around strong flow (NAVIGATION.md section 3); the tracker then
+a time-optimal (or energy-optimal) route around strong flow (docs/navigation.md section 3); the tracker then
 follows that route (`engine.gplan.route`).
 
 The grid. Square cells in a `LocalFrame` about the start (east/north metres), the
@@ -27,7 +27,7 @@ feasible iff the root is real and the denominator positive. The glider's speed s
 is its through-water speed times its duty cycle (dive / (dive + surface time)):
 at the surface it drifts, so over a surfacing cycle it makes s·dive/(dive+surface)
 through the water plus the flow. The flow is never frozen at departure: a plan that
-"surfs" a tide it will not meet is faster than physics allows (NAVIGATION.md: 3-11 %).
+"surfs" a tide it will not meet is faster than physics allows (docs/navigation.md section 3).
 An edge that enters unusable cells, meets no forecast value (off the mesh, dry), is
 slower than a `1/SLOW_EDGE_FACTOR` of the glider's speed, or ends after the horizon is
 dropped. Past the forecast's time span (a 3-day ADCIRC cycle under a 14-day horizon)

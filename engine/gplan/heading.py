@@ -1,4 +1,4 @@
-"""The flow-cancelling heading (NAVIGATION.md section 2): stay on the line to the target.
+"""The flow-cancelling heading (docs/navigation.md section 2): stay on the line to the target.
 
 It is the glider's own steering law (`engine.glider.steering.heading_rad`, one
 saturation rule, one rule on the waypoint) with the forecast flow in place of the

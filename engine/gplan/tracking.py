@@ -1,7 +1,7 @@
 """The GENIoS tracking planner: flow-cancelling waypoints for the next day, within the safety rules.
 
 `plan_genios` gives each leg one waypoint that makes the glider fly the flow-
-cancelling heading toward the active target (NAVIGATION.md section 2), the
+cancelling heading toward the active target (docs/navigation.md section 2), the
 heading found with the flow averaged along the leg's own predicted path
 (iterated until the heading the glider is predicted to fly is the one the flow
 it meets calls for: in uniform flow that is Zermelo's heading, in a tide the

@@ -39,7 +39,7 @@ def zermelo_h(start, target, radius_m, flow_uv, speed):
 
     Everything reachable after t is a disc of radius s·t about the start carried by f·t:
     it first touches the circle of radius r about T when |T − f t| = s t + r. Into the
-    circle's centre, along the line, this is NAVIGATION.md's (|T| − r) / (sqrt(s² − f⊥²) + f∥)
+    circle's centre, along the line, this is docs/navigation.md's (|T| − r) / (sqrt(s² − f⊥²) + f∥)
     when r = 0; with r > 0 in a cross-current the first touch is a little off that line.
     """
     x, y = LocalFrame(*start).to_xy(*target)
