@@ -1,6 +1,6 @@
 """Alerts: the engine calls a pilot when the glider or the engine needs one.
 
-    journal + health files --facts--> conditions (pure) --pager (pure)--> alerts in the journal
+    journal + heartbeat files --facts--> conditions (pure) --pager (pure)--> alerts in the journal
                                                                               |
                                             a worker thread per channel (email, webhook, command):
                                             sent, retried with backoff, every attempt journaled
@@ -11,7 +11,7 @@
 - `pager`: what to send (raised, reminder, cleared), a pure function of the conditions and
   the alerts still open in the journal: one alert per event, a reminder while it lasts,
   a cleared message when it ends.
-- `facts`: what the journal and the health files say, read for the conditions.
+- `facts`: what the journal and the heartbeat files say, read for the conditions.
 - `channels` and `delivery`: how it calls, off the engine's threads, so a dead mail server
   never slows a cycle.
 - `watch`: what the engine runs once per loop; `watchdog`: what a systemd timer runs to

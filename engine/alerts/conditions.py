@@ -5,7 +5,7 @@ at `now`, each with a key (which trouble), an event (which occurrence of it: a s
 abort is a new event of the same key) and the sentence a pilot reads. `ended(alert,
 facts, expected, now)` says, in one sentence, how an open alert's trouble ended ("surfaced
 after 3.2 h overdue"). Both are pure, like the gate: the facts come from the journal and
-the health files (engine.alerts.facts), the thresholds from the configuration
+the heartbeat files (engine.alerts.facts), the thresholds from the configuration
 (engine.settings.alerts.AlertRules), the time from the engine's clock. What to send
 follows from these in engine.alerts.pager.
 
@@ -73,7 +73,7 @@ class Outage:
 
 @dataclass(frozen=True)
 class GliderFacts:
-    """What the journal and the health file say about one glider."""
+    """What the journal and the heartbeat file say about one glider."""
 
     glider: str
     latest: Report | None = None             # the newest fix (none in the future)

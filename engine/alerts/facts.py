@@ -1,9 +1,9 @@
-"""What the journal and the health files say about a glider, read for the alert conditions.
+"""What the journal and the heartbeat files say about a glider, read for the alert conditions.
 
 The I/O half of the alerts (engine.alerts.conditions is the pure half): the newest two
 surfacings with their Because: line, ABORT HISTORY, devices: counts and sensors; the
 glider's track of fixes (read incrementally: the journal only ever adds surfacings); the
-outage in progress and the last finished cycle from the health file (engine.journal.heartbeat),
+outage in progress and the last finished cycle from the heartbeat file (engine.journal.heartbeat),
 which is written even when the journal cannot be; the newest plans' states.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 from engine.alerts.conditions import Expected, GliderFacts, Outage, Report
 from engine.config import GliderConfig
 from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal, SurfacingRow
 from engine.journal.outage import LABELS
 from engine.checks.plausibility import vehicle_problem
@@ -51,7 +51,7 @@ class FactReader:
     def __init__(self, cfg: GliderConfig, state_dir: Path, *, started_at: datetime | None = None):
         self.cfg = cfg
         self.glider = cfg.name
-        self.health_file = health_path(state_dir, cfg.name)
+        self.heartbeat_file = heartbeat_path(state_dir, cfg.name)
         self.started_at = started_at     # an engine that just started has not finished a cycle yet
         self.cycled = started_at is None  # a cycle has finished since: the journal has caught up
         self._track: tuple[tuple[int, float, float, float], ...] = ()   # by fix time, rebuilt when it grows
@@ -71,7 +71,7 @@ class FactReader:
             self._times = [f[1] for f in self._track]
             self._last_id = max(f[0] for f in new)
         track = self._track[:bisect.bisect_right(self._times, ahead)]
-        live = read_health(self.health_file) or {}
+        live = read_heartbeat(self.heartbeat_file) or {}
         outage = live.get("outage") if live else journal.open_outage(self.glider)
         last_cycle = parse_utc(live["time"]) if isinstance(live.get("time"), str) else None
         if self.started_at is not None and (last_cycle is None or last_cycle < self.started_at):

@@ -4,7 +4,7 @@
 (config/genios-watchdog.timer) and by the engine unit's `OnFailure=` when systemd gives
 up restarting it. For each glider it asks what `genios engine status` asks: does a
 process hold the glider's lock (the kernel drops it when the engine dies, even by
-SIGKILL), and when did its last cycle finish (the health file). No engine, or one whose
+SIGKILL), and when did its last cycle finish (the heartbeat file). No engine, or one whose
 cycles stopped finishing, raises an `engine` alert; an engine running again clears it.
 
 It pages like the engine does (engine.alerts.pager, against the same journal, in one
@@ -27,7 +27,7 @@ from engine.alerts.facts import expected_of
 from engine.alerts.pager import page
 from engine.alerts.watch import alert_config, log_alert, record_pages
 from engine.config import GeniosConfig
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.lock import GliderLock
 from engine.utc import parse_utc
@@ -60,7 +60,7 @@ def watch_engines(config: GeniosConfig, *, now: datetime | None = None) -> list[
             lock = GliderLock(config.state_dir, g.name)
             running = lock.is_held_elsewhere()
             pid = lock.holder_pid()
-            live = read_health(health_path(config.state_dir, g.name)) or {}
+            live = read_heartbeat(heartbeat_path(config.state_dir, g.name)) or {}
             last_cycle = parse_utc(live["time"]) if isinstance(live.get("time"), str) else None
             facts = GliderFacts(glider=g.name, last_cycle=last_cycle, engine_running=running, engine_pid=pid)
             expected = expected_of(g)

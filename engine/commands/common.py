@@ -15,9 +15,9 @@ def add_command(sub, name: str, func, help: str, description: str, *,
     return add_action(sub, name, func, help, description, config=config)
 
 
-def add_tool(sub, name: str, help: str, description: str, *, dest: str | None = None):
+def add_tool(sub, name: str, help: str, description: str, *, dest: str | None = None, aliases=()):
     """A pilot's tool with actions, `genios NAME ACTION ...`: returns the actions' subparsers."""
-    p = sub.add_parser(name, help=help, description=description)
+    p = sub.add_parser(name, help=help, description=description, aliases=list(aliases))
     return p.add_subparsers(dest=dest or f"{name}_action", metavar="ACTION", required=True)
 
 

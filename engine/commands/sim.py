@@ -1,4 +1,4 @@
-"""`genios sim run`: fly the simulated glider(s) alone, writing a dockserver tree.
+"""`genios gsim run` (was `genios sim run`): fly the simulated glider(s) alone, writing a dockserver tree.
 
 No GENIoS engine is involved: the gliders fly the goto lists their configuration
 gives them, and any goto file a person drops into `DIR/<glider>/to-glider` is
@@ -7,19 +7,21 @@ taken at the next surfacing, archived and flown, as the real dockserver does.
 from __future__ import annotations
 
 import json
+import sys
 import time
 
 from engine.commands.common import add_action, add_tool, number
 from engine.commands.simulate import MAX_SIM_HOURS
 from engine.errors import UsageError
 
-NAME = "sim"
+NAME = "gsim"
+OLD_NAME = "sim"   # before `genios simulate` (the engine in the loop) stood beside it
 
 
 def register(sub) -> None:
     actions = add_tool(sub, NAME, "run the glider and dockserver simulator (gsim) on its own",
                        "The simulated Slocum glider(s) of a configuration's simulation: section, "
-                       "talking to a dockserver folder tree.")
+                       "talking to a dockserver folder tree.", dest="sim_action", aliases=(OLD_NAME,))
     run = add_action(actions, "run", run_sim, "fly the simulated gliders for some hours, writing dialog logs",
                "Fly the gliders of the configuration's simulation: section for HOURS of "
                "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
@@ -40,6 +42,8 @@ def register(sub) -> None:
 
 
 def run_sim(args) -> int:
+    if getattr(args, "command", None) == OLD_NAME:
+        print(f"genios {OLD_NAME} is now genios {NAME} (the old name still works)", file=sys.stderr)
     from engine.gsim.clock import VirtualClock, WallClock
     from engine.gsim.config import load_sim_config
     from engine.gsim.glider import Simulation

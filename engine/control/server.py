@@ -22,7 +22,7 @@ socket pair.
 
 A client gets: the server's hello; after its own hello, the events after the id it
 names (replayed from the journal), a snapshot, then every event and a new snapshot
-whenever the picture changed (an event, a health file rewritten with news). Commands
+whenever the picture changed (an event, a heartbeat file rewritten with news). Commands
 go to the engine's queue (`Engine.submit`), whose one-line answer comes back as ack or
 reject with the command's id. Nothing a client sends can raise out of this thread.
 """
@@ -49,7 +49,7 @@ from engine.journal.store import Journal
 
 log = logging.getLogger("genios.engine")
 
-SNAPSHOT_CHECK_S = 2.0              # how often the health files are looked at for news to send
+SNAPSHOT_CHECK_S = 2.0              # how often the heartbeat files are looked at for news to send
 MAX_CLIENT_BUFFER = 8 * 1024 * 1024  # unsent bytes a client may owe before it is dropped
 MAX_REPLAY = 1000                   # events replayed to a client coming back (the snapshot has the rest)
 MAX_CLIENTS = 64                    # served at once (the TUI, a few CLI commands); more are told why and closed

@@ -6,7 +6,7 @@ the newest plan (goto file, waypoints, predicted track), the last uploaded goto 
 (for a diff), the depth-averaged current estimates and the flow comparison (engine.flow.compare:
 the glider's estimate beside the forecast and GliADCIRC per surfacing, and the next 12 h), the
 mission and the operating area.
-A snapshot is rebuilt when an event arrives or the health files change; `time` is the
+A snapshot is rebuilt when an event arrives or the heartbeat files change; `time` is the
 engine's clock (a simulation's clock runs `clock_rate` times faster than the wall).
 """
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Each glider's live health, in a small file beside the journal: what `engine status` reads first.
+"""Each glider's heartbeat: a small file beside the journal, rewritten after every cycle, that `engine status`,
+the watchdog and the alerts read first.
 
 The journal holds the history; this file holds "now" (the last cycle's time, its error,
 the outage in progress), rewritten by the engine after every cycle. It lives outside
@@ -15,23 +16,29 @@ from pathlib import Path
 from engine.files import write_atomically
 
 
-def health_path(state_dir: Path | str, glider: str) -> Path:
-    return Path(state_dir) / "health" / f"{glider}.json"
+FOLDER = "heartbeat"
+OLD_FOLDER = "health"   # before the heartbeat had its name; still read, so an upgrade keeps its last beat
 
 
-def write_health(path: Path, health: dict) -> bool:
-    """Replace the health file; False (never an exception) when it cannot be written."""
+def heartbeat_path(state_dir: Path | str, glider: str) -> Path:
+    return Path(state_dir) / FOLDER / f"{glider}.json"
+
+
+def write_heartbeat(path: Path, beat: dict) -> bool:
+    """Replace the heartbeat file; False (never an exception) when it cannot be written."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(path, json.dumps(health, sort_keys=True), fsync=False)
+        write_atomically(path, json.dumps(beat, sort_keys=True), fsync=False)
         return True
     except OSError:
         return False
 
 
-def read_health(path: Path) -> dict | None:
+def read_heartbeat(path: Path) -> dict | None:
+    path = Path(path)
+    old = path.parent.parent / OLD_FOLDER / path.name
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads((path if path.exists() or not old.exists() else old).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     return data if isinstance(data, dict) else None

@@ -31,7 +31,7 @@ class Outages:
     """One glider's outage bookkeeping (one at a time: the first failing step of a cycle).
 
     The journal row is best effort: when the journal is what failed, the outage is kept
-    in memory (and in the health file) and written to the journal once it can be.
+    in memory (and in the heartbeat file) and written to the journal once it can be.
     """
 
     def __init__(self, journal: Journal, glider: str):

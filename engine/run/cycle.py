@@ -37,7 +37,7 @@ from engine.dockserver.watch import LogWatcher
 from engine.flow.base import FlowStatus
 from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
-from engine.journal.heartbeat import health_path, write_health
+from engine.journal.heartbeat import heartbeat_path, write_heartbeat
 from engine.run.lease import ClaimConflict, Lease
 from engine.journal.outage import Outages
 from engine.geo import LocalFrame, distance_m
@@ -68,7 +68,7 @@ class CycleReport:
     error: str | None = None
 
 
-class GliderEngine:
+class GliderCycle:
     """Owns one glider's cycle. Everything with a side effect is passed in.
 
     `connect` builds the glider's dockserver backend; it is called inside the cycle,
@@ -88,7 +88,7 @@ class GliderEngine:
         self.clock = clock
         self.horizon_s = horizon_h * 3600.0
         self.dry_run_dir = Path(state_dir) / "dry-run" / cfg.name
-        self.health_file = health_path(state_dir, cfg.name)
+        self.heartbeat_file = heartbeat_path(state_dir, cfg.name)
         # A claim not refreshed for this long is an engine that died (it refreshes every third of it).
         self.lease = Lease(journal.id, Path(state_dir).resolve(), ttl_s=max(6 * poll_interval_s, 120.0))
         self.watcher: LogWatcher | None = None
@@ -174,7 +174,7 @@ class GliderEngine:
         return report
 
     def _settle(self, kind: str | None, error: str | None, now: datetime) -> None:
-        """Outage bookkeeping and the health file; never raises (this runs when things are failing)."""
+        """Outage bookkeeping and the heartbeat file; never raises (this runs when things are failing)."""
         try:
             if kind is None:
                 self.outages.cleared(self.clock())
@@ -184,7 +184,7 @@ class GliderEngine:
             log.debug("%s: outage bookkeeping failed", self.name, exc_info=True)
         # wall_time beside the engine's clock: a simulation's clock is not the wall's, and status
         # tells a stalled engine by the wall.
-        write_health(self.health_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
+        write_heartbeat(self.heartbeat_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
                                         "error": error, "outage": self.outages.current,
                                         "wall_time": utc_iso(datetime.now(timezone.utc))})
 

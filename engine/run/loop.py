@@ -32,7 +32,7 @@ from engine.dockserver.base import Dockserver
 from engine.control.protocol import COMMAND_NAMES, Answer
 from engine.errors import StartupError
 from engine.run.lock import GliderLock
-from engine.run.cycle import CycleReport, GliderEngine
+from engine.run.cycle import CycleReport, GliderCycle
 from engine.journal.store import Journal, JournalError
 
 log = logging.getLogger("genios.engine")
@@ -81,7 +81,7 @@ class Engine:
         self._names = gliders
         self.journal: Journal | None = None
         self.locks: list[GliderLock] = []
-        self.gliders: list[GliderEngine] = []
+        self.gliders: list[GliderCycle] = []
         self.chosen: list[GliderConfig] = []
         self._commands: queue.Queue[Command] = queue.Queue()
         self._sinks: list[Callable[[ev.Event], None]] = []
@@ -100,7 +100,7 @@ class Engine:
                 lock.acquire()
                 self.locks.append(lock)
             self.journal = Journal(self.config.journal_path)
-            self.gliders = [self._glider_engine(g, self.journal) for g in self.chosen]
+            self.gliders = [self._glider_cycle(g, self.journal) for g in self.chosen]
             self.last_event_id = self.journal.last_decision_id()
             self.alerts = AlertWatch(self.config, self.journal, clock=self.clock, gliders=self.chosen,
                                      started_at=self.clock())
@@ -125,8 +125,8 @@ class Engine:
             self.add_sink(self.report_refresher)
         return self
 
-    def _glider_engine(self, g: GliderConfig, journal: Journal) -> GliderEngine:
-        return GliderEngine(g, journal, lambda: self._dockserver_for(g), clock=self.clock,
+    def _glider_cycle(self, g: GliderConfig, journal: Journal) -> GliderCycle:
+        return GliderCycle(g, journal, lambda: self._dockserver_for(g), clock=self.clock,
                             horizon_h=self.config.horizon_h, state_dir=self.config.state_dir,
                             poll_interval_s=self.config.poll_interval_s)
 
@@ -279,7 +279,7 @@ class _Worker(threading.Thread):
                 if glider is None:
                     try:
                         journal = Journal(self.engine.config.journal_path, create=False)
-                        glider = self.engine._glider_engine(self.cfg, journal)
+                        glider = self.engine._glider_cycle(self.cfg, journal)
                     except (JournalError, sqlite3.Error, OSError) as exc:
                         log.error("%s: cannot open the journal: %s (retrying)", self.cfg.name, exc)
                         if journal is not None:

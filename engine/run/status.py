@@ -5,7 +5,7 @@ from datetime import datetime, timezone
 
 from engine.config import GeniosConfig
 from engine.checks.forecast_trust import DISTRUSTED, trust_status
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.run.lock import GliderLock
 from engine.journal.store import ID_MARKER, Journal, JournalError
 from engine.utc import parse_utc, utc_iso
@@ -46,9 +46,9 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                  "last_surfacing": None, "last_rejected_fix": None, "last_plan": None, "last_upload": None,
                  "outage": None, "health": None, "forecast": None, "predictions": None,
                  "gliadcirc": None, "flying": None, "vehicle": None}
-    # "Now" comes from the engine's health file, written after every cycle even when the
+    # "Now" comes from the engine's heartbeat file, written after every cycle even when the
     # journal cannot be (engine.journal.heartbeat); the journal holds the history.
-    live = read_health(health_path(config.state_dir, g.name)) or {}
+    live = read_heartbeat(heartbeat_path(config.state_dir, g.name)) or {}
     out["last_cycle"] = live.get("time")
     clock = _engine_clock(live, now)
     # A simulation's engine runs on the simulated clock: how long ago it cycled is told by the wall.

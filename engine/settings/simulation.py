@@ -225,7 +225,7 @@ def _true_flow_given(data: Mapping) -> list:
 
 
 class SimulationSettings(SchemaModel):
-    """The simulated gliders and the true ocean (`genios sim run`, `genios simulate`)."""
+    """The simulated gliders and the true ocean (`genios gsim run`, `genios simulate`)."""
 
     seed: Whole = Field(0, ge=0, description="the same seed gives the same run, byte for byte")
     start_time: UtcTime = Field(description="when the simulation starts (UTC recommended)")

@@ -27,7 +27,7 @@ from pathlib import Path
 
 from engine.config import GeniosConfig
 from engine.utc import from_epoch_s
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.utc import parse_utc
 
 log = logging.getLogger("genios.engine")
@@ -98,7 +98,7 @@ def _start_s(config: GeniosConfig) -> float:
     """The configured start, or (a restart) just after the last cycle a previous run recorded."""
     start_s = config.simulation.start_time_s
     for g in config.gliders:
-        beat = (read_health(health_path(config.state_dir, g.name)) or {}).get("time")
+        beat = (read_heartbeat(heartbeat_path(config.state_dir, g.name)) or {}).get("time")
         try:
             last_s = parse_utc(beat).timestamp() if beat else None
         except ValueError:

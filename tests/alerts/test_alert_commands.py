@@ -13,7 +13,7 @@ import yaml
 
 from engine.cli import main
 from engine.config import load_config
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.loop import Engine
 from tests.alerts.conftest import WAIT_S, free_port, wait_until
@@ -111,8 +111,8 @@ def _watchdog(site) -> subprocess.CompletedProcess:
 
 
 def _cycled_since(site, t: float) -> bool:
-    h = read_health(health_path(site.state, site.glider)) or {}
-    return bool(h) and health_path(site.state, site.glider).stat().st_mtime > t
+    h = read_heartbeat(heartbeat_path(site.state, site.glider)) or {}
+    return bool(h) and heartbeat_path(site.state, site.glider).stat().st_mtime > t
 
 
 @pytest.mark.slow

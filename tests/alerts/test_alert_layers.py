@@ -1,6 +1,6 @@
 """The alert rules and the pager are pure, like the gate: they decide from their arguments alone.
 
-Read from the source (tests/test_layers.py's walk): no journal, health file, dockserver,
+Read from the source (tests/test_layers.py's walk): no journal, heartbeat file, dockserver,
 clock, network or process of their own; the facts are read for them (engine.alerts.facts)
 and what they decide is sent by others (engine.alerts.delivery).
 """

@@ -9,7 +9,7 @@
    interleaved: the same with no alert channel. Target: within 10 % of the baseline
    (the sending is the channel workers', never the cycle's).
 
-2. One alert check (facts from the journal and the health file, conditions, pager) of a
+2. One alert check (facts from the journal and the heartbeat file, conditions, pager) of a
    glider with 90 days of 4-hourly surfacings in its journal. Baseline, same run: one
    idle engine cycle of that glider (nothing new in the logs). Target: less than that cycle
    (it runs once per loop, beside every glider's cycle; headless, every few seconds).

@@ -125,7 +125,7 @@ def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, 
         stopped_s = time.monotonic() - stopping
     assert not runner.is_alive()
     assert stopped_s < 3 * TIMEOUT_S + 2      # bounded by ghost's deadlines, not by its dead link
-    health = (site.state / "health" / "ghost.json").read_text()
+    health = (site.state / "heartbeat" / "ghost.json").read_text()
     assert "no answer within" in health
 
 

@@ -15,7 +15,7 @@ import pytest
 from engine.config import load_config
 from engine.dockserver.local import LocalDockserver
 from engine.run.loop import Engine
-from engine.run.cycle import GliderEngine
+from engine.run.cycle import GliderCycle
 from engine.journal.store import Journal, JournalError
 
 
@@ -53,11 +53,11 @@ def crash_once(monkeypatch, target, name, *, after: bool):
 
 
 CRASH_POINTS = {
-    "before planning": (GliderEngine, "_plan_latest", False),
+    "before planning": (GliderCycle, "_plan_latest", False),
     "plan recorded, not uploaded": (Journal, "record_plan", True),
     "intent written, upload not started": (CountingDockserver, "upload_to_glider", False),
     "uploaded, not yet verified": (CountingDockserver, "upload_to_glider", True),
-    "verified, delivery not checked": (GliderEngine, "_confirm_delivery", False),
+    "verified, delivery not checked": (GliderCycle, "_confirm_delivery", False),
 }
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from engine.config import load_config
-from engine.journal.heartbeat import health_path, read_health
+from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.loop import Engine
 
@@ -36,7 +36,7 @@ def wait_for(predicate, timeout_s: float = WAIT_S) -> bool:
 
 
 def health_error(site) -> str:
-    health = read_health(health_path(site.state, site.glider)) or {}
+    health = read_heartbeat(heartbeat_path(site.state, site.glider)) or {}
     return health.get("error") or ""
 
 

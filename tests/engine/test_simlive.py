@@ -5,7 +5,7 @@ import threading
 from datetime import timedelta
 
 from engine.config import load_config
-from engine.journal.heartbeat import health_path, write_health
+from engine.journal.heartbeat import heartbeat_path, write_heartbeat
 from engine.run.loop import Engine
 from engine.simulate.live import REDEPLOY_GAP_S, LiveSimulation
 from engine.utc import utc_iso
@@ -25,7 +25,7 @@ def test_the_simulated_world_lives_in_the_state_folder_and_the_engine_runs_on_it
 def test_a_restart_redeploys_after_the_last_cycle_recorded(tmp_path):
     config = load_config(MOORING, state_dir=tmp_path)
     last = config.simulation.start_time + timedelta(hours=30)
-    write_health(health_path(tmp_path, "usf-sam"), {"glider": "usf-sam", "time": utc_iso(last)})
+    write_heartbeat(heartbeat_path(tmp_path, "usf-sam"), {"glider": "usf-sam", "time": utc_iso(last)})
     live = LiveSimulation(config)
     assert live.started_at == last + timedelta(seconds=REDEPLOY_GAP_S)
 
