@@ -42,8 +42,13 @@ def register(sub) -> None:
 
 
 def run_sim(args) -> int:
-    if getattr(args, "command", None) == OLD_NAME:
+    done = _run_sim(args)
+    if getattr(args, "command", None) == OLD_NAME:   # after the run: a refusal stays one line
         print(f"genios {OLD_NAME} is now genios {NAME} (the old name still works)", file=sys.stderr)
+    return done
+
+
+def _run_sim(args) -> int:
     from engine.gsim.clock import VirtualClock, WallClock
     from engine.gsim.config import load_sim_config
     from engine.gsim.glider import Simulation

@@ -211,7 +211,7 @@ class SurfacingRow(SensorReadings):
 
     def sensor_value(self, name: str) -> float | None:
         value = self.sensor(name).get("value")
-        return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+        return value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
 
     def numeric_sensors(self) -> dict[str, tuple[float, str]]:
         """Every sensor reported with a number: name -> (value, unit)."""
