@@ -5,8 +5,8 @@ at `now`, each with a key (which trouble), an event (which occurrence of it: a s
 abort is a new event of the same key) and the sentence a pilot reads. `ended(alert,
 facts, expected, now)` says, in one sentence, how an open alert's trouble ended ("surfaced
 after 3.2 h overdue"). Both are pure, like the gate: the facts come from the journal and
-the health files (engine.alerts.facts), the thresholds from the configuration
-(engine.alerts.settings.AlertRules), the time from the engine's clock. What to send
+the heartbeat files (engine.alerts.facts), the thresholds from the configuration
+(engine.settings.alerts.AlertRules), the time from the engine's clock. What to send
 follows from these in engine.alerts.pager.
 
 The rules (each on or off, thresholds in `alerts:`):
@@ -40,9 +40,8 @@ from typing import Mapping
 import numpy as np
 
 from engine.alerts.alert import ABORT, ENGINE, HEALTH, IMPLAUSIBLE, OFF_MISSION, OVERDUE
-from engine.alerts.settings import AlertRules
-from engine.geo import LocalFrame
-from engine.checks.safety import point_in_polygon
+from engine.settings.alerts import AlertRules
+from engine.geo import LocalFrame, distance_to_polyline, point_in_polygon
 from engine.utc import parse_utc, utc_iso
 
 
@@ -74,7 +73,7 @@ class Outage:
 
 @dataclass(frozen=True)
 class GliderFacts:
-    """What the journal and the health file say about one glider."""
+    """What the journal and the heartbeat file say about one glider."""
 
     glider: str
     latest: Report | None = None             # the newest fix (none in the future)
@@ -283,12 +282,7 @@ def distance_from_mission_m(lats, lons, x: Expected) -> np.ndarray:
     if len(points) == 1:
         return np.hypot(px - points[0][0], py - points[0][1])
     # The line is flown target to target and round again: every leg, the last back to the first.
-    best = np.full(px.shape, np.inf)
-    for (ax, ay), (bx, by) in zip(points, points[1:] + points[:1]):
-        dx, dy = bx - ax, by - ay
-        u = np.clip(((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(px - (ax + u * dx), py - (ay + u * dy)))
-    return best
+    return distance_to_polyline(px, py, points, closed=True)
 
 
 # ---------------------------------------------------------------------------- how it ended

@@ -1,4 +1,4 @@
-"""`genios sim run`: fly the simulated glider(s) alone, writing a dockserver tree.
+"""`genios gsim run` (was `genios sim run`): fly the simulated glider(s) alone, writing a dockserver tree.
 
 No GENIoS engine is involved: the gliders fly the goto lists their configuration
 gives them, and any goto file a person drops into `DIR/<glider>/to-glider` is
@@ -7,30 +7,25 @@ taken at the next surfacing, archived and flown, as the real dockserver does.
 from __future__ import annotations
 
 import json
+import sys
 import time
 
-from engine.commands.common import number
+from engine.commands.common import add_action, add_tool, number
 from engine.commands.simulate import MAX_SIM_HOURS
 from engine.errors import UsageError
 
-NAME = "sim"
+NAME = "gsim"
+OLD_NAME = "sim"   # before `genios simulate` (the engine in the loop) stood beside it
 
 
 def register(sub) -> None:
-    p = sub.add_parser(
-        NAME,
-        help="run the glider and dockserver simulator (gsim) on its own",
-        description="The simulated Slocum glider(s) of a configuration's simulation: section, "
-        "talking to a dockserver folder tree.",
-    )
-    actions = p.add_subparsers(dest="sim_action", metavar="ACTION", required=True)
-    run = actions.add_parser(
-        "run",
-        help="fly the simulated gliders for some hours, writing dialog logs",
-        description="Fly the gliders of the configuration's simulation: section for HOURS of "
-        "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
-        "files put into DIR/<glider>/to-glider are taken at the next surfacing.",
-    )
+    actions = add_tool(sub, NAME, "run the glider and dockserver simulator (gsim) on its own",
+                       "The simulated Slocum glider(s) of a configuration's simulation: section, "
+                       "talking to a dockserver folder tree.", dest="sim_action", aliases=(OLD_NAME,))
+    run = add_action(actions, "run", run_sim, "fly the simulated gliders for some hours, writing dialog logs",
+               "Fly the gliders of the configuration's simulation: section for HOURS of "
+               "simulated time. Dialog logs appear in DIR/<glider>/logs as the surfacings happen; "
+               "files put into DIR/<glider>/to-glider are taken at the next surfacing.")
     run.add_argument("--config", required=True, metavar="F", help="a configuration with a simulation: section")
     run.add_argument("--hours", required=True, type=number(high=MAX_SIM_HOURS, above=0), metavar="H",
                      help=f"simulated hours to fly, up to {MAX_SIM_HOURS:g}")
@@ -44,10 +39,16 @@ def register(sub) -> None:
     run.add_argument("--json", action="store_true",
                      help='print {"surfacings": [{"glider", "time", "lat", "lon", "water_vx", "water_vy"}], '
                           '"missed_calls": [{"glider", "time", "lat", "lon"}], "wall_s"}')
-    run.set_defaults(func=run_sim)
 
 
 def run_sim(args) -> int:
+    done = _run_sim(args)
+    if getattr(args, "command", None) == OLD_NAME:   # after the run: a refusal stays one line
+        print(f"genios {OLD_NAME} is now genios {NAME} (the old name still works)", file=sys.stderr)
+    return done
+
+
+def _run_sim(args) -> int:
     from engine.gsim.clock import VirtualClock, WallClock
     from engine.gsim.config import load_sim_config
     from engine.gsim.glider import Simulation
@@ -100,6 +101,6 @@ def run_sim(args) -> int:
 
 
 def _iso(t_s: float) -> str:
-    from datetime import datetime, timezone
+    from engine.utc import from_epoch_s, utc_iso
 
-    return datetime.fromtimestamp(t_s, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return utc_iso(from_epoch_s(t_s).replace(microsecond=0))

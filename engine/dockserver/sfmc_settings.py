@@ -8,7 +8,6 @@ read when the backend signs in, and a `Secret` prints as `***` whatever formats 
 """
 from __future__ import annotations
 
-import ipaddress
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,9 +15,9 @@ from urllib.parse import urlsplit
 
 from engine.dockserver.base import DockserverError
 from engine.files import read_regular_file
+from engine.settings.sfmc import is_loopback, url_problem  # noqa: F401 - the URL rules live with the section
 
 MAX_SECRET_FILE_BYTES = 4096
-LOOPBACK_NAMES = ("localhost",)
 
 
 class Secret:
@@ -89,30 +88,3 @@ def _credential(env: str | None, file: Path | None, what: str, key: str) -> Secr
         raise DockserverError(f"SFMC {what}: {file} must hold the {what} alone, on one line "
                               f"(dockserver.sfmc.{key}_file)")
     return Secret(value)
-
-
-def url_problem(url: str) -> str | None:
-    """Why `url` cannot be SFMC's API base, or None. Plain HTTP only to this machine."""
-    try:
-        parts = urlsplit(url)
-        parts.port   # noqa: B018 - raises on a bad port
-    except ValueError as exc:
-        return f"{url!r} is not a URL: {exc}"
-    if parts.scheme not in ("https", "http") or not parts.hostname:
-        return f"{url!r} must be https://HOST/sfmc/api (the API's base address)"
-    if parts.query or parts.fragment or parts.username or parts.password:
-        return f"{url!r} must be the API's base address alone (no query, fragment or user name: " \
-               "credentials go in client_id_*/secret_*)"
-    if parts.scheme == "http" and not is_loopback(parts.hostname):
-        return (f"{url!r}: plain http sends the secret and every goto file readable by anyone on the way; "
-                "only an address of this machine (127.0.0.1, ::1, localhost) may use it: use https")
-    return None
-
-
-def is_loopback(host: str) -> bool:
-    if host.lower() in LOOPBACK_NAMES:
-        return True
-    try:
-        return ipaddress.ip_address(host.strip("[]")).is_loopback
-    except ValueError:
-        return False

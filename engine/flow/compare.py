@@ -1,6 +1,6 @@
 """The flow comparison for pilots: per surfacing, the glider's estimate beside ADCIRC and GliADCIRC.
 
-NAVIGATION.md section 5. For every surfacing, three depth-averaged currents over the
+docs/navigation.md section 5. For every surfacing, three depth-averaged currents over the
 dive that ended there:
 
 - the glider's own estimate (m_water_vx/vy: its mean over the dive; None when the
@@ -30,7 +30,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from engine.flow.base import FlowField, FlowStatus, from_epoch_s, status_name
+from engine.flow.base import FlowField, FlowStatus, status_name
+from engine.utc import from_epoch_s
 from engine.flow.dive_mean import DIVE_SAMPLES, Dive, dive_points
 from engine.flow.forecast import forecast_of
 from engine.geo import along_across

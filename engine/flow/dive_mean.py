@@ -1,7 +1,7 @@
 """A forecast averaged over a dive: like with like beside the glider's own estimate.
 
 The glider's m_water_vx/vy is the mean current over its last dive (hours underwater),
-not the current at the fix (NAVIGATION.md section 5). Anything compared with it, or
+not the current at the fix (docs/navigation.md section 5). Anything compared with it, or
 subtracted from it, is the forecast averaged over the same dive: along the straight
 line from the fix before the dive to the fix after it, over the dive's hours (from
 the fix before plus the time at the surface, to the fix after).
@@ -22,6 +22,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from engine.flow.base import FlowField, FlowSample, FlowStatus
+from engine.utc import parse_utc
 
 DIVE_SAMPLES = 24          # points averaged along each dive
 
@@ -47,7 +48,7 @@ def _seconds(t) -> float:
     if isinstance(t, datetime):
         return t.timestamp()
     if isinstance(t, str):
-        return datetime.fromisoformat(t.replace("Z", "+00:00")).timestamp()
+        return parse_utc(t).timestamp()
     return float(t)
 
 

@@ -29,10 +29,10 @@ from engine.run import pilot
 from engine.alerts.watch import AlertWatch
 from engine.config import GeniosConfig, GliderConfig
 from engine.dockserver.base import Dockserver
-from engine.control.protocol import Answer
+from engine.control.protocol import COMMAND_NAMES, Answer
 from engine.errors import StartupError
 from engine.run.lock import GliderLock
-from engine.run.cycle import CycleReport, GliderEngine
+from engine.run.cycle import CycleReport, GliderCycle
 from engine.journal.store import Journal, JournalError
 
 log = logging.getLogger("genios.engine")
@@ -71,7 +71,6 @@ class Command:
     future: Future = field(default_factory=Future)
 
 
-COMMANDS = ("mode", "approve", "poll", "stop")
 EVENT_TAIL_S = 0.25     # how often the main thread looks for new journal decisions to send as events
 
 
@@ -87,7 +86,7 @@ class Engine:
         self._names = gliders
         self.journal: Journal | None = None
         self.locks: list[GliderLock] = []
-        self.gliders: list[GliderEngine] = []
+        self.gliders: list[GliderCycle] = []
         self.chosen: list[GliderConfig] = []
         self._commands: queue.Queue[Command] = queue.Queue()
         self._sinks: list[Callable[[ev.Event], None]] = []
@@ -106,7 +105,7 @@ class Engine:
                 lock.acquire()
                 self.locks.append(lock)
             self.journal = Journal(self.config.journal_path)
-            self.gliders = [self._glider_engine(g, self.journal) for g in self.chosen]
+            self.gliders = [self._glider_cycle(g, self.journal) for g in self.chosen]
             self.last_event_id = self.journal.last_decision_id()
             self.alerts = AlertWatch(self.config, self.journal, clock=self.clock, gliders=self.chosen,
                                      started_at=self.clock())
@@ -131,8 +130,8 @@ class Engine:
             self.add_sink(self.report_refresher)
         return self
 
-    def _glider_engine(self, g: GliderConfig, journal: Journal) -> GliderEngine:
-        return GliderEngine(g, journal, lambda: self._dockserver_for(g), clock=self.clock,
+    def _glider_cycle(self, g: GliderConfig, journal: Journal) -> GliderCycle:
+        return GliderCycle(g, journal, lambda: self._dockserver_for(g), clock=self.clock,
                             horizon_h=self.config.horizon_h, state_dir=self.config.state_dir,
                             poll_interval_s=self.config.poll_interval_s)
 
@@ -206,8 +205,8 @@ class Engine:
             command.future.set_result(answer)
 
     def _answer(self, c: Command) -> Answer:
-        if c.name not in COMMANDS:
-            return Answer(False, f"unknown command {c.name!r} (one of {', '.join(COMMANDS)})")
+        if c.name not in COMMAND_NAMES:
+            return Answer(False, f"unknown command {c.name!r} (one of {', '.join(COMMAND_NAMES)})")
         if c.name == "stop":
             self._stop.set()
             return Answer(True, "stopping after the cycles in progress")
@@ -285,7 +284,7 @@ class _Worker(threading.Thread):
                 if glider is None:
                     try:
                         journal = Journal(self.engine.config.journal_path, create=False)
-                        glider = self.engine._glider_engine(self.cfg, journal)
+                        glider = self.engine._glider_cycle(self.cfg, journal)
                     except (JournalError, sqlite3.Error, OSError) as exc:
                         log.error("%s: cannot open the journal: %s (retrying)", self.cfg.name, exc)
                         if journal is not None:

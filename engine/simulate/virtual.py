@@ -22,8 +22,8 @@ import numpy as np
 
 from engine.config import GeniosConfig
 from engine.errors import ConfigError
-from engine.flow.base import from_epoch_s
-from engine.geo import LocalFrame, distance_m
+from engine.utc import from_epoch_s
+from engine.geo import LocalFrame, distance_m, distance_to_polyline
 from engine.run.loop import Engine
 from engine.utc import utc_iso
 
@@ -83,6 +83,33 @@ def prepare(config: GeniosConfig, workdir: Path, controller: str | None = None) 
     return dataclasses.replace(config, gliders=gliders, state_dir=workdir / "state")
 
 
+def fly_on_the_virtual_clock(engine, gliders, now: list, start_s: float, end_s: float, poll_s: float, *,
+                             max_step_s: float = math.inf, advance=None, on_step=None, last_at_end: bool = True):
+    """The simulated gliders and the engine on one virtual clock (`now[0]`, what the engine's clock reads).
+
+    Each step the gliders fly to t (`advance(glider, t0, t)`, else `glider.advance(t)`), then the engine
+    runs one cycle; while every glider is underwater with nothing to log the clock skips ahead in whole
+    polls (at most `max_step_s`), so days fly in seconds yet no surfacing is polled late. `last_at_end`:
+    one last cycle exactly at `end_s`.
+    """
+    t, last = start_s, start_s
+    while t <= end_s:
+        now[0] = t
+        for g in gliders:
+            if advance is None:
+                g.advance(t)
+            else:
+                advance(g, last, t)
+        engine.run_once()
+        if on_step is not None:
+            on_step(t, engine)
+        last = t
+        quiet_until = min(g.next_event_time_s() for g in gliders)
+        step = poll_s if quiet_until <= t + poll_s else math.ceil((quiet_until - t) / poll_s) * poll_s
+        step = min(step, max_step_s)
+        t = min(t + step, end_s) if last_at_end and t < end_s else t + step
+
+
 def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: str | None = None) -> list[GliderRun]:
     """Fly `hours` of mission with the engine in the loop; returns one GliderRun per glider."""
     from engine.gsim.glider import SimulatedGlider
@@ -95,17 +122,8 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
     # The engine's first cycle must find the folders the glider creates.
     now = [start]
     engine = Engine(cfg, clock=lambda: from_epoch_s(now[0])).open()
-    poll = cfg.poll_interval_s
     try:
-        t = start
-        while t <= end:
-            now[0] = t
-            for g in gliders:
-                g.advance(t)
-            engine.run_once()
-            quiet_until = min(g.next_event_time_s() for g in gliders)
-            step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
-            t = min(t + step, end) if t < end else t + step
+        fly_on_the_virtual_clock(engine, gliders, now, start, end, cfg.poll_interval_s)
         journal = engine.journal
         return [_measure(gc, g, journal, _resampled_track(g, start, end), start, end)
                 for gc, g in zip(cfg.gliders, gliders)]
@@ -178,14 +196,9 @@ def _measure_line(run: GliderRun, mission, times, lats, lons, start_s: float, en
     run.legs_completed = max(legs - 1, 0)  # the first arrival only reaches the line
     run.time_to_target_h = None if first_arrival is None else float((first_arrival - start_s) / 3600.0)
     frame = LocalFrame(*targets[0])
-    ax, ay = frame.to_xy(*targets[0])
-    bx, by = frame.to_xy(*targets[1])
     px, py = frame.to_xy(lats, lons)
-    # Distance from the segment A-B, measured once the glider first reached the line.
-    seg = np.array([bx - ax, by - ay])
-    length2 = float(seg @ seg)
-    u = np.clip(((px - ax) * seg[0] + (py - ay) * seg[1]) / length2, 0.0, 1.0)
-    cross = np.hypot(px - (ax + u * seg[0]), py - (ay + u * seg[1]))
+    # Distance from the line, every leg of it (A-B, B-C, ... and back to A), once the glider first reached it.
+    cross = distance_to_polyline(px, py, [frame.to_xy(*t) for t in targets], closed=True)
     on_line = times >= (first_arrival if first_arrival is not None else end_s + 1)
     run.cross_track_rms_m = float(np.sqrt(np.mean(cross[on_line] ** 2))) if on_line.any() else None
     last_quarter = times >= start_s + 0.75 * (end_s - start_s)

@@ -1,6 +1,6 @@
 """The alert rules and the pager are pure, like the gate: they decide from their arguments alone.
 
-Read from the source (tests/test_layers.py's walk): no journal, health file, dockserver,
+Read from the source (tests/test_layers.py's walk): no journal, heartbeat file, dockserver,
 clock, network or process of their own; the facts are read for them (engine.alerts.facts)
 and what they decide is sent by others (engine.alerts.delivery).
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 from tests.test_layers import engine_modules, imports, within
 
 PURE = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert")
-ALLOWED = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert", "engine.alerts.settings",
+ALLOWED = ("engine.alerts.conditions", "engine.alerts.pager", "engine.alerts.alert", "engine.settings.alerts",
            "engine.geo", "engine.checks.safety", "engine.utc", "engine.schema", "engine.errors")
 IMPURE_STDLIB = {"sqlite3", "smtplib", "socket", "ssl", "subprocess", "threading", "urllib", "http", "os", "time",
                  "email", "json"}
@@ -32,5 +32,5 @@ def test_the_alert_rules_and_the_pager_are_pure():
 def test_the_engine_reaches_the_channels_only_through_the_watch():
     users = sorted(name for name, path in engine_modules().items()
                    if any(within(i, "engine.alerts.channels", "engine.alerts.delivery") for i in imports(path))
-                   and not within(name, "engine.alerts", "engine.commands"))
+                   and not within(name, "engine.alerts", "engine.commands", "engine.settings.alerts"))  # its build()
     assert users == []
