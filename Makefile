@@ -3,15 +3,32 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: venv run stop test bench clean report-examples
+.PHONY: venv lock run stop test bench clean report-examples
 
-$(BIN)/genios: pyproject.toml
+# The exact versions in requirements.lock (pip and setuptools too), then the project itself without
+# resolving anything: two clones a month apart test the same stack. `pip check` fails the build when the
+# lock no longer satisfies pyproject.toml's bounds (refresh it with `make lock`).
+$(BIN)/genios: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -r requirements.lock
+	$(BIN)/pip install --quiet --no-deps --no-build-isolation -e .
+	$(BIN)/pip check
 	@touch $@
 
 venv: $(BIN)/genios
+
+# Refresh requirements.lock: the newest versions pyproject.toml allows, resolved in a throwaway venv.
+LOCK_VENV := .lock-venv
+lock:
+	rm -rf $(LOCK_VENV)
+	$(PYTHON) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/pip install --quiet --upgrade pip setuptools
+	$(LOCK_VENV)/bin/pip install --quiet -e '.[test]'
+	@{ echo "# The exact stack \`make venv\` installs (and CI tests). Refresh with \`make lock\`; bounds live in pyproject.toml."; \
+	   echo "# Python $$($(LOCK_VENV)/bin/python -c 'import platform; print(platform.python_version())')"; \
+	   $(LOCK_VENV)/bin/pip freeze --all --exclude-editable; } > requirements.lock
+	rm -rf $(LOCK_VENV)
+	@echo "requirements.lock: $$(grep -vc '^#' requirements.lock) packages"
 
 # The main job: the pilot's screen on the GENIoS virtual mooring off Gray's Reef, flown live (a surfacing
 # a minute) by the real engine, which keeps flying after the screen is closed (`make stop` stops it).
@@ -38,4 +55,4 @@ report-examples: venv
 	rm -rf $$run; ls -l $(EXAMPLES)/*.png
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) $(LOCK_VENV) build *.egg-info

@@ -1,19 +1,21 @@
 """No traceback in front of a pilot, whatever the input: every command over a table of bad ones.
 
-Each row runs the real `genios` command in a process of its own (so nothing is
-hidden by an in-process capture, and a command that would block for ever is caught
-by the timeout) and asserts: exit status 2 (or 1 where the command ran and found a
-problem), one line on stderr naming what is wrong, no `Traceback` anywhere.
+Each row runs the real `genios` command line through `engine.cli.main` in this process (what it
+prints to stdout and stderr captured, a command that would block for ever stopped by an alarm) and
+asserts: exit status 2 (or 1 where the command ran and found a problem), one line on stderr naming
+what is wrong, no `Traceback` anywhere. One row per command also runs in a process of its own, so
+what only a real process shows (the interpreter's last words, a full disk on stdout) is seen too.
 """
 from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+
+from tests.in_process import genios, genios_process
 
 ROOT = Path(__file__).resolve().parent.parent
 MOORING = ROOT / "config" / "sim-grays-reef-mooring.yaml"
@@ -40,9 +42,6 @@ def bad(tmp_path_factory) -> dict[str, Path]:
     return paths
 
 
-def genios(*args: str, stdout=subprocess.PIPE) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "engine.cli", *args], stdout=stdout, stderr=subprocess.PIPE,
-                          text=True, cwd=ROOT, timeout=60, env={**os.environ, "GENIOS_DEBUG": ""})
 
 
 CASES = [
@@ -113,7 +112,7 @@ def test_every_command_refuses_bad_input_in_one_line(bad, command, status, words
 
 def test_output_to_a_full_disk_is_one_line(bad):
     with open("/dev/full", "w") as full:
-        done = genios("goto", "write", "--waypoint", "1,2", stdout=full)
+        done = genios_process("goto", "write", "--waypoint", "1,2", stdout=full, cwd=ROOT)
     assert done.returncode == 2
     assert done.stderr.strip() == "genios goto: cannot write the output: No space left on device"
 
@@ -325,3 +324,38 @@ def test_a_dockserver_that_lies_is_one_line_never_a_hang_or_a_traceback(lying, c
     assert "internal error" not in done.stderr + done.stdout, done.stderr
     assert done.returncode == status, (done.returncode, done.stderr)
     assert words in done.stderr + done.stdout, done.stderr
+
+
+# ---------------------------------------------------------------------------- each command once as a process
+
+
+def first_row_of_each_command(rows, inputs):
+    seen: dict[str, tuple] = {}
+    for row in rows:
+        seen.setdefault(row[0].split()[0], (*row, inputs))
+    return seen
+
+
+SMOKE = list({**first_row_of_each_command(CASES, "bad"), **first_row_of_each_command(LIES, "lying")}.values())
+
+
+@pytest.mark.parametrize("command, status, words, inputs", SMOKE, ids=[c[0] for c in SMOKE])
+def test_each_command_as_a_process_refuses_bad_input_in_one_line(request, command, status, words, inputs):
+    """The rows above once more, one per command, each in a fresh interpreter as a pilot runs it."""
+    paths = request.getfixturevalue(inputs)
+    args = [a.format(**{k: str(v) for k, v in paths.items()}) for a in command.split()]
+    done = genios_process(*args, cwd=ROOT)
+    assert "Traceback" not in done.stderr + done.stdout, done.stderr
+    assert done.returncode == status, (done.returncode, done.stderr)
+    assert words in done.stderr + done.stdout, done.stderr
+    if status == 2:
+        assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+
+
+def test_a_damaged_journal_as_a_process_is_one_line(unflyable, flown, tmp_path):
+    state = damaged(flown, tmp_path, "bad JSON")
+    config = unflyable["bow-tie area"].parent / "flyable.yaml"
+    done = genios_process("report", "--out", str(tmp_path / "report"), "--config", str(config), "--state-dir",
+                          str(state), cwd=ROOT)
+    assert (done.returncode, done.stderr) == (2, f"genios report: the journal {state / 'journal.sqlite'}: "
+                                                 f"{DAMAGES['bad JSON'][1]}: restore the journal from a backup\n")

@@ -1,4 +1,5 @@
 """The journal is what makes restarts safe: these tests use a real SQLite file."""
+import sqlite3
 from datetime import datetime, timedelta, timezone
 
 import pytest
@@ -59,7 +60,7 @@ def test_one_plan_per_surfacing(journal):
     kwargs = dict(created_at=T0, controller="genios", sha256="0" * 64, goto_text="x", state="proposed",
                   reason="r", target_index=0, predicted=None, details={})
     journal.record_plan("usf-sam", s.id, **kwargs)
-    with pytest.raises(Exception):
+    with pytest.raises(sqlite3.IntegrityError, match="UNIQUE constraint failed: plans.surfacing_id"):
         journal.record_plan("usf-sam", s.id, **kwargs)
     assert len(journal.plans("usf-sam")) == 1
 
