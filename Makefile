@@ -38,8 +38,9 @@ run: venv
 stop: venv
 	$(BIN)/genios engine stop --config config/sim-grays-reef-mooring.yaml
 
+# On every core (pytest-xdist); tests that share a mission or a module's engine run on one worker.
 test: venv
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 bench: venv
 	@for b in tests/benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

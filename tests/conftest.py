@@ -19,6 +19,56 @@ settings.register_profile("genios-ci", deadline=None, derandomize=True, print_bl
 settings.load_profile("genios-ci" if os.environ.get("CI") == "true" else "genios")
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+
+# ---------------------------------------------------------------------------- the suite on every core
+#
+# `make test` runs pytest-xdist with `--dist loadgroup`: tests go one by one to whichever worker is free,
+# except those that share something expensive built once (a mission flown, a module's engine), which go
+# together to one worker so it is built once per session, not once per worker. The group is the folder
+# of the shared fixture's conftest.py for session-wide ones (a mission several files read), the module
+# for module-wide ones; a test that asks for a fixture by name at run time says its group itself.
+CHEAP_SESSION_FIXTURES = {"shared_data", "dialog_logs", "goto_files", "sshd_installed", "tmp_path_factory",
+                          "worker_id", "testrun_uid"}
+
+
+def shared_group(item) -> str | None:
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return None
+    session, module = [], False
+    for name in info.names_closure:
+        defs = info.name2fixturedefs.get(name)
+        if not defs:
+            continue
+        scope = defs[-1].scope
+        if scope == "session" and name not in CHEAP_SESSION_FIXTURES:
+            session.append(defs[-1].baseid or name)      # the folder whose conftest.py flies it
+        elif scope in ("package", "module", "class"):
+            module = True
+    if session:
+        return sorted(session)[0]
+    if module:
+        return item.nodeid.split("::")[0]
+    return None
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            group = shared_group(item)
+            if group is not None:
+                item.add_marker(pytest.mark.xdist_group(group))
+
+
+@pytest.fixture(autouse=True)
+def _genios_logger_as_it_was():
+    """`genios` commands run in-process take over the "genios" logger (setup_logging); give it back, so
+    a later test's caplog sees the engine's lines whatever ran before it on the same worker."""
+    from tests.in_process import genios_logger_kept
+
+    with genios_logger_kept():
+        yield
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO_ROOT.parent / "shared" / "data"))
 
 

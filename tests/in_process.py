@@ -30,7 +30,8 @@ def genios_logger_kept():
     try:
         yield
     finally:
-        logger.handlers[:], logger.level, logger.propagate = saved[0], saved[1], saved[2]
+        logger.handlers[:] = saved[0]
+        logger.level, logger.propagate = saved[1], saved[2]
 
 
 def genios(*args: str, timeout_s: float = TIMEOUT_S) -> subprocess.CompletedProcess:

@@ -1,23 +1,21 @@
 """Running the real commands for the report tests (an importable module, unlike conftest.py)."""
 from __future__ import annotations
 
-import os
 import subprocess
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from tests_paths import CONFIG_DIR, REPO_ROOT
+from tests import in_process
+from tests_paths import CONFIG_DIR
 
 MOORING = CONFIG_DIR / "sim-grays-reef-mooring.yaml"
 LINE = CONFIG_DIR / "sim-grays-reef-line.yaml"
 
 
-def genios(*args: str, **kwargs) -> subprocess.CompletedProcess:
-    """The real command, in a fresh interpreter."""
-    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT)}
-    return subprocess.run([sys.executable, "-m", "engine.cli", *args], capture_output=True, text=True,
-                          cwd=REPO_ROOT, env=env, timeout=300, **kwargs)
+def genios(*args: str) -> subprocess.CompletedProcess:
+    """The real command line through `engine.cli.main`, in this process (tests/in_process.py); the
+    report command's run as a process of its own is tests/test_no_traceback.py's and the progress bar's."""
+    return in_process.genios(*args, timeout_s=300)
 
 
 @dataclass(frozen=True)

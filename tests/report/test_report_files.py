@@ -82,6 +82,7 @@ def kml_schema() -> etree.XMLSchema:
 
 
 @pytest.mark.slow      # the line-control day is flown and drawn for it
+@pytest.mark.xdist_group("tests/report")     # beside the other readers of the flown days (tests/conftest.py)
 @pytest.mark.parametrize("run", ["mooring_day", "line_day"])
 def test_the_kml_is_valid_ogc_kml_2_2(run, request):
     path = request.getfixturevalue(run).out / "track.kml"
