@@ -92,6 +92,31 @@ def goto_files(shared_data: Path) -> Path:
     return shared_data / "slocum" / "goto"
 
 
+# ---------------------------------------------------------------------------- wall-clock figures, never asserted
+
+
+@pytest.fixture
+def timings(request):
+    """`timings(name, seconds, baseline_name, baseline_s, target_s)`: a wall-clock figure of this test.
+
+    Tests assert what happens, never how fast (a shared machine is noisy); how long it took is a figure
+    that tests/benchmarks/bench_deadlines.py collects by running the test with $GENIOS_TIMINGS set to a
+    file, one JSON line per figure. Without it nothing is written.
+    """
+    import json
+
+    path = os.environ.get("GENIOS_TIMINGS")
+
+    def record(name: str, seconds: float, baseline_name: str, baseline_s: float, target_s: float) -> None:
+        if path:
+            with open(path, "a") as f:
+                f.write(json.dumps({"test": request.node.nodeid, "name": name, "value": seconds,
+                                    "baseline": {"name": baseline_name, "value": baseline_s},
+                                    "target": target_s}) + "\n")
+
+    return record
+
+
 # ---------------------------------------------------------------------------- a real OpenSSH server
 
 

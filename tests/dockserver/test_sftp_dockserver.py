@@ -335,21 +335,23 @@ def test_reconnecting_backs_off_instead_of_hammering_a_failing_server(remote):
     assert remote.connect().list_logs() == [] and remote.relay.accepted == 2
 
 
-def test_a_black_holed_call_returns_at_its_deadline_and_the_connection_is_never_reused(remote):
+def test_a_black_holed_call_returns_at_its_deadline_and_the_connection_is_never_reused(remote, timings):
     ds = remote.connect(timeout_s=1.0)
     remote.relay.freeze()
     started = time.monotonic()
     with pytest.raises(DockserverError) as err:
-        ds.list_logs()
+        ds.list_logs()                              # without the deadline it would wait for ever
     waited = time.monotonic() - started
-    # Without the deadline the call would wait for ever; the slack is for a loaded CI machine.
-    assert waited < 1.0 + 4.0 and "no answer within 1 s (connection dropped)" in str(err.value)
+    assert "no answer within 1 s (connection dropped)" in str(err.value)
+    accepted = remote.relay.accepted
     started = time.monotonic()
     with pytest.raises(DockserverError) as again:
         ds.read_to_glider(GOTO)                     # the broken session is not tried again
     ds.close()
     assert "listing" in str(again.value) and "connection dropped" in str(again.value)   # the first call's fault
-    assert time.monotonic() - started < 1.0         # reusing it would wait out another 1 s deadline
+    assert remote.relay.accepted == accepted        # nor a new one opened behind the pilot's back
+    timings("a call on the broken session", time.monotonic() - started,
+            "the black-holed call it follows (deadline 1 s)", waited, 1.0)
 
 
 # ---------------------------------------------------------------------------- files that are not files

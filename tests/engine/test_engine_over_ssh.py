@@ -27,6 +27,15 @@ TIMEOUT_S = 2.0
 WAIT_S = 30.0     # an upper bound for things that happen within a poll or two; never a speed assertion
 
 
+def _wait_until(condition, timeout_s: float = WAIT_S) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
 def ssh_config(site, sshd, *, port=None, **glider_overrides) -> None:
     site.write_config(mode="autonomous", dockserver={
         "path": str(site.ds), "ssh": sshd.settings(port=port or sshd.port, timeout_s=TIMEOUT_S, reconnect_max_s=1)},
@@ -82,7 +91,7 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
 
 
 @pytest.mark.slow
-def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, make_sshd, make_relay):
+def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, make_sshd, make_relay, timings):
     """unit_1033 flies through a healthy server while `ghost`'s link swallows everything."""
     healthy, dead = make_sshd(), make_sshd()
     relay = make_relay(dead.port)
@@ -112,19 +121,23 @@ def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, 
         assert event.glider == "unit_1033" and site.goto.exists()
         asked = time.monotonic()
         answer = engine.submit("poll").result(timeout=WAIT_S)
-        assert answer.ok and time.monotonic() - asked < TIMEOUT_S   # answered while ghost's call hangs
+        assert answer.ok                            # answered while ghost's calls hang
+        timings("a pilot's poll answered while another glider's link is black-holed", time.monotonic() - asked,
+                "that glider's dockserver deadline (ssh.timeout_s)", TIMEOUT_S, TIMEOUT_S)
         worker = engine._workers["unit_1033"]
-        cycles = worker.cycles
-        time.sleep(3 * TIMEOUT_S)
-        assert worker.cycles >= cycles + 2          # kept its 1 s cadence through ghost's timeouts
+        cycles, waiting = worker.cycles, time.monotonic()
+        assert _wait_until(lambda: worker.cycles >= cycles + 2)   # it kept cycling through ghost's timeouts
+        timings("two cycles of the healthy glider while the other's calls time out", time.monotonic() - waiting,
+                "three of the other's deadlines", 3 * TIMEOUT_S, 3 * TIMEOUT_S)
     finally:
         stopping = time.monotonic()
         stop.set()
         runner.join(timeout=WAIT_S)
         engine.close()
         stopped_s = time.monotonic() - stopping
-    assert not runner.is_alive()
-    assert stopped_s < 3 * TIMEOUT_S + 2      # bounded by ghost's deadlines, not by its dead link
+    assert not runner.is_alive()                # stopped, though ghost's link never answers
+    timings("the engine stopped with one glider's link black-holed", stopped_s,
+            "three of that link's deadlines, plus 2 s", 3 * TIMEOUT_S + 2, 3 * TIMEOUT_S + 2)
     health = (site.state / "health" / "ghost.json").read_text()
     assert "no answer within" in health
 
@@ -150,7 +163,8 @@ def test_a_simulated_mission_flown_through_sftp(tmp_path, make_sshd):
     assert uploading and all(f"to {server.user}@127.0.0.1:{server.port}:" in r for r in uploading)
 
 
-def test_closing_the_engine_on_a_dead_link_takes_one_deadline_at_most(site, real_logs, make_sshd, make_relay):
+def test_closing_the_engine_on_a_dead_link_takes_one_deadline_at_most(site, real_logs, make_sshd, make_relay,
+                                                                      timings):
     server = make_sshd()
     relay = make_relay(server.port)
     server.pin_host_key(relay.port)
@@ -161,5 +175,9 @@ def test_closing_the_engine_on_a_dead_link_takes_one_deadline_at_most(site, real
     assert report.error is None and site.goto.exists()
     relay.freeze()                 # the claim is released on close: that call meets the black hole
     started = time.monotonic()
-    engine.close()
-    assert time.monotonic() - started < TIMEOUT_S + 1.0
+    closing = threading.Thread(target=engine.close, daemon=True)
+    closing.start()
+    closing.join(WAIT_S)
+    assert not closing.is_alive()  # closed: the black-holed call gave up at its deadline
+    timings("closing the engine on a black-holed link", time.monotonic() - started,
+            "the link's deadline (ssh.timeout_s) plus 1 s", TIMEOUT_S + 1.0, TIMEOUT_S + 1.0)

@@ -144,15 +144,51 @@ def test_sigkill_of_the_running_engine(site, real_logs):
     j.close()
 
 
-@pytest.mark.parametrize("delay_s", [0.3, 0.6, 0.9, 1.2])
-def test_sigkill_at_arbitrary_moments(site, real_logs, delay_s):
+def _journal_now(site) -> tuple[int, list[str]]:
+    """(surfacings, plan states) as another process reads the journal at this moment."""
+    path = site.state / "journal.sqlite"
+    if not path.exists():
+        return 0, []
+    try:
+        j = Journal(path, readonly=True)
+    except JournalError:      # being created this very moment
+        return 0, []
+    try:
+        return len(j.surfacings("unit_1033")), [p.state for p in j.plans("unit_1033")]
+    finally:
+        j.close()
+
+
+# Where a real SIGKILL lands, chosen by what the journal shows (the first moment it shows it): the
+# engine's process is killed mid-run, wherever it is in its cycle then, and the test records where.
+KILL_AFTER = {
+    "the journal opened": lambda n, states: True,
+    "the first surfacing journaled": lambda n, states: n >= 1,
+    "the first plan proposed": lambda n, states: len(states) >= 1,
+    "the first plan verified": lambda n, states: states[:1] == ["verified"],
+    "the second surfacing journaled": lambda n, states: n >= 2,
+}
+
+
+@pytest.mark.parametrize("moment", list(KILL_AFTER))
+def test_sigkill_at_arbitrary_moments(site, real_logs, moment):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     site.drop_log(real_logs[1])
     proc = _engine_process(site)
-    time.sleep(delay_s)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    reached = KILL_AFTER[moment]
+    journal = site.state / "journal.sqlite"
+    try:
+        assert _wait_for(lambda: journal.exists() and reached(*_journal_now(site)) or proc.poll() is not None), \
+            f"the engine never reached {moment}"
+        assert proc.poll() is None, f"the engine ended before {moment}: {proc.stderr.read()}"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    landed = _journal_now(site)
+    # the kill landed after the engine started, at or past the moment chosen (never before it)
+    assert proc.returncode == -signal.SIGKILL
+    assert journal.exists() and reached(*landed), f"the kill landed at {landed}, before {moment}"
     done = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
                            str(site.config)], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr

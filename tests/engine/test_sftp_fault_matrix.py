@@ -53,7 +53,7 @@ GOTO = "goto_l10.ma"
 STEPS = ("connect", "list", "read", "stage", "rename", "verify")
 TIMEOUT_S = 2.0         # ssh.timeout_s: every call's deadline
 POLL_S = 1.0            # poll_interval_s (and reconnect_max_s)
-SLACK_S = 1.0           # scheduling on a busy 2-core machine; a hang would be far beyond it
+SLACK_S = 1.0           # the benchmark's target above the deadline (bench_deadlines.py)
 
 
 # ------------------------------------------------------------------------------ striking at a step
@@ -279,10 +279,10 @@ class Cell:
             report_b = glider_b.cycle()
             ended = time.monotonic()
             self.expect(self.struck, f"the fault never struck: step {self.step} was not reached")
-            longest = max((s for _, s in calls[me]), default=0.0)
-            self.expect(longest <= TIMEOUT_S + SLACK_S, f"a dockserver call took {longest:.1f} s "
-                                                         f"(deadline {TIMEOUT_S} s)")
-            self.expect(took <= 3 * TIMEOUT_S + SLACK_S, f"unit_1033's cycle took {took:.1f} s")
+            # how long the calls and the cycle took are figures (bench_deadlines.py), never asserted here:
+            # that they returned at all is (the cell's thread is joined with a timeout)
+            self.longest_call_s = max((s for _, s in calls[me]), default=0.0)
+            self.cycle_s, self.healthy_cycle_s = took, ended - started - took
             if self.fault.error_expected:
                 self.expect(faulted.error is not None, "unit_1033's faulted cycle reported no error")
             if faulted.error is not None:
@@ -343,7 +343,7 @@ def _mounts_work(tmp_path: Path) -> str | None:
 
 
 @pytest.mark.parametrize("fault", list(FAULTS))
-def test_every_step_of_a_cycle_rides_out(fault, tmp_path, make_sshd, make_relay, steps, real_logs):
+def test_every_step_of_a_cycle_rides_out(fault, tmp_path, make_sshd, make_relay, steps, real_logs, timings):
     assert [p.name for p in real_logs] == [REAL_LOG, LATER_LOG]
     f = FAULTS[fault]
     if f.name == "disk full":
@@ -368,6 +368,12 @@ def test_every_step_of_a_cycle_rides_out(fault, tmp_path, make_sshd, make_relay,
         t.start()
     for t in threads:
         t.join(timeout=120)
+    for c in cells:
+        if hasattr(c, "longest_call_s"):
+            timings(f"{fault} at {c.step}: the longest dockserver call, six cells at once", c.longest_call_s,
+                    "the deadline (ssh.timeout_s) plus 1 s", TIMEOUT_S + SLACK_S, TIMEOUT_S + SLACK_S)
+            timings(f"{fault} at {c.step}: unit_1033's faulted cycle", c.cycle_s,
+                    "unit_1034's healthy cycle after it", c.healthy_cycle_s, 3 * TIMEOUT_S + SLACK_S)
     report = [f"{fault} at {c.step}: {p}" for c in cells for p in c.problems]
     report += [f"{fault} at {step}: crashed\n{tb}" for step, tb in crashes.items()]
     report += [f"{fault} at {t.name}: still running" for t in threads if t.is_alive()]

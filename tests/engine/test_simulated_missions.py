@@ -10,6 +10,7 @@ from engine.cli import main
 from engine.config import load_config
 from engine.flow.analytic import Uniform
 from engine.checks.safety import point_in_polygon
+from engine.geo import distance_m
 from engine.simulate.virtual import simulate
 from engine.journal.store import Journal
 from tests_paths import CONFIG_DIR
@@ -112,9 +113,20 @@ def test_simulate_twin_flag_flies_the_exact_twin_on_its_regular_schedule(capsys)
 
 
 def test_simulate_line_command_reports_line_figures(capsys):
+    """What a pilot reads off eight hours of the line: the glider leaves the first target along the line."""
     assert main(["simulate", "--config", str(LINE), "--hours", "8", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert "cross_track_rms_m" in out and "legs_completed" in out
+    (lat1, lon1), (lat2, lon2) = (31.3000, -80.1333), (31.1667, -80.0000)    # the line's two targets
+    assert out["mission"] == "line_control"
+    first, second = out["surfacings"]                       # a call at the start, one after a 4 h dive
+    assert len(out["uploads"]) == 2
+    assert distance_m(first["lat"], first["lon"], lat1, lon1) < 50               # deployed on the first target
+    # 1.5 km along the line toward the second target after the dive (measured 1.52 km, far
+    # short of the 20 km line): no leg completed yet, and the track stays near the line
+    gained = distance_m(first["lat"], first["lon"], lat2, lon2) - distance_m(second["lat"], second["lon"], lat2, lon2)
+    assert 1000 < gained < 3000, gained
+    assert out["legs_completed"] == 0
+    assert 0 < out["cross_track_rms_m"] < 1500, out["cross_track_rms_m"]      # measured 755 m
 
 
 def test_simulate_refuses_a_config_without_simulation(tmp_path, capsys):
