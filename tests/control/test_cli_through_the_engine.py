@@ -3,18 +3,19 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 
 import pytest
 
 from engine.control.client import ControlClient
 from engine.control.launch import engine_log, start_engine
 from engine.run.lock import GliderLock
+from tests import in_process
 from tests.control.conftest import WAIT_S
 
 
 def genios(*args, check=True):
-    done = subprocess.run([sys.executable, "-m", "engine.cli", *args], capture_output=True, text=True, timeout=120)
+    """The pilot's command line, in this process (tests/in_process.py); the engine is a process of its own."""
+    done = in_process.genios(*args, timeout_s=120)
     if check:
         assert done.returncode == 0, done.stderr
     return done

@@ -17,6 +17,7 @@ from engine.dockserver.local import LocalDockserver
 from engine.run.loop import Engine
 from engine.run.cycle import GliderEngine
 from engine.journal.store import Journal, JournalError
+from tests.in_process import genios
 
 
 class Crash(BaseException):
@@ -132,8 +133,7 @@ def test_sigkill_of_the_running_engine(site, real_logs):
 
     # The glider surfaced again while the engine was dead: the restart catches up.
     site.drop_log(real_logs[1])
-    assert subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
-                           str(site.config)], capture_output=True).returncode == 0
+    assert genios("engine", "run", "--once", "--config", str(site.config)).returncode == 0
     j = Journal(site.state / "journal.sqlite")
     assert len(j.surfacings("unit_1033")) == 2
     plans = j.plans("unit_1033")
@@ -189,8 +189,7 @@ def test_sigkill_at_arbitrary_moments(site, real_logs, moment):
     # the kill landed after the engine started, at or past the moment chosen (never before it)
     assert proc.returncode == -signal.SIGKILL
     assert journal.exists() and reached(*landed), f"the kill landed at {landed}, before {moment}"
-    done = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
-                           str(site.config)], capture_output=True, text=True)
+    done = genios("engine", "run", "--once", "--config", str(site.config))     # the restart
     assert done.returncode == 0, done.stderr
     j = Journal(site.state / "journal.sqlite")
     surfacings = j.surfacings("unit_1033")
@@ -205,9 +204,9 @@ def test_sigkill_at_arbitrary_moments(site, real_logs, moment):
 
 
 def _status(site) -> dict:
-    out = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "status", "--json", "--config",
-                          str(site.config)], capture_output=True, text=True, check=True).stdout
-    return json.loads(out)["gliders"][0]
+    done = genios("engine", "status", "--json", "--config", str(site.config))
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)["gliders"][0]
 
 
 def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
@@ -221,8 +220,7 @@ def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
         assert status["health"] == "ok"
         assert status["last_plan"]["state"] == "verified"
         # A second engine for the same glider is refused while this one runs.
-        second = subprocess.run([sys.executable, "-m", "engine.cli", "engine", "run", "--once", "--config",
-                                 str(site.config)], capture_output=True, text=True)
+        second = genios("engine", "run", "--once", "--config", str(site.config))
         assert second.returncode == 2 and f"pid {proc.pid}" in second.stderr
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=15) == 0

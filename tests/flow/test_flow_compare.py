@@ -12,9 +12,7 @@ import csv
 import io
 import json
 import math
-import os
 import subprocess
-import sys
 from datetime import timedelta
 from pathlib import Path
 
@@ -27,16 +25,15 @@ from engine.journal.store import Journal
 from engine.utc import parse_utc, utc_iso
 from tests.flow.fast_current import SHELF, SHELF_TIDE, mooring_config, mooring_in_a_faster_current
 from tests.flow.forecast_files import box_mesh, write_cycle
-from tests_paths import REPO_ROOT
+from tests import in_process
 
 SURFACE_S = 12 * 60.0          # the mooring's surface_time_min
 COAST = math.radians(30)       # its coast_angle_deg
 
 
 def genios(*args: str) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT), "GENIOS_DEBUG": ""}
-    return subprocess.run([sys.executable, "-m", "engine.cli", *args], capture_output=True, text=True,
-                          cwd=REPO_ROOT, env=env, timeout=300)
+    """The real command line, in this process (tests/in_process.py)."""
+    return in_process.genios(*args, timeout_s=300)
 
 
 def write(path: Path, config: dict) -> Path:
