@@ -7,11 +7,14 @@ BIN    := $(VENV)/bin
 
 # The exact versions in requirements.lock (pip and setuptools too), then the project itself without
 # resolving anything: two clones a month apart test the same stack. `pip check` fails the build when the
-# lock no longer satisfies pyproject.toml's bounds (refresh it with `make lock`).
+# lock no longer satisfies pyproject.toml's bounds (refresh it with `make lock`). uv installs the lock
+# (minutes faster than pip on a busy machine: parallel downloads, no bytecode compiled ahead).
+UV_VERSION := 0.13.15
 $(BIN)/genios: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet -r requirements.lock
-	$(BIN)/pip install --quiet --no-deps --no-build-isolation -e .
+	$(BIN)/pip install --quiet uv==$(UV_VERSION)
+	$(BIN)/uv pip install --quiet --python $(BIN)/python -r requirements.lock
+	$(BIN)/uv pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
 	$(BIN)/pip check
 	@touch $@
 
