@@ -188,6 +188,10 @@ class AstarFields(SchemaModel):
                                                                "operating area (km)")
     refine: Whole = Field(3, ge=1, le=8, description="search the route found again on a grid this many times finer, "
                                                       "within 4 cells of it (1: off)")
+    optimise_headings: bool = Field(True, description="then optimise the glider's through-water heading dive by "
+                                                      "dive on its real schedule (dive, then drift at the surface) "
+                                                      "through the same flow, keeping the result only when it "
+                                                      "arrives sooner (engine/gplan/refine.py)")
 
     @field_validator("speeds_mps")
     @classmethod
@@ -204,6 +208,7 @@ class AstarFields(SchemaModel):
 
         return AstarSettings(cells=self.cells, neighbourhood=self.neighbourhood, objective=self.objective,
                              horizon_days=self.horizon_days, margin_km=self.margin_km, refine=self.refine,
+                             optimise_headings=self.optimise_headings,
                              speeds_mps=None if self.speeds_mps is None else tuple(self.speeds_mps))
 
 

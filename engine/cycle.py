@@ -514,6 +514,10 @@ class GliderEngine:
             details={**_plan_details(plan), **_forecast_details(flow, latest),
                      "forecast_trust": self._trust()["state"]},
         )
+        if plan.choice is not None:
+            self.journal.record_decision(now, self.name, "planner choice", plan.choice.reason, row.id,
+                                         chosen=plan.choice.chosen)
+            log.info("%s: plan %d: %s", self.name, row.id, plan.choice.reason)
         for warning in plan.warnings:
             log.warning("%s: plan %d: %s", self.name, row.id, warning)
         (log.error if problems else log.info)("%s: plan %d (%s, %d waypoints) %s", self.name, row.id,
@@ -577,10 +581,11 @@ class GliderEngine:
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     flow=flow, glider_current=current, rules=self.cfg.safety)
         if self.cfg.mission.planner == "astar":
-            import engine.gplan.route as route
+            from engine.gplan.choice import plan_fastest
 
-            return route.plan_astar(fix, t, self.cfg.mission, index, model, flow,
-                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
+            # the route, or a baseline its own prediction says arrives sooner (engine.gplan.choice)
+            return plan_fastest(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
+                                rules=self.cfg.safety)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
 

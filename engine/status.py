@@ -88,6 +88,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
             out["last_plan"]["route"] = {k: route.get(k) for k in ("feasible", "reason", "arrival_time_h", "arrival",
                                                                    "route_arrival_time_h", "compute_s")}
             out["last_plan"]["route"]["points"] = [[q["lat"], q["lon"]] for q in route.get("path", [])]
+            out["last_plan"]["route"]["choice"] = (route.get("choice") or {}).get("reason")
     out["predictions"] = trust_status(journal, g.name, g.trust)
     # what the glider flies and who sent it (engine.flying), the vehicle as learned (engine.glider.vehicle)
     flying = (journal.get_state(g.name, "flying", None) or {}).get("now")
@@ -186,6 +187,8 @@ def format_status(status: dict) -> str:
             lines.append(f"  route: arrives {route['arrival']} ({route['arrival_time_h']:g} h after the fix), "
                          f"{len(route['points'])} points" if route["feasible"] and route["arrival"] else
                          f"  route: {'no arrival predicted' if route['feasible'] else 'infeasible'}: {route['reason']}")
+            if route.get("choice"):
+                lines.append(f"  planner: {route['choice']}")
         f = g.get("forecast")
         if f:
             when = f" issued {f['issued']} ({f['age_h']:g} h ago), valid {f['valid_from']} to {f['valid_until']}" \

@@ -14,12 +14,14 @@ def register(sub) -> None:
         "route", help="plan a route to the active target and predict the arrival",
         description="Plans from the glider's last fix in the journal (or the simulation's start when there is "
                     "none) to its active target: astar plans a time-optimal route through the whole forecast "
-                    "(mission astar: settings); track is the straight-line flow-cancelling tracker. The arrival "
+                    "(mission astar: settings) and sets it beside the baselines, flown the same way (choice: the "
+                    "fastest, which the engine flies); track is the straight-line flow-cancelling tracker; naive "
+                    "the pilot without flow information (the target as the waypoint at every dive). The arrival "
                     "is what the engine's glider model flying the plan gives, surfacings included. --objective "
                     "energy --speeds lets the route choose its speed per leg to save energy: a what-if the engine "
                     "cannot fly (a goto file cannot command a speed), so its arrival and energy are the route's own.")
     add_config_args(p)
-    p.add_argument("--method", choices=("astar", "track"), help="default: the mission's planner")
+    p.add_argument("--method", choices=("astar", "track", "naive"), help="default: the mission's planner")
     p.add_argument("--objective", choices=("time", "energy"), help="default: the mission's astar objective")
     p.add_argument("--speeds", type=_speeds, metavar="V[,V...]",
                    help="through-water speeds (m/s) the route may choose per leg, e.g. 0.2,0.3,0.4 (default: "
@@ -69,7 +71,9 @@ def run_route(args) -> int:
     from engine.flow.base import from_epoch_s
     from engine.flow.forecast import current_field
     from engine.gplan.astar import AstarSettings
-    from engine.gplan.route import energy_kj, plan_astar, predict_arrival, route_json
+    from engine.gplan.choice import plan_fastest
+    from engine.gplan.naive import plan_naive
+    from engine.gplan.route import energy_kj, predict_arrival, route_json
     from engine.gplan.tracking import plan_genios
     from engine.utc import utc_iso
 
@@ -86,23 +90,34 @@ def run_route(args) -> int:
                                        speeds_mps=args.speeds or settings.speeds_mps)
     clock = time.perf_counter()
     if method == "astar":
-        plan = plan_astar(fix, t0, g.mission, index, g.glider, flow, horizon_s=horizon_s, glider_current=current,
-                          rules=g.safety, settings=settings)
+        plan = plan_fastest(fix, t0, g.mission, index, g.glider, flow, horizon_s, current, rules=g.safety,
+                            settings=settings)
         r = route_json(plan, g.glider)
+        astar_h = plan.choice.arrivals_h["astar"]
+        energy = energy_kj(g.glider, t0, None if astar_h is None else t0 + astar_h * 3600.0)
         out = {"method": "astar", "objective": r["objective"], "feasible": r["feasible"], "reason": r["reason"],
-               "arrival_time_h": r["arrival_time_h"], "route_arrival_time_h": r["route_arrival_time_h"],
-               "energy_kJ": r["energy_kJ"], "route_energy_kJ": r["route_energy_kJ"], "speeds_mps": r["speeds_mps"],
-               "path": r["path"], "compute_s": r["compute_s"]}
+               "arrival_time_h": None if astar_h is None else round(astar_h, 3),
+               "route_arrival_time_h": r["route_arrival_time_h"],
+               "energy_kJ": r["energy_kJ"] if set(r["speeds_mps"]) - {g.glider.speed_mps} or energy is None
+               else round(energy, 1), "route_energy_kJ": r["route_energy_kJ"], "speeds_mps": r["speeds_mps"],
+               "path": r["path"], "compute_s": r["compute_s"], "refine_s": r["refine_s"],
+               "choice": r["choice"]}
     else:
-        plan = plan_genios(fix, t0, g.mission, index, g.glider, flow, horizon_s=horizon_s, glider_current=current,
-                           rules=g.safety)
+        if method == "track":
+            plan = plan_genios(fix, t0, g.mission, index, g.glider, flow, horizon_s=horizon_s,
+                               glider_current=current, rules=g.safety)
+        else:
+            plan = plan_naive(fix, t0, g.mission, index, g.glider, horizon_s=horizon_s, flow=flow,
+                              glider_current=current, rules=g.safety)
         compute_s = time.perf_counter() - clock
         arrival, points = predict_arrival(fix, t0, g.mission, index, g.glider, flow, current, rules=g.safety,
-                                          route=None, max_hours=settings.horizon_days * 24.0)
+                                          route=None, method=method, max_hours=settings.horizon_days * 24.0)
         energy = energy_kj(g.glider, t0, arrival)
-        out = {"method": "track", "objective": "time", "feasible": arrival is not None,
-               "reason": "flow-cancelling tracking toward the target" if arrival is not None else
-               f"the tracker does not reach the target within {settings.horizon_days:g} days",
+        what = ("flow-cancelling tracking toward the target" if method == "track" else
+                "the naive pilot: the target as the waypoint at every dive, no flow information")
+        out = {"method": method, "objective": "time", "feasible": arrival is not None,
+               "reason": what if arrival is not None else
+               f"{what}: does not reach the target within {settings.horizon_days:g} days",
                "arrival_time_h": None if arrival is None else round((arrival - t0) / 3600.0, 3),
                "energy_kJ": None if energy is None else round(energy, 1), "speeds_mps": [g.glider.speed_mps],
                "path": [{"lat": round(lat, 6), "lon": round(lon, 6), "time": utc_iso(from_epoch_s(t))}
@@ -127,6 +142,8 @@ def run_route(args) -> int:
               f"planned in {out['compute_s']:g} s)")
     else:
         print(f"  no arrival: {out['reason']}")
+    if out.get("choice"):
+        print(f"  planner: {out['choice']['reason']}")
     print(f"  waypoints: {', '.join(f'{a:.5f} {b:.5f}' for a, b in out['waypoints'])}")
     for w in out["warnings"]:
         print(f"  warning: {w}")

@@ -90,6 +90,9 @@ def _glider(config: GeniosConfig, g, status: dict, journal: Journal | None) -> d
             "route": [[q["lat"], q["lon"]] for q in (plan.details.get("route") or {}).get("path", [])],
             "arrival": (plan.details.get("route") or {}).get("arrival"),
         }
+        choice = ((plan.details.get("route") or {}).get("choice") or {}).get("reason")
+        if choice:   # planner astar: the route or the baseline predicted to arrive sooner, and why
+            out["plan"]["choice"] = choice
     # The goto file last put in to-glider (whatever became of it since), for the approval's diff.
     uploaded = [d["plan_id"] for d in journal.decisions(g.name, "plan verified")
                 if plan is None or d["plan_id"] != plan.id]

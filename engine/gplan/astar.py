@@ -103,6 +103,7 @@ CORRIDOR_CELLS = 4          # the refined search stays within this many coarse c
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
 LAMBDA_BISECTIONS = 2       # ... then bisected this many times
+BEYOND_FORECAST = "past the forecast's end the route assumes no current"
 MAX_SPEEDS = 6              # speeds the route may choose from (each multiplies the edges)
 
 # edge blocking causes, for the pilot
@@ -123,6 +124,7 @@ class AstarSettings:
     substep_s: float = 900.0
     refine: int = 3                    # search again this many times finer near the route found (1: off)
     speeds_mps: tuple[float, ...] | None = None   # speeds the route may choose per edge (None: the glider's)
+    optimise_headings: bool = True     # then the glider's heading dive by dive, continuously (engine.gplan.refine)
 
     def __post_init__(self):
         if not 4 <= int(self.cells) <= 2000:
@@ -168,6 +170,8 @@ class Route:
     objective: str = "time"
     energy_j: float | None = None                    # the glider's energy flying it (engine.glider.energy)
     leg_speeds_mps: tuple[float, ...] = ()           # through-water speed of each leg (points[i] to points[i + 1])
+    per_dive: bool = False                           # its points are where the glider dives and surfaces (refine)
+    refine_s: float = 0.0                            # of compute_s, the heading optimisation's
 
     @property
     def cost(self) -> float | None:
@@ -216,22 +220,87 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
     """
     args = (start, float(start_time_s), target, float(radius_m), glider, flow)
     coarse, settings_used, time_price = _energy_search(args, settings, rules, power)
-    if settings.refine <= 1 or not coarse.feasible or len(coarse.points) < 2:
-        return coarse
-    frame = LocalFrame(float(start[0]), float(start[1]))
-    lats = np.array([p[0] for p in coarse.points])
-    lons = np.array([p[1] for p in coarse.points])
-    corridor = (*frame.to_xy(lats, lons), CORRIDOR_CELLS * coarse.cell_m)
-    fine_settings = dataclasses.replace(settings_used, cells=settings.cells * settings.refine, refine=1)
-    fine = _Search(*args, fine_settings, rules, power, corridor=corridor, max_flow=coarse.max_flow_mps,
-                   time_price=time_price).run()
-    total = coarse.compute_s + fine.compute_s
-    fine = dataclasses.replace(fine, objective=coarse.objective)
-    if fine.feasible and fine.cost <= coarse.cost:
-        return dataclasses.replace(fine, compute_s=total, expanded=coarse.expanded + fine.expanded,
-                                   reason=f"{coarse.reason}, refined {settings.refine}x within "
-                                          f"{CORRIDOR_CELLS * coarse.cell_m / 1000:.0f} km of its route")
-    return dataclasses.replace(coarse, compute_s=total)
+    route = coarse
+    if settings.refine > 1 and coarse.feasible and len(coarse.points) >= 2:
+        frame = LocalFrame(float(start[0]), float(start[1]))
+        lats = np.array([p[0] for p in coarse.points])
+        lons = np.array([p[1] for p in coarse.points])
+        corridor = (*frame.to_xy(lats, lons), CORRIDOR_CELLS * coarse.cell_m)
+        fine_settings = dataclasses.replace(settings_used, cells=settings.cells * settings.refine, refine=1)
+        fine = _Search(*args, fine_settings, rules, power, corridor=corridor, max_flow=coarse.max_flow_mps,
+                       time_price=time_price).run()
+        total = coarse.compute_s + fine.compute_s
+        fine = dataclasses.replace(fine, objective=coarse.objective)
+        if fine.feasible and fine.cost <= coarse.cost:
+            route = dataclasses.replace(fine, compute_s=total, expanded=coarse.expanded + fine.expanded,
+                                        reason=f"{coarse.reason}, refined {settings.refine}x within "
+                                               f"{CORRIDOR_CELLS * coarse.cell_m / 1000:.0f} km of its route")
+        else:
+            route = dataclasses.replace(coarse, compute_s=total)
+    if not settings.optimise_headings or not route.feasible or len(route.points) < 2:
+        return route
+    speeds = sorted(set(route.leg_speeds_mps))
+    if len(speeds) == 1:
+        return _optimise_headings(route, args, settings, rules, power, speeds[0])
+    if settings.objective == "energy":
+        # never more than a single speed flown time-optimally, its headings optimised too
+        for v in settings.speeds_mps:
+            single = dataclasses.replace(settings, objective="time", speeds_mps=(v,), refine=1)
+            timed = _optimise_headings(_Search(*args, single, rules, power, max_flow=route.max_flow_mps).run(),
+                                       args, single, rules, power, v)
+            spent = timed.compute_s
+            if timed.feasible and timed.energy_j < route.energy_j:
+                route = dataclasses.replace(timed, objective="energy", reason=f"{route.reason}; then the "
+                                            f"time-optimal route at {v:g} m/s, headings optimised: less energy")
+            route = dataclasses.replace(route, compute_s=route.compute_s + spent)
+    return route
+
+
+def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: float) -> Route:
+    """The route's headings optimised dive by dive on the glider's schedule (engine.gplan.refine), if sooner.
+
+    `speed_mps`: the one through-water speed the route flies.
+    """
+    from engine.gplan.refine import Refiner, usable_in
+
+    clock = time.perf_counter()
+    start, t0, target, radius, glider, flow = args
+    if not route.feasible or len(route.points) < 2:
+        return route
+    glider = dataclasses.replace(glider, speed_mps=float(speed_mps))
+    settings = dataclasses.replace(settings, speeds_mps=(float(speed_mps),))
+    grid = _Search(start, t0, target, radius, glider, flow, dataclasses.replace(settings, refine=1), rules, power,
+                   max_flow=route.max_flow_mps)
+    frame = grid.frame
+    x, y = frame.to_xy(np.array([p[0] for p in route.points]), np.array([p[1] for p in route.points]))
+    ts = np.array([p[2] for p in route.points])
+    refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius)
+    done = refiner.refine((np.asarray(x, float), np.asarray(y, float), ts))
+    spent = time.perf_counter() - clock
+    if done is None or not done.arrival_s < route.arrival_s:
+        why = "no sooner" if done is not None else "its first guess did not arrive clear of unusable cells"
+        return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent,
+                                   reason=_noted(route.reason, f"headings not optimised ({why})"))
+    points = []
+    for px, py, pt in done.points:
+        lat, lon = frame.to_latlon(px, py)
+        points.append((float(lat), float(lon), float(pt)))
+    dts = np.diff([p[2] for p in points])
+    energy = float(np.sum(grid.power[0] * dts))
+    reason = _noted(route.reason, f"headings optimised dive by dive on the glider's schedule "
+                                  f"({(route.arrival_s - t0) / 3600:.2f} h -> {(done.arrival_s - t0) / 3600:.2f} h, "
+                                  f"{spent:.1f} s)")
+    return dataclasses.replace(route, points=tuple(points), arrival_s=done.arrival_s, reason=reason,
+                               compute_s=route.compute_s + spent, refine_s=spent, energy_j=energy,
+                               leg_speeds_mps=(float(speed_mps),) * (len(points) - 1), per_dive=True)
+
+
+def _noted(reason: str, note: str) -> str:
+    """The reason with a note, before what it says about the forecast's end (which stays last)."""
+    tail = "; " + BEYOND_FORECAST
+    if reason.endswith(tail):
+        return f"{reason[:-len(tail)]}; {note}{tail}"
+    return f"{reason}; {note}"
 
 
 def _energy_search(args, settings, rules, power):
@@ -770,7 +839,7 @@ class _Search:
 
     def _route(self, feasible, reason, pts_xy, legs, arrival, expanded) -> Route:
         if self.beyond_forecast:
-            reason += "; past the forecast's end the route assumes no current"
+            reason += "; " + BEYOND_FORECAST
         points = []
         for x, y, t in pts_xy:
             lat, lon = self.frame.to_latlon(x, y)

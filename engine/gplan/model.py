@@ -89,4 +89,5 @@ class Plan:
     target_index: int                                # active target at the next surfacing
     warnings: tuple[str, ...]
     route: object = None                             # engine.gplan.astar.Route the legs track (planner astar)
-    arrival_s: float | None = None                   # when the glider model flying the route reaches the target
+    arrival_s: float | None = None                   # when the glider model flying the plan reaches the target
+    choice: object = None                            # engine.gplan.choice.Choice: route or baseline, and why

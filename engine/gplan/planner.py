@@ -135,6 +135,7 @@ class Planner:
         return self._plan(dives, file_waypoints, legs_to_run)
 
     def _plan(self, dives, file_xy, legs_to_run) -> Plan:
+        self.dives = dives   # what the arrival prediction flies on from (engine.gplan.route.predict_arrival)
         legs = []
         for k, d in enumerate(dives):
             self._flow_warnings(k, d.drift, d.path)

@@ -41,6 +41,7 @@ from engine.gplan.planner import NO_RULES
 from engine.gplan.tracking import _GeniosPlanner
 from engine.safety import SafetyRules
 
+METHODS = ("astar", "track", "naive")   # what a route is judged against, and what the engine may fly
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 
 
@@ -58,11 +59,20 @@ class _RouteTracker(_GeniosPlanner):
             x, y = self.frame.to_xy(lats, lons)
             ts = np.array([p[2] for p in route.points])
             self.route_xyt = (np.asarray(x, float), np.asarray(y, float), ts)
+        self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
 
     def _aim(self, x, y, t):
         if self.route_xyt is None or self.index != self.start_index:
             return super()._aim(x, y, t)
         rx, ry, rt = self.route_xyt
+        g = self.glider
+        if self.per_dive:
+            # a route on the glider's schedule (headings optimised dive by dive): where it is when this dive ends
+            ahead = t + g.surfacing_interval_s
+            if ahead >= rt[-1]:
+                return super()._aim(x, y, t)
+            return float(np.interp(ahead, rt, rx)), float(np.interp(ahead, rt, ry))
+        # a grid route spreads the glider's speed over the cycle: its point one cycle ahead of the nearest one
         # progress: the nearest point on the route's segments
         ax, ay, bx, by = rx[:-1], ry[:-1], rx[1:], ry[1:]
         ex, ey = bx - ax, by - ay
@@ -71,7 +81,6 @@ class _RouteTracker(_GeniosPlanner):
         d = np.hypot(ax + u * ex - x, ay + u * ey - y)
         k = int(np.argmin(d))
         tau = rt[k] + u[k] * (rt[k + 1] - rt[k])
-        g = self.glider
         ahead = tau + g.surfacing_interval_s + g.surface_time_s
         if ahead >= rt[-1]:
             return super()._aim(x, y, t)
@@ -94,10 +103,6 @@ class _RouteTracker(_GeniosPlanner):
             return False
         self._arrived = True
         return True
-
-    def _plan(self, dives, file_xy, legs_to_run) -> Plan:
-        self.dives = dives
-        return super()._plan(dives, file_xy, legs_to_run)
 
 
 def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
@@ -134,14 +139,22 @@ def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
 
 
 def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current, *, rules,
-                    route: Route | None, dt_s: float = MAX_DT_S, max_hours: float | None = None):
+                    route: Route | None, dt_s: float = MAX_DT_S, max_hours: float | None = None,
+                    method: str | None = None):
     """When the glider model, replanned at every predicted surfacing, first comes within the radius of the target.
 
-    With `route` None it tracks the target itself (the straight-line flow-cancelling
-    tracker). Returns (arrival POSIX s or None, [(lat, lon, time_s)] at every predicted
-    dive and at the arrival). It flies at most `max_hours` (default: 1.5 x the route's
-    time + 6 cycles).
+    `method` "astar" tracks `route`; "track" (or `route` None) the target itself (the
+    straight-line flow-cancelling tracker); "naive" is the pilot without flow
+    information, heading through the water at the target at every dive
+    (`engine.gplan.naive`), flown in the same flow. Returns (arrival POSIX s or None,
+    [(lat, lon, time_s)] at every predicted dive and at the arrival). It flies at most
+    `max_hours` (default: 1.5 x the route's time + 6 cycles).
     """
+    from engine.gplan.naive import _NaivePlanner
+
+    method = method or ("astar" if route is not None else "track")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     g = glider
     cycle = g.surfacing_interval_s + g.surface_time_s
     if max_hours is None:
@@ -150,8 +163,11 @@ def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider
     pos, t, estimate = (float(fix[0]), float(fix[1])), float(fix_time_s), glider_current
     points = [(pos[0], pos[1], t)]
     while t < end:
-        p = _RouteTracker(pos, t, mission, target_index, glider, flow, cycle, estimate, rules, dt_s, "sweeps",
-                          route=route)
+        if method == "naive":
+            p = _NaivePlanner(pos, t, mission, target_index, glider, flow, cycle, estimate, rules, dt_s, "sweeps")
+        else:
+            p = _RouteTracker(pos, t, mission, target_index, glider, flow, cycle, estimate, rules, dt_s, "sweeps",
+                              route=route if method == "astar" else None)
         p.run()
         d = p.dives[0]
         tx, ty = p.targets_xy[target_index]
@@ -201,5 +217,7 @@ def route_json(plan: Plan, glider: GliderModel | None = None) -> dict:
         "compute_s": round(float(r.compute_s), 3), "headings": int(r.headings), "cells": [int(c) for c in r.cells],
         "cell_m": round(float(r.cell_m), 1), "max_flow_mps": round(float(r.max_flow_mps), 3),
         "blocked": dict(r.blocked), "expanded": int(r.expanded),
+        "refine_s": round(float(r.refine_s), 3), "per_dive": bool(r.per_dive),
+        **({"choice": plan.choice.as_json()} if plan.choice is not None else {}),
     }
 

@@ -66,6 +66,11 @@ from engine.safety import SafetyRules
 
 WAYPOINT_FACTOR = 1.5
 WAYPOINT_MARGIN_M = 1000.0
+# A glider steering for a waypoint by dead reckoning that includes its current estimate swings its heading
+# as its DR drifts (0.2 m/s for 4 h is 2.9 km against a waypoint 7.5 km away): a planner that wants one
+# heading per dive held (route tracking with headings optimised dive by dive) puts the waypoint this
+# share of the way to the distance limit instead (jet crossing: the swing cost 0.3 % of the speed).
+FAR_SHARE = 0.9
 HEADING_TOL_M = 10.0      # stop iterating once the heading moves the leg's end by less than this
 MAX_HEADING_ITERATIONS = 6
 # Station-keeping aim points tried for the next dive: the target, and rings of offsets around it.
@@ -102,6 +107,7 @@ def _angle_diff(a: float, b: float) -> float:
 
 class _GeniosPlanner(Planner):
     controller = "genios"
+    far_waypoints = False     # see FAR_SHARE
 
     # --- design, then the prediction of the finished list ----------------------------------
 
@@ -319,6 +325,8 @@ class _GeniosPlanner(Planner):
         ad = ax * dx + ay * dy
         disc = ad * ad - (ax * ax + ay * ay) + budget ** 2
         limit_m = -ad + math.sqrt(disc) if disc >= 0 else -math.inf
+        if self.far_waypoints and beyond_m < limit_m:
+            beyond_m = max(beyond_m, FAR_SHARE * limit_m)
         if limit_m < beyond_m:
             beyond_m = limit_m
             point = (mid_x + beyond_m * dx, mid_y + beyond_m * dy)

@@ -55,6 +55,8 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
     else:
         tag = {"refused": "alarm", "proposed": "warn", "withdrawn": "warn"}.get(p["state"])
         rows.append([_label("plan"), (f"#{p['id']} {p['state']}", tag), (f" {p['reason']}", "dim")])
+        if p.get("choice"):   # planner astar: the route or the baseline predicted to arrive sooner, and why
+            rows.append([_label("planner"), (p["choice"], None)])
     # below the plan: a pane too short for them loses these first
     rows.append([_label("flying")] + _flying(g.get("flying")))
     v = g.get("vehicle")

@@ -27,8 +27,12 @@ GRAD_M = 50.0
 
 
 def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, dt_s=240.0, rays=360,
-                      rounds=4, refine_rays=48):
-    """(earliest arrival POSIX s, best initial heading rad) over a refined fan of extremals; (None, None) if none."""
+                      rounds=4, refine_rays=48, drift_first=True):
+    """(earliest arrival POSIX s, best initial heading rad) over a refined fan of extremals; (None, None) if none.
+
+    `drift_first`: the schedule starts with the surface drift, as every plan made at a
+    surfacing does (the engine's glider model); False dives at once.
+    """
     frame = LocalFrame(*start)
     field = FlowInFrame(flow, frame)
     tx, ty = (float(v) for v in frame.to_xy(*target))
@@ -56,7 +60,7 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
         t = float(t0)
         going = np.ones(n, dtype=bool)
         for _ in range(steps):
-            phase = (t - t0) % cycle
+            phase = (t - t0 + (0.0 if drift_first else surface)) % cycle
             speed = 0.0 if phase < surface - 1e-6 else s
             a = rhs(x, y, px, py, t, speed)
             b = rhs(x + 0.5 * dt_s * a[0], y + 0.5 * dt_s * a[1], px + 0.5 * dt_s * a[2], py + 0.5 * dt_s * a[3],

@@ -1,0 +1,63 @@
+"""`genios route --method astar|track|naive`: the route beside the baselines a pilot would otherwise fly.
+
+The reduced jet crossing of config/bench-jet-crossing.yaml (80 km, the jet 10 km wide, no tide:
+the naive pilot enters the target's circle; in a tide it keeps missing it by dead reckoning).
+"""
+from __future__ import annotations
+
+import json
+
+import yaml
+
+from engine.cli import main
+from engine.geo import destination
+from tests_paths import CONFIG_DIR
+
+CENTRE = (32.0, -65.0)
+
+
+def _at(bearing, km):
+    lat, lon = destination(*CENTRE, bearing, km * 1000.0)
+    return [round(float(lat), 5), round(float(lon), 5)]
+
+
+def _config(tmp_path):
+    raw = yaml.safe_load((CONFIG_DIR / "bench-jet-crossing.yaml").read_text())
+    g = raw["gliders"][0]
+    raw["state_dir"] = str(tmp_path / "state")
+    g["dockserver"]["path"] = str(tmp_path / "dockserver")
+    g["mission"].update(target=_at(90, 40), astar={"cells": 40, "refine": 1, "horizon_days": 5})
+    g["flow"] = {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": 0.2, "width_m": 10000,
+                 "profile": "gaussian"}
+    south, north, east, west = _at(180, 25)[0], _at(0, 25)[0], _at(90, 50)[1], _at(270, 50)[1]
+    g["safety"]["operating_area"] = [[south, west], [north, west], [north, east], [south, east]]
+    raw["simulation"]["gliders"][0].update(start=_at(270, 40), flow=g["flow"])
+    path = tmp_path / "genios.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def _route(capsys, path, *extra):
+    assert main(["route", "--config", str(path), "--state-dir", str(path.parent / "nothing"), *extra]) == 0
+    return capsys.readouterr().out
+
+
+def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(tmp_path, capsys):
+    path = _config(tmp_path)
+    naive = json.loads(_route(capsys, path, "--method", "naive", "--json"))
+    assert naive["method"] == "naive" and naive["feasible"], naive["reason"]
+    assert "naive pilot" in naive["reason"] and naive["waypoints"]
+    # the naive pilot's waypoint is the target itself (within the first waypoint's limit: 30 km)
+    assert naive["path"][0]["lat"] == naive["start"][0] and naive["arrival_time_h"] > 70
+    track = json.loads(_route(capsys, path, "--method", "track", "--json"))
+    astar = json.loads(_route(capsys, path, "--json"))
+    assert astar["method"] == "astar" and astar["feasible"], astar["reason"]
+    choice = astar["choice"]
+    assert choice["chosen"] == "astar" and choice["arrival_time_h"]["astar"] == astar["arrival_time_h"]
+    assert astar["arrival_time_h"] < naive["arrival_time_h"] < track["arrival_time_h"]
+    # (a baseline is flown only until it can no longer beat the route: then "not within" that time)
+    assert choice["arrival_time_h"]["naive"] in (None, naive["arrival_time_h"])
+    assert choice["arrival_time_h"]["track"] is None and choice["flown_to_h"]["track"] >= astar["arrival_time_h"]
+    assert choice["reason"].startswith("flying the A* route: predicted") and "\n" not in choice["reason"]
+    text = _route(capsys, path)
+    assert f"  planner: {choice['reason']}" in text.splitlines()

@@ -1,0 +1,105 @@
+"""A* that earns its keep: headings optimised dive by dive land on the optimum, and a slower route is not flown.
+
+Reduced problems (tens of km, coarse grids) so the file runs in about a minute; the
+full-size figures are bench_astar.py's. The reference optimum is `optimum.py`'s fan of
+Pontryagin extremals (RK4, continuous headings), which shares no code with the planner.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from engine.flow.analytic import Uniform
+from engine.flow.spec import flow_from_spec
+from engine.geo import destination
+from engine.gplan.astar import AstarSettings, plan_route
+from engine.gplan.choice import choose, plan_fastest
+from engine.gplan.model import GliderModel, Mission
+from engine.gplan.route import plan_astar
+from engine.safety import SafetyRules, point_in_polygon
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from optimum import optimal_arrival_s  # noqa: E402
+
+GLIDER = GliderModel(speed_mps=0.3)
+CENTRE = (32.0, -65.0)
+REFERENCE = dict(dt_s=240.0, rays=120, rounds=4, refine_rays=24)
+
+
+def at(bearing: float, km: float, origin=CENTRE) -> tuple[float, float]:
+    lat, lon = destination(*origin, bearing, km * 1000.0)
+    return float(lat), float(lon)
+
+
+def jet_crossing(peak=0.2, width_m=10_000):
+    return flow_from_spec({"type": "sum", "fields": [
+        {"type": "tide", "major_mps": 0.2, "minor_mps": 0.15, "major_axis_deg": 0, "epoch": 0},
+        {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": peak, "width_m": width_m,
+         "profile": "gaussian"}]})
+
+
+def test_a_coarse_grid_route_refined_lands_within_0_3_percent_of_the_optimum_predicted_too():
+    start, target = at(270, 40), at(90, 40)
+    flow = jet_crossing()
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    coarse = AstarSettings(cells=40, margin_km=20, horizon_days=5, refine=1, optimise_headings=False)
+    grid = plan_route(start, 0.0, target, 500.0, GLIDER, flow, coarse)
+    plan = plan_astar(start, 0.0, mission, 0, GLIDER, flow,
+                      settings=AstarSettings(cells=40, margin_km=20, horizon_days=5, refine=1))
+    best, _ = optimal_arrival_s(start, 0.0, target, 500.0, GLIDER, flow, max_hours=120, **REFERENCE)
+    assert grid.feasible and plan.route.feasible, plan.route.reason
+    assert grid.arrival_s > 1.01 * best                   # the 40-cell grid alone is more than 1 % late
+    assert "headings optimised dive by dive" in plan.route.reason and plan.route.per_dive
+    assert best * 0.999 <= plan.route.arrival_s <= best * 1.003
+    # the glider model flying it (waypoints, dead reckoning, surfacings) arrives as the route says
+    assert best * 0.999 <= plan.arrival_s <= best * 1.003
+    assert plan.route.refine_s > 0 and plan.route.compute_s >= plan.route.refine_s
+
+
+def test_refined_headings_keep_out_of_an_exclusion_area():
+    start, target = at(270, 25), at(90, 25)
+    wall = ((CENTRE[0] - 0.1, CENTRE[1] - 0.05), (CENTRE[0] + 0.3, CENTRE[1] - 0.05),
+            (CENTRE[0] + 0.3, CENTRE[1] + 0.05), (CENTRE[0] - 0.1, CENTRE[1] + 0.05))
+    rules = SafetyRules(exclusion_areas=(wall,))
+    route = plan_route(start, 0.0, target, 500.0, GLIDER, Uniform(0.05, 0.0),
+                       AstarSettings(cells=50, margin_km=20, refine=1), rules=rules)
+    assert route.feasible, route.reason
+    assert not any(point_in_polygon(lat, lon, wall) for lat, lon, _ in route.points)
+
+
+def test_the_choice_is_the_earliest_predicted_arrival_and_says_why_in_one_line():
+    slower = choose({"astar": 101.0, "naive": 99.5, "track": 120.0})
+    assert slower.chosen == "naive"
+    assert "not the A* route" in slower.reason and "astar 101.00 h" in slower.reason and "\n" not in slower.reason
+    kept = choose({"astar": 99.0, "naive": None, "track": 120.0}, {"naive": 99.0})
+    assert kept.chosen == "astar" and "1" in kept.reason and "naive not within 99.00 h" in kept.reason
+    tie = choose({"astar": 100.0, "naive": 100.0 - 30 / 3600, "track": None})   # 30 s: a tie goes to the route
+    assert tie.chosen == "astar"
+    nothing = choose({"astar": None, "naive": None, "track": None})
+    assert nothing.chosen == "astar" and "nothing is predicted to arrive" in nothing.reason
+
+
+def test_the_engine_does_not_fly_an_a_star_route_its_own_prediction_says_is_slower_than_naive():
+    # a coarse 8-heading grid across a 0.2 m/s jet (no tide): its route is 3 % slower than the naive pilot
+    # heading at the target every dive, carried north in the jet and recovering
+    start, target = at(270, 40), at(90, 40)
+    flow = flow_from_spec({"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": 0.2,
+                           "width_m": 10_000, "profile": "gaussian"})
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    coarse = dict(cells=12, neighbourhood=1, margin_km=20, horizon_days=5, refine=1)
+    plan = plan_fastest(start, 0.0, mission, 0, GLIDER, flow, 24 * 3600.0, None, rules=SafetyRules(),
+                        settings=AstarSettings(**coarse, optimise_headings=False))
+    c = plan.choice
+    assert c.arrivals_h["naive"] is not None and c.arrivals_h["astar"] is not None
+    assert c.arrivals_h["naive"] < c.arrivals_h["astar"]
+    assert c.chosen == "naive" and plan.controller == "naive"
+    assert "not the A* route" in c.reason and "\n" not in c.reason
+    assert plan.arrival_s / 3600.0 == pytest.approx(c.arrivals_h["naive"])
+    # the same grid with its headings optimised is no slower than naive, and is flown
+    flown = plan_fastest(start, 0.0, mission, 0, GLIDER, flow, 24 * 3600.0, None, rules=SafetyRules(),
+                         settings=AstarSettings(**coarse))
+    assert flown.choice.chosen == "astar" and flown.controller == "astar"
+    assert flown.arrival_s / 3600.0 <= c.arrivals_h["naive"]
+    assert "flying the A* route" in flown.choice.reason
