@@ -10,7 +10,7 @@ from datetime import datetime, timedelta, timezone
 import yaml
 
 from engine.config import load_config
-from engine.loop import Engine
+from engine.run.loop import Engine
 from tests.alerts.conftest import WAIT_S, wait_until
 
 LOW_BATTERY = [{"sensor": "m_battery", "label": "battery", "min": 16.0}]   # unit_1033 reports about 15.05 V

@@ -43,7 +43,7 @@ import yaml
 
 from engine.config import load_config
 from engine.dockserver.deadline import ConnectionOwner
-from engine.loop import Engine
+from engine.run.loop import Engine
 from tests.engine.conftest import LATER_LOG, REAL_LOG, Site
 
 pytestmark = pytest.mark.slow
