@@ -22,7 +22,7 @@ gliders:
       target: [32.0, -63.9396]     # 100 km east of the eddy's centre
       radius_m: 500
       planner: astar
-      astar: {cells: 200, refine: 3, neighbourhood: 3, objective: time, horizon_days: 14}
+      astar: {cells: 100, refine: 1, neighbourhood: 3, objective: time, horizon_days: 14}   # then headings optimised
     mode: autonomous
     controller: genios
     glider:

@@ -20,7 +20,7 @@ gliders:
       target: [32.0, -63.0914]     # 180 km east of the jet's axis
       radius_m: 500
       planner: astar
-      astar: {cells: 200, refine: 3, neighbourhood: 3, objective: time, horizon_days: 20}
+      astar: {cells: 100, refine: 1, neighbourhood: 3, objective: time, horizon_days: 20}   # then headings optimised
     mode: autonomous
     controller: genios
     glider:

@@ -10,16 +10,18 @@ through-water heading per dive (a far waypoint along a heading flown by dead rec
 without current correction is a constant heading), on the glider's real schedule (drift
 with the flow at the surface, dive at its speed), through the same time-varying flow.
 
-The method (forward-backward sweep): fly the headings forward; the arrival T is when the
-track first enters the target's circle; the costate λ, integrated backward from
-λ(T) = n / |n·ẋ(T)| (n the circle's outward normal there) along λ' = −(∂f/∂x)ᵀ λ, gives
-dT/dθ_k = s ∫_dive k λ·∂ĥ/∂θ dt, and the heading that minimises ∫ λ·ĥ over dive k (the
-minimum principle, ĥ = −Λ_k / |Λ_k|) is a descent direction for it. Each sweep moves every
-heading toward that one by a step α tried at a few sizes at once, keeping the earliest
-arrival; it stops when a sweep gains less than STOP_S. Every candidate is flown in full and
-judged by its arrival, so the result is never later than the first guess, and a candidate
-that leaves the grid's usable cells (land, outside the operating area or the forecast, an
-exclusion area) is refused.
+The method (Pontryagin's minimum principle for a piecewise-constant control). Along a
+track the costate of the arrival time obeys λ' = −(∂f/∂x)ᵀ λ backward from its direction at
+the arrival, and the heading that minimises ∫ λ·ĥ over dive k (ĥ = −Λ_k / |Λ_k|, Λ_k = ∫ λ
+over the dive) is each dive's best. The costate is linear in its terminal value, so the
+terminal direction whose headings best fit the first guess is found from two backward
+integrations; a fan of FAN_RAYS directions within FAN_DEG of it is then flown at once, each
+direction's headings and track iterated together SWEEPS times (the costate depends on the
+track only through the flow's gradients along it), and the fan is narrowed around its best
+FAN_ROUNDS times (around the closest approach while none arrives). Every candidate is flown in
+full and judged by its arrival, the best is kept only if it arrives sooner than the first
+guess, and a candidate that leaves the grid's usable cells or the areas (land, outside the
+operating area or the forecast, an exclusion area) is refused.
 
 The flight is integrated with the trapezoidal rule at steps of at most STEP_S, solved by
 fixed-point (Picard) iteration over the whole track at once: one flow call per iteration for
@@ -47,13 +49,13 @@ CAP_FACTOR = 1.25       # the flight is integrated to this x the first guess's t
 
 @dataclass
 class Refined:
-    """The refined headings' flight: dive-by-dive points (x, y, t), the arrival, how many sweeps it took."""
+    """The refined headings' flight: dive-by-dive points (x, y, t), the arrival, the first guess's."""
 
     points: list                 # (x, y, t) at the start, every dive's start and end, and the arrival
     headings: np.ndarray         # through-water heading of each dive flown (rad clockwise from north)
     arrival_s: float
     first_guess_s: float
-    sweeps: int
+    rounds: int                  # fan rounds flown
 
 
 class Schedule:
@@ -77,7 +79,7 @@ class Schedule:
 
 
 class Refiner:
-    """Sweeps over the headings of one route (see the module's docstring)."""
+    """The headings of one route, refined (see the module's docstring)."""
 
     def __init__(self, flow, usable_at, glider, t0: float, t_end: float, target_xy, radius_m: float):
         self.flow, self.usable_at, self.glider = flow, usable_at, glider

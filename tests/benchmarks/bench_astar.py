@@ -182,7 +182,7 @@ def markdown(table) -> str:
     def pct(v, best):
         return "" if v is None or best is None else f" ({100 * (v / best - 1):+.2f} %)"
 
-    rows = ["| scenario | optimum | A* route | A* predicted | grid alone | naive | tracking | flown | "
+    rows = ["| scenario | optimum | A* route | A* predicted | grid alone | naive | tracking | the engine flies | "
             "search / tracker plan | heading optimisation |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in table:
         best = r["optimum_h"]

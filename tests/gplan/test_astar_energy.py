@@ -110,7 +110,9 @@ def test_jet_crossing_energy_route_uses_less_energy_and_takes_longer_than_the_ti
     assert energy.energy_kj < 0.8 * timed.energy_kj          # the time route flies 0.4 m/s, at 5.3 W
     assert energy.duration_h > 1.3 * timed.duration_h
     assert set(timed.leg_speeds_mps) == {0.4}
-    assert min(energy.leg_speeds_mps) < 0.3                  # it slows down somewhere
+    # it flies slower than the time route (here 0.3 m/s all the way, its headings optimised dive by dive:
+    # cheaper than the grid's mix of 0.2 and 0.3 m/s legs)
+    assert max(energy.leg_speeds_mps) < 0.4
     # never more energy than the best single speed flown time-optimally (at one speed energy = power x time)
     for v in speeds:
         single = plan_route(start, 0.0, target, 500.0, GLIDER, flow,
