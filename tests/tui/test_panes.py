@@ -79,3 +79,13 @@ def test_the_list_the_glider_flies_says_who_sent_it_and_a_list_not_genios_stands
     g["flying"] = {"source": "genios", "file": "goto_l10.ma", "plan_id": 12, "sent_by": "sent by GENIoS (plan #12)"}
     rows = status_rows(g, now)
     assert "flying   GENIoS plan #12  GENIoS" in plain(rows) and tagged(rows, "warn") == []
+
+
+def test_with_planner_astar_the_glider_pane_says_which_plan_is_flown_and_why():
+    g, now = glider()
+    assert not any(line.startswith("planner") for line in plain(status_rows(g, now)))   # planner: track
+    g["plan"]["choice"] = ("flying the naive pilot, not the A* route: its own prediction says the naive pilot "
+                           "arrives sooner (astar 81.70 h; naive 79.05 h; track not within 81.72 h)")
+    text = plain(status_rows(g, now))
+    row = text.index(next(line for line in text if line.startswith("plan ")))
+    assert text[row + 1] == "planner  " + g["plan"]["choice"]
