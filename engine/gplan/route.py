@@ -8,6 +8,11 @@ the line to a point on the route instead of to the target: the route point one
 surfacing cycle ahead of where the leg starts (its progress along the route is its
 nearest point on it). Once a leg would reach the target, station keeping or the
 line's turn takes over as in path tracking.
+A route whose headings were optimised dive by dive (`Route.per_dive`) is on the
+glider's schedule: each leg then holds the line to where the route is when that dive
+ends, with its waypoint far out along the heading (`tracking.FAR_SHARE`), so that the
+glider holds the heading the route was optimised for. Whether the route is flown at all
+is `engine.gplan.choice`'s decision.
 
 The predicted arrival is never the grid's: it is what the glider model flying the
 route gives (`predict_arrival`): surfacing after surfacing from the fix, each dive
