@@ -18,7 +18,7 @@ from engine.gplan.astar import AstarSettings, plan_route
 from engine.gplan.choice import choose, plan_fastest
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.route import plan_astar
-from engine.safety import SafetyRules, point_in_polygon
+from engine.checks.safety import SafetyRules, point_in_polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402
