@@ -31,7 +31,7 @@ from engine.gplan.model import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 from engine.gplan.rules import CLEARANCE_M
 from engine.gsim.config import SimulationSettings
 from engine.schema import (
-    ConfigPath, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
+    ConfigPath, DepthBand, Flag, NotEmpty, GliderName, Number, Polygon, Position, SchemaModel, Text, Whole, check, cross_checks,
     problem, problems, read_yaml, tagged_union, unique_names,
 )
 
@@ -268,6 +268,9 @@ class VehicleSettings(SchemaModel):
                                                                          "file: a waypoint is achieved within it (m)")
     current_correction: Flag = Field(False, description="whether the glider aims off by its own depth-averaged "
                                                         "current estimate")
+    dive_depths_m: DepthBand = Field((0.0, 30.0), description="[top, bottom]: the depths the glider flies between "
+                                     "(m); a 3-D ocean model (flow type ocean_model) is averaged over them "
+                                     "unless it gives depth_m")
 
     def build(self):
         from engine.gplan.model import GliderModel
@@ -366,6 +369,20 @@ class GliderSettings(SchemaModel):
         0.3, gt=0, le=5, description="the flow comparison (`genios flow compare`, the TUI's Flow comparison pane) "
         "flags a surfacing when both the glider's depth-averaged estimate and the prediction are faster than this "
         "(m/s)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _ocean_models_over_the_dive(cls, data):
+        """A 3-D ocean model with no depth_m is averaged over the depths this glider flies."""
+        if not isinstance(data, Mapping) or not isinstance(data.get("flow"), Mapping):
+            return data
+        vehicle = data.get("glider") if isinstance(data.get("glider"), Mapping) else {}
+        band = vehicle.get("dive_depths_m", VehicleSettings.model_fields["dive_depths_m"].default)
+        if not (isinstance(band, (list, tuple)) and len(band) == 2):
+            return data    # its own validator says what is wrong with it
+        from engine.flow.spec import with_dive_depths
+
+        return {**data, "flow": with_dive_depths(data["flow"], band)}
 
     @model_validator(mode="after")
     def _targets_where_the_glider_may_go(self) -> "GliderSettings":

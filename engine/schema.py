@@ -199,6 +199,27 @@ def _pair(value: Any) -> tuple[float, float]:
     return out[0], out[1]
 
 
+DEEPEST_OCEAN_M = 11000.0
+
+
+def _depth_band(value: Any) -> tuple[float, float]:
+    """[top, bottom] in metres below the surface, 0 <= top <= bottom: the depths a glider flies between."""
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise problem(f"expected [top, bottom] in metres below the surface, got {describe(value)}")
+    found, out = [], []
+    for i, x in enumerate(value):
+        try:
+            out.append(_number(x))
+        except PydanticCustomError as exc:
+            found.append(((i,), exc.context["message"]))
+    if found:
+        raise problems(found)
+    top, bottom = out
+    if not 0 <= top <= bottom <= DEEPEST_OCEAN_M:
+        raise problem(f"[{top:g}, {bottom:g}]: expected 0 <= top <= bottom <= {DEEPEST_OCEAN_M:g} m")
+    return top, bottom
+
+
 def _polygon(value: Any) -> tuple[tuple[float, float], ...]:
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)) or len(value) < 3:
         raise problem(f"expected a polygon: a list of at least three [lat, lon] vertices, got {describe(value)}")
@@ -237,6 +258,8 @@ def _simple(vertices: list[tuple[float, float]]) -> None:
 
 Position = Annotated[tuple[float, float], PlainValidator(_position, json_schema_input_type=list), DocType("[lat, lon]")]
 Pair = Annotated[tuple[float, float], PlainValidator(_pair, json_schema_input_type=list), DocType("[east, north]")]
+DepthBand = Annotated[tuple[float, float], PlainValidator(_depth_band, json_schema_input_type=list),
+                      DocType("[top, bottom]")]
 Polygon = Annotated[tuple[tuple[float, float], ...], PlainValidator(_polygon, json_schema_input_type=list),
                     DocType("[[lat, lon], ...] (3 or more, in order round it)")]
 

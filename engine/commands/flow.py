@@ -44,6 +44,12 @@ def register(sub) -> None:
                    help="a forecast file (netCDF); repeat for several cycles of the same model")
     s.add_argument("--at", action="append", required=True, metavar="LON,LAT,TIME", type=_point,
                    help="decimal degrees and an ISO 8601 UTC time, e.g. -80.9,31.4,2023-03-10T06:00:00Z")
+    s.add_argument("--depth", metavar="TOP,BOTTOM", type=_band, default=None,
+                   help="a 3-D ocean model is averaged over these depths (m below the surface, cut by the water "
+                        "depth); default 0,1000")
+    s.add_argument("--profile", action="store_true",
+                   help="a 3-D ocean model: also print the level values of the column nearest each point, at "
+                        "the record nearest its time")
     s.add_argument("--json", action="store_true", help="one JSON object")
     s.set_defaults(func=run_sample)
     c = actions.add_parser(
@@ -92,6 +98,20 @@ def _time(text: str) -> datetime:
     return t.astimezone(timezone.utc)
 
 
+def _band(text: str) -> tuple[float, float]:
+    import argparse
+
+    parts = text.split(",")
+    try:
+        top, bottom = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not TOP,BOTTOM (metres below the surface, e.g. 0,200)") \
+            from None
+    if not (math.isfinite(top) and math.isfinite(bottom) and 0 <= top <= bottom <= 11000):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected 0 <= TOP <= BOTTOM <= 11000 m")
+    return top, bottom
+
+
 def _point(text: str) -> tuple[float, float, datetime]:
     import argparse
 
@@ -117,9 +137,13 @@ def run_sample(args) -> int:
     from engine.flow.ncfile_forecast import read_forecast
 
     try:
-        field = read_forecast([Path(m) for m in args.model])
+        field = read_forecast([Path(m) for m in args.model], depth_m=args.depth)
     except ForecastError as exc:
         raise UsageError(str(exc)) from None
+    profiles = getattr(field, "profile", None)
+    if (args.depth is not None or args.profile) and profiles is None:
+        raise UsageError(f"{args.model[0]}: --depth and --profile are for 3-D ocean models; this forecast "
+                         "is already depth-averaged (or a surface field)")
     lon = np.array([p[0] for p in args.at])
     lat = np.array([p[1] for p in args.at])
     t = np.array([p[2].timestamp() for p in args.at])
@@ -129,6 +153,10 @@ def run_sample(args) -> int:
         ok = int(s.status[i]) == 0
         samples.append({"lon": x, "lat": y, "time": utc_iso(when), "u": float(s.u[i]) if ok else None,
                         "v": float(s.v[i]) if ok else None, "status": status_name(s.status[i])})
+        if getattr(field, "band_m", None) is not None:
+            samples[-1]["depth_m"] = list(field.band_m)
+        if args.profile:
+            samples[-1]["profile"] = _profile_json(profiles(y, x, when.timestamp()))
     if args.json:
         print(json.dumps({"samples": samples}))
         return 0
@@ -138,7 +166,27 @@ def run_sample(args) -> int:
     for r in samples:
         value = f"u {r['u']:+.4f} v {r['v']:+.4f} m/s" if r["u"] is not None else r["status"]
         print(f"  {r['lon']:11.5f} {r['lat']:10.5f} {r['time']}  {value}")
+        p = r.get("profile")
+        if args.profile and p is None:
+            print("      no profile: off the model")
+        elif p is not None:
+            print(f"      levels of the column at {p['lat']:.5f} {p['lon']:.5f}, {p['time']}:")
+            for d, u, v in zip(p["depth_m"], p["u"], p["v"]):
+                print(f"      {d:9.2f} m  " + (f"u {u:+.4f} v {v:+.4f}" if u is not None and v is not None
+                                              else "no data"))
     return 0
+
+
+def _profile_json(p):
+    import math as _m
+
+    if p is None:
+        return None
+
+    def num(x):
+        return float(x) if _m.isfinite(x) else None
+    return {"lat": p.lat, "lon": p.lon, "time": utc_iso(_utc(p.time_s)), "depth_m": [num(d) for d in p.depths_m],
+            "u": [num(x) for x in p.u], "v": [num(x) for x in p.v]}
 
 
 def _utc(seconds: float) -> datetime:

@@ -143,7 +143,8 @@ class _GridFile:
             for d in dims:
                 if d not in (time_name, lon_var.name, lat_var.name) and len(ds.dimensions[d]) != 1:
                     raise ForecastError(f"{path}: {self.u.name} has {len(ds.dimensions[d])} levels of {d}: "
-                                        "GENIoS reads one level (surface or depth-averaged) only")
+                                        "a grid is one level (surface or depth-averaged); a 3-D model is flow type "
+                                        "ocean_model, averaged over the glider's depths")
             if len(ds.dimensions[time_name]) == 0:
                 raise ForecastError(f"{path}: no time records (the time dimension is empty)")
             self.dims = dims

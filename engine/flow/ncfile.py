@@ -34,6 +34,7 @@ _DATE = re.compile(r"^(\d{1,4})-(\d{1,2})-(\d{1,2})(?:[ T](\d{1,2}):(\d{1,2})(?:
 # Velocity units as CF files write them, and the factor to m/s.
 _SPEED_UNITS = {"m s-1": 1.0, "m/s": 1.0, "m s**-1": 1.0, "meter second-1": 1.0, "meters/second": 1.0,
                 "meters per second": 1.0, "m.s-1": 1.0, "ms-1": 1.0,
+                "meters s-1": 1.0, "meter s-1": 1.0, "metres s-1": 1.0, "metre second-1": 1.0,
                 "cm s-1": 0.01, "cm/s": 0.01, "cm s**-1": 0.01, "centimeters/second": 0.01, "cm.s-1": 0.01,
                 "ft s-1": 0.3048, "ft/s": 0.3048, "knots": 1852.0 / 3600.0, "kt": 1852.0 / 3600.0}
 _CALENDARS = {"standard", "gregorian", "proleptic_gregorian", ""}
@@ -97,7 +98,11 @@ def decode(var, raw: np.ndarray) -> np.ndarray:
     for name in ("_FillValue", "missing_value", "dry_Value"):
         value = attr(var, name)
         if value is not None:
-            missing |= np.isin(raw, np.atleast_1d(np.asarray(value, dtype=raw.dtype)))
+            values = np.atleast_1d(np.asarray(value, dtype=float))
+            if raw.dtype.kind in "iu":   # a fill the type cannot hold marks nothing (met.no's int16 with 1e37)
+                info = np.iinfo(raw.dtype)
+                values = values[(values >= info.min) & (values <= info.max)]
+            missing |= np.isin(raw, values.astype(raw.dtype))
     lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
     valid_range = attr(var, "valid_range")
     if valid_range is not None and np.size(valid_range) == 2:
@@ -113,6 +118,7 @@ def decode(var, raw: np.ndarray) -> np.ndarray:
         out = out * float(scale)
     if offset is not None:
         out = out + float(offset)
+    out = np.asarray(out)   # a scalar (met.no's packed parameters) stays an array
     out[missing] = np.nan
     return out
 

@@ -55,7 +55,7 @@ from pydantic import Field, PrivateAttr, model_validator
 from engine.flow.base import MAX_CURRENT_MPS, FlowField
 from engine.flow.tide import M2_PERIOD_S
 from engine.schema import (
-    ConfigPath, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
+    ConfigPath, DepthBand, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
 )
 
 FLOW_MODELS: dict[str, type["FlowModel"]] = {}
@@ -370,6 +370,38 @@ class GridFlow(_ForecastFiles):
 
     type: Literal["grid"]
     _kind = "grid"
+
+
+@flow_type
+class OceanModelFlow(_ForecastFiles):
+    """A 3-D ocean model (CMEMS, HYCOM/GOFS, RTOFS, MOM6 on z-levels; ROMS on s-levels; FVCOM on sigma
+    layers: engine.flow.ocean_model) averaged over the depths the glider flies: the mean of the profile
+    between depth_m's top and the smaller of its bottom and the local water depth."""
+
+    type: Literal["ocean_model"]
+    depth_m: DepthBand | None = Field(None, description="[top, bottom]: the depths averaged over (m below the "
+                                      "surface); default the glider's dive depths (glider.dive_depths_m), "
+                                      "else 0-1000 m")
+    _kind = "ocean_model"
+
+    def _read(self, paths: list[Path]):
+        from engine.flow.ocean_model import DEFAULT_BAND_M, read_ocean_model
+
+        region = self.region.box if self.region is not None else None
+        return read_ocean_model(paths, region, depth_m=self.depth_m or DEFAULT_BAND_M,
+                                max_frames=self.max_frames_in_memory)
+
+
+def with_dive_depths(spec: Any, band: tuple[float, float]) -> Any:
+    """The flow mapping with `depth_m: band` in every ocean_model that gives none (the glider's dive depths)."""
+    if isinstance(spec, Mapping):
+        out = {k: with_dive_depths(v, band) for k, v in spec.items()}
+        if spec.get("type") == "ocean_model" and spec.get("depth_m") is None:
+            out["depth_m"] = list(band)
+        return out
+    if isinstance(spec, list):
+        return [with_dive_depths(x, band) for x in spec]
+    return spec
 
 
 @flow_type
