@@ -9,11 +9,13 @@ that depth. A column with no valid level, or whose water is shallower than `top`
 no value (NaN).
 
 Vectorised over columns: `levels` is (K, N) values (NaN: no data at that level, e.g.
-below the bottom on a z-level grid), `depths` (K,) or (K, N). Levels missing between
-two valid ones are bridged by the straight line between them, which is exactly what
-the piecewise-linear profile through the valid levels does, so after that fill the
-integral is a sum over the K-1 segments plus the constant ends: O(K N) array work,
-no Python loop over columns.
+below the bottom on a z-level grid), `depths` (K,) or (K, N). The mean is linear in the
+level values, so it is computed as weights (K, N) times the values: the integral over
+the K-1 segments and the two constant ends, each level's share scattered onto the valid
+levels its value is drawn from (a level missing between two valid ones lies on the
+straight line between them). On a z-level grid the weights depend only on which levels
+are valid, so `BandMean` keeps them from record to record: a record then costs one
+weighted sum over its levels. O(K N) array work, no Python loop over columns.
 """
 from __future__ import annotations
 
@@ -25,81 +27,132 @@ def band_mean(depths, levels, top: float, bottom: float, water_depth=None) -> np
     f = np.asarray(levels, dtype=float)
     if f.ndim == 1:
         f = f[:, None]
-    k, n = f.shape
+    valid = np.isfinite(f)
+    weights = band_weights(depths, valid, top, bottom, water_depth)
+    return _apply(weights, f, valid)
+
+
+class BandMean:
+    """`band_mean` on one grid whose level depths and water depths stay put (z-levels): the weights are
+    computed once and kept while the set of valid levels is the same, so a record costs a weighted sum."""
+
+    def __init__(self, depths, top: float, bottom: float, water_depth=None):
+        self.depths, self.top, self.bottom, self.water_depth = depths, top, bottom, water_depth
+        self._valid: np.ndarray | None = None
+        self._weights: np.ndarray | None = None
+
+    def __call__(self, levels) -> np.ndarray:
+        f = np.asarray(levels)
+        valid = np.isfinite(f)
+        if self._valid is None or self._valid.shape != valid.shape or not np.array_equal(self._valid, valid):
+            self._weights = band_weights(self.depths, valid, self.top, self.bottom, self.water_depth)
+            self._valid = valid
+        return _apply(self._weights, f, valid)
+
+
+def _apply(weights, f, valid) -> np.ndarray:
+    out = np.einsum("kn,kn->n", weights, np.where(valid, f, 0.0))
+    out[~np.isfinite(weights[0])] = np.nan
+    return out
+
+
+def band_weights(depths, valid, top: float, bottom: float, water_depth=None) -> np.ndarray:
+    """The (K, N) weights w with band mean = sum_k w[k] f[k] over the valid levels (0 elsewhere); a column
+    with no value has NaN weights.
+
+    The integral of the piecewise-linear profile is linear in the level values: each end held constant,
+    each segment's overlap with the band times the profile at the overlap's middle. The bridged profile's
+    value at a level is itself a blend of at most two valid levels, so the weights scatter onto those."""
+    valid = np.asarray(valid, dtype=bool)
+    if valid.ndim == 1:
+        valid = valid[:, None]
+    k, n = valid.shape
+    levels = np.asarray(depths, dtype=float)
+    if levels.ndim == 1 and water_depth is None and k > 1 and n > 4 * k and np.all(np.diff(levels) > 0):
+        # z-levels: a column valid from the top down to its bottom is one of k+1 cases, worked out once
+        count = valid.sum(axis=0)
+        prefix = np.all(valid == (np.arange(k)[:, None] < count), axis=0)
+        table = band_weights(levels, np.arange(k)[:, None] < np.arange(k + 1)[None, :], top, bottom)
+        out = np.empty((k, n))
+        out[:, prefix] = table[:, count[prefix]]
+        if not prefix.all():
+            out[:, ~prefix] = band_weights(levels, valid[:, ~prefix], top, bottom)
+        return out
     z = np.broadcast_to(np.asarray(depths, dtype=float).reshape(k, -1), (k, n))
-    if k > 1 and np.nanmean(z[-1] - z[0]) < 0:      # ROMS and FVCOM list their levels bottom first
-        z, f = z[::-1], f[::-1]
-    f = _bridged(z, f)
+    flip = k > 1 and np.nanmean(z[-1] - z[0]) < 0       # ROMS and FVCOM list their levels bottom first
+    if flip:
+        z, valid = z[::-1], valid[::-1]
+    valid = valid & np.isfinite(z)
     a = np.full(n, float(top))
     b = np.full(n, float(bottom))
     if water_depth is not None:
         b = np.minimum(b, np.broadcast_to(np.asarray(water_depth, dtype=float), (n,)))
     thick = b - a
-    out = np.full(n, np.nan)
-    has = np.isfinite(f[0]) & np.isfinite(thick) & (thick >= 0)
-    if not has.any():
-        return out
-    z, f, a, b = z[:, has], f[:, has], a[has], b[has]
-    total = np.clip(np.minimum(b, z[0]) - a, 0.0, None) * f[0]            # above the shallowest level
-    total += np.clip(b - np.maximum(a, z[-1]), 0.0, None) * f[-1]         # below the deepest
+    has = valid.any(axis=0) & np.isfinite(thick) & (thick >= 0)
+    zz = np.where(np.isfinite(z), z, 0.0)
+    # c[k]: the weight of the bridged profile's value at level k in the band's integral
+    c = np.zeros((k, n))
+    c[0] = np.clip(np.minimum(b, zz[0]) - a, 0.0, None)                 # above the shallowest level
+    c[-1] += np.clip(b - np.maximum(a, zz[-1]), 0.0, None)              # below the deepest
     if k > 1:
-        lo = np.maximum(a, z[:-1])
-        hi = np.minimum(b, z[1:])
+        lo, hi = np.maximum(a, zz[:-1]), np.minimum(b, zz[1:])
         length = np.clip(hi - lo, 0.0, None)
-        total += np.sum(length * _on_segments(z, f, 0.5 * (lo + hi)), axis=0)
+        dz = zz[1:] - zz[:-1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.where(dz > 0, (0.5 * (lo + hi) - zz[:-1]) / dz, 0.0)
+        c[:-1] += length * (1.0 - w)
+        c[1:] += length * w
     with np.errstate(invalid="ignore", divide="ignore"):
-        mean = total / (b - a)
-    point = b == a                                                        # a band of zero thickness
+        c /= np.where(thick > 0, thick, 1.0)
+    point = has & (thick == 0)                                         # a band of zero thickness
     if point.any():
-        mean[point] = value_at(z[:, point], f[:, point], a[point])
-    out[has] = mean
-    return out
+        c[:, point] = _point_weights(zz[:, point], a[point])
+    weights = _scatter_to_valid(c, zz, valid)
+    weights[:, ~has] = np.nan
+    return weights[::-1] if flip else weights
+
+
+def _point_weights(z, x) -> np.ndarray:
+    k, n = z.shape
+    c = np.zeros((k, n))
+    if k == 1:
+        c[0] = 1.0
+        return c
+    seg = np.clip(np.sum(z[1:-1] <= x, axis=0), 0, k - 2)
+    cols = np.arange(n)
+    z0, z1 = z[seg, cols], z[seg + 1, cols]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.clip(np.where(z1 > z0, (x - z0) / (z1 - z0), 0.0), 0.0, 1.0)
+    c[seg, cols] = 1.0 - w
+    c[seg + 1, cols] += w
+    return c
+
+
+def _scatter_to_valid(c, z, valid) -> np.ndarray:
+    """Weights on the bridged levels -> weights on the valid levels they are drawn from."""
+    if valid.all():
+        return c
+    k, n = c.shape
+    idx = np.arange(k)[:, None]
+    prev = np.maximum.accumulate(np.where(valid, idx, -1), axis=0)
+    nxt = np.minimum.accumulate(np.where(valid, idx, k)[::-1], axis=0)[::-1]
+    p, q = np.clip(prev, 0, k - 1), np.clip(nxt, 0, k - 1)
+    cols = np.broadcast_to(np.arange(n), (k, n))
+    zp, zq = z[p, cols], z[q, cols]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(zq > zp, (z - zp) / (zq - zp), 0.0)
+    # above the shallowest valid level: all on it; below the deepest: all on it; between: the straight line
+    wq = np.where(valid, 0.0, np.where(prev < 0, 1.0, np.where(nxt >= k, 0.0, w)))
+    wp = np.where(valid, 1.0, 0.0) + np.where(valid, 0.0, 1.0 - wq)
+    out = np.bincount((p * n + cols).ravel(), (c * wp).ravel(), minlength=k * n)
+    out += np.bincount((q * n + cols).ravel(), (c * wq).ravel(), minlength=k * n)
+    return out.reshape(k, n)
 
 
 def value_at(depths, levels, depth) -> np.ndarray:
     """Each column's profile (levels bridged and held constant at its ends) at `depth` (N,)."""
     f = np.asarray(levels, dtype=float)
-    z = np.broadcast_to(np.asarray(depths, dtype=float).reshape(f.shape[0], -1), f.shape)
-    if f.shape[0] > 1 and np.nanmean(z[-1] - z[0]) < 0:
-        z, f = z[::-1], f[::-1]
-    f = _bridged(z, f)
-    x = np.broadcast_to(np.asarray(depth, dtype=float), (f.shape[1],))
-    if f.shape[0] == 1:
-        return f[0].copy()
-    # the segment holding x (the first or last one beyond the ends, where the clip holds the end value)
-    seg = np.clip(np.sum(z[1:-1] <= x, axis=0), 0, f.shape[0] - 2)
-    cols = np.arange(f.shape[1])
-    z0, z1, f0, f1 = z[seg, cols], z[seg + 1, cols], f[seg, cols], f[seg + 1, cols]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        w = np.clip(np.where(z1 > z0, (x - z0) / (z1 - z0), 0.0), 0.0, 1.0)
-    return f0 + w * (f1 - f0)
-
-
-def _on_segments(z, f, x) -> np.ndarray:
-    """The linear profile of segment k (between levels k and k+1) at x[k] ((K-1, N))."""
-    dz = z[1:] - z[:-1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        w = np.where(dz > 0, (x - z[:-1]) / dz, 0.0)
-    return f[:-1] + w * (f[1:] - f[:-1])
-
-
-def _bridged(z, f) -> np.ndarray:
-    """Levels with no value filled from the profile through the valid ones: the straight line between the
-    valid levels either side, the shallowest valid value above it, the deepest below it."""
-    valid = np.isfinite(f) & np.isfinite(z)
-    if valid.all():
-        return f
-    k = f.shape[0]
-    idx = np.arange(k)[:, None]
-    prev = np.maximum.accumulate(np.where(valid, idx, -1), axis=0)
-    nxt = np.minimum.accumulate(np.where(valid, idx, k)[::-1], axis=0)[::-1]
-    cols = np.broadcast_to(np.arange(f.shape[1]), f.shape)
-    p, q = np.clip(prev, 0, k - 1), np.clip(nxt, 0, k - 1)
-    fp, fq, zp, zq = f[p, cols], f[q, cols], z[p, cols], z[q, cols]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        w = np.where(zq > zp, (z - zp) / (zq - zp), 0.0)
-    between = fp + w * (fq - fp)
-    out = np.where(valid, f, np.where(prev < 0, fq, np.where(nxt >= k, fp, between)))
-    none = ~valid.any(axis=0)
-    out[:, none] = np.nan
-    return out
+    if f.ndim == 1:
+        f = f[:, None]
+    valid = np.isfinite(f)
+    return _apply(band_weights(depths, valid, depth, depth), f, valid)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from engine.flow.depth_mean import band_mean
+from engine.flow.depth_mean import BandMean
 from engine.flow.forecast import ForecastError
 from engine.flow.ncfile import in_mps, issue_time, open_nc, speed_to_mps, text, variable_by
 from engine.flow.ocean_axes import (
@@ -99,6 +99,7 @@ class ZLevelFile:
                 if self.water_depth is not None:
                     self.water_depth = self._oriented(self.water_depth)
             self.rows, self.cols = slice(None), slice(None)
+            self._means = None    # the band's weights, kept while the valid levels stay the same
         except Exception:
             ds.close()
             raise
@@ -109,6 +110,7 @@ class ZLevelFile:
     def crop(self, rows: slice, cols: slice) -> None:
         """Read only these rows and columns (of the oriented grid) from now on."""
         self.rows, self.cols = rows, cols
+        self._means = None
 
     def _file_index(self, sel: slice, size: int, flipped: bool) -> slice:
         start, stop, _ = sel.indices(size)
@@ -131,9 +133,11 @@ class ZLevelFile:
         """The depth-averaged east and north current of record k, (rows, cols) each."""
         u, v = self.levels(k)
         shape = u.shape[1:]
-        h = None if self.water_depth is None else self.water_depth[self.rows, self.cols].ravel()
-        ub = band_mean(self.depths, u.reshape(u.shape[0], -1), top, bottom, h).reshape(shape)
-        vb = band_mean(self.depths, v.reshape(v.shape[0], -1), top, bottom, h).reshape(shape)
+        if self._means is None or self._means[0] != (top, bottom):
+            h = None if self.water_depth is None else self.water_depth[self.rows, self.cols].ravel()
+            self._means = (top, bottom), BandMean(self.depths, top, bottom, h), BandMean(self.depths, top, bottom, h)
+        ub = self._means[1](u.reshape(u.shape[0], -1)).reshape(shape)
+        vb = self._means[2](v.reshape(v.shape[0], -1)).reshape(shape)
         if self.angle is not None:
             ub, vb = rotate(ub, vb, self.angle[self.rows, self.cols])
         return ub, vb

@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, strategies as st
 from scipy.integrate import quad
 
-from engine.flow.depth_mean import band_mean, value_at
+from engine.flow.depth_mean import BandMean, band_mean, value_at
 
 
 def oracle(depths, values, top, bottom, water_depth=np.inf):
@@ -93,3 +93,38 @@ def test_the_value_at_a_depth():
     z = np.array([0.0, 10.0, 20.0])
     f = np.array([0.0, 1.0, 3.0])[:, None]
     np.testing.assert_allclose([value_at(z, f, d)[0] for d in (-5, 0, 5, 15, 20, 99)], [0, 0, 0.5, 2, 3, 3])
+
+
+@given(st.lists(columns(), min_size=3, max_size=3), st.booleans())
+def test_weights_kept_between_records_give_each_record_s_own_mean(cases, same_mask):
+    """BandMean (z-levels: the weights kept while the valid levels stay the same) on two records."""
+    k = min(len(c[0]) for c in cases)
+    depths = cases[0][0][:k]
+    first = np.stack([c[1][:k] for c in cases], axis=1)
+    second = first * 0.5 + 0.1 if same_mask else np.stack([c[1][::-1][:k] for c in cases], axis=1)
+    top, bottom = cases[1][2], cases[1][3]
+    mean = BandMean(depths, top, bottom)
+    for record in (first, second, first):
+        np.testing.assert_allclose(mean(record), band_mean(depths, record, top, bottom), rtol=1e-12, atol=1e-12,
+                                   equal_nan=True)
+
+
+@given(st.integers(2, 12), st.integers(0, 2**32 - 1), st.floats(0.0, 100.0), st.floats(0.0, 400.0))
+def test_a_z_level_grid_of_many_columns_as_each_column_alone(k, seed, top, thick):
+    """Shared depths, many columns (the z-level fast path: columns valid from the top down, worked out per
+    bottom level), some with holes anywhere: each column as if averaged alone."""
+    rng = np.random.default_rng(seed)
+    depths = np.cumsum(rng.uniform(0.5, 60.0, k)) - 0.5
+    n = 80
+    values = rng.uniform(-1, 1, (k, n))
+    bottoms = rng.integers(0, k + 1, n)                 # valid down to a bottom level (or none at all)
+    values[np.arange(k)[:, None] >= bottoms] = np.nan
+    holes = rng.random((k, n)) < 0.15
+    holes[:, : n // 2] = False                          # half the columns keep the plain top-down pattern
+    values[holes] = np.nan
+    got = band_mean(depths, values, top, top + thick)
+    for i in range(n):
+        alone = band_mean(depths[:, None], values[:, i:i + 1], top, top + thick)[0]
+        want = oracle(depths, values[:, i], top, top + thick)
+        np.testing.assert_allclose(got[i], alone, rtol=1e-12, atol=1e-12, equal_nan=True)
+        np.testing.assert_allclose(got[i], want, rtol=1e-9, atol=1e-9, equal_nan=True)
