@@ -372,6 +372,32 @@ class GridFlow(_ForecastFiles):
     _kind = "grid"
 
 
+class ErddapSource(SchemaModel):
+    """An ERDDAP griddap dataset (served over OPeNDAP at <server>/griddap/<dataset_id>)."""
+
+    server: Text = Field(description="the ERDDAP server's address, e.g. https://example.org/erddap")
+    dataset_id: Text = Field(description="the griddap dataset's id")
+
+
+class OceanSource(SchemaModel):
+    """Where the model is fetched from: an OPeNDAP address or an ERDDAP dataset (give one)."""
+
+    opendap: Text | None = Field(None, description="the dataset's OPeNDAP address (THREDDS, Hyrax, ...)")
+    erddap: ErddapSource | None = Field(None, description="an ERDDAP griddap dataset: server and dataset_id")
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.opendap is None) == (self.erddap is None):
+            raise problem("give either opendap (an address) or erddap (server and dataset_id)")
+        return self
+
+    @property
+    def url(self) -> str:
+        from engine.flow.fetch import erddap_url
+
+        return self.opendap if self.opendap is not None else erddap_url(self.erddap.server, self.erddap.dataset_id)
+
+
 @flow_type
 class OceanModelFlow(_ForecastFiles):
     """A 3-D ocean model (CMEMS, HYCOM/GOFS, RTOFS, MOM6 on z-levels; ROMS on s-levels; FVCOM on sigma
@@ -382,7 +408,30 @@ class OceanModelFlow(_ForecastFiles):
     depth_m: DepthBand | None = Field(None, description="[top, bottom]: the depths averaged over (m below the "
                                       "surface); default the glider's dive depths (glider.dive_depths_m), "
                                       "else 0-1000 m")
+    source: OceanSource | None = Field(None, description="fetch the model into folder on a schedule (the region "
+                                       "and the next forecast_days), one local file per cycle: planning reads "
+                                       "only the local files; needs folder and region")
+    refresh_h: Number = Field(6.0, gt=0, le=24 * 7, description="how often source is fetched (h)")
+    forecast_days: Number = Field(2.0, gt=0, le=16, description="how many days ahead of now each fetch takes")
     _kind = "ocean_model"
+
+    @model_validator(mode="after")
+    def _fetch_needs_a_folder_and_region(self):
+        if self.source is not None:
+            missing = [((key,), "missing (a fetched model is written into folder, cropped to region)")
+                       for key in ("folder", "region") if getattr(self, key) is None]
+            if missing:
+                raise problems(missing)
+        return self
+
+    def build(self) -> FlowField:
+        if self.source is None:
+            return super().build()
+        from engine.flow.fetch import FetchedForecastFolder
+
+        return FetchedForecastFolder(self.folder, self.pattern, self._read, max_cycles=self.max_cycles,
+                                     url=self.source.url, region=self.region.box, days=self.forecast_days,
+                                     refresh_s=self.refresh_h * 3600.0)
 
     def _read(self, paths: list[Path]):
         from engine.flow.ocean_model import DEFAULT_BAND_M, read_ocean_model

@@ -7,8 +7,9 @@ in the same run:
 
 - depth-averaging all 24 records (read + band mean of every column, through the
   field's frame cache) vs the Rutgers Glider Guidance System's method done with
-  vectorised numpy: each profile interpolated onto 1 m bins, then the bins' mean;
-  the figure's name gives the largest difference between the two (m/s);
+  vectorised numpy: each profile interpolated onto 1 m bins, then the bins' mean
+  (timed on 6 records and scaled, to keep the run under 2 minutes); the figure's
+  name gives the largest difference between the two (m/s);
 - peak memory traced (tracemalloc) while depth-averaging the 24 records vs the
   subset's own size (24 x 40 x 200 x 200 x 2 float32);
 - lookups along particle tracks afterwards vs the same lookups on a 2-D grid
@@ -41,6 +42,7 @@ NZ, NT = 40, 24
 BAND = (0.0, 1000.0)
 T0 = 1_700_000_000.0
 N_PARTICLES, N_STEPS = 10_000, 100
+BASELINE_RECORDS = 6      # the 1 m bins take ~50x longer: timed on 6 of the 24 records, scaled to 24
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
@@ -83,7 +85,7 @@ def write_model(path: Path):
     return depths, floor
 
 
-def one_metre_bins(path: Path, top: float, bottom: float):
+def one_metre_bins(path: Path, top: float, bottom: float, records: int):
     """GGS's way: every profile onto 1 m bins (linear between levels, held at the ends, none below the last
     valid level's... held there too, as the issue asks), cut at the band, the bins' mean."""
     bins = np.arange(top, bottom, 1.0) + 0.5
@@ -93,7 +95,7 @@ def one_metre_bins(path: Path, top: float, bottom: float):
         depths = ds["depth"][:].astype(float)
         k = np.clip(np.searchsorted(depths, bins, side="right") - 1, 0, depths.size - 2)
         w = np.clip((bins - depths[k]) / (depths[k + 1] - depths[k]), 0.0, 1.0)
-        for j in range(NT):
+        for j in range(records):
             pair = []
             for name in ("uo", "vo"):
                 a = ds[name][j].astype(float).reshape(NZ, -1)
@@ -127,12 +129,13 @@ def main() -> int:
         tracemalloc.stop()
 
         start = time.perf_counter()
-        binned = one_metre_bins(path, *BAND)
-        bins_s = time.perf_counter() - start
-        worst = max(np.nanmax(np.abs(frames[j][i] - binned[j][i])) for j in range(NT) for i in range(2))
+        binned = one_metre_bins(path, *BAND, BASELINE_RECORDS)
+        bins_s = (time.perf_counter() - start) * NT / BASELINE_RECORDS
+        worst = max(np.nanmax(np.abs(frames[j][i] - binned[j][i])) for j in range(BASELINE_RECORDS) for i in range(2))
         figures.append(figure(f"depth-averaging {NY}x{NX} columns x {NZ} levels x {NT} records over "
                               f"{BAND[0]:g}-{BAND[1]:g} m (largest difference from 1 m bins {worst:.1e} m/s)",
-                              ours_s, "s", "1 m bins then their mean (GGS's method), vectorised numpy", bins_s,
+                              ours_s, "s", f"1 m bins then their mean (GGS's method), vectorised numpy ({BASELINE_RECORDS} records "
+                              f"timed, x{NT // BASELINE_RECORDS})", bins_s,
                               bins_s / ours_s, "<= 2 s"))
         figures.append(figure("peak memory traced while depth-averaging the 24 records", peak / 1e6, "MB",
                               "the subset's own size (float32 u and v)", subset_mb, subset_mb / (peak / 1e6),

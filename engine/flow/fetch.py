@@ -1,0 +1,320 @@
+"""Fetch a 3-D model's region and next days from an OPeNDAP (or ERDDAP griddap) server into the forecast folder.
+
+`fetch_cycle(url, folder, region, now_s, days)` subsets the model on the server to the
+deployment's box and the records from 12 h before now to `days` ahead, and writes it as
+one local netCDF per cycle named by its issue time (`<prefix>-YYYYmmddTHHMMZ.nc`), with
+the server's own metadata. It is written under a hidden `.part` name and renamed into
+place once whole, so the watched folder (engine.flow.folder) never reads a half-written
+file, and planning never waits on the network: the engine reads the local files only.
+
+What comes back is checked before it is kept (libnetcdf's DAP client is known to get
+subset reads silently wrong from some servers, and pydap 3.5 cannot serve a CMEMS file
+at all: its DAS quotes break the client's parser): every array has the shape asked
+for, the subset's coordinates are the server's own axis values at those indices, a
+velocity value read again in a request of its own is the one in the subset, the values
+are inside the declared valid range (else within MAX_CURRENT_MPS), and not all zero. A
+server answering garbage is refused (FetchError, one line), nothing is written.
+
+`ForecastFetcher` runs fetch_cycle every `refresh_h` in a background thread, each
+fetch in a child process (`fetch_in_child`, killed after FETCH_TIMEOUT_S): a
+black-holed server delays no surfacing, the cycle never calls it, and the netCDF lock
+a hanging DAP read holds is never the engine's. A failed fetch
+keeps the last good cycle in the folder; the failure is logged once, and once again
+when fetching works again. The gate refuses a forecast grown older than
+max_forecast_age_h, as for any forecast file.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import threading
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from engine.flow.base import MAX_CURRENT_MPS
+from engine.flow.folder import ForecastFolder
+from engine.flow.forecast import ForecastError
+from engine.flow.grid import _window
+from engine.flow.ncfile import NC_LOCK, attr, decode, issue_time, speed_to_mps
+from engine.flow.ocean_axes import horizontal, is_vertical, record_times, time_dimension
+from engine.flow.ocean_zlevel import velocity_pair
+
+log = logging.getLogger("genios.flow.fetch")
+BEFORE_NOW_S = 12 * 3600.0      # records kept from before now: a plan starts from the last fix, hours old
+FETCH_TIMEOUT_S = 900.0         # a fetch taking longer is given up (a black-holed server)
+
+
+class FetchError(ForecastError):
+    """A fetch that failed or came back wrong: one line naming the server and why."""
+
+
+def erddap_url(server: str, dataset_id: str) -> str:
+    """ERDDAP serves each griddap dataset over OPeNDAP at this address."""
+    return f"{server.rstrip('/')}/griddap/{dataset_id}"
+
+
+def fetch_cycle(url: str, folder: Path, region, now_s: float, days: float, *, prefix: str = "ocean") -> Path:
+    """The model's subset over `region` (lat_min, lat_max, lon_min, lon_max) for now-12 h .. now+days, as a
+    local file in `folder`; FetchError (nothing written) when the server fails or answers garbage."""
+    folder = Path(folder)
+    try:
+        with NC_LOCK:
+            remote = netCDF4.Dataset(url)
+            remote.set_auto_maskandscale(False)
+    except OSError as exc:
+        raise FetchError(f"{url}: cannot open it over OPeNDAP ({exc.strerror or exc})") from None
+    try:
+        return _fetch(remote, url, folder, region, now_s, days, prefix)
+    except (RuntimeError, OSError, IndexError) as exc:   # libnetcdf's DAP errors, a connection cut mid-read
+        raise FetchError(f"{url}: the server failed during the fetch ({exc})") from None
+    finally:
+        with NC_LOCK:
+            remote.close()
+
+
+def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, prefix: str) -> Path:
+    where = Path(url)
+    pair = velocity_pair(remote, where)
+    if pair is None or pair[0].ndim != 4 or not is_vertical(remote, pair[0].dimensions[1]):
+        raise FetchError(f"{url}: no 3-D velocity on z-levels (fetching reads z-level models: CMEMS, HYCOM, "
+                         "RTOFS, MOM6)")
+    u, v, _ = pair
+    time_dim = time_dimension(remote, u, where)
+    z_dim, y_dim, x_dim = u.dimensions[1:]
+    lon, lat, layout = horizontal(remote, u, y_dim, x_dim, where)
+    times = record_times(remote, time_dim, where)
+    lat_min, lat_max, lon_min, lon_max = region
+    if layout == "grid":
+        rows, cols = _axis_window(lat, lat_min, lat_max), _axis_window(lon, lon_min, lon_max)
+    else:
+        inside = (lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)
+        if not inside.any():
+            rows = cols = slice(0, 0)
+        else:
+            r, c = np.nonzero(inside)
+            rows = slice(max(r.min() - 1, 0), min(r.max() + 2, lat.shape[0]))
+            cols = slice(max(c.min() - 1, 0), min(c.max() + 2, lat.shape[1]))
+    if rows.stop <= rows.start or cols.stop <= cols.start:
+        raise FetchError(f"{url}: the model does not reach the region lat {lat_min:g}..{lat_max:g}, "
+                         f"lon {lon_min:g}..{lon_max:g}")
+    wanted = np.flatnonzero((times >= now_s - BEFORE_NOW_S) & (times <= now_s + days * 86400.0))
+    if wanted.size == 0:
+        raise FetchError(f"{url}: no records between 12 h before now and {days:g} days ahead (the server's run "
+                         f"spans {_iso(times[0])} to {_iso(times[-1])})")
+    recs = slice(int(wanted[0]), int(wanted[-1]) + 1)
+    index = {time_dim: recs, y_dim: rows, x_dim: cols, z_dim: slice(None)}
+    issued = issue_time(remote, times)
+    # what is copied: every variable on these dimensions only (coordinates, u, v, h, angle, mask)
+    keep = [var for var in remote.variables.values() if set(var.dimensions) <= set(index)
+            and var.dtype != str and var.dtype.kind != "S"]
+    data = {}
+    for var in keep:
+        sel = tuple(index[d] for d in var.dimensions)
+        with NC_LOCK:
+            data[var.name] = np.asarray(var[sel]) if var.dimensions else np.asarray(var[...])
+        want = tuple(len(range(*s.indices(len(remote.dimensions[d])))) for s, d in zip(sel, var.dimensions))
+        if data[var.name].shape != want:
+            raise FetchError(f"{url}: {var.name} came back as {data[var.name].shape}, not the {want} asked for: "
+                             "refusing it")
+    _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs)
+    name = f"{prefix}-{datetime.fromtimestamp(issued, tz=timezone.utc):%Y%m%dT%H%MZ}.nc"
+    final = folder / name
+    part = folder / f".{name}.part"
+    try:
+        _write(part, remote, keep, data, index, issued, url)
+        os.replace(part, final)
+    finally:
+        if part.exists():
+            part.unlink()
+    return final
+
+
+def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
+    flipped = axis.size > 1 and axis[0] > axis[-1]
+    a = axis[::-1] if flipped else axis
+    if a[-1] < lo or a[0] > hi:
+        return slice(0, 0)
+    w = _window(a, lo, hi)
+    return slice(axis.size - w.stop, axis.size - w.start) if flipped else w
+
+
+def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -> None:
+    """The subset is what the server holds: coordinates at the right indices, a value read again agrees,
+    values in range and not all zero."""
+    y_dim, x_dim = u.dimensions[2:]
+    for dim, axis, sel in ((x_dim, lon, cols), (y_dim, lat, rows)):
+        if layout == "grid" and dim in data:
+            got = np.asarray(data[dim], dtype=float)
+            got = np.where(got > 180, got - 360, got) if dim == x_dim else got
+            if not np.allclose(got, axis[sel], atol=1e-6):
+                raise FetchError(f"{url}: the subset's {dim} is not the server's own axis at the indices asked "
+                                 "for: a DAP subsetting error; refusing it")
+    for var in (u, v):
+        a = data[var.name]
+        if a.size == 0:
+            raise FetchError(f"{url}: {var.name} came back empty")
+        ranges = [range(*index[d].indices(var.shape[i])) for i, d in enumerate(var.dimensions)]
+        mid = tuple(len(r) // 2 for r in ranges)
+        probe = tuple(r[m] for r, m in zip(ranges, mid))
+        with NC_LOCK:
+            again = np.asarray(var[probe])
+        if not (again == a[mid] or (np.isnan(again) and np.isnan(a[mid]))):
+            raise FetchError(f"{url}: {var.name} at {probe} is {again!r} read alone but {a[mid]!r} in the subset: "
+                             "a DAP subsetting error; refusing it")
+        fill = attr(var, "_FillValue")
+        present = np.isfinite(a) if a.dtype.kind == "f" else np.ones(a.shape, bool)
+        if fill is not None:
+            present &= a != np.asarray(fill).astype(a.dtype)
+        lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
+        with np.errstate(invalid="ignore"):
+            outside = present & (((a < lo) if lo is not None else False) | ((a > hi) if hi is not None else False))
+        if np.any(outside):
+            raise FetchError(f"{url}: {outside.sum()} {var.name} values lie outside its own valid range "
+                             f"{lo}..{hi}: refusing it")
+        values = decode(var, a) * speed_to_mps(var, Path(url))
+        finite = values[np.isfinite(values)]
+        if finite.size == 0:
+            raise FetchError(f"{url}: every {var.name} value in the region is missing (land, or a wrong subset)")
+        limit = MAX_CURRENT_MPS
+        if np.any(np.abs(finite) > limit):
+            raise FetchError(f"{url}: {var.name} reaches {np.abs(finite).max():.3g} m/s, faster than any ocean "
+                             f"({limit:g} m/s): refusing it")
+        if not np.any(finite != 0):
+            raise FetchError(f"{url}: every {var.name} value is exactly zero: a server answering with nothing, "
+                             "refusing it")
+
+
+def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> None:
+    with netCDF4.Dataset(part, "w") as out:
+        out.setncatts({k: remote.getncattr(k) for k in remote.ncattrs()})
+        out.forecast_reference_time = datetime.fromtimestamp(issued, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        out.genios_fetched_from = url
+        for dim in {d for var in keep for d in var.dimensions}:
+            out.createDimension(dim, data_dim_size(keep, data, dim))
+        for var in keep:
+            attrs = {k: var.getncattr(k) for k in var.ncattrs()}
+            fill = attrs.pop("_FillValue", None)
+            new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fill)
+            new.set_auto_maskandscale(False)
+            new.setncatts(attrs)
+            new[...] = data[var.name]
+
+
+def data_dim_size(keep, data, dim: str) -> int:
+    for var in keep:
+        if dim in var.dimensions:
+            return data[var.name].shape[var.dimensions.index(dim)]
+    raise KeyError(dim)
+
+
+def _iso(t: float) -> str:
+    return datetime.fromtimestamp(float(t), tz=timezone.utc).strftime("%Y-%m-%dT%H:%MZ")
+
+
+class ForecastFetcher:
+    """fetch_cycle every `refresh_s` in a daemon thread; failures logged once each way, last good cycle kept."""
+
+    def __init__(self, fetch_once, refresh_s: float, *, retry_s: float | None = None):
+        self._fetch_once = fetch_once
+        self.refresh_s = float(refresh_s)
+        self.retry_s = float(retry_s) if retry_s is not None else min(self.refresh_s, 900.0)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.failing: str | None = None
+        self.last_good: Path | None = None
+        self.fetches = 0
+
+    def start(self) -> "ForecastFetcher":
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="genios-forecast-fetch", daemon=True)
+            self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+
+    @property
+    def alive(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    def fetch_now(self) -> bool:
+        """One fetch; True when a cycle was written."""
+        self.fetches += 1
+        try:
+            path = self._fetch_once()
+        except (ForecastError, OSError) as exc:
+            if self.failing is None:
+                log.warning("forecast fetch failed (still planning on the last good cycle%s): %s",
+                            f" {self.last_good.name}" if self.last_good else "", exc)
+            self.failing = str(exc)
+            return False
+        if self.failing is not None:
+            log.info("forecast fetch works again: %s", path.name)
+        self.failing, self.last_good = None, path
+        return True
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            ok = self.fetch_now()
+            self._stop.wait(self.refresh_s if ok else self.retry_s)
+
+
+def fetch_in_child(url: str, folder: Path, region, now: float, days: float, *, prefix: str = "ocean",
+                   timeout_s: float = FETCH_TIMEOUT_S) -> Path:
+    """fetch_cycle in a process of its own: a server that never answers is given up after `timeout_s` (the
+    process killed), and the engine's reads of local forecast files never wait on the netCDF lock it holds."""
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "engine.flow.fetch", url, str(folder), *(repr(float(x)) for x in region),
+            repr(float(now)), repr(float(days)), prefix]
+    try:
+        run = subprocess.run(args, capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        for part in Path(folder).glob(".*.part"):
+            part.unlink(missing_ok=True)
+        raise FetchError(f"{url}: no answer within {timeout_s:g} s: given up") from None
+    if run.returncode != 0:
+        lines = [line for line in run.stderr.splitlines() if line.strip()]
+        raise FetchError(lines[-1] if lines else f"{url}: the fetch failed (exit {run.returncode})")
+    return Path(run.stdout.strip().splitlines()[-1])
+
+
+class FetchedForecastFolder(ForecastFolder):
+    """A watched forecast folder kept fresh by a ForecastFetcher, started at the first look (so checking a
+    configuration fetches nothing)."""
+
+    def __init__(self, folder: Path, pattern: str, read, *, max_cycles: int, url: str, region, days: float,
+                 refresh_s: float, clock=time.time, timeout_s: float = FETCH_TIMEOUT_S):
+        super().__init__(folder, pattern, read, max_cycles=max_cycles)
+        self.url = url
+        self.fetcher = ForecastFetcher(
+            lambda: fetch_in_child(url, self.folder, region, clock(), days, timeout_s=timeout_s), refresh_s)
+
+    def current(self):
+        self.fetcher.start()
+        return super().current()
+
+
+def main(argv=None) -> int:
+    """python -m engine.flow.fetch URL FOLDER LAT_MIN LAT_MAX LON_MIN LON_MAX NOW_S DAYS [PREFIX]"""
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    url, folder, *numbers = args[:8]
+    prefix = args[8] if len(args) > 8 else "ocean"
+    lat_min, lat_max, lon_min, lon_max, now, days = (float(x) for x in numbers)
+    try:
+        print(fetch_cycle(url, Path(folder), (lat_min, lat_max, lon_min, lon_max), now, days, prefix=prefix))
+    except ForecastError as exc:
+        print(str(exc), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,73 @@
+"""A real OPeNDAP server on 127.0.0.1 for tests: xpublish with its OPeNDAP plugin (xpublish-opendap), run by
+uvicorn in a thread. pydap 3.5's server was tried first: libnetcdf's DAP client cannot parse the DAS it writes
+for the CMEMS file (unescaped quotes in crs_wkt), and it fails on the scalar spatial_ref variable."""
+from __future__ import annotations
+
+import contextlib
+import socket
+import threading
+import time
+
+import pytest
+
+
+@contextlib.contextmanager
+def opendap_server(datasets: dict):
+    """Serve {name: xarray.Dataset}; yields a function name -> the dataset's OPeNDAP address."""
+    try:
+        import uvicorn
+        import xpublish
+        import xpublish_opendap  # noqa: F401  (the plugin xpublish finds by entry point)
+    except ImportError as exc:
+        import os
+
+        if os.environ.get("CI") == "true":
+            raise
+        pytest.skip(f"no OPeNDAP server to test against ({exc}): pip install -e '.[test]'")
+    rest = xpublish.Rest(datasets)
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    sock.close()
+    server = uvicorn.Server(uvicorn.Config(rest.app, host="127.0.0.1", port=port, log_level="error"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not server.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            raise RuntimeError("the OPeNDAP test server did not start")
+        time.sleep(0.02)
+    try:
+        yield lambda name: f"http://127.0.0.1:{port}/datasets/{name}/opendap"
+    finally:
+        server.should_exit = True
+        thread.join(10)
+
+
+@contextlib.contextmanager
+def black_hole():
+    """A server that accepts connections and never answers; yields its address."""
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    sock.listen(16)
+    held = []
+    stop = threading.Event()
+
+    def accept():
+        sock.settimeout(0.1)
+        while not stop.is_set():
+            try:
+                conn, _ = sock.accept()
+                held.append(conn)
+            except OSError:
+                continue
+    thread = threading.Thread(target=accept, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{sock.getsockname()[1]}/datasets/none/opendap"
+    finally:
+        stop.set()
+        thread.join(5)
+        for c in held:
+            c.close()
+        sock.close()

@@ -1,0 +1,149 @@
+"""Fetching a 3-D model from a real OPeNDAP server on 127.0.0.1 into the watched forecast folder."""
+from __future__ import annotations
+
+import logging
+import threading
+from datetime import datetime, timezone
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from engine.flow.base import FlowStatus
+from engine.flow.fetch import FetchError, ForecastFetcher, fetch_cycle
+from engine.flow.folder import NoForecast
+from engine.flow.ocean_model import read_ocean_model
+from engine.flow.spec import flow_from_spec
+from tests.flow.opendap_server import black_hole, opendap_server
+
+CMEMS = "ocean3d/cmt_dataset_french_coast.nc"
+BAY = (45.5, 47.8, -5.0, -1.5)            # Bay of Biscay, inside the clip
+NOW = datetime(2025, 2, 8, 6, tzinfo=timezone.utc).timestamp()
+
+
+def served(path):
+    return xr.open_dataset(path, mask_and_scale=False, decode_times=False)
+
+
+def test_a_fetched_cycle_is_the_server_s_model_over_the_region_and_days(shared_data, tmp_path):
+    path = shared_data / CMEMS
+    with opendap_server({"cmems": served(path)}) as url:
+        written = fetch_cycle(url("cmems"), tmp_path, BAY, NOW, 2.0, prefix="cmems")
+    assert written.name == "cmems-20250206T0000Z.nc"          # named by its issue time (its first record)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [written.name]   # no .part left behind
+    local = read_ocean_model([written], depth_m=(0.0, 50.0))
+    whole = read_ocean_model([path], depth_m=(0.0, 50.0))
+    day = 86400.0
+    assert local.forecast.valid_from_s == datetime(2025, 2, 8, tzinfo=timezone.utc).timestamp()
+    assert local.forecast.valid_until_s == local.forecast.valid_from_s + 2 * day
+    rng = np.random.default_rng(3)
+    lon, lat = np.meshgrid(whole.lon[(whole.lon > -4.9) & (whole.lon < -1.6)],
+                           whole.lat[(whole.lat > 45.6) & (whole.lat < 47.7)])
+    lat, lon = lat.ravel() + 0.01, lon.ravel() + 0.02          # between grid points, the whole box
+    t = local.forecast.valid_from_s + rng.uniform(0, 2 * day, lat.size)
+    a, b = local.velocity(lat, lon, t), whole.velocity(lat, lon, t)
+    np.testing.assert_array_equal(a.status, b.status)
+    assert (a.status == FlowStatus.OK).sum() > 50                  # the clip is mostly masked
+    np.testing.assert_array_equal(a.u, b.u)                      # bit for bit what the server holds
+    np.testing.assert_array_equal(a.v, b.v)
+
+
+@pytest.mark.parametrize("spoil, words", [
+    (lambda ds: ds.assign(uo=ds.uo.where(ds.uo > 1e30, np.float32(0.0)),
+                          vo=ds.vo.where(ds.vo > 1e30, np.float32(0.0))), "exactly zero"),
+    (lambda ds: ds.assign(uo=ds.uo.where(ds.uo > 1e30, np.float32(40.0))), "outside its own valid range"),
+    (lambda ds: ds.assign(uo=ds.uo.where(ds.uo > 1e30, np.float32(40.0)).assign_attrs(valid_min=-50.0,
+                                                                                        valid_max=50.0)),
+     "faster than any ocean"),
+])
+def test_a_server_answering_garbage_is_refused_and_nothing_is_written(shared_data, tmp_path, spoil, words):
+    with opendap_server({"bad": spoil(served(shared_data / CMEMS))}) as url:
+        with pytest.raises(FetchError) as exc:
+            fetch_cycle(url("bad"), tmp_path, BAY, NOW, 2.0)
+    assert words in str(exc.value) and "\n" not in str(exc.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_region_the_model_does_not_reach_and_days_it_does_not_hold(shared_data, tmp_path):
+    with opendap_server({"cmems": served(shared_data / CMEMS)}) as url:
+        with pytest.raises(FetchError, match="does not reach the region"):
+            fetch_cycle(url("cmems"), tmp_path, (10.0, 11.0, -30.0, -29.0), NOW, 2.0)
+        with pytest.raises(FetchError, match="no records between"):
+            fetch_cycle(url("cmems"), tmp_path, BAY, NOW + 60 * 86400.0, 2.0)
+
+
+def test_a_failed_fetch_keeps_the_last_good_cycle_and_is_logged_once_each_way(shared_data, tmp_path, caplog):
+    source = {"cmems": served(shared_data / CMEMS)}
+    url = {}
+    with opendap_server(source) as address:
+        url["now"] = address("cmems")
+        fetcher = ForecastFetcher(lambda: fetch_cycle(url["now"], tmp_path, BAY, NOW, 2.0), refresh_s=3600)
+        assert fetcher.fetch_now()
+    good = fetcher.last_good
+    caplog.set_level(logging.INFO, logger="genios.flow.fetch")
+    for _ in range(3):                                            # the server is gone
+        assert not fetcher.fetch_now()
+    assert [r.levelname for r in caplog.records] == ["WARNING"]
+    assert "still planning on the last good cycle" in caplog.records[0].getMessage()
+    assert sorted(tmp_path.iterdir()) == [good]
+    with opendap_server(source) as address:
+        url["now"] = address("cmems")
+        assert fetcher.fetch_now()
+    assert [r.levelname for r in caplog.records] == ["WARNING", "INFO"]
+
+
+def test_a_black_holed_server_delays_no_plan(shared_data, tmp_path):
+    """The configured flow's first look starts the fetch in the background and answers at once (no forecast
+    yet, then whatever cycle is in the folder) while the fetch hangs on a server that never answers."""
+    with black_hole() as url:
+        flow = flow_from_spec({"type": "ocean_model", "folder": str(tmp_path), "depth_m": [0, 30],
+                               "region": {"lat_min": BAY[0], "lat_max": BAY[1], "lon_min": BAY[2],
+                                          "lon_max": BAY[3]},
+                               "source": {"opendap": url}, "refresh_h": 1})
+        done = threading.Event()
+        result = {}
+
+        def look():
+            result["field"] = flow.current()
+            done.set()
+        threading.Thread(target=look, daemon=True).start()
+        assert done.wait(60), "the engine's look at the forecast waited on the fetch"
+        assert isinstance(result["field"], NoForecast)
+        assert flow.fetcher.alive and flow.fetcher.fetches == 1 and flow.fetcher.failing is None  # still hanging
+        # a cycle dropped in meanwhile is planned on, the fetch still hanging
+        import shutil
+
+        shutil.copy(shared_data / CMEMS, tmp_path / "cmems-20250206T0000Z.nc")
+        assert "cmems-20250206T0000Z.nc" in flow.current().forecast.source
+        assert flow.fetcher.alive and flow.fetcher.failing is None            # the fetch: still hanging
+        flow.fetcher.stop()
+
+
+def test_a_fetch_with_no_answer_is_given_up(shared_data, tmp_path):
+    from engine.flow.fetch import fetch_in_child
+
+    with black_hole() as url:
+        with pytest.raises(FetchError, match="no answer within 3 s"):
+            fetch_in_child(url, tmp_path, BAY, NOW, 2.0, timeout_s=3.0)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_child_fetch_writes_the_cycle(shared_data, tmp_path):
+    from engine.flow.fetch import fetch_in_child
+
+    with opendap_server({"cmems": served(shared_data / CMEMS)}) as url:
+        written = fetch_in_child(url("cmems"), tmp_path, BAY, NOW, 2.0, prefix="cmems")
+        with pytest.raises(FetchError, match="does not reach the region"):
+            fetch_in_child(url("cmems"), tmp_path, (10.0, 11.0, -30.0, -29.0), NOW, 2.0)
+    assert written == tmp_path / "cmems-20250206T0000Z.nc" and written.is_file()
+
+
+def test_fetching_needs_a_folder_and_a_region(tmp_path):
+    from engine.errors import ConfigError
+
+    with pytest.raises(ConfigError) as exc:
+        flow_from_spec({"type": "ocean_model", "folder": str(tmp_path), "source": {"opendap": "http://x/y"}})
+    assert "region: missing" in str(exc.value)
+    with pytest.raises(ConfigError) as exc:
+        flow_from_spec({"type": "ocean_model", "folder": str(tmp_path), "source": {}})
+    assert "give either opendap" in str(exc.value)
