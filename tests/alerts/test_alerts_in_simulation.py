@@ -16,7 +16,7 @@ import yaml
 
 from engine.config import load_config
 from engine.gsim.glider import SimulatedGlider
-from engine.simloop import prepare
+from engine.simulate.virtual import prepare
 from engine.utc import parse_utc
 from tests.alerts.conftest import WAIT_S
 from tests.alerts.sim_faults import ABORT_CAUSE, FaultyLink, fly

@@ -48,8 +48,8 @@ from bench_engine import GLIDER, NORTH_SEA, dialog_source, genios_command  # noq
 from engine.config import load_config  # noqa: E402
 from engine.dockserver.listing import SETTLE_S  # noqa: E402
 from engine.dockserver.watch import LogWatcher  # noqa: E402
-from engine.journal import Journal  # noqa: E402
-from engine.loop import Engine, dockserver_for  # noqa: E402
+from engine.journal.store import Journal  # noqa: E402
+from engine.run.loop import Engine, dockserver_for  # noqa: E402
 from tests.relive import relive_bytes, relive_name  # noqa: E402
 from tests.sshd import Sshd, missing_reason  # noqa: E402
 from tests.tcp_relay import Relay  # noqa: E402

@@ -9,8 +9,8 @@ import yaml
 
 from engine.cli import main
 from engine.config import load_config
-from engine.loop import Engine
-from engine.journal import Journal
+from engine.run.loop import Engine
+from engine.journal.store import Journal
 
 
 def run(*args) -> int:

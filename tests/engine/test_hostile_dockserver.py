@@ -18,9 +18,9 @@ from pathlib import Path
 import pytest
 
 from engine.config import load_config
-from engine.health import health_path, read_health
-from engine.journal import Journal
-from engine.loop import Engine
+from engine.journal.heartbeat import health_path, read_health
+from engine.journal.store import Journal
+from engine.run.loop import Engine
 
 ROOT = Path(__file__).resolve().parents[2]
 WAIT_S = 60.0       # an upper bound for a few polls on a loaded machine; never a speed assertion
