@@ -406,8 +406,8 @@ class OceanModelFlow(_ForecastFiles):
 
     type: Literal["ocean_model"]
     depth_m: DepthBand | None = Field(None, description="[top, bottom]: the depths averaged over (m below the "
-                                      "surface); default the glider's dive depths (glider.dive_depths_m), "
-                                      "else 0-1000 m")
+                                      "surface); default the glider's dive depths (glider.dive_depths_m; a "
+                                      "simulated glider's true ocean: 0 to its dive.max_depth_m), else 0-1000 m")
     source: OceanSource | None = Field(None, description="fetch the model into folder on a schedule (the region "
                                        "and the next forecast_days), one local file per cycle: planning reads "
                                        "only the local files; needs folder and region")

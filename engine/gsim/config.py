@@ -289,6 +289,21 @@ class SimGliderSettings(SchemaModel):
     imperfections: ImperfectionSettings = Field(ImperfectionSettings(), description=(
         "how the simulated glider differs from the engine's model of it (absent: not at all, the exact twin)"))
 
+    @model_validator(mode="before")
+    @classmethod
+    def _true_ocean_over_the_dive(cls, data):
+        """A 3-D ocean model as the true ocean, with no depth_m, is averaged over the depths this glider's
+        yos span: the surface to the bottom inflection (its m_water_vx is the mean over the whole dive)."""
+        if not isinstance(data, Mapping) or not isinstance(data.get("flow"), Mapping):
+            return data
+        dive = data.get("dive") if isinstance(data.get("dive"), Mapping) else {}
+        deepest = dive.get("max_depth_m", DiveSettings.model_fields["max_depth_m"].default)
+        if isinstance(deepest, bool) or not isinstance(deepest, (int, float)) or deepest <= 0:
+            return data    # its own validator says what is wrong with it
+        from engine.flow.spec import with_dive_depths
+
+        return {**data, "flow": with_dive_depths(data["flow"], (0.0, float(deepest)))}
+
     @model_validator(mode="after")
     def _speed_stays_positive(self) -> "SimGliderSettings":
         speed = self.dive.build().horizontal_speed_mps

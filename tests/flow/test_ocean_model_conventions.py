@@ -181,3 +181,15 @@ def test_a_2d_grid_type_on_a_3d_file_points_to_ocean_model(tmp_path):
         flow_from_spec({"type": "grid", "files": [str(path)]})
     assert "ocean_model" in str(exc.value)
     assert yaml  # the YAML loader is what pilots write these in
+
+
+def test_a_simulated_glider_s_true_ocean_is_averaged_over_its_own_yos(tmp_path):
+    from engine.gsim.config import SimGliderSettings
+    from engine.schema import check
+
+    path = write_zlevel(tmp_path / "m.nc")
+    glider = {"name": "sim_1", "start": [60.0, 10.0], "dive": {"min_depth_m": 3, "max_depth_m": 80},
+              "surfacing": {"every_min": 240}, "goto": {"waypoints": [[60.1, 10.1]]},
+              "flow": {"type": "ocean_model", "files": [str(path)]}}
+    settings = check(SimGliderSettings, glider, where="simulation.gliders[0]")
+    assert settings.flow.build().band_m == (0.0, 80.0)
