@@ -44,11 +44,12 @@ def velocity_pair(ds, path: Path):
 
 
 def is_zlevel_file(ds) -> bool:
+    """Velocities on more than one depth level (one level, HF radar's surface z, is a 2-D grid)."""
     pair = velocity_pair(ds, Path(ds.filepath()))
-    if pair is None or pair[0].ndim != 4:
+    if pair is None or pair[0].ndim != 4 or text(pair[0], "standard_name").startswith("surface_"):
         return False
     dim = pair[0].dimensions[1]
-    return is_vertical(ds, dim) and text(ds.variables[dim], "standard_name") not in (
+    return len(ds.dimensions[dim]) > 1 and is_vertical(ds, dim) and text(ds.variables[dim], "standard_name") not in (
         "ocean_s_coordinate_g1", "ocean_s_coordinate_g2", "ocean_s_coordinate")
 
 

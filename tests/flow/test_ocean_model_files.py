@@ -158,3 +158,15 @@ def test_a_region_crops_the_nordic_grid_and_keeps_its_values(shared_data):
     a, b = whole.velocity(lat, lon, t), part.velocity(lat, lon, t)
     np.testing.assert_array_equal(a.status, b.status)
     np.testing.assert_allclose(a.u, b.u, atol=1e-12, equal_nan=True)
+
+
+def test_each_real_file_is_told_apart_by_what_it_holds(shared_data):
+    """3-D models are ocean models; HF-radar totals (one surface level of z) stay 2-D grids; ADCIRC meshes."""
+    from engine.flow.ncfile_forecast import file_kind
+
+    for name in (CMEMS, FVCOM, NORDIC, ARCTIC):
+        assert file_kind(shared_data / name) == "ocean_model", name
+    for name in ("hfradar/maracoos_totals/hfr_rtv_midatl_6km_oi_maracoos_2022_02_21_1200.nc",
+                 "hfradar/maracoos_totals/RU_MARA_20190101T000000Z-20190101T230000Z_aggregated.nc"):
+        assert file_kind(shared_data / name) == "grid", name
+    assert file_kind(shared_data / "adcirc/guanabara_bay_remo/ADCIRC_BG_20190910_1t.nc") == "adcirc"
