@@ -73,6 +73,9 @@ class GridForecast:
             uu = np.zeros(good.size)
             vv = np.zeros(good.size)
             for tj, tw in ((j0[good], 1.0 - w[good]), (j1[good], w[good])):
+                if tj[0] == tj[-1] and np.all(tj == tj[0]):   # one record for all (a step along tracks)
+                    self._add_record(int(tj[0]), tw, corners, uu, vv)
+                    continue
                 for frame in np.unique(tj):
                     sel = (tj == frame) & (tw > 0)
                     if not sel.any():
@@ -90,6 +93,21 @@ class GridForecast:
             u[masked] = v[masked] = np.nan
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
+
+
+    def _add_record(self, frame: int, tw, corners, uu, vv) -> None:
+        """uu, vv += tw x the record's bilinear blend, every point on this record: a corner with zero weight
+        adds nothing, even where its value is NaN (masked)."""
+        if not np.any(tw > 0):
+            return
+        fu, fv = self.frames.get(frame)
+        ny, nx = self.lat.size - 1, self.lon.size - 1
+        for rows, cols, cw in corners:
+            weight = tw * cw
+            flat = np.minimum(rows, ny) * fu.shape[1] + np.minimum(cols, nx)
+            used = weight > 0
+            uu += np.where(used, weight * fu.ravel()[flat], 0.0)
+            vv += np.where(used, weight * fv.ravel()[flat], 0.0)
 
 
 def _axis_position(axis: np.ndarray, x: np.ndarray):
