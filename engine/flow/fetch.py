@@ -32,14 +32,13 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-import netCDF4
 import numpy as np
 
 from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.folder import ForecastFolder
 from engine.flow.forecast import ForecastError
 from engine.flow.grid import _window
-from engine.flow.ncfile import NC_LOCK, attr, decode, issue_time, speed_to_mps
+from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
 from engine.flow.ocean_axes import horizontal, is_vertical, record_times, time_dimension
 from engine.flow.ocean_zlevel import velocity_pair
 
@@ -62,9 +61,7 @@ def fetch_cycle(url: str, folder: Path, region, now_s: float, days: float, *, pr
     local file in `folder`; FetchError (nothing written) when the server fails or answers garbage."""
     folder = Path(folder)
     try:
-        with NC_LOCK:
-            remote = netCDF4.Dataset(url)
-            remote.set_auto_maskandscale(False)
+        remote = open_remote(url)
     except OSError as exc:
         raise FetchError(f"{url}: cannot open it over OPeNDAP ({exc.strerror or exc})") from None
     try:
@@ -189,7 +186,7 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
 
 
 def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> None:
-    with netCDF4.Dataset(part, "w") as out:
+    with create_nc(part) as out:
         out.setncatts({k: remote.getncattr(k) for k in remote.ncattrs()})
         out.forecast_reference_time = datetime.fromtimestamp(issued, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         out.genios_fetched_from = url

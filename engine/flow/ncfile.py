@@ -54,6 +54,19 @@ def open_nc(path: Path) -> netCDF4.Dataset:
     return ds
 
 
+def open_remote(url: str) -> netCDF4.Dataset:
+    """An OPeNDAP dataset opened raw through libnetcdf's DAP client; OSError when it cannot be."""
+    with NC_LOCK:
+        ds = netCDF4.Dataset(url, "r")
+        ds.set_auto_maskandscale(False)
+    return ds
+
+
+def create_nc(path: Path) -> netCDF4.Dataset:
+    """A new netCDF-4 file for writing (a fetched forecast cycle)."""
+    return netCDF4.Dataset(str(path), "w")
+
+
 def open_cycles(paths, open_one, what: str) -> list:
     """Every file opened with `open_one` (objects with `.path`, `.ds`, `.lon`, `.lat`); each later
     one must be on the first's `what` (mesh or grid). All are closed again if any fails."""
