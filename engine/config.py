@@ -229,6 +229,20 @@ class GliderSettings(SchemaModel):
         "flags a surfacing when both the glider's depth-averaged estimate and the prediction are faster than this "
         "(m/s)")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _ocean_models_over_the_dive(cls, data):
+        """A 3-D ocean model with no depth_m is averaged over the depths this glider flies."""
+        if not isinstance(data, Mapping) or not isinstance(data.get("flow"), Mapping):
+            return data
+        vehicle = data.get("glider") if isinstance(data.get("glider"), Mapping) else {}
+        band = vehicle.get("dive_depths_m", VehicleSettings.model_fields["dive_depths_m"].default)
+        if not (isinstance(band, (list, tuple)) and len(band) == 2):
+            return data    # its own validator says what is wrong with it
+        from engine.flow.spec import with_dive_depths
+
+        return {**data, "flow": with_dive_depths(data["flow"], band)}
+
     @model_validator(mode="after")
     def _targets_where_the_glider_may_go(self) -> "GliderSettings":
         """A target the safety rules forbid could never be reached: refuse the file, not every plan.

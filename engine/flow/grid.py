@@ -73,6 +73,9 @@ class GridForecast:
             uu = np.zeros(good.size)
             vv = np.zeros(good.size)
             for tj, tw in ((j0[good], 1.0 - w[good]), (j1[good], w[good])):
+                if tj[0] == tj[-1] and np.all(tj == tj[0]):   # one record for all (a step along tracks)
+                    self._add_record(int(tj[0]), tw, corners, uu, vv)
+                    continue
                 for frame in np.unique(tj):
                     sel = (tj == frame) & (tw > 0)
                     if not sel.any():
@@ -87,6 +90,21 @@ class GridForecast:
             return interpolated_sample(u, v, status, good, uu, vv, shape, self.forecast)
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
+
+
+    def _add_record(self, frame: int, tw, corners, uu, vv) -> None:
+        """uu, vv += tw x the record's bilinear blend, every point on this record: a corner with zero weight
+        adds nothing, even where its value is NaN (masked)."""
+        if not np.any(tw > 0):
+            return
+        fu, fv = self.frames.get(frame)
+        ny, nx = self.lat.size - 1, self.lon.size - 1
+        for rows, cols, cw in corners:
+            weight = tw * cw
+            flat = np.minimum(rows, ny) * fu.shape[1] + np.minimum(cols, nx)
+            used = weight > 0
+            uu += np.where(used, weight * fu.ravel()[flat], 0.0)
+            vv += np.where(used, weight * fv.ravel()[flat], 0.0)
 
 
 def _axis_position(axis: np.ndarray, x: np.ndarray):
@@ -140,7 +158,8 @@ class _GridFile:
             for d in dims:
                 if d not in (time_name, lon_var.name, lat_var.name) and len(ds.dimensions[d]) != 1:
                     raise ForecastError(f"{path}: {self.u.name} has {len(ds.dimensions[d])} levels of {d}: "
-                                        "GENIoS reads one level (surface or depth-averaged) only")
+                                        "a grid is one level (surface or depth-averaged); a 3-D model is flow type "
+                                        "ocean_model, averaged over the glider's depths")
             if len(ds.dimensions[time_name]) == 0:
                 raise ForecastError(f"{path}: no time records (the time dimension is empty)")
             self.dims = dims

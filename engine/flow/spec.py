@@ -55,7 +55,7 @@ from pydantic import Field, PrivateAttr, model_validator
 from engine.flow.base import MAX_CURRENT_MPS, FlowField
 from engine.flow.tide import M2_PERIOD_S
 from engine.schema import (
-    ConfigPath, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
+    ConfigPath, DepthBand, Epoch, Number, Pair, Position, SchemaModel, Text, Whole, check, problem, problems, tagged_union,
 )
 
 FLOW_MODELS: dict[str, type["FlowModel"]] = {}
@@ -370,6 +370,87 @@ class GridFlow(_ForecastFiles):
 
     type: Literal["grid"]
     _kind = "grid"
+
+
+class ErddapSource(SchemaModel):
+    """An ERDDAP griddap dataset (served over OPeNDAP at <server>/griddap/<dataset_id>)."""
+
+    server: Text = Field(description="the ERDDAP server's address, e.g. https://example.org/erddap")
+    dataset_id: Text = Field(description="the griddap dataset's id")
+
+
+class OceanSource(SchemaModel):
+    """Where the model is fetched from: an OPeNDAP address or an ERDDAP dataset (give one)."""
+
+    opendap: Text | None = Field(None, description="the dataset's OPeNDAP address (THREDDS, Hyrax, ...)")
+    erddap: ErddapSource | None = Field(None, description="an ERDDAP griddap dataset: server and dataset_id")
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.opendap is None) == (self.erddap is None):
+            raise problem("give either opendap (an address) or erddap (server and dataset_id)")
+        return self
+
+    @property
+    def url(self) -> str:
+        from engine.flow.fetch import erddap_url
+
+        return self.opendap if self.opendap is not None else erddap_url(self.erddap.server, self.erddap.dataset_id)
+
+
+@flow_type
+class OceanModelFlow(_ForecastFiles):
+    """A 3-D ocean model (CMEMS, HYCOM/GOFS, RTOFS, MOM6 on z-levels; ROMS on s-levels; FVCOM on sigma
+    layers: engine.flow.ocean_model) averaged over the depths the glider flies: the mean of the profile
+    between depth_m's top and the smaller of its bottom and the local water depth."""
+
+    type: Literal["ocean_model"]
+    depth_m: DepthBand | None = Field(None, description="[top, bottom]: the depths averaged over (m below the "
+                                      "surface); default the glider's dive depths (glider.dive_depths_m; a "
+                                      "simulated glider's true ocean: 0 to its dive.max_depth_m), else 0-1000 m")
+    source: OceanSource | None = Field(None, description="fetch the model into folder on a schedule (the region "
+                                       "and the next forecast_days), one local file per cycle: planning reads "
+                                       "only the local files; needs folder and region")
+    refresh_h: Number = Field(6.0, gt=0, le=24 * 7, description="how often source is fetched (h)")
+    forecast_days: Number = Field(2.0, gt=0, le=16, description="how many days ahead of now each fetch takes")
+    _kind = "ocean_model"
+
+    @model_validator(mode="after")
+    def _fetch_needs_a_folder_and_region(self):
+        if self.source is not None:
+            missing = [((key,), "missing (a fetched model is written into folder, cropped to region)")
+                       for key in ("folder", "region") if getattr(self, key) is None]
+            if missing:
+                raise problems(missing)
+        return self
+
+    def build(self) -> FlowField:
+        if self.source is None:
+            return super().build()
+        from engine.flow.fetch import FetchedForecastFolder
+
+        return FetchedForecastFolder(self.folder, self.pattern, self._read, max_cycles=self.max_cycles,
+                                     url=self.source.url, region=self.region.box, days=self.forecast_days,
+                                     refresh_s=self.refresh_h * 3600.0)
+
+    def _read(self, paths: list[Path]):
+        from engine.flow.ocean_model import DEFAULT_BAND_M, read_ocean_model
+
+        region = self.region.box if self.region is not None else None
+        return read_ocean_model(paths, region, depth_m=self.depth_m or DEFAULT_BAND_M,
+                                max_frames=self.max_frames_in_memory)
+
+
+def with_dive_depths(spec: Any, band: tuple[float, float]) -> Any:
+    """The flow mapping with `depth_m: band` in every ocean_model that gives none (the glider's dive depths)."""
+    if isinstance(spec, Mapping):
+        out = {k: with_dive_depths(v, band) for k, v in spec.items()}
+        if spec.get("type") == "ocean_model" and spec.get("depth_m") is None:
+            out["depth_m"] = list(band)
+        return out
+    if isinstance(spec, list):
+        return [with_dive_depths(x, band) for x in spec]
+    return spec
 
 
 @flow_type

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from engine.schema import Flag, Number, SchemaModel
+from engine.schema import DepthBand, Flag, Number, SchemaModel
 from engine.settings.bounds import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS
 
 
@@ -20,6 +20,9 @@ class VehicleSettings(SchemaModel):
                                                                          "file: a waypoint is achieved within it (m)")
     current_correction: Flag = Field(False, description="whether the glider aims off by its own depth-averaged "
                                                         "current estimate")
+    dive_depths_m: DepthBand = Field((0.0, 30.0), description="[top, bottom]: the depths the glider flies between "
+                                     "(m); a 3-D ocean model (flow type ocean_model) is averaged over them "
+                                     "unless it gives depth_m")
 
     def build(self):
         from engine.gplan.model import GliderModel
