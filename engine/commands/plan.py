@@ -166,7 +166,7 @@ def _one_cycle(config, glider: str, plan_id: int) -> int:
         return 0
     try:
         [report] = engine.run_once()
-        plan = engine.journal.store.plan(plan_id)
+        plan = engine.journal.plan(plan_id)
     finally:
         engine.close()
     if plan.state == "verified":

@@ -73,7 +73,7 @@ def replay(config: GeniosConfig, recordings: list[Recording], workdir: Path, *, 
             arrivals.append(rec.started)
             if progress is not None:
                 progress(i + 1, len(recordings), rec.path.name)
-        return _record(engine.journal.store, g, cfg, arrivals, str(workdir))
+        return _record(engine.journal, g, cfg, arrivals, str(workdir))
     finally:
         engine.close()
 

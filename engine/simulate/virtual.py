@@ -106,7 +106,7 @@ def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: s
             quiet_until = min(g.next_event_time_s() for g in gliders)
             step = poll if quiet_until <= t + poll else math.ceil((quiet_until - t) / poll) * poll
             t = min(t + step, end) if t < end else t + step
-        journal = engine.journal.store
+        journal = engine.journal
         return [_measure(gc, g, journal, _resampled_track(g, start, end), start, end)
                 for gc, g in zip(cfg.gliders, gliders)]
     finally:

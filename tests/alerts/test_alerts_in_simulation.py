@@ -69,7 +69,7 @@ def test_an_abort_and_an_overdue_glider_page_once_remind_and_clear(mission, smtp
     engine = fly(config, glider, link, hours=27, max_step_s=MAX_STEP_S)
     try:
         assert engine.alerts.wait_for_deliveries(WAIT_S)
-        journal_alerts = engine.journal.store.alerts("usf-sam")
+        journal_alerts = engine.journal.alerts("usf-sam")
     finally:
         engine.close()
     assert len(link.lost) == 2                                        # the 4th and 5th calls were lost

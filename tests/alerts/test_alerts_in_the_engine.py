@@ -34,7 +34,7 @@ def next_event(events: queue.Queue, what: str, seen: set):
 
 
 def deliveries(engine, channel: str) -> list[tuple[str, int]]:
-    return [(d["state"], d["attempts"]) for a in engine.journal.store.alerts() for d in a["deliveries"]
+    return [(d["state"], d["attempts"]) for a in engine.journal.alerts() for d in a["deliveries"]
             if d["channel"] == channel]
 
 
@@ -128,7 +128,7 @@ def test_plans_refused_in_a_row_call_a_pilot(site, real_logs, webhook_server):
     try:
         site.drop_log(real_logs[0])
         engine.run_once()
-        assert engine.journal.store.plans("unit_1033")[0].state == "refused"
+        assert engine.journal.plans("unit_1033")[0].state == "refused"
         site.drop_log(real_logs[1])
         engine.run_once()
         engine.alerts.wait_for_deliveries(WAIT_S)
@@ -153,7 +153,7 @@ def test_a_restarted_engine_never_calls_overdue_before_its_first_cycle_caught_up
     try:
         assert engine.alerts.check() == []                     # the journal has not caught up yet: no false alarm
         engine.run_once()                                      # ... and once it has, the glider is not overdue
-        assert engine.alerts.check() == [] and len(engine.journal.store.surfacings("unit_1033")) == 2
+        assert engine.alerts.check() == [] and len(engine.journal.surfacings("unit_1033")) == 2
     finally:
         engine.close()
     assert webhook_server.posts == []

@@ -63,12 +63,12 @@ def upload_trial(root: Path, channels: list, first: tuple[str, bytes], second: t
         (logs_dir(root) / first[0]).write_bytes(first[1])
         held = len(hole.accepted) if hole is not None else 0
         engine.run_once()                      # uploads, and raises the battery alert: the mail worker hangs
-        if not engine.journal.store.alerts(GLIDER):
+        if not engine.journal.alerts(GLIDER):
             raise SystemExit("bench_alerts: the first surfacing raised no alert")
         while hole is not None and len(hole.accepted) == held:   # connected, waiting for a greeting
             time.sleep(0.001)
         # ... and the webhook's delivery journaled: only the hung mail delivery overlaps what is timed.
-        while hole is not None and not any(d["state"] == "delivered" for a in engine.journal.store.alerts(GLIDER)
+        while hole is not None and not any(d["state"] == "delivered" for a in engine.journal.alerts(GLIDER)
                                            for d in a["deliveries"]):
             time.sleep(0.001)
             engine.alerts.record_deliveries()
@@ -136,10 +136,10 @@ def measure_check() -> tuple[dict, str]:
         now = start
         engine = Engine(load_config(site_with_alerts(root, [])), clock=lambda: now).open()
         try:
-            with engine.journal.store.transaction():
+            with engine.journal.transaction():
                 for i in range(DAYS * 6):
                     t = start + timedelta(hours=4 * i)
-                    engine.journal.store.record_surfacing(GLIDER, t, s.lat + 0.001 * (i % 7), s.lon, name, data, t)
+                    engine.journal.record_surfacing(GLIDER, t, s.lat + 0.001 * (i % 7), s.lon, name, data, t)
             now = start + timedelta(hours=4 * DAYS * 6)
             engine.run_once()
             checks, cycles = [], []

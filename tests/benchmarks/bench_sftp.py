@@ -262,9 +262,9 @@ def measure_idle(work: Path, server: Server) -> tuple[list[dict], str]:
         engine = Engine(load_config(config)).open()
         try:
             # An engine that has been running for weeks has read the old logs already (the journal says so).
-            with engine.journal.store.transaction():
+            with engine.journal.transaction():
                 for path in old:
-                    engine.journal.store.record_log_file(GLIDER, path.name, IDENTITY, path.stat().st_size, complete=True)
+                    engine.journal.record_log_file(GLIDER, path.name, IDENTITY, path.stat().st_size, complete=True)
             [first] = engine.run_once()
             if first.error or not first.uploads:
                 raise SystemExit(f"bench_sftp: the first cycle over {mb} MB did not upload: {first.error}")

@@ -28,7 +28,7 @@ class Served:
         self.state_dir = self.engine.config.state_dir
 
     def shut(self) -> None:
-        if self.engine.journal.store is None:
+        if self.engine.journal is None:
             return      # shut already
         self.stop.set()
         self.thread.join(timeout=WAIT_S)

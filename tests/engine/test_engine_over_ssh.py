@@ -68,8 +68,8 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
         assert "host key has CHANGED" in report.error and "refusing to connect" in report.error
         assert not site.goto.exists()
         assert not (site.ds / site.glider / ".genios-staging").exists()   # not even the engine's claim
-        assert engine.journal.store.plans(site.glider) == []                    # the log was never read
-        [outage] = engine.journal.store.outages(site.glider)
+        assert engine.journal.plans(site.glider) == []                    # the log was never read
+        [outage] = engine.journal.outages(site.glider)
         assert "CHANGED" in outage["first_error"]
 
         server.pin_host_key()                   # the pilot checked the new fingerprint and pinned it

@@ -95,12 +95,12 @@ def test_a_held_plan_that_grew_too_old_is_never_uploaded(site, real_logs):
     engine = Engine(load_config(site.config), clock=lambda: now[0]).open()
     try:
         engine.run_once()
-        [plan] = engine.journal.store.plans("unit_1033")
+        [plan] = engine.journal.plans("unit_1033")
         assert plan.state == "proposed"
         now[0] += timedelta(hours=7)                         # the pilot approves after a long night
-        engine.journal.store.set_plan_state(plan.id, "approved", "approved by pilot", now[0])
+        engine.journal.set_plan_state(plan.id, "approved", "approved by pilot", now[0])
         engine.run_once()
-        plan = engine.journal.store.plan(plan.id)
+        plan = engine.journal.plan(plan.id)
         assert plan.state == "withheld" and "more than max_fix_age_h 6" in plan.reason
         assert not site.goto.exists()
     finally:
@@ -152,9 +152,9 @@ def test_an_outage_is_said_once_when_it_starts_and_once_when_it_clears(site, rea
         assert len(lines) == 2, lines                        # not 6 errors: one start, one end
         assert "degraded" in lines[0]
         assert "dockserver recovered after 6 failed cycles (1 min)" in lines[1]
-        [outage] = engine.journal.store.outages("unit_1033")
+        [outage] = engine.journal.outages("unit_1033")
         assert outage["cycles"] == 6 and outage["ended_at"] is not None
-        kinds = [d["kind"] for d in engine.journal.store.decisions("unit_1033") if "dockserver" in d["kind"]]
+        kinds = [d["kind"] for d in engine.journal.decisions("unit_1033") if "dockserver" in d["kind"]]
         assert kinds == ["dockserver outage", "dockserver recovered"]    # one row each, not one per cycle
     finally:
         engine.close()

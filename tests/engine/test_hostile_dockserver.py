@@ -94,7 +94,7 @@ def test_a_claim_with_a_heartbeat_in_the_future_is_stale_said_once_and_taken_ove
         assert warning.startswith(f"unit_1033: the claim {lease_file(site)} of host far-away (pid 4242) has its "
                                   "heartbeat 2099-01-01T00:00:00Z, ")
         assert warning.endswith("s in the future (a clock is wrong): taken as stale, taking the glider over")
-        assert json.loads(lease_file(site).read_text())["engine_id"] == engine.journal.store.id
+        assert json.loads(lease_file(site).read_text())["engine_id"] == engine.journal.id
         lease_file(site).write_bytes(a_claim())                # the same claim again: no second warning
         engine.run_once()
         engine.run_once()

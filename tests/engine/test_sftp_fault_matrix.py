@@ -242,7 +242,7 @@ class Cell:
         return names, hashlib.sha256((folder / GOTO).read_bytes()).hexdigest() if GOTO in names else None
 
     def last_plan(self, glider: str):
-        return self.engine.journal.store.plans(glider)[-1]
+        return self.engine.journal.plans(glider)[-1]
 
     def run(self, calls: dict, logs: list[Path]) -> None:
         me = threading.get_ident()
@@ -309,10 +309,10 @@ class Cell:
             self.expect(recovered is not None, f"not recovered within two polls: {report.error}")
             if recovered:
                 plan = self.last_plan(A)
-                self.expect(len(engine.journal.store.plans(A)) == 2, "the second surfacing was not planned")
+                self.expect(len(engine.journal.plans(A)) == 2, "the second surfacing was not planned")
                 self.expect(plan.state == "verified" and self.to_glider(self.site_a)[1] == plan.sha256,
                             f"after recovery to-glider does not hold the verified new plan (plan {plan.state})")
-                self.expect(engine.journal.store.open_outage(A) is None, "the outage is still open")
+                self.expect(engine.journal.open_outage(A) is None, "the outage is still open")
         finally:
             _writable(self)
             engine.close()
@@ -320,7 +320,7 @@ class Cell:
     def check_to_glider(self, old: str, when: str) -> None:
         """Exactly one file: the old goto or the whole new one (a plan's text the journal holds)."""
         names, digest = self.to_glider(self.site_a)
-        plans = self.engine.journal.store.plans(A)
+        plans = self.engine.journal.plans(A)
         new = {p.sha256 for p in plans if p.id != plans[0].id}
         self.expect(names == [GOTO], f"{when}: to-glider holds {names}")
         self.expect(digest == old or digest in new, f"{when}: to-glider holds a goto file that is no plan's (partial?)")

@@ -86,7 +86,7 @@ def test_the_snapshot_comparison_follows_each_new_surfacing(site, real_logs):
         site.drop_log(real_logs[1])
         engine.run_once()
         second = build_snapshot(engine.config, now=datetime.now(timezone.utc))["gliders"][0]["flow_comparison"]
-        j = engine.journal.store
+        j = engine.journal
         fixes = j.surfacings(engine.config.gliders[0].name, rejected=False)
     finally:
         engine.close()
