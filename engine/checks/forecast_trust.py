@@ -8,7 +8,15 @@ the distance). `judge` reads the last `misses` of them:
 - their mean above `distrust_above_m`: the engine says so in one line ("the last 3
   surfacings missed their predictions by 1.4 km on average"), and in autonomous mode
   it stops trusting the forecast;
-- distrusted, their mean below `trust_below_m`: it trusts the forecast again.
+- their mean more than `worse_than_naive_m` above the misses of the same surfacings
+  predicted on what naive steers by (the glider's own last current estimate carried
+  through the dive, still water before its first: `naive_belief`), over the last
+  `misses` or as many as there are from the first on: the forecast is worse than no
+  forecast, and GENIoS would lose to naive by steering on it, so it stops (a forecast
+  whose tide is four times the truth's is caught after its first dive, long before its
+  misses average 1.4 km);
+- distrusted, their mean below `trust_below_m` and no more than naive's: it trusts
+  the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
 Both switches are journal decisions ("forecast distrusted", "forecast trusted"), and
 the state is the glider's journal state `forecast_trust`, which the cycle consults
 before each plan and `genios engine status` / the TUI snapshot show.
@@ -30,6 +38,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import json
+
 from engine.geo import distance_m
 
 TRUSTED, DISTRUSTED = "trusted", "distrusted"
@@ -40,6 +50,7 @@ class TrustRules:
     misses: int = 3                 # how many of the latest surfacings are averaged
     distrust_above_m: float = 1400.0
     trust_below_m: float = 1000.0
+    worse_than_naive_m: float = 100.0   # distrust a forecast whose misses exceed naive's belief's by this much (GPS noise and rounding)
     enabled: bool = True            # off: the engine still says when misses are large, never switches
 
 
@@ -49,6 +60,24 @@ class Verdict:
     mean_m: float | None            # the mean of the last `misses` misses (None: not that many yet)
     line: str | None                # one line for the pilot when the misses are large, else None
     changed: bool                   # the state switched on this surfacing
+    naive_mean_m: float | None = None   # the same surfacings' mean miss predicted on naive's belief
+
+
+STEERING_AS_NAIVE = "forecast distrusted: steering as naive until the misses fall"
+TRUSTED_AGAIN = "forecast trusted again: steering on it"
+
+
+def naive_belief(estimate):
+    """The flow naive steers by for the next dive: the glider's own current estimate, carried (None: still water).
+
+    A naive glider aims off by its last m_water_vx/vy for the whole dive (its current
+    correction); predicting the list it flies in that flow is what "no forecast" expects.
+    """
+    from engine.flow.analytic import Uniform
+
+    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate):
+        return None
+    return Uniform(float(estimate[0]), float(estimate[1]))
 
 
 def miss_line(misses: list[float]) -> str:
@@ -57,26 +86,62 @@ def miss_line(misses: list[float]) -> str:
     return f"the last {len(misses)} surfacings missed their predictions by {size} on average"
 
 
-def judge(misses: list[float], state: str, rules: TrustRules, *, autonomous: bool) -> Verdict:
-    """The forecast's trust after a surfacing: `misses` oldest first (metres), `state` the trust before it."""
+def judge(misses: list[float], state: str, rules: TrustRules, *, autonomous: bool,
+          naive_misses: list[float | None] | None = None) -> Verdict:
+    """The forecast's trust after a surfacing: `misses` oldest first (metres), `state` the trust before it.
+
+    `naive_misses`: the same surfacings' misses predicted on naive's belief (None where not made),
+    aligned with `misses` at the newest end.
+    """
     recent = misses[-rules.misses:] if rules.misses > 0 else []
+    naive = _paired(recent, naive_misses)
+    worse = naive is not None and naive[0] - naive[1] > rules.worse_than_naive_m
     if len(recent) < rules.misses or not recent:
-        return Verdict(state, None, None, False)
+        # too few for the mean's verdict, not for naive's: a forecast worse than none is not steered on
+        if state != DISTRUSTED and worse and autonomous and rules.enabled:
+            return Verdict(DISTRUSTED, naive[0], None, True, naive[1])
+        return Verdict(state, None, None, False, None if naive is None else naive[1])
     mean = sum(recent) / len(recent)
     large = mean > rules.distrust_above_m
     line = miss_line(recent) if large else None
     new = state
-    if state == DISTRUSTED and (mean < rules.trust_below_m or not autonomous or not rules.enabled):
+    no_better = naive is not None and naive[0] > naive[1]
+    if state == DISTRUSTED and (mean < rules.trust_below_m and not no_better or not autonomous or not rules.enabled):
         new = TRUSTED
-    elif state != DISTRUSTED and large and autonomous and rules.enabled:
+    elif state != DISTRUSTED and (large or worse) and autonomous and rules.enabled:
         new = DISTRUSTED
-    return Verdict(new, mean, line, new != state)
+    return Verdict(new, mean, line, new != state, None if naive is None else naive[1])
+
+
+def _paired(recent: list[float], naive_misses) -> tuple[float, float] | None:
+    """(forecast mean, naive mean) over the recent surfacings that have both, or None."""
+    if not naive_misses:
+        return None
+    pairs = [(f, n) for f, n in zip(recent[::-1], list(naive_misses)[::-1]) if n is not None]
+    if not pairs:
+        return None
+    return sum(f for f, _ in pairs) / len(pairs), sum(n for _, n in pairs) / len(pairs)
 
 
 def recent_misses(journal, glider: str, count: int) -> list[float]:
     """The prediction misses (m) of the glider's latest `count` fixes that had a prediction, oldest first."""
+    return [f for f, _ in recent_pairs(journal, glider, count)]
+
+
+def recent_pairs(journal, glider: str, count: int) -> list[tuple[float, float | None]]:
+    """(the forecast's miss, naive's belief's miss or None) of the latest `count` fixes with a prediction, oldest first.
+
+    Naive's miss is journaled with the surfacing's decision (`naive_miss_m`).
+    """
     rows = [s for s in journal.surfacings(glider, limit=4 * count + 4, rejected=False) if s.predicted_lat is not None]
-    return [float(distance_m(s.lat, s.lon, s.predicted_lat, s.predicted_lon)) for s in rows[-count:]]
+    rows = rows[-count:]
+    naive = {}
+    if rows:
+        for d in journal.decisions(glider, "surfacing"):
+            details = json.loads(d["details"] or "{}")
+            if (details.get("surfacing_id") or 0) >= rows[0].id:
+                naive[details["surfacing_id"]] = details.get("naive_miss_m")
+    return [(float(distance_m(s.lat, s.lon, s.predicted_lat, s.predicted_lon)), naive.get(s.id)) for s in rows]
 
 
 def trust_status(journal, glider: str, rules: TrustRules | None) -> dict:

@@ -114,6 +114,7 @@ class PlanFacts:
     fix_time: datetime         # that surfacing's GPS fix
     sha256: str                # of its goto file text, recorded when the plan was made
     text_sha256: str           # of the text the journal holds now (differs: edited after it was checked)
+    steering: str = ""         # how it steers when not on the forecast (forecast_trust.STEERING_AS_NAIVE), else ""
 
 
 @dataclass(frozen=True)
@@ -195,10 +196,11 @@ def decide(*, mode: str, plan: PlanFacts, verdict_problems: tuple[str, ...] | No
     if foreign:
         return Decision(HOLD, f"to-glider holds a goto file GENIoS did not write (SHA-256 {to_glider_sha[:12]}: a "
                               "pilot's or another engine's): not replacing it; remove it to let GENIoS upload")
+    how = f"; {plan.steering}" if plan.steering else ""
     if mode == "autonomous":
-        return Decision(UPLOAD, "autonomous mode: passed the safety check")
+        return Decision(UPLOAD, f"autonomous mode: passed the safety check{how}")
     if mode == "dry_run":
-        return Decision(UPLOAD, "dry run: passed the safety check; recorded, never written to the dockserver")
+        return Decision(UPLOAD, f"dry run: passed the safety check{how}; recorded, never written to the dockserver")
     if plan.state == "proposed":
         return Decision(HOLD, "manual mode: waiting for the pilot's approval (genios plan approve)")
     return Decision(UPLOAD, "manual mode: approved by the pilot")

@@ -39,10 +39,13 @@ A bad estimate must not steer the glider, so a dive's residual is not used when:
 - the estimate is missing (no m_water_vx/vy: no journal row, nothing to use);
 - it is exactly 0, 0: the firmware's value before its first estimate;
 - the glider's estimate is faster than `max_estimate_mps` (no shelf current is);
-- the residual differs from the correction so far by more than `outlier_mps` (an
-  outlier) ... unless the next dive's residual agrees with it: two dives in a row
-  saying the same new thing are a change in the ocean, and the filter restarts from
-  them;
+- the residual differs from the correction so far by more than `outlier_mps` plus the
+  forecast's own speed over the dive (an outlier) ... unless the next dive's residual
+  agrees with it: two dives in a row saying the same new thing are a change in the
+  ocean, and the filter restarts from them. A forecast may be wrong by as much as it
+  says: one whose tide is four times the truth's (0.8 m/s where the shelf has 0.2) leaves
+  residuals that swing 0.5 m/s with the tide, every one an "outlier" against a fixed
+  0.25 m/s, and the tide fit, starved of dives, never learned it;
 - the forecast has no value along part of the dive (off the mesh, outside its time).
 
 The correction is uniform in space: a glider measures where it is, and the
@@ -152,7 +155,8 @@ class GliADCIRC:
             r = (glider[0] - m[0], glider[1] - m[1])
             if accepted:
                 cu, cv = _regressors(d.start_s, d.end_s) @ coefs[-1]   # the correction so far, over this dive
-                if math.hypot(r[0] - cu, r[1] - cv) > self.outlier_mps:
+                limit = self.outlier_mps + math.hypot(*m)                # the forecast wrong by as much as it says
+                if math.hypot(r[0] - cu, r[1] - cv) > limit:
                     if pending is not None and math.hypot(r[0] - pending.residual[0],
                                                           r[1] - pending.residual[1]) <= self.outlier_mps:
                         # two dives in a row say the same new thing: the ocean changed; restart from them
@@ -162,7 +166,7 @@ class GliADCIRC:
                     else:
                         pending = Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, False,
                                            f"an outlier: {math.hypot(r[0] - cu, r[1] - cv):.2f} m/s from the "
-                                           f"correction so far (limit {self.outlier_mps:g})")
+                                           f"correction so far (limit {limit:.2f})")
                         residuals.append(pending)
                         continue
             pending = None

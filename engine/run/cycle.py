@@ -12,6 +12,7 @@ that reached `verified` is never uploaded again.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -277,6 +278,9 @@ class GliderEngine:
             said = {"miss_m": round(miss, 1), "predicted": [plat, plon],
                     **{k: made.get(k) for k in ("flying", "speed_mps", "current_mps", "heading_bias_deg")}}
             said.update(_dive_against_model(made, self.journal.surfacing(made["surfacing_id"]), row, (plat, plon)))
+            if made.get("naive"):
+                nlat, nlon = NextFix.from_json(made["naive"]).at(row.fix_time.timestamp())
+                said["naive_miss_m"] = round(float(distance_m(s.lat, s.lon, nlat, nlon)), 1)
         self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id, **said)
         if miss is not None and self.cfg.controller != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
@@ -329,9 +333,11 @@ class GliderEngine:
     def _judge_forecast(self, row: SurfacingRow, now: datetime) -> None:
         """After a surfacing with a miss: say so when misses stay large; switch the trust (journaled) when due."""
         rules = self.cfg.trust or forecast_trust.TrustRules()
-        misses = forecast_trust.recent_misses(self.journal, self.name, rules.misses)
+        pairs = forecast_trust.recent_pairs(self.journal, self.name, rules.misses)
+        misses = [f for f, _ in pairs]
         before = self._trust()
-        verdict = forecast_trust.judge(misses, before["state"], rules, autonomous=self.mode == "autonomous")
+        verdict = forecast_trust.judge(misses, before["state"], rules, autonomous=self.mode == "autonomous",
+                                       naive_misses=[n for _, n in pairs])
         after = {**before, "large": verdict.line is not None}
         if verdict.line:
             log.warning("%s: %s", self.name, verdict.line)
@@ -339,18 +345,20 @@ class GliderEngine:
                 self.journal.record_decision(now, self.name, "predictions missed", verdict.line,
                                              surfacing_id=row.id, mean_m=round(verdict.mean_m, 1))
         if verdict.changed:
+            said = forecast_trust.miss_line(misses[-rules.misses:])
+            if verdict.naive_mean_m is not None:
+                said += f" ({verdict.naive_mean_m / 1000:.1f} km predicted on the glider's own current)"
             if verdict.state == forecast_trust.DISTRUSTED:
-                kind, reason = "forecast distrusted", (
-                    f"{verdict.line}: not steering on the forecast (naive plans, aimed at the target) until they "
-                    f"come down below {rules.trust_below_m:.0f} m")
+                kind, reason = "forecast distrusted", f"{forecast_trust.STEERING_AS_NAIVE}: {said}"
             elif self.mode != "autonomous" or not rules.enabled:
                 kind, reason = "forecast trusted", f"mode {self.mode}: steering on the forecast (the pilot decides)"
             else:
-                kind, reason = "forecast trusted", (
-                    f"{forecast_trust.miss_line(misses[-rules.misses:])}: steering on the forecast again")
+                kind, reason = "forecast trusted", f"{forecast_trust.TRUSTED_AGAIN}: {said}"
             (log.warning if verdict.state == forecast_trust.DISTRUSTED else log.info)("%s: %s", self.name, reason)
             self.journal.record_decision(now, self.name, kind, reason, surfacing_id=row.id,
-                                         mean_m=round(verdict.mean_m, 1))
+                                         mean_m=round(verdict.mean_m, 1),
+                                         **({} if verdict.naive_mean_m is None else
+                                            {"naive_mean_m": round(verdict.naive_mean_m, 1)}))
             after.update(state=verdict.state, since=utc_iso(now), reason=reason)
         if after != before:
             self.journal.set_state(self.name, "forecast_trust", after)
@@ -451,15 +459,18 @@ class GliderEngine:
         flow = self._learned(current_field(self.cfg.flow))
         if self._forecast_problem(flow, latest) is not None:
             return      # never a prediction on a forecast the gate would not plan on: its misses would mislead
-        nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow,
-                               _current_of(latest.data or {}))
+        current = _current_of(latest.data or {})
+        nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow, current)
+        # the same list predicted on what naive steers by: its miss says whether the forecast beats no forecast
+        naive = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model,
+                                 forecast_trust.naive_belief(current), current)
         here = flow.velocity(latest.lat, latest.lon, latest.fix_time.timestamp()) if flow is not None else None
         u, v = (math.nan, math.nan) if here is None else (float(np.ravel(here.u)[0]), float(np.ravel(here.v)[0]))
         self.journal.set_state(self.name, "prediction", {
             "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
             "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
             "current_mps": [round(u, 4), round(v, 4)] if math.isfinite(u) and math.isfinite(v) else None,
-            **nxt.to_json()})
+            **nxt.to_json(), "naive": naive.to_json()})
 
     def _prediction_for(self, row: SurfacingRow):
         """((lat, lon) predicted at this fix's time, the prediction), when one was made at the fix just before."""
@@ -512,6 +523,8 @@ class GliderEngine:
             state, reason = "refused", "refused by the safety check: " + "; ".join(problems)
         else:
             state, reason = "proposed", f"passed the safety check ({len(plan.waypoints)} waypoints)"
+            if plan.controller == "naive" != self.cfg.controller:
+                reason += f"; {forecast_trust.STEERING_AS_NAIVE}"
         row = self.journal.record_plan(
             self.name, latest.id, created_at=now, controller=plan.controller, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
@@ -577,7 +590,14 @@ class GliderEngine:
                                     glider_current=current, rules=self.cfg.safety)
         flow = flow if flow is not None else self.cfg.flow
         if self.mode == "autonomous" and self._trust()["state"] == forecast_trust.DISTRUSTED:
-            # not steering on the forecast, but predicting on it: the misses keep measuring it
+            # steering as naive: nothing of the forecast (its misses keep measuring it, engine.run.flying)
+            if self.cfg.mission.kind == "line_control":
+                # a line is held on what naive knows (the glider's own current, carried): aimed at the target
+                # from wherever a wrong dive left it, naive's list would not come back to the line
+                plan = tracking.plan_genios(fix, t, self.cfg.mission, index, model, forecast_trust.naive_belief(
+                    current) or forecast_trust.naive_belief((0.0, 0.0)), horizon_s=self.horizon_s,
+                    glider_current=current, rules=self.cfg.safety)
+                return dataclasses.replace(plan, controller="naive")
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     flow=flow, glider_current=current, rules=self.cfg.safety)
         if self.cfg.mission.planner == "astar":
@@ -612,7 +632,7 @@ class GliderEngine:
             plan = self.journal.plan(plan.id)   # an action on a newer plan may have moved this one
             made_from = self.journal.surfacing(plan.surfacing_id)
             facts = gate.PlanFacts(plan.id, plan.state, plan.surfacing_id, made_from.fix_time, plan.sha256,
-                                   _sha(plan.goto_text.encode()))
+                                   _sha(plan.goto_text.encode()), steering=_steering(plan))
             head = gate.Latest(latest.id, latest.fix_time) if latest is not None \
                 else gate.Latest(made_from.id, made_from.fix_time)
             problems = None if plan.state == "verified" else self._judge(plan.goto_text, made_from)
@@ -735,6 +755,12 @@ class GliderEngine:
             row = self.journal.set_plan_state(plan.id, "delivered", f"the glider took it: {how}", self.clock())
             log.info("%s: plan %d delivered (%s)", self.name, plan.id, how)
             report.delivered.append(row)
+
+
+def _steering(plan: PlanRow) -> str:
+    """What the gate says of a plan made while the forecast was distrusted (engine.checks.forecast_trust)."""
+    distrusted = (plan.details or {}).get("forecast_trust") == forecast_trust.DISTRUSTED
+    return forecast_trust.STEERING_AS_NAIVE if distrusted and plan.controller == "naive" else ""
 
 
 def _current_of(data: dict) -> tuple[float, float] | None:

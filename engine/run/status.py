@@ -210,7 +210,8 @@ def _prediction_lines(g: dict) -> list[str]:
         lines.append(f"  prediction misses (latest last): {misses} m; forecast {p['trust']}"
                      + (f" since {p['since']}" if p["trust"] == DISTRUSTED else ""))
         if p["trust"] == DISTRUSTED and p["reason"]:
-            lines.append(f"  forecast distrusted: {p['reason']}")
+            reason = p["reason"]   # the engine's one line (forecast_trust.STEERING_AS_NAIVE ...); older journals' without it
+            lines.append(f"  {reason}" if reason.startswith("forecast distrusted") else f"  forecast distrusted: {reason}")
         elif p["message"]:
             lines.append(f"  {p['message']}")
     c = g.get("gliadcirc")

@@ -123,6 +123,22 @@ def test_the_tide_fit_learns_a_late_tide():
         assert math.hypot(r.residual[0] - du.mean(), r.residual[1] - dv.mean()) < 0.1 * largest
 
 
+def test_a_forecast_tide_four_times_too_strong_is_learned_not_thrown_away_as_outliers():
+    """Its residuals swing 0.5 m/s with the tide: a forecast may be wrong by as much as it says."""
+    strong = flow_from_spec({**TIDE, "major_mps": 0.8, "minor_mps": -0.2})
+    true = flow_from_spec(TIDE)
+    rows = fixes(13)
+    found = dives(estimates(rows, [(0.0, 0.0)] * 12), rows, surface_time_s=SURFACE_S)
+    field = GliADCIRC(strong).update(estimates(rows, [dive_mean(true, d) for d in found]), rows,
+                                     surface_time_s=SURFACE_S)
+    assert max(math.hypot(*r.residual) for r in field.residuals) > 0.4
+    assert all(r.used for r in field.residuals)
+    last = field.residuals[-1]
+    f = np.linspace(last.start_s, last.time_s, 24, endpoint=False)
+    du, dv = field.correction_at(f)
+    assert math.hypot(last.residual[0] - du.mean(), last.residual[1] - dv.mean()) < 0.05   # the last dive, foreseen
+
+
 def test_gliadcirc_lowers_the_dive_averaged_error_of_a_forecast_missing_a_residual():
     field, _ = learned(Uniform(0.0, 0.0), [(0.05, 0.087)] * 6)
     errors = dive_errors(field, along_deg=30)

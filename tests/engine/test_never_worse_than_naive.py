@@ -1,0 +1,110 @@
+"""Never worse than naive, whatever the forecast gets wrong (issue 21; the sweep is
+tests/benchmarks/bench_forecast_errors.py, this is one case of each kind, short).
+
+The case: the forecast's tide four times the truth's and its steady residual weaker and 170 deg
+from the true one, on the imperfect glider. Before, GENIoS steered on it, its misses averaged
+under 1.4 km often enough to keep it trusted, and GliADCIRC threw the tide error's residuals away
+as outliers: on the line 40 % worse than naive. Now the engine compares each miss with the miss of
+the same list predicted on what naive steers by (the glider's own current), stops steering on the
+forecast after its second dive, says so in one line, and comes back once GliADCIRC has learned it.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from engine.checks import gate
+from engine.checks.forecast_trust import DISTRUSTED, STEERING_AS_NAIVE, TRUSTED, TrustRules, judge
+from engine.config import load_config
+from engine.flow.spec import flow_from_spec
+from engine.journal.store import Journal
+from engine.run.status import engine_status, format_status
+from engine.simulate.virtual import prepare, simulate
+from engine.utc import parse_utc
+from tests_paths import CONFIG_DIR
+
+TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
+        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
+TRUTH = {"type": "sum", "fields": [TIDE, {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}]}
+WRONG = {"type": "sum", "fields": [{**TIDE, "major_mps": 0.8, "minor_mps": -0.2},
+                                   {"type": "uniform", "speed_mps": 0.05, "toward_deg": 200}]}
+SHORT_LINE = ((31.3000, -80.1333), (31.2333, -80.0667))   # the shipped line's first half, 9.7 km
+HOURS = 40
+
+
+def short_line(forecast: dict | None):
+    """The shipped line mission, half as long, imperfect glider, true ocean tide + residual; GliADCIRC over `forecast`."""
+    config = load_config(CONFIG_DIR / "sim-grays-reef-line.yaml")
+    truth = flow_from_spec(TRUTH)
+    sim = config.simulation
+    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(g, flow=truth) for g in sim.gliders))
+    spec = {"type": "gliadcirc", "model": forecast or TRUTH}
+    return dataclasses.replace(config, simulation=sim, gliders=tuple(dataclasses.replace(
+        g, flow_spec=spec, flow=flow_from_spec(spec), mission=dataclasses.replace(g.mission, targets=SHORT_LINE))
+        for g in config.gliders))
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory):
+    runs = {}
+    for key, controller in (("genios", None), ("naive", "naive")):
+        workdir = tmp_path_factory.mktemp(key)
+        config = short_line(WRONG)
+        runs[key] = (simulate(config, HOURS, workdir, controller=controller)[0], prepare(config, workdir, controller))
+    return runs
+
+
+def test_a_forecast_tide_four_times_too_strong_with_the_residual_reversed_is_no_worse_than_naive(flown):
+    genios, naive = flown["genios"][0], flown["naive"][0]
+    assert genios.cross_track_rms_m <= naive.cross_track_rms_m
+
+
+def test_the_engine_steers_as_naive_while_the_forecast_misses_and_comes_back_when_it_can(flown):
+    run, config = flown["genios"]
+    journal = Journal(config.journal_path, create=False, readonly=True)
+    try:
+        switches = [d for d in journal.decisions("usf-sam") if d["kind"] in ("forecast distrusted", "forecast trusted")]
+        plans = journal.plans("usf-sam")
+        uploads = {d["plan_id"]: d["reason"] for d in journal.decisions("usf-sam", "plan uploading")}
+    finally:
+        journal.close()
+    kinds = [d["kind"] for d in switches]
+    assert kinds[:2] == ["forecast distrusted", "forecast trusted"]
+    distrusted, trusted = (parse_utc(d["time"]) for d in switches[:2])
+    assert switches[0]["reason"].startswith(STEERING_AS_NAIVE + ": the last ")
+    assert "predicted on the glider's own current" in switches[0]["reason"]
+    assert switches[1]["reason"].startswith("forecast trusted again: steering on it")
+    # caught within the first few dives; between the switches every plan steers as naive, and says so
+    assert (distrusted - parse_utc(run.surfacings[0]["time"])).total_seconds() < 3 * 4.2 * 3600
+    between = [p for p in plans if distrusted <= p.created_at < trusted]
+    assert between and all(p.controller == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in between)
+    # ... through the gate, which says so as it uploads each (and not once the forecast is trusted again)
+    assert all(uploads[p.id].startswith(f"autonomous mode: passed the safety check; {STEERING_AS_NAIVE};")
+               for p in between)
+    assert plans[-1].controller == "genios" and STEERING_AS_NAIVE not in uploads[plans[-1].id]
+    assert "forecast trusted" in format_status(engine_status(config))
+
+
+@pytest.mark.parametrize("misses, naive, before, after", [
+    ([2100], [2300], TRUSTED, TRUSTED),                      # the first dive: no worse than naive's belief
+    ([2100, 6700], [2300, 3100], TRUSTED, DISTRUSTED),       # the second: 1.7 km worse on average
+    ([500, 600], [450, 550], TRUSTED, TRUSTED),              # within 100 m of it: kept
+    ([700, 800, 900], [1500, 1600, 1900], DISTRUSTED, TRUSTED),   # small and better than naive's: back
+    ([700, 800, 900], [600, 700, 800], DISTRUSTED, DISTRUSTED),   # small, yet no better than naive's: not yet
+    ([1500, 1450, 1480], [None, None, None], TRUSTED, DISTRUSTED),   # no naive misses: the absolute rule alone
+])
+def test_the_trust_switch_against_naive(misses, naive, before, after):
+    verdict = judge(misses, before, TrustRules(), autonomous=True, naive_misses=naive)
+    assert verdict.state == after and verdict.changed == (after != before)
+    assert judge(misses, before, TrustRules(), autonomous=False, naive_misses=naive).state in (before, TRUSTED)
+
+
+def test_the_gate_says_why_a_plan_steers_as_naive():
+    from datetime import datetime, timezone
+
+    now = datetime(2023, 3, 10, 8, 12, tzinfo=timezone.utc)
+    plan = gate.PlanFacts(7, "proposed", 3, now, "a" * 64, "a" * 64, steering=STEERING_AS_NAIVE)
+    d = gate.decide(mode="autonomous", plan=plan, verdict_problems=(), to_glider_sha=None,
+                    latest=gate.Latest(3, now), now=now, max_fix_age_s=3600.0)
+    assert d.action == gate.UPLOAD and d.reason == f"autonomous mode: passed the safety check; {STEERING_AS_NAIVE}"
