@@ -591,13 +591,6 @@ class GliderEngine:
         flow = flow if flow is not None else self.cfg.flow
         if self.mode == "autonomous" and self._trust()["state"] == forecast_trust.DISTRUSTED:
             # steering as naive: nothing of the forecast (its misses keep measuring it, engine.run.flying)
-            if self.cfg.mission.kind == "line_control":
-                # a line is held on what naive knows (the glider's own current, carried): aimed at the target
-                # from wherever a wrong dive left it, naive's list would not come back to the line
-                plan = tracking.plan_genios(fix, t, self.cfg.mission, index, model, forecast_trust.naive_belief(
-                    current) or forecast_trust.naive_belief((0.0, 0.0)), horizon_s=self.horizon_s,
-                    glider_current=current, rules=self.cfg.safety)
-                return dataclasses.replace(plan, controller="naive")
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     flow=flow, glider_current=current, rules=self.cfg.safety)
         if self.cfg.mission.planner == "astar":
