@@ -37,7 +37,7 @@ import statistics
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -171,24 +171,46 @@ def ratio(a, b):
     return None if a is None or b is None or b == 0 else a / b
 
 
-def sweep(selected: list[dict], missions, hours: float, jobs: int) -> list[dict]:
-    """Fly every case on every mission, and naive once per true ocean and mission (it ignores the forecast)."""
+def sweep(selected: list[dict], missions, hours: float, jobs: int, log: Path | None = None) -> list[dict]:
+    """Fly every case on every mission, and naive once per true ocean and mission (it ignores the forecast).
+
+    Naive first, then the cases in order; with `log`, each finished run is appended to it (one JSON
+    line), so a sweep cut short still has every run it finished (`--from-log` reads them back).
+    """
     naive_keys = sorted({(m, c["truth"]) for c in selected for m in missions})
-    genios_keys = [(c, m) for c in selected for m in missions]
+    genios_keys = [(c["name"], m) for c in selected for m in missions]
     work = [(m, t, "naive", None, hours) for m, t in naive_keys]
-    work += [(m, c["truth"], "genios", c["forecast"], hours) for c, m in genios_keys]
+    work += [(m, c["truth"], "genios", c["forecast"], hours) for c in selected for m in missions]
+    keys = [("naive", m, t) for m, t in naive_keys] + [("genios", n, m) for n, m in genios_keys]
+    done = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        results = list(pool.map(fly, work))
-    naive = dict(zip(naive_keys, results[:len(naive_keys)]))
+        futures = {pool.submit(fly, job): key for job, key in zip(work, keys)}
+        for future in as_completed(futures):
+            done[futures[future]] = result = future.result()
+            if log is not None:
+                with open(log, "a") as out:
+                    out.write(json.dumps({"key": futures[future], "hours": hours, **result}) + "\n")
+    return rows_of(selected, missions, done)
+
+
+def rows_of(selected: list[dict], missions, done: dict) -> list[dict]:
+    """One row per case and mission whose GENIoS and naive runs are both in `done`."""
     out = []
-    for (c, m), g in zip(genios_keys, results[len(naive_keys):]):
-        n = naive[(m, c["truth"])]
-        key = figure_of(m)[0]
-        out.append({"case": c["name"], "family": c["family"], "mission": m,
-                    "genios": {"time_h": g["time_h"], key: g[key]}, "naive": {"time_h": n["time_h"], key: n[key]},
-                    "time_ratio": ratio(g["time_h"], n["time_h"]), "figure_ratio": ratio(g[key], n[key]),
-                    "distrusted": g["distrusted"], "wall_s": round(g["wall_s"], 1)})
+    for c in selected:
+        for m in missions:
+            g, n = done.get(("genios", c["name"], m)), done.get(("naive", m, c["truth"]))
+            if g is None or n is None:
+                continue
+            key = figure_of(m)[0]
+            out.append({"case": c["name"], "family": c["family"], "mission": m,
+                        "genios": {"time_h": g["time_h"], key: g[key]}, "naive": {"time_h": n["time_h"], key: n[key]},
+                        "time_ratio": ratio(g["time_h"], n["time_h"]), "figure_ratio": ratio(g[key], n[key]),
+                        "distrusted": g["distrusted"], "wall_s": round(g["wall_s"], 1)})
     return out
+
+
+def from_log(path: Path) -> dict:
+    return {tuple(r["key"]): r for r in (json.loads(line) for line in path.read_text().splitlines() if line.strip())}
 
 
 def fmt(x, unit="", digits=0):
@@ -196,8 +218,11 @@ def fmt(x, unit="", digits=0):
 
 
 def passes(row) -> bool:
-    t, f = row["time_ratio"], row["figure_ratio"]
-    return (t is not None and t <= TARGET_TIME) and (f is not None and f <= TARGET_DISTANCE)
+    """Within the targets: a target neither reached in the run counts as a tie, only GENIoS missing it as a loss."""
+    g, n = row["genios"]["time_h"], row["naive"]["time_h"]
+    time_ok = n is None or (g is not None and g <= TARGET_TIME * n)
+    f = row["figure_ratio"]
+    return time_ok and f is not None and f <= TARGET_DISTANCE
 
 
 def print_table(rows: list[dict], hours: float, wall_s: float) -> None:
@@ -264,6 +289,8 @@ def main() -> None:
     ap.add_argument("--missions", default="mooring,line", help="mooring, line or both (default)")
     ap.add_argument("--hours", type=float, default=168.0, help="simulated hours per run (default 168)")
     ap.add_argument("--rows", help="also write every row (JSON) to this file")
+    ap.add_argument("--log", type=Path, help="append each finished run to this file (JSON lines)")
+    ap.add_argument("--from-log", type=Path, help="fly nothing: the table of the runs a --log holds")
     args = ap.parse_args()
     patterns = args.cases.split(",")
     selected = [c for c in cases() if any(fnmatch.fnmatch(c["name"], p) for p in patterns)]
@@ -271,7 +298,10 @@ def main() -> None:
         raise SystemExit(f"no case matches {args.cases!r}; cases: {', '.join(c['name'] for c in cases())}")
     missions = [m for m in args.missions.split(",") if m in MISSIONS]
     t0 = time.perf_counter()
-    rows = sweep(selected, missions, args.hours, max(1, args.jobs))
+    if args.from_log:
+        rows = rows_of(selected, missions, from_log(args.from_log))
+    else:
+        rows = sweep(selected, missions, args.hours, max(1, args.jobs), args.log)
     wall = time.perf_counter() - t0
     if args.rows:
         Path(args.rows).write_text(json.dumps(rows, indent=1))
