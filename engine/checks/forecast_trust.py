@@ -72,10 +72,16 @@ def naive_belief(estimate):
 
     A naive glider aims off by its last m_water_vx/vy for the whole dive (its current
     correction); predicting the list it flies in that flow is what "no forecast" expects.
+    None before the glider has an estimate (none, or the firmware's 0, 0): then naive knows
+    nothing and the forecast nothing the glider has measured (GliADCIRC learns from that very
+    dive), so that dive compares nothing. Measured: the residual reversed (0.2 m/s wrong), the
+    first dive missed by 2.9 km, the forecast was distrusted on it and the glider, sent at the
+    target from 2.9 km off the line, stayed off it (1,256 m RMS over 48 h against < 1,000 m)
+    while GliADCIRC had already learned the residual (its next miss 146 m).
     """
     from engine.flow.analytic import Uniform
 
-    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate):
+    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate) or tuple(estimate) == (0.0, 0.0):
         return None
     return Uniform(float(estimate[0]), float(estimate[1]))
 

@@ -51,6 +51,10 @@ MOORING = [31.3000, -80.1333]
 LINE_BEARING = 141.0      # target 1 -> target 2, degrees true
 COMPASS = {"N": 0, "NE": 45, "E": 90, "SE": 135, "S": 180, "SW": 225, "W": 270, "NW": 315}
 MISSIONS = ("mooring", "line")
+# flown first (a sweep cut short has one case of each kind, the hardest first), then the rest in order
+PRIORITY = ("perfect", "amp4x-wrongres", "weaktide-4x-wrongres", "amp4x", "phase-2h", "phase+2h", "jet-across",
+            "jet-along", *(f"residual-0.15-{p}" for p in ("N", "NE", "E", "SE", "S", "SW", "W", "NW")),
+            "amp0.25x", "amp0.25x-wrongres", "amp1.4x-wrongres", "amp0.6x-wrongres", "phase-1h", "phase+1h")
 TARGET_TIME, TARGET_DISTANCE, TARGET_MEDIAN = 1.03, 1.0, 0.7
 
 
@@ -171,18 +175,21 @@ def ratio(a, b):
     return None if a is None or b is None or b == 0 else a / b
 
 
-def sweep(selected: list[dict], missions, hours: float, jobs: int, log: Path | None = None) -> list[dict]:
+def sweep(selected: list[dict], missions, hours: float, jobs: int, log: Path | None = None,
+          reuse: dict | None = None) -> list[dict]:
     """Fly every case on every mission, and naive once per true ocean and mission (it ignores the forecast).
 
     Naive first, then the cases in order; with `log`, each finished run is appended to it (one JSON
-    line), so a sweep cut short still has every run it finished (`--from-log` reads them back).
+    line), so a sweep cut short still has every run it finished (`--from-log` reads them back);
+    `reuse`: naive's runs from such a log (naive ignores the forecast: the engine's forecast logic
+    cannot change them).
     """
-    naive_keys = sorted({(m, c["truth"]) for c in selected for m in missions})
+    done = {k: r for k, r in (reuse or {}).items() if k[0] == "naive" and r.get("hours") == hours}
+    naive_keys = sorted({(m, c["truth"]) for c in selected for m in missions} - {k[1:] for k in done})
     genios_keys = [(c["name"], m) for c in selected for m in missions]
     work = [(m, t, "naive", None, hours) for m, t in naive_keys]
     work += [(m, c["truth"], "genios", c["forecast"], hours) for c in selected for m in missions]
     keys = [("naive", m, t) for m, t in naive_keys] + [("genios", n, m) for n, m in genios_keys]
-    done = {}
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         futures = {pool.submit(fly, job): key for job, key in zip(work, keys)}
         for future in as_completed(futures):
@@ -291,9 +298,11 @@ def main() -> None:
     ap.add_argument("--rows", help="also write every row (JSON) to this file")
     ap.add_argument("--log", type=Path, help="append each finished run to this file (JSON lines)")
     ap.add_argument("--from-log", type=Path, help="fly nothing: the table of the runs a --log holds")
+    ap.add_argument("--naive-from", type=Path, help="take naive's runs (same hours) from this --log instead of flying them")
     args = ap.parse_args()
     patterns = args.cases.split(",")
     selected = [c for c in cases() if any(fnmatch.fnmatch(c["name"], p) for p in patterns)]
+    selected.sort(key=lambda c: PRIORITY.index(c["name"]) if c["name"] in PRIORITY else len(PRIORITY))
     if not selected:
         raise SystemExit(f"no case matches {args.cases!r}; cases: {', '.join(c['name'] for c in cases())}")
     missions = [m for m in args.missions.split(",") if m in MISSIONS]
@@ -301,7 +310,8 @@ def main() -> None:
     if args.from_log:
         rows = rows_of(selected, missions, from_log(args.from_log))
     else:
-        rows = sweep(selected, missions, args.hours, max(1, args.jobs), args.log)
+        rows = sweep(selected, missions, args.hours, max(1, args.jobs), args.log,
+                     from_log(args.naive_from) if args.naive_from else None)
     wall = time.perf_counter() - t0
     if args.rows:
         Path(args.rows).write_text(json.dumps(rows, indent=1))
