@@ -287,6 +287,10 @@ class ForecastTrustSettings(SchemaModel):
                                      "they come down (m)")
     trust_below_m: Number = Field(1000.0, gt=0, le=100_000, description="distrusted, their mean below this: "
                                   "GENIoS steers on the forecast again (m), less than distrust_above_m")
+    worse_than_naive_m: Number = Field(100.0, ge=0, le=100_000, description="their mean more than this above "
+                                       "the same surfacings' misses predicted on the glider's own current (what "
+                                       "naive steers by): the forecast is worse than none, and in autonomous mode "
+                                       "the engine steers as naive until it is no worse (m)")
     switch: Flag = Field(True, description="false: the engine still says when misses are large, but never "
                                            "stops steering on the forecast")
 
@@ -301,7 +305,8 @@ class ForecastTrustSettings(SchemaModel):
         from engine.checks.forecast_trust import TrustRules
 
         return TrustRules(misses=self.misses, distrust_above_m=self.distrust_above_m,
-                          trust_below_m=self.trust_below_m, enabled=self.switch)
+                          trust_below_m=self.trust_below_m, worse_than_naive_m=self.worse_than_naive_m,
+                          enabled=self.switch)
 
 
 class SafetySettings(SchemaModel):

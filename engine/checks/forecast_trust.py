@@ -72,23 +72,20 @@ def naive_belief(estimate):
 
     A naive glider aims off by its last m_water_vx/vy for the whole dive (its current
     correction); predicting the list it flies in that flow is what "no forecast" expects.
-    None before the glider has an estimate (none, or the firmware's 0, 0): then naive knows
-    nothing and the forecast nothing the glider has measured (GliADCIRC learns from that very
-    dive), so that dive compares nothing. Measured: the residual reversed (0.2 m/s wrong), the
-    first dive missed by 2.9 km, the forecast was distrusted on it and the glider, sent at the
-    target from 2.9 km off the line, stayed off it (1,256 m RMS over 48 h against < 1,000 m)
-    while GliADCIRC had already learned the residual (its next miss 146 m).
+    Before the glider has an estimate (none, or the firmware's 0, 0) that is still water.
     """
     from engine.flow.analytic import Uniform
 
-    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate) or tuple(estimate) == (0.0, 0.0):
-        return None
+    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate):
+        return Uniform(0.0, 0.0)
     return Uniform(float(estimate[0]), float(estimate[1]))
 
 
 def miss_line(misses: list[float]) -> str:
     mean = sum(misses) / len(misses)
     size = f"{mean / 1000:.1f} km" if mean >= 1000 else f"{mean:.0f} m"
+    if len(misses) == 1:
+        return f"the last surfacing missed its prediction by {size}"
     return f"the last {len(misses)} surfacings missed their predictions by {size} on average"
 
 
@@ -97,26 +94,30 @@ def judge(misses: list[float], state: str, rules: TrustRules, *, autonomous: boo
     """The forecast's trust after a surfacing: `misses` oldest first (metres), `state` the trust before it.
 
     `naive_misses`: the same surfacings' misses predicted on naive's belief (None where not made),
-    aligned with `misses` at the newest end.
+    aligned with `misses` at the newest end. Distrusted, the caller passes only the misses since
+    (`recent_pairs(after=...)`): the miss that made the engine stop says nothing of the forecast
+    GliADCIRC has learned since, and kept in the mean it held a forecast distrusted for three more
+    dives after a first dive 2.9 km off (the residual reversed), the glider aimed at the target from
+    off the line all that time although GliADCIRC's next miss was 146 m.
     """
     recent = misses[-rules.misses:] if rules.misses > 0 else []
     naive = _paired(recent, naive_misses)
-    worse = naive is not None and naive[0] - naive[1] > rules.worse_than_naive_m
-    if len(recent) < rules.misses or not recent:
-        # too few for the mean's verdict, not for naive's: a forecast worse than none is not steered on
-        if state != DISTRUSTED and worse and autonomous and rules.enabled:
-            return Verdict(DISTRUSTED, naive[0], None, True, naive[1])
-        return Verdict(state, None, None, False, None if naive is None else naive[1])
+    naive_mean = None if naive is None else naive[1]
+    if not recent:
+        return Verdict(state, None, None, False, naive_mean)
     mean = sum(recent) / len(recent)
-    large = mean > rules.distrust_above_m
+    full = len(recent) >= rules.misses
+    large = full and mean > rules.distrust_above_m
     line = miss_line(recent) if large else None
-    new = state
+    worse = naive is not None and naive[0] - naive[1] > rules.worse_than_naive_m
     no_better = naive is not None and naive[0] > naive[1]
-    if state == DISTRUSTED and (mean < rules.trust_below_m and not no_better or not autonomous or not rules.enabled):
-        new = TRUSTED
-    elif state != DISTRUSTED and (large or worse) and autonomous and rules.enabled:
+    new = state
+    if state == DISTRUSTED:
+        if not autonomous or not rules.enabled or (mean < rules.trust_below_m and not no_better):
+            new = TRUSTED
+    elif (large or worse) and autonomous and rules.enabled:
         new = DISTRUSTED
-    return Verdict(new, mean, line, new != state, None if naive is None else naive[1])
+    return Verdict(new, mean if full or new != state else None, line, new != state, naive_mean)
 
 
 def _paired(recent: list[float], naive_misses) -> tuple[float, float] | None:
@@ -134,12 +135,14 @@ def recent_misses(journal, glider: str, count: int) -> list[float]:
     return [f for f, _ in recent_pairs(journal, glider, count)]
 
 
-def recent_pairs(journal, glider: str, count: int) -> list[tuple[float, float | None]]:
+def recent_pairs(journal, glider: str, count: int, after=None) -> list[tuple[float, float | None]]:
     """(the forecast's miss, naive's belief's miss or None) of the latest `count` fixes with a prediction, oldest first.
 
-    Naive's miss is journaled with the surfacing's decision (`naive_miss_m`).
+    Naive's miss is journaled with the surfacing's decision (`naive_miss_m`); `after` (a datetime):
+    only fixes after it.
     """
-    rows = [s for s in journal.surfacings(glider, limit=4 * count + 4, rejected=False) if s.predicted_lat is not None]
+    rows = [s for s in journal.surfacings(glider, limit=4 * count + 4, rejected=False)
+            if s.predicted_lat is not None and (after is None or s.fix_time > after)]
     rows = rows[-count:]
     naive = {}
     if rows:

@@ -72,7 +72,7 @@ def test_the_engine_steers_as_naive_while_the_forecast_misses_and_comes_back_whe
     kinds = [d["kind"] for d in switches]
     assert kinds[:2] == ["forecast distrusted", "forecast trusted"]
     distrusted, trusted = (parse_utc(d["time"]) for d in switches[:2])
-    assert switches[0]["reason"].startswith(STEERING_AS_NAIVE + ": the last ")
+    assert switches[0]["reason"].startswith(STEERING_AS_NAIVE + ": the last ")   # surfacing(s) and by how much
     assert "predicted on the glider's own current" in switches[0]["reason"]
     assert switches[1]["reason"].startswith("forecast trusted again: steering on it")
     # caught within the first few dives; between the switches every plan steers as naive, and says so

@@ -102,14 +102,16 @@ def test_a_forecast_that_keeps_missing_is_distrusted_in_one_journaled_line(line)
     finally:
         journal.close()
     assert len(distrusted) == 1
-    assert distrusted[0]["reason"].startswith("the last 3 surfacings missed their predictions by 1.")
+    assert distrusted[0]["reason"].startswith("forecast distrusted: steering as naive until the misses fall: "
+                                              "the last 3 surfacings missed their predictions by 1.")
     # from then on the plans are naive, predicted on the forecast (so the misses keep measuring it)
     after = [p for p in plans if p.created_at >= run_time(distrusted[0]["time"])]
     assert after and all(p.controller == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in after)
     assert run.cross_track_rms_m < line["raw"][0].cross_track_rms_m
     status = engine_status(config)["gliders"][0]
     assert status["predictions"]["trust"] == DISTRUSTED and status["predictions"]["mean_m"] > 1400
-    assert "forecast distrusted: the last 3 surfacings missed their predictions by 1." in format_status(
+    assert ("forecast distrusted: steering as naive until the misses fall: the last 3 surfacings missed their "
+            "predictions by 1.") in format_status(
         engine_status(config))
 
 
