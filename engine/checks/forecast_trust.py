@@ -15,8 +15,8 @@ the distance). `judge` reads the last `misses` of them:
   forecast, and GENIoS would lose to naive by steering on it, so it stops (a forecast
   whose tide is four times the truth's is caught after its first dive, long before its
   misses average 1.4 km);
-- distrusted, their mean below `trust_below_m` and no more than naive's: it trusts
-  the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
+- distrusted, the misses since then below `trust_below_m` on average and no more
+  than `worse_than_naive_m` above naive's: it trusts the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
 Both switches are journal decisions ("forecast distrusted", "forecast trusted"), and
 the state is the glider's journal state `forecast_trust`, which the cycle consults
 before each plan and `genios engine status` / the TUI snapshot show.
@@ -110,10 +110,9 @@ def judge(misses: list[float], state: str, rules: TrustRules, *, autonomous: boo
     large = full and mean > rules.distrust_above_m
     line = miss_line(recent) if large else None
     worse = naive is not None and naive[0] - naive[1] > rules.worse_than_naive_m
-    no_better = naive is not None and naive[0] > naive[1]
     new = state
     if state == DISTRUSTED:
-        if not autonomous or not rules.enabled or (mean < rules.trust_below_m and not no_better):
+        if not autonomous or not rules.enabled or (mean < rules.trust_below_m and not worse):
             new = TRUSTED
     elif (large or worse) and autonomous and rules.enabled:
         new = DISTRUSTED
