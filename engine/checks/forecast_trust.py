@@ -15,8 +15,8 @@ the distance). `judge` reads the last `misses` of them:
   forecast, and GENIoS would lose to naive by steering on it, so it stops (a forecast
   whose tide is four times the truth's is caught after its first dive, long before its
   misses average 1.4 km);
-- distrusted, the misses since then below `trust_below_m` on average and no more
-  than `worse_than_naive_m` above naive's: it trusts the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
+- distrusted, their mean below `trust_below_m` and no more than naive's: it trusts
+  the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
 Both switches are journal decisions ("forecast distrusted", "forecast trusted"), and
 the state is the glider's journal state `forecast_trust`, which the cycle consults
 before each plan and `genios engine status` / the TUI snapshot show.
@@ -72,12 +72,17 @@ def naive_belief(estimate):
 
     A naive glider aims off by its last m_water_vx/vy for the whole dive (its current
     correction); predicting the list it flies in that flow is what "no forecast" expects.
-    Before the glider has an estimate (none, or the firmware's 0, 0) that is still water.
+    None before the glider has an estimate (none, or the firmware's 0, 0): then naive knows
+    nothing and the forecast nothing the glider has measured (GliADCIRC learns from that very
+    dive), so that dive compares nothing. Measured: the residual reversed (0.2 m/s wrong), the
+    first dive missed by 2.9 km, the forecast was distrusted on it and the glider, sent at the
+    target from 2.9 km off the line, stayed off it (1,256 m RMS over 48 h against < 1,000 m)
+    while GliADCIRC had already learned the residual (its next miss 146 m).
     """
     from engine.flow.analytic import Uniform
 
-    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate):
-        return Uniform(0.0, 0.0)
+    if estimate is None or not all(isinstance(c, (int, float)) for c in estimate) or tuple(estimate) == (0.0, 0.0):
+        return None
     return Uniform(float(estimate[0]), float(estimate[1]))
 
 
@@ -94,29 +99,26 @@ def judge(misses: list[float], state: str, rules: TrustRules, *, autonomous: boo
     """The forecast's trust after a surfacing: `misses` oldest first (metres), `state` the trust before it.
 
     `naive_misses`: the same surfacings' misses predicted on naive's belief (None where not made),
-    aligned with `misses` at the newest end. Distrusted, the caller passes only the misses since
-    (`recent_pairs(after=...)`): the miss that made the engine stop says nothing of the forecast
-    GliADCIRC has learned since, and kept in the mean it held a forecast distrusted for three more
-    dives after a first dive 2.9 km off (the residual reversed), the glider aimed at the target from
-    off the line all that time although GliADCIRC's next miss was 146 m.
+    aligned with `misses` at the newest end.
     """
     recent = misses[-rules.misses:] if rules.misses > 0 else []
     naive = _paired(recent, naive_misses)
-    naive_mean = None if naive is None else naive[1]
-    if not recent:
-        return Verdict(state, None, None, False, naive_mean)
-    mean = sum(recent) / len(recent)
-    full = len(recent) >= rules.misses
-    large = full and mean > rules.distrust_above_m
-    line = miss_line(recent) if large else None
     worse = naive is not None and naive[0] - naive[1] > rules.worse_than_naive_m
+    if len(recent) < rules.misses or not recent:
+        # too few for the mean's verdict, not for naive's: a forecast worse than none is not steered on
+        if state != DISTRUSTED and worse and autonomous and rules.enabled:
+            return Verdict(DISTRUSTED, naive[0], None, True, naive[1])
+        return Verdict(state, None, None, False, None if naive is None else naive[1])
+    mean = sum(recent) / len(recent)
+    large = mean > rules.distrust_above_m
+    line = miss_line(recent) if large else None
     new = state
-    if state == DISTRUSTED:
-        if not autonomous or not rules.enabled or (mean < rules.trust_below_m and not worse):
-            new = TRUSTED
-    elif (large or worse) and autonomous and rules.enabled:
+    no_better = naive is not None and naive[0] > naive[1]
+    if state == DISTRUSTED and (mean < rules.trust_below_m and not no_better or not autonomous or not rules.enabled):
+        new = TRUSTED
+    elif state != DISTRUSTED and (large or worse) and autonomous and rules.enabled:
         new = DISTRUSTED
-    return Verdict(new, mean if full or new != state else None, line, new != state, naive_mean)
+    return Verdict(new, mean, line, new != state, None if naive is None else naive[1])
 
 
 def _paired(recent: list[float], naive_misses) -> tuple[float, float] | None:
@@ -134,14 +136,12 @@ def recent_misses(journal, glider: str, count: int) -> list[float]:
     return [f for f, _ in recent_pairs(journal, glider, count)]
 
 
-def recent_pairs(journal, glider: str, count: int, after=None) -> list[tuple[float, float | None]]:
+def recent_pairs(journal, glider: str, count: int) -> list[tuple[float, float | None]]:
     """(the forecast's miss, naive's belief's miss or None) of the latest `count` fixes with a prediction, oldest first.
 
-    Naive's miss is journaled with the surfacing's decision (`naive_miss_m`); `after` (a datetime):
-    only fixes after it.
+    Naive's miss is journaled with the surfacing's decision (`naive_miss_m`).
     """
-    rows = [s for s in journal.surfacings(glider, limit=4 * count + 4, rejected=False)
-            if s.predicted_lat is not None and (after is None or s.fix_time > after)]
+    rows = [s for s in journal.surfacings(glider, limit=4 * count + 4, rejected=False) if s.predicted_lat is not None]
     rows = rows[-count:]
     naive = {}
     if rows:

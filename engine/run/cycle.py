@@ -333,11 +333,9 @@ class GliderEngine:
     def _judge_forecast(self, row: SurfacingRow, now: datetime) -> None:
         """After a surfacing with a miss: say so when misses stay large; switch the trust (journaled) when due."""
         rules = self.cfg.trust or forecast_trust.TrustRules()
-        before = self._trust()
-        since = parse_utc(before["since"]) if before["state"] == forecast_trust.DISTRUSTED and before.get("since") \
-            else None
-        pairs = forecast_trust.recent_pairs(self.journal, self.name, rules.misses, after=since)
+        pairs = forecast_trust.recent_pairs(self.journal, self.name, rules.misses)
         misses = [f for f, _ in pairs]
+        before = self._trust()
         verdict = forecast_trust.judge(misses, before["state"], rules, autonomous=self.mode == "autonomous",
                                        naive_misses=[n for _, n in pairs])
         after = {**before, "large": verdict.line is not None}
@@ -358,7 +356,7 @@ class GliderEngine:
                 kind, reason = "forecast trusted", f"{forecast_trust.TRUSTED_AGAIN}: {said}"
             (log.warning if verdict.state == forecast_trust.DISTRUSTED else log.info)("%s: %s", self.name, reason)
             self.journal.record_decision(now, self.name, kind, reason, surfacing_id=row.id,
-                                         mean_m=None if verdict.mean_m is None else round(verdict.mean_m, 1),
+                                         mean_m=round(verdict.mean_m, 1),
                                          **({} if verdict.naive_mean_m is None else
                                             {"naive_mean_m": round(verdict.naive_mean_m, 1)}))
             after.update(state=verdict.state, since=utc_iso(now), reason=reason)
@@ -464,15 +462,16 @@ class GliderEngine:
         current = _current_of(latest.data or {})
         nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow, current)
         # the same list predicted on what naive steers by: its miss says whether the forecast beats no forecast
-        naive = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model,
-                                 forecast_trust.naive_belief(current), current)
+        belief = forecast_trust.naive_belief(current)
+        naive = None if belief is None else predict_next_fix(
+            (latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, belief, current)
         here = flow.velocity(latest.lat, latest.lon, latest.fix_time.timestamp()) if flow is not None else None
         u, v = (math.nan, math.nan) if here is None else (float(np.ravel(here.u)[0]), float(np.ravel(here.v)[0]))
         self.journal.set_state(self.name, "prediction", {
             "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
             "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
             "current_mps": [round(u, 4), round(v, 4)] if math.isfinite(u) and math.isfinite(v) else None,
-            **nxt.to_json(), "naive": naive.to_json()})
+            **nxt.to_json(), "naive": None if naive is None else naive.to_json()})
 
     def _prediction_for(self, row: SurfacingRow):
         """((lat, lon) predicted at this fix's time, the prediction), when one was made at the fix just before."""

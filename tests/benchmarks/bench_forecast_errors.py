@@ -255,6 +255,43 @@ def print_table(rows: list[dict], hours: float, wall_s: float) -> None:
     print(f"{sum(passes(r) for r in rows)} of {len(rows)} rows within the targets; sweep took {wall_s / 60:.1f} min")
 
 
+def markdown(rows: list[dict]) -> str:
+    """The README's table: one row per case, both missions side by side, the worst and the medians below."""
+    by = {(r["case"], r["mission"]): r for r in rows}
+    out = ["| case | mooring: time to 500 m, genios / naive | mooring: station distance, genios / naive (ratio) "
+           "| line: time to the far end, genios / naive | line: cross-track RMS, genios / naive (ratio) | switches to naive (mooring / line) |",
+           "|---|---|---|---|---|---|"]
+    for case in dict.fromkeys(r["case"] for r in rows):
+        cells = []
+        for m in MISSIONS:
+            r = by.get((case, m))
+            if r is None:
+                cells += ["not run", "not run"]
+                continue
+            key = figure_of(m)[0]
+            g, n = r["genios"]["time_h"], r["naive"]["time_h"]
+            late = not (n is None or (g is not None and g <= TARGET_TIME * n))
+            wide = r["figure_ratio"] is None or r["figure_ratio"] > TARGET_DISTANCE
+            cells.append(f"{fmt(g, ' h', 1)} / {fmt(n, ' h', 1)}"
+                         + (f" ({fmt(r['time_ratio'], '', 3)}) **later**" if late else ""))
+            cells.append(f"{fmt(r['genios'][key], ' m')} / {fmt(r['naive'][key], ' m')} "
+                         f"({fmt(r['figure_ratio'], '', 2)})" + (" **worse**" if wide else ""))
+        switches = " / ".join(str(len((by.get((case, m)) or {}).get("distrusted") or [])) for m in MISSIONS)
+        out.append(f"| `{case}` | " + " | ".join(cells) + f" | {switches} |")
+    for m in MISSIONS:
+        mine = [r for r in rows if r["mission"] == m]
+        if not mine:
+            continue
+        name = figure_of(m)[1]
+        worst_t = max(mine, key=lambda r: r["time_ratio"] if r["time_ratio"] is not None else 0)
+        worst_f = max(mine, key=lambda r: r["figure_ratio"] if r["figure_ratio"] is not None else math.inf)
+        ratios = [r["figure_ratio"] for r in mine if r["figure_ratio"] is not None]
+        out.append(f"| **{m}, worst** | time: `{worst_t['case']}` {fmt(worst_t['time_ratio'], '', 3)} x naive | "
+                   f"{name}: `{worst_f['case']}` {fmt(worst_f['figure_ratio'], '', 2)} x naive | median ratio "
+                   f"{statistics.median(ratios):.2f} over {len(ratios)} cases | | |")
+    return "\n".join(out)
+
+
 def figures(rows: list[dict]) -> list[dict]:
     out = []
     for m in sorted({r["mission"] for r in rows}):
@@ -298,6 +335,7 @@ def main() -> None:
     ap.add_argument("--rows", help="also write every row (JSON) to this file")
     ap.add_argument("--log", type=Path, help="append each finished run to this file (JSON lines)")
     ap.add_argument("--from-log", type=Path, help="fly nothing: the table of the runs a --log holds")
+    ap.add_argument("--markdown", action="store_true", help="print the README's table instead")
     ap.add_argument("--naive-from", type=Path, help="take naive's runs (same hours) from this --log instead of flying them")
     args = ap.parse_args()
     patterns = args.cases.split(",")
@@ -315,7 +353,9 @@ def main() -> None:
     wall = time.perf_counter() - t0
     if args.rows:
         Path(args.rows).write_text(json.dumps(rows, indent=1))
-    if args.json:
+    if args.markdown:
+        print(markdown(rows))
+    elif args.json:
         print(json.dumps({"figures": figures(rows), "hours": args.hours, "wall_s": round(wall, 1)}))
     else:
         print_table(rows, args.hours, wall)

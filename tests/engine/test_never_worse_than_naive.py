@@ -91,8 +91,7 @@ def test_the_engine_steers_as_naive_while_the_forecast_misses_and_comes_back_whe
     ([2100, 6700], [2300, 3100], TRUSTED, DISTRUSTED),       # the second: 1.7 km worse on average
     ([500, 600], [450, 550], TRUSTED, TRUSTED),              # within 100 m of it: kept
     ([700, 800, 900], [1500, 1600, 1900], DISTRUSTED, TRUSTED),   # small and better than naive's: back
-    ([700, 800, 900], [600, 650, 700], DISTRUSTED, DISTRUSTED),   # small, yet 150 m worse than naive's: not yet
-    ([150], [100], DISTRUSTED, TRUSTED),                     # since the switch: small and within 100 m of naive's
+    ([700, 800, 900], [600, 700, 800], DISTRUSTED, DISTRUSTED),   # small, yet no better than naive's: not yet
     ([1500, 1450, 1480], [None, None, None], TRUSTED, DISTRUSTED),   # no naive misses: the absolute rule alone
 ])
 def test_the_trust_switch_against_naive(misses, naive, before, after):
