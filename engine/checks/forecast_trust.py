@@ -10,11 +10,11 @@ the distance). `judge` reads the last `misses` of them:
   it stops trusting the forecast;
 - their mean more than `worse_than_naive_m` above the misses of the same surfacings
   predicted on what naive steers by (the glider's own last current estimate carried
-  through the dive, still water before its first: `naive_belief`), over the last
-  `misses` or as many as there are from the first on: the forecast is worse than no
-  forecast, and GENIoS would lose to naive by steering on it, so it stops (a forecast
-  whose tide is four times the truth's is caught after its first dive, long before its
-  misses average 1.4 km);
+  through the dive: `naive_belief`; none before its first estimate), over the last
+  `misses` or as many as there are: the forecast is worse than no forecast, and GENIoS
+  would lose to naive by steering on it, so it stops (a forecast whose tide is four
+  times the truth's is caught after its second dive, long before its misses average
+  1.4 km) and says "forecast distrusted: steering as naive until the misses fall";
 - distrusted, their mean below `trust_below_m` and no more than naive's: it trusts
   the forecast again (GliADCIRC has learned what it gets wrong, a new cycle came).
 Both switches are journal decisions ("forecast distrusted", "forecast trusted"), and
