@@ -124,6 +124,12 @@ def test_the_engine_calls_when_a_dockserver_is_down_too_long_and_when_it_is_back
 def test_plans_refused_in_a_row_call_a_pilot(site, real_logs, webhook_server):
     safety = {"max_first_waypoint_km": 0.2, "max_leg_km": 30}      # no plan toward a target 27 km off can pass
     config = with_alerts(site, [webhook_server.channel()], safety=safety, engine={"refused_in_a_row": 2})
+    # the second fix misses its prediction by 1.1 km where the glider's own current predicts 0.7 km: the
+    # engine would distrust the forecast and steer as naive, whose plan fits the rules; kept on the forecast
+    data = yaml.safe_load(site.config.read_text())
+    data["gliders"][0]["forecast_trust"] = {"switch": False}
+    site.config.write_text(yaml.safe_dump(data, sort_keys=False))
+    config = load_config(site.config)
     engine = Engine(config).open()
     try:
         site.drop_log(real_logs[0])
