@@ -14,7 +14,8 @@ the first estimate the field is the forecast. The correction is uniform in space
 
 A residual is not used when the estimate is missing, exactly 0, 0 (the firmware's value
 before its first), faster than `max_estimate_mps`, off the forecast along the dive, or an
-outlier (`outlier_mps`) that the next dive does not confirm; two dives in a row saying the
+outlier (`outlier_mps` plus the forecast's own speed over the dive: a forecast may be wrong
+by as much as it says) that the next dive does not confirm; two dives in a row saying the
 same new thing restart the filter. Measured: README, "Navigation that survives a wrong
 forecast".
 """
@@ -122,7 +123,8 @@ class GliADCIRC:
             r = (glider[0] - m[0], glider[1] - m[1])
             if accepted:
                 cu, cv = _regressors(d.start_s, d.end_s) @ coefs[-1]   # the correction so far, over this dive
-                if math.hypot(r[0] - cu, r[1] - cv) > self.outlier_mps:
+                limit = self.outlier_mps + math.hypot(*m)                # the forecast wrong by as much as it says
+                if math.hypot(r[0] - cu, r[1] - cv) > limit:
                     if pending is not None and math.hypot(r[0] - pending.residual[0],
                                                           r[1] - pending.residual[1]) <= self.outlier_mps:
                         # two dives in a row say the same new thing: the ocean changed; restart from them
@@ -132,7 +134,7 @@ class GliADCIRC:
                     else:
                         pending = Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, False,
                                            f"an outlier: {math.hypot(r[0] - cu, r[1] - cv):.2f} m/s from the "
-                                           f"correction so far (limit {self.outlier_mps:g})")
+                                           f"correction so far (limit {limit:.2f})")
                         residuals.append(pending)
                         continue
             pending = None

@@ -18,6 +18,10 @@ class ForecastTrustSettings(SchemaModel):
                                      "they come down (m)")
     trust_below_m: Number = Field(1000.0, gt=0, le=100_000, description="distrusted, their mean below this: "
                                   "GENIoS steers on the forecast again (m), less than distrust_above_m")
+    worse_than_naive_m: Number = Field(100.0, ge=0, le=100_000, description="their mean more than this above "
+                                       "the same surfacings' misses predicted on the glider's own current (what "
+                                       "naive steers by): the forecast is worse than none, and in autonomous mode "
+                                       "the engine steers as naive until it is no worse (m)")
     switch: Flag = Field(True, description="false: the engine still says when misses are large, but never "
                                            "stops steering on the forecast")
 
@@ -30,7 +34,8 @@ class ForecastTrustSettings(SchemaModel):
 
     def build(self) -> "TrustRules":
         return TrustRules(misses=self.misses, distrust_above_m=self.distrust_above_m,
-                          trust_below_m=self.trust_below_m, enabled=self.switch)
+                          trust_below_m=self.trust_below_m, worse_than_naive_m=self.worse_than_naive_m,
+                          enabled=self.switch)
 
 
 _D = field_defaults(ForecastTrustSettings)
@@ -43,4 +48,5 @@ class TrustRules:
     misses: int = _D["misses"]                      # how many of the latest surfacings are averaged
     distrust_above_m: float = _D["distrust_above_m"]
     trust_below_m: float = _D["trust_below_m"]
+    worse_than_naive_m: float = _D["worse_than_naive_m"]  # forecast misses this much above naive's: distrusted
     enabled: bool = _D["switch"]                    # off: the engine still says when misses are large, never switches
