@@ -20,6 +20,7 @@ import yaml
 
 import engine.journal.store
 from engine.cli import main
+from engine.commands.common import setup_logging
 from engine.config import load_config
 from engine.errors import StartupError
 from engine.journal.store import Journal
@@ -97,6 +98,7 @@ def tiny_filesystem(tmp_path):
 
 
 def test_a_full_state_folder_makes_the_glider_degraded_not_the_engine_dead(site, real_logs, tiny_filesystem, capfd):
+    setup_logging()          # stderr as `genios engine run` writes it (the autouse fixture gives the logger back)
     site.state = tiny_filesystem / "state"
     site.write_config(mode="autonomous")
     engine_ = Engine(load_config(site.config)).open()

@@ -184,7 +184,7 @@ def test_a_2d_grid_type_on_a_3d_file_points_to_ocean_model(tmp_path):
 
 
 def test_a_simulated_glider_s_true_ocean_is_averaged_over_its_own_yos(tmp_path):
-    from engine.gsim.config import SimGliderSettings
+    from engine.settings.simulation import SimGliderSettings
     from engine.schema import check
 
     path = write_zlevel(tmp_path / "m.nc")
