@@ -185,9 +185,9 @@ def _position(value: Any) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def _pair(value: Any) -> tuple[float, float]:
+def _pair(value: Any, expected: str = "a list of two numbers [east, north]") -> tuple[float, float]:
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise problem(f"expected a list of two numbers [east, north], got {describe(value)}")
+        raise problem(f"expected {expected}, got {describe(value)}")
     found, out = [], []
     for i, x in enumerate(value):
         try:
@@ -204,17 +204,7 @@ DEEPEST_OCEAN_M = 11000.0
 
 def _depth_band(value: Any) -> tuple[float, float]:
     """[top, bottom] in metres below the surface, 0 <= top <= bottom: the depths a glider flies between."""
-    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise problem(f"expected [top, bottom] in metres below the surface, got {describe(value)}")
-    found, out = [], []
-    for i, x in enumerate(value):
-        try:
-            out.append(_number(x))
-        except PydanticCustomError as exc:
-            found.append(((i,), exc.context["message"]))
-    if found:
-        raise problems(found)
-    top, bottom = out
+    top, bottom = _pair(value, "[top, bottom] in metres below the surface")
     if not 0 <= top <= bottom <= DEEPEST_OCEAN_M:
         raise problem(f"[{top:g}, {bottom:g}]: expected 0 <= top <= bottom <= {DEEPEST_OCEAN_M:g} m")
     return top, bottom
