@@ -26,18 +26,18 @@ connection dialog for unit_1033 is written by the simulator's dialog writer.
 """
 from __future__ import annotations
 
-import argparse
 import cProfile
 import dataclasses
 import io
-import json
 import os
 import pstats
+import random
 import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -50,7 +50,7 @@ from engine.config import load_config  # noqa: E402
 from engine.flow.spec import analytic_twin, flow_from_spec  # noqa: E402
 from engine.run.loop import Engine  # noqa: E402
 from engine.journal.store import Journal  # noqa: E402
-from tests.benchmarks.figures import figure  # noqa: E402
+from tests.benchmarks.figures import arguments, figure, show  # noqa: E402
 
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
 REAL_LOG = SHARED_DATA / "slocum" / "dialog_logs" / "unit_1033_20250126T072155_network_net_0.log"
@@ -126,22 +126,33 @@ def dialog_source() -> tuple[str, bytes, str]:
 
 # --- a dockserver tree and its config -------------------------------------------------------
 
-def make_site(root: Path) -> Path:
+FOLDERS = ("logs", "to-glider", "from-glider", "archive")
+
+
+def make_site(root: Path, dockserver: dict | None = None, poll_interval_s: float = 1, gliders=(GLIDER,),
+              folders=FOLDERS) -> Path:
+    """unit_1033's virtual mooring in the Norwegian trench, its dockserver tree at `<root>/ds`.
+
+    `dockserver` is the glider's dockserver section (the local tree when None); every glider in
+    `gliders` gets the same mission and rules. Returns the config file's path.
+    """
     ds = root / "ds"
-    for sub in ("logs", "to-glider", "from-glider", "archive"):
-        (ds / GLIDER / sub).mkdir(parents=True)
-    glider = {
-        "name": GLIDER,
-        "dockserver": {"path": str(ds)},
-        "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
-        "flow": {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0},
-        "mode": "autonomous",
-        "safety": {"max_first_waypoint_km": 30, "max_leg_km": 30, "operating_area": NORTH_SEA},
-    }
+    entries = []
+    for name in gliders:
+        for sub in folders:
+            (ds / name / sub).mkdir(parents=True, exist_ok=True)
+        entries.append({
+            "name": name,
+            "dockserver": dockserver if dockserver is not None else {"path": str(ds)},
+            "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
+            "flow": {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0},
+            "mode": "autonomous",
+            "safety": {"max_first_waypoint_km": 30, "max_leg_km": 30, "operating_area": NORTH_SEA},
+        })
     config = root / "genios.yaml"
     config.write_text(yaml.safe_dump(
-        {"state_dir": str(root / "state"), "poll_interval_s": 1, "horizon_h": 24, "gliders": [glider]},
-        sort_keys=False))
+        {"state_dir": str(root / "state"), "poll_interval_s": poll_interval_s, "horizon_h": 24,
+         "gliders": entries}, sort_keys=False))
     return config
 
 
@@ -150,7 +161,7 @@ def logs_dir(root: Path) -> Path:
 
 
 def verified_plans(root: Path) -> int:
-    journal = Journal(root / "state" / "journal.sqlite")
+    journal = Journal(root / "state" / "journal.sqlite", readonly=True)
     try:
         return len(journal.plans(GLIDER, ("verified",)))
     finally:
@@ -158,35 +169,72 @@ def verified_plans(root: Path) -> int:
 
 
 # --- 1. log byte to verified upload ------------------------------------------------------
+# The three trials every dockserver benchmark times (bench_sftp, bench_sfmc): `config` names
+# the tree at `<root>/ds` through whichever backend; `who` starts each failure's line.
 
-def warm_trial(root: Path, name: str, chunk: bytes, profile: cProfile.Profile | None = None) -> tuple[float, int]:
-    """Seconds from the append to the cycle that verified the upload, and the cycles it took."""
-    engine = Engine(load_config(make_site(root))).open()
+def warm_trial(config: Path, root: Path, name: str, chunk: bytes, who: str = "bench_engine",
+               profile: cProfile.Profile | None = None) -> tuple[float, int]:
+    """Seconds from the append to the cycle that verified the upload, and the cycles it took.
+
+    The engine is warm: opened, and one idle cycle done on the empty log.
+    """
+    engine = Engine(load_config(config)).open()
     try:
         log = logs_dir(root) / name
         log.touch()
-        idle = engine.run_once()
-        assert not idle[0].new_surfacings and idle[0].error is None, idle
+        [idle] = engine.run_once()
+        if idle.error or idle.new_surfacings:
+            raise SystemExit(f"{who}: the idle cycle failed: {idle.error or idle}")
         if profile:
             profile.enable()
         t0 = time.perf_counter()
         with open(log, "ab") as f:
             f.write(chunk)
         for cycles in range(1, 4):
-            reports = engine.run_once()
-            if reports[0].uploads:
+            [report] = engine.run_once()
+            if report.uploads:
                 break
         elapsed = time.perf_counter() - t0
         if profile:
             profile.disable()
-        report = reports[0]
-        if not report.uploads or report.uploads[0].state != "verified":
-            raise SystemExit(f"bench_engine: no verified upload after {cycles} cycles: {report}")
     finally:
         engine.close()
-    if verified_plans(root) != 1 or not (root / "ds" / GLIDER / "to-glider" / "goto_l10.ma").is_file():
-        raise SystemExit("bench_engine: the journal does not hold exactly one verified plan")
+    if not report.uploads or report.uploads[0].state != "verified":
+        raise SystemExit(f"{who}: no verified upload after {cycles} cycles: {report.error or report}")
     return elapsed, cycles
+
+
+def running_trial(config: Path, root: Path, name: str, chunk: bytes, poll_s: float, who: str) -> float:
+    """The running engine (`Engine.run`, polling every `poll_s`): the byte appended at a random
+    moment between polls; seconds until its "plan verified" event (events are tailed from the
+    journal every 0.25 s, so an upper bound)."""
+    engine = Engine(load_config(config)).open()
+    verified_at: list[float] = []
+    done = threading.Event()
+
+    def sink(event):
+        if event.what == "plan verified" and not verified_at:
+            verified_at.append(time.perf_counter())
+            done.set()
+
+    engine.add_sink(sink)
+    log = logs_dir(root) / name
+    log.touch()
+    stop = threading.Event()
+    runner = threading.Thread(target=engine.run, args=(stop,), daemon=True)
+    runner.start()
+    try:
+        time.sleep(poll_s + random.uniform(0.0, poll_s))
+        t0 = time.perf_counter()
+        with open(log, "ab") as f:
+            f.write(chunk)
+        if not done.wait(poll_s + 30):
+            raise SystemExit(f"{who}: the running engine did not verify an upload")
+    finally:
+        stop.set()
+        runner.join(30)
+        engine.close()
+    return verified_at[0] - t0
 
 
 def genios_command() -> list[str]:
@@ -194,37 +242,45 @@ def genios_command() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "engine.cli"]
 
 
-def cold_trial(root: Path, name: str, chunk: bytes) -> float:
-    """Seconds for a fresh `genios engine run --once` process to upload and verify."""
-    config = make_site(root)
+def cold_trial(config: Path, root: Path, name: str, chunk: bytes, who: str = "bench_engine") -> float:
+    """Seconds for a fresh `genios engine run --once` process to upload and verify: the baseline,
+    what a cron-style handler would pay (interpreter, imports, config, journal, whole log, plan)."""
     (logs_dir(root) / name).write_bytes(chunk)
     t0 = time.perf_counter()
     done = subprocess.run([*genios_command(), "engine", "run", "--once", "--config", str(config)],
                           capture_output=True, text=True, cwd=REPO, timeout=120)
     elapsed = time.perf_counter() - t0
     if done.returncode != 0 or verified_plans(root) != 1:
-        raise SystemExit(f"bench_engine: the cold `genios engine run --once` did not verify an upload "
+        raise SystemExit(f"{who}: the cold `genios engine run --once` did not verify an upload "
                          f"(exit {done.returncode}): {done.stderr.strip()[-400:]}")
     return elapsed
+
+
+def local_warm_trial(root: Path, name: str, chunk: bytes, profile: cProfile.Profile | None = None) -> tuple[float, int]:
+    """A warm trial on the local backend, checked in the journal and in to-glider afterwards."""
+    result = warm_trial(make_site(root), root, name, chunk, profile=profile)
+    if verified_plans(root) != 1 or not (root / "ds" / GLIDER / "to-glider" / "goto_l10.ma").is_file():
+        raise SystemExit("bench_engine: the journal does not hold exactly one verified plan")
+    return result
 
 
 def measure_upload(profile: bool) -> tuple[dict, str, str]:
     name, chunk, source = dialog_source()
     with tempfile.TemporaryDirectory(prefix="bench_engine_") as tmp:
         tmp = Path(tmp)
-        warm_trial(tmp / "first", name, chunk)   # imports and first-call costs, not timed
+        local_warm_trial(tmp / "first", name, chunk)   # imports and first-call costs, not timed
         warm, cycles = [], []
         for i in range(WARM_TRIALS):
-            elapsed, n = warm_trial(tmp / f"warm{i}", name, chunk)
+            elapsed, n = local_warm_trial(tmp / f"warm{i}", name, chunk)
             warm.append(elapsed)
             cycles.append(n)
             shutil.rmtree(tmp / f"warm{i}")
-        cold = [cold_trial(tmp / f"cold{i}", name, chunk) for i in range(COLD_TRIALS)]
+        cold = [cold_trial(make_site(tmp / f"cold{i}"), tmp / f"cold{i}", name, chunk) for i in range(COLD_TRIALS)]
         profile_text = ""
         if profile:
             prof = cProfile.Profile()
             for i in range(5):
-                warm_trial(tmp / f"prof{i}", name, chunk, prof)
+                local_warm_trial(tmp / f"prof{i}", name, chunk, prof)
             out = io.StringIO()
             pstats.Stats(prof, stream=out).sort_stats("cumulative").print_stats(30)
             profile_text = out.getvalue()
@@ -291,8 +347,7 @@ def measure_waypoints(fix=GRAYS_REEF_FIX, what: str = "in transit") -> tuple[dic
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
+    p = arguments(__doc__)
     p.add_argument("--profile", action="store_true", help="also print a cProfile of 5 warm log-to-upload runs")
     args = p.parse_args()
 
@@ -302,12 +357,7 @@ def main() -> int:
     station, station_text = measure_waypoints(STATION_FIX, "on station (33 aim points predicted)")
     if profile_text:   # never mixed into the one JSON object on stdout
         print(profile_text, file=sys.stderr if args.json else sys.stdout)
-    if args.json:
-        print(json.dumps({"figures": [upload, plan, station]}))
-    else:
-        print(upload_text)
-        print(plan_text)
-        print(station_text)
+    show([upload, plan, station], args.json, text="\n".join((upload_text, plan_text, station_text)))
     return 0
 
 

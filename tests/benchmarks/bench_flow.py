@@ -24,8 +24,6 @@ engine.flow.adcirc. Each figure has a baseline measured in the same run:
 """
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import tempfile
 import time
@@ -45,6 +43,7 @@ from engine.flow.demo_ocean import shelf_mesh, write_fort64  # noqa: E402
 from engine.flow.mesh import TriangleLocator  # noqa: E402
 from engine.gplan.model import GliderModel, Mission  # noqa: E402
 from engine.gplan.tracking import plan_genios  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_waypoints import median_time_s as median_s  # noqa: E402
@@ -64,9 +63,7 @@ def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print one JSON object of figures")
-    args = parser.parse_args()
+    args = arguments(__doc__).parse_args()
     from scipy.interpolate import LinearNDInterpolator
     from scipy.spatial import Delaunay
 
@@ -166,12 +163,7 @@ def main() -> int:
         figures.append(memory_figure)
         field.close()
 
-    if args.json:
-        print(json.dumps({"figures": figures}))
-        return 0
-    for f in figures:
-        print(f"{f['name']}: {f['value']:g} {f['unit']} (target {f['target']})")
-        print(f"  baseline, {f['baseline']['name']}: {f['baseline']['value']:g} {f['unit']} -> ratio {f['ratio']:g}")
+    show(figures, args.json)
     return 0
 
 

@@ -12,8 +12,6 @@ netCDF4 (no server, no checks, no child process).
 """
 from __future__ import annotations
 
-import argparse
-import json
 import statistics
 import sys
 import tempfile
@@ -29,6 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from engine.flow.fetch import fetch_in_child  # noqa: E402
 from tests.flow.opendap_server import opendap_server  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "ocean3d" / "cmt_dataset_french_coast.nc"
 BAY = (45.5, 47.8, -5.0, -1.5)
@@ -60,9 +59,7 @@ def local_copy(out: Path) -> None:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print one JSON object of figures")
-    args = parser.parse_args()
+    args = arguments(__doc__).parse_args()
     if not DATA.is_file():
         print(f"{DATA}: not here (../shared/data): nothing to fetch", file=sys.stderr)
         return 1
@@ -83,12 +80,7 @@ def main() -> int:
     figures = [figure(f"fetch of a 2-day regional subset ({size_mb:.1f} MB) from a local OPeNDAP server, checked, "
                       "in a child process (median of 3)", ours, "s",
                       "the same subset copied from the local file with netCDF4", base, base / ours, "<= 10 s")]
-    if args.json:
-        print(json.dumps({"figures": figures}))
-        return 0
-    for f in figures:
-        print(f"{f['name']}: {f['value']:g} {f['unit']} (target {f['target']})")
-        print(f"  baseline, {f['baseline']['name']}: {f['baseline']['value']:g} {f['unit']} -> ratio {f['ratio']:g}")
+    show(figures, args.json)
     return 0
 
 

@@ -20,8 +20,6 @@ in the same run:
 """
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import tempfile
 import time
@@ -36,6 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from engine.flow.grid import GridForecast  # noqa: E402
 from engine.flow.ocean_model import read_ocean_model  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 NY = NX = 200
 NZ, NT = 40, 24
@@ -111,9 +110,7 @@ def one_metre_bins(path: Path, top: float, bottom: float, records: int):
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--json", action="store_true", help="print one JSON object of figures")
-    args = parser.parse_args()
+    args = arguments(__doc__).parse_args()
     figures = []
     with tempfile.TemporaryDirectory(prefix="genios-bench-ocean-") as tmp:
         path = Path(tmp) / "model.nc"
@@ -167,12 +164,7 @@ def main() -> int:
                               n / plain_s, (n / ours_s) / (n / plain_s), ">= 1e6 points/s"))
         field.close()
 
-    if args.json:
-        print(json.dumps({"figures": figures}))
-        return 0
-    for f in figures:
-        print(f"{f['name']}: {f['value']:g} {f['unit']} (target {f['target']})")
-        print(f"  baseline, {f['baseline']['name']}: {f['baseline']['value']:g} {f['unit']} -> ratio {f['ratio']:g}")
+    show(figures, args.json)
     return 0
 
 

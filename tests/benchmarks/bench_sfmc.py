@@ -22,11 +22,8 @@
 """
 from __future__ import annotations
 
-import argparse
-import json
 import logging
 import os
-import random
 import statistics
 import sys
 import tempfile
@@ -38,11 +35,10 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import yaml  # noqa: E402
-
-from bench_engine import GLIDER, NORTH_SEA, dialog_source  # noqa: E402
+from bench_engine import FOLDERS, GLIDER, dialog_source, make_site, running_trial, warm_trial  # noqa: E402
 from engine.config import load_config  # noqa: E402
 from engine.run.loop import Engine  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 from tests.sfmc_server import StandIn  # noqa: E402
 
 WARM_TRIALS = int(os.environ.get("BENCH_SFMC_WARM", "4"))
@@ -56,24 +52,6 @@ STORM = "storm"
 
 def say(*parts) -> None:
     print(*parts, file=sys.stderr, flush=True)
-
-
-def make_site(root: Path, dockserver: dict, poll_interval_s: float = 1.0, gliders=(GLIDER,)) -> Path:
-    ds = root / "ds"
-    entries = []
-    for name in gliders:
-        for sub in ("logs", "to-glider", "from-glider", "archive", "to-science", "configuration"):
-            (ds / name / sub).mkdir(parents=True, exist_ok=True)
-        entries.append({
-            "name": name, "dockserver": dockserver,
-            "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
-            "flow": {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}, "mode": "autonomous",
-            "safety": {"max_first_waypoint_km": 30, "max_leg_km": 30, "operating_area": NORTH_SEA},
-        })
-    config = root / "genios.yaml"
-    config.write_text(yaml.safe_dump({"state_dir": str(root / "state"), "poll_interval_s": poll_interval_s,
-                                      "horizon_h": 24, "gliders": entries}, sort_keys=False))
-    return config
 
 
 class Backends:
@@ -127,7 +105,8 @@ def sfmc_tree(backends: Backends, root: Path) -> None:
 def fresh(kind: str, backends: Backends, root: Path, poll_interval_s: float = 1.0, gliders=(GLIDER,)) -> Path:
     from engine.dockserver import sfmc, sfmc_api
 
-    config = make_site(root, backends.config(kind, root), poll_interval_s, gliders)
+    config = make_site(root, backends.config(kind, root), poll_interval_s, gliders,
+                       FOLDERS + ("to-science", "configuration"))
     if kind == "sfmc":
         sfmc_tree(backends, root)
         sfmc._BACKOFFS.clear()
@@ -138,68 +117,18 @@ def fresh(kind: str, backends: Backends, root: Path, poll_interval_s: float = 1.
 
 # --- 1. log byte to verified upload ------------------------------------------------------
 
-def warm_trial(kind: str, backends: Backends, root: Path, name: str, chunk: bytes) -> float:
-    engine = Engine(load_config(fresh(kind, backends, root))).open()
-    try:
-        log = root / "ds" / GLIDER / "logs" / name
-        log.touch()
-        [idle] = engine.run_once()
-        if idle.error:
-            raise SystemExit(f"bench_sfmc: {kind}: the idle cycle failed: {idle.error}")
-        t0 = time.perf_counter()
-        with open(log, "ab") as f:
-            f.write(chunk)
-        for _ in range(3):
-            [report] = engine.run_once()
-            if report.uploads:
-                break
-        elapsed = time.perf_counter() - t0
-    finally:
-        engine.close()
-    if not report.uploads or report.uploads[0].state != "verified":
-        raise SystemExit(f"bench_sfmc: {kind}: no verified upload: {report.error}")
-    return elapsed
-
-
-def running_trial(backends: Backends, root: Path, name: str, chunk: bytes) -> float:
-    engine = Engine(load_config(fresh("sfmc", backends, root, RUNNING_POLL_S))).open()
-    verified_at: list[float] = []
-    done = threading.Event()
-
-    def sink(event):
-        if event.what == "plan verified" and not verified_at:
-            verified_at.append(time.perf_counter())
-            done.set()
-
-    engine.add_sink(sink)
-    log = root / "ds" / GLIDER / "logs" / name
-    log.touch()
-    stop = threading.Event()
-    runner = threading.Thread(target=engine.run, args=(stop,), daemon=True)
-    runner.start()
-    try:
-        time.sleep(RUNNING_POLL_S + random.uniform(0.0, RUNNING_POLL_S))
-        t0 = time.perf_counter()
-        with open(log, "ab") as f:
-            f.write(chunk)
-        if not done.wait(RUNNING_POLL_S + 30):
-            raise SystemExit("bench_sfmc: the running engine did not verify an upload through SFMC")
-    finally:
-        stop.set()
-        runner.join(30)
-        engine.close()
-    return verified_at[0] - t0
-
-
 def measure_latency(work: Path, backends: Backends) -> tuple[list[dict], str]:
     name, chunk, source = dialog_source()
     medians = {}
     for kind in backends.kinds():
         say(f"bench_sfmc: log byte -> verified upload, {kind} ({WARM_TRIALS} warm trials)")
-        medians[kind] = statistics.median(warm_trial(kind, backends, work / f"warm-{kind}{i}", name, chunk)
-                                          for i in range(WARM_TRIALS))
+        medians[kind] = statistics.median(
+            warm_trial(fresh(kind, backends, root), root, name, chunk, f"bench_sfmc: {kind}")[0]
+            for root in (work / f"warm-{kind}{i}" for i in range(WARM_TRIALS)))
     say(f"bench_sfmc: the running engine through SFMC ({RUNNING_TRIALS} trials)")
-    running = [running_trial(backends, work / f"run{i}", name, chunk) for i in range(RUNNING_TRIALS)]
+    running = [running_trial(fresh("sfmc", backends, root, RUNNING_POLL_S), root, name, chunk, RUNNING_POLL_S,
+                             "bench_sfmc: sfmc")
+               for root in (work / f"run{i}" for i in range(RUNNING_TRIALS))]
     figures = []
     for kind in [k for k in medians if k != "sfmc"]:
         figures.append({
@@ -287,9 +216,9 @@ def measure_interference(work: Path, backends: Backends) -> tuple[list[dict], st
     engine = Engine(load_config(config)).open()
     server = backends.sfmc
     times: list[float] = []
-    make_glider = engine._glider_engine
+    make_glider = engine._glider_cycle
 
-    def glider_engine(cfg, journal):
+    def glider_cycle(cfg, journal):
         """The running engine's workers build their gliders here: unit_1033's cycles are timed."""
         g = make_glider(cfg, journal)
         if cfg.name == GLIDER:
@@ -305,7 +234,7 @@ def measure_interference(work: Path, backends: Backends) -> tuple[list[dict], st
             g.cycle = timed
         return g
 
-    engine._glider_engine = glider_engine
+    engine._glider_cycle = glider_cycle
     stop = threading.Event()
     runner = threading.Thread(target=engine.run, args=(stop,), daemon=True)
     runner.start()
@@ -346,9 +275,7 @@ def measure_interference(work: Path, backends: Backends) -> tuple[list[dict], st
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     logging.getLogger("genios").setLevel(logging.CRITICAL)    # the storm glider's outage, said once each way
     with tempfile.TemporaryDirectory(prefix="bench_sfmc_") as tmp:
         work = Path(tmp)
@@ -359,12 +286,7 @@ def main() -> int:
             two, two_text = measure_interference(work, backends)
         finally:
             backends.stop()
-    if args.json:
-        print(json.dumps({"figures": latency + idle + two}))
-    else:
-        print(latency_text)
-        print(idle_text)
-        print(two_text)
+    show(latency + idle + two, args.json, text="\n".join((latency_text, idle_text, two_text)))
     return 0
 
 

@@ -25,16 +25,11 @@ without it, one dialog written by the simulator's dialog writer.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import logging
 import os
-import random
 import statistics
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 from datetime import timedelta
 from pathlib import Path
@@ -42,16 +37,15 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-import yaml  # noqa: E402
-
-from bench_engine import GLIDER, NORTH_SEA, dialog_source, genios_command  # noqa: E402
+import bench_engine  # noqa: E402
+from bench_engine import GLIDER, cold_trial, dialog_source, running_trial, warm_trial  # noqa: E402
 from engine.config import load_config  # noqa: E402
 from engine.dockserver.listing import SETTLE_S  # noqa: E402
 from engine.dockserver.watch import LogWatcher  # noqa: E402
-from engine.journal.store import Journal  # noqa: E402
 from engine.run.loop import Engine, dockserver_for  # noqa: E402
 from tests.relive import relive_bytes, relive_name  # noqa: E402
 from tests.sshd import Sshd, missing_reason  # noqa: E402
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 from tests.tcp_relay import Relay  # noqa: E402
 
 CYCLE_TARGET_S = 2.0
@@ -82,110 +76,24 @@ class Server:
 
 
 def make_site(root: Path, server: Server, poll_interval_s: float = 1.0) -> Path:
-    ds = root / "ds"
-    for sub in ("logs", "to-glider", "from-glider", "archive"):
-        (ds / GLIDER / sub).mkdir(parents=True, exist_ok=True)
-    glider = {
-        "name": GLIDER,
-        "dockserver": {"path": str(ds), "ssh": server.sshd.settings(port=server.relay.port, timeout_s=15)},
-        "mission": {"type": "virtual_mooring", "target": [61.25, 2.75], "radius_m": 500},
-        "flow": {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0},
-        "mode": "autonomous",
-        "safety": {"max_first_waypoint_km": 30, "max_leg_km": 30, "operating_area": NORTH_SEA},
-    }
-    config = root / "genios.yaml"
-    config.write_text(yaml.safe_dump({"state_dir": str(root / "state"), "poll_interval_s": poll_interval_s,
-                                      "horizon_h": 24, "gliders": [glider]}, sort_keys=False))
-    return config
-
-
-def verified(root: Path) -> int:
-    journal = Journal(root / "state" / "journal.sqlite", readonly=True)
-    try:
-        return len(journal.plans(GLIDER, ("verified",)))
-    finally:
-        journal.close()
+    """bench_engine's unit_1033 tree, reached over SFTP through the counting relay."""
+    return bench_engine.make_site(root, {"path": str(root / "ds"),
+                                         "ssh": server.sshd.settings(port=server.relay.port, timeout_s=15)},
+                                  poll_interval_s)
 
 
 # --- 1. log byte to verified upload ------------------------------------------------------
-
-def warm_trial(root: Path, server: Server, name: str, chunk: bytes) -> float:
-    engine = Engine(load_config(make_site(root, server))).open()
-    try:
-        log = root / "ds" / GLIDER / "logs" / name
-        log.touch()
-        [idle] = engine.run_once()
-        if idle.error:
-            raise SystemExit(f"bench_sftp: the idle cycle failed: {idle.error}")
-        t0 = time.perf_counter()
-        with open(log, "ab") as f:
-            f.write(chunk)
-        for _ in range(3):
-            [report] = engine.run_once()
-            if report.uploads:
-                break
-        elapsed = time.perf_counter() - t0
-    finally:
-        engine.close()
-    if not report.uploads or report.uploads[0].state != "verified":
-        raise SystemExit(f"bench_sftp: no verified upload: {report.error}")
-    return elapsed
-
-
-def running_trial(root: Path, server: Server, name: str, chunk: bytes) -> float:
-    """The running engine: append at a random moment between polls; seconds until its "plan verified" event.
-
-    Events are tailed from the journal every 0.25 s, so this is an upper bound.
-    """
-    engine = Engine(load_config(make_site(root, server, RUNNING_POLL_S))).open()
-    verified_at: list[float] = []
-    done = threading.Event()
-
-    def sink(event):
-        if event.what == "plan verified" and not verified_at:
-            verified_at.append(time.perf_counter())
-            done.set()
-
-    engine.add_sink(sink)
-    log = root / "ds" / GLIDER / "logs" / name
-    log.touch()
-    stop = threading.Event()
-    runner = threading.Thread(target=engine.run, args=(stop,), daemon=True)
-    runner.start()
-    try:
-        time.sleep(RUNNING_POLL_S + random.uniform(0.0, RUNNING_POLL_S))
-        t0 = time.perf_counter()
-        with open(log, "ab") as f:
-            f.write(chunk)
-        if not done.wait(RUNNING_POLL_S + 30):
-            raise SystemExit("bench_sftp: the running engine did not verify an upload")
-    finally:
-        stop.set()
-        runner.join(30)
-        engine.close()
-    return verified_at[0] - t0
-
-
-def cold_trial(root: Path, server: Server, name: str, chunk: bytes) -> float:
-    config = make_site(root, server)
-    (root / "ds" / GLIDER / "logs" / name).write_bytes(chunk)
-    t0 = time.perf_counter()
-    done = subprocess.run([*genios_command(), "engine", "run", "--once", "--config", str(config)],
-                          capture_output=True, text=True, cwd=REPO, timeout=120)
-    elapsed = time.perf_counter() - t0
-    if done.returncode != 0 or verified(root) != 1:
-        raise SystemExit(f"bench_sftp: the cold `genios engine run --once` did not verify an upload "
-                         f"(exit {done.returncode}): {done.stderr.strip()[-400:]}")
-    return elapsed
-
 
 def measure_latency(work: Path, server: Server) -> tuple[list[dict], str]:
     name, chunk, source = dialog_source()   # its clock moved to now: the engine plans only from recent fixes
     say(f"bench_sftp: log byte -> verified upload over SFTP ({WARM_TRIALS} warm, {RUNNING_TRIALS} running, "
         f"{COLD_TRIALS} cold trials)")
-    warm = [warm_trial(work / f"warm{i}", server, name, chunk) for i in range(WARM_TRIALS)]
-    running = [running_trial(work / f"run{i}", server, name, chunk) for i in range(RUNNING_TRIALS)]
-    cold = [cold_trial(work / f"cold{i}", server, name, chunk) for i in range(COLD_TRIALS)]
+    warm = [warm_trial(make_site(root, server), root, name, chunk, "bench_sftp")[0]
+            for root in (work / f"warm{i}" for i in range(WARM_TRIALS))]
+    running = [running_trial(make_site(root, server, RUNNING_POLL_S), root, name, chunk, RUNNING_POLL_S, "bench_sftp")
+               for root in (work / f"run{i}" for i in range(RUNNING_TRIALS))]
+    cold = [cold_trial(make_site(root, server), root, name, chunk, "bench_sftp")
+            for root in (work / f"cold{i}" for i in range(COLD_TRIALS))]
     value, base = statistics.median(warm), statistics.median(cold)
     worst_running = max(running)
     figures = [
@@ -304,15 +212,13 @@ def measure_idle(work: Path, server: Server) -> tuple[list[dict], str]:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print one JSON object with the figures")
-    args = p.parse_args()
+    args = arguments(__doc__).parse_args()
     logging.getLogger("genios").setLevel(logging.ERROR)   # 5000 old fixes rejected: said once each otherwise
     reason = missing_reason()
     if reason is not None:
         say(f"bench_sftp: {reason}: no figures")
         if args.json:
-            print(json.dumps({"figures": []}))
+            show([], True)
         return 0
     with tempfile.TemporaryDirectory(prefix="bench_sftp_") as tmp:
         work = Path(tmp)
@@ -322,11 +228,7 @@ def main() -> int:
             idle, idle_text = measure_idle(work, server)
         finally:
             server.stop()
-    if args.json:
-        print(json.dumps({"figures": latency + idle}))
-    else:
-        print(latency_text)
-        print(idle_text)
+    show(latency + idle, args.json, text=f"{latency_text}\n{idle_text}")
     return 0
 
 
