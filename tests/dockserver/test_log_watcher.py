@@ -282,15 +282,20 @@ def test_a_log_that_is_replaced_is_read_again_with_a_warning(tmp_path, real):
     assert update.surfacings[0].log_file == FIRST
 
 
-def test_a_log_rewritten_with_an_older_time_is_read_again(tmp_path, real):
+def polled_then_touched(tmp_path: Path, data: bytes, mtime_by_s: int):
+    """FIRST holding `data`, polled once, then only its time moved by `mtime_by_s`: the next poll's update."""
     ds = make_tree(tmp_path)
     path = ds.glider_dir / "logs" / FIRST
-    append(ds, FIRST, real[FIRST])
+    append(ds, FIRST, data)
     watcher = LogWatcher(ds, now=Clock())
     watcher.poll()
     st = os.stat(path)
-    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns - 60_000_000_000))
-    update = watcher.poll()
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + mtime_by_s * 1_000_000_000))
+    return watcher.poll()
+
+
+def test_a_log_rewritten_with_an_older_time_is_read_again(tmp_path, real):
+    update = polled_then_touched(tmp_path, real[FIRST], -60)
     assert [w.message for w in update.warnings] == [f"log {FIRST} was replaced; reading it again from the start"]
     assert update.bytes_read == len(real[FIRST])
 
@@ -477,12 +482,5 @@ def test_a_log_rewritten_in_place_is_read_again(tmp_path, real, how):
 
 
 def test_a_log_only_touched_is_not_read_again(tmp_path, real):
-    ds = make_tree(tmp_path)
-    path = ds.glider_dir / "logs" / FIRST
-    append(ds, FIRST, real[FIRST])
-    watcher = LogWatcher(ds, now=Clock())
-    watcher.poll()
-    st = os.stat(path)
-    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_000))
-    update = watcher.poll()
+    update = polled_then_touched(tmp_path, real[FIRST], +1)
     assert update.warnings == [] and update.surfacings == [] and update.bytes_read == 0

@@ -1,6 +1,8 @@
 """A real dockserver folder tree and a real config file for engine tests."""
 from __future__ import annotations
 
+import hashlib
+
 from pathlib import Path
 
 import pytest
@@ -35,6 +37,20 @@ class Site:
     @property
     def goto(self) -> Path:
         return self.ds / self.glider / "to-glider" / "goto_l10.ma"
+
+    @property
+    def goto_sha256(self) -> str | None:
+        """The goto file in to-glider as its hash (None while there is none), to compare with an upload's."""
+        return hashlib.sha256(self.goto.read_bytes()).hexdigest() if self.goto.exists() else None
+
+    def verified_upload(self, report):
+        """A cycle's one upload, checked as a pilot would: verified, and in to-glider alone, byte for byte."""
+        assert report.error is None, report.error
+        [upload] = report.uploads
+        assert upload.state == "verified" and upload.sha256 == self.goto_sha256
+        assert self.goto.read_text() == upload.goto_text
+        assert [p.name for p in self.goto.parent.iterdir()] == ["goto_l10.ma"]
+        return upload
 
     def write_config(self, mode="autonomous", **glider_overrides) -> Path:
         glider = {

@@ -7,7 +7,6 @@ each way, nothing lost, nothing uploaded twice, the secret and the token nowhere
 """
 from __future__ import annotations
 
-import hashlib
 import logging
 import time
 
@@ -35,10 +34,6 @@ def stand_in(site, make_sfmc):
     return server
 
 
-def sha(path) -> str | None:
-    return hashlib.sha256(path.read_bytes()).hexdigest() if path.exists() else None
-
-
 def kinds(before: dict, after: dict, glider: str) -> dict:
     return {k.split(" ", 1)[1]: after[k] - before.get(k, 0) for k in after
             if k.startswith(glider + " ") and after[k] != before.get(k, 0)}
@@ -49,11 +44,7 @@ def test_a_real_dialog_log_becomes_a_verified_goto_file_through_sfmc(site, real_
     engine = Engine(load_config(site.config)).open()
     try:
         [report] = engine.run_once()
-        assert report.error is None, report.error
-        [upload] = report.uploads
-        assert upload.state == "verified" and upload.sha256 == sha(site.goto)
-        assert site.goto.read_text() == upload.goto_text
-        assert [p.name for p in site.goto.parent.iterdir()] == ["goto_l10.ma"]
+        site.verified_upload(report)
         claim = site.ds / site.glider / "from-glider" / "genios-lease.json"
         assert b"engine_id" in claim.read_bytes()
         time.sleep(2.1)          # small files' listed times are whole seconds: vouched for a moment later
@@ -121,7 +112,7 @@ def test_an_upload_whose_answer_never_came_is_confirmed_from_to_glider_not_sent_
         [r] = engine.run_once()
         assert r.error is None and [u.state for u in r.uploads] == ["verified"]
         assert "already in to-glider" in r.uploads[0].reason
-        assert r.uploads[0].sha256 == sha(site.goto)
+        assert r.uploads[0].sha256 == site.goto_sha256
         assert stand_in.count(site.glider, "PUT to-glider") == 1
     finally:
         engine.close()
@@ -210,7 +201,7 @@ def test_each_fault_degrades_the_glider_then_it_flies_with_nothing_lost_or_sent_
         assert reports[-1].error is None, [x.error for x in reports]
         assert [u.state for x in reports for u in x.uploads] == ["verified"]
         assert stand_in.count(site.glider, "PUT to-glider") == 1         # nothing uploaded twice
-        assert engine.journal.plans(site.glider)[-1].sha256 == sha(site.goto)
+        assert engine.journal.plans(site.glider)[-1].sha256 == site.goto_sha256
     finally:
         engine.close()
     said = [m for m in caplog.messages if "unit_1033: dockserver" in m]

@@ -7,8 +7,6 @@ dockserver across the network. Link faults come from a TCP relay (tests/tcp_rela
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import os
 import queue
 import threading
 import time
@@ -42,10 +40,6 @@ def ssh_config(site, sshd, *, port=None, **glider_overrides) -> None:
         **glider_overrides)
 
 
-def sha(path) -> str | None:
-    return hashlib.sha256(path.read_bytes()).hexdigest() if path.exists() else None
-
-
 def test_a_real_dialog_log_becomes_a_verified_goto_file_over_sftp(site, real_logs, make_sshd):
     server = make_sshd()
     ssh_config(site, server)
@@ -53,11 +47,7 @@ def test_a_real_dialog_log_becomes_a_verified_goto_file_over_sftp(site, real_log
     engine = Engine(load_config(site.config)).open()
     try:
         [report] = engine.run_once()
-        assert report.error is None, report.error
-        [upload] = report.uploads
-        assert upload.state == "verified" and upload.sha256 == sha(site.goto)
-        assert site.goto.read_text() == upload.goto_text
-        assert os.listdir(site.goto.parent) == ["goto_l10.ma"]
+        site.verified_upload(report)
         assert engine.gliders[0].dockserver.location.startswith(f"{server.user}@127.0.0.1:{server.port}:")
         [again] = engine.run_once()      # an idle poll: nothing new, nothing uploaded twice
         assert again.error is None and again.uploads == [] and again.new_surfacings == []
@@ -85,7 +75,7 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
         time.sleep(1.0)                         # the next poll (reconnect_max_s: 1 s)
         [report] = engine.run_once()
         assert report.error is None and [u.state for u in report.uploads] == ["verified"]
-        assert sha(site.goto) == report.uploads[0].sha256
+        assert site.goto_sha256 == report.uploads[0].sha256
     finally:
         engine.close()
 

@@ -330,8 +330,20 @@ _LINE = st.one_of(st.sampled_from(_LINES), _NOISE,
 _EOL = st.sampled_from(["\r\n", "\n", "\r", ""])
 
 
-def _records(parser: DialogParser):
-    return parser.goto_loaded, parser.transfers, parser.warnings, parser.surfacings
+def _records(parsed):
+    """What a parser (or a whole-log parse) handed out, to compare the two."""
+    return parsed.goto_loaded, parsed.transfers, parsed.warnings, parsed.surfacings
+
+
+def _fed_in_pieces(data: bytes, cuts) -> DialogParser:
+    """The parser after `data` arrived cut at `cuts` (a log growing between polls), finished."""
+    parser = DialogParser(NAME)
+    last = 0
+    for c in sorted(min(c, len(data)) for c in cuts) + [len(data)]:
+        parser.feed(data[last:c])
+        last = c
+    parser.finish()
+    return parser
 
 
 @settings(max_examples=300, deadline=None)
@@ -340,14 +352,8 @@ def test_any_garbling_and_any_split_give_the_same_records_and_never_a_whole_look
     data = "".join(line + eol for line, eol in lines).encode("utf-8")
     reference = parse_log_bytes(data, NAME)
     assert not [w for w in reference.warnings if "parser error" in w.message]
-    parser = DialogParser(NAME)
-    last = 0
-    for c in sorted(min(c, len(data)) for c in cuts) + [len(data)]:
-        parser.feed(data[last:c])
-        last = c
-    parser.finish()
-    assert _records(parser) == (reference.goto_loaded, reference.transfers, reference.warnings,
-                                reference.surfacings)
+    parser = _fed_in_pieces(data, cuts)
+    assert _records(parser) == _records(reference)
     warned = {(w.log_file, w.line) for w in reference.warnings if "incomplete" in w.message}
     for g in reference.goto_loaded:
         if g.complete:
@@ -361,13 +367,7 @@ def test_any_garbling_and_any_split_give_the_same_records_and_never_a_whole_look
 @settings(max_examples=200, deadline=None)
 @given(st.binary(max_size=4000), st.lists(st.integers(0, 4000), max_size=8))
 def test_any_bytes_never_raise(data, cuts):
-    parser = DialogParser(NAME)
-    last = 0
-    for c in sorted(cuts) + [len(data)]:
-        c = min(c, len(data))
-        parser.feed(data[last:c])
-        last = max(last, c)
-    parser.finish()
+    parser = _fed_in_pieces(data, cuts)
     assert not [w for w in parser.warnings if "parser error" in w.message]
 
 
@@ -398,14 +398,8 @@ def _iridium(draw):
 @given(_iridium(), st.lists(st.integers(0, 6000), max_size=6))
 def test_a_garbled_echo_is_either_the_true_list_or_says_it_is_incomplete(data, cuts):
     reference = parse_log_bytes(data, NAME)
-    parser = DialogParser(NAME)
-    last = 0
-    for c in sorted(min(c, len(data)) for c in cuts) + [len(data)]:
-        parser.feed(data[last:c])
-        last = c
-    parser.finish()
-    assert _records(parser) == (reference.goto_loaded, reference.transfers, reference.warnings,
-                                reference.surfacings)
+    parser = _fed_in_pieces(data, cuts)
+    assert _records(parser) == _records(reference)
     true_b_args = parse(B_ARGS + ROWS).goto_loaded[0].b_args
     for g in reference.goto_loaded:
         if not g.complete:
