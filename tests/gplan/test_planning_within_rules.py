@@ -1,36 +1,21 @@
 """Both planners plan inside the configured safety rules, or say why they cannot."""
 from __future__ import annotations
 
-from datetime import datetime, timezone
 
 import numpy as np
 import pytest
 
 from engine.flow.analytic import Uniform
-from engine.geo import LocalFrame, distance_m
-from engine.gplan.model import GliderModel, Mission
+from engine.geo import distance_m
+from engine.gplan.model import Mission
 from engine.gplan.rules import RuleFit
 from engine.gplan.naive import plan_naive
 from engine.gplan.tracking import plan_genios
 from engine.checks.safety import SafetyRules, check_goto_text, point_in_polygon
 from engine.slocum.goto import format_goto, make_goto
+from tests.gplan.reef import FIX, FRAME, GLIDER, T0, TAU, at_xy, xy
 
-FIX = (31.4, -80.9)
-T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
-FRAME = LocalFrame(*FIX)
-GLIDER = GliderModel()
-TAU = GLIDER.surfacing_interval_s
 SIX_KM = SafetyRules(max_first_waypoint_km=6, max_leg_km=6)
-
-
-def at_xy(x, y):
-    lat, lon = FRAME.to_latlon(x, y)
-    return float(lat), float(lon)
-
-
-def xy(latlon):
-    x, y = FRAME.to_xy(*latlon)
-    return float(x), float(y)
 
 
 def box(x0, y0, x1, y1):

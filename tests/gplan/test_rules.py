@@ -6,12 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from engine.geo import LocalFrame
 from engine.gplan.rules import CLEARANCE_M, RuleFit
 from engine.checks.safety import SafetyRules
-
-FIX = (31.4, -80.9)
-FRAME = LocalFrame(*FIX)
+from tests.gplan.reef import FIX, FRAME
 
 
 def box(x0, y0, x1, y1):

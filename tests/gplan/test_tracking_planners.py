@@ -1,7 +1,6 @@
 """The GENIoS and naive planners: where the waypoints take the glider, with numbers."""
 import math
 import textwrap
-from datetime import datetime, timezone
 
 import numpy as np
 import pytest
@@ -10,19 +9,15 @@ import yaml
 import engine.flow.spec as flow_spec
 from engine.flow.analytic import Bounded, Uniform
 from engine.flow.spec import flow_from_spec
-from engine.geo import LocalFrame, distance_m
+from engine.geo import distance_m
 from engine.glider.steering import heading_rad as glider_heading_rad  # the steering law, as a cross-check
 from engine.gplan.model import GliderModel, Mission
 from engine.gplan.naive import plan_naive
 from engine.gplan.tracking import plan_genios
 from engine.checks.safety import SafetyRules, check_goto_text
 from engine.slocum.goto import format_goto, make_goto
+from tests.gplan.reef import FIX, FRAME, GLIDER, T0, TAU, at_xy, xy
 
-FIX = (31.4, -80.9)
-T0 = datetime(2023, 3, 1, 6, tzinfo=timezone.utc).timestamp()
-FRAME = LocalFrame(*FIX)  # the planner works in a frame about the fix too
-GLIDER = GliderModel()    # 0.3 m/s, 4 h dives, 12 min at the surface
-TAU = GLIDER.surfacing_interval_s
 STILL = Uniform(0.0, 0.0)
 MAX_LEG_M = 30_000.0  # the default safety rules' max_leg_km
 FAR = SafetyRules(max_first_waypoint_km=100.0, max_leg_km=100.0)  # rules that let a 60 km target be the waypoint
@@ -32,16 +27,6 @@ def passes_the_safety_check(plan, rules=SafetyRules(), fix=None):
     text = format_goto(make_goto(plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0))
     verdict = check_goto_text(text, last_fix=fix or FIX, rules=rules)
     return verdict.ok or verdict.problems
-
-
-def at_xy(x, y):
-    lat, lon = FRAME.to_latlon(x, y)
-    return float(lat), float(lon)
-
-
-def xy(latlon):
-    x, y = FRAME.to_xy(*latlon)
-    return float(x), float(y)
 
 
 def mooring(x, y, radius_m=500.0):

@@ -4,6 +4,7 @@ from __future__ import annotations
 import asyncio
 import io
 import json
+from contextlib import asynccontextmanager
 from pathlib import Path
 
 import pytest
@@ -88,6 +89,19 @@ class RecordedLink:
 @pytest.fixture
 def messages():
     return Messages()
+
+
+@asynccontextmanager
+async def on_screen(messages: Messages, snapshots, size=(120, 40)):
+    """The real app over a RecordedLink playing `snapshots` (its clock standing still), run until the
+    first is on screen: yields (app, link, pilot)."""
+    from genios_tui.app import GeniosApp
+
+    link = RecordedLink(snapshots)
+    app = GeniosApp("/nonexistent", link_factory=link, monotonic=lambda: 0.0)
+    async with app.run_test(size=size, message_hook=messages) as pilot:
+        await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
+        yield app, link, pilot
 
 
 # --- a real engine, in-process, serving its real control socket (the control tests' fixtures) -----

@@ -8,7 +8,7 @@ from textual.command import CommandPalette
 from genios_tui.app import GeniosApp
 from genios_tui.screens.confirm import ConfirmScreen
 from genios_tui.screens.glider_picker import GliderPicker
-from tests.tui.conftest import RecordedLink, recorded_snapshot, screen_text
+from tests.tui.conftest import RecordedLink, on_screen, recorded_snapshot, screen_text
 
 
 def two_gliders() -> dict:
@@ -20,10 +20,7 @@ def two_gliders() -> dict:
 
 
 async def test_the_command_palette_offers_the_same_actions(messages):
-    link = RecordedLink([recorded_snapshot()])
-    app = GeniosApp("/nonexistent", link_factory=link, monotonic=lambda: 0.0)
-    async with app.run_test(size=(120, 40), message_hook=messages) as pilot:
-        await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
+    async with on_screen(messages, [recorded_snapshot()], (120, 40)) as (app, link, pilot):
         await pilot.press("ctrl+p")
         await messages.until(pilot, lambda: isinstance(app.screen, CommandPalette), "the palette")
         text = screen_text(app)
@@ -38,10 +35,7 @@ async def test_the_command_palette_offers_the_same_actions(messages):
 
 
 async def test_g_picks_another_glider_and_the_panes_follow(messages):
-    link = RecordedLink([two_gliders()])
-    app = GeniosApp("/nonexistent", link_factory=link, monotonic=lambda: 0.0)
-    async with app.run_test(size=(120, 40), message_hook=messages) as pilot:
-        await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
+    async with on_screen(messages, [two_gliders()], (120, 40)) as (app, link, pilot):
         assert "usf-sam (1 of 2, g: pick)" in screen_text(app) and app.query_one("#badge").label == "AUTONOMOUS"
         await pilot.press("g")
         await messages.until(pilot, lambda: isinstance(app.screen, GliderPicker), "the picker")
@@ -59,10 +53,7 @@ async def test_g_picks_another_glider_and_the_panes_follow(messages):
 
 
 async def test_one_glider_no_picker(messages):
-    link = RecordedLink([recorded_snapshot()])
-    app = GeniosApp("/nonexistent", link_factory=link, monotonic=lambda: 0.0)
-    async with app.run_test(size=(80, 24), message_hook=messages) as pilot:
-        await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
+    async with on_screen(messages, [recorded_snapshot()], (80, 24)) as (app, link, pilot):
         await pilot.press("g")
         await pilot.pause()
         assert len(app.screen_stack) == 1 and app.check_action("pick_glider", ()) is None
