@@ -173,14 +173,10 @@ def test_a_child_that_outlives_the_command_holding_stderr_does_not_keep_the_deli
     script = f"setsid sleep 300 & echo $! > {pid_file}; echo paged >&2; exit 0"
     [cmd] = channels({"type": "command", "name": "pager", "run": ["sh", "-c", script], "timeout_s": 20})
     journal, alert = journal_with_alert(tmp_path, [cmd.name])
-    dispatcher = Dispatcher([cmd], clock=lambda: T, retry=Retry(8, 0.1, 0.4))
     try:
-        dispatcher.submit(alert, [cmd.name])
-        assert dispatcher.wait(WAIT_S), "the delivery was still pending while the child lived"
-        dispatcher.record_results(journal)
+        dispatched(cmd, journal, alert, Retry(8, 0.1, 0.4))     # not still pending while the child lives
         assert deliveries(journal, alert.id) == {"pager": ("delivered", 1, None)}
     finally:
-        dispatcher.close()
         wait_until(pid_file.exists, what="the child's pid file")
         pid = int(pid_file.read_text() or 0)
         if pid:
@@ -196,6 +192,17 @@ def journal_with_alert(tmp_path, names) -> tuple[Journal, Alert]:
     return journal, Alert(alert_id, ALERT.kind, ALERT.glider, ALERT.time, ALERT.state, ALERT.text)
 
 
+def dispatched(channel, journal, alert, retry: Retry) -> int:
+    """`alert` sent on `channel` alone until its attempts end, each journaled: how many were recorded."""
+    dispatcher = Dispatcher([channel], clock=lambda: T, retry=retry)
+    try:
+        dispatcher.submit(alert, [channel.name])
+        assert dispatcher.wait(WAIT_S), "the delivery was still pending"
+        return dispatcher.record_results(journal)
+    finally:
+        dispatcher.close()
+
+
 def deliveries(journal, alert_id) -> dict:
     [row] = [a for a in journal.alerts() if a["id"] == alert_id]
     return {d["channel"]: (d["state"], d["attempts"], d["last_error"]) for d in row["deliveries"]}
@@ -205,13 +212,7 @@ def test_a_failed_delivery_is_retried_with_backoff_and_journaled(tmp_path, webho
     [hook] = channels(webhook_server.channel(), retry_first_s=0.1, retry_max_s=0.4)
     journal, alert = journal_with_alert(tmp_path, [hook.name])
     webhook_server.fail_next(3)
-    dispatcher = Dispatcher([hook], clock=lambda: T, retry=Retry(8, 0.1, 0.4))
-    try:
-        dispatcher.submit(alert, [hook.name])
-        assert dispatcher.wait(WAIT_S)
-        assert dispatcher.record_results(journal) == 4         # every attempt's outcome, journaled by the caller
-    finally:
-        dispatcher.close()
+    assert dispatched(hook, journal, alert, Retry(8, 0.1, 0.4)) == 4    # every attempt's outcome, journaled by the caller
     assert webhook_server.refused == 3 and len(webhook_server.posts) == 1     # delivered once, on the 4th attempt
     assert deliveries(journal, alert.id) == {"team chat": ("delivered", 4, None)}
     assert Retry(8, 30, 900).delay_s(1) == 30 and Retry(8, 30, 900).delay_s(3) == 120
@@ -222,13 +223,7 @@ def test_a_delivery_is_given_up_after_its_attempts_and_says_why(tmp_path, webhoo
     [hook] = channels(webhook_server.channel())
     journal, alert = journal_with_alert(tmp_path, [hook.name])
     webhook_server.fail_next(100)
-    dispatcher = Dispatcher([hook], clock=lambda: T, retry=Retry(3, 0.05, 0.05))
-    try:
-        dispatcher.submit(alert, [hook.name])
-        assert dispatcher.wait(WAIT_S)
-        dispatcher.record_results(journal)
-    finally:
-        dispatcher.close()
+    dispatched(hook, journal, alert, Retry(3, 0.05, 0.05))
     state, attempts, error = deliveries(journal, alert.id)["team chat"]
     assert (state, attempts) == ("failed", 3) and error.endswith("HTTP 500 Internal Server Error")
     assert webhook_server.posts == []

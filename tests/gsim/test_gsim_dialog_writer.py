@@ -21,13 +21,17 @@ def _real_lines(dialog_logs):
             yield line
 
 
+def _real_matches(dialog_logs, pattern):
+    """(line, its groups) for every line of the real logs that `pattern` matches."""
+    for line in _real_lines(dialog_logs):
+        m = pattern.match(line)
+        if m:
+            yield line, m.groups()
+
+
 def test_sensor_lines_are_printed_exactly_as_the_glider_prints_them(dialog_logs):
     seen = 0
-    for line in _real_lines(dialog_logs):
-        m = SENSOR_RE.match(line)
-        if not m:
-            continue
-        name, unit, value, age = m.groups()
+    for line, (name, unit, value, age) in _real_matches(dialog_logs, SENSOR_RE):
         reading = dw.SensorReading(name, unit, float(value), None if age == "1e+308" else float(age))
         assert dw.sensor_line(reading) == line
         seen += 1
@@ -36,11 +40,7 @@ def test_sensor_lines_are_printed_exactly_as_the_glider_prints_them(dialog_logs)
 
 def test_position_lines_match_the_real_columns(dialog_logs):
     seen = 0
-    for line in _real_lines(dialog_logs):
-        m = POSITION_RE.match(line)
-        if not m:
-            continue
-        label, lat, lon, age = m.groups()
+    for line, (label, lat, lon, age) in _real_matches(dialog_logs, POSITION_RE):
         fix = dw.Fix(ddmm_to_deg(float(lat), limit=90), ddmm_to_deg(float(lon)), 1000.0 - float(age))
         assert dw._position_line(label, fix, 1000.0) == line
         seen += 1
