@@ -48,6 +48,18 @@ class Remote:
     def count(self, kind: str) -> int:
         return self.server.count(GLIDER, kind)
 
+    def fault(self, kind: str, **how) -> None:
+        """The stand-in misbehaves this way for this glider's requests (`match`, `count`: how many, -1 for all)."""
+        self.server.control(faults=[{"kind": kind, "glider": GLIDER, "count": 1, **how}])
+
+    def upload_refused(self, kind: str, match: str, error=DockserverError) -> str:
+        """A fresh backend's upload of NEW_GOTO with one `kind` fault on its `match` request: what it raised."""
+        ds = self.connect()
+        self.fault(kind, match=match)
+        with pytest.raises(error) as err:
+            ds.upload_to_glider(GOTO, NEW_GOTO)
+        return str(err.value)
+
 
 @pytest.fixture
 def remote(tmp_path, make_sfmc):
@@ -241,7 +253,7 @@ def test_a_missing_secret_variable_is_named(remote, monkeypatch):
 
 def test_a_short_429_is_waited_out_within_the_call(remote):
     ds = remote.connect()
-    remote.server.control(faults=[{"kind": "429", "glider": GLIDER, "count": 2, "retry_ms": 200}])
+    remote.fault("429", count=2, retry_ms=200)
     assert ds.list_logs() == []
     assert remote.count(LISTING) == 3
 
@@ -250,7 +262,7 @@ def test_a_long_429_holds_this_gliders_requests_back_until_then(remote):
     other = remote.server.glider("unit_2000")
     (other / "logs" / "unit_2000_20250126T072155_network_net_0.log").write_bytes(b"x\r\n")
     ds = remote.connect()
-    remote.server.control(faults=[{"kind": "429", "glider": GLIDER, "count": 1, "retry_ms": 30_000}])
+    remote.fault("429", retry_ms=30_000)
     with pytest.raises(DockserverError) as err:
         ds.list_logs()
     assert "asked to wait 30.0 s (rate limit, 429)" in str(err.value)
@@ -268,8 +280,7 @@ def test_a_long_429_holds_this_gliders_requests_back_until_then(remote):
                                            ("drip", 0.3)])
 def test_a_failing_listing_is_one_line_and_the_backend_is_not_reused(remote, kind, delay_s):
     ds = remote.connect(timeout_s=1.0)
-    remote.server.control(faults=[{"kind": kind, "glider": GLIDER, "match": "listing", "count": 1,
-                                   "delay_s": delay_s}])
+    remote.fault(kind, match="listing", delay_s=delay_s)
     with pytest.raises(DockserverError) as err:
         ds.list_logs()
     assert "\n" not in str(err.value) and "listing unit_1033/logs" in str(err.value)
@@ -283,10 +294,10 @@ def test_a_listing_that_changes_between_pages_is_read_again_then_given_up(remote
     logs = remote.folder("logs")
     for i in range(25):
         (logs / f"{GLIDER}_202501{i + 1:02d}T000000_network_net_0.log").write_bytes(b"x")
-    remote.server.control(faults=[{"kind": "shift_pages", "glider": GLIDER, "match": "listing", "count": 1}])
+    remote.fault("shift_pages", match="listing")
     ds = remote.connect()
     assert len(ds.list_logs()) == 26          # read again once, whole
-    remote.server.control(faults=[{"kind": "shift_pages", "glider": GLIDER, "match": "listing", "count": -1}])
+    remote.fault("shift_pages", match="listing", count=-1)
     ds = remote.connect(full_listing_every=1)
     with pytest.raises(DockserverError) as err:
         ds.list_logs()
@@ -294,11 +305,7 @@ def test_a_listing_that_changes_between_pages_is_read_again_then_given_up(remote
 
 
 def test_an_upload_whose_answer_never_came_is_not_sent_again_when_it_landed(remote):
-    ds = remote.connect()
-    remote.server.control(faults=[{"kind": "drop_after", "glider": GLIDER, "match": "upload", "count": 1}])
-    with pytest.raises(DockserverError) as err:
-        ds.upload_to_glider(GOTO, NEW_GOTO)
-    assert "whether it was done is not known" in str(err.value)
+    assert "whether it was done is not known" in remote.upload_refused("drop_after", "upload")
     sfmc_module._BACKOFFS.clear()
     again = remote.connect()
     assert again.upload_to_glider(GOTO, NEW_GOTO) == hashlib.sha256(NEW_GOTO).hexdigest()
@@ -306,10 +313,7 @@ def test_an_upload_whose_answer_never_came_is_not_sent_again_when_it_landed(remo
 
 
 def test_an_upload_whose_answer_never_came_and_did_not_land_waits_before_a_second(remote):
-    ds = remote.connect()
-    remote.server.control(faults=[{"kind": "drop_before", "glider": GLIDER, "match": "upload", "count": 1}])
-    with pytest.raises(DockserverError):
-        ds.upload_to_glider(GOTO, NEW_GOTO)
+    remote.upload_refused("drop_before", "upload")
     sfmc_module._BACKOFFS.clear()
     with pytest.raises(DockserverError) as err:
         remote.connect().upload_to_glider(GOTO, NEW_GOTO)
@@ -324,23 +328,19 @@ def test_an_upload_whose_answer_never_came_and_did_not_land_waits_before_a_secon
 def test_a_delete_whose_answer_never_came_is_decided_by_listing_to_glider(remote):
     ds = remote.connect()
     ds.upload_to_glider(GOTO, NEW_GOTO)
-    remote.server.control(faults=[{"kind": "drop_after", "glider": GLIDER, "match": "delete", "count": 1}])
+    remote.fault("drop_after", match="delete")
     assert ds.withdraw_from_to_glider(GOTO) is True
     assert remote.count("DELETE delete-glider-file") == 1
 
 
 def test_a_read_back_that_differs_is_not_verified(remote):
-    ds = remote.connect()
-    remote.server.control(faults=[{"kind": "corrupt", "glider": GLIDER, "match": "download", "count": 1}])
-    with pytest.raises(UploadVerifyError) as err:
-        ds.upload_to_glider(GOTO, NEW_GOTO)
-    assert "read back differs from the upload" in str(err.value)
+    assert "read back differs from the upload" in remote.upload_refused("corrupt", "download", UploadVerifyError)
 
 
 def test_an_empty_200_for_the_queued_file_is_never_taken_for_an_empty_goto_file(remote):
     ds = remote.connect()
     ds.upload_to_glider(GOTO, NEW_GOTO)
-    remote.server.control(faults=[{"kind": "empty200", "glider": GLIDER, "match": "download", "count": 1}])
+    remote.fault("empty200", match="download")
     with pytest.raises(DockserverError) as err:
         ds.read_to_glider(GOTO)
     assert f"0 bytes came, the listing says {len(NEW_GOTO)}" in str(err.value)
