@@ -37,6 +37,14 @@ def next_of(f, kind):
             return message
 
 
+def greeted(state_dir):
+    """A raw connection past its hello: (socket, file), the first snapshot read."""
+    sock, f, _ = raw_connection(state_dir)
+    say(f, {"v": 1, "type": "hello"})
+    next_of(f, "snapshot")
+    return sock, f
+
+
 def test_the_socket_is_the_owners_alone_and_says_hello_with_its_version(site, served):
     site.write_config()
     s = served()
@@ -84,9 +92,7 @@ def test_another_version_is_told_why_and_disconnected(site, served):
 def test_malformed_lines_are_rejected_with_the_reason_and_the_connection_lives(site, served, line, reason):
     site.write_config()
     s = served()
-    sock, f, _ = raw_connection(s.state_dir)
-    say(f, {"v": 1, "type": "hello"})
-    next_of(f, "snapshot")
+    sock, f = greeted(s.state_dir)
     say(f, line)
     reject = next_of(f, "reject")
     assert reason in reject["reason"]
@@ -101,9 +107,7 @@ def test_malformed_lines_are_rejected_with_the_reason_and_the_connection_lives(s
 def test_a_command_before_hello_and_a_line_too_long_are_refused(site, served):
     site.write_config()
     s = served()
-    sock, f, _ = raw_connection(s.state_dir)
-    say(f, {"v": 1, "type": "hello"})
-    next_of(f, "snapshot")
+    sock, f = greeted(s.state_dir)
     say(f, b"x" * (p.MAX_LINE_BYTES + 10))
     assert "line too long" in next_of(f, "reject")["reason"]
     sock.close()
