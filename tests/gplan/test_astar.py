@@ -15,23 +15,17 @@ import pytest
 
 from engine.flow.analytic import Uniform
 from engine.flow.spec import flow_from_spec
-from engine.geo import LocalFrame, destination
+from engine.geo import LocalFrame
 from engine.gplan.astar import AstarSettings, duty_speed, plan_route
-from engine.gplan.model import GliderModel, Mission
+from engine.gplan.model import Mission
 from engine.gplan.route import plan_astar, predict_arrival
 from engine.checks.safety import SafetyRules, point_in_polygon, segment_crosses_polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402
+from jet_sea import CENTRE, GLIDER, at, jet_flow  # noqa: E402
 
-GLIDER = GliderModel(speed_mps=0.3)
-CENTRE = (32.0, -65.0)
 FAST_REFERENCE = dict(dt_s=360.0, rays=120, rounds=3, refine_rays=24)
-
-
-def at(bearing: float, km: float, origin=CENTRE) -> tuple[float, float]:
-    lat, lon = destination(*origin, bearing, km * 1000.0)
-    return float(lat), float(lon)
 
 
 def zermelo_h(start, target, radius_m, flow_uv, speed):
@@ -49,15 +43,6 @@ def zermelo_h(start, target, radius_m, flow_uv, speed):
     c = x * x + y * y - radius_m * radius_m
     roots = sorted(r for r in np.roots([a, b, c]).real if r > 0)
     return roots[0] / 3600.0
-
-
-def jet_flow(peak, width_m, tide=True):
-    jet = {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": peak, "width_m": width_m,
-           "profile": "gaussian"}
-    if not tide:
-        return flow_from_spec(jet)
-    return flow_from_spec({"type": "sum", "fields": [
-        {"type": "tide", "major_mps": 0.2, "minor_mps": 0.15, "major_axis_deg": 0, "epoch": 0}, jet]})
 
 
 @pytest.mark.parametrize("bearing, flow_uv", [(0, (0.1, 0.05)), (77, (0.1, 0.05)), (200, (-0.15, 0.0)),

@@ -23,7 +23,7 @@ from engine.glider.energy import SLOCUM
 from engine.gplan.astar import AstarSettings, duty_speed, plan_route
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_astar import GLIDER, at, jet_flow  # noqa: E402
+from jet_sea import GLIDER, at, jet_flow  # noqa: E402
 
 SLOW, FAST = 0.2, 0.35
 

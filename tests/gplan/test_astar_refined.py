@@ -13,36 +13,22 @@ import pytest
 
 from engine.flow.analytic import Uniform
 from engine.flow.spec import flow_from_spec
-from engine.geo import destination
 from engine.gplan.astar import AstarSettings, plan_route
 from engine.gplan.choice import choose, plan_fastest
-from engine.gplan.model import GliderModel, Mission
+from engine.gplan.model import Mission
 from engine.gplan.route import plan_astar
 from engine.checks.safety import SafetyRules, point_in_polygon
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402
+from jet_sea import CENTRE, GLIDER, at, jet_flow  # noqa: E402
 
-GLIDER = GliderModel(speed_mps=0.3)
-CENTRE = (32.0, -65.0)
 REFERENCE = dict(dt_s=240.0, rays=120, rounds=4, refine_rays=24)
-
-
-def at(bearing: float, km: float, origin=CENTRE) -> tuple[float, float]:
-    lat, lon = destination(*origin, bearing, km * 1000.0)
-    return float(lat), float(lon)
-
-
-def jet_crossing(peak=0.2, width_m=10_000):
-    return flow_from_spec({"type": "sum", "fields": [
-        {"type": "tide", "major_mps": 0.2, "minor_mps": 0.15, "major_axis_deg": 0, "epoch": 0},
-        {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": peak, "width_m": width_m,
-         "profile": "gaussian"}]})
 
 
 def test_a_coarse_grid_route_refined_lands_within_0_3_percent_of_the_optimum_predicted_too():
     start, target = at(270, 40), at(90, 40)
-    flow = jet_crossing()
+    flow = jet_flow()
     mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
     coarse = AstarSettings(cells=40, margin_km=20, horizon_days=5, refine=1, optimise_headings=False)
     grid = plan_route(start, 0.0, target, 500.0, GLIDER, flow, coarse)
