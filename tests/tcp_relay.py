@@ -161,24 +161,25 @@ class Relay:
                     self._pairs.remove((client, server))
 
 
-def _abort(s: socket.socket) -> None:
-    """Close with an RST (SO_LINGER 0): the peer sees 'connection reset'."""
+def _close(s: socket.socket, *, reset: bool) -> None:
+    """Close whatever state the socket is in: with `reset`, an RST (SO_LINGER 0), so the peer sees
+    'connection reset'; else shut down both ways first, so the peer sees an orderly end."""
     try:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        if reset:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+        else:
+            s.shutdown(socket.SHUT_RDWR)
     except OSError:
         pass
     try:
         s.close()
     except OSError:
         pass
+
+
+def _abort(s: socket.socket) -> None:
+    _close(s, reset=True)
 
 
 def _shut(s: socket.socket) -> None:
-    try:
-        s.shutdown(socket.SHUT_RDWR)
-    except OSError:
-        pass
-    try:
-        s.close()
-    except OSError:
-        pass
+    _close(s, reset=False)
