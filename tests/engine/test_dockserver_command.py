@@ -15,6 +15,15 @@ def check(site, capsys) -> tuple[int, str]:
     return status, out + err
 
 
+def passed_with_two_logs(site, real_logs, capsys) -> str:
+    """The check's output on the site with two real logs in logs/, the check passed (exit status 0)."""
+    site.drop_log(real_logs[0])
+    site.drop_log(real_logs[1])
+    status, out = check(site, capsys)
+    assert status == 0, out
+    return out
+
+
 def ssh_site(site, server, **ssh):
     site.write_config(dockserver={"path": str(site.ds), "ssh": server.settings(timeout_s=3, **ssh)})
 
@@ -22,10 +31,7 @@ def ssh_site(site, server, **ssh):
 def test_all_well_over_ssh(site, real_logs, make_sshd, capsys):
     server = make_sshd()
     ssh_site(site, server)
-    site.drop_log(real_logs[0])
-    site.drop_log(real_logs[1])
-    status, out = check(site, capsys)
-    assert status == 0, out
+    out = passed_with_two_logs(site, real_logs, capsys)
     lines = out.splitlines()
     assert lines[0] == f"unit_1033: {server.user}@127.0.0.1:{server.port}:{site.ds}/unit_1033"
     assert f"host key ssh-ed25519 SHA256:" in out and f"pinned in {server.known_hosts}" in out
@@ -101,10 +107,7 @@ def sfmc_site(site, server, **sfmc):
 def test_all_well_through_sfmc(site, real_logs, make_sfmc, capsys):
     server = make_sfmc(site.ds)
     sfmc_site(site, server)
-    site.drop_log(real_logs[0])
-    site.drop_log(real_logs[1])
-    status, out = check(site, capsys)
-    assert status == 0, out
+    out = passed_with_two_logs(site, real_logs, capsys)
     lines = out.splitlines()
     assert lines[0] == f"unit_1033: {server.url} (SFMC's web API)"
     assert "signed in and found glider unit_1033" in out and "state disconnected" in out
