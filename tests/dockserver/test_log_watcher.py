@@ -18,7 +18,8 @@ from hypothesis import given, settings, strategies as st
 from engine.dockserver.base import DockserverError
 from engine.dockserver.local import LocalDockserver
 from engine.dockserver.watch import QUIET_BEFORE_FINISH, LogWatcher, WatchUpdate
-from engine.slocum.dialog import merge_log_parses, parse_log_bytes, same_fix
+from engine.slocum.dialog import same_fix
+from tests.dockserver.arriving_logs import append, drain, expected, polls_as_they_arrive
 
 GLIDER = "unit_1033"
 FIRST = f"{GLIDER}_20250126T072155_network_net_0.log"    # 3 dialogs, one fix
@@ -46,30 +47,14 @@ def make_tree(root: Path) -> LocalDockserver:
     return LocalDockserver(root, GLIDER, create=True)
 
 
-def append(ds: LocalDockserver, name: str, data: bytes) -> None:
-    with open(ds.glider_dir / "logs" / name, "ab") as f:
-        f.write(data)
-
-
 def first_dialog_end(data: bytes) -> int:
     """Offset just past the CR ending the first line after the first dialog's sensor block."""
     line = data.index(b"No login script found")
     return data.index(b"\r", line) + 1
 
 
-def expected(files: dict[str, bytes]):
-    """The whole-file parse of `files` (name -> bytes), merged across files."""
-    return merge_log_parses(parse_log_bytes(data, name) for name, data in files.items())
-
-
 def fixes(surfacings) -> list[tuple]:
     return [(s.fix_time, s.lat, s.lon) for s in surfacings]
-
-
-def drain(watcher: LogWatcher, clock: Clock) -> WatchUpdate:
-    """Let the newest log go quiet so its parser is finished."""
-    clock.advance(QUIET_BEFORE_FINISH)
-    return watcher.poll()
 
 
 # ------------------------------------------------------------------ growing logs
@@ -432,15 +417,10 @@ def test_however_the_logs_arrive_the_result_is_the_whole_file_parse(dialog_logs,
         ds, clock = make_tree(Path(tmp)), Clock()
         watcher = LogWatcher(ds, now=clock)
         reports, sent, bytes_read = [], [], 0
-        for name, whole in data.items():
-            start = 0
-            for cut in sorted({c for c in cuts if c < len(whole)} | {len(whole)}):
-                append(ds, name, whole[start:cut])
-                start = cut
-                u = watcher.poll()
-                reports += u.surfacings
-                sent += u.files_sent
-                bytes_read += u.bytes_read
+        for u in polls_as_they_arrive(ds, watcher, data, cuts):
+            reports += u.surfacings
+            sent += u.files_sent
+            bytes_read += u.bytes_read
         u = drain(watcher, clock)
         reports += u.surfacings
         oracle = expected(data)

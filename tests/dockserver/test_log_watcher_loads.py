@@ -13,8 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from engine.dockserver.local import LocalDockserver
-from engine.dockserver.watch import QUIET_BEFORE_FINISH, LogWatcher, WatchUpdate
-from engine.slocum.dialog import merge_log_parses, parse_log_bytes
+from engine.dockserver.watch import LogWatcher, WatchUpdate
+from tests.dockserver.arriving_logs import append, drain, expected, polls_as_they_arrive
 
 GLIDER = "sunfish"
 # Two goto_l20.ma uploads and three echoes (2022-01-26), then the next day's upload (01-28).
@@ -35,20 +35,6 @@ def real(shared_data) -> dict[str, bytes]:
     return {name: (folder / name).read_bytes() for name in LOGS}
 
 
-def append(ds: LocalDockserver, name: str, data: bytes) -> None:
-    with open(ds.glider_dir / "logs" / name, "ab") as f:
-        f.write(data)
-
-
-def expected(files: dict[str, bytes]):
-    return merge_log_parses(parse_log_bytes(data, name) for name, data in files.items())
-
-
-def drain(watcher: LogWatcher, clock: Clock) -> WatchUpdate:
-    clock.t += QUIET_BEFORE_FINISH
-    return watcher.poll()
-
-
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(cuts=st.lists(st.integers(min_value=1, max_value=40_000), max_size=10))
 def test_however_the_logs_arrive_each_record_comes_once_as_the_whole_file_parse_has_it(real, cuts):
@@ -56,15 +42,10 @@ def test_however_the_logs_arrive_each_record_comes_once_as_the_whole_file_parse_
         ds, clock = LocalDockserver(Path(tmp), GLIDER, create=True), Clock()
         watcher = LogWatcher(ds, now=clock)
         got = WatchUpdate()
-        for name, whole in real.items():
-            start = 0
-            for cut in sorted({c for c in cuts if c < len(whole)} | {len(whole)}):
-                append(ds, name, whole[start:cut])
-                start = cut
-                u = watcher.poll()
-                assert bool(u) or not (u.goto_loaded or u.transfers)
-                got.goto_loaded += u.goto_loaded
-                got.transfers += u.transfers
+        for u in polls_as_they_arrive(ds, watcher, real, cuts):
+            assert bool(u) or not (u.goto_loaded or u.transfers)
+            got.goto_loaded += u.goto_loaded
+            got.transfers += u.transfers
         u = drain(watcher, clock)
         got.goto_loaded += u.goto_loaded
         got.transfers += u.transfers
