@@ -12,36 +12,17 @@ import json
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-import yaml
 
 from engine.cli import main
 from engine.config import load_config
 from engine.errors import ConfigError
-from engine.geo import destination
-from tests_paths import CONFIG_DIR
-
-CENTRE = (32.0, -65.0)
-
-
-def _at(bearing, km):
-    lat, lon = destination(*CENTRE, bearing, km * 1000.0)
-    return [round(float(lat), 5), round(float(lon), 5)]
+from tests.engine.jet_crossing import jet_crossing_config
 
 
 def _config(tmp_path, planner="astar", **astar):
-    raw = yaml.safe_load((CONFIG_DIR / "bench-jet-crossing.yaml").read_text())
-    g = raw["gliders"][0]
-    raw["state_dir"] = str(tmp_path / "state")
-    g["dockserver"]["path"] = str(tmp_path / "dockserver")
-    g["mission"].update(target=_at(90, 40), planner=planner,
-                        astar={"cells": 40, "refine": 1, "horizon_days": 10, **astar})
-    g["flow"]["fields"][1]["width_m"] = 10000
-    south, north, east, west = _at(180, 20)[0], _at(0, 20)[0], _at(90, 50)[1], _at(270, 50)[1]
-    g["safety"]["operating_area"] = [[south, west], [north, west], [north, east], [south, east]]
-    raw["simulation"]["gliders"][0].update(start=_at(270, 40), flow=g["flow"])
-    path = tmp_path / "genios.yaml"
-    path.write_text(yaml.safe_dump(raw))
-    return path
+    return jet_crossing_config(tmp_path, {"planner": planner,
+                                          "astar": {"cells": 40, "refine": 1, "horizon_days": 10, **astar}},
+                               half_height_km=20)
 
 
 def test_the_loop_refuses_speeds_a_goto_file_cannot_command(tmp_path):

@@ -7,34 +7,15 @@ from __future__ import annotations
 
 import json
 
-import yaml
-
 from engine.cli import main
-from engine.geo import destination
-from tests_paths import CONFIG_DIR
-
-CENTRE = (32.0, -65.0)
-
-
-def _at(bearing, km):
-    lat, lon = destination(*CENTRE, bearing, km * 1000.0)
-    return [round(float(lat), 5), round(float(lon), 5)]
+from tests.engine.jet_crossing import CENTRE, jet_crossing_config
 
 
 def _config(tmp_path):
-    raw = yaml.safe_load((CONFIG_DIR / "bench-jet-crossing.yaml").read_text())
-    g = raw["gliders"][0]
-    raw["state_dir"] = str(tmp_path / "state")
-    g["dockserver"]["path"] = str(tmp_path / "dockserver")
-    g["mission"].update(target=_at(90, 40), astar={"cells": 40, "refine": 1, "horizon_days": 5})
-    g["flow"] = {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": 0.2, "width_m": 10000,
-                 "profile": "gaussian"}
-    south, north, east, west = _at(180, 25)[0], _at(0, 25)[0], _at(90, 50)[1], _at(270, 50)[1]
-    g["safety"]["operating_area"] = [[south, west], [north, west], [north, east], [south, east]]
-    raw["simulation"]["gliders"][0].update(start=_at(270, 40), flow=g["flow"])
-    path = tmp_path / "genios.yaml"
-    path.write_text(yaml.safe_dump(raw))
-    return path
+    jet = {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": 0.2, "width_m": 10000,
+           "profile": "gaussian"}
+    return jet_crossing_config(tmp_path, {"astar": {"cells": 40, "refine": 1, "horizon_days": 5}}, flow=jet,
+                               half_height_km=25)
 
 
 def _route(capsys, path, *extra):
