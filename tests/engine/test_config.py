@@ -44,10 +44,15 @@ def write(tmp_path, text, name="genios.yaml") -> Path:
     return path
 
 
-def problems(path) -> list[str]:
+def refused(path) -> str:
+    """What `load_config` refuses the file with, as the pilot reads it."""
     with pytest.raises(ConfigError) as err:
         load_config(path)
-    return str(err.value).splitlines()
+    return str(err.value)
+
+
+def problems(path) -> list[str]:
+    return refused(path).splitlines()
 
 
 def line_of(text: str, fragment: str) -> int:
@@ -337,9 +342,7 @@ def test_broken_yaml_names_the_line(tmp_path):
 def test_a_file_that_is_not_utf8_is_one_line(tmp_path):
     path = tmp_path / "latin1.yaml"
     path.write_bytes(GOOD.replace("usf-sam", "usf-sam\n    # café").encode("latin-1"))
-    with pytest.raises(ConfigError) as err:
-        load_config(path)
-    assert str(err.value) == f"{path}:4: not UTF-8 text (byte 0xe9): save the file as UTF-8"
+    assert refused(path) == f"{path}:4: not UTF-8 text (byte 0xe9): save the file as UTF-8"
 
 
 @pytest.mark.parametrize("text, message", [
@@ -353,9 +356,7 @@ def test_a_file_that_is_not_utf8_is_one_line(tmp_path):
 ])
 def test_a_file_that_is_no_configuration_is_one_line(tmp_path, text, message):
     path = write(tmp_path, text)
-    with pytest.raises(ConfigError) as err:
-        load_config(path)
-    assert str(err.value) == f"{path}{message}"
+    assert refused(path) == f"{path}{message}"
 
 
 def test_a_missing_file_is_one_line(tmp_path):
@@ -460,16 +461,12 @@ g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
 ])
 def test_a_file_no_configuration_could_be_is_refused_in_one_line_before_it_is_built(tmp_path, text, message):
     path = write(tmp_path, text)
-    with pytest.raises(ConfigError) as err:
-        load_config(path)
-    assert str(err.value) == f"{path}{message}"
+    assert refused(path) == f"{path}{message}"
 
 
 def test_a_file_larger_than_a_configuration_is_refused_unread(tmp_path):
     path = write(tmp_path, GOOD + "#" * 1_000_000 + "\n")
-    with pytest.raises(ConfigError) as err:
-        load_config(path)
-    assert str(err.value) == f"{path}: larger than 1 MB: a configuration never is (refused unread)"
+    assert refused(path) == f"{path}: larger than 1 MB: a configuration never is (refused unread)"
 
 
 def test_aliases_within_the_budget_and_a_long_polygon_still_load(tmp_path):
