@@ -37,7 +37,7 @@ from engine.settings.bounds import CLEARANCE_M
 from engine.settings.modes import MODES
 from engine.settings.simulation import SimulationSettings
 from engine.schema import (
-    ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, check, cross_checks,
+    ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, check, cross_checked,
     problem, problems, read_yaml, tagged_union, unique_names,
 )
 
@@ -137,10 +137,7 @@ class DockserverSettings(SchemaModel):
     sfmc: SfmcSettings | None = Field(None, description="reach the dockserver through SFMC's web API instead "
                                                         "(no SSH needed)")
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _remote_path(cls, data, handler):
-        return cross_checks(data, handler, _remote_path_absolute)
+    _remote_path = cross_checked(_remote_path_absolute)
 
     def build(self) -> DockserverConfig:
         if self.sfmc is not None:
@@ -351,10 +348,7 @@ class ConfigFile(SchemaModel):
     alerts: AlertSettings = Field(AlertSettings(), description="who is called when the glider or the engine needs "
                                                                "a pilot, through what, and for what")
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _across_gliders(cls, data, handler):
-        return cross_checks(data, handler, unique_names("gliders"), _surfacing_within_horizon)
+    _across_gliders = cross_checked(unique_names("gliders"), _surfacing_within_horizon)
 
     def build(self, path: Path, raw: Mapping, *, state_dir: Path | str | None = None) -> GeniosConfig:
         raw_gliders = raw.get("gliders") or []

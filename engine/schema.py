@@ -10,7 +10,8 @@ the simulator in `engine.gsim.config`) is a pydantic model built from the pieces
 - `problem()` / `problems()`: raise these from a validator to report pilot sentences,
   each at a key below the model (`minor_mps`, `targets[1]`).
 - `cross_checks(data, handler, *checks)`: checks that compare keys (unique names, a
-  value against another section) and must run even when other keys fail.
+  value against another section) and must run even when other keys fail;
+  `cross_checked(*checks)` declares them on a model in one line.
 - `tagged_union(models, what)`: a choice of models on their `type:` key.
 - `read_yaml(path)` and `check(model, data, ...)`: load a file (duplicate keys, bad
   bytes, bad YAML refused) and validate it, turning every problem into one line:
@@ -32,7 +33,7 @@ from typing import Annotated, Any, Callable, Iterable, Mapping, Sequence, Union
 import yaml
 from pydantic import (
     AllowInfNan, BaseModel, BeforeValidator, ConfigDict, Discriminator, PlainValidator, Strict, Tag,
-    TypeAdapter, ValidationError, ValidationInfo,
+    TypeAdapter, ValidationError, ValidationInfo, model_validator,
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError, core_schema
 
@@ -93,6 +94,14 @@ def cross_checks(data: Any, handler: Callable[[Any], Any], *checks: Callable[[Ma
     if found:
         raise _with_more(None, found)
     return model
+
+
+def cross_checked(*checks: Callable[[Mapping], list[tuple[Loc, str]]]):
+    """A model's wrap validator that runs `checks` beside its own validation (see `cross_checks`):
+    `_names = cross_checked(unique_names("gliders"))` in the class body."""
+    def validate(cls, data, handler):
+        return cross_checks(data, handler, *checks)
+    return model_validator(mode="wrap")(classmethod(validate))
 
 
 def _with_more(exc: ValidationError | None, found: list[tuple[Loc, str]]) -> ValidationError:

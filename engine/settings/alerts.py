@@ -25,7 +25,7 @@ from typing import Annotated, Any, Literal, Mapping, get_args
 from pydantic import Field, PlainValidator, model_validator
 
 from engine.schema import (
-    ConfigPath, DocType, Flag, Number, SchemaModel, Text, Whole, cross_checks, describe, problem, tagged_union,
+    ConfigPath, DocType, Flag, Number, SchemaModel, Text, Whole, cross_checked, cross_checks, describe, problem, tagged_union,
 )
 
 AlertKind = Literal["overdue", "abort", "health", "engine", "off_mission", "implausible"]
@@ -341,10 +341,7 @@ class AlertSettings(SchemaModel):
     implausible: ImplausibleSettings = Field(ImplausibleSettings(), description="input GENIoS doubts and will not "
                                                                                 "plan from")
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _names(cls, data, handler):
-        return cross_checks(data, handler, _unique_channel_names)
+    _names = cross_checked(_unique_channel_names)
 
     def build(self) -> AlertConfig:
         names = [c.name or c.default_name() for c in self.channels]

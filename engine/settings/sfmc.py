@@ -5,11 +5,26 @@ import ipaddress
 from typing import Mapping
 from urllib.parse import urlsplit
 
-from pydantic import Field, model_validator
+from pydantic import Field
 
-from engine.schema import ConfigPath, Number, SchemaModel, Text, Whole, cross_checks
+from engine.schema import ConfigPath, Number, SchemaModel, Text, Whole, cross_checked
 
 LOOPBACK_NAMES = ("localhost",)
+
+
+def _sfmc_choices(data: Mapping) -> list:
+    found = []
+    for key in ("client_id", "secret"):
+        given = [k for k in (f"{key}_env", f"{key}_file") if data.get(k) is not None]
+        if len(given) != 1:
+            found.append(((f"{key}_env",), f"give exactly one of {key}_env and {key}_file (where the "
+                                           f"{key.replace('_', ' ')} is; never the value itself)"))
+    url = data.get("url")
+    if isinstance(url, str) and url.strip():
+        why = url_problem(url.strip())
+        if why:
+            found.append((("url",), why))
+    return found
 
 
 class SfmcSettings(SchemaModel):
@@ -32,10 +47,7 @@ class SfmcSettings(SchemaModel):
                                                                        "between them only files changed since the "
                                                                        "last listing's newest time are asked for")
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _choices(cls, data, handler):
-        return cross_checks(data, handler, _sfmc_choices)
+    _choices = cross_checked(_sfmc_choices)
 
     def build(self):
         from engine.dockserver.sfmc_settings import SfmcConfig
@@ -44,21 +56,6 @@ class SfmcSettings(SchemaModel):
                           client_id_file=self.client_id_file, secret_env=self.secret_env,
                           secret_file=self.secret_file, ca_file=self.ca_file, timeout_s=self.timeout_s,
                           full_listing_every=self.full_listing_every)
-
-
-def _sfmc_choices(data: Mapping) -> list:
-    found = []
-    for key in ("client_id", "secret"):
-        given = [k for k in (f"{key}_env", f"{key}_file") if data.get(k) is not None]
-        if len(given) != 1:
-            found.append(((f"{key}_env",), f"give exactly one of {key}_env and {key}_file (where the "
-                                           f"{key.replace('_', ' ')} is; never the value itself)"))
-    url = data.get("url")
-    if isinstance(url, str) and url.strip():
-        why = url_problem(url.strip())
-        if why:
-            found.append((("url",), why))
-    return found
 
 
 def url_problem(url: str) -> str | None:

@@ -11,7 +11,7 @@ from pydantic import Field, PlainValidator, field_validator, model_validator
 
 from engine.flow.spec import FlowSpec
 from engine.schema import (
-    DocType, Flag, GliderName, NotEmpty, Number, Position, SchemaModel, Text, UtcTime, Whole, cross_checks,
+    DocType, Flag, GliderName, NotEmpty, Number, Position, SchemaModel, Text, UtcTime, Whole, cross_checked,
     describe, format_loc, problem, unique_names,
 )
 from engine.settings.bounds import CLIP_SIGMA, FIRST_DIALOG_S
@@ -251,10 +251,7 @@ class SimulationSettings(SchemaModel):
                             "time, in the dockserver tree <state_dir>/dockserver; the engine's clock is the simulation's "
                             "(240: a 4-hour dive a minute)")
 
-    @model_validator(mode="wrap")
-    @classmethod
-    def _across_gliders(cls, data, handler):
-        return cross_checks(data, handler, unique_names("gliders"), _true_flow_given)
+    _across_gliders = cross_checked(unique_names("gliders"), _true_flow_given)
 
     def build(self, raw: Mapping | None = None, where: str = "simulation") -> SimConfig:
         """The runtime SimConfig; `raw` is the section as written (its flows go to GliderSim.flow_spec)."""
