@@ -72,34 +72,31 @@ class MeshForecast:
         v = np.full(n, np.nan)
         good = np.nonzero(status == FlowStatus.OK)[0]
         if good.size:
-            nodes = self.triangles[loc.triangle[good]]
-            bw = _snap(loc.weights[good])
-            tw, first, second = w[good], j0[good], j1[good]
-            if first.min() == first.max():   # one pair of records (a step of a trajectory)
-                uu, vv = self._blend_in_time(int(first[0]), int(second[0]), nodes, bw, tw)
-            else:   # points grouped by their pair of records: each group reads its records once
-                order = np.argsort(first, kind="stable")
-                cuts = np.flatnonzero(np.diff(first[order])) + 1
-                uu, vv = np.empty(good.size), np.empty(good.size)
-                for sel in np.split(order, cuts):
-                    uu[sel], vv[sel] = self._blend_in_time(int(first[sel[0]]), int(second[sel[0]]), nodes[sel],
-                                                           bw[sel], tw[sel])
+            uu, vv = self._blend(self.triangles[loc.triangle[good]], _snap(loc.weights[good]),
+                                 j0[good], j1[good], w[good])
             return interpolated_sample(u, v, status, good, uu, vv, shape, self.forecast)
         return FlowSample(u=u.reshape(shape), v=v.reshape(shape), status=status.reshape(shape),
                           forecast=self.forecast)
 
-    def _blend_in_time(self, j0: int, j1: int, nodes, bw, tw):
-        uv = np.zeros((len(nodes), 2))
-        records = [(j0, 1.0 - tw)] + ([(j1, tw)] if j1 != j0 else [])
-        for j, weight in records:
-            used = weight > 0.0
-            if not used.any():
-                continue
-            blend = _at_nodes(self.frames.get(j), nodes, bw)
-            if used.all():
-                uv += weight[:, None] * blend
-            else:
-                uv += np.where(used[:, None], weight[:, None] * blend, 0.0)
+    def _blend(self, nodes, bw, first, second, tw):
+        """Each point's barycentric blend at its two records, blended in time. A node or a record with no
+        weight is never read (a dry node across an edge, a record the time does not use): its value may be
+        NaN. A trajectory's points span many records and a few triangles: each record is read once, at the
+        nodes the points use, into one small table that a single gather reads."""
+        weights = np.stack([(1.0 - tw)[:, None] * bw, tw[:, None] * bw])   # (record 0/1, point, corner)
+        weights[1, second == first] = 0.0                                    # the same record, counted once
+        used = (weights != 0.0).any(axis=2)                                   # (record 0/1, point)
+        picks = np.stack([first, second])
+        records = np.unique(picks[used])
+        if not records.size:
+            return np.zeros(len(nodes)), np.zeros(len(nodes))
+        at_nodes, corner_index = np.unique(nodes, return_inverse=True)
+        table = np.stack([self.frames.get(int(r))[at_nodes] for r in records])   # (record, node, u/v)
+        row = np.searchsorted(records, picks).clip(0, records.size - 1)          # unused records: any row
+        values = table[row[:, :, None], corner_index.reshape(nodes.shape)[None]]  # (0/1, point, corner, u/v)
+        # a corner counts only where both its node and its record have weight (0 x NaN would be NaN)
+        counted = np.where((weights != 0.0)[..., None], weights[..., None] * values, 0.0)
+        uv = counted.sum(axis=(0, 2))
         return uv[:, 0], uv[:, 1]
 
 
@@ -111,15 +108,3 @@ def _snap(w: np.ndarray) -> np.ndarray:
         return w
     w = np.where(near_zero, 0.0, w)
     return w / (w[:, 0] + w[:, 1] + w[:, 2])[:, None]
-
-
-def _at_nodes(uv: np.ndarray, nodes: np.ndarray, bw: np.ndarray) -> np.ndarray:
-    """Barycentric blend of node values (n, 2); a node with zero weight does not count (NaN or not)."""
-    a, b, c = uv[nodes[:, 0]], uv[nodes[:, 1]], uv[nodes[:, 2]]
-    out = bw[:, 0, None] * a + bw[:, 1, None] * b + bw[:, 2, None] * c
-    odd = np.flatnonzero(np.isnan(out).any(axis=1))
-    if odd.size:   # a dry node: it counts only where it has weight
-        for col in range(2):
-            vals = np.stack([a[odd, col], b[odd, col], c[odd, col]], axis=1).astype(float)
-            out[odd, col] = np.where(bw[odd] != 0.0, bw[odd] * vals, 0.0).sum(axis=1)
-    return out

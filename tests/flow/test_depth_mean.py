@@ -19,8 +19,8 @@ def oracle(depths, values, top, bottom, water_depth=np.inf):
     b = min(bottom, water_depth)
     if b < top:
         return np.nan
-    if b == top:
-        return float(np.interp(top, z, f))
+    if b - top < 1e-6:   # thinner than quadrature resolves (5e-324 m divides its rounding into nonsense)
+        return float(np.interp((top + b) / 2, z, f))
     points = [p for p in z if top < p < b]
     value, _ = quad(lambda x: np.interp(x, z, f), top, b, points=points or None, limit=200, epsabs=1e-12)
     return value / (b - top)
