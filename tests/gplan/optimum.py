@@ -103,12 +103,16 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
 
 
 def _entry_fraction(x0, y0, x1, y1, tx, ty, r):
-    """Where along each chord (0..1) it first comes within r of the target (0 if it starts inside)."""
-    ax, ay = x0 - tx, y0 - ty
+    """Where along each step's chord (0..1) it first comes within r of the target (0 if it starts inside).
+
+    Derived here from the target's projection on the chord, not the planner's quadratic, so that the two
+    share no code: the foot of the perpendicular lies s metres along the chord at h from the target, and
+    the chord meets the circle sqrt(r^2 - h^2) before the foot. Called for chords that end inside."""
     dx, dy = x1 - x0, y1 - y0
-    a = dx * dx + dy * dy
-    b = 2 * (ax * dx + ay * dy)
-    c = ax * ax + ay * ay - r * r
-    disc = np.maximum(b * b - 4 * a * c, 0.0)
-    f = (-b - np.sqrt(disc)) / np.maximum(2 * a, 1e-12)
-    return np.clip(np.where(c <= 0, 0.0, f), 0.0, 1.0)
+    length = np.hypot(dx, dy)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = ((tx - x0) * dx + (ty - y0) * dy) / length
+        h2 = (tx - x0) ** 2 + (ty - y0) ** 2 - s ** 2
+        f = (s - np.sqrt(np.maximum(r * r - h2, 0.0))) / length
+    inside = np.hypot(x0 - tx, y0 - ty) <= r
+    return np.where(inside | (length == 0), 0.0, np.clip(np.nan_to_num(f), 0.0, 1.0))
