@@ -17,6 +17,7 @@ from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.loop import Engine
 from tests.alerts.conftest import WAIT_S, free_port, wait_until
+from tests.engine_process import engine_process
 
 
 def with_alerts(site, channels, **alerts):
@@ -100,11 +101,6 @@ def test_a_health_alert_from_a_real_log_is_listed_with_its_deliveries(site, real
     assert [(d["channel"], d["state"], d["attempts"]) for d in listed["deliveries"]] == [("team chat", "delivered", 1)]
 
 
-def _engine(site):
-    return subprocess.Popen([sys.executable, "-m", "engine.cli", "engine", "run", "--config", str(site.config)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-
-
 def _watchdog(site) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "engine.cli", "engine", "watchdog", "--config", str(site.config)],
                           capture_output=True, text=True, timeout=120)
@@ -118,7 +114,7 @@ def _cycled_since(site, t: float) -> bool:
 @pytest.mark.slow
 def test_the_watchdog_pages_once_when_the_engine_is_killed_and_the_engine_clears_it(site, webhook_server):
     with_alerts(site, [webhook_server.channel()])
-    proc = _engine(site)
+    proc = engine_process(site.config)
     try:
         started = time.time() - 1
         wait_until(lambda: _cycled_since(site, started), what="the engine's first cycle")
@@ -142,7 +138,7 @@ def test_the_watchdog_pages_once_when_the_engine_is_killed_and_the_engine_clears
     assert again.returncode == 1 and len(webhook_server.posts) == 1
     assert again.stdout == f"unit_1033: {raised['text']}\n"
 
-    proc = _engine(site)                                      # back: the engine itself says so
+    proc = engine_process(site.config)                                      # back: the engine itself says so
     try:
         wait_until(lambda: len(webhook_server.posts) == 2, what="the cleared message")
         cleared = webhook_server.alerts()[1]

@@ -40,6 +40,7 @@ sys.path.insert(0, str(REPO))
 import yaml  # noqa: E402
 
 from engine.control.client import ControlClient, EngineNotRunning  # noqa: E402
+from tests.engine_process import engine_process  # noqa: E402
 from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 MOORING = REPO / "config" / "sim-grays-reef-mooring.yaml"
@@ -158,9 +159,7 @@ def run(hours: float, speedup: float) -> dict:
         state = work / "state"
         journal = state / "journal.sqlite"
         log_path = work / "engine.log"
-        with open(log_path, "w") as log_file:
-            engine = subprocess.Popen([sys.executable, "-m", "engine.cli", "engine", "run", *cfg], cwd=REPO,
-                                      stdout=subprocess.DEVNULL, stderr=log_file)
+        engine = engine_process(config, log=log_path)
         tui = EngineLink(state, lambda message: None)
         threading.Thread(target=tui.run, daemon=True).start()
         wall_s = hours * 3600.0 / speedup

@@ -5,8 +5,6 @@ import collections
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from datetime import datetime, timezone
 
@@ -17,6 +15,7 @@ from engine.dockserver.local import LocalDockserver
 from engine.run.loop import Engine
 from engine.run.cycle import GliderCycle
 from engine.journal.store import Journal, JournalError
+from tests.engine_process import engine_process
 from tests.in_process import genios
 
 
@@ -90,13 +89,6 @@ def test_crash_at_every_step_of_the_cycle(site, real_logs, monkeypatch, point):
     j.close()
 
 
-def _engine_process(site, *extra):
-    return subprocess.Popen(
-        [sys.executable, "-m", "engine.cli", "engine", "run", "--config", str(site.config), *extra],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-    )
-
-
 def _wait_for(predicate, timeout=30.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -123,7 +115,7 @@ def _states(site):
 def test_sigkill_of_the_running_engine(site, real_logs):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
-    proc = _engine_process(site)
+    proc = engine_process(site.config)
     try:
         assert _wait_for(lambda: _states(site) == ["verified"]), proc.stderr.read() if proc.poll() else "timeout"
     finally:
@@ -175,7 +167,7 @@ def test_sigkill_at_arbitrary_moments(site, real_logs, moment):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     site.drop_log(real_logs[1])
-    proc = _engine_process(site)
+    proc = engine_process(site.config)
     reached = KILL_AFTER[moment]
     journal = site.state / "journal.sqlite"
     try:
@@ -212,7 +204,7 @@ def _status(site) -> dict:
 def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
-    proc = _engine_process(site)
+    proc = engine_process(site.config)
     try:
         assert _wait_for(lambda: _states(site) == ["verified"])
         status = _status(site)

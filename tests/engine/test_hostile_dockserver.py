@@ -10,8 +10,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -21,8 +19,8 @@ from engine.config import load_config
 from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.loop import Engine
+from tests.engine_process import engine_process
 
-ROOT = Path(__file__).resolve().parents[2]
 WAIT_S = 60.0       # an upper bound for a few polls on a loaded machine; never a speed assertion
 
 
@@ -45,9 +43,7 @@ def test_a_named_pipe_as_the_goto_file_is_one_line_and_sigterm_still_stops_the_e
     site.drop_log(real_logs[0])
     os.mkfifo(site.goto)
     log = site.root / "engine.log"
-    with open(log, "wb") as out:
-        proc = subprocess.Popen([sys.executable, "-m", "engine.cli", "engine", "run", "--config", str(site.config)],
-                                stdout=out, stderr=subprocess.STDOUT, cwd=ROOT)
+    proc = engine_process(site.config, log=log)
     try:
         assert wait_for(lambda: "is a named pipe" in health_error(site)), log.read_text()[-2000:]
         assert health_error(site) == f"cannot read queued file {site.goto}: is a named pipe, not a regular file"

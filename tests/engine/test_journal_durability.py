@@ -26,6 +26,7 @@ import pytest
 import yaml
 
 from tests.tests_paths import REPO_ROOT
+from tests.engine_process import engine_process
 
 MOORING = REPO_ROOT / "config" / "sim-grays-reef-mooring.yaml"
 UPLOADED = re.compile(r"plan (\d+) uploaded and verified")
@@ -109,9 +110,7 @@ def test_every_upload_the_engine_claims_is_in_the_journal_for_everyone_else(tmp_
     state = tmp_path / "state"
     journal = state / "journal.sqlite"
     log_path = tmp_path / "engine.log"
-    with open(log_path, "w") as log_file:
-        engine = subprocess.Popen([sys.executable, "-m", "engine.cli", "engine", "run", *cfg], cwd=REPO_ROOT,
-                                  stdout=subprocess.DEVNULL, stderr=log_file)
+    engine = engine_process(config, log=log_path)
     disturbers = [
         lambda: _genios("engine", "watchdog", *cfg),
         lambda: _python(PLAIN_READER, str(journal)),
