@@ -148,6 +148,19 @@ def _position(text: str, *, lat: bool, what: str) -> tuple[float, float]:
     return deg, float(text)
 
 
+def _row_position(m: re.Match, what: str, garbled: type[GarbledLine]) -> tuple[float, float, float, float]:
+    """A waypoint row's (lat, lon, lat DDMM, lon DDMM); `garbled` names the first bad column in the line's order."""
+    read = {}
+    try:
+        for key in sorted(("lat", "lon"), key=m.start):
+            word = "latitude" if key == "lat" else "longitude"
+            read[key] = _position(m[key], lat=key == "lat", what=f"{what} {word}")
+    except GarbledLine as exc:
+        raise garbled(str(exc)) from None
+    (lat, lat_ddmm), (lon, lon_ddmm) = read["lat"], read["lon"]
+    return lat, lon, lat_ddmm, lon_ddmm
+
+
 def _whole_number(text: str, what: str) -> int | float:
     value = dl.number(text, what)
     return int(value) if value.is_integer() else value
@@ -410,14 +423,10 @@ class LoadsReader:
             echo = self._open_lost(behavior, line, mt, fix)
         i = int(m["i"])
         echo.in_rows = True
-        try:
-            lon, lon_ddmm = _position(m["lon"], lat=False, what=f"{behavior} waypoint {i} longitude")
-            lat, lat_ddmm = _position(m["lat"], lat=True, what=f"{behavior} waypoint {i} latitude")
-        except GarbledLine as exc:
-            raise _GarbledRow(str(exc)) from None
+        position = _row_position(m, f"{behavior} waypoint {i}", _GarbledRow)
         if i in echo.rows:
             echo.row_problems.append(f"waypoint {i} echoed twice (line {line})")
-        echo.rows[i] = (lat, lon, lat_ddmm, lon_ddmm)
+        echo.rows[i] = position
 
     def _read_table(self, text: str, line: int, partial: bool) -> bool:
         """A line of the open echo's print_waypoint_list() table; False when it is not one."""
@@ -436,14 +445,10 @@ class LoadsReader:
             if m is None:
                 raise _GarbledTable("unreadable print_waypoint_list() row")
             i = int(m["i"])
-            try:
-                lat, lat_ddmm = _position(m["lat"], lat=True, what=f"print_waypoint_list() #{i} latitude")
-                lon, lon_ddmm = _position(m["lon"], lat=False, what=f"print_waypoint_list() #{i} longitude")
-            except GarbledLine as exc:
-                raise _GarbledTable(str(exc)) from None
+            position = _row_position(m, f"print_waypoint_list() #{i}", _GarbledTable)
             if i in table.rows:
                 echo.table_problems.append(f"print_waypoint_list() #{i} printed twice (line {line})")
-            table.rows[i] = (lat, lon, lat_ddmm, lon_ddmm)
+            table.rows[i] = position
             if table.whole:
                 self._close_echo()
             return True
