@@ -20,18 +20,10 @@ from engine.journal.store import Journal
 from engine.run.loop import Engine
 from engine.simulate.virtual import simulate
 from tests.tests_paths import CONFIG_DIR
+from tests.waiting import wait_for
 
 TIMEOUT_S = 2.0
 WAIT_S = 30.0     # an upper bound for things that happen within a poll or two; never a speed assertion
-
-
-def _wait_until(condition, timeout_s: float = WAIT_S) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.05)
-    return True
 
 
 def ssh_config(site, sshd, *, port=None, **glider_overrides) -> None:
@@ -116,7 +108,7 @@ def test_a_black_holed_dockserver_holds_up_only_its_own_glider(site, real_logs, 
                 "that glider's dockserver deadline (ssh.timeout_s)", TIMEOUT_S, TIMEOUT_S)
         worker = engine._workers["unit_1033"]
         cycles, waiting = worker.cycles, time.monotonic()
-        assert _wait_until(lambda: worker.cycles >= cycles + 2)   # it kept cycling through ghost's timeouts
+        assert wait_for(lambda: worker.cycles >= cycles + 2)   # it kept cycling through ghost's timeouts
         timings("two cycles of the healthy glider while the other's calls time out", time.monotonic() - waiting,
                 "three of the other's deadlines", 3 * TIMEOUT_S, 3 * TIMEOUT_S)
     finally:

@@ -5,7 +5,6 @@ import collections
 import json
 import os
 import signal
-import time
 from datetime import datetime, timezone
 
 import pytest
@@ -17,6 +16,7 @@ from engine.run.cycle import GliderCycle
 from engine.journal.store import Journal, JournalError
 from tests.engine_process import engine_process
 from tests.in_process import genios
+from tests.waiting import wait_for
 
 
 class Crash(BaseException):
@@ -89,15 +89,6 @@ def test_crash_at_every_step_of_the_cycle(site, real_logs, monkeypatch, point):
     j.close()
 
 
-def _wait_for(predicate, timeout=30.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def _states(site):
     path = site.state / "journal.sqlite"
     if not path.exists():
@@ -117,7 +108,7 @@ def test_sigkill_of_the_running_engine(site, real_logs):
     site.drop_log(real_logs[0])
     proc = engine_process(site.config)
     try:
-        assert _wait_for(lambda: _states(site) == ["verified"]), proc.stderr.read() if proc.poll() else "timeout"
+        assert wait_for(lambda: _states(site) == ["verified"]), proc.stderr.read() if proc.poll() else "timeout"
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -171,7 +162,7 @@ def test_sigkill_at_arbitrary_moments(site, real_logs, moment):
     reached = KILL_AFTER[moment]
     journal = site.state / "journal.sqlite"
     try:
-        assert _wait_for(lambda: journal.exists() and reached(*_journal_now(site)) or proc.poll() is not None), \
+        assert wait_for(lambda: journal.exists() and reached(*_journal_now(site)) or proc.poll() is not None), \
             f"the engine never reached {moment}"
         assert proc.poll() is None, f"the engine ended before {moment}: {proc.stderr.read()}"
     finally:
@@ -206,7 +197,7 @@ def test_status_of_a_running_engine_and_a_clean_sigterm(site, real_logs):
     site.drop_log(real_logs[0])
     proc = engine_process(site.config)
     try:
-        assert _wait_for(lambda: _states(site) == ["verified"])
+        assert wait_for(lambda: _states(site) == ["verified"])
         status = _status(site)
         assert status["engine_running"] is True and status["engine_pid"] == proc.pid
         assert status["health"] == "ok"

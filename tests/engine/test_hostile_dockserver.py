@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import time
 from pathlib import Path
 
 import pytest
@@ -20,18 +19,7 @@ from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal
 from engine.run.loop import Engine
 from tests.engine_process import engine_process
-
-WAIT_S = 60.0       # an upper bound for a few polls on a loaded machine; never a speed assertion
-
-
-def wait_for(predicate, timeout_s: float = WAIT_S) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.1)
-    return False
-
+from tests.waiting import WAIT_S, wait_for
 
 def health_error(site) -> str:
     health = read_heartbeat(heartbeat_path(site.state, site.glider)) or {}
