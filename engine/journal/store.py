@@ -832,20 +832,43 @@ def _writes_lost(real_path: str) -> str | None:
 
 def _lock_lost(real_path: str, identity: tuple[int, int]) -> str | None:
     """Why this process no longer holds its lock on the journal (None: it does, or Linux cannot say)."""
-    try:
+    dev, ino = identity
+    where = f"{os.major(dev):02x}:{os.minor(dev):02x}:{ino}"
+    pid = str(os.getpid())
+    if _own_lock_shown(real_path, pid, where):
+        return None
+    try:   # the whole machine's table: the word of record, but long where many programs hold locks
         with open("/proc/locks", encoding="ascii", errors="replace") as f:
             table = f.read()
     except OSError:
         return None
-    dev, ino = identity
-    where = f"{os.major(dev):02x}:{os.minor(dev):02x}:{ino}"
-    pid = str(os.getpid())
     for line in table.splitlines():   # "1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335"
         fields = line.split()
         if len(fields) >= 6 and fields[4] == pid and fields[5] == where:
             return None
     return (f"the engine holds no lock on the journal {real_path} (something in its process opened the file "
             "outside SQLite), so another program could delete its write-ahead log")
+
+
+def _own_lock_shown(real_path: str, pid: str, where: str) -> bool:
+    """Whether the journal's own descriptors show this process's lock on it (Linux's fdinfo lists the locks a
+    file's owner holds: a few lines, where /proc/locks lists every lock on the machine)."""
+    try:
+        fds = os.listdir("/proc/self/fd")
+    except OSError:
+        return False
+    for fd in fds:
+        try:
+            if os.readlink(f"/proc/self/fd/{fd}") != real_path:
+                continue
+            with open(f"/proc/self/fdinfo/{fd}", encoding="ascii", errors="replace") as f:
+                for line in f:      # "lock:\t1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335"
+                    fields = line.split()
+                    if fields[:1] == ["lock:"] and len(fields) >= 7 and fields[5] == pid and fields[6] == where:
+                        return True
+        except OSError:
+            continue
+    return False
 
 
 def _unreadable(path: Path, exc: sqlite3.DatabaseError) -> JournalError:
