@@ -8,12 +8,14 @@ BIN    := $(VENV)/bin
 # The exact versions in requirements.lock (pip and setuptools too), then the project itself without
 # resolving anything: two clones a month apart test the same stack. `pip check` fails the build when the
 # lock no longer satisfies pyproject.toml's bounds (refresh it with `make lock`). uv installs the lock
-# (minutes faster than pip on a busy machine: parallel downloads, no bytecode compiled ahead).
+# (minutes faster than pip on a busy machine: parallel downloads), compiled to bytecode once here: where
+# PYTHONDONTWRITEBYTECODE is set (as on CI's machines) every Python process would otherwise compile numpy,
+# scipy, xarray and textual from source again, and the suite starts over a hundred.
 UV_VERSION := 0.13.15
 $(BIN)/genios: pyproject.toml requirements.lock
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet uv==$(UV_VERSION)
-	$(BIN)/uv pip install --quiet --python $(BIN)/python -r requirements.lock
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -r requirements.lock
 	$(BIN)/uv pip install --quiet --python $(BIN)/python --no-deps --no-build-isolation -e .
 	$(BIN)/pip check
 	@touch $@
@@ -42,8 +44,13 @@ stop: venv
 	$(BIN)/genios engine stop --config config/sim-grays-reef-mooring.yaml
 
 # On every core (pytest-xdist); tests that share a mission or a module's engine run on one worker.
+# Bytecode caches are written (into the gitignored __pycache__ folders) even where PYTHONDONTWRITEBYTECODE
+# is set: each worker and each `genios` subprocess would otherwise compile the project and its tests again.
+# The tests' folders go on a RAM disk where the machine has one: the journal fsyncs every commit, as in the
+# field, and on a real disk those waits were a quarter of a simulated mission.
+TEST_TMPDIR := $(shell [ -d /dev/shm ] && [ -w /dev/shm ] && echo /dev/shm)
 test: venv
-	$(BIN)/python -m pytest -q -n auto --dist loadgroup
+	PYTHONDONTWRITEBYTECODE= $(if $(TEST_TMPDIR),TMPDIR=$(TEST_TMPDIR)) $(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 bench: venv
 	@for b in tests/benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
