@@ -24,6 +24,7 @@ a lazy import is still a dependency. The rules:
 from __future__ import annotations
 
 import ast
+import functools
 import sys
 from pathlib import Path
 
@@ -42,8 +43,15 @@ def module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def imports(path: Path, *, top_level_only: bool = False) -> set[str]:
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+@functools.lru_cache(maxsize=None)
+def syntax_tree(path: Path) -> ast.Module:
+    """Each module parsed once for all the rules (a rule walks every module of the engine)."""
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+@functools.lru_cache(maxsize=None)
+def imports(path: Path, *, top_level_only: bool = False) -> frozenset[str]:
+    tree = syntax_tree(path)
     nodes = tree.body if top_level_only else ast.walk(tree)
     found: set[str] = set()
     package = module_name(path) if path.name == "__init__.py" else module_name(path).rpartition(".")[0]
@@ -60,7 +68,7 @@ def imports(path: Path, *, top_level_only: bool = False) -> set[str]:
             # `from engine import gate` imports the module engine.checks.gate
             found |= {f"{base}.{alias.name}" for alias in node.names
                       if (ENGINE.parent / (base + "." + alias.name).replace(".", "/")).with_suffix(".py").exists()}
-    return found
+    return frozenset(found)
 
 
 def engine_modules() -> dict[str, Path]:
@@ -210,7 +218,7 @@ FEATURES = ("engine.alerts", "engine.report", "engine.dockserver", "engine.gplan
 
 def imports_outside_build(path: Path) -> set[str]:
     """The imports of a module but for those inside a function named `build`."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    tree = syntax_tree(path)
     builds = [n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == "build"]
     inside = {id(m) for b in builds for m in ast.walk(b)}
     found: set[str] = set()

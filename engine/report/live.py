@@ -150,8 +150,9 @@ class ReportRefresher:
 
     # --- stopping -----------------------------------------------------------------------------
 
-    def close(self, finish_s: float = FINISH_S) -> None:
-        """Stop taking requests; draw what is already due (for up to `finish_s`), then stop."""
+    def close(self, finish_s: float | None = None) -> None:
+        """Stop taking requests; draw what is already due (for up to `finish_s`, default FINISH_S), then stop."""
+        finish_s = FINISH_S if finish_s is None else finish_s
         with self._lock:
             self._stop = True
             self._deadline = time.monotonic() + finish_s

@@ -56,9 +56,12 @@ def test_a_forecast_older_than_the_limit_is_never_planned_on_and_status_says_so(
     assert "more than max_forecast_age_h 48: not planning on it" in refusal["reason"]
     j.close()
     capsys.readouterr()
+    asked = datetime.now(timezone.utc)
     assert main(["engine", "status", "--config", str(site.config), "--json"]) == 0
     status = json.loads(capsys.readouterr().out)["gliders"][0]["forecast"]
-    assert status["source"] == "ADCIRC old.nc" and status["age_h"] == pytest.approx(60, abs=1)
+    # issued 60 h before NOW, the hour the module was imported: older by the minutes since (once 61.1 h)
+    age_h = (asked - (NOW - timedelta(hours=60))).total_seconds() / 3600
+    assert status["source"] == "ADCIRC old.nc" and status["age_h"] == pytest.approx(age_h, abs=0.1)
     assert "more than max_forecast_age_h 48" in status["problem"]
     assert main(["engine", "status", "--config", str(site.config)]) == 0
     assert "forecast: ADCIRC old.nc issued" in capsys.readouterr().out

@@ -24,7 +24,9 @@ def with_report(config, out):
 
 
 @pytest.mark.slow
-def test_the_engine_redraws_the_report_and_flies_exactly_as_without_it(tmp_path):
+def test_the_engine_redraws_the_report_and_flies_exactly_as_without_it(tmp_path, monkeypatch):
+    # what is drawn, not how soon: on a loaded machine a render outlasts the 30 s a stopping engine gives it
+    monkeypatch.setattr("engine.report.live.FINISH_S", 600.0)
     config = load_config(MOORING)
     plain = simulate(config, 12, tmp_path / "plain")[0]
     reported = simulate(with_report(config, tmp_path / "figures"), 12, tmp_path / "reported")[0]
@@ -102,6 +104,6 @@ def test_close_still_draws_what_was_asked_for(mooring_day, tmp_path):
     config = with_report(load_config(MOORING, state_dir=mooring_day.journal.parent), tmp_path / "figures")
     refresher = ReportRefresher(config)          # the default quiet period: close() does not wait for it
     refresher(Event(1, SURFACING, "usf-sam", "2023-03-10T04:13:50Z", "surfacing", "surfacing at ..."))
-    refresher.close()
+    refresher.close(finish_s=600.0)              # however loaded the machine: what is drawn, not how soon
     assert refresher.renders == 1
     assert (tmp_path / "figures" / "usf-sam" / "flow.csv").is_file()

@@ -25,6 +25,11 @@ def check_snapshot(name: str, text: str) -> None:
     assert text == expected, f"the screen differs from {path}:\n{text}"
 
 
+def keys_drawn(app) -> bool:
+    """The footer's keys are drawn a refresh after the panes (on a loaded machine, once not yet at the snapshot)."""
+    return "^p palette" in screen_text(app)
+
+
 async def shown(size, messages, *, snapshot=None, connected=True):
     link = RecordedLink([snapshot or recorded_snapshot()], connected=connected)
     app = GeniosApp("/nonexistent", link_factory=link, monotonic=lambda: 0.0)   # the clock stands still
@@ -35,7 +40,7 @@ async def shown(size, messages, *, snapshot=None, connected=True):
 async def test_the_four_panes_at_the_sizes_a_pilot_uses(size, messages):
     app, _ = await shown(size, messages)
     async with app.run_test(size=size, message_hook=messages) as pilot:
-        await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot on screen")
+        await messages.until(pilot, lambda: app.snapshots_shown >= 1 and keys_drawn(app), "the snapshot on screen")
         text = screen_text(app)
     for title in PANE_TITLES:
         assert f" {title} " in text
@@ -58,7 +63,7 @@ async def test_disconnected_the_last_state_stays_dimmed_and_says_so(messages):
     async with app.run_test(size=(120, 40), message_hook=messages) as pilot:
         await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
         app.post_message(m.EngineDisconnected("the engine closed the connection"))
-        await messages.until(pilot, lambda: not app.connected, "the disconnection")
+        await messages.until(pilot, lambda: not app.connected and keys_drawn(app), "the disconnection")
         text = screen_text(app)
         assert app.query_one("#panes").has_class("-disconnected")
         assert "31.37080N 80.57217W" in text and "AUTONOMOUS" in text     # the last state, kept
@@ -74,7 +79,7 @@ async def test_f1_help_lists_every_key(messages):
     async with app.run_test(size=(80, 24), message_hook=messages) as pilot:
         await messages.until(pilot, lambda: app.snapshots_shown >= 1, "the snapshot")
         await pilot.press("f1")
-        await messages.until(pilot, lambda: "Keys" in screen_text(app), "the help screen")
+        await messages.until(pilot, lambda: "Keys" in screen_text(app) and keys_drawn(app), "the help screen")
         text = screen_text(app)
         for key in ("m ", "a ", "r ", "g ", "Ctrl+P", "F1", "q "):
             assert key in text
