@@ -54,6 +54,13 @@ def shared_group(item) -> str | None:
     return None
 
 
+def pytest_xdist_auto_num_workers(config):
+    """`-n auto`: two workers a core. Much of the suite waits, not computes (on sshd and a relayed link's
+    deadlines, on engine and report subprocesses, on a terminal's screen, on fsyncs): a second worker per
+    core computes meanwhile."""
+    return 2 * len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 2 * (os.cpu_count() or 1)
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     for item in items:
