@@ -441,19 +441,24 @@ class GliderCycle:
             return
         estimate = self._vehicle()
         model = self._model(estimate)
-        key = _sha(json.dumps([latest.id, now_flying.to_json(), estimate.to_json(), model.__dict__],
-                              sort_keys=True, default=str).encode())
         if kept.get("now") != now_flying.to_json():
             self.journal.set_state(self.name, "flying", {**kept, "now": now_flying.to_json()})
         if self.journal.get_state(self.name, "vehicle", None) != estimate.to_json():
             self.journal.set_state(self.name, "vehicle", estimate.to_json())
-        made = self.journal.get_state(self.name, "prediction", None)
-        if made and made.get("key") == key:
-            return
         try:
             wlist = now_flying.waypoint_list()
         except WaypointListError as exc:
             log.warning("%s: cannot predict the next fix: %s", self.name, exc)
+            return
+        # what the prediction is flown from: the same list learned another way (a plan assumed taken, then
+        # its echo read) is the same prediction, said to come from what is now known
+        key = _sha(json.dumps([latest.id, dataclasses.asdict(wlist), estimate.to_json(), model.__dict__],
+                              sort_keys=True, default=str).encode())
+        made = self.journal.get_state(self.name, "prediction", None)
+        if made and made.get("key") == key:
+            if made.get("flying") != now_flying.to_json():
+                self.journal.set_state(self.name, "prediction", {
+                    **made, "plan_id": now_flying.plan_id, "flying": now_flying.to_json()})
             return
         flow = self._learned(current_field(self.cfg.flow))
         if self._forecast_problem(flow, latest) is not None:
