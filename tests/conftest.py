@@ -54,6 +54,7 @@ def shared_group(item) -> str | None:
     return None
 
 
+@pytest.hookimpl(optionalhook=True)   # known only where pytest-xdist is loaded (not with -p no:xdist)
 def pytest_xdist_auto_num_workers(config):
     """`-n auto`: two workers a core. Much of the suite waits, not computes (on sshd and a relayed link's
     deadlines, on engine and report subprocesses, on a terminal's screen, on fsyncs): a second worker per
