@@ -24,7 +24,6 @@ gliders:
       planner: astar
       astar: {cells: 100, refine: 1, neighbourhood: 3, objective: time, horizon_days: 20}   # then headings optimised
     mode: autonomous
-    controller: genios
     glider:
       speed_mps: 0.3
       surfacing_interval_h: 4

@@ -20,8 +20,8 @@ gliders:
       type: line_control
       targets: [[50.596, -46.7992], [52.7585, -47.6745]]
       radius_m: 5000
+      planner: track
     mode: dry_run
-    controller: genios
     glider:                       # what a pilot would write before the first dive: the prior
       speed_mps: 0.25
       surfacing_interval_h: 10.3

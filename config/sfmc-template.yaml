@@ -19,9 +19,9 @@ gliders:
       type: virtual_mooring
       target: [31.3000, -80.1333]
       radius_m: 500
+      planner: track              # naive | track | astar (config/README.md)
     flow: {type: uniform, u: 0.0, v: 0.0}   # replace with the forecast current
     mode: manual
-    controller: genios
     glider:
       speed_mps: 0.3
       surfacing_interval_h: 4

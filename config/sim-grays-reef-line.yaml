@@ -12,9 +12,8 @@ horizon_h: 24
 gliders:
   - name: usf-sam
     dockserver: {path: ../state/sim-grays-reef-line/dockserver}
-    mission: {type: line_control, targets: [[31.3000, -80.1333], [31.1667, -80.0000]], radius_m: 500}
+    mission: {type: line_control, targets: [[31.3000, -80.1333], [31.1667, -80.0000]], radius_m: 500, planner: track}
     mode: autonomous
-    controller: genios
     coast_angle_deg: 30           # the shelf runs NNE (along-shore toward 30 deg; cross-shore + toward 120, offshore)
     glider:                       # the engine's model of usf-sam (the simulator's truth is below)
       speed_mps: 0.28

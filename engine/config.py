@@ -17,9 +17,10 @@ used in that model's `build()`, then `python -m engine.config_docs --write`.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
-from typing import Annotated, Any, Literal, Mapping, get_args
+from typing import Annotated, Any, Literal, Mapping
 
 from pydantic import Field, model_validator
 
@@ -35,15 +36,16 @@ from engine.settings.trust import ForecastTrustSettings
 from engine.settings.vehicle import VehicleSettings
 from engine.settings.bounds import CLEARANCE_M
 from engine.settings.modes import MODES
+from engine.settings.planner import DEFAULT_PLANNER, DESCRIPTION as PLANNER_DESCRIPTION, PLANNERS
+from engine.settings.planner import OLD_CONTROLLERS, from_old_controller
 from engine.settings.simulation import SimulationSettings
 from engine.schema import (
-    ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, check, cross_checks,
-    problem, problems, read_yaml, tagged_union, unique_names,
+    ConfigPath, Flag, NotEmpty, GliderName, Number, Position, SchemaModel, YamlDocument, check, cross_checks,
+    describe, problem, problems, read_yaml, tagged_union, unique_names,
 )
 
 Mode = Literal[MODES]
-Controller = Literal["genios", "naive"]
-CONTROLLERS = get_args(Controller)
+Planner = Literal[PLANNERS]
 DEFAULT_FLOW = {"type": "uniform", "u_mps": 0.0, "v_mps": 0.0}
 
 
@@ -71,7 +73,6 @@ class GliderConfig:
     flow_spec: dict         # the engine's forecast flow, as written (for the journal and the TUI)
     flow: Any               # engine.flow.base.FlowField built from flow_spec
     mode: str               # the mode a new journal starts with; the journal's mode wins after that
-    controller: str
     glider: Any             # engine.gplan.model.GliderModel: the engine's model of the vehicle
     safety: Any             # engine.checks.safety.SafetyRules
     coast_angle_deg: float | None = None  # along-shore bearing for flow figures (None: east/north)
@@ -90,6 +91,7 @@ class GeniosConfig:
     alerts: Any = None      # engine.settings.alerts.AlertConfig: who is called, and for what
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     report: Any = None      # ReportConfig: figures refreshed by the running engine (None: off)
+    notes: tuple[str, ...] = ()   # one line each, file:line first: old spellings the file still uses
 
     def glider(self, name: str | None) -> GliderConfig:
         """The named glider, or the only one; a one-line error otherwise."""
@@ -151,9 +153,7 @@ class DockserverSettings(SchemaModel):
 
 
 _RADIUS = dict(gt=0, le=50_000, description="the glider is on station (at a target) within this range (m)")
-Planner = Literal["track", "astar"]
-_PLANNER = dict(description="track: flow-cancelling path tracking toward the target; astar: plan a time-optimal "
-                            "route through the whole forecast (settings in astar:) at each surfacing and track it")
+_PLANNER = dict(description=PLANNER_DESCRIPTION)
 
 
 class VirtualMooringSettings(SchemaModel):
@@ -162,7 +162,7 @@ class VirtualMooringSettings(SchemaModel):
     type: Literal["virtual_mooring"] = Field(description="hold one target")
     target: Position = Field(description="the station (decimal degrees)")
     radius_m: Number = Field(500.0, **_RADIUS)
-    planner: Planner = Field("track", **_PLANNER)
+    planner: Planner = Field(DEFAULT_PLANNER, **_PLANNER)
     astar: AstarFields = Field(AstarFields(), description="the route planner (planner: astar)")
 
     def build(self):
@@ -178,7 +178,7 @@ class LineControlSettings(SchemaModel):
     type: Literal["line_control"] = Field(description="visit the targets in turn")
     targets: list[Position] = Field(min_length=2, description="the targets, in visiting order (decimal degrees)")
     radius_m: Number = Field(500.0, **_RADIUS)
-    planner: Planner = Field("track", **_PLANNER)
+    planner: Planner = Field(DEFAULT_PLANNER, **_PLANNER)
     astar: AstarFields = Field(AstarFields(), description="the route planner (planner: astar), to the active target")
 
     @model_validator(mode="after")
@@ -212,8 +212,6 @@ class GliderSettings(SchemaModel):
                                                      "default: no current")
     mode: Mode = Field("manual", description="the mode a new journal starts in; after the first start the "
                                              "journal's mode wins (change it with `genios mode set`)")
-    controller: Controller = Field("genios", description="genios: flow-cancelling path tracking; "
-                                                         "naive: aim straight at the target")
     glider: VehicleSettings = Field(VehicleSettings(), description="the engine's model of the vehicle")
     safety: SafetySettings = Field(SafetySettings(), description="the rules every upload must pass")
     forecast_trust: ForecastTrustSettings = Field(ForecastTrustSettings(), description="when prediction misses "
@@ -228,6 +226,26 @@ class GliderSettings(SchemaModel):
         0.3, gt=0, le=5, description="the flow comparison (`genios flow compare`, the TUI's Flow comparison pane) "
         "flags a surfacing when both the glider's depth-averaged estimate and the prediction are faster than this "
         "(m/s)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _old_controller_key(cls, data):
+        """`controller: genios|naive` is the old spelling of mission.planner (load_config notes where it is)."""
+        if not isinstance(data, Mapping) or "controller" not in data:
+            return data
+        data = dict(data)
+        old, mission = data.pop("controller"), data.get("mission")
+        if old not in OLD_CONTROLLERS:
+            raise problem(f"{describe(old)} is not genios or naive (controller is the old spelling of "
+                          f"mission.planner: write mission.planner: {' | '.join(PLANNERS)})", at=("controller",))
+        given = mission.get("planner") if isinstance(mission, Mapping) else None
+        if not isinstance(mission, Mapping) or (given is not None and given not in PLANNERS):
+            return data         # the mission's own checks say what is wrong with it
+        planner = from_old_controller(old, given)
+        if given is not None and planner != given:
+            raise problem(f"{old} disagrees with mission.planner: {given} (controller is its old spelling): "
+                          "remove controller", at=("controller",))
+        return {**data, "mission": {**mission, "planner": planner}}
 
     @model_validator(mode="before")
     @classmethod
@@ -292,7 +310,7 @@ class GliderSettings(SchemaModel):
         return GliderConfig(
             name=self.name, dockserver=self.dockserver.build(), mission=self.mission.build(),
             flow_spec=dict(written_flow) if isinstance(written_flow, Mapping) else dict(DEFAULT_FLOW),
-            flow=self.flow.build(), mode=self.mode, controller=self.controller, glider=self.glider.build(),
+            flow=self.flow.build(), mode=self.mode, glider=self.glider.build(),
             safety=self.safety.build(), coast_angle_deg=self.coast_angle_deg, trust=self.forecast_trust.build(),
             flow_warning_mps=self.flow_warning_mps,
         )
@@ -368,9 +386,30 @@ class ConfigFile(SchemaModel):
         )
 
 
+def _old_spellings(doc: YamlDocument) -> tuple[str, ...]:
+    """One line per old key the file still uses (it loaded, so each is one GliderSettings accepted)."""
+    notes = []
+    for i, g in enumerate(doc.data.get("gliders") or []):
+        if not isinstance(g, Mapping) or "controller" not in g:
+            continue
+        given = g["mission"].get("planner")
+        planner = from_old_controller(g["controller"], given)
+        advice = ("remove it (mission.planner already says so)" if given is not None else
+                  f"remove it ({planner} is the default)" if planner == DEFAULT_PLANNER else
+                  f"write mission.planner: {planner} instead")
+        notes.append(f"{doc.path}:{doc.line_of(('gliders', i, 'controller'))}: gliders[{i}].controller: "
+                     f"{g['controller']} is the old spelling of mission.planner: {planner}; {advice}")
+    return tuple(notes)
+
+
 def load_config(path: Path | str, *, state_dir: Path | str | None = None) -> GeniosConfig:
-    """Read and validate a configuration file; `state_dir` overrides the file's `state_dir`."""
+    """Read and validate a configuration file; `state_dir` overrides the file's `state_dir`.
+
+    Old spellings the file uses are in `notes` (the command layer prints them: engine.commands.common).
+    """
     path = Path(path)
     doc = read_yaml(path)
     model = check(ConfigFile, doc.data, doc=doc, context={"base_dir": path.resolve().parent})
-    return model.build(path, doc.data, state_dir=state_dir)
+    config = model.build(path, doc.data, state_dir=state_dir)
+    notes = _old_spellings(doc)
+    return dataclasses.replace(config, notes=notes) if notes else config

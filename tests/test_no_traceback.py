@@ -78,7 +78,7 @@ CASES = [
     ("simulate --config {config} --hours 1", 2, "simulation"),
     ("config check --config {latin1}", 2, "not UTF-8"),
     ("route --config {config}", 2, "no fix in the journal and no simulation start"),
-    ("route --config {config} --method dijkstra", 2, "invalid choice"),
+    ("route --config {config} --planner dijkstra", 2, "invalid choice"),
     ("route --config {config} --objective money", 2, "invalid choice"),
     ("route --config {config} --speeds 0,0.3", 2, "must be at least 0.1"),
     ("route --config {config} --speeds 1e-9", 2, "must be at least 0.1"),

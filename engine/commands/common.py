@@ -71,7 +71,47 @@ plan_id = number(1, 2 ** 63 - 1, integer=True)
 
 
 def load(args) -> GeniosConfig:
-    return load_config(args.config, state_dir=args.state_dir)
+    return read_config(args.config, state_dir=args.state_dir)
+
+
+def read_config(path, *, state_dir=None) -> GeniosConfig:
+    """load_config, and a line on stderr for each old spelling the file still uses (it keeps working)."""
+    config = load_config(path, state_dir=state_dir)
+    for note in config.notes:
+        print(note, file=sys.stderr)
+    return config
+
+
+def planner_args(p: argparse.ArgumentParser, help: str, *, old: str, old_choices: tuple[str, ...]) -> None:
+    """`--planner naive|track|astar`, and the command's old spelling of it (still read, not in --help)."""
+    from engine.settings.planner import PLANNERS
+
+    p.add_argument("--planner", choices=PLANNERS, help=help)
+    p.add_argument(old, dest="old_planner", choices=old_choices, help=argparse.SUPPRESS)
+
+
+def planner_asked(args, command: str, old: str, meaning) -> str | None:
+    """The planner --planner (or the old option, read by `meaning(old value, --planner)`) asks for; None: as configured.
+
+    Given both, they must agree. A note says the new spelling, after the command (engine.cli prints
+    a refusal as its one line): `args.planner_note`.
+    """
+    from engine.errors import UsageError
+
+    if args.old_planner is None:
+        return args.planner
+    planner = meaning(args.old_planner, args.planner)
+    if args.planner is not None and planner != args.planner:
+        raise UsageError(f"genios {command}: {old} {args.old_planner} disagrees with --planner {args.planner} "
+                         f"({old} is its old spelling): give --planner only")
+    now = f"--planner {planner}" if planner else "the configured planner (track where it says naive): leave it out"
+    args.planner_note = f"genios {command} {old} {args.old_planner} is now {now} (the old option still works)"
+    return planner
+
+
+def say_planner_note(args) -> None:
+    if getattr(args, "planner_note", None):
+        print(args.planner_note, file=sys.stderr)
 
 
 def pilot_name() -> str:

@@ -20,9 +20,9 @@ def register(sub) -> None:
 
 
 def run_check(args) -> int:
-    from engine.config import load_config
+    from engine.commands.common import read_config
 
-    config = load_config(args.config)  # ConfigError: the CLI prints every line and exits 2
+    config = read_config(args.config)  # ConfigError: the CLI prints every line and exits 2
     names = ", ".join(g.name for g in config.gliders)
     count = len(config.gliders)
     print(f"{args.config}: ok ({count} glider{'s' if count != 1 else ''}: {names})")

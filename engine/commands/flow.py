@@ -219,10 +219,10 @@ def run_compare(args) -> int:
 
 
 def run_demo(args) -> int:
-    from engine.config import load_config
+    from engine.commands.common import read_config
     from engine.flow.demo_ocean import shelf_mesh, write_fort64
 
-    config = load_config(args.config)
+    config = read_config(args.config)
     if config.simulation is not None and config.simulation.gliders:
         truth = config.simulation.gliders[0].flow
         start = args.start or config.simulation.start_time

@@ -57,13 +57,13 @@ def list_plans(args) -> int:
         print(f"genios plan: {exc} (not listed)", file=sys.stderr)
     if args.json:
         print(json.dumps([{"id": p.id, "state": p.state, "reason": p.reason, "created_at": utc_iso(p.created_at),
-                           "controller": p.controller, "sha256": p.sha256,
+                           "planner": p.planner, "sha256": p.sha256,
                            "waypoints": p.details.get("waypoints", [])} for p in plans], indent=2))
         return 1 if damaged else 0
     if not plans and not damaged:
         print(f"{g.name}: no plans yet")
     for p in plans:
-        print(f"#{p.id:<4} {p.created_at:%Y-%m-%d %H:%M:%SZ} {p.controller:<6} {p.state:<10} {p.reason}")
+        print(f"#{p.id:<4} {p.created_at:%Y-%m-%d %H:%M:%SZ} {p.planner:<6} {p.state:<10} {p.reason}")
     return 1 if damaged else 0
 
 

@@ -6,8 +6,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import add_command, setup_logging
-from engine.config import load_config
+from engine.commands.common import add_command, read_config, setup_logging
 from engine.errors import UsageError
 from engine.utc import parse_utc
 
@@ -51,7 +50,7 @@ def run_replay(args) -> int:
     setup_logging(quiet=True)
     start, end = _time(args.start, "--from"), _time(args.end, "--to")
     recordings, warnings = find_recordings(args.logs, glider=args.glider, start=start, end=end)
-    config = load_config(args.config)
+    config = read_config(args.config)
     for w in warnings:
         print(f"genios replay: warning: {w}", file=__import__("sys").stderr)
     if args.state_dir:

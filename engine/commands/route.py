@@ -5,8 +5,11 @@ import dataclasses
 import json
 import time
 
-from engine.commands.common import add_config_args, load, number, setup_logging
+from engine.commands.common import (
+    add_config_args, load, number, planner_args, planner_asked, say_planner_note, setup_logging,
+)
 from engine.errors import UsageError
+from engine.settings.planner import PLANNERS
 
 
 def register(sub) -> None:
@@ -21,7 +24,7 @@ def register(sub) -> None:
                     "energy --speeds lets the route choose its speed per leg to save energy: a what-if the engine "
                     "cannot fly (a goto file cannot command a speed), so its arrival and energy are the route's own.")
     add_config_args(p)
-    p.add_argument("--method", choices=("astar", "track", "naive"), help="default: the mission's planner")
+    planner_args(p, "naive, track or astar (default: the mission's planner)", old="--method", old_choices=PLANNERS)
     p.add_argument("--objective", choices=("time", "energy"), help="default: the mission's astar objective")
     p.add_argument("--speeds", type=_speeds, metavar="V[,V...]",
                    help="through-water speeds (m/s) the route may choose per leg, e.g. 0.2,0.3,0.4 (default: "
@@ -78,7 +81,7 @@ def run_route(args) -> int:
     setup_logging(quiet=True)
     config = load(args)
     g = config.glider(args.glider)
-    method = args.method or g.mission.planner
+    planner = planner_asked(args, "route", "--method", lambda old, given: old) or g.mission.planner
     fix, t0, index, current, origin = _start(config, g)
     flow = current_field(g.flow)
     horizon_s = config.horizon_h * 3600.0
@@ -87,13 +90,13 @@ def run_route(args) -> int:
         settings = dataclasses.replace(settings, objective=args.objective or settings.objective,
                                        speeds_mps=args.speeds or settings.speeds_mps)
     clock = time.perf_counter()
-    if method == "astar":
+    if planner == "astar":
         plan = plan_fastest(fix, t0, g.mission, index, g.glider, flow, horizon_s, current, rules=g.safety,
                             settings=settings)
         r = route_json(plan, g.glider)
         astar_h = plan.choice.arrivals_h["astar"]
         energy = energy_kj(g.glider, t0, None if astar_h is None else t0 + astar_h * 3600.0)
-        out = {"method": "astar", "objective": r["objective"], "feasible": r["feasible"], "reason": r["reason"],
+        out = {"planner": "astar", "objective": r["objective"], "feasible": r["feasible"], "reason": r["reason"],
                "arrival_time_h": None if astar_h is None else round(astar_h, 3),
                "route_arrival_time_h": r["route_arrival_time_h"],
                "energy_kJ": r["energy_kJ"] if set(r["speeds_mps"]) - {g.glider.speed_mps} or energy is None
@@ -101,7 +104,7 @@ def run_route(args) -> int:
                "path": r["path"], "compute_s": r["compute_s"], "refine_s": r["refine_s"],
                "choice": r["choice"]}
     else:
-        if method == "track":
+        if planner == "track":
             plan = plan_genios(fix, t0, g.mission, index, g.glider, flow, horizon_s=horizon_s,
                                glider_current=current, rules=g.safety)
         else:
@@ -109,11 +112,11 @@ def run_route(args) -> int:
                               glider_current=current, rules=g.safety)
         compute_s = time.perf_counter() - clock
         arrival, points = predict_arrival(fix, t0, g.mission, index, g.glider, flow, current, rules=g.safety,
-                                          route=None, method=method, max_hours=settings.horizon_days * 24.0)
+                                          route=None, planner=planner, max_hours=settings.horizon_days * 24.0)
         energy = energy_kj(g.glider, t0, arrival)
-        what = ("flow-cancelling tracking toward the target" if method == "track" else
+        what = ("flow-cancelling tracking toward the target" if planner == "track" else
                 "the naive pilot: the target as the waypoint at every dive, no flow information")
-        out = {"method": method, "objective": "time", "feasible": arrival is not None,
+        out = {"planner": planner, "objective": "time", "feasible": arrival is not None,
                "reason": what if arrival is not None else
                f"{what}: does not reach the target within {settings.horizon_days:g} days",
                "arrival_time_h": None if arrival is None else round((arrival - t0) / 3600.0, 3),
@@ -129,8 +132,9 @@ def run_route(args) -> int:
     })
     if args.json:
         print(json.dumps(out, indent=2))
+        say_planner_note(args)
         return 0
-    print(f"{g.name}: {out['method']} from the {origin} ({fix[0]:.5f} {fix[1]:.5f}, {out['start_time']}) "
+    print(f"{g.name}: {out['planner']} from the {origin} ({fix[0]:.5f} {fix[1]:.5f}, {out['start_time']}) "
           f"to target {index + 1}")
     arrival_h = out["arrival_time_h"] if out["arrival_time_h"] is not None else out.get("route_arrival_time_h")
     if out["feasible"] and arrival_h is not None:
@@ -145,4 +149,5 @@ def run_route(args) -> int:
     print(f"  waypoints: {', '.join(f'{a:.5f} {b:.5f}' for a, b in out['waypoints'])}")
     for w in out["warnings"]:
         print(f"  warning: {w}")
+    say_planner_note(args)
     return 0

@@ -7,9 +7,9 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from engine.commands.common import number, setup_logging
-from engine.config import load_config
+from engine.commands.common import number, planner_args, planner_asked, read_config, say_planner_note, setup_logging
 from engine.errors import UsageError
+from engine.settings.planner import OLD_CONTROLLERS, from_old_controller
 
 
 # A year of mission: beyond that a run's logs and journal outgrow any use (and a typo such
@@ -28,7 +28,8 @@ def register(sub) -> None:
                         "default: a temporary folder, removed afterwards")
     p.add_argument("--hours", type=number(high=MAX_SIM_HOURS, above=0), default=48.0,
                    help=f"simulated hours, up to {MAX_SIM_HOURS:g} (default 48)")
-    p.add_argument("--controller", choices=("genios", "naive"), help="override the configured controller")
+    planner_args(p, "fly every glider with this planner instead of its mission.planner: naive, track or astar",
+                 old="--controller", old_choices=OLD_CONTROLLERS)
     p.add_argument("--twin", action="store_true",
                    help="fly the simulated glider as the engine model's exact twin: its configured "
                         "imperfections (speed spread, compass error, dive length, missed calls) off")
@@ -40,7 +41,12 @@ def run_simulate(args) -> int:
     from engine.simulate.virtual import timed_simulation
 
     setup_logging(quiet=True)
-    config = load_config(args.config)
+    config = read_config(args.config)
+    planner = planner_asked(args, "simulate", "--controller", _old_controller)
+    if args.old_planner == "genios" and planner is None:   # each glider's own planner, tracking where it is naive
+        config = dataclasses.replace(config, gliders=tuple(
+            dataclasses.replace(g, mission=dataclasses.replace(g.mission, planner=from_old_controller(
+                "genios", g.mission.planner))) for g in config.gliders))
     if args.twin and config.simulation is not None:
         config = dataclasses.replace(config, simulation=config.simulation.twin())
     if args.state_dir:
@@ -48,11 +54,11 @@ def run_simulate(args) -> int:
         if workdir.exists() and any(workdir.iterdir()):
             raise UsageError(f"--state-dir {workdir}: the folder is not empty; a simulation starts from nothing")
         workdir.mkdir(parents=True, exist_ok=True)
-        runs, wall_s = timed_simulation(config, args.hours, workdir, controller=args.controller)
+        runs, wall_s = timed_simulation(config, args.hours, workdir, planner=planner)
     else:
         workdir = Path(tempfile.mkdtemp(prefix="genios-sim-"))
         try:
-            runs, wall_s = timed_simulation(config, args.hours, workdir, controller=args.controller)
+            runs, wall_s = timed_simulation(config, args.hours, workdir, planner=planner)
         finally:
             shutil.rmtree(workdir, ignore_errors=True)
     if args.json:
@@ -63,12 +69,18 @@ def run_simulate(args) -> int:
     else:
         for run in runs:
             print(_summary(run, args.hours, wall_s))
+    say_planner_note(args)
     return 0
+
+
+def _old_controller(old: str, given: str | None) -> str | None:
+    """--controller naive is --planner naive; --controller genios each glider's planner (None), or the one given."""
+    return from_old_controller(old, given) if old == "naive" or given is not None else None
 
 
 def _summary(run, hours: float, wall_s: float) -> str:
     missed = f", {len(run.missed_calls)} missed calls" if run.missed_calls else ""
-    lines = [f"{run.name}: {hours:g} h of {run.mission.replace('_', ' ')} with the {run.controller} controller "
+    lines = [f"{run.name}: {hours:g} h of {run.mission.replace('_', ' ')} with the {run.planner} planner "
              f"({len(run.surfacings)} surfacings{missed}, {len(run.uploads)} uploads, {wall_s:.1f} s wall)"]
     lines.append(f"  {'fix time (UTC)':<21} {'lat':>10} {'lon':>11} {'predicted':>22} {'miss m':>7} "
                  f"{'current m/s':>13} {'to target 1':>12}")

@@ -81,7 +81,7 @@ def _glider(config: GeniosConfig, g, status: dict, journal: Journal | None) -> d
     plan = journal.last_plan(g.name)
     if plan is not None:
         out["plan"] = {
-            "id": plan.id, "state": plan.state, "reason": plan.reason, "controller": plan.controller,
+            "id": plan.id, "state": plan.state, "reason": plan.reason, "planner": plan.planner,
             "created_at": utc_iso(plan.created_at), "goto_text": plan.goto_text, "sha256": plan.sha256,
             "waypoints": plan.details.get("waypoints", []), "warnings": plan.details.get("warnings", []),
             "predicted": None if plan.predicted_lat is None else

@@ -32,9 +32,9 @@ NAMES = {"astar": "the A* route", "naive": "the naive pilot", "track": "flow-can
 class Choice:
     chosen: str                          # "astar" | "naive" | "track"
     reason: str                          # one line: which, and why
-    arrivals_h: dict = field(default_factory=dict)   # method -> predicted hours from the fix (None: not within)
-    flown_to_h: dict = field(default_factory=dict)   # method -> how far it was flown looking for an arrival
-    compute_s: dict = field(default_factory=dict)    # method -> seconds to plan or predict it
+    arrivals_h: dict = field(default_factory=dict)   # planner -> predicted hours from the fix (None: not within)
+    flown_to_h: dict = field(default_factory=dict)   # planner -> how far it was flown looking for an arrival
+    compute_s: dict = field(default_factory=dict)    # planner -> seconds to plan or predict it
 
     def as_json(self) -> dict:
         return {"chosen": self.chosen, "reason": self.reason,
@@ -97,13 +97,13 @@ def plan_fastest(fix, fix_time_s, mission, target_index, glider, flow, horizon_s
     # a baseline matters only if it arrives before the route: fly it that long (a minute more), else the horizon
     reach_h = arrivals["astar"] + TIE_S / 3600.0 if arrivals["astar"] is not None else days * 24.0
     flown = {"astar": arrivals["astar"] if arrivals["astar"] is not None else days * 24.0}
-    for method in BASELINES:
+    for planner in BASELINES:
         clock = time.perf_counter()
         arrival, _ = predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current,
-                                     rules=rules, route=None, method=method, max_hours=reach_h)
-        spent[method] = time.perf_counter() - clock
-        arrivals[method] = hours(arrival)
-        flown[method] = reach_h
+                                     rules=rules, route=None, planner=planner, max_hours=reach_h)
+        spent[planner] = time.perf_counter() - clock
+        arrivals[planner] = hours(arrival)
+        flown[planner] = reach_h
     choice = choose(arrivals, flown, spent)
     if choice.chosen == "naive":
         plan = plan_naive(fix, fix_time_s, mission, target_index, glider, horizon_s=horizon_s, flow=flow,

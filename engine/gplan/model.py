@@ -6,12 +6,12 @@ from dataclasses import dataclass
 
 from engine.schema import field_defaults
 from engine.settings.bounds import FASTEST_SPEED_MPS, SLOWEST_SPEED_MPS  # noqa: F401 (the planner's speeds)
+from engine.settings.planner import DEFAULT_PLANNER, PLANNERS
 from engine.settings.vehicle import VehicleSettings
 
 _V = field_defaults(VehicleSettings)   # the vehicle's defaults, written once on the section
 
 MISSION_KINDS = ("virtual_mooring", "line_control")
-PLANNERS = ("track", "astar")
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class Mission:
     kind: str
     targets: tuple[tuple[float, float], ...]  # (lat, lon)
     radius_m: float = 500.0
-    planner: str = "track"     # "track": flow-cancelling tracking; "astar": track a route planned through the forecast
+    planner: str = DEFAULT_PLANNER   # naive | track | astar (engine.settings.planner says what each does)
     astar: object = None       # engine.gplan.astar.AstarSettings (None: its defaults)
 
     def __post_init__(self):
@@ -88,7 +88,7 @@ class Leg:
 
 @dataclass(frozen=True)
 class Plan:
-    controller: str                                  # "genios" | "naive"
+    planner: str                                     # what made it: "naive" | "track" | "astar"
     waypoints: tuple[tuple[float, float], ...]       # 1..8, for the goto file, in order
     num_legs_to_run: int                             # for the goto file: -1 loop the list, -2 fly it once
     legs: tuple[Leg, ...]

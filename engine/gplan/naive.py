@@ -36,7 +36,7 @@ def plan_naive(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
 
 
 class _NaivePlanner(Planner):
-    controller = "naive"
+    planner = "naive"
 
     def design(self):
         g = self.glider

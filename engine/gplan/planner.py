@@ -66,10 +66,10 @@ class PlannedDive:
 class Planner:
     """One planning call's working state (the public functions are pure; this never outlives them).
 
-    Subclasses give `controller` and `design()`: (dives, file waypoints, num_legs_to_run).
+    Subclasses give `planner` (its word) and `design()`: (dives, file waypoints, num_legs_to_run).
     """
 
-    controller = ""
+    planner = ""
 
     def __init__(self, fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
                  glider_current, rules, dt_s, integrator):
@@ -153,7 +153,7 @@ class Planner:
         self.index = self._advance_targets(first.drift.x[1:], first.drift.y[1:])
         self.index = self._advance_targets(first.path.x[1:], first.path.y[1:])
         surfacing = (*self._latlon(*first.path.end), first.t + first.path.duration_s)
-        return Plan(controller=self.controller, waypoints=tuple(self._latlon(*w) for w in file_xy),
+        return Plan(planner=self.planner, waypoints=tuple(self._latlon(*w) for w in file_xy),
                     num_legs_to_run=legs_to_run, legs=tuple(legs), predicted_surfacing=surfacing,
                     target_index=self.index, warnings=tuple(dict.fromkeys(self.warnings)))
 

@@ -44,14 +44,14 @@ from engine.gplan.astar import AstarSettings, Route, plan_route
 from engine.gplan.model import GliderModel, Mission, Plan
 from engine.gplan.planner import NO_RULES
 from engine.gplan.tracking import _GeniosPlanner
+from engine.settings.planner import PLANNERS
 from engine.checks.safety import SafetyRules
 
-METHODS = ("astar", "track", "naive")   # what a route is judged against, and what the engine may fly
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 
 
 class _RouteTracker(_GeniosPlanner):
-    controller = "genios"
+    planner = "track"
 
     def __init__(self, *args, route: Route | None, **kwargs):
         super().__init__(*args, **kwargs)
@@ -138,17 +138,17 @@ def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
         if arrival is None:
             warnings = (*warnings, "the glider model flying the route does not reach the target within "
                                    f"{ARRIVAL_CYCLES_MARGIN:g} x the route's time")
-    return Plan(controller="astar", waypoints=plan.waypoints, num_legs_to_run=plan.num_legs_to_run,
+    return Plan(planner="astar", waypoints=plan.waypoints, num_legs_to_run=plan.num_legs_to_run,
                 legs=plan.legs, predicted_surfacing=plan.predicted_surfacing, target_index=plan.target_index,
                 warnings=tuple(dict.fromkeys(warnings)), route=route, arrival_s=arrival)
 
 
 def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current, *, rules,
                     route: Route | None, dt_s: float = MAX_DT_S, max_hours: float | None = None,
-                    method: str | None = None):
+                    planner: str | None = None):
     """When the glider model, replanned at every predicted surfacing, first comes within the radius of the target.
 
-    `method` "astar" tracks `route`; "track" (or `route` None) the target itself (the
+    `planner` "astar" tracks `route`; "track" (or `route` None) the target itself (the
     straight-line flow-cancelling tracker); "naive" is the pilot without flow
     information, heading through the water at the target at every dive
     (`engine.gplan.naive`), flown in the same flow. Returns (arrival POSIX s or None,
@@ -157,9 +157,9 @@ def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider
     """
     from engine.gplan.naive import _NaivePlanner
 
-    method = method or ("astar" if route is not None else "track")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+    planner = planner or ("astar" if route is not None else "track")
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {', '.join(PLANNERS)}, not {planner!r}")
     g = glider
     cycle = g.surfacing_interval_s + g.surface_time_s
     if max_hours is None:
@@ -168,11 +168,11 @@ def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider
     pos, t, estimate = (float(fix[0]), float(fix[1])), float(fix_time_s), glider_current
     points = [(pos[0], pos[1], t)]
     while t < end:
-        if method == "naive":
+        if planner == "naive":
             p = _NaivePlanner(pos, t, mission, target_index, glider, flow, cycle, estimate, rules, dt_s, "sweeps")
         else:
             p = _RouteTracker(pos, t, mission, target_index, glider, flow, cycle, estimate, rules, dt_s, "sweeps",
-                              route=route if method == "astar" else None)
+                              route=route if planner == "astar" else None)
         p.run()
         d = p.dives[0]
         tx, ty = p.targets_xy[target_index]
@@ -209,7 +209,7 @@ def route_json(plan: Plan, glider: GliderModel | None = None) -> dict:
     # the energy to the arrival: the glider model's at its one speed, else (several speeds) the route's own
     energy = r.energy_kj if glider is None or plan.arrival_s is None else energy_kj(glider, start, plan.arrival_s)
     return {
-        "method": "astar", "objective": r.objective,
+        "planner": "astar", "objective": r.objective,
         "feasible": r.feasible, "reason": r.reason,
         "energy_kJ": None if energy is None else round(energy, 1),
         "route_energy_kJ": None if r.energy_kj is None else round(r.energy_kj, 1),

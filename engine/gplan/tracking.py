@@ -106,7 +106,7 @@ def _angle_diff(a: float, b: float) -> float:
 
 
 class _GeniosPlanner(Planner):
-    controller = "genios"
+    planner = "track"
     far_waypoints = False     # see FAR_SHARE
 
     # --- design, then the prediction of the finished list ----------------------------------

@@ -33,6 +33,7 @@ from typing import Any
 from engine.files import write_atomically
 from engine.slocum.surfacing import FIX_TIME_TOLERANCE_S, SensorReadings, same_fix_at
 from engine.settings.modes import MODES
+from engine.settings.planner import plan_word
 from engine.utc import parse_utc, utc_iso
 
 SCHEMA_VERSION = 3          # 2: outages, surfacings.rejected, application id; 3: alerts, alert_deliveries
@@ -69,6 +70,8 @@ PLAN_TRANSITIONS = {
     "refused": (), "delivered": (), "superseded": (), "withdrawn": (), "withheld": (),
 }
 
+# plans.controller holds the plan's planner (PlanRow.planner): the column keeps the name older engines
+# read and write, so a journal opens in the engine on either side of the rename.
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS surfacings (
@@ -226,7 +229,7 @@ class PlanRow:
     glider: str
     surfacing_id: int
     created_at: datetime
-    controller: str
+    planner: str             # naive | track | astar: what made it (rows written as "genios" read as track)
     sha256: str
     goto_text: str
     state: str
@@ -496,7 +499,7 @@ class Journal:
         return None if row is None else _plan_row(row, self.path)
 
     def record_plan(
-        self, glider: str, surfacing_id: int, *, created_at: datetime, controller: str, sha256: str,
+        self, glider: str, surfacing_id: int, *, created_at: datetime, planner: str, sha256: str,
         goto_text: str, state: str, reason: str, target_index: int,
         predicted: tuple[float, float, datetime] | None, details: dict,
     ) -> PlanRow:
@@ -508,7 +511,7 @@ class Journal:
                 "INSERT INTO plans (glider, surfacing_id, created_at, controller, sha256, goto_text, state,"
                 " reason, target_index, predicted_lat, predicted_lon, predicted_time, details, updated_at)"
                 " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                (glider, surfacing_id, utc_iso(created_at), controller, sha256, goto_text, state, reason,
+                (glider, surfacing_id, utc_iso(created_at), planner, sha256, goto_text, state, reason,
                  target_index, plat, plon, None if ptime is None else utc_iso(ptime), _dumps(details),
                  utc_iso(created_at)),
             )
@@ -1046,7 +1049,7 @@ def _plan_row(row: sqlite3.Row, path: Path | str) -> PlanRow:
     predicted_lat, predicted_lon = d.position("predicted_lat", "predicted_lon", optional=True)
     return PlanRow(
         id=d.whole("id"), glider=d.text("glider"), surfacing_id=d.whole("surfacing_id"),
-        created_at=d.time("created_at"), controller=d.text("controller"), sha256=d.text("sha256"),
+        created_at=d.time("created_at"), planner=plan_word(d.text("controller")), sha256=d.text("sha256"),
         goto_text=d.text("goto_text"), state=state, reason=d.text("reason"),
         target_index=d.whole("target_index"), predicted_lat=predicted_lat, predicted_lon=predicted_lon,
         predicted_time=d.time("predicted_time", optional=True), details=d.mapping("details"),

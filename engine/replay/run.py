@@ -108,7 +108,7 @@ def _record(journal, g, cfg, arrivals: list[datetime], workdir: str) -> dict:
             trusted_before = row
         plan = journal.plan_for_surfacing(row.id)
         if plan is not None:
-            out["plan"] = {"id": plan.id, "controller": plan.controller, "sha256": plan.sha256,
+            out["plan"] = {"id": plan.id, "planner": plan.planner, "sha256": plan.sha256,
                            "waypoints": [[round(x, 6) for x in w] for w in plan.details.get("waypoints", [])],
                            "predicted": None if plan.predicted_lat is None else
                            {"lat": round(plan.predicted_lat, 6), "lon": round(plan.predicted_lon, 6)}}

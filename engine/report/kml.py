@@ -111,7 +111,7 @@ def build_kml(mission: MissionRecord) -> ET.ElementTree:
     doc = _el(root, "Document")
     _el(doc, "name", f"GENIoS: {g.name}")
     _el(doc, "open", "1")
-    _el(doc, "description", f"{g.mission.kind.replace('_', ' ')} with the {g.controller} controller, from the "
+    _el(doc, "description", f"{g.mission.kind.replace('_', ' ')} with the {g.mission.planner} planner, from the "
                             f"journal {mission.journal_path} as of {utc_iso(mission.now)}")
     _styles(doc)
 
@@ -190,7 +190,7 @@ def _fix_text(mission: MissionRecord, s) -> str:
 
 def _plan_text(p: PlanRecord) -> str:
     nxt = next((q for q in p.track[1:] if q.surfacing), None)
-    text = f"{p.plan.controller} plan from the fix at {utc_iso(p.made_from.fix_time)}: {p.plan.reason}"
+    text = f"{p.plan.planner} plan from the fix at {utc_iso(p.made_from.fix_time)}: {p.plan.reason}"
     if nxt is not None:
         text += f"; next surfacing predicted at {nxt.lat:.5f} {nxt.lon:.5f}, {utc_iso(from_epoch_s(nxt.time_s))}"
     return text

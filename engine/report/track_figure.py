@@ -266,5 +266,5 @@ def _title(mission: MissionRecord) -> str:
     kind = g.mission.kind.replace("_", " ")
     count = f"{len(fixes)} surfacing{'s' if len(fixes) != 1 else ''}"
     return (f"{g.name}: {kind}, {count} {utc_iso(first.fix_time)[:16]}Z to "
-            f"{utc_iso(last.fix_time)[:16]}Z\nlast fix {away:.2f} km from target 1; controller {g.controller}; "
+            f"{utc_iso(last.fix_time)[:16]}Z\nlast fix {away:.2f} km from target 1; planner {g.mission.planner}; "
             f"drawn from {mission.journal_path.name} at {utc_iso(mission.now)[:16]}Z")

@@ -282,7 +282,7 @@ class GliderCycle:
                 nlat, nlon = NextFix.from_json(made["naive"]).at(row.fix_time.timestamp())
                 said["naive_miss_m"] = round(float(distance_m(s.lat, s.lon, nlat, nlon)), 1)
         self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id, **said)
-        if miss is not None and self.cfg.controller != "naive":   # naive predicts in still water: no forecast
+        if miss is not None and self.cfg.mission.planner != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
 
     def _judge_fix(self, s: Surfacing) -> plausibility.FixVerdict:
@@ -513,7 +513,7 @@ class GliderCycle:
         goto = make_goto(
             plan.waypoints, num_legs_to_run=plan.num_legs_to_run, initial_wpt=0,
             list_when_wpt_dist_m=self.cfg.glider.waypoint_radius_m,
-            comment=f"GENIoS {plan.controller} plan for {self.name}, surfacing {utc_iso(latest.fix_time)}",
+            comment=f"GENIoS {plan.planner} plan for {self.name}, surfacing {utc_iso(latest.fix_time)}",
             written_at=now,
         )
         text = format_goto(goto)
@@ -523,10 +523,10 @@ class GliderCycle:
             state, reason = "refused", "refused by the safety check: " + "; ".join(problems)
         else:
             state, reason = "proposed", f"passed the safety check ({len(plan.waypoints)} waypoints)"
-            if plan.controller == "naive" != self.cfg.controller:
+            if plan.planner == "naive" != self.cfg.mission.planner:
                 reason += f"; {forecast_trust.STEERING_AS_NAIVE}"
         row = self.journal.record_plan(
-            self.name, latest.id, created_at=now, controller=plan.controller, sha256=sha, goto_text=text,
+            self.name, latest.id, created_at=now, planner=plan.planner, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
             details={**_plan_details(plan), **_forecast_details(flow, latest),
                      "forecast_trust": self._trust()["state"]},
@@ -538,7 +538,7 @@ class GliderCycle:
         for warning in plan.warnings:
             log.warning("%s: plan %d: %s", self.name, row.id, warning)
         (log.error if problems else log.info)("%s: plan %d (%s, %d waypoints) %s", self.name, row.id,
-                                              plan.controller, len(plan.waypoints), reason)
+                                              plan.planner, len(plan.waypoints), reason)
         report.plans.append(row)
 
     def _learned(self, flow):
@@ -549,10 +549,10 @@ class GliderCycle:
         """The gate's word on the forecast a plan would use; refusals journaled once per surfacing.
 
         Only forecasts read from files have a life (analytic fields have none); the
-        naive controller ignores the flow, so it never waits for a forecast.
+        naive planner ignores the flow, so it never waits for a forecast.
         """
         facts = forecast_facts(flow)
-        if self.cfg.controller == "naive" or facts is None:
+        if self.cfg.mission.planner == "naive" or facts is None:
             return False
         why = gate.forecast_problem(**facts, now=now, max_forecast_age_s=self.cfg.safety.max_forecast_age_h * 3600.0)
         doubted = None
@@ -589,7 +589,7 @@ class GliderCycle:
         index = self._target_index()
         current = s.depth_averaged_current
         model = self._model()
-        if self.cfg.controller == "naive":
+        if self.cfg.mission.planner == "naive":
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     glider_current=current, rules=self.cfg.safety)
         flow = flow if flow is not None else self.cfg.flow
@@ -758,7 +758,7 @@ class GliderCycle:
 def _steering(plan: PlanRow) -> str:
     """What the gate says of a plan made while the forecast was distrusted (engine.checks.forecast_trust)."""
     distrusted = (plan.details or {}).get("forecast_trust") == forecast_trust.DISTRUSTED
-    return forecast_trust.STEERING_AS_NAIVE if distrusted and plan.controller == "naive" else ""
+    return forecast_trust.STEERING_AS_NAIVE if distrusted and plan.planner == "naive" else ""
 
 
 def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:

@@ -80,7 +80,7 @@ def _glider_status(config: GeniosConfig, g, journal: Journal | None, now: dateti
                                     "log_file": r.log_file, "why": r.rejected}
     p = journal.last_plan(g.name)
     if p is not None:
-        out["last_plan"] = {"id": p.id, "state": p.state, "reason": p.reason, "controller": p.controller,
+        out["last_plan"] = {"id": p.id, "state": p.state, "reason": p.reason, "planner": p.planner,
                             "created_at": utc_iso(p.created_at), "sha256": p.sha256,
                             "waypoints": p.details.get("waypoints", [])}
         route = p.details.get("route")
@@ -134,7 +134,7 @@ def forecast_status(g, now: datetime, at=None) -> dict | None:
     if info is not None:
         out["age_h"] = round(info.age_s(now.timestamp()) / 3600.0, 1)
     out["problem"] = gate.forecast_problem(**facts, now=now, max_forecast_age_s=g.safety.max_forecast_age_h * 3600.0)
-    if out["problem"] is None and at is not None and g.controller != "naive":
+    if out["problem"] is None and at is not None and g.mission.planner != "naive":
         out["problem"] = forecast_doubt(flow, at, now, g.safety)
     return out
 
@@ -181,7 +181,8 @@ def format_status(status: dict) -> str:
         if r:
             lines.append(f"  rejected fix: {r['fix_time']} at {r['lat']:.5f} {r['lon']:.5f} ({r['log_file']}): {r['why']}")
         p = g["last_plan"]
-        lines.append(f"  last plan: #{p['id']} {p['state']} ({p['reason']})" if p else "  last plan: none yet")
+        lines.append(f"  last plan: #{p['id']} {p['state']}, planner {p['planner']} ({p['reason']})" if p
+                     else "  last plan: none yet")
         route = (p or {}).get("route")
         if route:
             lines.append(f"  route: arrives {route['arrival']} ({route['arrival_time_h']:g} h after the fix), "

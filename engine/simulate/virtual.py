@@ -36,7 +36,6 @@ class GliderRun:
 
     name: str
     mission: str
-    controller: str
     surfacings: list[dict]
     uploads: list[dict]
     track: list[tuple[float, float, float]]     # (time_s, lat, lon), every TRACK_STEP_S
@@ -52,7 +51,7 @@ class GliderRun:
 
     def to_json(self) -> dict:
         out = {
-            "glider": self.name, "mission": self.mission, "controller": self.controller, "planner": self.planner,
+            "glider": self.name, "mission": self.mission, "planner": self.planner,
             "surfacings": self.surfacings, "uploads": self.uploads,
             "final_distance_m": _round(self.final_distance_m), "time_to_target_h": _round(self.time_to_target_h, 2),
             "mean_distance_m": _round(self.mean_distance_m), "missed_calls": self.missed_calls,
@@ -65,8 +64,8 @@ class GliderRun:
         return out
 
 
-def prepare(config: GeniosConfig, workdir: Path, controller: str | None = None) -> GeniosConfig:
-    """The same configuration, pointed at a fresh simulated dockserver and state folder."""
+def prepare(config: GeniosConfig, workdir: Path, planner: str | None = None) -> GeniosConfig:
+    """The same configuration, pointed at a fresh simulated dockserver and state folder (`planner`: every glider's)."""
     if config.simulation is None:
         raise ConfigError(f"{config.path}: no `simulation:` section: nothing to simulate")
     names = {g.name for g in config.simulation.gliders}
@@ -76,7 +75,7 @@ def prepare(config: GeniosConfig, workdir: Path, controller: str | None = None) 
     gliders = tuple(
         dataclasses.replace(
             g, dockserver=dataclasses.replace(g.dockserver, path=workdir / "dockserver", sfmc=None),
-            controller=controller or g.controller,
+            mission=dataclasses.replace(g.mission, planner=planner or g.mission.planner),
         )
         for g in config.gliders
     )
@@ -110,11 +109,11 @@ def fly_on_the_virtual_clock(engine, gliders, now: list, start_s: float, end_s: 
         t = min(t + step, end_s) if last_at_end and t < end_s else t + step
 
 
-def simulate(config: GeniosConfig, hours: float, workdir: Path, *, controller: str | None = None) -> list[GliderRun]:
+def simulate(config: GeniosConfig, hours: float, workdir: Path, *, planner: str | None = None) -> list[GliderRun]:
     """Fly `hours` of mission with the engine in the loop; returns one GliderRun per glider."""
     from engine.gsim.glider import SimulatedGlider
 
-    cfg = prepare(config, Path(workdir), controller)
+    cfg = prepare(config, Path(workdir), planner)
     sim = cfg.simulation
     start = sim.start_time_s
     end = start + hours * 3600.0
@@ -155,7 +154,7 @@ def _measure(gcfg, glider, journal, track, start_s: float, end_s: float) -> Glid
     target = mission.targets[0]
     dist = distance_m(lats, lons, target[0], target[1]) if len(track) else np.array([])
     run = GliderRun(
-        name=gcfg.name, mission=mission.kind, controller=gcfg.controller, surfacings=surfacings,
+        name=gcfg.name, mission=mission.kind, surfacings=surfacings,
         uploads=uploads, track=track, final_distance_m=None, time_to_target_h=None, mean_distance_m=None,
         warnings=warnings, planner=mission.planner, dive_errors=_dive_errors(gcfg, journal),
         missed_calls=[utc_iso(from_epoch_s(rec.time_s)) for rec in glider.missed_calls],
@@ -225,7 +224,7 @@ def _round(x, digits: int = 1):
     return None if x is None else round(x, digits)
 
 
-def timed_simulation(config: GeniosConfig, hours: float, workdir: Path, *, controller: str | None = None):
+def timed_simulation(config: GeniosConfig, hours: float, workdir: Path, *, planner: str | None = None):
     t0 = time.perf_counter()
-    runs = simulate(config, hours, workdir, controller=controller)
+    runs = simulate(config, hours, workdir, planner=planner)
     return runs, time.perf_counter() - t0

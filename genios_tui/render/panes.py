@@ -54,7 +54,8 @@ def status_rows(g: dict, now: datetime) -> list[list[Segment]]:
         rows.append([_label("plan"), ("none yet", "dim")])
     else:
         tag = {"refused": "alarm", "proposed": "warn", "withdrawn": "warn"}.get(p["state"])
-        rows.append([_label("plan"), (f"#{p['id']} {p['state']}", tag), (f" {p['reason']}", "dim")])
+        by = f" ({p['planner']})" if p.get("planner") else ""   # naive, track or astar: what made it
+        rows.append([_label("plan"), (f"#{p['id']} {p['state']}", tag), (by, None), (f" {p['reason']}", "dim")])
         if p.get("choice"):   # planner astar: the route or the baseline predicted to arrive sooner, and why
             rows.append([_label("planner"), (p["choice"], None)])
     # below the plan: a pane too short for them loses these first

@@ -10,8 +10,8 @@ figure beside a baseline measured in the same run:
 - A* as configured (`genios route --json`): the route's own arrival and the predicted arrival
   (the engine's glider model flying the route, waypoints, dead reckoning and surfacings
   included), each against the optimum (target: within 0.3 %);
-- the naive pilot (`genios route --method naive`: the target as the waypoint at every dive)
-  and flow-cancelling tracking (`--method track`), flown the same way for the whole horizon,
+- the naive pilot (`genios route --planner naive`: the target as the waypoint at every dive)
+  and flow-cancelling tracking (`--planner track`), flown the same way for the whole horizon,
   against A* predicted (target: A* never slower); where one never arrives, how close it got;
 - the engine's choice (engine/gplan/choice.py) and its one line;
 - plan time: the 200 x 200 search alone, the heading optimisation, and the whole configured
@@ -108,7 +108,7 @@ def run_scenario(key, path, figures, table):
     baselines = {}
     for method in ("naive", "track"):
         arrival, points = predict_arrival(start, t0, g.mission, 0, g.glider, g.flow, None, rules=g.safety,
-                                          route=None, method=method, max_hours=horizon_h)
+                                          route=None, planner=method, max_hours=horizon_h)
         baselines[method] = hours(arrival, t0)
         if arrival is None:
             km, when = closest_km(points, target)
@@ -116,7 +116,7 @@ def run_scenario(key, path, figures, table):
         else:
             note = "arrives"
         figures.append(figure(f"{name}: A* predicted arrival", astar_h, "h",
-                              f"{method} (genios route --method {method}; {note})", baselines[method],
+                              f"{method} (genios route --planner {method}; {note})", baselines[method],
                               None if astar_h is None or baselines[method] is None else astar_h / baselines[method],
                               "<= 1.0 (never slower)"))
     figures.append(figure(f"{name}: the engine's choice: {plan.choice.reason}", None, "", "", None, None,

@@ -129,17 +129,17 @@ def configured(mission: str, truth: str, forecast: dict | None):
 
 
 def fly(job: tuple) -> dict:
-    """One simulated run: (mission, truth, controller, forecast, hours) -> its figures."""
+    """One simulated run: (mission, truth, planner, forecast, hours) -> its figures."""
     from engine.journal.store import Journal
     from engine.simulate.virtual import prepare, simulate
 
-    mission, truth, controller, forecast, hours = job
+    mission, truth, planner, forecast, hours = job
     logging.disable(logging.WARNING)   # the engine's own warnings (a plan before the first estimate...) are its log's
     t0 = time.perf_counter()
     config = configured(mission, truth, forecast)
     with tempfile.TemporaryDirectory(prefix="bench-fe-") as work:
-        run = simulate(config, hours, Path(work), controller=controller)[0]
-        journal = Journal(prepare(config, Path(work), controller).journal_path, readonly=True)
+        run = simulate(config, hours, Path(work), planner=planner)[0]
+        journal = Journal(prepare(config, Path(work), planner).journal_path, readonly=True)
         try:
             switches = [(d["kind"], d["time"]) for d in journal.decisions(run.name)
                         if d["kind"] in ("forecast distrusted", "forecast trusted")]
@@ -188,7 +188,7 @@ def sweep(selected: list[dict], missions, hours: float, jobs: int, log: Path | N
     naive_keys = sorted({(m, c["truth"]) for c in selected for m in missions} - {k[1:] for k in done})
     genios_keys = [(c["name"], m) for c in selected for m in missions]
     work = [(m, t, "naive", None, hours) for m, t in naive_keys]
-    work += [(m, c["truth"], "genios", c["forecast"], hours) for c in selected for m in missions]
+    work += [(m, c["truth"], "track", c["forecast"], hours) for c in selected for m in missions]
     keys = [("naive", m, t) for m, t in naive_keys] + [("genios", n, m) for n, m in genios_keys]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         futures = {pool.submit(fly, job): key for job, key in zip(work, keys)}

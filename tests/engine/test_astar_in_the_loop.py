@@ -68,7 +68,7 @@ def _plans(reduced):
 def test_the_glider_arrives_when_the_first_plan_said_it_would(reduced):
     first = _plans(reduced)[0]
     route = first.details["route"]
-    assert first.controller == "astar" and route["feasible"]
+    assert first.planner == "astar" and route["feasible"]
     assert reduced["astar"].time_to_target_h == pytest.approx(route["arrival_time_h"], rel=0.01)
 
 
@@ -106,16 +106,16 @@ def test_route_command_plans_from_the_last_fix_and_from_the_start(reduced, capsy
     state = reduced["dir"] / "run-astar" / "state"
     assert main(["route", "--config", str(reduced["path"]), "--state-dir", str(state), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["from"] == "last fix" and out["method"] == "astar"
+    assert out["from"] == "last fix" and out["planner"] == "astar"
     assert main(["route", "--config", str(reduced["path"]), "--state-dir", str(reduced["dir"] / "nothing"),
                  "--json"]) == 0
     fresh = json.loads(capsys.readouterr().out)
-    assert {"method", "feasible", "reason", "arrival_time_h", "path", "waypoints", "compute_s"} <= set(fresh)
+    assert {"planner", "feasible", "reason", "arrival_time_h", "path", "waypoints", "compute_s"} <= set(fresh)
     assert fresh["from"] == "simulation start" and fresh["feasible"]
     assert fresh["path"][0]["lat"] == pytest.approx(_at(270, 40)[0], abs=1e-4)
     first = _plans(reduced)[0].details["route"]
     assert fresh["arrival_time_h"] == pytest.approx(first["arrival_time_h"], rel=1e-6)
     assert main(["route", "--config", str(reduced["path"]), "--state-dir", str(reduced["dir"] / "nothing"),
-                 "--method", "track", "--json"]) == 0
+                 "--planner", "track", "--json"]) == 0
     track = json.loads(capsys.readouterr().out)
-    assert track["method"] == "track" and track["arrival_time_h"] > fresh["arrival_time_h"]
+    assert track["planner"] == "track" and track["arrival_time_h"] > fresh["arrival_time_h"]

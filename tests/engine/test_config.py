@@ -64,7 +64,7 @@ def test_a_good_file_and_its_paths_relative_to_the_file(tmp_path, monkeypatch):
     assert g.dockserver.path == tmp_path / "ds"
     assert g.mission.kind == "line_control" and g.mission.targets[1] == (31.1667, -80.0)
     assert g.mission.radius_m == 400
-    assert g.mode == "dry_run" and g.controller == "genios"
+    assert g.mode == "dry_run" and g.mission.planner == "track"
     assert g.glider.speed_mps == 0.25 and g.glider.surfacing_interval_s == 3 * 3600
     assert g.safety.max_leg_km == 20 and len(g.safety.operating_area) == 4
     assert g.safety.max_fix_age_h == 6.0

@@ -39,7 +39,7 @@ def test_rows_survive_reopening(tmp_path):
     path = tmp_path / "journal.sqlite"
     j = Journal(path)
     s, _ = j.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
-    plan = j.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="ab" * 32,
+    plan = j.record_plan("usf-sam", s.id, created_at=T0, planner="track", sha256="ab" * 32,
                          goto_text="x", state="proposed", reason="test", target_index=0,
                          predicted=(31.3, -80.2, T0 + timedelta(hours=4)), details={"waypoints": [[31.3, -80.2]]})
     j.set_plan_state(plan.id, "verified", "read back", T0)
@@ -57,7 +57,7 @@ def test_rows_survive_reopening(tmp_path):
 
 def test_one_plan_per_surfacing(journal):
     s, _ = journal.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
-    kwargs = dict(created_at=T0, controller="genios", sha256="0" * 64, goto_text="x", state="proposed",
+    kwargs = dict(created_at=T0, planner="track", sha256="0" * 64, goto_text="x", state="proposed",
                   reason="r", target_index=0, predicted=None, details={})
     journal.record_plan("usf-sam", s.id, **kwargs)
     with pytest.raises(sqlite3.IntegrityError, match="UNIQUE constraint failed: plans.surfacing_id"):
@@ -79,7 +79,7 @@ def test_mode_changes_are_audited_and_validated(journal):
 def test_unknown_plan_state_is_refused(journal):
     s, _ = journal.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
     with pytest.raises(ValueError):
-        journal.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="0", goto_text="",
+        journal.record_plan("usf-sam", s.id, created_at=T0, planner="track", sha256="0", goto_text="",
                             state="sent-ish", reason="", target_index=0, predicted=None, details={})
 
 
@@ -92,7 +92,7 @@ def test_log_file_bookkeeping(journal):
 
 def _plan(journal, state="proposed"):
     s, _ = journal.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {}, T0)
-    return journal.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="0" * 64,
+    return journal.record_plan("usf-sam", s.id, created_at=T0, planner="track", sha256="0" * 64,
                                goto_text="x", state=state, reason="r", target_index=0, predicted=None, details={})
 
 

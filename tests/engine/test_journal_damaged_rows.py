@@ -20,7 +20,7 @@ def path(tmp_path):
     path = tmp_path / "journal.sqlite"
     j = Journal(path)
     s, _ = j.record_surfacing("usf-sam", T0, 31.4, -80.87, "a.log", {"dialogs": 1}, T0)
-    j.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="ab" * 32, goto_text="x",
+    j.record_plan("usf-sam", s.id, created_at=T0, planner="track", sha256="ab" * 32, goto_text="x",
                   state="proposed", reason="test", target_index=0, predicted=(31.3, -80.2, T0 + timedelta(hours=4)),
                   details={"waypoints": [[31.3, -80.2]]})
     j.record_flow_estimate("usf-sam", s.id, "glider", T0, 31.4, -80.87, 0.1, 0.05)
@@ -94,7 +94,7 @@ def test_a_row_changed_by_hand_is_one_line_naming_the_table_row_and_field(path, 
 def test_a_listing_may_leave_the_damaged_row_out_and_say_so(path):
     journal = Journal(path)
     s, _ = journal.record_surfacing("usf-sam", T0 + timedelta(hours=4), 31.41, -80.86, "b.log", {}, T0)
-    journal.record_plan("usf-sam", s.id, created_at=T0, controller="genios", sha256="cd" * 32, goto_text="y",
+    journal.record_plan("usf-sam", s.id, created_at=T0, planner="track", sha256="cd" * 32, goto_text="y",
                         state="proposed", reason="second", target_index=0, predicted=None, details={})
     journal.close()
     journal = damage(path, "UPDATE plans SET details = 'x' WHERE id = 1")

@@ -22,7 +22,7 @@ def _flown(points, step_m=100.0):
 
 
 def _run() -> GliderRun:
-    return GliderRun(name="g", mission="line_control", controller="genios", surfacings=[], uploads=[], track=[],
+    return GliderRun(name="g", mission="line_control", surfacings=[], uploads=[], track=[],
                      final_distance_m=None, time_to_target_h=None, mean_distance_m=None)
 
 

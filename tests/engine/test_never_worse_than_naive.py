@@ -48,10 +48,10 @@ def short_line(forecast: dict | None):
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory):
     runs = {}
-    for key, controller in (("genios", None), ("naive", "naive")):
+    for key, planner in (("genios", None), ("naive", "naive")):
         workdir = tmp_path_factory.mktemp(key)
         config = short_line(WRONG)
-        runs[key] = (simulate(config, HOURS, workdir, controller=controller)[0], prepare(config, workdir, controller))
+        runs[key] = (simulate(config, HOURS, workdir, planner=planner)[0], prepare(config, workdir, planner))
     return runs
 
 
@@ -78,11 +78,11 @@ def test_the_engine_steers_as_naive_while_the_forecast_misses_and_comes_back_whe
     # caught within the first few dives; between the switches every plan steers as naive, and says so
     assert (distrusted - parse_utc(run.surfacings[0]["time"])).total_seconds() < 3 * 4.2 * 3600
     between = [p for p in plans if distrusted <= p.created_at < trusted]
-    assert between and all(p.controller == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in between)
+    assert between and all(p.planner == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in between)
     # ... through the gate, which says so as it uploads each (and not once the forecast is trusted again)
     assert all(uploads[p.id].startswith(f"autonomous mode: passed the safety check; {STEERING_AS_NAIVE};")
                for p in between)
-    assert plans[-1].controller == "genios" and STEERING_AS_NAIVE not in uploads[plans[-1].id]
+    assert plans[-1].planner == "track" and STEERING_AS_NAIVE not in uploads[plans[-1].id]
     assert "forecast trusted" in format_status(engine_status(config))
 
 

@@ -1,4 +1,4 @@
-"""`genios route --method astar|track|naive`: the route beside the baselines a pilot would otherwise fly.
+"""`genios route --planner astar|track|naive`: the route beside the baselines a pilot would otherwise fly.
 
 The reduced jet crossing of config/bench-jet-crossing.yaml (80 km, the jet 10 km wide, no tide:
 the naive pilot enters the target's circle; in a tide it keeps missing it by dead reckoning).
@@ -44,14 +44,14 @@ def _route(capsys, path, *extra):
 
 def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(tmp_path, capsys):
     path = _config(tmp_path)
-    naive = json.loads(_route(capsys, path, "--method", "naive", "--json"))
-    assert naive["method"] == "naive" and naive["feasible"], naive["reason"]
+    naive = json.loads(_route(capsys, path, "--planner", "naive", "--json"))
+    assert naive["planner"] == "naive" and naive["feasible"], naive["reason"]
     assert "naive pilot" in naive["reason"] and naive["waypoints"]
     # the naive pilot's waypoint is the target itself (within the first waypoint's limit: 30 km)
     assert naive["path"][0]["lat"] == naive["start"][0] and naive["arrival_time_h"] > 70
-    track = json.loads(_route(capsys, path, "--method", "track", "--json"))
+    track = json.loads(_route(capsys, path, "--planner", "track", "--json"))
     astar = json.loads(_route(capsys, path, "--json"))
-    assert astar["method"] == "astar" and astar["feasible"], astar["reason"]
+    assert astar["planner"] == "astar" and astar["feasible"], astar["reason"]
     choice = astar["choice"]
     assert choice["chosen"] == "astar" and choice["arrival_time_h"]["astar"] == astar["arrival_time_h"]
     assert astar["arrival_time_h"] < naive["arrival_time_h"] < track["arrival_time_h"]

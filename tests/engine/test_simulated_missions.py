@@ -38,13 +38,15 @@ def twin(config):
 @pytest.fixture(scope="module")
 def mooring_runs(tmp_path_factory):
     config = twin(perfect_forecast(load_config(MOORING)))
-    return {c: simulate(config, 120, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
+    return {c: simulate(config, 120, tmp_path_factory.mktemp(c), planner=p)[0]
+            for c, p in (("genios", "track"), ("naive", "naive"))}
 
 
 @pytest.fixture(scope="module")
 def line_runs(tmp_path_factory):
     config = twin(perfect_forecast(load_config(LINE)))
-    return {c: simulate(config, 96, tmp_path_factory.mktemp(c), controller=c)[0] for c in ("genios", "naive")}
+    return {c: simulate(config, 96, tmp_path_factory.mktemp(c), planner=p)[0]
+            for c, p in (("genios", "track"), ("naive", "naive"))}
 
 
 def test_virtual_mooring_genios_arrives_sooner_and_holds_tighter(mooring_runs):

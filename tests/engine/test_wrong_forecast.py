@@ -63,7 +63,7 @@ def line(tmp_path_factory):
                                               ("raw", "raw", None, False), ("raw_switch", "raw", None, True)):
         workdir = tmp_path_factory.mktemp(key)
         config = configured("line", forecast, switch=switch)
-        runs[key] = (simulate(config, 48, workdir, controller=controller)[0], prepare(config, workdir, controller))
+        runs[key] = (simulate(config, 48, workdir, planner=controller)[0], prepare(config, workdir, controller))
     return runs
 
 
@@ -106,7 +106,7 @@ def test_a_forecast_that_keeps_missing_is_distrusted_in_one_journaled_line(line)
                                               "the last 3 surfacings missed their predictions by 1.")
     # from then on the plans are naive, predicted on the forecast (so the misses keep measuring it)
     after = [p for p in plans if p.created_at >= run_time(distrusted[0]["time"])]
-    assert after and all(p.controller == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in after)
+    assert after and all(p.planner == "naive" and p.details["forecast_trust"] == DISTRUSTED for p in after)
     assert run.cross_track_rms_m < line["raw"][0].cross_track_rms_m
     status = engine_status(config)["gliders"][0]
     assert status["predictions"]["trust"] == DISTRUSTED and status["predictions"]["mean_m"] > 1400
@@ -134,7 +134,7 @@ def test_gliadcirc_plans_carry_their_correction_and_status_shows_it(line):
 
 def test_the_mooring_on_gliadcirc_arrives_no_later_than_naive(tmp_path):
     gli = simulate(configured("mooring", "gliadcirc"), 72, tmp_path / "g")[0]
-    naive = simulate(configured("mooring", "raw"), 72, tmp_path / "n", controller="naive")[0]
+    naive = simulate(configured("mooring", "raw"), 72, tmp_path / "n", planner="naive")[0]
     assert gli.time_to_target_h is not None                          # within 500 m in 72 h ...
     assert naive.time_to_target_h is None or gli.time_to_target_h <= naive.time_to_target_h   # ... naive later
     assert median_miss_after_first_day(gli) < 300

@@ -94,12 +94,12 @@ def test_the_engine_does_not_fly_an_a_star_route_its_own_prediction_says_is_slow
     c = plan.choice
     assert c.arrivals_h["naive"] is not None and c.arrivals_h["astar"] is not None
     assert c.arrivals_h["naive"] < c.arrivals_h["astar"]
-    assert c.chosen == "naive" and plan.controller == "naive"
+    assert c.chosen == "naive" and plan.planner == "naive"
     assert "not the A* route" in c.reason and "\n" not in c.reason
     assert plan.arrival_s / 3600.0 == pytest.approx(c.arrivals_h["naive"])
     # the same grid with its headings optimised is no slower than naive, and is flown
     flown = plan_fastest(start, 0.0, mission, 0, GLIDER, flow, 24 * 3600.0, None, rules=SafetyRules(),
                          settings=AstarSettings(**coarse))
-    assert flown.choice.chosen == "astar" and flown.controller == "astar"
+    assert flown.choice.chosen == "astar" and flown.planner == "astar"
     assert flown.arrival_s / 3600.0 <= c.arrivals_h["naive"]
     assert "flying the A* route" in flown.choice.reason

@@ -162,13 +162,13 @@ def fly_independently(waypoint, start_latlon, t_start, flow, glider, estimate=No
     return at_xy(x, y), t
 
 
-@pytest.mark.parametrize("controller", ["genios", "naive"])
+@pytest.mark.parametrize("planner", ["track", "naive"])
 @pytest.mark.parametrize("estimate, correction", [(None, False), ((0.12, -0.05), False), ((0.12, -0.05), True)])
-def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(controller, estimate, correction):
+def test_the_predicted_surfacing_is_where_the_waypoints_really_take_the_glider(planner, estimate, correction):
     flow = grays_reef_flow()
     mission = mooring(25_000.0, 10_000.0)
     glider = GliderModel(current_correction=correction)
-    if controller == "genios":
+    if planner == "track":
         plan = plan_genios(FIX, T0, mission, 0, glider, flow, glider_current=estimate)
     else:
         plan = plan_naive(FIX, T0, mission, 0, glider, flow=flow, glider_current=estimate)

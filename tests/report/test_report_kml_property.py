@@ -52,7 +52,7 @@ def missions(draw) -> MissionRecord:
                  "start_time_s": t0 + 720 + k * 15120, "end_time_s": t0 + 15120 * (k + 1)}
                 for k in range(draw(st.integers(0, 3)))]
         waypoints = [[draw(latitudes), draw(longitudes)] for _ in range(draw(st.integers(1, 8)))]
-        plan = PlanRow(id=i + 1, glider=GLIDER.name, surfacing_id=s.id, created_at=s.fix_time, controller="genios",
+        plan = PlanRow(id=i + 1, glider=GLIDER.name, surfacing_id=s.id, created_at=s.fix_time, planner="track",
                        sha256="0" * 64, goto_text="", state=draw(st.sampled_from(["delivered", "withheld", "refused"])),
                        reason=draw(texts), target_index=0, predicted_lat=None, predicted_lon=None, predicted_time=None,
                        details={"legs": legs, "waypoints": waypoints}, updated_at=s.fix_time)
