@@ -102,8 +102,8 @@ def planner_asked(args, command: str, old: str, meaning) -> str | None:
         return args.planner
     planner = meaning(args.old_planner, args.planner)
     if args.planner is not None and planner != args.planner:
-        raise UsageError(f"genios {command}: {old} {args.old_planner} disagrees with --planner {args.planner} "
-                         f"({old} is its old spelling): give --planner only")
+        raise UsageError(f"{old} {args.old_planner} disagrees with --planner {args.planner} ({old} is its old "
+                         "spelling): give --planner only")
     now = f"--planner {planner}" if planner else "the configured planner (track where it says naive): leave it out"
     args.planner_note = f"genios {command} {old} {args.old_planner} is now {now} (the old option still works)"
     return planner

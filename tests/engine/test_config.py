@@ -108,6 +108,7 @@ def test_the_path_type_resolves_from_the_file_for_any_model(tmp_path):
 def test_the_shipped_configurations_load(name):
     config = load_config(CONFIG_DIR / name)
     assert config.gliders and config.poll_interval_s == 10
+    assert config.notes == ()    # in today's spelling: no old key for a pilot to copy
     if name.startswith("sim-"):
         assert [g.name for g in config.simulation.gliders] == [g.name for g in config.gliders]
 
