@@ -24,7 +24,7 @@ def register(sub) -> None:
                     "energy --speeds lets the route choose its speed per leg to save energy: a what-if the engine "
                     "cannot fly (a goto file cannot command a speed), so its arrival and energy are the route's own.")
     add_config_args(p)
-    planner_args(p, "naive, track or astar (default: the mission's planner)", old="--method", old_choices=PLANNERS)
+    planner_args(p, "default: the mission's planner", old="--method", old_choices=PLANNERS)
     p.add_argument("--objective", choices=("time", "energy"), help="default: the mission's astar objective")
     p.add_argument("--speeds", type=_speeds, metavar="V[,V...]",
                    help="through-water speeds (m/s) the route may choose per leg, e.g. 0.2,0.3,0.4 (default: "

@@ -28,7 +28,7 @@ def register(sub) -> None:
                         "default: a temporary folder, removed afterwards")
     p.add_argument("--hours", type=number(high=MAX_SIM_HOURS, above=0), default=48.0,
                    help=f"simulated hours, up to {MAX_SIM_HOURS:g} (default 48)")
-    planner_args(p, "fly every glider with this planner instead of its mission.planner: naive, track or astar",
+    planner_args(p, "fly every glider with this planner instead of its mission.planner",
                  old="--controller", old_choices=OLD_CONTROLLERS)
     p.add_argument("--twin", action="store_true",
                    help="fly the simulated glider as the engine model's exact twin: its configured "
