@@ -11,7 +11,6 @@ import yaml
 
 from engine.cli import main
 from engine.geo import destination
-from tests.in_process import genios
 from tests_paths import CONFIG_DIR
 
 CENTRE = (32.0, -65.0)
@@ -64,19 +63,21 @@ def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(
     assert f"  planner: {choice['reason']}" in text.splitlines()
 
 
-def test_route_planner_astar_as_the_pilot_reads_it_and_the_old_method_still_works_with_a_note(tmp_path):
+def test_route_planner_astar_as_the_pilot_reads_it_and_the_old_method_still_works_with_a_note(tmp_path, capsys):
     path = _config(tmp_path)
-    common = ("route", "--config", str(path), "--state-dir", str(tmp_path / "nothing"))
-    new, old = genios(*common, "--planner", "astar"), genios(*common, "--method", "astar")
-    assert new.returncode == 0 and old.returncode == 0, (new.stderr, old.stderr)
-    lines = new.stdout.splitlines()
+    common = ["route", "--config", str(path), "--state-dir", str(tmp_path / "nothing")]
+    assert main(common + ["--planner", "astar"]) == 0
+    new = capsys.readouterr()
+    assert main(common + ["--method", "astar"]) == 0
+    old = capsys.readouterr()
+    lines = new.out.splitlines()
     assert lines[0].startswith("bench-jet: astar from the simulation start (") and lines[0].endswith("to target 1")
     assert any(line.startswith("  planner: flying the A* route: predicted") for line in lines)
     # the same plan either way (the planning times differ), told once after it, on stderr
-    assert [x for x in old.stdout.splitlines() if "planned in" not in x] == [x for x in lines if "planned in" not in x]
-    assert new.stderr == ""
-    assert old.stderr == "genios route --method astar is now --planner astar (the old option still works)\n"
-    both = genios(*common, "--method", "naive", "--planner", "astar")
-    assert both.returncode == 2 and both.stdout == ""
-    assert both.stderr == ("genios route: --method naive disagrees with --planner astar (--method is its old "
-                           "spelling): give --planner only\n")
+    assert [x for x in old.out.splitlines() if "planned in" not in x] == [x for x in lines if "planned in" not in x]
+    assert new.err == ""
+    assert old.err == "genios route --method astar is now --planner astar (the old option still works)\n"
+    assert main(common + ["--method", "naive", "--planner", "astar"]) == 2
+    both = capsys.readouterr()
+    assert both.out == "" and both.err == ("genios route: --method naive disagrees with --planner astar (--method is "
+                                           "its old spelling): give --planner only\n")
