@@ -5,7 +5,7 @@
 # goes round the eddy's south side, where its current runs east with the glider.
 #
 #   genios route --config config/bench-eddy.yaml --json
-#   genios route --config config/bench-eddy.yaml --method naive --json
+#   genios route --config config/bench-eddy.yaml --planner naive --json
 #   genios simulate --config config/bench-eddy.yaml --hours 250
 #
 # Every key: config/README.md (`genios config keys`). Paths are relative to this file.

@@ -6,7 +6,7 @@
 #
 #   genios route --config config/bench-jet-crossing.yaml --json
 #   genios simulate --config config/bench-jet-crossing.yaml --hours 400
-#   genios route --config config/bench-jet-crossing.yaml --method track --json
+#   genios route --config config/bench-jet-crossing.yaml --planner track --json
 #
 # Every key: config/README.md (`genios config keys`). Paths are relative to this file.
 
