@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from engine.config import load_config
+from engine.errors import ConfigError
 from engine.control.snapshot import build_snapshot
 from engine.journal.store import Journal
 from genios_tui.render.panes import status_rows
@@ -25,14 +26,15 @@ OLD_JOURNAL = Path(__file__).parent / "data" / "journal_before_planner.sql"
 SHIPPED_MISSION = ", radius_m: 500, planner: track}"
 
 
-def _written(tmp_path: Path, mission_end: str, extra: str) -> tuple[Path, int]:
-    """The shipped mooring with its mission's end and a line after the mission; (file, that line's number)."""
-    text = MOORING.read_text().replace("../state/", str(tmp_path / "state") + "/")
+def _written(tmp_path: Path, mission_end: str, extra: str | None) -> tuple[Path, int]:
+    """The shipped mooring with its mission's end and a line after the mission; (file, the mission's line + 1)."""
+    text = (MOORING.read_text().replace("../state/sim-grays-reef-mooring", str(tmp_path / "state"))
+            .replace("../state/demo-ocean", str(MOORING.parent.parent / "state" / "demo-ocean")))  # shared, made once
     assert text.count(SHIPPED_MISSION) == 1
-    text = text.replace(SHIPPED_MISSION, mission_end + "\n    " + extra)
+    text = text.replace(SHIPPED_MISSION, mission_end + ("\n    " + extra if extra else ""))
     path = tmp_path / "old.yaml"
     path.write_text(text)
-    return path, text.splitlines().index("    " + extra) + 1
+    return path, next(i for i, x in enumerate(text.splitlines()) if x.startswith("    mission: {")) + 2
 
 
 @pytest.mark.parametrize("mission_end, old, planner, advice", [
@@ -69,6 +71,29 @@ def test_a_controller_and_a_planner_that_disagree_are_refused_in_one_line(tmp_pa
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr == (f"genios config: {path}:{line}: gliders[0].controller: {old} disagrees with "
                            f"mission.planner: {given} (controller is its old spelling): remove controller\n")
+
+
+# every pair a file can give: (controller, mission.planner) -> the planner flown, or None: refused
+EVERY_PAIR = {
+    (None, None): "track", (None, "naive"): "naive", (None, "track"): "track", (None, "astar"): "astar",
+    ("naive", None): "naive", ("naive", "naive"): "naive", ("naive", "track"): None, ("naive", "astar"): None,
+    ("genios", None): "track", ("genios", "naive"): None, ("genios", "track"): "track", ("genios", "astar"): "astar",
+}
+
+
+@pytest.mark.parametrize("controller, given", sorted(EVERY_PAIR, key=str))
+def test_every_pair_of_old_and_new_key_loads_as_one_planner_or_is_refused(tmp_path, controller, given):
+    path, line = _written(tmp_path, f", planner: {given}}}" if given else "}",
+                          f"controller: {controller}" if controller else None)
+    expected = EVERY_PAIR[controller, given]
+    if expected is None:
+        with pytest.raises(ConfigError) as refused:
+            load_config(path)
+        assert str(refused.value).count("\n") == 0 and str(refused.value).startswith(f"{path}:{line}: ")
+        return
+    config = load_config(path)
+    assert config.glider(None).mission.planner == expected
+    assert len(config.notes) == (controller is not None)
 
 
 def test_an_old_controller_word_that_never_existed_is_refused_with_the_new_words(tmp_path):
