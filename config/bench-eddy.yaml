@@ -5,7 +5,7 @@
 # goes round the eddy's south side, where its current runs east with the glider.
 #
 #   genios route --config config/bench-eddy.yaml --json
-#   genios route --config config/bench-eddy.yaml --method naive --json
+#   genios route --config config/bench-eddy.yaml --planner naive --json
 #   genios simulate --config config/bench-eddy.yaml --hours 250
 #
 # Every key: config/README.md (`genios config keys`). Paths are relative to this file.
@@ -24,7 +24,6 @@ gliders:
       planner: astar
       astar: {cells: 100, refine: 1, neighbourhood: 3, objective: time, horizon_days: 14}   # then headings optimised
     mode: autonomous
-    controller: genios
     glider:
       speed_mps: 0.3
       surfacing_interval_h: 4

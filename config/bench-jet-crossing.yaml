@@ -6,7 +6,7 @@
 #
 #   genios route --config config/bench-jet-crossing.yaml --json
 #   genios simulate --config config/bench-jet-crossing.yaml --hours 400
-#   genios route --config config/bench-jet-crossing.yaml --method track --json
+#   genios route --config config/bench-jet-crossing.yaml --planner track --json
 #
 # Every key: config/README.md (`genios config keys`). Paths are relative to this file.
 
@@ -24,7 +24,6 @@ gliders:
       planner: astar
       astar: {cells: 100, refine: 1, neighbourhood: 3, objective: time, horizon_days: 20}   # then headings optimised
     mode: autonomous
-    controller: genios
     glider:
       speed_mps: 0.3
       surfacing_interval_h: 4
