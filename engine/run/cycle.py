@@ -528,8 +528,8 @@ class GliderCycle:
             state, reason = "refused", "refused by the safety check: " + "; ".join(problems)
         else:
             state, reason = "proposed", f"passed the safety check ({len(plan.waypoints)} waypoints)"
-            if plan.planner == "naive" != self.cfg.mission.planner:
-                reason += f"; {forecast_trust.STEERING_AS_NAIVE}"
+            if plan.planner == "naive" != self.cfg.mission.planner and plan.choice is None:
+                reason += f"; {forecast_trust.STEERING_AS_NAIVE}"   # not the A* choice picking naive as fastest
         row = self.journal.record_plan(
             self.name, latest.id, created_at=now, planner=plan.planner, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
