@@ -69,7 +69,7 @@ def test_a_good_file_and_its_paths_relative_to_the_file(tmp_path, monkeypatch):
     assert g.dockserver.path == tmp_path / "ds"
     assert g.mission.kind == "line_control" and g.mission.targets[1] == (31.1667, -80.0)
     assert g.mission.radius_m == 400
-    assert g.mode == "dry_run" and g.controller == "genios"
+    assert g.mode == "dry_run" and g.mission.planner == "track"
     assert g.glider.speed_mps == 0.25 and g.glider.surfacing_interval_s == 3 * 3600
     assert g.safety.max_leg_km == 20 and len(g.safety.operating_area) == 4
     assert g.safety.max_fix_age_h == 6.0
@@ -113,6 +113,7 @@ def test_the_path_type_resolves_from_the_file_for_any_model(tmp_path):
 def test_the_shipped_configurations_load(name):
     config = load_config(CONFIG_DIR / name)
     assert config.gliders and config.poll_interval_s == 10
+    assert config.notes == ()    # in today's spelling: no old key for a pilot to copy
     if name.startswith("sim-"):
         assert [g.name for g in config.simulation.gliders] == [g.name for g in config.gliders]
 

@@ -1,4 +1,4 @@
-"""`genios route --method astar|track|naive`: the route beside the baselines a pilot would otherwise fly.
+"""`genios route --planner astar|track|naive`: the route beside the baselines a pilot would otherwise fly.
 
 The reduced jet crossing of config/bench-jet-crossing.yaml (80 km, the jet 10 km wide, no tide:
 the naive pilot enters the target's circle; in a tide it keeps missing it by dead reckoning).
@@ -25,14 +25,14 @@ def _route(capsys, path, *extra):
 
 def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(tmp_path, capsys):
     path = _config(tmp_path)
-    naive = json.loads(_route(capsys, path, "--method", "naive", "--json"))
-    assert naive["method"] == "naive" and naive["feasible"], naive["reason"]
+    naive = json.loads(_route(capsys, path, "--planner", "naive", "--json"))
+    assert naive["planner"] == "naive" and naive["feasible"], naive["reason"]
     assert "naive pilot" in naive["reason"] and naive["waypoints"]
     # the naive pilot's waypoint is the target itself (within the first waypoint's limit: 30 km)
     assert naive["path"][0]["lat"] == naive["start"][0] and naive["arrival_time_h"] > 70
-    track = json.loads(_route(capsys, path, "--method", "track", "--json"))
+    track = json.loads(_route(capsys, path, "--planner", "track", "--json"))
     astar = json.loads(_route(capsys, path, "--json"))
-    assert astar["method"] == "astar" and astar["feasible"], astar["reason"]
+    assert astar["planner"] == "astar" and astar["feasible"], astar["reason"]
     choice = astar["choice"]
     assert choice["chosen"] == "astar" and choice["arrival_time_h"]["astar"] == astar["arrival_time_h"]
     assert astar["arrival_time_h"] < naive["arrival_time_h"] < track["arrival_time_h"]
@@ -42,3 +42,23 @@ def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(
     assert choice["reason"].startswith("flying the A* route: predicted") and "\n" not in choice["reason"]
     text = _route(capsys, path)
     assert f"  planner: {choice['reason']}" in text.splitlines()
+
+
+def test_route_planner_astar_as_the_pilot_reads_it_and_the_old_method_still_works_with_a_note(tmp_path, capsys):
+    path = _config(tmp_path)
+    common = ["route", "--config", str(path), "--state-dir", str(tmp_path / "nothing")]
+    assert main(common + ["--planner", "astar"]) == 0
+    new = capsys.readouterr()
+    assert main(common + ["--method", "astar"]) == 0
+    old = capsys.readouterr()
+    lines = new.out.splitlines()
+    assert lines[0].startswith("bench-jet: astar from the simulation start (") and lines[0].endswith("to target 1")
+    assert any(line.startswith("  planner: flying the A* route: predicted") for line in lines)
+    # the same plan either way (the planning times differ), told once after it, on stderr
+    assert [x for x in old.out.splitlines() if "planned in" not in x] == [x for x in lines if "planned in" not in x]
+    assert new.err == ""
+    assert old.err == "genios route --method astar is now --planner astar (the old option still works)\n"
+    assert main(common + ["--method", "naive", "--planner", "astar"]) == 2
+    both = capsys.readouterr()
+    assert both.out == "" and both.err == ("genios route: --method naive disagrees with --planner astar (--method is "
+                                           "its old spelling): give --planner only\n")
