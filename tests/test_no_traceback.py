@@ -281,10 +281,10 @@ def test_plan_list_leaves_a_damaged_plan_out_saying_so(unflyable, flown, tmp_pat
 
 @pytest.fixture(scope="module")
 def lying(tmp_path_factory) -> dict[str, Path]:
-    """Configs whose dockserver holds a named pipe, a link to /dev/zero, a garbage claim, a known_hosts of garbage."""
+    """Configs whose dockserver holds a named pipe, a link to /dev/zero, a garbage lease, a known_hosts of garbage."""
     d = tmp_path_factory.mktemp("lying")
     paths = {}
-    for case in ("fifo", "zero", "claim"):
+    for case in ("fifo", "zero", "lease"):
         glider = {"name": "usf-sam", "dockserver": {"path": str(d / case / "ds")},
                   "mission": {"type": "virtual_mooring", "target": [31.3, -80.1333]}}
         for sub in ("logs", "to-glider", "from-glider", "archive", ".genios-staging"):
@@ -294,7 +294,7 @@ def lying(tmp_path_factory) -> dict[str, Path]:
     goto = d / "{}" / "ds" / "usf-sam" / "to-glider" / "goto_l10.ma"
     os.mkfifo(str(goto).format("fifo"))
     os.symlink("/dev/zero", str(goto).format("zero"))
-    (d / "claim" / "ds" / "usf-sam" / ".genios-staging" / "lease.json").write_text('{"heartbeat": "whenever"}')
+    (d / "lease" / "ds" / "usf-sam" / ".genios-staging" / "lease.json").write_text('{"heartbeat": "whenever"}')
     subprocess.run(["ssh-keygen", "-q", "-t", "ed25519", "-N", "", "-f", str(d / "key")], check=True)
     (d / "known_hosts").write_bytes(b"127.0.0.1 ssh-ed25519 AAAA\xff\xfe\n")
     ssh = {"host": "127.0.0.1", "port": 1, "user": "pilot", "key_file": str(d / "key"),
@@ -310,7 +310,7 @@ LIES = [
     # (command line, expected exit status, words in the output)
     ("engine run --once --config {fifo}", 1, "to-glider/goto_l10.ma: is a named pipe, not a regular file"),
     ("engine run --once --config {zero}", 1, "to-glider/goto_l10.ma: is a link to /dev/zero, outside"),
-    ("engine run --once --config {claim}", 0, "lease.json cannot be read (no engine_id field): taking the glider over"),
+    ("engine run --once --config {lease}", 0, "lease.json cannot be read (no engine_id field): taking the glider over"),
     ("dockserver check --config {known_hosts}", 1, "known_hosts file"),
     ("engine run --once --config {known_hosts}", 1, "is not UTF-8 text (at byte 26)"),
 ]

@@ -34,7 +34,7 @@ STAGING = ".genios-staging"
 PROBE_FOLDER = ".genios-write-check"
 
 # Reads are bounded whatever a file's size says (a link to /dev/zero says 0 and never ends).
-# A goto file is under 1 KB (8 waypoints at most), the engine's claim a few hundred bytes:
+# A goto file is under 1 KB (8 waypoints at most), the engine's lease a few hundred bytes:
 # anything bigger in to-glider, staging or the archive is not what GENIoS reads.
 MAX_SMALL_FILE_BYTES = 16 * 1024
 # A log is read incrementally; one read hands over at most this much (the rest comes next poll).
@@ -137,7 +137,7 @@ class Dockserver(Protocol):
         ...
 
     def read_staging(self, name: str) -> bytes | None:
-        """A small file of GENIoS's own in the staging folder (the engine's claim), or None."""
+        """A small file of GENIoS's own in the staging folder (the engine's lease), or None."""
         ...
 
     def write_staging(self, name: str, data: bytes) -> None:

@@ -3,7 +3,7 @@
 An idle poll must cost the same whatever the number and size of the logs. A folder's
 modification time changes when a file appears, vanishes or is renamed in it (not when
 one grows), so a backend can stat the folder and reuse its last listing while that
-stat is unchanged, and a small file (the engine's claim, the queued goto file) can be
+stat is unchanged, and a small file (the engine's lease, the queued goto file) can be
 stat'ed instead of read.
 
 The catch is SFTP's clock: version 3 (OpenSSH) carries whole-second mtimes, so a

@@ -179,7 +179,7 @@ class LocalDockserver:
             raise RemoteFileError(f"cannot sync {to_glider} after writing {name}: {_why(exc)}") from None
         return read_back(final, data, self.read_to_glider(name))
 
-    # -- GENIoS's own small files beside to-glider (the engine's claim on the glider) --
+    # -- GENIoS's own small files beside to-glider (the engine's lease on the glider) --
 
     def read_staging(self, name: str) -> bytes | None:
         check_file_name(name, "staging file")

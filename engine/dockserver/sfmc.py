@@ -16,7 +16,7 @@ promises, as the API lets them be kept:
   machine's clock). The whole listing catches what a cutoff cannot: a file renamed
   with its old time (an 8.3 name the dockserver renames later), one stamped by a
   glider's clock behind. An idle poll is listing requests only: the queued goto file and
-  the engine's claim are listed by name and downloaded only when their time or size
+  the engine's lease are listed by name and downloaded only when their time or size
   changed.
 - A log has no ranges in the API: one that grew is downloaded again whole (once per
   change: the download is kept for the watcher's reads of it), and the watcher is handed
@@ -26,10 +26,10 @@ promises, as the API lets them be kept:
   is as atomic as SFMC makes it). A PUT or DELETE whose answer never came is never sent
   again blindly: the next attempt reads to-glider first and decides from what is there
   (`_Unknown`).
-- GENIoS's own small files (the engine's claim) live in from-glider as `genios-<name>`:
+- GENIoS's own small files (the engine's lease) live in from-glider as `genios-<name>`:
   to-glider's files are sent to the glider, to-science's to its science computer, and
   the API writes nowhere else. The API documents no DELETE in from-glider: removing such
-  a file tries DELETE and, refused, leaves it empty (an empty claim is no claim).
+  a file tries DELETE and, refused, leaves it empty (an empty lease is no lease).
 - Delivery: the archive listing (SFMC archives what it sent as `YYYYMMDDTHHMMSS_<name>`).
 """
 from __future__ import annotations

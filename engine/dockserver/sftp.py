@@ -21,7 +21,7 @@ session per glider. The `Dockserver` promises, as SFTP keeps them:
   inode). A log replaced by another is noticed when it shrinks or its mtime goes back.
 - Cheap polling: a folder is listed again only when its stat changed (see
   `engine.dockserver.listing`), and then only the newest log is stat'ed each poll;
-  the engine's claim and the queued goto file are stat'ed and read only when their
+  the engine's lease and the queued goto file are stat'ed and read only when their
   stamp changed. An idle poll costs a few hundred bytes however many logs there are.
 - A log is read from the offset asked, in chunks, for at most half the deadline per
   call and at most `LOG_READ_LIMIT` bytes (a slow link hands over what it managed; the
@@ -29,7 +29,7 @@ session per glider. The `Dockserver` promises, as SFTP keeps them:
 - Only regular files are read or replaced, checked with lstat before any open: the
   server's sftp-server would block for ever opening a named pipe (and the session with
   it), a link to /dev/zero never ends, a link out of the glider's folder is not the
-  dockserver's. A goto file, the engine's claim and an archived goto are small files:
+  dockserver's. A goto file, the engine's lease and an archived goto are small files:
   more than `MAX_SMALL_FILE_BYTES` is refused, whatever the size the server showed.
 """
 from __future__ import annotations

@@ -39,7 +39,7 @@ from engine.flow.base import FlowStatus
 from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
 from engine.journal.heartbeat import heartbeat_path, write_heartbeat
-from engine.run.lease import ClaimConflict, Lease
+from engine.run.lease import LeaseConflict, Lease
 from engine.journal.outage import Outages
 from engine.geo import LocalFrame, distance_m
 from engine.glider import vehicle
@@ -90,7 +90,7 @@ class GliderCycle:
         self.horizon_s = horizon_h * 3600.0
         self.dry_run_dir = Path(state_dir) / "dry-run" / cfg.name
         self.heartbeat_file = heartbeat_path(state_dir, cfg.name)
-        # A claim not refreshed for this long is an engine that died (it refreshes every third of it).
+        # A lease not refreshed for this long is an engine that died (it refreshes every third of it).
         self.lease = Lease(journal.id, Path(state_dir).resolve(), ttl_s=max(6 * poll_interval_s, 120.0))
         self.watcher: LogWatcher | None = None
         self.outages = Outages(journal, cfg.name)
@@ -108,7 +108,7 @@ class GliderCycle:
         return self.journal.mode(self.name) or self.cfg.mode
 
     def close(self, *, release: bool = False) -> None:
-        """Drop the dockserver connection; `release` also gives up the claim (a clean stop)."""
+        """Drop the dockserver connection; `release` also gives up the lease (a clean stop)."""
         if self.dockserver is not None:
             try:
                 if release:
@@ -147,7 +147,7 @@ class GliderCycle:
             self._unrecorded = False
             self._plan_latest(report)
             self._confirm_delivery(ds, report, sent=[f.name for f in update.files_sent])
-            if mode != "dry_run":   # only an engine that may write claims the glider (a dry run never writes)
+            if mode != "dry_run":   # only an engine that may write holds the glider's lease (a dry run never writes)
                 self.lease.hold(ds, now)
             conflict = self._gate(ds, report, mode)
             self._predict_next()
@@ -156,7 +156,7 @@ class GliderCycle:
                                              f"the glider re-read its mafiles ({m.log_file}:{m.line})")
             if conflict:
                 kind, report.error = outage.CONFLICT, conflict
-        except ClaimConflict as exc:
+        except LeaseConflict as exc:
             kind, report.error = outage.CONFLICT, str(exc)
         except DockserverError as exc:
             kind, report.error = outage.DOCKSERVER, str(exc)

@@ -1,4 +1,4 @@
-"""A dockserver folder that lies: files that are not files, claims from the future, garbage.
+"""A dockserver folder that lies: files that are not files, leases from the future, garbage.
 
 Each test stages the trouble for real (a named pipe made with os.mkfifo, a link to
 /dev/zero, a lease.json written by hand) and checks what a pilot would notice: the
@@ -54,32 +54,32 @@ def lease_file(site) -> Path:
     return site.ds / site.glider / ".genios-staging" / "lease.json"
 
 
-def a_claim(**fields) -> bytes:
-    claim = {"engine_id": "another-engine", "host": "far-away", "pid": 4242, "state_dir": "/elsewhere",
+def a_lease(**fields) -> bytes:
+    lease = {"engine_id": "another-engine", "host": "far-away", "pid": 4242, "state_dir": "/elsewhere",
              "heartbeat": "2099-01-01T00:00:00Z"}
-    claim.update(fields)
-    return json.dumps(claim).encode()
+    lease.update(fields)
+    return json.dumps(lease).encode()
 
 
 def warnings_about(caplog, words: str) -> list[str]:
     return [r.getMessage() for r in caplog.records if r.levelname == "WARNING" and words in r.getMessage()]
 
 
-def test_a_claim_with_a_heartbeat_in_the_future_is_stale_said_once_and_taken_over(site, real_logs, caplog):
+def test_a_lease_with_a_heartbeat_in_the_future_is_stale_said_once_and_taken_over(site, real_logs, caplog):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     lease_file(site).parent.mkdir()
-    lease_file(site).write_bytes(a_claim())
+    lease_file(site).write_bytes(a_lease())
     engine = Engine(load_config(site.config)).open()
     try:
         [report] = engine.run_once()
         assert report.error is None and report.uploads        # not "held by another engine, 0 s ago"
         [warning] = warnings_about(caplog, "in the future")
-        assert warning.startswith(f"unit_1033: the claim {lease_file(site)} of host far-away (pid 4242) has its "
+        assert warning.startswith(f"unit_1033: the lease {lease_file(site)} of host far-away (pid 4242) has its "
                                   "heartbeat 2099-01-01T00:00:00Z, ")
         assert warning.endswith("s in the future (a clock is wrong): taken as stale, taking the glider over")
         assert json.loads(lease_file(site).read_text())["engine_id"] == engine.journal.id
-        lease_file(site).write_bytes(a_claim())                # the same claim again: no second warning
+        lease_file(site).write_bytes(a_lease())                # the same lease again: no second warning
         engine.run_once()
         engine.run_once()
         assert len(warnings_about(caplog, "in the future")) == 1
@@ -88,16 +88,16 @@ def test_a_claim_with_a_heartbeat_in_the_future_is_stale_said_once_and_taken_ove
 
 
 @pytest.mark.parametrize("content, why", [
-    (a_claim(heartbeat="yesterday"), "its heartbeat 'yesterday' is not a UTC time"),
-    (a_claim(heartbeat="2025-01-26T07:21:55"), "its heartbeat '2025-01-26T07:21:55' is not a UTC time"),
+    (a_lease(heartbeat="yesterday"), "its heartbeat 'yesterday' is not a UTC time"),
+    (a_lease(heartbeat="2025-01-26T07:21:55"), "its heartbeat '2025-01-26T07:21:55' is not a UTC time"),
     (b"\xff\xfe\x00 binary garbage", "not UTF-8 text"),
     (b"{not json", "not JSON: Expecting property name enclosed in double quotes: line 1 column 2 (char 1)"),
     (b"[" * 10000, "not JSON: maximum recursion depth exceeded"),
     (b'{"engine_id": "x"}', "no host field"),
     (b'["a", "list"]', "not an object with engine_id, host, pid, state_dir and heartbeat"),
-    (a_claim(pid=1e999), "not an object with engine_id"),
+    (a_lease(pid=1e999), "not an object with engine_id"),
 ])
-def test_a_garbage_claim_is_one_line_naming_the_file_never_an_internal_error(site, real_logs, caplog, content, why):
+def test_a_garbage_lease_is_one_line_naming_the_file_never_an_internal_error(site, real_logs, caplog, content, why):
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     lease_file(site).parent.mkdir()
@@ -107,7 +107,7 @@ def test_a_garbage_claim_is_one_line_naming_the_file_never_an_internal_error(sit
         [report] = engine.run_once()
         assert report.error is None and report.uploads
         [warning] = warnings_about(caplog, str(lease_file(site)))
-        assert warning.startswith(f"unit_1033: the claim {lease_file(site)} cannot be read ({why}")
+        assert warning.startswith(f"unit_1033: the lease {lease_file(site)} cannot be read ({why}")
         assert warning.endswith(": taking the glider over") and "\n" not in warning
         lease_file(site).write_bytes(content)
         [report] = engine.run_once()
