@@ -45,8 +45,8 @@ def test_a_real_dialog_log_becomes_a_verified_goto_file_through_sfmc(site, real_
     try:
         [report] = engine.run_once()
         site.verified_upload(report)
-        claim = site.ds / site.glider / "from-glider" / "genios-lease.json"
-        assert b"engine_id" in claim.read_bytes()
+        lease = site.ds / site.glider / "from-glider" / "genios-lease.json"
+        assert b"engine_id" in lease.read_bytes()
         time.sleep(2.1)          # small files' listed times are whole seconds: vouched for a moment later
         engine.run_once()
         before = stand_in.stats()
@@ -55,7 +55,7 @@ def test_a_real_dialog_log_becomes_a_verified_goto_file_through_sfmc(site, real_
         assert set(kinds(before, stand_in.stats(), site.glider)) == {"GET glider-folder-file-listing"}
     finally:
         engine.close()
-    assert claim.read_bytes() == b""        # released on a clean stop (emptied: from-glider has no DELETE)
+    assert lease.read_bytes() == b""        # released on a clean stop (emptied: from-glider has no DELETE)
 
 
 def test_a_log_that_grows_across_polls_is_read_in_pieces_and_uploaded_once(site, real_logs, stand_in):

@@ -58,7 +58,7 @@ def test_a_changed_host_key_is_refused_and_nothing_is_uploaded(site, real_logs, 
         [report] = engine.run_once()
         assert "host key has CHANGED" in report.error and "refusing to connect" in report.error
         assert not site.goto.exists()
-        assert not (site.ds / site.glider / ".genios-staging").exists()   # not even the engine's claim
+        assert not (site.ds / site.glider / ".genios-staging").exists()   # not even the engine's lease
         assert engine.journal.plans(site.glider) == []                    # the log was never read
         [outage] = engine.journal.outages(site.glider)
         assert "CHANGED" in outage["first_error"]
@@ -155,7 +155,7 @@ def test_closing_the_engine_on_a_dead_link_takes_one_deadline_at_most(site, real
     engine = Engine(load_config(site.config)).open()
     [report] = engine.run_once()
     assert report.error is None and site.goto.exists()
-    relay.freeze()                 # the claim is released on close: that call meets the black hole
+    relay.freeze()                 # the lease is released on close: that call meets the black hole
     started = time.monotonic()
     closing = threading.Thread(target=engine.close, daemon=True)
     closing.start()
