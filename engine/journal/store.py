@@ -368,9 +368,10 @@ class Journal:
         except FileNotFoundError:
             what = "removed"
         if what is None:
-            lost = _writes_lost(self._real_path)
+            open_files = _open_files()      # listed once for both checks
+            lost = _writes_lost(self._real_path, open_files)
             if lost is None:
-                lock = _lock_lost(self._real_path, self._identity)
+                lock = _lock_lost(self._real_path, self._identity, open_files)
                 if lock is not None:    # nothing lost yet: a restart takes the locks again
                     raise JournalError(f"{lock}: restart the engine (nothing is uploaded until then)")
                 return
@@ -816,62 +817,60 @@ def _check_file(path: Path, *, create: bool) -> bool:
 # deletes the WAL under us. The engine never does that (see _check_file); these two checks,
 # on Linux, make sure nothing else in its process did, before the engine acts on what it wrote.
 
-def _writes_lost(real_path: str) -> str | None:
-    """Why this process's journal writes no longer reach the file others read (None: they do)."""
+def _open_files() -> dict[str, str]:
+    """This process's descriptors and the path each is open on (empty where Linux cannot say)."""
     try:
         fds = os.listdir("/proc/self/fd")
     except OSError:
-        return None
-    deleted = {f"{real_path}-wal (deleted)", f"{real_path}-shm (deleted)"}
+        return {}
+    named = {}
     for fd in fds:
         try:
-            if os.readlink(f"/proc/self/fd/{fd}") in deleted:
-                return ("left writing into its deleted write-ahead log (another program removed it: the engine's "
-                        "writes since are lost to every other reader)")
+            named[fd] = os.readlink(f"/proc/self/fd/{fd}")
         except OSError:
             continue
+    return named
+
+
+def _writes_lost(real_path: str, open_files: dict[str, str]) -> str | None:
+    """Why this process's journal writes no longer reach the file others read (None: they do)."""
+    deleted = {f"{real_path}-wal (deleted)", f"{real_path}-shm (deleted)"}
+    if any(path in deleted for path in open_files.values()):
+        return ("left writing into its deleted write-ahead log (another program removed it: the engine's "
+                "writes since are lost to every other reader)")
     return None
 
 
-def _lock_lost(real_path: str, identity: tuple[int, int]) -> str | None:
-    """Why this process no longer holds its lock on the journal (None: it does, or Linux cannot say)."""
+def _lock_lost(real_path: str, identity: tuple[int, int], open_files: dict[str, str]) -> str | None:
+    """Why this process no longer holds its lock on the journal (None: it does, or Linux cannot say).
+
+    The journal's own descriptors' fdinfo lists the locks this process holds on it (a few lines); the
+    machine's /proc/locks, every lock there is, is read only when they show none."""
     dev, ino = identity
     where = f"{os.major(dev):02x}:{os.minor(dev):02x}:{ino}"
     pid = str(os.getpid())
-    if _own_lock_shown(real_path, pid, where):
-        return None
-    try:   # the whole machine's table: the word of record, but long where many programs hold locks
+    for fd in (fd for fd, path in open_files.items() if path == real_path):
+        try:
+            with open(f"/proc/self/fdinfo/{fd}", encoding="ascii", errors="replace") as f:
+                if any(_is_our_lock(line.removeprefix("lock:"), pid, where) for line in f if line.startswith("lock:")):
+                    return None
+        except OSError:
+            continue
+    try:
         with open("/proc/locks", encoding="ascii", errors="replace") as f:
             table = f.read()
     except OSError:
         return None
-    for line in table.splitlines():   # "1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335"
-        fields = line.split()
-        if len(fields) >= 6 and fields[4] == pid and fields[5] == where:
-            return None
+    if any(_is_our_lock(line, pid, where) for line in table.splitlines()):
+        return None
     return (f"the engine holds no lock on the journal {real_path} (something in its process opened the file "
             "outside SQLite), so another program could delete its write-ahead log")
 
 
-def _own_lock_shown(real_path: str, pid: str, where: str) -> bool:
-    """Whether the journal's own descriptors show this process's lock on it (Linux's fdinfo lists the locks a
-    file's owner holds: a few lines, where /proc/locks lists every lock on the machine)."""
-    try:
-        fds = os.listdir("/proc/self/fd")
-    except OSError:
-        return False
-    for fd in fds:
-        try:
-            if os.readlink(f"/proc/self/fd/{fd}") != real_path:
-                continue
-            with open(f"/proc/self/fdinfo/{fd}", encoding="ascii", errors="replace") as f:
-                for line in f:      # "lock:\t1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335"
-                    fields = line.split()
-                    if fields[:1] == ["lock:"] and len(fields) >= 7 and fields[5] == pid and fields[6] == where:
-                        return True
-        except OSError:
-            continue
-    return False
+def _is_our_lock(line: str, pid: str, where: str) -> bool:
+    """A lock table line ("1: POSIX  ADVISORY  READ 4242 fe:00:2154547 1073741826 1073742335") of `pid` on `where`."""
+    fields = line.split()
+    return len(fields) >= 6 and fields[4] == pid and fields[5] == where
 
 
 def _unreadable(path: Path, exc: sqlite3.DatabaseError) -> JournalError:
