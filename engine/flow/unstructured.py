@@ -85,7 +85,8 @@ class MeshForecast:
         nodes the points use, into one small table that a single gather reads."""
         weights = np.stack([(1.0 - tw)[:, None] * bw, tw[:, None] * bw])   # (record 0/1, point, corner)
         weights[1, second == first] = 0.0                                    # the same record, counted once
-        used = (weights != 0.0).any(axis=2)                                   # (record 0/1, point)
+        counts = weights != 0.0
+        used = counts.any(axis=2)                                             # (record 0/1, point)
         picks = np.stack([first, second])
         records = np.unique(picks[used])
         if not records.size:
@@ -95,7 +96,7 @@ class MeshForecast:
         row = np.searchsorted(records, picks).clip(0, records.size - 1)          # unused records: any row
         values = table[row[:, :, None], corner_index.reshape(nodes.shape)[None]]  # (0/1, point, corner, u/v)
         # a corner counts only where both its node and its record have weight (0 x NaN would be NaN)
-        counted = np.where((weights != 0.0)[..., None], weights[..., None] * values, 0.0)
+        counted = np.where(counts[..., None], weights[..., None] * values, 0.0)
         uv = counted.sum(axis=(0, 2))
         return uv[:, 0], uv[:, 1]
 
