@@ -105,7 +105,11 @@ def _snap(w: np.ndarray) -> np.ndarray:
     """Weights within rounding of zero are zero (so a dry node across an edge stays unread),
     and the rest sum to exactly one: a node samples to its stored value."""
     near_zero = np.abs(w) <= EDGE_TOL
-    if not near_zero.any():   # no point on an edge or node: the weights already sum to one
+    snapped = np.nonzero(near_zero.any(axis=1))[0]
+    if not snapped.size:   # no point on an edge or node: the weights already sum to one
         return w
-    w = np.where(near_zero, 0.0, w)
-    return w / (w[:, 0] + w[:, 1] + w[:, 2])[:, None]
+    # only those points: a point's value never depends on the others asked with it
+    w = w.copy()
+    s = np.where(near_zero[snapped], 0.0, w[snapped])
+    w[snapped] = s / (s[:, 0] + s[:, 1] + s[:, 2])[:, None]
+    return w

@@ -97,34 +97,87 @@ def rk4_path(flow: FlowInFrame, x0: float, y0: float, times, wx, wy, *,
     stage flows and samples them all in one flow call (per-call overhead, not the
     points, is what a sweep costs), until the path moves less than `tol_m`.
     """
-    t = np.asarray(times, dtype=float)
-    wx, wy = np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)
-    if len(t) < 2:
-        return still_path(x0, y0, t[0])
-    h = np.diff(t)
-    n, half = len(h), 0.5 * np.diff(t)
-    stage_t = np.concatenate([t[:-1], t[:-1] + half, t[:-1] + half, t[1:]])
-    u0, v0, _ = flow.sample(x0, y0, t[0])
-    # first guess: through-water motion plus the flow where the path starts, at every stage
-    u = [np.full(n, float(u0))] * 4
-    v = [np.full(n, float(v0))] * 4
-    x = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + float(u0)))))
-    y = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + float(v0)))))
-    for _ in range(max_sweeps):
-        xi, yi = x[:-1], y[:-1]
-        su, sv, status = flow.sample(
-            np.concatenate([xi, xi + half * (wx + u[0]), xi + half * (wx + u[1]), xi + h * (wx + u[2])]),
-            np.concatenate([yi, yi + half * (wy + v[0]), yi + half * (wy + v[1]), yi + h * (wy + v[2])]),
-            stage_t)
-        u = [su[k * n:(k + 1) * n] for k in range(4)]
-        v = [sv[k * n:(k + 1) * n] for k in range(4)]
-        xn = x0 + np.concatenate(([0.0], np.cumsum(h * (wx + (u[0] + 2 * u[1] + 2 * u[2] + u[3]) / 6.0))))
-        yn = y0 + np.concatenate(([0.0], np.cumsum(h * (wy + (v[0] + 2 * v[1] + 2 * v[2] + v[3]) / 6.0))))
-        moved = max(float(np.max(np.abs(xn - x))), float(np.max(np.abs(yn - y))))
-        x, y = xn, yn
+    return rk4_paths(flow, [(x0, y0, times, wx, wy)], tol_m=tol_m, max_sweeps=max_sweeps)[0]
+
+
+class _Sweeping:
+    """One path's state between sweeps of `rk4_paths`."""
+
+    def __init__(self, x0, y0, times, wx, wy):
+        self.x0, self.y0 = float(x0), float(y0)
+        self.t = np.asarray(times, dtype=float)
+        self.wx, self.wy = np.asarray(wx, dtype=float), np.asarray(wy, dtype=float)
+        self.h = np.diff(self.t)
+        self.n, self.half = len(self.h), 0.5 * np.diff(self.t)
+        self.stage_t = np.concatenate([self.t[:-1], self.t[:-1] + self.half, self.t[:-1] + self.half, self.t[1:]])
+
+    def first_guess(self, u0: float, v0: float) -> None:
+        """Through-water motion plus the flow where the path starts, at every stage."""
+        h, n = self.h, self.n
+        self.u = [np.full(n, u0)] * 4
+        self.v = [np.full(n, v0)] * 4
+        self.x = self.x0 + np.concatenate(([0.0], np.cumsum(h * (self.wx + u0))))
+        self.y = self.y0 + np.concatenate(([0.0], np.cumsum(h * (self.wy + v0))))
+
+    def stages(self):
+        """Every stage point of every step, placed from the last sweep's path and stage flows."""
+        h, half, wx, wy, u, v = self.h, self.half, self.wx, self.wy, self.u, self.v
+        xi, yi = self.x[:-1], self.y[:-1]
+        return (np.concatenate([xi, xi + half * (wx + u[0]), xi + half * (wx + u[1]), xi + h * (wx + u[2])]),
+                np.concatenate([yi, yi + half * (wy + v[0]), yi + half * (wy + v[1]), yi + h * (wy + v[2])]))
+
+    def sweep(self, su, sv, status, tol_m: float) -> Path | None:
+        """The path rebuilt from its stage flows; the finished Path once it moved less than `tol_m`."""
+        n, h = self.n, self.h
+        u = self.u = [su[k * n:(k + 1) * n] for k in range(4)]
+        v = self.v = [sv[k * n:(k + 1) * n] for k in range(4)]
+        xn = self.x0 + np.concatenate(([0.0], np.cumsum(h * (self.wx + (u[0] + 2 * u[1] + 2 * u[2] + u[3]) / 6.0))))
+        yn = self.y0 + np.concatenate(([0.0], np.cumsum(h * (self.wy + (v[0] + 2 * v[1] + 2 * v[2] + v[3]) / 6.0))))
+        moved = max(float(np.max(np.abs(xn - self.x))), float(np.max(np.abs(yn - self.y))))
+        self.x, self.y = xn, yn
         if moved < tol_m:
-            return _finish(x, y, t, h, wx, wy, tuple(status[k * n:(k + 1) * n] for k in range(4)))
-    return rk4_path_stepwise(flow, x0, y0, t, wx, wy)
+            return _finish(xn, yn, self.t, h, self.wx, self.wy, tuple(status[k * n:(k + 1) * n] for k in range(4)))
+        return None
+
+
+def rk4_paths(flow: FlowInFrame, paths, *, tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS) -> list[Path]:
+    """`rk4_path` for many paths at once, each (x0, y0, times, wx, wy): one flow call per sweep for all of them.
+
+    The planner weighs dozens of candidate dives from one place (station keeping's aim
+    points): a flow call costs mostly its overhead, so they share each sweep's call. Each
+    path is swept until it alone has converged, with the arithmetic `rk4_path` does for
+    it alone: the flow is sampled point by point, so each Path is the one it would get.
+    """
+    out: list[Path | None] = [None] * len(paths)
+    todo = {}
+    for i, (x0, y0, times, wx, wy) in enumerate(paths):
+        if len(times) < 2:
+            out[i] = still_path(x0, y0, np.asarray(times, dtype=float)[0])
+        else:
+            todo[i] = _Sweeping(x0, y0, times, wx, wy)
+    if todo:
+        states = list(todo.values())
+        u0, v0, _ = flow.sample(np.array([s.x0 for s in states]), np.array([s.y0 for s in states]),
+                                np.array([s.t[0] for s in states]))
+        for s, a, b in zip(states, u0, v0):
+            s.first_guess(float(a), float(b))
+    for _ in range(max_sweeps):
+        if not todo:
+            break
+        placed = [s.stages() for s in todo.values()]
+        su, sv, status = flow.sample(np.concatenate([p[0] for p in placed]), np.concatenate([p[1] for p in placed]),
+                                     np.concatenate([s.stage_t for s in todo.values()]))
+        start = 0
+        for i, s in list(todo.items()):
+            end = start + 4 * s.n
+            done = s.sweep(su[start:end], sv[start:end], status[start:end], tol_m)
+            start = end
+            if done is not None:
+                out[i] = done
+                del todo[i]
+    for i, s in todo.items():    # not converged: step it
+        out[i] = rk4_path_stepwise(flow, s.x0, s.y0, s.t, s.wx, s.wy)
+    return out
 
 
 def rk4_path_stepwise(flow: FlowInFrame, x0: float, y0: float, times, wx, wy) -> Path:

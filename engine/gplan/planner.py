@@ -161,6 +161,10 @@ class Planner:
         goto = self.predict.goto(points, legs_to_run, x, y, t, index)
         return self.predict.dive(x, y, t, goto, self.estimate)
 
+    def _dives(self, x, y, t, lists, legs_to_run):
+        """`_dive` for each list of points (candidates from one place), integrated together."""
+        return self.predict.dives(x, y, t, [self.predict.goto(p, legs_to_run, x, y, t) for p in lists], self.estimate)
+
     # --- bookkeeping -------------------------------------------------------------------------
 
     def _advance_targets(self, xs, ys) -> int:

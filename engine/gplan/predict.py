@@ -26,10 +26,12 @@ from engine.geo import LocalFrame
 from engine.glider.dive import DiveFlight, fly_dive
 from engine.glider.flow_frame import FlowInFrame
 from engine.glider.goto_list import GotoList, WaypointList
-from engine.glider.integrate import Path, rk4_path, rk4_path_stepwise, step_times, still_path
+from engine.glider.integrate import Path, rk4_path, rk4_path_stepwise, rk4_paths, step_times, still_path
 from engine.gplan.model import GliderModel
 
 INTEGRATORS = {"sweeps": rk4_path, "stepwise": rk4_path_stepwise}
+# many paths at once: the sweeps share each flow call; stepping has nothing to share
+MANY = {"sweeps": rk4_paths, "stepwise": lambda flow, paths: [rk4_path_stepwise(flow, *p) for p in paths]}
 
 
 class Predictor:
@@ -44,6 +46,7 @@ class Predictor:
         self.flow = FlowInFrame(flow, frame)
         self.dt_s = dt_s
         self.integrate = INTEGRATORS[integrator]
+        self.integrate_many = MANY[integrator]
 
     def goto(self, points_xy, num_legs_to_run: int, x: float, y: float, t: float, index: int = 0) -> GotoList:
         """The goto_list of these waypoints as the glider loads it at (x, y) at time t, heading for `index`."""
@@ -63,8 +66,17 @@ class Predictor:
     def dive(self, x: float, y: float, t: float, goto: GotoList,
              estimate: tuple[float, float] | None) -> tuple[DiveFlight, Path]:
         """One dive from (x, y) at t flying `goto`, with the current estimate the glider has then."""
-        g = self.glider
-        flight = fly_dive(goto, (x, y, t), estimate, correction=g.current_correction, speed_mps=g.speed_mps,
-                          t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s,
-                          heading_bias_rad=math.radians(g.heading_bias_deg))
+        flight = self._fly(x, y, t, goto, estimate)
         return flight, self.integrate(self.flow, x, y, flight.times, flight.water_u, flight.water_v)
+
+    def dives(self, x: float, y: float, t: float, gotos, estimate) -> list[tuple[DiveFlight, Path]]:
+        """`dive` for each of `gotos` (candidates from one place): each the same (flight, path), integrated together."""
+        flights = [self._fly(x, y, t, goto, estimate) for goto in gotos]
+        paths = self.integrate_many(self.flow, [(x, y, f.times, f.water_u, f.water_v) for f in flights])
+        return list(zip(flights, paths))
+
+    def _fly(self, x, y, t, goto, estimate) -> DiveFlight:
+        g = self.glider
+        return fly_dive(goto, (x, y, t), estimate, correction=g.current_correction, speed_mps=g.speed_mps,
+                        t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s,
+                        heading_bias_rad=math.radians(g.heading_bias_deg))

@@ -411,15 +411,16 @@ class _GeniosPlanner(Planner):
         """
         tx, ty = self.targets_xy[self.index]
 
-        def flown(c):
-            flight, path = self._dive(x, y, t, [c, onward], TRAVERSE_ONCE)
-            return float(np.min(np.hypot(path.x - tx, path.y - ty))), c, flight, path
+        def flown(points):
+            flights = self._dives(x, y, t, [[c, onward] for c in points], TRAVERSE_ONCE)
+            return [(float(np.min(np.hypot(path.x - tx, path.y - ty))), c, flight, path)
+                    for c, (flight, path) in zip(points, flights)]
 
-        best = plain = flown((tx, ty))
+        [best] = [plain] = flown([(tx, ty)])
         if plain[0] > 0.5 * self.mission.radius_m:
-            for c in ring_points(tx, ty, TURN_RINGS_M):
-                if self.fit.problem(previous, c, first=first) is None:
-                    best = min(best, flown(c), key=lambda b: b[0])
+            for b in flown([c for c in ring_points(tx, ty, TURN_RINGS_M)
+                            if self.fit.problem(previous, c, first=first) is None]):
+                best = min(best, b, key=lambda b: b[0])
         if best is plain:
             return (*plain[1:], None)
         offset = math.hypot(best[1][0] - tx, best[1][1] - ty)
@@ -433,11 +434,10 @@ class _GeniosPlanner(Planner):
         if choose_offset:
             candidates += ring_points(tx, ty, STATION_RINGS_M)
         previous = planned[-1] if planned else (0.0, 0.0)
+        if in_file:
+            candidates = [c for c in candidates if self.fit.problem(previous, c, first=not planned) is None]
         best = None
-        for wx, wy in candidates:
-            if in_file and self.fit.problem(previous, (wx, wy), first=not planned) is not None:
-                continue
-            flight, path = self._dive(x, y, t, [(wx, wy)], LOOP)
+        for (wx, wy), (flight, path) in zip(candidates, self._dives(x, y, t, [[c] for c in candidates], LOOP)):
             if in_file and self.fit.track_problem(path.x, path.y) is not None:
                 continue
             cost = float(np.mean(np.hypot(path.x - tx, path.y - ty)))  # time-averaged distance

@@ -14,7 +14,7 @@ from engine.flow.base import FlowStatus
 from engine.flow.spec import flow_from_spec
 from engine.geo import LocalFrame
 from engine.glider.flow_frame import FlowInFrame
-from engine.glider.integrate import rk4_path, rk4_path_stepwise, step_times
+from engine.glider.integrate import rk4_path, rk4_path_stepwise, rk4_paths, step_times
 
 REEF = (31.4, -80.9)
 T0 = datetime(2023, 3, 1, tzinfo=timezone.utc).timestamp()
@@ -100,6 +100,38 @@ def test_sweeps_give_the_stepwise_rk4_path(name, heading, speed, hours):
     slow = rk4_path_stepwise(flow, 100.0, -50.0, times, wx, wy)
     assert np.max(np.hypot(fast.x - slow.x, fast.y - slow.y)) < 1e-3
     assert fast.mean_flow() == pytest.approx(slow.mean_flow(), abs=1e-6)
+
+
+@pytest.mark.parametrize("name", ["grays", "eddy", "mesh"])
+def test_paths_swept_together_are_each_the_path_swept_alone_bit_for_bit(name):
+    # the planner's candidate dives share each sweep's flow call; each must still be its own path
+    if name == "mesh":
+        from engine.config import load_config
+        from tests_paths import CONFIG_DIR
+        field = load_config(CONFIG_DIR / "sim-grays-reef-mooring.yaml").gliders[0].flow   # GliADCIRC on ADCIRC
+        t0 = datetime(2023, 3, 10, 6, tzinfo=timezone.utc).timestamp()
+    else:
+        field, t0 = _fields()[name], T0
+    flow = FlowInFrame(field, LocalFrame(31.40, -80.87))
+    paths = []
+    for k, (hours, heading) in enumerate([(4.0, 0.3), (4.0, 2.0), (1.5, 4.0), (4.2, 5.5), (0.0, 0.0)]):
+        times = step_times(t0, t0 + hours * 3600.0)
+        n = len(times) - 1
+        turn = np.linspace(0, 1.0, n)
+        paths.append((300.0 * k, -200.0 * k, times, 0.28 * np.sin(heading + turn), 0.28 * np.cos(heading + turn)))
+    together = rk4_paths(flow, paths)
+    for p, got in zip(paths, together):
+        alone = rk4_path(flow, *p)
+        assert np.array_equal(got.x, alone.x) and np.array_equal(got.y, alone.y) and np.array_equal(got.t, alone.t)
+        assert (got.water_x, got.water_y, got.worst_status, got.not_ok_steps) == \
+            (alone.water_x, alone.water_y, alone.worst_status, alone.not_ok_steps)
+    assert together[-1].steps == 0 and together[0].end != together[1].end
+    # one that will not converge in three sweeps is stepped, the others still swept
+    tight = FlowInFrame(RankineVortex(center=(31.40, -80.87), core_radius_m=50.0, max_speed_mps=1.5),
+                        LocalFrame(31.40, -80.87))
+    stepped = rk4_paths(tight, [(60.0, 0.0, *p[2:]) for p in paths[:2]], max_sweeps=3)
+    slow = rk4_path_stepwise(tight, 60.0, 0.0, *paths[0][2:])
+    assert np.array_equal(stepped[0].x, slow.x) and np.array_equal(stepped[0].y, slow.y)
 
 
 def test_strong_shear_falls_back_to_stepping_and_still_matches():
