@@ -83,22 +83,49 @@ class MeshForecast:
         weight is never read (a dry node across an edge, a record the time does not use): its value may be
         NaN. A trajectory's points span many records and a few triangles: each record is read once, at the
         nodes the points use, into one small table that a single gather reads."""
-        weights = np.stack([(1.0 - tw)[:, None] * bw, tw[:, None] * bw])   # (record 0/1, point, corner)
-        weights[1, second == first] = 0.0                                    # the same record, counted once
-        counts = weights != 0.0
-        used = counts.any(axis=2)                                             # (record 0/1, point)
-        picks = np.stack([first, second])
-        records = np.unique(picks[used])
+        weight = ((1.0 - tw)[:, None] * bw, tw[:, None] * bw)     # (point, corner), records 0 and 1
+        weight[1][second == first] = 0.0                             # the same record, counted once
+        counts = (weight[0] != 0.0, weight[1] != 0.0)
+        picks = (first, second)
+        records = _sorted_unique(np.concatenate([picks[0][counts[0].any(axis=1)], picks[1][counts[1].any(axis=1)]]),
+                                 self.timeline.times_s.size)
         if not records.size:
             return np.zeros(len(nodes)), np.zeros(len(nodes))
-        at_nodes, corner_index = np.unique(nodes, return_inverse=True)
+        at_nodes, corner_index = _unique_inverse(nodes, self.node_count)
         table = np.stack([self.frames.get(int(r))[at_nodes] for r in records])   # (record, node, u/v)
-        row = np.searchsorted(records, picks).clip(0, records.size - 1)          # unused records: any row
-        values = table[row[:, :, None], corner_index.reshape(nodes.shape)[None]]  # (0/1, point, corner, u/v)
-        # a corner counts only where both its node and its record have weight (0 x NaN would be NaN)
-        counted = np.where(counts[..., None], weights[..., None] * values, 0.0)
-        uv = counted.sum(axis=(0, 2))
+        flat = table.reshape(-1, 2)
+        # a corner counts only where both its node and its record have weight (0 x NaN would be NaN); the
+        # six corners summed in one fixed order (record 0's three, then record 1's)
+        uv = None
+        for r in (0, 1):
+            row = np.searchsorted(records, picks[r]).clip(0, records.size - 1)   # unused records: any row
+            values = flat[row[:, None] * at_nodes.size + corner_index]            # (point, corner, u/v)
+            for c in range(3):
+                term = np.where(counts[r][:, c, None], weight[r][:, c, None] * values[:, c], 0.0)
+                uv = term if uv is None else uv + term
         return uv[:, 0], uv[:, 1]
+
+
+def _sorted_unique(values: np.ndarray, bound: int) -> np.ndarray:
+    """np.unique of non-negative ints below `bound` (record numbers: a few, close together), without a sort."""
+    if not values.size:
+        return values
+    lo = int(values.min())
+    return np.flatnonzero(np.bincount(values - lo)) + lo
+
+
+def _unique_inverse(nodes: np.ndarray, node_count: int):
+    """np.unique(nodes, return_inverse=True), the inverse shaped as nodes: by marking the mesh's nodes when
+    the points are many for the mesh (no sort), else by np.unique."""
+    if nodes.size * 4 < node_count:
+        at_nodes, inverse = np.unique(nodes, return_inverse=True)
+        return at_nodes, inverse.reshape(nodes.shape)
+    mark = np.zeros(node_count, dtype=bool)
+    mark[nodes] = True
+    at_nodes = np.flatnonzero(mark)
+    position = np.empty(node_count, dtype=np.int64)
+    position[at_nodes] = np.arange(at_nodes.size)
+    return at_nodes, position[nodes]
 
 
 def _snap(w: np.ndarray) -> np.ndarray:

@@ -6,6 +6,7 @@ from datetime import datetime, timezone
 import netCDF4
 import numpy as np
 import pytest
+from hypothesis import given, strategies as st
 
 from engine.flow.adcirc import read_adcirc
 from engine.flow.base import FlowStatus
@@ -136,3 +137,17 @@ def test_a_zero_based_copy_of_a_real_mesh_reads_the_same(shared_data, tmp_path):
     np.testing.assert_array_equal(a.status, b.status)
     np.testing.assert_array_equal(a.u, b.u)
     assert (a.status == OK).sum() > 50
+
+
+@given(nodes=st.lists(st.integers(0, 499), min_size=1, max_size=300), node_count=st.sampled_from([500, 5000, 10**6]))
+def test_the_blend_finds_the_nodes_and_records_a_query_uses_as_np_unique_does(nodes, node_count):
+    # by marking the mesh's nodes (many points for the mesh) or by sorting (few): the same answer
+    from engine.flow.unstructured import _sorted_unique, _unique_inverse
+
+    corners = np.array(nodes, dtype=np.int64)[: len(nodes) // 3 * 3 or 3].reshape(-1, 3) if len(nodes) >= 3 \
+        else np.array([nodes[0]] * 3, dtype=np.int64).reshape(1, 3)
+    at, inverse = _unique_inverse(corners, node_count)
+    want_at, want_inverse = np.unique(corners, return_inverse=True)
+    assert np.array_equal(at, want_at) and np.array_equal(inverse, want_inverse.reshape(corners.shape))
+    assert np.array_equal(at[inverse], corners)
+    assert np.array_equal(_sorted_unique(corners.ravel(), node_count), want_at)
