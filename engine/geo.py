@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -65,7 +66,7 @@ class LocalFrame:
 
     m_per_deg_lat = M_PER_DEG_LAT
 
-    @property
+    @cached_property   # a frame is asked for it at every flow sample: worked out once
     def m_per_deg_lon(self) -> float:
         return M_PER_DEG_LAT * float(np.cos(np.radians(self.lat0)))
 

@@ -19,6 +19,9 @@ from engine.geo import LocalFrame
 
 def broadcast_points(lat, lon, t):
     """lat, lon, t as float arrays of one broadcast shape (t may be datetimes)."""
+    if (type(lat) is np.ndarray and type(lon) is np.ndarray and type(t) is np.ndarray
+            and lat.dtype == lon.dtype == t.dtype == np.float64 and lat.shape == lon.shape == t.shape):
+        return lat, lon, t    # already so (a sum's parts, a path's sweep): as np.broadcast_arrays gives them
     return np.broadcast_arrays(
         np.asarray(lat, dtype=float), np.asarray(lon, dtype=float), to_epoch_s(t)
     )
@@ -72,6 +75,9 @@ class Jet:
             raise ValueError(f"jet profile must be 'sech2' or 'gaussian', not {self.profile!r}")
         if not self.width_m > 0:
             raise ValueError("jet width_m must be positive")
+        # its frame and direction, once: a planner samples the field tens of thousands of times
+        object.__setattr__(self, "_frame", LocalFrame(*self.center))
+        object.__setattr__(self, "_unit", unit_vector(self.toward_deg))
 
     def speed_at(self, cross_m):
         """Jet speed (m/s) at a signed distance `cross_m` from the axis."""
@@ -82,8 +88,8 @@ class Jet:
 
     def velocity(self, lat, lon, t) -> FlowSample:
         lat, lon, _ = broadcast_points(lat, lon, t)
-        x, y = LocalFrame(*self.center).to_xy(lat, lon)
-        e, n = unit_vector(self.toward_deg)
+        x, y = self._frame.to_xy(lat, lon)
+        e, n = self._unit
         speed = self.speed_at(x * n - y * e)  # distance to the right of the flow
         return ok_sample(speed * e, speed * n)
 
@@ -176,6 +182,7 @@ class Sum:
             raise ValueError("a Sum needs at least one field")
 
     def velocity(self, lat, lon, t) -> FlowSample:
+        lat, lon, t = broadcast_points(lat, lon, t)   # once for all the parts
         samples = [f.velocity(lat, lon, t) for f in self.fields]
         u = samples[0].u + sum(s.u for s in samples[1:])
         v = samples[0].v + sum(s.v for s in samples[1:])

@@ -49,12 +49,15 @@ class Tide:
             raise ValueError("tide |minor_mps| must not exceed major_mps")
         if self.reference is None and (any(self.amplitude_gradient_per_km) or any(self.phase_gradient_deg_per_km)):
             raise ValueError("tide gradients need a reference point")
+        # its frame and axis, once: a planner samples the field tens of thousands of times
+        object.__setattr__(self, "_frame", LocalFrame(*self.reference) if self.reference is not None else None)
+        object.__setattr__(self, "_axis", unit_vector(self.major_axis_deg))
 
     def velocity(self, lat, lon, t) -> FlowSample:
         lat, lon, t = broadcast_points(lat, lon, t)
         scale, phase_deg = 1.0, self.phase_deg
         if self.reference is not None:
-            x_m, y_m = LocalFrame(*self.reference).to_xy(lat, lon)
+            x_m, y_m = self._frame.to_xy(lat, lon)
             xk, yk = x_m / 1000.0, y_m / 1000.0
             gx, gy = self.amplitude_gradient_per_km
             px, py = self.phase_gradient_deg_per_km
@@ -63,6 +66,6 @@ class Tide:
         theta = 2.0 * np.pi * (t - self.epoch_s) / self.period_s - np.radians(phase_deg)
         along = scale * self.major_mps * np.cos(theta)
         across = scale * self.minor_mps * np.sin(theta)
-        e, n = unit_vector(self.major_axis_deg)
+        e, n = self._axis
         # the minor axis is the major axis turned 90° counter-clockwise: (−n, e)
         return ok_sample(along * e - across * n, along * n + across * e)
