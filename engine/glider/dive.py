@@ -80,11 +80,14 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
     twx = twy = 0.0
     heading = 0.0
     wx, wy = goto.current_xy
+    # the step loop runs a quarter of a million times a simulated day: names bound locally
+    hypot, sin, cos, steer = math.hypot, math.sin, math.cos, heading_rad
+    add_time, add_u, add_v, add_heading, add_index = times.append, us.append, vs.append, headings.append, indices.append
     while t < t_end:
         if completed_s is None:
             bx = x0 + twx + cx * (t - t_fix)
             by = y0 + twy + cy * (t - t_fix)
-            if math.hypot(wx - bx, wy - by) <= radius:
+            if hypot(wx - bx, wy - by) <= radius:
                 a = goto.achieve(t)
                 achieved.append((t, a))
                 if keep_states:
@@ -95,20 +98,25 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
                 else:
                     wx, wy = goto.current_xy
             if completed_s is None:
-                heading = heading_rad(wx - bx, wy - by, speed_mps, aim)
-        dt = min(max_dt_s, t_end - t)
+                heading = steer(wx - bx, wy - by, speed_mps, aim)
+        left = t_end - t
+        dt = left if left < max_dt_s else max_dt_s     # min(max_dt_s, left)
         if dt <= 1e-9:
             break
-        u, v = speed_mps * math.sin(heading), speed_mps * math.cos(heading)
-        flown = heading + heading_bias_rad
-        us.append(speed_mps * math.sin(flown) if heading_bias_rad else u)
-        vs.append(speed_mps * math.cos(flown) if heading_bias_rad else v)
-        headings.append(heading)
-        indices.append(goto.index)
+        u, v = speed_mps * sin(heading), speed_mps * cos(heading)
+        if heading_bias_rad:
+            flown = heading + heading_bias_rad
+            add_u(speed_mps * sin(flown))
+            add_v(speed_mps * cos(flown))
+        else:
+            add_u(u)
+            add_v(v)
+        add_heading(heading)
+        add_index(goto.index)
         twx += u * dt      # what dead reckoning believes
         twy += v * dt
         t = t + dt if t + dt < t_end else t_end
-        times.append(t)
+        add_time(t)
     return DiveFlight(
         times=np.array(times), water_u=np.array(us), water_v=np.array(vs), headings_rad=np.array(headings),
         indices=np.array(indices, dtype=int), achieved=tuple(achieved), states=tuple(states),
