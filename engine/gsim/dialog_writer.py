@@ -17,6 +17,8 @@ from engine.slocum.positions import format_ddmm
 CRLF = "\r\n"
 NO_VALUE = 69696969.0        # the firmware's "no value" sentinel
 NEVER = "1e+308"             # "secs ago" of something never measured
+SFMC_GLIDERS = "/var/opt/sfmc-dockserver/stations/default/gliders"   # SFMC 8's gliders' folders, as it logs them
+GOTO_BEHAVIOR = "goto_list_6"   # the goto_list behavior's name in sunfish's missions (its number is the mission's)
 
 _DAYS = ("Mon", "Tue", "Wed", "Thu", "Fri", "Sat", "Sun")
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
@@ -176,24 +178,91 @@ def dialog_text(s: DialogState) -> bytes:
     return (CRLF.join(lines) + CRLF).encode("ascii")
 
 
-def transfer_text(vehicle: str, mission_time_s: float, files: list[tuple[str, int]]) -> bytes:
-    """The dockserver zmodem-sending `files` [(name, size)] to the glider (`dockzr -archive *`)."""
+def transfer_text(vehicle: str, mission_time_s: float, files: list[tuple[str, int, str]]) -> bytes:
+    """The dockserver sending `files` [(name, size, archived as)] to the glider, as SFMC logs it.
+
+    The glider's zModem receipt of each file, then SFMC's own block: every file `sending
+    >F< Sent` first, then each archived (under `archive/`) and deleted from `to-glider/`.
+    """
     mt = _mt(mission_time_s)
     out = f"{mt}    Receiving {len(files)} file(s) from the dockserver{CRLF}START{CRLF}**B00000000000000{CRLF}"
-    for name, size in files:
+    for name, size, _ in files:
         out += f"Starting zModem transfer of {name} to/from {vehicle} size is {size}\n"
         for done in list(range(1024, size, 1024)) + [size]:
             out += f"Total Bytes sent/received: {done}\n"
-        out += f"zModem transfer DONE for file {name}\n\n"
-    return out.encode("ascii", "replace")
+        out += f"zModem transfer DONE for file {name}\n"
+    folder = f"{SFMC_GLIDERS}/{vehicle}"
+    block = ['', '<dockserver command="!dockzr *.*">']
+    block += [f"sending >{name}< Sent" for name, _, _ in files]
+    for name, _, archived_as in files:
+        block += [f"archiving >{folder}/to-glider/{name}< as >{folder}/archive/{archived_as}< Successful",
+                  f"deleting >{folder}/to-glider/{name}< Successful"]
+    block.append("</dockserver>")
+    return (out + CRLF.join(block) + CRLF).encode("ascii", "replace")
 
 
-def reread_text(mission_time_s: float, notes: list[str]) -> bytes:
-    """Control-F: the glider re-reads its .ma files; `notes` are its complaints or news."""
+@dataclass(frozen=True)
+class GotoEcho:
+    """What a goto_list behavior prints reading its file at a Control-F, and the list it builds."""
+
+    file_name: str
+    b_args: tuple[tuple[str, str, float], ...]     # (name, unit, value): those the file sets, in its order
+    waypoints: tuple[tuple[float, float], ...]     # (lat, lon), decimal degrees, as read from the file
+    lmc_m: tuple[tuple[float, float], ...]         # the same in the glider's local mission coordinates (m)
+    picked: int                                    # the waypoint it heads for first
+    picked_how: str                                # why, as printed: `CLOSEST`, `NEXT`, `User specified`
+    behavior: str = GOTO_BEHAVIOR
+
+
+def picked_how(initial_wpt: int) -> str:
+    """The firmware's word for how `initial_wpt` picks (-1: gsim's glider model takes the one after the
+    last achieved, the first when none; sunfish's firmware said CLOSEST in 18 of its 25 -1 echoes)."""
+    return {-2: "CLOSEST", -1: "NEXT"}.get(initial_wpt, "User specified")
+
+
+def goto_echo_lines(mission_time_s: float, echo: GotoEcho) -> list[str]:
+    """The echo, as sunfish's firmware prints it: b_args, the file's rows (longitude first, DDMM to
+    4 decimals), the pick, then print_waypoint_list()'s table (latitude first, 3 decimals, LMC metres)."""
+    mt, b = _mt(mission_time_s), echo.behavior
+    legs = next((value for name, _, value in echo.b_args if name == "num_legs_to_run"), -1)
+    lines = [f"{mt}    behavior {b}: Reading b_args from {echo.file_name}"]
+    lines += [f"{mt}    behavior {b}: {name}({unit})={float(value):f}" for name, unit, value in echo.b_args]
+    lines.append(f"{mt}    behavior {b}: Reading waypoints from file:")
+    lines += [f"{mt}    behavior {b}: {i:4d} lon: {format_ddmm(lon, 4)}   lat: {format_ddmm(lat, 4)}"
+              for i, (lat, lon) in enumerate(echo.waypoints)]
+    lines += [f"{mt}    behavior {b}: STATE UnInited -> Waiting for Activation",
+              f"{mt}    behavior {b}: STATE Waiting for Activation -> Active",
+              f"{mt}    behavior {b}: SUBSTATE 1 ->2 : Building waypoint list",
+              f"{mt}    behavior {b}: pick_initial_wpt(): {echo.picked_how}"
+              f"{' waypoint selected' if echo.picked_how != 'User specified' else ''} wpt#{echo.picked}",
+              "print_waypoint_list():",
+              f"   num_wpts_listed = {len(echo.waypoints)}",
+              f"   num_wpts_to_run = {int(legs)}",
+              f"   initial_wpt = #{echo.picked}",
+              "   # lat lon lmc_x lmc_y"]
+    lines += [f"   #{i}{format_ddmm(lat, 3):>11}{format_ddmm(lon, 3):>11}{round(x):>21d}{round(y):>21d}"
+              for i, ((lat, lon), (x, y)) in enumerate(zip(echo.waypoints, echo.lmc_m))]
+    lines.append(f"{mt}    behavior {b}: SUBSTATE 2 ->3 : Steering")
+    return lines
+
+
+def goto_refused_lines(mission_time_s: float, file_name: str, why: str, behavior: str = GOTO_BEHAVIOR) -> list[str]:
+    """A goto file the glider could not read: it says so and flies on with the list it had."""
     mt = _mt(mission_time_s)
-    lines = [f"\x06{mt}    behavior surface_2: User typed Control-F, MAFILES will be re-read"]
-    lines += [f"{mt}    {note}" for note in notes]
-    return (CRLF.join(lines) + CRLF).encode("ascii", "replace")
+    return [f"{mt}    behavior {behavior}: Reading b_args from {file_name}",
+            f"{mt}    ERROR behavior {behavior}: {why}; file rejected, keeping the previous waypoint list"]
+
+
+def reread_text(mission_time_s: float, lines: list[str]) -> bytes:
+    """Control-F: the glider re-reads its .ma files; `lines` are what it prints doing so (whole lines)."""
+    mt = _mt(mission_time_s)
+    out = [f"\x06{mt}    behavior surface_2: User typed Control-F, MAFILES will be re-read"] + list(lines)
+    return (CRLF.join(out) + CRLF).encode("ascii", "replace")
+
+
+def note_line(mission_time_s: float, text: str) -> str:
+    """One line of the glider's own chatter, stamped with the mission time."""
+    return f"{_mt(mission_time_s)}    {text}"
 
 
 def resume_text(mission_time_s: float) -> bytes:

@@ -17,7 +17,8 @@ A surfacing, from reaching the surface at t_a to diving at t_d:
   t_a + fix          the GPS fix; the depth-averaged current estimate is made
   + call             carrier detect: the log file opens (its stamp)
   + 20 s, every cycle   a surface dialog, until Control-R
-  t_d - pickup       every file in to-glider is taken and archived; goto_l10.ma is flown
+  t_d - pickup       every file in to-glider is taken and archived (SFMC's dockzr block);
+                     goto_l10.ma is flown, echoed as a real goto_list echoes reading it
   t_d - resume       Control-R, carrier lost
   t_d - resume / 2   the final GPS fix: dead reckoning for the next dive starts here
   t_d                dive
@@ -67,8 +68,7 @@ from engine.gsim import dialog_writer as dw
 from engine.gsim.config import GliderSim
 from engine.gsim.dockserver_tree import DockserverTree
 from engine.gsim.imperfections import DiveDraw, Draws
-from engine.slocum.goto import GOTO_FILE_NAME
-from engine.slocum.positions import format_ddmm
+from engine.slocum.goto import GOTO_FILE_NAME, GotoFileError, parse_goto
 MAX_STEP_S = 60.0
 INVALID_FIX_NOISE_M = 150.0       # the rejected first fix is this far off (1 sigma)
 _UNSEEN = frozenset({"achieved"})  # actions nothing outside the glider can observe
@@ -405,18 +405,16 @@ class SimulatedGlider:
         if not received:
             return []
         mt = t - self.mission_start_s
-        self._write(dw.transfer_text(self.name, mt, [(f.name, len(f.data)) for f in received]))
+        self._write(dw.transfer_text(self.name, mt, [(f.name, len(f.data), f.archived_as) for f in received]))
         events = [self._event(t, "file_received", f"{f.name} -> archive/{f.archived_as}") for f in received]
-        notes = []
+        lines = []
         for f in received:
             if f.name != GOTO_FILE_NAME:
-                notes.append(f"{f.name}: stored; this simulated mission reads only {GOTO_FILE_NAME}")
+                lines.append(dw.note_line(mt, f"{f.name}: stored; this simulated mission reads only {GOTO_FILE_NAME}"))
                 continue
             try:
-                from engine.slocum.goto import GotoFileError, parse_goto
-
-                text = f.data.decode("ascii")
-                wlist = WaypointList.from_goto_file(parse_goto(text, source=f.name))
+                goto_file = parse_goto(f.data.decode("ascii"), source=f.name)
+                wlist = WaypointList.from_goto_file(goto_file)
             except UnicodeDecodeError:
                 why = f"{f.name}: not plain ASCII text"
             except GotoFileError as exc:
@@ -426,15 +424,16 @@ class SimulatedGlider:
             else:
                 fx, fy, _ = self._fix
                 self.goto.load(wlist, fx, fy, t)
+                # The echo a real goto_list prints reading its file: the engine learns from it what is flown.
+                lines += dw.goto_echo_lines(mt, dw.GotoEcho(
+                    f.name, tuple((a.name, a.unit, a.value) for a in goto_file.b_args), wlist.waypoints,
+                    self.goto.waypoints_xy, self.goto.index, dw.picked_how(wlist.initial_wpt)))
                 lat, lon = self.goto.current_latlon
-                notes.append(
-                    f"behavior goto_list: read {f.name}: {len(wlist.waypoints)} waypoint(s), "
-                    f"heading for waypoint {self.goto.index} ({format_ddmm(lat, 4)},{format_ddmm(lon, 4)})")
                 events.append(self._event(t, "goto_loaded", f"{f.archived_as} waypoint {self.goto.index} {lat:.5f} {lon:.5f}"))
                 continue
-            notes.append(f"ERROR behavior goto_list: {why}; file rejected, keeping the previous waypoint list")
+            lines += dw.goto_refused_lines(mt, f.name, why)
             events.append(self._event(t, "goto_rejected", f"{f.archived_as}: {why}"))
-        self._write(dw.reread_text(mt, notes))
+        self._write(dw.reread_text(mt, lines))
         return events
 
     def _on_resume(self, t: float, _payload) -> list[SimEvent]:

@@ -119,8 +119,9 @@ _SFMC_FILE = re.compile(
 _ZMODEM_START = re.compile(r"Starting\s+zModem\s+transfer\s+of\s+(?P<name>\S+)\s+to/from\s+\S+\s+size\s+is\s+"
                            r"(?P<size>\d+)$", re.ASCII | re.IGNORECASE)
 
-# The table prints DDMM to 3 decimals, the file echo to 4: they agree within half the last digit.
-_TABLE_TOLERANCE_DDMM = 0.0005 + 1e-9
+# The table prints DDMM to 3 decimals, the file echo to 4: they agree within half the last digit,
+# compared in degrees (59.9999' in the file is 1 deg 00.000' in the table, 40 apart as DDMM numbers).
+_TABLE_TOLERANCE_DEG = (0.0005 + 1e-9) / 60.0
 
 
 class _GarbledRow(GarbledLine):
@@ -600,7 +601,7 @@ def _loaded(log_file: str, echo: _Echo) -> GotoListLoaded:
         if table_whole:
             for i in range(count):
                 a, b = rows[i], table.rows[i]
-                if abs(a[2] - b[2]) > _TABLE_TOLERANCE_DDMM or abs(a[3] - b[3]) > _TABLE_TOLERANCE_DDMM:
+                if abs(a[0] - b[0]) > _TABLE_TOLERANCE_DEG or abs(a[1] - b[1]) > _TABLE_TOLERANCE_DEG:
                     problems.append(f"print_waypoint_list() #{i} ({b[2]:.3f}, {b[3]:.3f}) disagrees with "
                                     f"the file's waypoint {i} ({a[2]:.4f}, {a[3]:.4f})")
     elif table_whole:

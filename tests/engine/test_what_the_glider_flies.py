@@ -46,3 +46,92 @@ def test_without_genios_plan_the_glider_flies_toward_the_waypoint_it_reports(sit
     _, second = j.surfacings("unit_1033")
     assert second.predicted_lat is not None and second.predicted_from_plan is None   # predicted all the same
     j.close()
+
+
+# --- in simulation: gsim prints the real echo and SFMC block, and the engine reads them ---------------
+
+def _simulated_mooring(tmp_path, mode: str, on_step=None, hours: float = 9.0):
+    """The shipped Gray's Reef mooring flown `hours`: the simulated glider its model's exact twin, the engine
+    forecasting its true ocean exactly (a miss is then the list or the model, not the forecast)."""
+    import dataclasses
+
+    from engine.gsim.glider import SimulatedGlider
+    from engine.simulate.virtual import fly_on_the_virtual_clock, prepare
+    from engine.run.loop import Engine
+    from engine.utc import from_epoch_s
+    from tests_paths import CONFIG_DIR
+
+    config = load_config(CONFIG_DIR / "sim-grays-reef-mooring.yaml")
+    truth = {s.name: s.flow for s in config.simulation.gliders}
+    config = dataclasses.replace(config, simulation=config.simulation.twin(), gliders=tuple(
+        dataclasses.replace(g, mode=mode, flow=truth[g.name]) for g in config.gliders))
+    cfg = prepare(config, tmp_path)
+    start = cfg.simulation.start_time_s
+    glider = SimulatedGlider.from_config(cfg.simulation, cfg.gliders[0].name, tmp_path / "dockserver")
+    now = [start]
+    engine = Engine(cfg, clock=lambda: from_epoch_s(now[0])).open()
+    try:
+        fly_on_the_virtual_clock(engine, [glider], now, start, start + hours * 3600, cfg.poll_interval_s,
+                                 on_step=None if on_step is None else (lambda t, e: on_step(t, glider)))
+    finally:
+        engine.close()
+    return cfg, glider
+
+
+def test_in_simulation_the_glider_echoes_genios_plan_and_the_engine_reads_it_as_genios(tmp_path):
+    cfg, glider = _simulated_mooring(tmp_path, "autonomous")
+    j = Journal(cfg.state_dir / "journal.sqlite", readonly=True)
+    try:
+        loaded = [json.loads(d["details"]) for d in j.decisions(glider.name, "goto loaded")]
+        sent = [json.loads(d["details"]) for d in j.decisions(glider.name, "file sent")]
+        plans = j.plans(glider.name)
+        said = [json.loads(d["details"]) for d in j.decisions(glider.name, "surfacing")]
+    finally:
+        j.close()
+    assert len(loaded) >= 2 and all(d["complete"] and d["file_name"] == "goto_l10.ma" for d in loaded)
+    assert [s["archived_as"] for s in sent] == [e.detail.split(" -> archive/")[1] for e in glider.events
+                                                if e.kind == "file_received"]
+    # Each echo is the list of one of GENIoS's plans, and what the engine says the glider flies.
+    for d in loaded:
+        assert any(len(p.details["waypoints"]) == len(d["waypoints"]) and all(
+            abs(a - w["lat"]) < 1e-5 and abs(b - w["lon"]) < 1e-5 for (a, b), w in zip(p.details["waypoints"],
+                                                                                    d["waypoints"])) for p in plans)
+    flown = [s["flying"] for s in said if s.get("flying")]
+    assert flown and all(f["source"] == "echo" and f["sent_by"].startswith("sent by GENIoS (plan #") for f in flown[1:])
+
+
+def test_in_simulation_a_pilots_own_upload_is_read_from_the_echo_and_predicted_right(tmp_path):
+    """Dry run (GENIoS sends nothing); a pilot drops a goto file of their own at 1 h: the glider takes it at
+    its next surfacing, and the engine says so and predicts the next fix with it, not with c_wpt."""
+    from engine.slocum.goto import format_goto, make_goto
+
+    pilot = make_goto([(31.36, -80.60), (31.42, -80.52), (31.30, -80.50)], num_legs_to_run=-1, initial_wpt=1,
+                      list_when_wpt_dist_m=300)
+    dropped = []
+
+    def drop(t, glider):
+        if not dropped and t >= glider.mission_start_s + 3600:
+            (glider.tree.to_glider_dir / "goto_l10.ma").write_text(format_goto(pilot))
+            dropped.append(t)
+
+    cfg, glider = _simulated_mooring(tmp_path, "dry_run", on_step=drop, hours=13.0)
+    status = engine_status(cfg)
+    g = status["gliders"][0]
+    j = Journal(cfg.state_dir / "journal.sqlite", readonly=True)
+    try:
+        rows = j.surfacings(glider.name)
+        said = {json.loads(d["details"])["surfacing_id"]: json.loads(d["details"])
+                for d in j.decisions(glider.name, "surfacing")}
+    finally:
+        j.close()
+    took = [e for e in glider.events if e.kind == "goto_loaded"]
+    assert dropped and len(took) == 1
+    # The surfacing after the one that took the file was predicted with the pilot's list.
+    after = [r for r in rows if r.fix_time.timestamp() > took[0].time_s]
+    assert after, "the glider surfaced again after taking the pilot's file"
+    flew = said[after[0].id]["flying"]
+    assert flew["source"] == "echo" and flew["index"] == 1 and flew["list_when_wpt_dist_m"] == 300
+    assert "sent by the dockserver, not by GENIoS" in flew["sent_by"]
+    assert said[after[0].id]["miss_m"] < 150          # the twin, flying the list the engine predicted with
+    assert g["flying"]["source"] in ("echo", "continued")
+    assert "sent by the dockserver, not by GENIoS" in format_status(status)

@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import re
 from datetime import datetime, timezone
+from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from engine.gsim import dialog_writer as dw
 from engine.slocum.dialog import parse_log_bytes
@@ -85,9 +86,90 @@ def test_any_position_and_age_parse_back(lat, lon, age):
 
 
 def test_transfer_and_reread_lines_are_what_the_parser_counts():
-    data = (dw.transfer_text("usf-sam", 100.0, [("goto_l10.ma", 2500), ("yo10.ma", 12)])
-            + dw.reread_text(101.0, ["behavior goto_list: read goto_l10.ma"]))
+    data = (dw.transfer_text("usf-sam", 100.0, [("goto_l10.ma", 2500, "20230315T000140_goto_l10.ma"),
+                                                ("yo10.ma", 12, "20230315T000140_yo10.ma")])
+            + dw.reread_text(101.0, [dw.note_line(101.0, "yo10.ma: stored")]))
     parsed = parse_log_bytes(data, "usf-sam_20230315T000000_network_net_0.log")
+    assert parsed.warnings == []
     assert [f.name for f in parsed.files_sent] == ["goto_l10.ma", "yo10.ma"]
     assert len(parsed.mafiles_reread) == 1
     assert b"Total Bytes sent/received: 2500\n" in data
+    # SFMC's own block says what it sent and what it archived it as, as in the real logs.
+    assert [(t.name, t.status, t.command, t.archived_as) for t in parsed.transfers] == [
+        ("goto_l10.ma", "Sent", "!dockzr *.*", "20230315T000140_goto_l10.ma"),
+        ("yo10.ma", "Sent", "!dockzr *.*", "20230315T000140_yo10.ma")]
+    assert parsed.transfers[0].archived_at == datetime(2023, 3, 15, 0, 1, 40, tzinfo=timezone.utc)
+
+
+_DDMM = st.floats(-0.0, 59.9999).map(lambda m: round(m, 4))
+
+
+@st.composite
+def _echoes(draw):
+    """Any list a goto file can give the glider: 1-10 waypoints on the file's 1e-4-minute grid."""
+    n = draw(st.integers(1, 10))
+    points = []
+    for _ in range(n):
+        lat_d, lon_d = draw(st.integers(-79, 79)), draw(st.integers(-179, 179))
+        lat = ddmm_to_deg(float(f"{lat_d * 100 + (1 if lat_d >= 0 else -1) * draw(_DDMM):.4f}"))
+        lon = ddmm_to_deg(float(f"{lon_d * 100 + (1 if lon_d >= 0 else -1) * draw(_DDMM):.4f}"))
+        points.append((lat, lon))
+    initial = draw(st.integers(-2, n - 1))
+    b_args = [("num_legs_to_run", "nodim", draw(st.sampled_from([-2, -1, 1, 3]))), ("start_when", "enum", 0),
+              ("list_stop_when", "enum", 7), ("initial_wpt", "enum", initial), ("num_waypoints", "nodim", n)]
+    if draw(st.booleans()):       # a file may leave list_when_wpt_dist to the behavior's default
+        b_args.append(("list_when_wpt_dist", "m", draw(st.sampled_from([10.0, 100.0, 500.0, 5000.0]))))
+    lmc = [(draw(st.floats(-5e5, 5e5)), draw(st.floats(-5e5, 5e5))) for _ in range(n)]
+    picked = initial if initial >= 0 else draw(st.integers(0, n - 1))
+    return dw.GotoEcho("goto_l10.ma", tuple(b_args), tuple(points), tuple(lmc), picked, dw.picked_how(initial))
+
+
+@given(echo=_echoes(), mt=st.floats(0, 1e7))
+@example(echo=dw.GotoEcho("goto_l10.ma", (("num_waypoints", "nodim", 1),), ((50 + 59.9999 / 60, -(46 + 59.9996 / 60)),),
+                          ((0.0, 0.0),), 0, "User specified"), mt=0.0)      # the table carries to a whole degree
+@settings(max_examples=120, deadline=None)
+def test_any_goto_echo_reads_back_as_the_list_loaded(echo, mt):
+    data = dw.reread_text(mt, dw.goto_echo_lines(mt, echo))
+    parsed = parse_log_bytes(data, "usf-sam_20230315T000000_network_net_0.log")
+    assert parsed.warnings == []
+    (loaded,) = parsed.goto_loaded
+    assert loaded.complete, loaded.problems
+    assert loaded.file_name == "goto_l10.ma" and loaded.behavior == dw.GOTO_BEHAVIOR
+    assert loaded.waypoints_from == "file"
+    assert [c for w in loaded.waypoints for c in w] == pytest.approx([c for w in echo.waypoints for c in w], abs=1e-12)
+    assert {name: (unit, value) for name, unit, value in echo.b_args} == {
+        name: (a.unit, a.value) for name, a in loaded.b_args.items()}
+    assert loaded.initial_wpt == echo.picked
+    assert loaded.initial_wpt_how == echo.picked_how
+
+
+def test_a_refused_goto_file_is_no_list_loaded():
+    data = dw.reread_text(50.0, dw.goto_refused_lines(50.0, "goto_l10.ma", "goto_l10.ma line 3: no <end:b_arg>"))
+    (loaded,) = parse_log_bytes(data, "usf-sam_20230315T000000_network_net_0.log").goto_loaded
+    assert not loaded.complete and loaded.waypoints == ()
+
+
+def _echo_lines(log: Path) -> list[str]:
+    """The first goto_list echo of a real log: from `Reading b_args` to `Steering`, the cycle number dropped."""
+    lines = log.read_bytes().decode("ascii").splitlines()
+    start = next(i for i, line in enumerate(lines) if "goto_list_6: Reading b_args" in line)
+    end = next(i for i in range(start, len(lines)) if "goto_list_6: SUBSTATE 2 ->3 : Steering" in lines[i])
+    return [re.sub(r"^(\d+)  \d+ behavior", r"\1    behavior", line) for line in lines[start:end + 1]]
+
+
+def test_the_echo_is_the_one_sunfish_printed_line_for_line(shared_data):
+    """gsim's echo of sunfish's own goto_l20.ma (2022-01-01) against the log: every line it prints is the
+    real one, in the real order, and every line the parser reads of the real echo is among them."""
+    log = shared_data / "slocum/deployments/sunfish_2022_01-02/sunfish_20220101T145107_network_net_0.log"
+    real = _echo_lines(log)
+    (loaded,) = [g for g in parse_log_bytes(log.read_bytes(), log.name).goto_loaded if g.complete][:1]
+    table = [line.split() for line in real if line.startswith("   #") and not line.startswith("   # ")]
+    echo = dw.GotoEcho(loaded.file_name, tuple((a.name, a.unit, a.value) for a in loaded.b_args.values()),
+                       loaded.waypoints, tuple((float(row[3]), float(row[4])) for row in table),
+                       loaded.initial_wpt, loaded.initial_wpt_how)
+    ours = dw.goto_echo_lines(loaded.mission_time_s, echo)
+    assert [line for line in real if line in ours] == ours
+    read = [line for line in real if re.search(r"b_args|\(\w*\)=| lon: |pick_initial|^print_|^   (num|initial|#)",
+                                                line)]
+    assert len(read) == 1 + len(loaded.b_args) + len(loaded.waypoints) + 1 + 1 + 4 + len(loaded.waypoints)
+    assert set(read) <= set(ours)
