@@ -26,7 +26,7 @@ import errno
 import math
 import re
 from dataclasses import dataclass, field
-from datetime import date, datetime, timezone
+from datetime import date, datetime
 from pathlib import Path
 from typing import Annotated, Any, Callable, Iterable, Mapping, Sequence, Union
 
@@ -39,6 +39,7 @@ from pydantic_core import InitErrorDetails, PydanticCustomError, core_schema
 
 from engine.errors import ConfigError
 from engine.files import read_regular_file
+from engine.utc import aware_utc
 
 PROBLEM = "genios"  # the pydantic error type of the sentences raised by `problem()`
 
@@ -296,9 +297,10 @@ GliderName = Annotated[str, PlainValidator(_glider_name, json_schema_input_type=
 
 
 def _aware(value: datetime) -> datetime:
-    if value.tzinfo is None or value.utcoffset() is None:
-        raise problem(f"time {value.isoformat()} has no time zone (add Z for UTC)")
-    return value.astimezone(timezone.utc)
+    try:
+        return aware_utc(value)
+    except ValueError as exc:
+        raise problem(str(exc)) from None
 
 
 def _parse_time(value: Any, what: str) -> datetime:

@@ -1,7 +1,7 @@
 """UTC times as GENIoS writes them everywhere: ISO 8601 with a `Z`."""
 from __future__ import annotations
 
-from datetime import datetime, timezone
+from datetime import date, datetime, timezone
 
 
 def utc_iso(t: datetime) -> str:
@@ -10,6 +10,27 @@ def utc_iso(t: datetime) -> str:
 
 def parse_utc(text: str) -> datetime:
     return datetime.fromisoformat(text.replace("Z", "+00:00"))
+
+
+def aware_utc(t: datetime) -> datetime:
+    """`t` in UTC; ValueError when it names no zone (a glider's hours and a shore clock's can differ by many)."""
+    if t.tzinfo is None or t.utcoffset() is None:
+        raise ValueError(f"time {t.isoformat()} has no time zone (add Z for UTC)")
+    return t.astimezone(timezone.utc)
+
+
+def given_utc(text: str) -> datetime:
+    """A time a pilot typed (ISO 8601 with its zone) as aware UTC; ValueError says in one line what is wrong."""
+    s = text.strip()
+    try:
+        t = datetime.fromisoformat(s.replace("Z", "+00:00"))
+    except ValueError:
+        raise ValueError(f"{text!r} is not an ISO 8601 time (e.g. 2022-01-15T00:00:00Z)") from None
+    try:
+        date.fromisoformat(s)
+    except ValueError:
+        return aware_utc(t)
+    raise ValueError(f"{s} is a date: give the time too, e.g. {s}T00:00:00Z")
 
 
 def from_epoch_s(seconds: float) -> datetime:

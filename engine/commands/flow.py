@@ -25,7 +25,7 @@ from pathlib import Path
 
 from engine.commands.common import add_config_args, number
 from engine.errors import UsageError
-from engine.utc import utc_iso
+from engine.utc import given_utc, utc_iso
 
 DEFAULT_DEMO_CONFIG = Path(__file__).resolve().parents[2] / "config" / "sim-grays-reef-mooring.yaml"
 MAX_DEMO_HOURS = 24 * 60.0
@@ -90,12 +90,9 @@ def _time(text: str) -> datetime:
     import argparse
 
     try:
-        t = datetime.fromisoformat(text.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an ISO 8601 time (e.g. 2023-03-10T06:00:00Z)") from None
-    if t.tzinfo is None:
-        raise argparse.ArgumentTypeError(f"{text!r} has no time zone: write it in UTC with a Z")
-    return t.astimezone(timezone.utc)
+        return given_utc(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _band(text: str) -> tuple[float, float]:

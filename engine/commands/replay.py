@@ -8,7 +8,7 @@ from pathlib import Path
 
 from engine.commands.common import add_command, read_config, setup_logging
 from engine.errors import UsageError
-from engine.utc import parse_utc
+from engine.utc import given_utc
 
 
 def register(sub) -> None:
@@ -36,10 +36,9 @@ def _time(text: str | None, option: str):
     if text is None:
         return None
     try:
-        return parse_utc(text)
-    except ValueError:
-        raise UsageError(f"{option} {text!r}: not a UTC time (ISO-8601 with a time zone, e.g. 2022-01-15T00:00:00Z)") \
-            from None
+        return given_utc(text)
+    except ValueError as exc:
+        raise UsageError(f"{option}: {exc}") from None
 
 
 def run_replay(args) -> int:

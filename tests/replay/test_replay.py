@@ -96,7 +96,9 @@ SECOND = "sunfish_20220101T094437_network_net_0.log"
     ("--from after --to", "is after --to"),
     ("two vehicles, no --glider", "say which with --glider"),
     ("an empty folder", "no SFMC dialog logs there"),
-    ("a time that is not one", "not a UTC time"),
+    ("a time that is not one", "--from: 'yesterday' is not an ISO 8601 time"),
+    ("a time with no zone", "--to: time 2022-02-05T00:00:00 has no time zone (add Z for UTC)"),
+    ("a date without a time", "--from: 2022-02-05 is a date: give the time too, e.g. 2022-02-05T00:00:00Z"),
     ("a glider not configured", "no glider named 'unit_1033' to replay"),
 ])
 def test_bad_input_is_one_line_and_exit_2(sunfish, dialog_logs, capsys, tmp_path, case, expect):
@@ -105,7 +107,9 @@ def test_bad_input_is_one_line_and_exit_2(sunfish, dialog_logs, capsys, tmp_path
             "--from after --to": ["--logs", str(folder), "--from", "2022-02-01T00:00:00Z", "--to",
                                   "2022-01-01T00:00:00Z"],
             "an empty folder": ["--logs", str(tmp_path / "empty")],
-            "a time that is not one": ["--logs", str(folder), "--from", "yesterday"]}.get(case)
+            "a time that is not one": ["--logs", str(folder), "--from", "yesterday"],
+            "a time with no zone": ["--logs", str(folder), "--to", "2022-02-05T00:00:00"],
+            "a date without a time": ["--logs", str(folder), "--from", "2022-02-05"]}.get(case)
     if case == "an empty folder":
         (tmp_path / "empty").mkdir()
     if case in ("two vehicles, no --glider", "a glider not configured"):
