@@ -15,14 +15,17 @@ for the dive (flying the list the glider flew, without any bias) to `water`: a c
 error, a steering offset, or whatever the model gets wrong of where the glider points;
 flown with it, the replay of sunfish's two months misses by less (README).
 
-Each estimate is the median of the last `WINDOW` dives that tell something; until
-`MIN_DIVES` are in, the configured value stands (the prior). A dive is skipped, and the
-reason kept, when it cannot tell the truth: its end is an abort or its start one (the
-glider did not fly its list all dive), a missed surfacing (far longer than the others), a glider estimate
-missing, stale (older than the dive), the firmware's 0, 0 before its first, or faster than
-the glider; and a dive the model did not have it run straight (it reached its waypoint,
-turned, held station: on a virtual mooring most dives), whose through-water distance is
-no measure of its speed.
+Each estimate is the median of the last `WINDOW` dives that tell it; until `MIN_DIVES` are
+in, the configured value stands (the prior). The times (between fixes, at the surface) are
+told by every dive but an abort (its end is one or its start: the glider did not fly its
+list all dive) and a reconnect. The speed and the heading bias are told only by those of
+them that are not a missed surfacing (far longer than the dives of late), whose glider
+estimate is there, fresh (not older than the dive), not the firmware's 0, 0 before its
+first and not faster than the glider, and that the model had run straight (not reaching
+its waypoint, turning, holding station: on a virtual mooring most dives). Kept apart on purpose: the times must never wait
+on the speed, since a dive is measured against its prediction only when it is about as long
+as predicted, and a dive not measured tells no speed (learned together, a few short dives
+in a row once froze the interval at 5 h and no 10 h dive was measured again).
 
 Pure: fixes and estimates in, an estimate out; the cycle, status and the replay read it.
 """
@@ -68,7 +71,8 @@ class Dive:
     underwater_s: float
     speed_mps: float | None = None
     heading_bias_deg: float | None = None
-    skipped: str | None = None
+    skipped: str | None = None       # why it tells not the speed (None: it does)
+    timed: bool = False              # it tells the times: between fixes and at the surface
 
 
 @dataclass(frozen=True)
@@ -79,10 +83,11 @@ class VehicleEstimate:
     interval_s: float                # fix to fix: what the next fix's time is predicted with
     surface_s: float                 # at the surface after a fix, before diving
     heading_bias_deg: float          # median angle from the steered bearing to the through-water motion
-    dives: int                       # usable dives the estimates are made from (0: the configured values)
-    learned: bool                    # MIN_DIVES or more were usable
+    dives: int                       # usable dives the speed is learned from (0: the configured value)
+    learned: bool                    # MIN_DIVES or more told the speed
     skipped: tuple[tuple[float, str], ...] = field(default=())   # (the dive's end fix time, why), newest last
     miss_p90_m: float = 0.0          # the last WINDOW predictions' misses, 90th percentile (0: none yet)
+    timed: bool = False              # MIN_DIVES or more told the times (else the configured ones)
 
     @property
     def underwater_s(self) -> float:
@@ -91,8 +96,10 @@ class VehicleEstimate:
     def line(self) -> str:
         """The pilot's one line: `speed 0.24 m/s from the last 10 dives (...)`."""
         if not self.learned:
-            return (f"speed {self.speed_mps:.2f} m/s, a surfacing every {self.interval_s / 3600:.1f} h as configured "
-                    f"({self.dives} usable dive{'s' if self.dives != 1 else ''} so far, {MIN_DIVES} needed)")
+            every = f"a fix every {self.interval_s / 3600:.1f} h" if self.timed else \
+                f"a surfacing every {self.interval_s / 3600:.1f} h as configured"
+            return (f"speed {self.speed_mps:.2f} m/s as configured, {every} ({self.dives} usable "
+                    f"dive{'s' if self.dives != 1 else ''} for the speed so far, {MIN_DIVES} needed)")
         return (f"speed {self.speed_mps:.2f} m/s from the last {self.dives} dives (a fix every "
                 f"{self.interval_s / 3600:.1f} h, {self.surface_s / 60:.0f} min at the surface, heading "
                 f"{self.heading_bias_deg:+.0f} deg off the model's; its fixes within {self.miss_p90_m:.0f} m of the "
@@ -102,31 +109,36 @@ class VehicleEstimate:
         return {"speed_mps": round(self.speed_mps, 4), "interval_h": round(self.interval_s / 3600, 3),
                 "surface_min": round(self.surface_s / 60, 2), "underwater_h": round(self.underwater_s / 3600, 3),
                 "heading_bias_deg": round(self.heading_bias_deg, 2), "dives": self.dives, "learned": self.learned,
+                "timed": self.timed,
                 "miss_p90_m": round(self.miss_p90_m, 1),
                 "skipped": [{"time_s": t, "why": why} for t, why in self.skipped], "line": self.line()}
 
     def model(self, prior):
         """The engine's glider model (`engine.gplan.model.GliderModel`) with what was learned."""
-        if not self.learned:
-            return replace(prior, track_uncertainty_m=self.miss_p90_m)
-        return replace(prior, speed_mps=self.speed_mps, surface_time_s=self.surface_s,
-                       surfacing_interval_s=max(self.underwater_s, 60.0), heading_bias_deg=self.heading_bias_deg,
-                       track_uncertainty_m=self.miss_p90_m)
+        out = replace(prior, track_uncertainty_m=self.miss_p90_m)
+        if self.timed:
+            out = replace(out, surface_time_s=self.surface_s, surfacing_interval_s=max(self.underwater_s, 60.0))
+        if self.learned:
+            out = replace(out, speed_mps=self.speed_mps, heading_bias_deg=self.heading_bias_deg)
+        return out
 
 
 def dives(fixes: list[Fix], *, prior_interval_s: float, prior_surface_s: float, prior_speed_mps: float) -> list[Dive]:
     """Every dive between consecutive fixes (oldest first), measured or skipped with the reason."""
     ordered = sorted(fixes, key=lambda f: f.time_s)
-    gaps = [b.time_s - a.time_s for a, b in zip(ordered, ordered[1:]) if b.time_s - a.time_s >= SHORTEST_DIVE_S]
-    typical = statistics.median(gaps) if gaps else prior_interval_s
-    out = []
+    out, recent = [], []
     for a, b in zip(ordered, ordered[1:]):
         dt = b.time_s - a.time_s
+        if dt >= SHORTEST_DIVE_S:
+            recent = (recent + [dt])[-WINDOW:]
+        # usual: the dives of late, this one among them (a glider sent on longer dives is soon usual again)
+        typical = statistics.median(recent) if recent else prior_interval_s
         surface = (max(a.last_dialog_s - a.time_s, 0.0) + DIVE_DELAY_S) if a.last_dialog_s is not None \
             else prior_surface_s
         surface = min(surface, 0.5 * dt)
-        dive = Dive(a, b, surface, dt - surface)
-        why = _why_not(a, b, dt, typical, prior_speed_mps)
+        why = _why_not_whole(a, b, dt)
+        dive = Dive(a, b, surface, dt - surface, timed=why is None)
+        why = why or _why_no_speed(b, dt, typical, prior_speed_mps)
         if why is None:
             speed = _speed(a, b, dive.underwater_s)
             why = None if speed <= 2.0 * max(prior_speed_mps, 0.1) else \
@@ -136,12 +148,19 @@ def dives(fixes: list[Fix], *, prior_interval_s: float, prior_surface_s: float, 
     return out
 
 
-def _why_not(a: Fix, b: Fix, dt: float, typical: float, speed: float) -> str | None:
+def _why_not_whole(a: Fix, b: Fix, dt: float) -> str | None:
+    """Why these two fixes are not a whole dive (None: they are, and tell the times; a missed surfacing
+    now and then among them moves a median little)."""
     aborts = {t for t in (a.abort_s, b.abort_s) if t is not None}
     if any(a.time_s <= t <= b.time_s for t in aborts):
         return "the glider aborted between these fixes: it did not fly its list all dive"
     if dt < SHORTEST_DIVE_S:
         return f"{dt / 60:.0f} min between fixes: a reconnect, not a dive"
+    return None
+
+
+def _why_no_speed(b: Fix, dt: float, typical: float, speed: float) -> str | None:
+    """Why a whole dive tells not the glider's speed (None: it does)."""
     if dt > LONGEST_DIVE * typical:
         return f"{dt / 3600:.1f} h between fixes against {typical / 3600:.1f} h usually: a missed surfacing"
     if b.current is None:
@@ -175,17 +194,17 @@ def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, 
     found = dives(fixes, prior_interval_s=prior_interval_s, prior_surface_s=prior_surface_s,
                   prior_speed_mps=prior_speed_mps)
     usable = [d for d in found if d.skipped is None][-WINDOW:]
+    timed = [d for d in found if d.timed][-WINDOW:]
     skipped = tuple((d.end.time_s, d.skipped) for d in found if d.skipped is not None)
     misses = sorted(f.miss_m for f in sorted(fixes, key=lambda f: f.time_s)[-WINDOW:] if f.miss_m is not None)
     miss_p90 = misses[min(len(misses) - 1, int(0.9 * len(misses)))] if misses else 0.0
-    if len(usable) < MIN_DIVES:
-        return VehicleEstimate(prior_speed_mps, prior_interval_s, prior_surface_s, 0.0, len(usable), False, skipped,
-                               miss_p90)
-    biases = [d.heading_bias_deg for d in usable if d.heading_bias_deg is not None]
-    return VehicleEstimate(
-        speed_mps=statistics.median(d.speed_mps for d in usable),
-        interval_s=statistics.median(d.end.time_s - d.start.time_s for d in usable),
-        surface_s=statistics.median(d.surface_s for d in usable),
-        heading_bias_deg=statistics.median(biases) if biases else 0.0,
-        dives=len(usable), learned=True, skipped=skipped, miss_p90_m=miss_p90,
-    )
+    out = VehicleEstimate(prior_speed_mps, prior_interval_s, prior_surface_s, 0.0, len(usable), False, skipped,
+                          miss_p90)
+    if len(timed) >= MIN_DIVES:
+        out = replace(out, interval_s=statistics.median(d.end.time_s - d.start.time_s for d in timed),
+                      surface_s=statistics.median(d.surface_s for d in timed), timed=True)
+    if len(usable) >= MIN_DIVES:
+        biases = [d.heading_bias_deg for d in usable if d.heading_bias_deg is not None]
+        out = replace(out, speed_mps=statistics.median(d.speed_mps for d in usable),
+                      heading_bias_deg=statistics.median(biases) if biases else 0.0, learned=True)
+    return out

@@ -3,6 +3,7 @@ and every dive that cannot tell the truth is skipped with its reason."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import pytest
 from hypothesis import given, strategies as st
@@ -15,10 +16,12 @@ PRIOR = dict(prior_speed_mps=0.3, prior_interval_s=4 * 3600 + 720, prior_surface
 
 
 def track(speed: float, n: int, *, interval_s: float = 10 * 3600, surface_s: float = 300.0, bearing: float = 20.0,
-          current=(0.05, -0.02), bias_deg: float = 0.0, **edits) -> list[v.Fix]:
-    """A glider running straight at `speed` through `current`, its fixes as it reports them."""
+          current=(0.05, -0.02), bias_deg: float = 0.0, intervals: list[float] | None = None, **edits) -> list[v.Fix]:
+    """A glider running straight at `speed` through `current`, its fixes as it reports them
+    (`intervals`: each dive's fix-to-fix time, else `interval_s` every dive)."""
     fixes, lat, lon, t = [], 52.0, -48.0, T0
     for k in range(n):
+        interval_s = intervals[k] if intervals is not None and k < len(intervals) else interval_s
         fixes.append(v.Fix(t, lat, lon, current=current if k else None, current_age_s=100.0,
                            last_dialog_s=t + surface_s - v.DIVE_DELAY_S, run_fraction=1.0 if k else None,
                            heading_miss_deg=bias_deg if k else None, **edits.get(k, {})))
@@ -79,3 +82,34 @@ def test_whatever_the_vehicle_the_learner_finds_it(speed, bias, interval_h, n):
     assert got.learned
     assert got.speed_mps == pytest.approx(speed, rel=0.02)
     assert got.heading_bias_deg == pytest.approx(bias)
+
+
+@pytest.mark.parametrize("short", range(1, 2 * v.WINDOW))
+def test_the_times_follow_the_glider_whatever_the_speed_can_be_told_from(short):
+    """`short` 5 h dives that tell the speed, then 10.5 h dives none of which was measured against a
+    prediction (so none tells the speed): the interval is the 10.5 h all the same, never frozen at 5 h
+    (when it was, no 10.5 h dive counted as one and none was ever measured again)."""
+    long = v.WINDOW
+    fixes = track(0.243, short + long + 1, intervals=[5 * 3600.0] * short + [10.5 * 3600.0] * long)
+    for k in range(short + 1, len(fixes)):
+        fixes[k] = v.Fix(**{**fixes[k].__dict__, "run_fraction": None})
+    got = v.learn(fixes, **PRIOR)
+    assert got.timed and got.interval_s == pytest.approx(10.5 * 3600)
+    assert got.model(_Prior()).surfacing_interval_s == pytest.approx(10.5 * 3600 - 300.0)
+    assert got.learned == (short >= v.MIN_DIVES)
+    if got.learned:
+        assert got.speed_mps == pytest.approx(0.243, rel=0.01)
+    else:
+        assert got.speed_mps == PRIOR["prior_speed_mps"] and "speed 0.30 m/s as configured, a fix every 10.5 h" \
+            in got.line()
+
+
+@dataclass(frozen=True)
+class _Prior:
+    """The configured glider model's fields the learner replaces."""
+
+    speed_mps: float = 0.3
+    surface_time_s: float = 720.0
+    surfacing_interval_s: float = 4 * 3600.0
+    heading_bias_deg: float = 0.0
+    track_uncertainty_m: float = 0.0
