@@ -62,6 +62,18 @@ def pytest_xdist_auto_num_workers(config):
     return 2 * len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 2 * (os.cpu_count() or 1)
 
 
+def pytest_sessionstart(session):
+    """xdist's controller, before it starts the workers (its own hook runs last): the bytecode each worker
+    would otherwise write for itself, written once on every core (tests/bytecode_warmup.py)."""
+    config = session.config
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    from tests.bytecode_warmup import modules_to_warm, warm
+
+    warm(config, modules_to_warm(config.args or [REPO_ROOT / "tests"]),
+         (REPO_ROOT / "engine", REPO_ROOT / "genios_tui"))
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     for item in items:
