@@ -204,8 +204,9 @@ class GliADCIRC:
         fade = np.where(known, np.exp(-np.maximum(t - self._times[kk], 0.0) / self.decay_s), 0.0)
         c = self._coef[kk]                               # (..., 3, 2)
         phase = OMEGA_M2 * t
-        du = (c[..., 0, 0] + c[..., 1, 0] * np.cos(phase) + c[..., 2, 0] * np.sin(phase)) * fade
-        dv = (c[..., 0, 1] + c[..., 1, 1] * np.cos(phase) + c[..., 2, 1] * np.sin(phase)) * fade
+        cos, sin = np.cos(phase), np.sin(phase)
+        du = (c[..., 0, 0] + c[..., 1, 0] * cos + c[..., 2, 0] * sin) * fade
+        dv = (c[..., 0, 1] + c[..., 1, 1] * cos + c[..., 2, 1] * sin) * fade
         return (float(du), float(dv)) if t.ndim == 0 else (du, dv)
 
     def velocity(self, lat, lon, t) -> FlowSample:
