@@ -25,8 +25,8 @@ What "not trusting" means: the plan is the naive one (aim at the target itself; 
 glider's own current correction, m_water_vx/vy, still aims it off the measured flow),
 predicted on the forecast. Why naive and not, say, the forecast replaced by the
 glider's recent mean current: naive is the baseline every figure is measured
-against, it uses nothing of the forecast, and it is never far off (README: it reached
-the mooring in 72.5 h where GENIoS on a forecast missing its residual took 179 h);
+against, it uses nothing of the forecast, and it is never far off (README: where GENIoS on
+a forecast missing its residual took more than twice as long to the mooring);
 the glider's recent mean is itself a forecast (persistence), and a wrong one on a
 tidal shelf, where a 4 h dive's mean says little about the next dive's tide. The
 prediction still uses the forecast, so the misses keep measuring the forecast: when
@@ -65,10 +65,9 @@ def naive_belief(estimate):
     correction); predicting the list it flies in that flow is what "no forecast" expects.
     None before the glider has an estimate (none, or the firmware's 0, 0): then naive knows
     nothing and the forecast nothing the glider has measured (GliADCIRC learns from that very
-    dive), so that dive compares nothing. Measured: the residual reversed (0.2 m/s wrong), the
-    first dive missed by 2.9 km, the forecast was distrusted on it and the glider, sent at the
-    target from 2.9 km off the line, stayed off it (1,256 m RMS over 48 h against < 1,000 m)
-    while GliADCIRC had already learned the residual (its next miss 146 m).
+    dive), so that dive compares nothing: compared with still water, a forecast missing a steady
+    residual was distrusted on its first miss, and the glider, sent at the target from off the
+    line, stayed off it after GliADCIRC had learned the residual (README, "Never worse than naive?").
     """
     from engine.flow.analytic import Uniform
 

@@ -53,12 +53,10 @@ Python A* to about 1.6 s.
 The route. The grid route is straightened where a direct edge (integrated the same
 way) arrives no later than the grid's run of edges, twice over; then, with
 `refine` > 1, searched again on a grid that many times finer within CORRIDOR_CELLS
-coarse cells of it (`plan_route`): a 200-cell grid refined 3x came within 1.1 % of
-the optimum on the jet crossing, where a plain 400-cell grid is 1.7 % off.
+coarse cells of it (`plan_route`): finer near the route costs less than finer everywhere.
 Then, with `optimise_headings` (the default), the glider's own heading dive by dive is
 optimised on its real schedule through the same flow (`engine.gplan.refine`): the grid
-route is only the first guess (jet crossing: 100 cells, 404 h, optimised to 352.04 h against
-an optimum of 352.04 h; the 200-cell grid refined 3x alone was 355.9 h).
+route is only the first guess, so a coarse grid is enough (README, "Path planning").
 
 Speeds and energy. `speeds_mps` lets every edge be flown at one of a few through-water
 speeds (each edge is integrated once per speed); the route's legs keep the speed

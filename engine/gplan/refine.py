@@ -1,8 +1,7 @@
 """Refining a grid route: the glider's own headings, one per dive, optimised in continuous space.
 
-Where the grid route loses time (measured on the jet crossing, 200 cells refined 3x: 1.2 %
-over the optimum): its headings are the grid's (32, or the straight shortcuts between grid
-points), and its edge costs spread the glider's speed evenly over the surfacing cycle
+Where the grid route loses time against the optimum (README, "Path planning"): its headings
+are the grid's (32, or the straight shortcuts between grid points), and its edge costs spread the glider's speed evenly over the surfacing cycle
 (s x dive / (dive + surface)) where the glider really dives at full speed for 4 h and then
 drifts for 12 min; the tracker flying the route then inherits both. The refinement takes
 the route as its first guess and optimises what the glider can really be told: one

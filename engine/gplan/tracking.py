@@ -67,9 +67,9 @@ from engine.checks.safety import SafetyRules
 WAYPOINT_FACTOR = 1.5
 WAYPOINT_MARGIN_M = 1000.0
 # A glider steering for a waypoint by dead reckoning that includes its current estimate swings its heading
-# as its DR drifts (0.2 m/s for 4 h is 2.9 km against a waypoint 7.5 km away): a planner that wants one
+# as its DR drifts (kilometres in a dive, against a waypoint a few km away): a planner that wants one
 # heading per dive held (route tracking with headings optimised dive by dive) puts the waypoint this
-# share of the way to the distance limit instead (jet crossing: the swing cost 0.3 % of the speed).
+# share of the way to the distance limit instead (the swing costs speed: README, "Path planning").
 FAR_SHARE = 0.9
 HEADING_TOL_M = 10.0      # stop iterating once the heading moves the leg's end by less than this
 MAX_HEADING_ITERATIONS = 6
@@ -404,8 +404,7 @@ class _GeniosPlanner(Planner):
 
         The glider achieves a waypoint by its own dead reckoning, which its lagging current
         estimate sets off by hundreds of metres in a tide, so turning at the target itself
-        can pass outside the target's radius (measured: 670 m from a 500 m radius, a leg
-        not completed). As station keeping does, the turn point absorbs the predicted error:
+        can pass outside the target's radius (a leg then not completed). As station keeping does, the turn point absorbs the predicted error:
         when turning at the target is predicted to pass more than half the radius from it,
         the candidate (the target, or rings of offsets) whose predicted track passes closest.
         """
