@@ -1,9 +1,8 @@
-"""The depth average over a glider's band, checked against quadrature of np.interp (shares no code with it)."""
+"""The depth average over a glider's band, checked against Gauss quadrature of np.interp (shares no code with it)."""
 from __future__ import annotations
 
 import numpy as np
 from hypothesis import given, strategies as st
-from scipy.integrate import quad
 
 from engine.flow.depth_mean import BandMean, band_mean, value_at
 
@@ -21,8 +20,13 @@ def oracle(depths, values, top, bottom, water_depth=np.inf):
         return np.nan
     if b - top < 1e-6:   # thinner than quadrature resolves (5e-324 m divides its rounding into nonsense)
         return float(np.interp((top + b) / 2, z, f))
-    points = [p for p in z if top < p < b]
-    value, _ = quad(lambda x: np.interp(x, z, f), top, b, points=points or None, limit=200, epsabs=1e-12)
+    # np.interp's profile is a straight line between the levels (and constant beyond them): 2-point
+    # Gauss-Legendre on each piece between the breaks is exact there (scipy's adaptive quad gave the same
+    # to 1e-12, a hundred times slower: one call of the profile per point)
+    breaks = np.array([top, *(p for p in z if top < p < b), b])
+    mid, half = (breaks[1:] + breaks[:-1]) / 2, (breaks[1:] - breaks[:-1]) / 2
+    nodes = np.concatenate([mid - half / np.sqrt(3.0), mid + half / np.sqrt(3.0)])
+    value = float(np.sum(np.concatenate([half, half]) * np.interp(nodes, z, f)))
     return value / (b - top)
 
 
@@ -123,8 +127,7 @@ def test_a_z_level_grid_of_many_columns_as_each_column_alone(k, seed, top, thick
     holes[:, : n // 2] = False                          # half the columns keep the plain top-down pattern
     values[holes] = np.nan
     got = band_mean(depths, values, top, top + thick)
-    for i in range(n):
-        alone = band_mean(depths[:, None], values[:, i:i + 1], top, top + thick)[0]
-        want = oracle(depths, values[:, i], top, top + thick)
-        np.testing.assert_allclose(got[i], alone, rtol=1e-12, atol=1e-12, equal_nan=True)
-        np.testing.assert_allclose(got[i], want, rtol=1e-9, atol=1e-9, equal_nan=True)
+    alone = [band_mean(depths[:, None], values[:, i:i + 1], top, top + thick)[0] for i in range(n)]
+    want = [oracle(depths, values[:, i], top, top + thick) for i in range(n)]
+    np.testing.assert_allclose(got, alone, rtol=1e-12, atol=1e-12, equal_nan=True)   # column by column
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9, equal_nan=True)
