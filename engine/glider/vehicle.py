@@ -6,10 +6,14 @@ really went: over each dive between two trusted fixes its firmware estimates the
 depth-averaged current as what its dead reckoning cannot explain, so the through-water
 motion is what the current cannot explain:
 
-    water = (fix2 - fix1) - c * underwater          c: the estimate reported at fix2
+    water = (fix2 - fix1) - drift - c * underwater     c: the estimate reported at fix2
 
-and its speed is |water| / underwater. `underwater` is the time between the fixes less the
-time it stayed up after the first (its last dialog there, plus the minute before it dives).
+and its speed is |water| / underwater, where `underwater` is the time between the fixes less
+the time it stayed up after the first (its last dialog there, plus the minute before it
+dives), and `drift` where the flow carried it at the surface before diving, as the engine's
+prediction of the dive had it (the forecast's flow there and then: a dive's mean is no
+measure of a tide at the surface; none known, none). Left in the glider's motion, a steady
+current's drift at the surface was learned as a heading bias the glider does not have.
 The heading bias is the angle from the through-water motion the engine's model predicted
 for the dive (flying the list the glider flew, without any bias) to `water`: a compass
 error, a steering offset, or whatever the model gets wrong of where the glider points;
@@ -25,7 +29,7 @@ first and not faster than the glider, and that the model had run straight (not r
 its waypoint, turning, holding station: on a virtual mooring most dives). Kept apart on purpose: the times must never wait
 on the speed, since a dive is measured against its prediction only when it is about as long
 as predicted, and a dive not measured tells no speed (learned together, a few short dives
-in a row once froze the interval at 5 h and no 10 h dive was measured again).
+in a row once froze the interval short, and no longer dive was measured again).
 
 Pure: fixes and estimates in, an estimate out; the cycle, status and the replay read it.
 """
@@ -59,6 +63,7 @@ class Fix:
     heading_miss_deg: float | None = None       # the water motion's bearing less the unbiased model's, this dive
     run_fraction: float | None = None           # the model's through-water distance / (speed x time), this dive
     miss_m: float | None = None                 # how far this fix landed from the engine's prediction of it
+    surface_drift_m: tuple[float, float] | None = None   # the flow's carry at the surface before this dive (m)
 
 
 @dataclass(frozen=True)
@@ -179,14 +184,18 @@ def _why_no_speed(b: Fix, dt: float, typical: float, speed: float) -> str | None
     return None
 
 
-def water_motion(a: Fix, b: Fix, underwater_s: float) -> tuple[float, float]:
-    """The through-water displacement (east, north metres) from `a` to `b`: what its current cannot explain."""
-    x, y = (float(v) for v in LocalFrame(a.lat, a.lon).to_xy(b.lat, b.lon))
-    return x - b.current[0] * underwater_s, y - b.current[1] * underwater_s
+def water_motion(start: tuple[float, float], end: tuple[float, float], current: tuple[float, float],
+                 underwater_s: float, drift: tuple[float, float] | None = None) -> tuple[float, float]:
+    """The through-water displacement (east, north metres) from fix `start` to fix `end` (lat, lon): what the
+    flow cannot explain, `current` underwater and `drift` (metres, None: none known) at the surface."""
+    x, y = (float(v) for v in LocalFrame(*start).to_xy(*end))
+    dx, dy = drift if drift is not None else (0.0, 0.0)
+    return x - dx - current[0] * underwater_s, y - dy - current[1] * underwater_s
 
 
 def _speed(a: Fix, b: Fix, underwater_s: float) -> float:
-    return math.hypot(*water_motion(a, b, underwater_s)) / underwater_s
+    w = water_motion((a.lat, a.lon), (b.lat, b.lon), b.current, underwater_s, b.surface_drift_m)
+    return math.hypot(*w) / underwater_s
 
 
 def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, prior_surface_s: float) -> VehicleEstimate:

@@ -775,7 +775,8 @@ def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:
                        current_age_s=row.sensor("m_water_vx").get("age_s"),
                        last_dialog_s=parse_utc(last).timestamp() if last else None,
                        abort_s=_epoch_or_none(aborted), heading_miss_deg=(against or {}).get("heading_miss_deg"),
-                       run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"))
+                       run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"),
+                       surface_drift_m=tuple((against or {}).get("surface_drift_m") or ()) or None)
 
 
 def _epoch_or_none(text) -> float | None:
@@ -790,17 +791,24 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
     """The dive flown against the one the model predicted, for the vehicle learner (engine.glider.vehicle):
 
     `run_fraction`: the predicted through-water distance over speed x time (1: a straight run all dive;
-    less: a waypoint reached, a turn, holding station), and `heading_miss_deg`: degrees from the predicted
-    through-water motion (without the bias it was flown with) to the one flown. Empty when unknown.
+    less: a waypoint reached, a turn, holding station), `heading_miss_deg`: degrees from the predicted
+    through-water motion (without the bias it was flown with) to the one flown, and `surface_drift_m`:
+    where the prediction had the flow carry it at the surface before it dived. Empty when unknown.
     """
     c2 = end.depth_averaged_current
-    underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - float(made.get("surface_s") or 0.0)
+    surface_s = float(made.get("surface_s") or 0.0)
+    underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - surface_s
     if c2 is None or underwater <= 0 or not made.get("speed_mps"):
         return {}
-    pw = NextFix.from_json(made).water_at(end.fix_time.timestamp())
-    x, y = (float(v) for v in LocalFrame(start.lat, start.lon).to_xy(end.lat, end.lon))
-    w = (x - c2[0] * underwater, y - c2[1] * underwater)
-    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3)}
+    path = NextFix.from_json(made)
+    pw = path.water_at(end.fix_time.timestamp())
+    dives_at = start.fix_time.timestamp() + surface_s
+    x, y = (float(v) for v in LocalFrame(start.lat, start.lon).to_xy(*path.at(dives_at)))
+    wx, wy = path.water_at(dives_at)                # none yet: it dives then
+    drift = (round(x - wx, 1), round(y - wy, 1))
+    w = vehicle.water_motion((start.lat, start.lon), (end.lat, end.lon), c2, underwater, drift)
+    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3),
+           "surface_drift_m": list(drift)}
     if math.hypot(*pw) >= 1.0 and math.hypot(*w) >= 1.0:
         miss = math.degrees(math.atan2(w[0], w[1]) - math.atan2(pw[0], pw[1])) + float(made.get("heading_bias_deg")
                                                                                        or 0.0)

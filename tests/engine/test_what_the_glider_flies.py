@@ -135,3 +135,35 @@ def test_in_simulation_a_pilots_own_upload_is_read_from_the_echo_and_predicted_r
     assert said[after[0].id]["miss_m"] < 150          # the twin, flying the list the engine predicted with
     assert g["flying"]["source"] in ("echo", "continued")
     assert "sent by the dockserver, not by GENIoS" in format_status(status)
+
+
+def test_in_a_steady_current_the_twin_is_learned_as_it_is_and_predicted_within_metres(tmp_path):
+    """A steady 0.2 m/s across the track and 12 min at the surface: the drift there is the flow's, not the
+    glider's, so the learned vehicle is the twin's own (its speed, no heading bias) and the predictions made
+    with it stay within metres. (Counting the surface drift as through-water motion, the twin's learned
+    heading was 1.2 deg off and its predictions missed by 160-170 m, against 5-14 m before it learned.)"""
+    import yaml
+
+    from engine.simulate.virtual import simulate
+    from tests_paths import CONFIG_DIR
+
+    raw = yaml.safe_load((CONFIG_DIR / "bench-eddy.yaml").read_text())
+    steady = {"type": "uniform", "u": 0.0, "v": 0.2}
+    g, sim = raw["gliders"][0], raw["simulation"]["gliders"][0]
+    g.update(flow=steady, dockserver={"path": str(tmp_path / "ds")})
+    g["mission"]["planner"] = "track"
+    sim["flow"] = steady
+    raw["state_dir"] = str(tmp_path / "state")
+    path = tmp_path / "steady.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    run = simulate(load_config(path), 34, tmp_path / "run")[0]
+    j = Journal(tmp_path / "run" / "state" / "journal.sqlite", readonly=True)
+    try:
+        learned = j.get_state(run.name, "vehicle", None)
+    finally:
+        j.close()
+    assert learned["learned"] and learned["dives"] >= 3
+    # its speed to the time it is underwater, which the learner reads off the last dialog (to a minute or two)
+    assert abs(learned["heading_bias_deg"]) < 0.5 and abs(learned["speed_mps"] - 0.3) < 0.006
+    misses = [s["prediction_error_m"] for s in run.to_json()["surfacings"] if s["prediction_error_m"] is not None]
+    assert len(misses) >= 6 and max(misses[-3:]) < 50.0, misses

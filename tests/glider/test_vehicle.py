@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import assume, given, strategies as st
 
 from engine.geo import destination
 from engine.glider import vehicle as v
@@ -22,12 +22,14 @@ def track(speed: float, n: int, *, interval_s: float = 10 * 3600, surface_s: flo
     fixes, lat, lon, t = [], 52.0, -48.0, T0
     for k in range(n):
         interval_s = intervals[k] if intervals is not None and k < len(intervals) else interval_s
+        # the engine's prediction of the dive knew the flow that carried it at the surface before it
+        drift = (current[0] * surface_s, current[1] * surface_s) if k else None
         fixes.append(v.Fix(t, lat, lon, current=current if k else None, current_age_s=100.0,
                            last_dialog_s=t + surface_s - v.DIVE_DELAY_S, run_fraction=1.0 if k else None,
-                           heading_miss_deg=bias_deg if k else None, **edits.get(k, {})))
-        under = interval_s - surface_s
-        east = speed * under * math.sin(math.radians(bearing)) + current[0] * under
-        north = speed * under * math.cos(math.radians(bearing)) + current[1] * under
+                           heading_miss_deg=bias_deg if k else None, surface_drift_m=drift, **edits.get(k, {})))
+        under = interval_s - surface_s      # the current carries it all the time, at the surface too
+        east = speed * under * math.sin(math.radians(bearing)) + current[0] * interval_s
+        north = speed * under * math.cos(math.radians(bearing)) + current[1] * interval_s
         lat, lon = destination(lat, lon, math.degrees(math.atan2(east, north)), math.hypot(east, north))
         lat, lon, t = float(lat), float(lon), t + interval_s
     return fixes
@@ -75,12 +77,16 @@ def test_a_missed_surfacing_is_not_a_dive():
     assert got.interval_s == pytest.approx(10 * 3600)
 
 
-@given(speed=st.floats(0.12, 0.6), bias=st.floats(-20, 20), interval_h=st.floats(3, 12), n=st.integers(4, 20))
-def test_whatever_the_vehicle_the_learner_finds_it(speed, bias, interval_h, n):
-    got = v.learn(track(speed, n, interval_s=interval_h * 3600, bias_deg=bias), prior_speed_mps=speed,
-                  prior_interval_s=4 * 3600, prior_surface_s=600)
+@given(speed=st.floats(0.12, 0.6), bias=st.floats(-20, 20), interval_h=st.floats(3, 12), n=st.integers(4, 20),
+       surface_min=st.floats(1, 30), current=st.tuples(st.floats(-0.25, 0.25), st.floats(-0.25, 0.25)))
+def test_whatever_the_vehicle_the_learner_finds_it(speed, bias, interval_h, n, surface_min, current):
+    """Whatever its speed, schedule and the current that carries it (at the surface as underwater)."""
+    assume(current != (0.0, 0.0) and math.hypot(*current) < speed)   # a real estimate, slower than the glider
+    got = v.learn(track(speed, n, interval_s=interval_h * 3600, bias_deg=bias, surface_s=surface_min * 60,
+                        current=current), prior_speed_mps=speed, prior_interval_s=4 * 3600, prior_surface_s=600)
     assert got.learned
-    assert got.speed_mps == pytest.approx(speed, rel=0.02)
+    assert got.speed_mps == pytest.approx(speed, rel=1e-3)
+    assert got.surface_s == pytest.approx(surface_min * 60)
     assert got.heading_bias_deg == pytest.approx(bias)
 
 
