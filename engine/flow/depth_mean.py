@@ -41,17 +41,21 @@ class BandMean:
         self._valid: np.ndarray | None = None
         self._weights: np.ndarray | None = None
 
-    def __call__(self, levels) -> np.ndarray:
+    def __call__(self, levels, *, overwrite: bool = False) -> np.ndarray:
+        """The band mean of each column (N,); `overwrite`: `levels` may be used as scratch (its NaNs zeroed)."""
         f = np.asarray(levels)
         valid = np.isfinite(f)
         if self._valid is None or self._valid.shape != valid.shape or not np.array_equal(self._valid, valid):
             self._weights = band_weights(self.depths, valid, self.top, self.bottom, self.water_depth)
             self._valid = valid
-        return _apply(self._weights, f, valid)
+        return _apply(self._weights, f, valid, overwrite)
 
 
-def _apply(weights, f, valid) -> np.ndarray:
-    out = np.einsum("kn,kn->n", weights, np.where(valid, f, 0.0))
+def _apply(weights, f, valid, overwrite: bool = False) -> np.ndarray:
+    # a missing level has weight 0 but NaN x 0 is NaN: its value is zeroed first (in place when allowed)
+    f = f if overwrite and f.flags.writeable else f.copy()
+    np.copyto(f, 0, where=~valid)
+    out = np.einsum("kn,kn->n", weights, f)
     out[~np.isfinite(weights[0])] = np.nan
     return out
 

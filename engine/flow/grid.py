@@ -43,6 +43,7 @@ class GridForecast:
                  max_frames: int = DEFAULT_MAX_FRAMES, on_close=None):
         self.lon = np.asarray(lon, dtype=float)
         self.lat = np.asarray(lat, dtype=float)
+        self._steps = even_step(self.lon), even_step(self.lat)
         self.timeline = timeline
         self.frames = FrameCache(read_frame, max_frames)
         self.forecast = forecast
@@ -58,8 +59,8 @@ class GridForecast:
         shape = lat.shape
         lat, lon, t = lat.ravel(), wrap_lon_deg(lon.ravel()), t.ravel()
         n = lat.size
-        i, fx, in_x = _axis_position(self.lon, lon)
-        k, fy, in_y = _axis_position(self.lat, lat)
+        i, fx, in_x = _axis_position(self.lon, lon, self._steps[0])
+        k, fy, in_y = _axis_position(self.lat, lat, self._steps[1])
         inside = in_x & in_y
         status, j0, j1, w = statuses(self.timeline, t, inside)
         u = np.full(n, np.nan)
@@ -72,9 +73,14 @@ class GridForecast:
                        (gk + 1, gi, (1 - gx) * gy), (gk + 1, gi + 1, gx * gy)]
             uu = np.zeros(good.size)
             vv = np.zeros(good.size)
+            flats = None
             for tj, tw in ((j0[good], 1.0 - w[good]), (j1[good], w[good])):
                 if tj[0] == tj[-1] and np.all(tj == tj[0]):   # one record for all (a step along tracks)
-                    self._add_record(int(tj[0]), tw, corners, uu, vv)
+                    if flats is None:     # the corners' places in a record, the same for both records
+                        ny, nx = self.lat.size - 1, self.lon.size - 1
+                        flats = [(np.minimum(rows, ny) * self.lon.size + np.minimum(cols, nx), cw)
+                                 for rows, cols, cw in corners]
+                    self._add_record(int(tj[0]), tw, flats, uu, vv)
                     continue
                 for frame in np.unique(tj):
                     sel = (tj == frame) & (tw > 0)
@@ -92,31 +98,57 @@ class GridForecast:
                           forecast=self.forecast)
 
 
-    def _add_record(self, frame: int, tw, corners, uu, vv) -> None:
-        """uu, vv += tw x the record's bilinear blend, every point on this record: a corner with zero weight
-        adds nothing, even where its value is NaN (masked)."""
+    def _add_record(self, frame: int, tw, flats, uu, vv) -> None:
+        """uu, vv += tw x the record's bilinear blend, every point on this record (`flats`: each corner's index
+        in the flattened record and its weight): a corner with zero weight adds nothing, even where its value
+        is NaN (masked)."""
         if not np.any(tw > 0):
             return
         fu, fv = self.frames.get(frame)
-        ny, nx = self.lat.size - 1, self.lon.size - 1
-        for rows, cols, cw in corners:
+        fu, fv = fu.ravel(), fv.ravel()
+        for flat, cw in flats:
             weight = tw * cw
-            flat = np.minimum(rows, ny) * fu.shape[1] + np.minimum(cols, nx)
-            used = weight > 0
-            uu += np.where(used, weight * fu.ravel()[flat], 0.0)
-            vv += np.where(used, weight * fv.ravel()[flat], 0.0)
+            unused = weight <= 0
+            for values, total in ((fu, uu), (fv, vv)):
+                term = values.take(flat)
+                term *= weight
+                term[unused] = 0.0
+                total += term
 
 
-def _axis_position(axis: np.ndarray, x: np.ndarray):
-    """(cell index, fraction in [0, 1], inside) of values on an increasing axis."""
+def _axis_position(axis: np.ndarray, x: np.ndarray, step: float | None = None):
+    """(cell index, fraction in [0, 1], inside) of values on an increasing axis (`step`: even_step(axis))."""
     if axis.size == 1:
         inside = x == axis[0]
         return np.zeros(x.shape, dtype=np.int64), np.zeros(x.shape), inside
     inside = (x >= axis[0]) & (x <= axis[-1])
-    i = np.clip(np.searchsorted(axis, x, side="right") - 1, 0, axis.size - 2)
+    i = _cell(axis, x, step)
     f = np.clip((x - axis[i]) / (axis[i + 1] - axis[i]), 0.0, 1.0)
     # past the last point's cell the fraction is exactly 1 (or 0 on the point itself)
     return i, np.where(inside, f, 0.0), inside
+
+
+def even_step(axis: np.ndarray) -> float | None:
+    """The spacing of an evenly spaced increasing axis (model and radar grids); None for any other."""
+    n = axis.size
+    if n < 3:
+        return None
+    step = float(axis[-1] - axis[0]) / (n - 1)
+    return step if step > 0 and np.allclose(np.diff(axis), step, rtol=1e-6, atol=0.0) else None
+
+
+def _cell(axis: np.ndarray, x: np.ndarray, step: float | None) -> np.ndarray:
+    """The last grid point at or before each x, kept within the cells: searchsorted(right) - 1 clipped to
+    0..n-2. On an evenly spaced axis it is worked out by division and corrected by one point either way where
+    rounding put it off, at a third of a binary search's cost on random points."""
+    n = axis.size
+    if step is None:
+        return np.clip(np.searchsorted(axis, x, side="right") - 1, 0, n - 2)
+    guess = (x - axis[0]) / step
+    i = np.fmin(np.fmax(guess, 0.0, out=guess), n - 2, out=guess).astype(np.int64)   # fmax: NaN -> 0
+    i -= (axis.take(i) > x) & (i > 0)
+    i += (axis.take(i + 1) <= x) & (i < n - 2)
+    return i
 
 
 def is_grid_file(ds) -> bool:

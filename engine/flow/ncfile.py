@@ -119,11 +119,12 @@ def read_raw(var, index=slice(None)) -> np.ndarray:
         return np.asarray(var[index])
 
 
-def decode(var, raw: np.ndarray) -> np.ndarray:
-    """CF decoding of a data variable's raw values: missing values NaN, then scale and offset."""
+def decode(var, raw: np.ndarray, *, owned: bool = False) -> np.ndarray:
+    """CF decoding of a data variable's raw values: missing values NaN, then scale and offset. `owned`: raw is
+    a fresh array nobody else holds (a record just read), decoded in place when its type allows."""
     scale, offset = attr(var, "scale_factor"), attr(var, "add_offset")
-    out = raw.astype(np.float32 if raw.dtype == np.float32 and scale is None and offset is None else float)
-    missing = np.zeros(raw.shape, dtype=bool)
+    as_is = raw.dtype == np.float32 and scale is None and offset is None
+    missing = ~np.isfinite(raw) if raw.dtype.kind == "f" else np.zeros(raw.shape, dtype=bool)
     for name in ("_FillValue", "missing_value", "dry_Value"):
         value = attr(var, name)
         if value is not None:
@@ -131,7 +132,8 @@ def decode(var, raw: np.ndarray) -> np.ndarray:
             if raw.dtype.kind in "iu":   # a fill the type cannot hold marks nothing (met.no's int16 with 1e37)
                 info = np.iinfo(raw.dtype)
                 values = values[(values >= info.min) & (values <= info.max)]
-            missing |= np.isin(raw, values.astype(raw.dtype))
+            for fill in values.astype(raw.dtype):
+                missing |= raw == fill
     lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
     valid_range = attr(var, "valid_range")
     if valid_range is not None and np.size(valid_range) == 2:
@@ -141,14 +143,16 @@ def decode(var, raw: np.ndarray) -> np.ndarray:
             missing |= raw < lo
         if hi is not None:
             missing |= raw > hi
-    if raw.dtype.kind == "f":
-        missing |= ~np.isfinite(raw)
-    if scale is not None:
-        out = out * float(scale)
-    if offset is not None:
-        out = out + float(offset)
+    if as_is:
+        out = raw if owned and raw.flags.writeable else raw.copy()
+    else:
+        out = raw.astype(float)
+        if scale is not None:
+            out *= float(scale)
+        if offset is not None:
+            out += float(offset)
     out = np.asarray(out)   # a scalar (met.no's packed parameters) stays an array
-    out[missing] = np.nan
+    np.copyto(out, np.nan, where=missing)
     return out
 
 

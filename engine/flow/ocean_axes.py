@@ -29,8 +29,8 @@ GRID_Y = ("sea_water_y_velocity", "y_sea_water_velocity", "sea_water_y_velocity_
 
 
 def decoded(var, index=slice(None)) -> np.ndarray:
-    """A variable's values, CF-decoded (fills NaN, scale and offset applied)."""
-    return decode(var, read_raw(var, index))
+    """A variable's values, CF-decoded (fills NaN, scale and offset applied), in the array just read."""
+    return decode(var, read_raw(var, index), owned=True)
 
 
 def packed_scalar(ds, name: str, path: Path) -> float:

@@ -137,8 +137,9 @@ class ZLevelFile:
         if self._means is None or self._means[0] != (top, bottom):
             h = None if self.water_depth is None else self.water_depth[self.rows, self.cols].ravel()
             self._means = (top, bottom), BandMean(self.depths, top, bottom, h), BandMean(self.depths, top, bottom, h)
-        ub = self._means[1](u.reshape(u.shape[0], -1)).reshape(shape)
-        vb = self._means[2](v.reshape(v.shape[0], -1)).reshape(shape)
+        # the record's level values were read for this mean alone: it may zero their gaps in place
+        ub = self._means[1](u.reshape(u.shape[0], -1), overwrite=True).reshape(shape)
+        vb = self._means[2](v.reshape(v.shape[0], -1), overwrite=True).reshape(shape)
         if self.angle is not None:
             ub, vb = rotate(ub, vb, self.angle[self.rows, self.cols])
         return ub, vb
