@@ -21,7 +21,10 @@ The rules (each on or off, thresholds in `alerts:`):
   battery, charge); the devices: error count above the previous surfacing's.
 - engine: an outage (dockserver, journal, conflict, the cycle) lasting `degraded`; no cycle
   finished for `stalled`; the newest N plans refused by the safety check; no engine
-  running for the glider at all (only the watchdog can see that one).
+  running for the glider at all (only the watchdog can see that one); the forecast the
+  next plan would use refused by the gate (older than max_forecast_age_h, its span over,
+  none at all), with what its fetch says (failing since when, why). It ends once the
+  gate would plan on a forecast again.
 - off_mission: once the glider has been within its mission's radius of its target (or its
   line), every fix since some time farther than `max_distance` for `for`; or the newest
   fix outside the operating area (unless that fix is doubted: then it is not where the glider is).
@@ -72,6 +75,16 @@ class Outage:
 
 
 @dataclass(frozen=True)
+class ForecastFacts:
+    """The forecast the next plan would be made on, as the heartbeat says, and the gate's word on it now."""
+
+    source: str
+    issued: datetime | None
+    problem: str | None                      # why the gate would not plan on it now (None: it would)
+    fetch: Mapping | None = None             # engine.flow.fetch: from, failing, failing_since, last_good
+
+
+@dataclass(frozen=True)
 class GliderFacts:
     """What the journal and the heartbeat file say about one glider."""
 
@@ -86,6 +99,7 @@ class GliderFacts:
     refused_streak: int = 0                  # the newest plans refused by the safety check, in a row
     last_refusal: str | None = None
     doubts: Mapping[str, Mapping] = field(default_factory=dict)   # "vehicle"/"fix"/"forecast" -> event, text
+    forecast: "ForecastFacts | None" = None  # the forecast the next plan would use (None: plans use none)
 
 
 @dataclass(frozen=True)
@@ -220,12 +234,30 @@ def _engine(f: GliderFacts, rules: AlertRules, now: datetime) -> list[Condition]
                                f"{f.glider}: the engine cannot do its job: the {o.what} has been failing for "
                                f"{_span(now - o.started_at)} ({o.cycles} cycles): {o.error}",
                                utc_iso(o.started_at), {"what": o.what, "started_at": utc_iso(o.started_at)}))
+    fc = f.forecast
+    if fc is not None and fc.problem is not None and not _first_fetch_under_way(fc):
+        fetch = fc.fetch or {}
+        why = ""
+        if fetch.get("failing"):
+            since = f" since {_t(parse_utc(fetch['failing_since']))}" if fetch.get("failing_since") else ""
+            why = f"; fetching it has failed{since}: {fetch['failing']}"
+        found.append(Condition(ENGINE, "engine:forecast",
+                               f"{f.glider}: {fc.problem}{why}; the glider flies its last waypoints until a "
+                               "forecast can be planned on (or switch it to planner naive)",
+                               utc_iso(fc.issued) if fc.issued is not None else "none",
+                               {"source": fc.source}))
     if f.refused_streak >= rules.refused_in_a_row:
         newest = f"; the newest: {f.last_refusal}" if f.last_refusal else ""
         found.append(Condition(ENGINE, "engine:refused",
                                f"{f.glider}: the last {f.refused_streak} plans were refused by the safety check, so "
                                f"nothing new goes to the glider{newest}"))
     return found
+
+
+def _first_fetch_under_way(fc: ForecastFacts) -> bool:
+    """No forecast yet because the first fetch has not come back: not a failure (yet)."""
+    fetch = fc.fetch or {}
+    return fc.issued is None and bool(fetch) and not fetch.get("failing") and not fetch.get("last_good")
 
 
 def _off_mission(f: GliderFacts, x: Expected, rules: AlertRules, now: datetime) -> list[Condition]:
@@ -317,6 +349,12 @@ def ended(alert: Mapping, facts: GliderFacts, expected: Expected, now: datetime)
     if key == "engine:process" and facts.engine_running:
         pid = f" (pid {facts.engine_pid})" if facts.engine_pid else ""
         return f"{g}: a GENIoS engine is running for it again{pid}"
+    if key == "engine:forecast":
+        fc = facts.forecast
+        if fc is None:
+            return f"{g}: its plans no longer wait for a forecast"
+        issued = f", issued {_t(fc.issued)}" if fc.issued is not None else ""
+        return f"{g}: planning on a forecast again: {fc.source}{issued}"
     if key == "engine:refused" and facts.refused_streak == 0:
         return f"{g}: a new plan passed the safety check"
     if key == "off_mission:area" and s is not None:

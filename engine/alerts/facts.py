@@ -12,8 +12,9 @@ import bisect
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
-from engine.alerts.conditions import Expected, GliderFacts, Outage, Report
+from engine.alerts.conditions import Expected, ForecastFacts, GliderFacts, Outage, Report
 from engine.config import GliderConfig
+from engine.checks import gate
 from engine.checks.gate import CLOCK_AHEAD_TOLERANCE_S
 from engine.journal.heartbeat import heartbeat_path, read_heartbeat
 from engine.journal.store import Journal, SurfacingRow
@@ -96,7 +97,23 @@ class FactReader:
             refused_streak=streak,
             last_refusal=plans[0][2] if streak else None,
             doubts=journal.get_state(self.glider, "doubts", None) or {},
+            forecast=_forecast(live.get("forecast") if live else None, now, self.cfg.safety.max_forecast_age_h),
         )
+
+
+def _forecast(beat, now: datetime, max_age_h: float) -> ForecastFacts | None:
+    """The heartbeat's forecast judged by the gate at `now` (the forecast ages between cycles too)."""
+    if not isinstance(beat, dict) or not isinstance(beat.get("source"), str):
+        return None
+    try:
+        issued = parse_utc(beat["issued"]) if beat.get("issued") else None
+        until = parse_utc(beat["valid_until"]) if beat.get("valid_until") else None
+    except (TypeError, ValueError):
+        return None
+    problem = gate.forecast_problem(source=beat["source"], issued=issued, valid_until=until, now=now,
+                                    max_forecast_age_s=max_age_h * 3600.0)
+    fetch = beat.get("fetch")
+    return ForecastFacts(beat["source"], issued, problem, fetch if isinstance(fetch, dict) else None)
 
 
 def _outage(row: dict | None) -> Outage | None:

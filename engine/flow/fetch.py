@@ -21,7 +21,9 @@ black-holed server delays no surfacing, the cycle never calls it, and the netCDF
 a hanging DAP read holds is never the engine's. A failed fetch
 keeps the last good cycle in the folder; the failure is logged once, and once again
 when fetching works again. The gate refuses a forecast grown older than
-max_forecast_age_h, as for any forecast file.
+max_forecast_age_h, as for any forecast file, and the `engine` alert calls the pilot
+then, saying since when the fetch fails and why (`fetch_state` goes into the cycle's
+heartbeat, engine.alerts.conditions reads it).
 """
 from __future__ import annotations
 
@@ -41,6 +43,7 @@ from engine.flow.grid import _window
 from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
 from engine.flow.ocean_axes import horizontal, is_vertical, record_times, time_dimension
 from engine.flow.ocean_zlevel import velocity_pair
+from engine.utc import from_epoch_s, utc_iso
 
 log = logging.getLogger("genios.flow.fetch")
 BEFORE_NOW_S = 12 * 3600.0      # records kept from before now: a plan starts from the last fix, hours old
@@ -215,8 +218,10 @@ def _iso(t: float) -> str:
 class ForecastFetcher:
     """fetch_cycle every `refresh_s` in a daemon thread; failures logged once each way, last good cycle kept."""
 
-    def __init__(self, fetch_once, refresh_s: float, *, retry_s: float | None = None):
+    def __init__(self, fetch_once, refresh_s: float, *, retry_s: float | None = None, clock=time.time):
         self._fetch_once = fetch_once
+        self._clock = clock
+        self.failing_since_s: float | None = None     # when the fetches in a row that fail began
         self.refresh_s = float(refresh_s)
         self.retry_s = float(retry_s) if retry_s is not None else min(self.refresh_s, 900.0)
         self._stop = threading.Event()
@@ -247,11 +252,12 @@ class ForecastFetcher:
             if self.failing is None:
                 log.warning("forecast fetch failed (still planning on the last good cycle%s): %s",
                             f" {self.last_good.name}" if self.last_good else "", exc)
+                self.failing_since_s = float(self._clock())
             self.failing = str(exc)
             return False
         if self.failing is not None:
             log.info("forecast fetch works again: %s", path.name)
-        self.failing, self.last_good = None, path
+        self.failing, self.failing_since_s, self.last_good = None, None, path
         return True
 
     def _run(self) -> None:
@@ -289,12 +295,21 @@ class FetchedForecastFolder(ForecastFolder):
                  refresh_s: float, clock=time.time, timeout_s: float = FETCH_TIMEOUT_S):
         super().__init__(folder, pattern, read, max_cycles=max_cycles)
         self.url = url
+        self.clock = clock     # what "now" is for the days fetched: the engine's clock (a simulation's is virtual)
         self.fetcher = ForecastFetcher(
-            lambda: fetch_in_child(url, self.folder, region, clock(), days, timeout_s=timeout_s), refresh_s)
+            lambda: fetch_in_child(url, self.folder, region, self.clock(), days, timeout_s=timeout_s), refresh_s,
+            clock=lambda: self.clock())
 
     def current(self):
         self.fetcher.start()
         return super().current()
+
+    def fetch_state(self) -> dict:
+        """For the heartbeat: where from, whether the fetches fail (since when, why), the last cycle fetched."""
+        f = self.fetcher
+        since = f.failing_since_s
+        return {"from": self.url, "failing": f.failing, "last_good": f.last_good.name if f.last_good else None,
+                "failing_since": None if since is None else utc_iso(from_epoch_s(since)), "fetches": f.fetches}
 
 
 def main(argv=None) -> int:

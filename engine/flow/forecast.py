@@ -90,6 +90,17 @@ def forecast_at(flow, lat: float, lon: float, when: datetime) -> dict | None:
             "cycles": max(1, len(info.files))}
 
 
+def fetch_state(flow) -> dict | None:
+    """What the fetch behind a configured flow is doing (engine.flow.fetch: a fetched folder, or GliADCIRC over
+    one), for the heartbeat; None when nothing is fetched."""
+    while flow is not None:
+        state = getattr(flow, "fetch_state", None)
+        if callable(state):
+            return state()
+        flow = getattr(flow, "model", None)
+    return None
+
+
 def current_field(flow):
     """The field to plan on now: a forecast-folder watcher's newest cycle, or the field itself.
 

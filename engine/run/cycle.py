@@ -36,7 +36,7 @@ from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyErro
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
 from engine.flow.base import FlowStatus
-from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
+from engine.flow.forecast import current_field, fetch_state, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
 from engine.journal.heartbeat import heartbeat_path, write_heartbeat
 from engine.run.lease import LeaseConflict, Lease
@@ -187,7 +187,25 @@ class GliderCycle:
         # tells a stalled engine by the wall.
         write_heartbeat(self.heartbeat_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
                                         "error": error, "outage": self.outages.current,
+                                        "forecast": self._forecast_beat(),
                                         "wall_time": utc_iso(datetime.now(timezone.utc))})
+
+    def _forecast_beat(self) -> dict | None:
+        """The forecast the next plan would be made on, and its fetch, for the heartbeat: the `engine` alert calls a
+        pilot once the gate would refuse it, between surfacings too. None when plans use no forecast read from files
+        (the naive planner, an analytic field). Never raises (this runs when things are failing)."""
+        if self.cfg.mission.planner == "naive":
+            return None
+        try:
+            facts = forecast_facts(self.cfg.flow)     # a watched folder: its newest cycle, looked at now
+            if facts is None:
+                return None
+            issued, until = facts["issued"], facts["valid_until"]
+            return {"source": facts["source"], "issued": utc_iso(issued) if issued is not None else None,
+                    "valid_until": utc_iso(until) if until is not None else None, "fetch": fetch_state(self.cfg.flow)}
+        except Exception:  # noqa: BLE001
+            log.debug("%s: cannot describe the forecast for the heartbeat", self.name, exc_info=True)
+            return None
 
     def _connected(self) -> Dockserver:
         if self.dockserver is None:

@@ -12,8 +12,9 @@ import pytest
 
 
 @contextlib.contextmanager
-def opendap_server(datasets: dict):
-    """Serve {name: xarray.Dataset}; yields a function name -> the dataset's OPeNDAP address."""
+def opendap_server(datasets: dict, port: int = 0):
+    """Serve {name: xarray.Dataset} (on `port`, or any free one); yields a function name -> the dataset's OPeNDAP
+    address. A server stopped and started again on its port is one server that was down a while."""
     try:
         import uvicorn
         import xpublish
@@ -25,10 +26,11 @@ def opendap_server(datasets: dict):
             raise
         pytest.skip(f"no OPeNDAP server to test against ({exc}): pip install -e '.[test]'")
     rest = xpublish.Rest(datasets)
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    sock.close()
+    if not port:
+        sock = socket.socket()
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+        sock.close()
     server = uvicorn.Server(uvicorn.Config(rest.app, host="127.0.0.1", port=port, log_level="error"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
