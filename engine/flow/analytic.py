@@ -191,6 +191,32 @@ class Sum:
 
 
 @dataclass(frozen=True)
+class Late:
+    """`field` running `by_s` late: its value at t is the field's at t - by_s. A forecast whose timing is off (the
+    ocean does a day earlier what the forecast says), for simulations; what it says of itself (issued, valid
+    from, until) is the field's moved by the same amount."""
+
+    field: FlowField
+    by_s: float
+
+    def velocity(self, lat, lon, t) -> FlowSample:
+        lat, lon, t = broadcast_points(lat, lon, t)
+        s = self.field.velocity(lat, lon, t - self.by_s)
+        return FlowSample(u=s.u, v=s.v, status=s.status, forecast=self.forecast if s.forecast is not None else None)
+
+    @property
+    def forecast(self):
+        inner = getattr(self.field, "forecast", None)
+        if inner is None:
+            return None
+        from dataclasses import replace
+
+        return replace(inner, source=f"{inner.source}, {self.by_s / 3600:g} h late",
+                       issued_s=inner.issued_s + self.by_s, valid_from_s=inner.valid_from_s + self.by_s,
+                       valid_until_s=inner.valid_until_s + self.by_s)
+
+
+@dataclass(frozen=True)
 class Bounded:
     """`field` inside a lat/lon box (edges included), OUTSIDE beyond it."""
 

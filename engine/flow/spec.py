@@ -258,6 +258,21 @@ class SumFlow(FlowModel):
 
 
 @flow_type
+class LateFlow(FlowModel):
+    """`field` running `hours` late (its value at t is the field's at t - hours): a forecast whose timing is off,
+    for a simulated mission's forecast built from its true ocean."""
+
+    type: Literal["late"]
+    field: "FlowSpec" = Field(description="the flow that runs late (a flow mapping)")
+    hours: Number = Field(ge=-24 * 30, le=24 * 30, description="how late (h; negative: early)")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import Late
+
+        return Late(self.field.build(), self.hours * 3600.0)
+
+
+@flow_type
 class BoundedFlow(_Box):
     """`field` inside a lat/lon box, OUTSIDE beyond it."""
 

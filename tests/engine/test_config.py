@@ -110,7 +110,9 @@ def test_the_path_type_resolves_from_the_file_for_any_model(tmp_path):
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in CONFIG_DIR.glob("*.yaml")))
-def test_the_shipped_configurations_load(name):
+def test_the_shipped_configurations_load(name, request):
+    if "shared/data/" in (CONFIG_DIR / name).read_text():
+        request.getfixturevalue("shared_data")      # an example on a real model file: skipped (not in CI) without it
     config = load_config(CONFIG_DIR / name)
     assert config.gliders and config.poll_interval_s == 10
     assert config.notes == ()    # in today's spelling: no old key for a pilot to copy
@@ -209,7 +211,7 @@ def test_four_flow_mistakes_are_four_lines_at_their_lines(tmp_path):
         f"{path}:12: gliders[0].flow.fields[1].minor_mps: |minor| must not exceed major_mps (0.2), got 0.5",
         f"{path}:13: gliders[0].flow.fields[2].width_m: must be > 0, got -1",
         f"{path}:19: gliders[0].flow.fields[3].field.type: unknown flow type 'tidal' (expected one of: uniform, "
-        "tide, jet, rankine_vortex, double_gyre, sum, bounded, adcirc, grid, ocean_model, gliadcirc)",
+        "tide, jet, rankine_vortex, double_gyre, sum, late, bounded, adcirc, grid, ocean_model, gliadcirc)",
     ]
 
 

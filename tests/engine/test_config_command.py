@@ -8,8 +8,10 @@ from tests_paths import CONFIG_DIR
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in CONFIG_DIR.glob("*.yaml")))
-def test_the_shipped_files_check_ok(capsys, name):
+def test_the_shipped_files_check_ok(capsys, name, request):
     path = CONFIG_DIR / name
+    if "shared/data/" in path.read_text():
+        request.getfixturevalue("shared_data")      # an example on a real model file: skipped (not in CI) without it
     assert main(["config", "check", "--config", str(path)]) == 0
     name = yaml.safe_load(path.read_text())["gliders"][0]["name"]   # usf-sam, or a benchmark's glider
     assert capsys.readouterr().out == f"{path}: ok (1 glider: {name})\n"

@@ -59,8 +59,26 @@ def shipped() -> dict[str, dict]:
         for g in sim.get("gliders", []):
             if "flow" in g:
                 g["flow"] = analytic_twin(g["flow"])
-        out[path.name] = data
+        files = list(model_files(data))
+        if all(f.is_file() for f in files):     # an example on a real model file needs ../shared/data
+            out[path.name] = data
     return out
+
+
+def model_files(data):
+    """The forecast files a configuration reads, made absolute (the fuzzed copies are written elsewhere)."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            if key == "files" and isinstance(value, list):
+                for i, f in enumerate(value):
+                    if isinstance(f, str) and not Path(f).is_absolute():
+                        value[i] = str((CONFIG_DIR / f).resolve())
+                    yield Path(value[i])
+            else:
+                yield from model_files(value)
+    elif isinstance(data, list):
+        for item in data:
+            yield from model_files(item)
 
 
 SHIPPED = shipped()

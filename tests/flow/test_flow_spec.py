@@ -118,7 +118,7 @@ def test_the_documented_grays_reef_example_has_the_numbers_it_claims():
 
 JET = {"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 6000}
 GYRE = {"type": "double_gyre", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2}
-TYPES = "uniform, tide, jet, rankine_vortex, double_gyre, sum, bounded, adcirc, grid, ocean_model, gliadcirc"
+TYPES = "uniform, tide, jet, rankine_vortex, double_gyre, sum, late, bounded, adcirc, grid, ocean_model, gliadcirc"
 
 
 @pytest.mark.parametrize("spec, expected", [
