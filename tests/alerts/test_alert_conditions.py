@@ -8,7 +8,7 @@ import pytest
 
 from engine.alerts.alert import CLEARED, RAISED, REMINDER
 from engine.alerts.conditions import (
-    Condition, Expected, GliderFacts, Outage, Report, distance_from_mission_m, ended, evaluate,
+    Condition, Expected, ForecastFacts, GliderFacts, Outage, Report, distance_from_mission_m, ended, evaluate,
 )
 from engine.alerts.pager import page
 from engine.settings.alerts import AlertSettings
@@ -190,6 +190,29 @@ def test_stalled_cycles_refused_plans_and_no_engine():
     gone = evaluate(facts(engine_running=False, engine_pid=4242, last_cycle=now - 2 * H), MOORING, RULES, now)
     assert keys(gone) == ["engine:process"]           # not also "stalled": there is no engine to be stalled
     assert "no GENIoS engine is running for it (pid 4242)" in gone[0].text
+
+
+def test_a_forecast_the_gate_refuses_is_an_engine_alert_unless_the_first_fetch_is_still_under_way():
+    now = T0 + H
+    stale = ForecastFacts("cmems-20230305T0000Z.nc", T0 - 5 * 24 * H, "forecast cmems was issued ... 5 days ago, "
+                          "more than max_forecast_age_h 48: not planning on it",
+                          {"from": "http://tds/x", "failing": "http://tds/x: no answer within 900 s: given up",
+                           "failing_since": "2023-03-08T06:00:00Z", "last_good": "cmems-20230305T0000Z.nc"})
+    got = only(evaluate(facts(forecast=stale), MOORING, RULES, now), "engine:forecast")
+    assert got.kind == "engine" and got.event == utc_iso(T0 - 5 * 24 * H)
+    assert got.text.startswith("usf-sam: forecast cmems was issued ... 5 days ago") and \
+        "fetching it has failed since 2023-03-08 06:00Z: http://tds/x: no answer within 900 s" in got.text
+    fresh = dataclasses.replace(stale, problem=None)
+    assert evaluate(facts(forecast=fresh), MOORING, RULES, now) == []
+    first = ForecastFacts("no file matching *.nc in /f yet", None, "no forecast to plan on (...)",
+                          {"from": "http://tds/x", "failing": None, "failing_since": None, "last_good": None})
+    assert evaluate(facts(forecast=first), MOORING, RULES, now) == []          # the first fetch has not come back
+    failed = dataclasses.replace(first, fetch={**first.fetch, "failing": "refused", "failing_since": utc_iso(T0)})
+    assert keys(evaluate(facts(forecast=failed), MOORING, RULES, now)) == ["engine:forecast"]
+    alert = {"key": "engine:forecast", "details": {}, "text": got.text}
+    assert ended(alert, facts(forecast=dataclasses.replace(stale, source="cmems-20230310T0000Z.nc", issued=T0,
+                                                           problem=None)), MOORING, now) == \
+        "usf-sam: planning on a forecast again: cmems-20230310T0000Z.nc, issued 2023-03-10 00:00Z"
 
 
 # ---------------------------------------------------------------------------- off mission
