@@ -134,7 +134,9 @@ def even_step(axis: np.ndarray) -> float | None:
     if n < 3:
         return None
     step = float(axis[-1] - axis[0]) / (n - 1)
-    return step if step > 0 and np.allclose(np.diff(axis), step, rtol=1e-6, atol=0.0) else None
+    # within a quarter step of the straight line: division then lands within one point of the cell
+    off = np.abs(axis - (axis[0] + step * np.arange(n)))
+    return step if step > 0 and np.all(np.diff(axis) > 0) and off.max() < 0.25 * step else None
 
 
 def _cell(axis: np.ndarray, x: np.ndarray, step: float | None) -> np.ndarray:
