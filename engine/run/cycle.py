@@ -36,7 +36,7 @@ from engine.dockserver.base import Dockserver, DockserverError, UploadVerifyErro
 from engine.dockserver.dryrun import DryRunDockserver
 from engine.dockserver.watch import LogWatcher
 from engine.flow.base import FlowStatus
-from engine.flow.forecast import current_field, forecast_at, forecast_facts, forecast_of
+from engine.flow.forecast import current_field, fetch_state, forecast_at, forecast_facts, forecast_of
 from engine.flow.gliadcirc import GliADCIRC
 from engine.journal.heartbeat import heartbeat_path, write_heartbeat
 from engine.run.lease import LeaseConflict, Lease
@@ -187,7 +187,25 @@ class GliderCycle:
         # tells a stalled engine by the wall.
         write_heartbeat(self.heartbeat_file, {"glider": self.name, "time": utc_iso(self.clock()), "pid": os.getpid(),
                                         "error": error, "outage": self.outages.current,
+                                        "forecast": self._forecast_beat(),
                                         "wall_time": utc_iso(datetime.now(timezone.utc))})
+
+    def _forecast_beat(self) -> dict | None:
+        """The forecast the next plan would be made on, and its fetch, for the heartbeat: the `engine` alert calls a
+        pilot once the gate would refuse it, between surfacings too. None when plans use no forecast read from files
+        (the naive planner, an analytic field). Never raises (this runs when things are failing)."""
+        if self.cfg.mission.planner == "naive":
+            return None
+        try:
+            facts = forecast_facts(self.cfg.flow)     # a watched folder: its newest cycle, looked at now
+            if facts is None:
+                return None
+            issued, until = facts["issued"], facts["valid_until"]
+            return {"source": facts["source"], "issued": utc_iso(issued) if issued is not None else None,
+                    "valid_until": utc_iso(until) if until is not None else None, "fetch": fetch_state(self.cfg.flow)}
+        except Exception:  # noqa: BLE001
+            log.debug("%s: cannot describe the forecast for the heartbeat", self.name, exc_info=True)
+            return None
 
     def _connected(self) -> Dockserver:
         if self.dockserver is None:
@@ -775,7 +793,8 @@ def _learner_fix(row: SurfacingRow, against: dict | None = None) -> vehicle.Fix:
                        current_age_s=row.sensor("m_water_vx").get("age_s"),
                        last_dialog_s=parse_utc(last).timestamp() if last else None,
                        abort_s=_epoch_or_none(aborted), heading_miss_deg=(against or {}).get("heading_miss_deg"),
-                       run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"))
+                       run_fraction=(against or {}).get("run_fraction"), miss_m=(against or {}).get("miss_m"),
+                       surface_drift_m=tuple((against or {}).get("surface_drift_m") or ()) or None)
 
 
 def _epoch_or_none(text) -> float | None:
@@ -790,17 +809,24 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
     """The dive flown against the one the model predicted, for the vehicle learner (engine.glider.vehicle):
 
     `run_fraction`: the predicted through-water distance over speed x time (1: a straight run all dive;
-    less: a waypoint reached, a turn, holding station), and `heading_miss_deg`: degrees from the predicted
-    through-water motion (without the bias it was flown with) to the one flown. Empty when unknown.
+    less: a waypoint reached, a turn, holding station), `heading_miss_deg`: degrees from the predicted
+    through-water motion (without the bias it was flown with) to the one flown, and `surface_drift_m`:
+    where the prediction had the flow carry it at the surface before it dived. Empty when unknown.
     """
     c2 = end.depth_averaged_current
-    underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - float(made.get("surface_s") or 0.0)
+    surface_s = float(made.get("surface_s") or 0.0)
+    underwater = end.fix_time.timestamp() - start.fix_time.timestamp() - surface_s
     if c2 is None or underwater <= 0 or not made.get("speed_mps"):
         return {}
-    pw = NextFix.from_json(made).water_at(end.fix_time.timestamp())
-    x, y = (float(v) for v in LocalFrame(start.lat, start.lon).to_xy(end.lat, end.lon))
-    w = (x - c2[0] * underwater, y - c2[1] * underwater)
-    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3)}
+    path = NextFix.from_json(made)
+    pw = path.water_at(end.fix_time.timestamp())
+    dives_at = start.fix_time.timestamp() + surface_s
+    x, y = (float(v) for v in LocalFrame(start.lat, start.lon).to_xy(*path.at(dives_at)))
+    wx, wy = path.water_at(dives_at)                # none yet: it dives then
+    drift = (round(x - wx, 1), round(y - wy, 1))
+    w = vehicle.water_motion((start.lat, start.lon), (end.lat, end.lon), c2, underwater, drift)
+    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3),
+           "surface_drift_m": list(drift)}
     if math.hypot(*pw) >= 1.0 and math.hypot(*w) >= 1.0:
         miss = math.degrees(math.atan2(w[0], w[1]) - math.atan2(pw[0], pw[1])) + float(made.get("heading_bias_deg")
                                                                                        or 0.0)
