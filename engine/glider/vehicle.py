@@ -26,10 +26,11 @@ list all dive) and a reconnect. The speed and the heading bias are told only by 
 them that are not a missed surfacing (far longer than the dives of late), whose glider
 estimate is there, fresh (not older than the dive), not the firmware's 0, 0 before its
 first and not faster than the glider, and that the model had run straight (not reaching
-its waypoint, turning, holding station: on a virtual mooring most dives). Kept apart on purpose: the times must never wait
-on the speed, since a dive is measured against its prediction only when it is about as long
-as predicted, and a dive not measured tells no speed (learned together, a few short dives
-in a row once froze the interval short, and no longer dive was measured again).
+its waypoint, turning, holding station: on a virtual mooring most dives). Kept apart on
+purpose: the times must never wait on the speed, since a dive is measured against its
+prediction only when it is about as long as predicted, and a dive not measured tells no
+speed (learned together, a few short dives in a row once froze the interval short, and no
+longer dive was measured again).
 
 Pure: fixes and estimates in, an estimate out; the cycle, status and the replay read it.
 """
