@@ -9,7 +9,7 @@ configuration mapping.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -216,8 +216,6 @@ class Late:
         inner = getattr(self.field, "forecast", None)
         if inner is None:
             return None
-        from dataclasses import replace
-
         return replace(inner, source=f"{inner.source}, {self.by_s / 3600:g} h late",
                        issued_s=inner.issued_s + self.by_s, valid_from_s=inner.valid_from_s + self.by_s,
                        valid_until_s=inner.valid_until_s + self.by_s)

@@ -404,9 +404,10 @@ class _GeniosPlanner(Planner):
 
         The glider achieves a waypoint by its own dead reckoning, which its lagging current
         estimate sets off by hundreds of metres in a tide, so turning at the target itself
-        can pass outside the target's radius (a leg then not completed). As station keeping does, the turn point absorbs the predicted error:
-        when turning at the target is predicted to pass more than half the radius from it,
-        the candidate (the target, or rings of offsets) whose predicted track passes closest.
+        can pass outside the target's radius (a leg then not completed). As station keeping
+        does, the turn point absorbs the predicted error: when turning at the target is
+        predicted to pass more than half the radius from it, the candidate (the target, or
+        rings of offsets) whose predicted track passes closest.
         """
         tx, ty = self.targets_xy[self.index]
 
