@@ -21,9 +21,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO))    # run as a script (`make bench`), the repository is not on the path
+
+from tests.benchmarks.figures import arguments, show  # noqa: E402
 SHARED_DATA = Path(os.environ.get("GENIOS_SHARED_DATA", REPO.parent / "shared" / "data"))
 LOGS = SHARED_DATA / "slocum" / "deployments" / "sunfish_2022_01-02"
 CONFIG = REPO / "config" / "replay-sunfish.yaml"
