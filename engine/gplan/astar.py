@@ -206,7 +206,8 @@ def duty_speed(glider: GliderModel, speed_mps=None):
 
 def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[float, float], radius_m: float,
                glider: GliderModel, flow, settings: AstarSettings = AstarSettings(), *,
-               rules: SafetyRules | None = None, power: SlocumPower = SLOCUM) -> Route:
+               rules: SafetyRules | None = None, power: SlocumPower = SLOCUM,
+               glider_current: tuple[float, float] | None = None) -> Route:
     """The time- (or energy-) optimal grid route from `start` at `start_time_s` to within `radius_m` of `target`.
 
     The route may choose its through-water speed per edge among `settings.speeds_mps`;
@@ -240,7 +241,7 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
         return route
     speeds = sorted(set(route.leg_speeds_mps))
     if len(speeds) == 1:
-        return _optimise_headings(route, args, settings, rules, power, speeds[0])
+        return _optimise_headings(route, args, settings, rules, power, speeds[0], glider_current)
     if settings.objective == "energy":
         # never more than a single speed flown time-optimally, its headings optimised too
         for v in settings.speeds_mps:
@@ -255,12 +256,15 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
     return route
 
 
-def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: float) -> Route:
+def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: float,
+                       glider_current=None) -> Route:
     """The route's headings optimised dive by dive on the glider's schedule (engine.gplan.refine), if sooner.
 
-    `speed_mps`: the one through-water speed the route flies.
+    `speed_mps`: the one through-water speed the route flies; `glider_current`: the glider's
+    own current estimate as it dives (its dead reckoning carries it: `refine.Steering`).
     """
-    from engine.gplan.refine import Refiner, usable_in
+    from engine.gplan.refine import Refiner, Steering, usable_in
+    from engine.gplan.rules import RuleFit
 
     clock = time.perf_counter()
     start, t0, target, radius, glider, flow = args
@@ -273,7 +277,9 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     frame = grid.frame
     x, y = frame.to_xy(np.array([p[0] for p in route.points]), np.array([p[1] for p in route.points]))
     ts = np.array([p[2] for p in route.points])
-    refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius)
+    # the glider steering its far waypoints by dead reckoning, as route tracking will give them
+    steering = Steering(RuleFit(grid.rules, frame).budget_m(True), glider_current)
+    refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius, steering)
     done = refiner.refine((np.asarray(x, float), np.asarray(y, float), ts))
     spent = time.perf_counter() - clock
     if done is None or not done.arrival_s < route.arrival_s:

@@ -38,6 +38,7 @@ import numpy as np
 STEP_S = 600.0          # trapezoidal steps of at most this (the flow's scales: hours and kilometres)
 PICARD_TOL_M = 0.2      # the fixed-point iteration stops when no node moves more than this
 PICARD_MAX = 80
+SWING_TOL_M = 2.0       # the glider's swinging headings are flown again while the track still moves this much
 GRAD_M = 50.0           # flow gradients by central differences over this
 FAN_DEG = 3.0           # the terminal costate directions tried: within this of the first guess's ...
 FAN_RAYS = 17           # ... this many at a time ...
@@ -55,6 +56,23 @@ class Refined:
     arrival_s: float
     first_guess_s: float
     rounds: int                  # fan rounds flown
+
+
+@dataclass(frozen=True)
+class Steering:
+    """How the glider will really steer each dive, when that is not a constant heading.
+
+    With its current correction off, route tracking gives each dive a far waypoint along the
+    heading wanted (`engine.gplan.tracking.waypoint_reach`, FAR_SHARE of the way to the
+    distance limit of the fix) and the glider points at it from its dead reckoning, which
+    carries its current estimate (the flow it met over the dive before): its heading swings
+    over the dive. The optimised heading is then the one it is commanded (the waypoint's
+    direction), and the flight is the glider's (`engine.glider.many_dives`).
+    """
+
+    budget_m: float                          # waypoint 1 within this of the fix (RuleFit.budget_m(first=True))
+    estimate: tuple[float, float] | None     # the glider's current estimate as it makes its first dive
+    max_dt_s: float = 60.0                   # the glider model's steps (engine.glider.integrate.MAX_DT_S)
 
 
 class Schedule:
@@ -80,8 +98,13 @@ class Schedule:
 class Refiner:
     """The headings of one route, refined (see the module's docstring)."""
 
-    def __init__(self, flow, usable_at, glider, t0: float, t_end: float, target_xy, radius_m: float):
+    def __init__(self, flow, usable_at, glider, t0: float, t_end: float, target_xy, radius_m: float,
+                 steering: Steering | None = None):
         self.flow, self.usable_at, self.glider = flow, usable_at, glider
+        # a constant heading per dive is exact with the glider's own current correction on (its dead
+        # reckoning then moves straight along its line of sight): the swing is modelled only without it
+        self.steering = None if glider.current_correction else steering
+        self._flown = None
         self.t0, self.t_end = float(t0), float(t_end)
         self.tx, self.ty = (float(v) for v in target_xy)
         self.radius = float(radius_m)
@@ -158,25 +181,86 @@ class Refiner:
         h = theta[:, self.sch.dive_of]
         return s * np.sin(h), s * np.cos(h)
 
+    def _water(self, theta, x, y, u, v):
+        """Through-water velocity per step of each track (rows) flying its commanded headings `theta`.
+
+        Without `steering`, the headings themselves. With it, each dive's far waypoint placed
+        along its heading as route tracking places it, from where the track dives and its fix,
+        and the glider's dead reckoning steering for it with the estimate the dive before
+        gives it (the flow met over that dive: `u, v` at the track's nodes), averaged over each
+        step of the schedule.
+        """
+        if self.steering is None:
+            return self._velocity(theta)
+        from engine.glider.many_dives import water_displacement
+        from engine.gplan.tracking import waypoint_reach
+
+        sch, g, st = self.sch, self.glider, self.steering
+        tau, s = g.surfacing_interval_s, g.speed_mps
+        idx = sch.dive_start[:, None] + np.arange(sch.dive_end[0] - sch.dive_start[0])[None, :]   # steps of each dive
+        trap_u = 0.5 * (u[:, :-1] + u[:, 1:]) * sch.dt
+        trap_v = 0.5 * (v[:, :-1] + v[:, 1:]) * sch.dt
+        met_u, met_v = trap_u[:, idx].sum(axis=2) / tau, trap_v[:, idx].sum(axis=2) / tau   # (rows, dives)
+        e0 = st.estimate if st.estimate is not None else (0.0, 0.0)
+        cx = np.concatenate([np.full((x.shape[0], 1), float(e0[0])), met_u[:, :-1]], axis=1)
+        cy = np.concatenate([np.full((x.shape[0], 1), float(e0[1])), met_v[:, :-1]], axis=1)
+        hx, hy = np.sin(theta), np.cos(theta)
+        vx, vy = s * hx + cx, s * hy + cy
+        fix = sch.dive_start - sch.dive_start[0]           # each cycle's surfacing: the fix its plan is made at
+        ax = 0.5 * vx * tau + x[:, sch.dive_start] - x[:, fix]
+        ay = 0.5 * vy * tau + y[:, sch.dive_start] - y[:, fix]
+        beyond, limit = waypoint_reach(ax, ay, hx, hy, np.hypot(vx, vy), tau, st.budget_m, True)
+        beyond = np.where(limit < beyond, np.maximum(limit, 2 * g.waypoint_radius_m), beyond)   # pulled in
+        wx, wy = 0.5 * vx * tau + beyond * hx, 0.5 * vy * tau + beyond * hy
+        # the displacement at the schedule's nodes of a dive, and the mean velocity over each step
+        off = sch.t[sch.dive_start[0]:sch.dive_end[0] + 1] - sch.t[sch.dive_start[0]]
+        _, at_x, at_y = water_displacement(wx, wy, cx, cy, s, tau, correction=False, max_dt_s=st.max_dt_s, at=off)
+        out_x, out_y = np.zeros((x.shape[0], sch.dt.size)), np.zeros((x.shape[0], sch.dt.size))
+        out_x[:, idx] = np.diff(at_x, axis=2) / np.diff(off)
+        out_y[:, idx] = np.diff(at_y, axis=2) / np.diff(off)
+        return out_x, out_y
+
     def _fly(self, theta, x, y):
         """Fixed-point iteration of the trapezoidal rule over whole tracks (rows), from guesses (x, y)."""
         theta = np.atleast_2d(theta)
         vx, vy = self._velocity(theta)
         dt = self.sch.dt
         t = np.broadcast_to(self.sch.t, x.shape)
+        moved = math.inf
         for _ in range(PICARD_MAX):
             u, v, _ = self.flow.sample(x.ravel(), y.ravel(), t.ravel())
             self.calls += 1
             u, v = u.reshape(x.shape), v.reshape(x.shape)
-            nx = np.concatenate([np.zeros((x.shape[0], 1)), np.cumsum(dt * (vx + 0.5 * (u[:, :-1] + u[:, 1:])), axis=1)],
-                                axis=1)
+            if self.steering is not None and moved > SWING_TOL_M:
+                # the swing depends on the track through the estimates (the flow met): a metre of track
+                # is 1e-4 m/s of estimate, nothing to the swing, so it is not flown again for less
+                vx, vy = self._water(theta, x, y, u, v)
+            east = self._east_scale(y)
+            nx = np.concatenate([np.zeros((x.shape[0], 1)),
+                                 np.cumsum(dt * east * (vx + 0.5 * (u[:, :-1] + u[:, 1:])), axis=1)], axis=1)
             ny = np.concatenate([np.zeros((x.shape[0], 1)), np.cumsum(dt * (vy + 0.5 * (v[:, :-1] + v[:, 1:])), axis=1)],
                                 axis=1)
             moved = float(np.max(np.hypot(nx - x, ny - y)))
             x, y = nx, ny
             if moved < PICARD_TOL_M:
                 break
+        self._flown = (x, theta, vx, vy)     # the costate along this very track needs its velocities
         return x, y
+
+    def _east_scale(self, y):
+        """Per step of each track: the frame's east metres per true metre (`LocalFrame.east_scale`).
+
+        The route lives in one frame about the start, while the glider model flies every
+        dive in a frame about its own fix, true to the metre there: flown here, an eastward
+        velocity moves the track this much further in the frame (0.3 % 30 km off the start's
+        parallel, where the eddy's route goes; unscaled the optimised track ran 0.2 % ahead of
+        the glider model flying it).
+        """
+        frame = getattr(self.flow, "frame", None)
+        if frame is None:
+            return np.ones((y.shape[0], y.shape[1] - 1))
+        k = frame.east_scale(y)
+        return 0.5 * (k[:, :-1] + k[:, 1:])
 
     def _arrival(self, x, y):
         """(arrival POSIX s, index of the step it arrives in) per track; inf where it never enters the circle."""
@@ -253,13 +337,18 @@ class Refiner:
 
     def _minimum_principle(self, theta, x, y, end, psi):
         """Each dive's heading minimising ∫ λ·ĥ over it (per track, rows); dives after `end` keep theirs."""
-        big_x, big_y = self._costate_integrals(x, y, end, psi)
+        big_x, big_y = self._costate_integrals(x, y, end, psi, theta)
         wanted = np.arctan2(-big_x, -big_y)
         return np.where(np.hypot(big_x, big_y) == 0.0, theta, wanted)
 
-    def _costate_integrals(self, x, y, end, psi):
+    def _costate_integrals(self, x, y, end, psi, theta=None):
         """∫ λ dt over each dive (east, north; rows: tracks), λ' = −(∂f/∂x)ᵀ λ backward from (sin psi, cos psi)
-        at node `end` of each track, zero after it."""
+        at node `end` of each track, zero after it.
+
+        With `steering` and the commanded headings `theta`, the heading flown at each step is
+        the command turned by the swing φ (and the speed made good ρ ≤ 1): λ·ρĥ(θ + φ) is
+        linear in ĥ(θ) with λ turned by φ and scaled by ρ, so the integrals are of that.
+        """
         sch = self.sch
         c = x.shape[0]
         top = int(np.max(end)) + 1
@@ -271,9 +360,10 @@ class Refiner:
         u, v = u.reshape(4, c, top), v.reshape(4, c, top)
         # the step's A averaged over its ends, times its length
         dt = sch.dt[:top - 1]
+        east = self._east_scale(ys)          # x' = east (w_x + u): its gradient and the heading's weight
         ux, vx = (u[0] - u[1]) / (2 * GRAD_M), (v[0] - v[1]) / (2 * GRAD_M)
         uy, vy = (u[2] - u[3]) / (2 * GRAD_M), (v[2] - v[3]) / (2 * GRAD_M)
-        a11, a12 = 0.5 * (ux[:, 1:] + ux[:, :-1]) * dt, 0.5 * (uy[:, 1:] + uy[:, :-1]) * dt
+        a11, a12 = 0.5 * (ux[:, 1:] + ux[:, :-1]) * dt * east, 0.5 * (uy[:, 1:] + uy[:, :-1]) * dt * east
         a21, a22 = 0.5 * (vx[:, 1:] + vx[:, :-1]) * dt, 0.5 * (vy[:, 1:] + vy[:, :-1]) * dt
         lam_x, lam_y = np.zeros((c, top)), np.zeros((c, top))
         l1, l2 = np.zeros(c), np.zeros(c)
@@ -290,8 +380,25 @@ class Refiner:
         if steps <= 0:
             return np.zeros((c, sch.cycles)), np.zeros((c, sch.cycles))
         w = sch.dt[:steps] * sch.diving[:steps] * (np.arange(steps)[None, :] < end[:, None])
-        mx = 0.5 * (lam_x[:, :-1] + lam_x[:, 1:]) * w
+        mx = 0.5 * (lam_x[:, :-1] + lam_x[:, 1:]) * w * east[:, :steps]
         my = 0.5 * (lam_y[:, :-1] + lam_y[:, 1:]) * w
+        if theta is not None and self.steering is not None:
+            # the flow at the nodes (the mean of the gradient's four samples), the rest of the track unneeded
+            flown = self._flown
+            if flown is not None and flown[0] is x and flown[1] is theta:
+                wx, wy = flown[2], flown[3]
+            else:
+                full = sch.t.size
+                pad = ((0, 0), (0, full - top))
+                fu = np.pad(u.mean(axis=0), pad)
+                fv = np.pad(v.mean(axis=0), pad)
+                wx, wy = self._water(theta, np.pad(xs, pad, mode="edge"), np.pad(ys, pad, mode="edge"), fu, fv)
+            h = theta[:, sch.dive_of[:steps]]
+            sh, ch = np.sin(h), np.cos(h)
+            spd = self.glider.speed_mps
+            rc = (wx[:, :steps] * sh + wy[:, :steps] * ch) / spd      # ρ cos φ
+            rs = (wx[:, :steps] * ch - wy[:, :steps] * sh) / spd      # ρ sin φ
+            mx, my = mx * rc - my * rs, mx * rs + my * rc
         # per cycle (the steps are in cycle order)
         starts = np.flatnonzero(np.r_[True, np.diff(sch.dive_of[:steps]) != 0])
         big_x, big_y = np.zeros((c, sch.cycles)), np.zeros((c, sch.cycles))

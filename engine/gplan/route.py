@@ -117,7 +117,8 @@ def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
     """A goto plan tracking an A* route from the fix to the active target, with the route and predicted arrival."""
     settings = settings or mission.astar or AstarSettings()
     target = mission.targets[target_index]
-    route = plan_route(fix, fix_time_s, target, mission.radius_m, glider, flow, settings, rules=rules)
+    route = plan_route(fix, fix_time_s, target, mission.radius_m, glider, flow, settings, rules=rules,
+                       glider_current=glider_current)
     planner = _RouteTracker(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current,
                             rules, dt_s, "sweeps", route=route)
     plan = planner.run()

@@ -101,6 +101,26 @@ def plan_genios(fix: tuple[float, float], fix_time_s: float, mission: Mission, t
                           glider_current, rules, dt_s, integrator).run()
 
 
+def waypoint_reach(ax, ay, dx, dy, dr_speed, tau, budget_m, far: bool):
+    """How far beyond the dive's dead-reckoned midpoint, along unit (dx, dy), a heading waypoint goes (arrays too).
+
+    `ax, ay`: that midpoint from the previous waypoint (the fix, for waypoint 1); `dr_speed`:
+    the dead-reckoned speed over the dive of `tau` s. Returns (beyond, limit): WAYPOINT_FACTOR
+    x the dive's dead-reckoned run + WAYPOINT_MARGIN_M from where it dives, or with `far` (a
+    route whose headings were optimised dive by dive) FAR_SHARE of the way to the limit;
+    limit is how far the budget allows (-inf: nowhere). beyond > limit: the caller pulls it in.
+    The route optimiser (`engine.gplan.refine`) places its waypoints with this too.
+    """
+    beyond = (WAYPOINT_FACTOR - 0.5) * dr_speed * tau + WAYPOINT_MARGIN_M
+    # the farthest point mid + b·d within the budget of the previous waypoint: |a + b·d| = budget
+    ad = ax * dx + ay * dy
+    disc = ad * ad - (ax * ax + ay * ay) + budget_m ** 2
+    limit = np.where(disc >= 0, -ad + np.sqrt(np.maximum(disc, 0.0)), -np.inf)
+    if far:
+        beyond = np.where(beyond < limit, np.maximum(beyond, FAR_SHARE * limit), beyond)
+    return beyond, limit
+
+
 def _angle_diff(a: float, b: float) -> float:
     return (a - b + math.pi) % math.tau - math.pi
 
@@ -318,15 +338,9 @@ class _GeniosPlanner(Planner):
                 notes.append(f"the glider's own current correction will not fly {math.degrees(psi):.0f} deg "
                              f"(it will fly {math.degrees(flown):.0f})")
         mid_x, mid_y = x + 0.5 * vx * tau, y + 0.5 * vy * tau
-        beyond_m = (WAYPOINT_FACTOR - 0.5) * dr_speed * tau + WAYPOINT_MARGIN_M
-        # the farthest point mid + b·d within the budget of the previous waypoint: |a + b·d| = budget
-        budget = self.fit.budget_m(first)
-        ax, ay = mid_x - previous[0], mid_y - previous[1]
-        ad = ax * dx + ay * dy
-        disc = ad * ad - (ax * ax + ay * ay) + budget ** 2
-        limit_m = -ad + math.sqrt(disc) if disc >= 0 else -math.inf
-        if self.far_waypoints and beyond_m < limit_m:
-            beyond_m = max(beyond_m, FAR_SHARE * limit_m)
+        beyond_m, limit_m = waypoint_reach(mid_x - previous[0], mid_y - previous[1], dx, dy, dr_speed, tau,
+                                           self.fit.budget_m(first), self.far_waypoints)
+        beyond_m, limit_m = float(beyond_m), float(limit_m)
         if limit_m < beyond_m:
             beyond_m = limit_m
             point = (mid_x + beyond_m * dx, mid_y + beyond_m * dy)

@@ -94,6 +94,9 @@ def run_scenario(key, path, figures, table):
     best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h)
     ref_s = time.perf_counter() - clock
     best_h = hours(best, t0)
+    # the same optimum where a metre east is the sphere's (the world the engine's glider model flies in)
+    true_best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h, true_east=True)
+    true_h = hours(true_best, t0)
 
     plan = plan_fastest(start, t0, g.mission, 0, g.glider, g.flow, cfg.horizon_h * 3600, None, rules=g.safety)
     route = plan.route
@@ -104,6 +107,10 @@ def run_scenario(key, path, figures, table):
                                                             astar_h)):
         figures.append(figure(f"{name}: A* as configured, {what}", value, "h", ref_name, best_h,
                               None if value is None or best_h is None else value / best_h, "<= 1.003"))
+
+    figures.append(figure(f"{name}: A* as configured, predicted arrival", astar_h, "h",
+                          "time-optimal arrival with the sphere's east metres (optimum.py true_east)", true_h,
+                          None if astar_h is None or true_h is None else astar_h / true_h, "<= 1.003"))
 
     baselines = {}
     for method in ("naive", "track"):
@@ -133,7 +140,7 @@ def run_scenario(key, path, figures, table):
     figures.append(figure(f"{name}: the whole configured plan ({route.reason})", route.compute_s, "s",
                           "one 24 h plan of the straight-line tracker, same fix", track_plan_s,
                           route.compute_s / track_plan_s, "(stated)"))
-    table.append({"scenario": name, "optimum_h": best_h, "astar_route_h": route_h, "astar_predicted_h": astar_h,
+    table.append({"scenario": name, "optimum_h": best_h, "optimum_true_east_h": true_h, "astar_route_h": route_h, "astar_predicted_h": astar_h,
                   "grid_only_h": search.duration_h if search.feasible else None,
                   "naive_h": baselines["naive"], "track_h": baselines["track"], "chosen": plan.choice.chosen,
                   "search_s": search.compute_s, "refine_s": route.refine_s, "plan_s": route.compute_s,
@@ -182,12 +189,15 @@ def markdown(table) -> str:
     def pct(v, best):
         return "" if v is None or best is None else f" ({100 * (v / best - 1):+.2f} %)"
 
-    rows = ["| scenario | optimum | A* route | A* predicted | grid alone | naive | tracking | the engine flies | "
-            "search / tracker plan | heading optimisation |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| scenario | optimum | optimum, true east | A* route | A* predicted | grid alone | naive | tracking | "
+            "the engine flies | search / tracker plan | heading optimisation |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table:
-        best = r["optimum_h"]
-        rows.append(f"| {r['scenario']} | {h(best)} | {h(r['astar_route_h'])}{pct(r['astar_route_h'], best)} | "
-                    f"{h(r['astar_predicted_h'])}{pct(r['astar_predicted_h'], best)} | "
+        best, true = r["optimum_h"], r["optimum_true_east_h"]
+        rows.append(f"| {r['scenario']} | {h(best)} | {h(true)} | "
+                    f"{h(r['astar_route_h'])}{pct(r['astar_route_h'], best)} | "
+                    f"{h(r['astar_predicted_h'])}{pct(r['astar_predicted_h'], best)}, true east"
+                    f"{pct(r['astar_predicted_h'], true)} | "
                     f"{h(r['grid_only_h'])}{pct(r['grid_only_h'], best)} | {h(r['naive_h'])}{pct(r['naive_h'], best)}"
                     f" | {h(r['track_h'])}{pct(r['track_h'], best)} | {r['chosen']} | "
                     f"{r['search_s']:.2f} s / {r['tracker_plan_s']:.3f} s = {r['search_s'] / r['tracker_plan_s']:.0f}x"

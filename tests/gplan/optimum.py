@@ -27,11 +27,16 @@ GRAD_M = 50.0
 
 
 def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, dt_s=240.0, rays=360,
-                      rounds=4, refine_rays=48, drift_first=True):
+                      rounds=4, refine_rays=48, drift_first=True, true_east=False):
     """(earliest arrival POSIX s, best initial heading rad) over a refined fan of extremals; (None, None) if none.
 
     `drift_first`: the schedule starts with the surface drift, as every plan made at a
-    surfacing does (the engine's glider model); False dives at once.
+    surfacing does (the engine's glider model); False dives at once. `true_east`: a metre
+    east is a metre on the sphere, not the start parallel's (the frame's x is Δlon x
+    cos(lat0), so an eastward u moves x at u cos(lat0) / cos(lat)): the world the engine's
+    glider model flies in, each dive in a frame about its own fix. Without it the optimum
+    is the start frame's (gsim's glider flies in one frame about its start), 0.2 % sooner
+    on the eddy's route 40 km south of the start's parallel.
     """
     frame = LocalFrame(*start)
     field = FlowInFrame(flow, frame)
@@ -46,6 +51,12 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
         closest = np.hypot(tx, ty) * np.ones(n)
         steps = int(max_hours * 3600.0 / dt_s)
 
+        lat0 = math.radians(frame.lat0)
+        m_per_rad = frame.m_per_deg_lat * 180.0 / math.pi
+
+        def east(y):
+            return math.cos(lat0) / np.cos(lat0 + y / m_per_rad) if true_east else np.ones_like(y)
+
         def rhs(x, y, px, py, t, speed):
             xs = np.concatenate([x, x + GRAD_M, x - GRAD_M, x, x])
             ys = np.concatenate([y, y, y, y + GRAD_M, y - GRAD_M])
@@ -53,9 +64,13 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
             u, v = u.reshape(5, -1), v.reshape(5, -1)
             ux, vx = (u[1] - u[2]) / (2 * GRAD_M), (v[1] - v[2]) / (2 * GRAD_M)
             uy, vy = (u[3] - u[4]) / (2 * GRAD_M), (v[3] - v[4]) / (2 * GRAD_M)
-            norm = np.maximum(np.hypot(px, py), 1e-300)
-            return (speed * px / norm + u[0], speed * py / norm + v[0],
-                    -(ux * px + vx * py), -(uy * px + vy * py))
+            # x' = k (s hx + u), y' = s hy + v: the heading minimising p·(x', y') is along -(k px, py)
+            k = east(y)
+            dk = (east(y + GRAD_M) - east(y - GRAD_M)) / (2 * GRAD_M)
+            norm = np.maximum(np.hypot(k * px, py), 1e-300)
+            hx, hy = k * px / norm, py / norm
+            return (k * (speed * hx + u[0]), speed * hy + v[0],
+                    -(k * ux * px + vx * py), -(dk * (speed * hx + u[0]) * px + k * uy * px + vy * py))
 
         t = float(t0)
         going = np.ones(n, dtype=bool)

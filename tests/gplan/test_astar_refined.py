@@ -89,3 +89,25 @@ def test_the_engine_does_not_fly_an_a_star_route_its_own_prediction_says_is_slow
     assert flown.choice.chosen == "astar" and flown.planner == "astar"
     assert flown.arrival_s / 3600.0 <= c.arrivals_h["naive"]
     assert "flying the A* route" in flown.choice.reason
+
+
+def test_a_route_far_off_its_starts_parallel_arrives_when_the_glider_model_flying_it_says():
+    # 80 km from south-west to north-east across the jet at 55 N: the route's frame about the start takes a
+    # degree of longitude as long as on the start's parallel (0.6 % too long 28 km north of it), and the
+    # glider, its current correction off, swings its heading toward each far waypoint. The route is
+    # optimised as the glider model flies it (each dive in a frame about its own fix), so what it
+    # promises is what that model predicts: unmodelled, the route said 69.58 h and the model 69.40 h
+    origin = (55.0, -65.0)
+    start, target = at(225, 40, origin), at(45, 40, origin)
+    flow = flow_from_spec({"type": "sum", "fields": [
+        {"type": "tide", "major_mps": 0.2, "minor_mps": 0.15, "major_axis_deg": 0, "epoch": 0},
+        {"type": "jet", "center": list(origin), "toward_deg": 0, "peak_mps": 0.2, "width_m": 10_000,
+         "profile": "gaussian"}]})
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    plan = plan_astar(start, 0.0, mission, 0, GLIDER, flow,
+                      settings=AstarSettings(cells=40, margin_km=20, horizon_days=5, refine=1))
+    assert plan.route.feasible and plan.route.per_dive, plan.route.reason
+    # the independent optimum where a metre east is the sphere's (the glider model's world)
+    best, _ = optimal_arrival_s(start, 0.0, target, 500.0, GLIDER, flow, max_hours=120, true_east=True, **REFERENCE)
+    assert plan.route.arrival_s == pytest.approx(plan.arrival_s, rel=0.001)
+    assert best * 0.999 <= plan.arrival_s <= best * 1.003
