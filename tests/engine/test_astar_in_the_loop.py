@@ -1,6 +1,6 @@
 """planner: astar in the loop: the engine plans a route at every surfacing, the simulated glider flies it.
 
-A reduced jet crossing (80 km across a 0.2 m/s jet 20 km wide in a rotary M2 tide,
+A reduced jet crossing (50 km across a 0.2 m/s jet 20 km wide in a rotary M2 tide,
 a 120-cell grid) built from config/bench-jet-crossing.yaml, so a pilot's numbers
 come out in seconds: the arrival the first plan predicted is the arrival flown,
 flow-cancelling tracking arrives well after it, and the route is in the journal,
@@ -24,8 +24,9 @@ from engine.simulate.virtual import prepare, simulate
 from tests_paths import CONFIG_DIR
 
 CENTRE = (32.0, -65.0)
-HOURS = 88           # it arrives after about 81 h
-TRACK_HOURS = 100    # flow-cancelling tracking, after about 94 h
+HALF_KM = 25         # the start this far west of the jet's axis, the target as far east
+HOURS = 56           # it arrives after about 50 h (13 surfacings, each planning A* again)
+TRACK_HOURS = 68     # flow-cancelling tracking, after about 62 h
 
 
 def _at(bearing, km):
@@ -40,12 +41,12 @@ def reduced(tmp_path_factory):
     g = raw["gliders"][0]
     raw["state_dir"] = str(d / "state")
     g["dockserver"]["path"] = str(d / "dockserver")
-    g["mission"].update(target=_at(90, 40), astar={"cells": 120, "refine": 1, "horizon_days": 5})
+    g["mission"].update(target=_at(90, HALF_KM), astar={"cells": 120, "refine": 1, "horizon_days": 5})
     g["flow"]["fields"][1]["width_m"] = 10000
     south, north, east, west = _at(180, 60)[0], _at(0, 60)[0], _at(90, 60)[1], _at(270, 60)[1]
     g["safety"]["operating_area"] = [[south, west], [north, west], [north, east], [south, east]]
     sim = raw["simulation"]["gliders"][0]
-    sim.update(start=_at(270, 40), flow=g["flow"])
+    sim.update(start=_at(270, HALF_KM), flow=g["flow"])
     sim["goto"]["waypoints"] = [g["mission"]["target"]]
     path = d / "reduced.yaml"
     path.write_text(yaml.safe_dump(raw))
@@ -82,10 +83,10 @@ def test_every_surfacing_replans_from_the_actual_fix(reduced):
     plans = _plans(reduced)
     arrival = [p.details["route"]["arrival"] for p in plans if p.created_at.timestamp() <
                reduced["config"].simulation.start_time_s + reduced["astar"].time_to_target_h * 3600]
-    assert len(arrival) >= 15
-    starts = {tuple(p.details["route"]["path"][0].values())[:2] for p in plans[:10]}
-    assert len(starts) == 10                       # each route starts at that surfacing's fix
-    assert all(p.state == "delivered" for p in plans[:10])
+    assert len(arrival) >= 11
+    starts = {tuple(p.details["route"]["path"][0].values())[:2] for p in plans[:11]}
+    assert len(starts) == 11                       # each route starts at that surfacing's fix
+    assert all(p.state == "delivered" for p in plans[:11])
 
 
 def test_status_and_the_tui_show_the_route_and_its_arrival(reduced, capsys):
@@ -112,7 +113,7 @@ def test_route_command_plans_from_the_last_fix_and_from_the_start(reduced, capsy
     fresh = json.loads(capsys.readouterr().out)
     assert {"planner", "feasible", "reason", "arrival_time_h", "path", "waypoints", "compute_s"} <= set(fresh)
     assert fresh["from"] == "simulation start" and fresh["feasible"]
-    assert fresh["path"][0]["lat"] == pytest.approx(_at(270, 40)[0], abs=1e-4)
+    assert fresh["path"][0]["lat"] == pytest.approx(_at(270, HALF_KM)[0], abs=1e-4)
     first = _plans(reduced)[0].details["route"]
     assert fresh["arrival_time_h"] == pytest.approx(first["arrival_time_h"], rel=1e-6)
     assert main(["route", "--config", str(reduced["path"]), "--state-dir", str(reduced["dir"] / "nothing"),
