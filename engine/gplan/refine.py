@@ -27,6 +27,15 @@ fixed-point (Picard) iteration over the whole track at once: one flow call per i
 every node of every candidate, instead of thousands of calls of one point (the flow's cost
 is per call). It is checked against the engine's glider model (RK4 at 60 s) by the arrival
 the glider model predicts flying the refined route (engine.gplan.route.predict_arrival).
+
+What is flown is what the glider model will fly. The steering (`Steering`): with its current
+correction off the glider points at each dive's far waypoint from its dead reckoning, which
+carries its estimate of the flow met over the dive before, so its heading swings over the dive
+(`engine.glider.many_dives`); the optimised heading is the waypoint's direction. The metric: the
+route's frame about the start counts a metre east as the start parallel's, while the glider model
+flies each dive in a frame about its own fix, so eastward motion is scaled by the frame's
+`LocalFrame.east_scale`. Without either the eddy's route said 141.73 h and the glider model
+flying it 142.08 h; with both, 142.05 h and 142.07 h.
 """
 from __future__ import annotations
 

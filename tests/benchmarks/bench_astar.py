@@ -6,7 +6,8 @@ figure beside a baseline measured in the same run:
 
 - the time-optimal arrival: a refined fan of Pontryagin extremals (RK4, continuous headings,
   the 4 h dive / 12 min drift schedule starting with the drift, as every plan made at a
-  surfacing does: tests/gplan/optimum.py, no planner code);
+  surfacing does: tests/gplan/optimum.py, no planner code), in the start's frame and with the
+  sphere's east metres (`true_east`, the world the glider model predicts in);
 - A* as configured (`genios route --json`): the route's own arrival and the predicted arrival
   (the engine's glider model flying the route, waypoints, dead reckoning and surfacings
   included), each against the optimum (target: within 0.3 %);
@@ -140,7 +141,8 @@ def run_scenario(key, path, figures, table):
     figures.append(figure(f"{name}: the whole configured plan ({route.reason})", route.compute_s, "s",
                           "one 24 h plan of the straight-line tracker, same fix", track_plan_s,
                           route.compute_s / track_plan_s, "(stated)"))
-    table.append({"scenario": name, "optimum_h": best_h, "optimum_true_east_h": true_h, "astar_route_h": route_h, "astar_predicted_h": astar_h,
+    table.append({"scenario": name, "optimum_h": best_h, "optimum_true_east_h": true_h,
+                  "astar_route_h": route_h, "astar_predicted_h": astar_h,
                   "grid_only_h": search.duration_h if search.feasible else None,
                   "naive_h": baselines["naive"], "track_h": baselines["track"], "chosen": plan.choice.chosen,
                   "search_s": search.compute_s, "refine_s": route.refine_s, "plan_s": route.compute_s,
