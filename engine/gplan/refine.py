@@ -14,10 +14,11 @@ track the costate of the arrival time obeys λ' = −(∂f/∂x)ᵀ λ backward 
 the arrival, and the heading that minimises ∫ λ·ĥ over dive k (ĥ = −Λ_k / |Λ_k|, Λ_k = ∫ λ
 over the dive) is each dive's best. The costate is linear in its terminal value, so the
 terminal direction whose headings best fit the first guess is found from two backward
-integrations; a fan of FAN_RAYS directions within FAN_DEG of it is then flown at once, each
+integrations; a fan of FAN_RAYS directions within 3° of it is then flown at once, each
 direction's headings and track iterated together SWEEPS times (the costate depends on the
 track only through the flow's gradients along it), and the fan is narrowed around its best
-FAN_ROUNDS times (around the closest approach while none arrives). Every candidate is flown in
+FAN_ROUNDS times (around the closest approach while none arrives); then again from a 1° fan
+(FAN_WIDTHS_DEG: the narrowing is greedy, the two find different basins). Every candidate is flown in
 full and judged by its arrival, the best is kept only if it arrives sooner than the first
 guess, and a candidate that leaves the grid's usable cells or the areas (land, outside the
 operating area or the forecast, an exclusion area) is refused.
@@ -49,7 +50,7 @@ PICARD_TOL_M = 0.2      # the fixed-point iteration stops when no node moves mor
 PICARD_MAX = 80
 SWING_TOL_M = 2.0       # the glider's swinging headings are flown again while the track still moves this much
 GRAD_M = 50.0           # flow gradients by central differences over this
-FAN_DEG = 3.0           # the terminal costate directions tried: within this of the first guess's ...
+FAN_WIDTHS_DEG = (3.0, 1.0)   # the terminal costate directions tried: within each of these of the first guess's ...
 FAN_RAYS = 17           # ... this many at a time ...
 FAN_ROUNDS = 5          # ... narrowed around the best this many times
 SWEEPS = 4              # headings and track iterated together this many times per direction
@@ -132,17 +133,23 @@ class Refiner:
         if not math.isfinite(first) or ks[0] < sch.dive_start[0] or not self._clear(x[None], y[None], ks)[0]:
             return None      # no arrival, one before the first dive (nothing to steer), or through unusable cells
         best = (first, theta, x, y, int(ks[0]))
-        centre, half = self._fitted_direction(theta, x, y, int(ks[0]) + 1), math.radians(FAN_DEG)
+        fitted = self._fitted_direction(theta, x, y, int(ks[0]) + 1)
         rounds = 0
-        for rounds in range(1, FAN_ROUNDS + 1):
-            psi = centre + np.linspace(-half, half, FAN_RAYS)
-            th, cx, cy, arr, ks, miss = self._extremals(psi, theta, x, y)
-            arr = np.where(self._clear(cx, cy, ks), arr, np.inf)
-            j = int(np.argmin(arr)) if np.isfinite(arr).any() else int(np.argmin(miss))
-            if arr[j] < best[0]:
-                best = (float(arr[j]), th[j], cx[j], cy[j], int(ks[j]))
-            centre = float(psi[j])
-            half = 2.0 * half / (FAN_RAYS - 1)
+        # narrowing is greedy (each round keeps the best ray's neighbourhood), and the best ray of a
+        # wide fan need not lie in the best basin: on the eddy the 3 degree fan narrows onto 142.05 h,
+        # the 1 degree fan onto 141.95 h; on the strong jet the other way round (361.99 h against 372.5 h)
+        for width in FAN_WIDTHS_DEG:
+            centre, half = fitted, math.radians(width)
+            for _ in range(FAN_ROUNDS):
+                rounds += 1
+                psi = centre + np.linspace(-half, half, FAN_RAYS)
+                th, cx, cy, arr, ks, miss = self._extremals(psi, theta, x, y)
+                arr = np.where(self._clear(cx, cy, ks), arr, np.inf)
+                j = int(np.argmin(arr)) if np.isfinite(arr).any() else int(np.argmin(miss))
+                if arr[j] < best[0]:
+                    best = (float(arr[j]), th[j], cx[j], cy[j], int(ks[j]))
+                centre = float(psi[j])
+                half = 2.0 * half / (FAN_RAYS - 1)
         t_best, theta, x, y, k = best
         return Refined(self._points(x, y, t_best, k), theta, t_best, first, rounds)
 
