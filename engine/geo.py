@@ -80,8 +80,8 @@ class LocalFrame:
         """Frame metres east per metre really travelled east, at frame northing y (metres).
 
         The frame's east metres are the origin latitude's: cos(lat0) / cos(lat), 1 on the origin's
-        parallel, 1.003 30 km south of 32 N. A glider or a current moving u m/s east moves
-        u x this frame metres a second; over a dive that is centimetres, over a 200 km route
+        parallel, 0.997 30 km south of 32 N (1.003 north). A glider or a current moving u m/s east
+        moves u x this frame metres a second; over a dive that is centimetres, over a 200 km route
         that bends 40 km off the origin's parallel it is 0.3 % of the speed.
         """
         lat = np.radians(self.lat0 + np.asarray(y, dtype=float) / M_PER_DEG_LAT)

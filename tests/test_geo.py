@@ -88,3 +88,15 @@ def test_a_line_of_three_targets_measures_every_leg():
     assert distance_to_polyline([500.0], [600.0], line, closed=False)[0] == pytest.approx(500.0)
     # looped (line control goes back from C to A): the point on C-A is on the line too
     assert distance_to_polyline([500.0], [500.0], line, closed=True)[0] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("north_km", [-40.0, -5.0, 0.0, 30.0])
+def test_the_frames_east_scale_turns_a_metre_really_travelled_east_into_frame_metres(north_km):
+    frame = LocalFrame(32.0, -65.0)
+    y = north_km * 1000.0
+    lat, lon0 = frame.to_latlon(0.0, y)
+    lat1, lon1 = frame.to_latlon(1000.0, y)          # 1 km east in the frame, on the parallel at y
+    true_m = distance_m(float(lat), float(lon0), float(lat1), float(lon1))
+    assert 1000.0 / true_m == pytest.approx(float(frame.east_scale(y)), rel=1e-6)
+    if north_km < 0:
+        assert frame.east_scale(y) < 1.0              # south of the origin a frame metre east is longer
