@@ -54,14 +54,18 @@ class DiveFlight:
 def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple[float, float] | None, *,
              correction: bool, speed_mps: float, t0: float, duration_s: float,
              end_after_completion: Callable[[float], float] | None = None, max_dt_s: float = MAX_DT_S,
-             keep_states: bool = False, heading_bias_rad: float = 0.0) -> DiveFlight:
+             keep_states: bool = False, heading_bias_rad: float = 0.0,
+             overrun: tuple[float, float] | None = None) -> DiveFlight:
     """Fly `goto` (not changed: the flight works on a copy) from `t0` for `duration_s` seconds.
 
     `dr_fix` is (x, y, time) of the fix dead reckoning starts from, in the frame of
     `goto`'s waypoints; `estimate` the glider's current estimate (None: none).
     Steps are `max_dt_s` long, the last one shorter. `heading_bias_rad`: the glider really
     flies this far clockwise of the heading it steers (a compass error); its dead reckoning
-    believes the heading steered, and the flight's velocities are the real ones.
+    believes the heading steered, and the flight's velocities are the real ones. `overrun`:
+    (seconds into the dive, fraction): from then on it flies at that fraction of its speed (a
+    dive that runs past its expected time: more yos at the same speed, or the same yos sunk
+    more slowly; its dead reckoning measures the speed it flies).
     """
     if not speed_mps > 0:
         raise ValueError(f"glider speed must be positive, got {speed_mps!r}")
@@ -80,6 +84,8 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
     twx = twy = 0.0
     heading = 0.0
     wx, wy = goto.current_xy
+    slow_at, slow_speed = (float(t0) + float(overrun[0]), speed_mps * float(overrun[1])) if overrun else (None, 0.0)
+    speed = speed_mps
     # the step loop runs a quarter of a million times a simulated day: names bound locally
     hypot, sin, cos, steer = math.hypot, math.sin, math.cos, heading_rad
     add_time, add_u, add_v, add_heading, add_index = times.append, us.append, vs.append, headings.append, indices.append
@@ -101,13 +107,18 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
                 heading = steer(wx - bx, wy - by, speed_mps, aim)
         left = t_end - t
         dt = left if left < max_dt_s else max_dt_s     # min(max_dt_s, left)
+        if slow_at is not None:
+            if t < slow_at < t + dt:
+                dt = slow_at - t                       # a step ends where the speed changes
+            elif t >= slow_at:
+                speed = slow_speed
         if dt <= 1e-9:
             break
-        u, v = speed_mps * sin(heading), speed_mps * cos(heading)
+        u, v = speed * sin(heading), speed * cos(heading)
         if heading_bias_rad:
             flown = heading + heading_bias_rad
-            add_u(speed_mps * sin(flown))
-            add_v(speed_mps * cos(flown))
+            add_u(speed * sin(flown))
+            add_v(speed * cos(flown))
         else:
             add_u(u)
             add_v(v)

@@ -19,14 +19,24 @@ for the dive (flying the list the glider flew, without any bias) to `water`: a c
 error, a steering offset, or whatever the model gets wrong of where the glider points;
 flown with it, the replay of sunfish's two months misses by less (README).
 
-Each estimate is the median of the last `WINDOW` dives that tell it; until `MIN_DIVES` are
-in, the configured value stands (the prior). The times (between fixes, at the surface) are
+Each estimate is a median over the last dives that tell it (`SPEED_WINDOW` for the speed,
+`WINDOW` for the times; the heading bias's weighted toward the latest, for it drifts); until
+`MIN_DIVES` are in, the configured value stands (the prior). How far a dive that runs past
+its expected time goes is learned too (`overrun_speed_fraction`): the slope of the whole
+dives' through-water distance against their time underwater, as a fraction of the speed.
+A glider that runs long because it makes more yos flies on at its speed (1, the prior); one
+whose pump sank it more slowly made the same yos and went no further (0): sunfish's whole
+dives run 9.6 to 12 h as its autoballast moves `c_dive_bpump` (r 0.86 with the time) and
+cover 9 km whatever their time (r -0.06; the speed, -0.57). The speed is then what the
+dives flew over the time the model gives them (their time, up to the expected one, and the
+fraction of it past that). The times (between fixes, at the surface) are
 told by every dive but an abort (its end is one or its start: the glider did not fly its
 list all dive) and a reconnect. The speed and the heading bias are told only by those of
 them that are not a missed surfacing (far longer than the dives of late), whose glider
 estimate is there, fresh (not older than the dive), not the firmware's 0, 0 before its
-first and not faster than the glider, and that the model had run straight (not reaching
-its waypoint, turning, holding station: on a virtual mooring most dives). Kept apart on
+first and not faster than the glider, that the model had run straight (not reaching
+its waypoint, turning, holding station: on a virtual mooring most dives) and that did not
+fly far off the model's course (another list than the model flew: an upload unseen). Kept apart on
 purpose: the times must never wait on the speed, since a dive is measured against its
 prediction only when it is about as long as predicted, and a dive not measured tells no
 speed (learned together, a few short dives in a row once froze the interval short, and no
@@ -42,7 +52,14 @@ from dataclasses import dataclass, field, replace
 
 from engine.geo import LocalFrame
 
-WINDOW = 10                  # the last this many usable dives make each estimate
+WINDOW = 10                  # the last this many usable dives make the times and the heading bias
+SPEED_WINDOW = 20            # ... the speed: its spread from dive to dive does not persist (sunfish: lag-1 r 0.08)
+BIAS_MEMORY = 3.0            # the heading bias drifts (sunfish: lag-1 r 0.48): each older dive counts e^(-1/3) less
+OVERRUN_WINDOW = 40          # the last this many usable dives tell how far a dive that runs long goes
+OVERRUN_SPREAD_S = 600.0     # ... when their times spread this much (standard deviation), MIN_OVERRUN_DIVES or more
+MIN_OVERRUN_DIVES = 5
+WHOLE_DIVE = 0.8             # a dive at least this fraction of the usual time underwater is a whole one
+OFF_COURSE_DEG = 45.0        # a dive this far off the model's course flew another list than the model did
 MIN_DIVES = 3                # fewer: the configured values stand
 DIVE_DELAY_S = 60.0          # from the glider's last dialog at the surface to its dive (one printout cycle)
 LONGEST_DIVE = 1.5           # a dive this many times the median interval hides a missed surfacing
@@ -80,6 +97,11 @@ class Dive:
     skipped: str | None = None       # why it tells not the speed (None: it does)
     timed: bool = False              # it tells the times: between fixes and at the surface
 
+    @property
+    def distance_m(self) -> float:
+        """Its through-water run (0 when it tells no speed)."""
+        return (self.speed_mps or 0.0) * self.underwater_s
+
 
 @dataclass(frozen=True)
 class VehicleEstimate:
@@ -94,6 +116,7 @@ class VehicleEstimate:
     skipped: tuple[tuple[float, str], ...] = field(default=())   # (the dive's end fix time, why), newest last
     miss_p90_m: float = 0.0          # the last WINDOW predictions' misses, 90th percentile (0: none yet)
     timed: bool = False              # MIN_DIVES or more told the times (else the configured ones)
+    overrun_speed_fraction: float = 1.0   # past its expected time a dive flies on at this fraction of the speed
 
     @property
     def underwater_s(self) -> float:
@@ -106,16 +129,18 @@ class VehicleEstimate:
                 f"a surfacing every {self.interval_s / 3600:.1f} h as configured"
             return (f"speed {self.speed_mps:.2f} m/s as configured, {every} ({self.dives} usable "
                     f"dive{'s' if self.dives != 1 else ''} for the speed so far, {MIN_DIVES} needed)")
+        late = "" if self.overrun_speed_fraction == 1.0 else \
+            f", a dive running long flying on at {self.overrun_speed_fraction:.0%} of it"
         return (f"speed {self.speed_mps:.2f} m/s from the last {self.dives} dives (a fix every "
                 f"{self.interval_s / 3600:.1f} h, {self.surface_s / 60:.0f} min at the surface, heading "
-                f"{self.heading_bias_deg:+.0f} deg off the model's; its fixes within {self.miss_p90_m:.0f} m of the "
-                "predictions, p90)")
+                f"{self.heading_bias_deg:+.0f} deg off the model's{late}; its fixes within {self.miss_p90_m:.0f} m "
+                "of the predictions, p90)")
 
     def to_json(self) -> dict:
         return {"speed_mps": round(self.speed_mps, 4), "interval_h": round(self.interval_s / 3600, 3),
                 "surface_min": round(self.surface_s / 60, 2), "underwater_h": round(self.underwater_s / 3600, 3),
                 "heading_bias_deg": round(self.heading_bias_deg, 2), "dives": self.dives, "learned": self.learned,
-                "timed": self.timed,
+                "timed": self.timed, "overrun_speed_fraction": round(self.overrun_speed_fraction, 3),
                 "miss_p90_m": round(self.miss_p90_m, 1),
                 "skipped": [{"time_s": t, "why": why} for t, why in self.skipped], "line": self.line()}
 
@@ -125,7 +150,8 @@ class VehicleEstimate:
         if self.timed:
             out = replace(out, surface_time_s=self.surface_s, surfacing_interval_s=max(self.underwater_s, 60.0))
         if self.learned:
-            out = replace(out, speed_mps=self.speed_mps, heading_bias_deg=self.heading_bias_deg)
+            out = replace(out, speed_mps=self.speed_mps, heading_bias_deg=self.heading_bias_deg,
+                          overrun_speed_fraction=self.overrun_speed_fraction)
         return out
 
 
@@ -182,6 +208,9 @@ def _why_no_speed(b: Fix, dt: float, typical: float, speed: float) -> str | None
     if b.run_fraction < STRAIGHT_RUN:
         return (f"the list had it run {b.run_fraction:.0%} of a straight dive (a waypoint reached, a turn, "
                 "holding station): its motion says little of its speed")
+    if b.heading_miss_deg is not None and abs(b.heading_miss_deg) > OFF_COURSE_DEG:
+        return (f"it flew {b.heading_miss_deg:+.0f} deg off the model's course: another list than the model flew "
+                "(an upload unseen?)")
     return None
 
 
@@ -203,7 +232,8 @@ def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, 
     """The estimate from a glider's trusted fixes (any order); the priors stand until MIN_DIVES are usable."""
     found = dives(fixes, prior_interval_s=prior_interval_s, prior_surface_s=prior_surface_s,
                   prior_speed_mps=prior_speed_mps)
-    usable = [d for d in found if d.skipped is None][-WINDOW:]
+    told = [d for d in found if d.skipped is None]
+    usable = told[-SPEED_WINDOW:]
     timed = [d for d in found if d.timed][-WINDOW:]
     skipped = tuple((d.end.time_s, d.skipped) for d in found if d.skipped is not None)
     misses = sorted(f.miss_m for f in sorted(fixes, key=lambda f: f.time_s)[-WINDOW:] if f.miss_m is not None)
@@ -214,7 +244,43 @@ def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, 
         out = replace(out, interval_s=statistics.median(d.end.time_s - d.start.time_s for d in timed),
                       surface_s=statistics.median(d.surface_s for d in timed), timed=True)
     if len(usable) >= MIN_DIVES:
-        biases = [d.heading_bias_deg for d in usable if d.heading_bias_deg is not None]
-        out = replace(out, speed_mps=statistics.median(d.speed_mps for d in usable),
-                      heading_bias_deg=statistics.median(biases) if biases else 0.0, learned=True)
+        late = overrun_fraction(told[-OVERRUN_WINDOW:])
+        expected = out.underwater_s
+        biases = [d.heading_bias_deg for d in told if d.heading_bias_deg is not None][-WINDOW:]
+        out = replace(out, speed_mps=statistics.median(d.distance_m / max(flown_s(d.underwater_s, expected, late), 1.0)
+                                                       for d in usable),
+                      heading_bias_deg=recent_median(biases) if biases else 0.0, learned=True,
+                      overrun_speed_fraction=late)
     return out
+
+
+def flown_s(underwater_s: float, expected_s: float, late: float) -> float:
+    """The time a dive of `underwater_s` flies at full speed: up to the expected time, then `late` of the rest."""
+    return min(underwater_s, expected_s) + late * max(underwater_s - expected_s, 0.0)
+
+
+def overrun_fraction(told: list[Dive]) -> float:
+    """How much of its speed a dive that runs long flies on at (0..1): the slope of whole dives' through-water
+    distance against their time underwater over their mean speed; 1 (the prior) until their times spread."""
+    if len(told) < MIN_OVERRUN_DIVES:
+        return 1.0
+    usual = statistics.median(d.underwater_s for d in told)
+    whole = [d for d in told if d.underwater_s >= WHOLE_DIVE * usual]
+    times = [d.underwater_s for d in whole]
+    if len(whole) < MIN_OVERRUN_DIVES or statistics.pstdev(times) < OVERRUN_SPREAD_S:
+        return 1.0
+    slope = statistics.linear_regression(times, [d.distance_m for d in whole]).slope
+    speed = sum(d.distance_m for d in whole) / sum(times)
+    return min(max(slope / speed, 0.0), 1.0)
+
+
+def recent_median(values: list[float]) -> float:
+    """The median of `values` (oldest first), each older one weighing e^(-1/BIAS_MEMORY) as much as the next."""
+    weights = [math.exp(-(len(values) - 1 - k) / BIAS_MEMORY) for k in range(len(values))]
+    ranked = sorted(zip(values, weights))
+    half, total = 0.5 * sum(weights), 0.0
+    for value, weight in ranked:
+        total += weight
+        if total >= half:
+            return value
+    return ranked[-1][0]

@@ -23,6 +23,9 @@ class GliderModel:
     current_correction: bool = _V["current_correction"]             # aims off by its own depth-averaged current
     heading_bias_deg: float = 0.0          # it flies this far clockwise of the heading it steers (learned)
     track_uncertainty_m: float = 0.0       # how far its fixes land from the predictions lately (learned: p90)
+    # a dive that runs past its expected time flies on at this fraction of its speed (learned): 1, more yos at
+    # the same speed; 0, the same yos sunk more slowly, no further through the water (sunfish's pump)
+    overrun_speed_fraction: float = 1.0
 
     def __post_init__(self):
         for name in ("speed_mps", "surfacing_interval_s", "waypoint_radius_m"):
@@ -31,6 +34,8 @@ class GliderModel:
                 raise ValueError(f"glider {name} must be a positive number, got {value!r}")
         if not (math.isfinite(self.surface_time_s) and self.surface_time_s >= 0):
             raise ValueError(f"glider surface_time_s must be >= 0, got {self.surface_time_s!r}")
+        if not 0.0 <= self.overrun_speed_fraction <= 1.0:
+            raise ValueError(f"glider overrun_speed_fraction must be within 0..1, got {self.overrun_speed_fraction!r}")
 
     @property
     def longest_dive_s(self) -> float:

@@ -67,7 +67,9 @@ def predict_next_fix(fix: tuple[float, float], fix_time_s: float, flying: Waypoi
     t = fix_time_s + glider.surface_time_s
     goto = GotoList(flying, frame, x, y, t)
     long_dive = GliderModel(**{**glider.__dict__, "surfacing_interval_s": glider.surfacing_interval_s * OVERRUN})
-    flight, path = Predictor(long_dive, flow, frame, dt_s=STEP_S).dive(x, y, t, goto, estimate)
+    # past its expected time the glider flies on at the fraction of its speed it was learned to
+    flight, path = Predictor(long_dive, flow, frame, dt_s=STEP_S).dive(
+        x, y, t, goto, estimate, overrun=(glider.surfacing_interval_s, glider.overrun_speed_fraction))
     times = np.concatenate([drift.t, path.t[1:]])
     xs, ys = np.concatenate([drift.x, path.x[1:]]), np.concatenate([drift.y, path.y[1:]])
     steps = np.diff(flight.times)

@@ -64,9 +64,10 @@ class Predictor:
         return self.integrate(self.flow, x, y, times, np.zeros(n), np.zeros(n))
 
     def dive(self, x: float, y: float, t: float, goto: GotoList,
-             estimate: tuple[float, float] | None) -> tuple[DiveFlight, Path]:
-        """One dive from (x, y) at t flying `goto`, with the current estimate the glider has then."""
-        flight = self._fly(x, y, t, goto, estimate)
+             estimate: tuple[float, float] | None, overrun: tuple[float, float] | None = None) -> tuple[DiveFlight, Path]:
+        """One dive from (x, y) at t flying `goto`, with the current estimate the glider has then
+        (`overrun`: `engine.glider.dive.fly_dive`'s, for a dive flown past its expected time)."""
+        flight = self._fly(x, y, t, goto, estimate, overrun)
         return flight, self.integrate(self.flow, x, y, flight.times, flight.water_u, flight.water_v)
 
     def dives(self, x: float, y: float, t: float, gotos, estimate) -> list[tuple[DiveFlight, Path]]:
@@ -75,8 +76,9 @@ class Predictor:
         paths = self.integrate_many(self.flow, [(x, y, f.times, f.water_u, f.water_v) for f in flights])
         return list(zip(flights, paths))
 
-    def _fly(self, x, y, t, goto, estimate) -> DiveFlight:
+    def _fly(self, x, y, t, goto, estimate, overrun=None) -> DiveFlight:
         g = self.glider
         return fly_dive(goto, (x, y, t), estimate, correction=g.current_correction, speed_mps=g.speed_mps,
                         t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s,
-                        heading_bias_rad=math.radians(g.heading_bias_deg))
+                        heading_bias_rad=math.radians(g.heading_bias_deg),
+                        overrun=overrun if overrun is not None and overrun[1] != 1.0 else None)

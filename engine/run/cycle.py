@@ -492,6 +492,7 @@ class GliderCycle:
         self.journal.set_state(self.name, "prediction", {
             "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
             "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
+            "overrun_speed_fraction": model.overrun_speed_fraction,
             "current_mps": [round(u, 4), round(v, 4)] if math.isfinite(u) and math.isfinite(v) else None,
             **nxt.to_json(), "naive": None if naive is None else naive.to_json()})
 
@@ -808,10 +809,11 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
                         predicted: tuple[float, float]) -> dict:
     """The dive flown against the one the model predicted, for the vehicle learner (engine.glider.vehicle):
 
-    `run_fraction`: the predicted through-water distance over speed x time (1: a straight run all dive;
-    less: a waypoint reached, a turn, holding station), `heading_miss_deg`: degrees from the predicted
-    through-water motion (without the bias it was flown with) to the one flown, and `surface_drift_m`:
-    where the prediction had the flow carry it at the surface before it dived. Empty when unknown.
+    `run_fraction`: the predicted through-water distance over what a straight run would have flown in that
+    time (1: a straight run all dive; less: a waypoint reached, a turn, holding station),
+    `heading_miss_deg`: degrees from the predicted through-water motion (without the bias it was flown with)
+    to the one flown, and `surface_drift_m`: where the prediction had the flow carry it at the surface before
+    it dived. Empty when unknown.
     """
     c2 = end.depth_averaged_current
     surface_s = float(made.get("surface_s") or 0.0)
@@ -825,7 +827,11 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
     wx, wy = path.water_at(dives_at)                # none yet: it dives then
     drift = (round(x - wx, 1), round(y - wy, 1))
     w = vehicle.water_motion((start.lat, start.lon), (end.lat, end.lon), c2, underwater, drift)
-    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * underwater), 3),
+    # straight, it flies its speed to the expected end of the dive and the learned fraction of it past that
+    expected = max(float(made["surfacing"][0]) - dives_at, 0.0)
+    late = float(made.get("overrun_speed_fraction", 1.0))
+    straight = min(underwater, expected) + late * max(underwater - expected, 0.0)
+    out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * max(straight, 1.0)), 3),
            "surface_drift_m": list(drift)}
     if math.hypot(*pw) >= 1.0 and math.hypot(*w) >= 1.0:
         miss = math.degrees(math.atan2(w[0], w[1]) - math.atan2(pw[0], pw[1])) + float(made.get("heading_bias_deg")

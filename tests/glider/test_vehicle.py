@@ -36,13 +36,13 @@ def track(speed: float, n: int, *, interval_s: float = 10 * 3600, surface_s: flo
 
 
 def test_a_glider_of_known_speed_interval_and_surface_time_is_learned():
-    got = v.learn(track(0.243, 12, bias_deg=4.0), **PRIOR)
-    assert got.learned and got.dives == v.WINDOW
+    got = v.learn(track(0.243, v.SPEED_WINDOW + 2, bias_deg=4.0), **PRIOR)
+    assert got.learned and got.dives == v.SPEED_WINDOW
     assert got.speed_mps == pytest.approx(0.243, rel=0.01)
     assert got.interval_s == pytest.approx(10 * 3600)
     assert got.surface_s == pytest.approx(300.0)
     assert got.heading_bias_deg == pytest.approx(4.0)
-    assert got.line().startswith("speed 0.24 m/s from the last 10 dives")
+    assert got.line().startswith("speed 0.24 m/s from the last 20 dives")
 
 
 def test_until_enough_dives_the_configured_vehicle_stands():
@@ -119,3 +119,4 @@ class _Prior:
     surfacing_interval_s: float = 4 * 3600.0
     heading_bias_deg: float = 0.0
     track_uncertainty_m: float = 0.0
+    overrun_speed_fraction: float = 1.0
