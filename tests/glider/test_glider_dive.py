@@ -96,3 +96,15 @@ def test_an_already_completed_list_is_a_dive_of_nothing():
 def test_states_after_each_achievement_when_asked():
     f = fly(goto([(0.0, 900.0), (0.0, 2700.0)], legs=-2), 240, keep_states=True)
     assert [s.index for s in f.states] == [1, 1] and [s.completed for s in f.states] == [False, True]
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.4, 1.0])
+def test_past_its_expected_time_the_glider_flies_on_at_the_fraction_of_its_speed_it_was_learned_to(fraction):
+    """A 4 h dive expected to end after 3 h 10 min 30 s (mid-step): the speed changes there, to the second,
+    and dead reckoning measures the speed flown."""
+    after = 3 * 3600.0 + 630.0
+    f = fly(goto([(0.0, 50_000.0)]), 240, overrun=(after, fraction))
+    run = 0.3 * (after + fraction * (4 * 3600.0 - after))
+    assert float(np.sum(f.water_v * np.diff(f.times))) == pytest.approx(run)
+    assert f.water_dy == pytest.approx(run) and f.duration_s == 4 * 3600.0
+    assert np.isclose(f.times - T0, after).any()          # a step ends where the speed changes

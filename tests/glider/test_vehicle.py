@@ -3,7 +3,7 @@ and every dive that cannot tell the truth is skipped with its reason."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import pytest
 from hypothesis import assume, given, strategies as st
@@ -16,12 +16,19 @@ PRIOR = dict(prior_speed_mps=0.3, prior_interval_s=4 * 3600 + 720, prior_surface
 
 
 def track(speed: float, n: int, *, interval_s: float = 10 * 3600, surface_s: float = 300.0, bearing: float = 20.0,
-          current=(0.05, -0.02), bias_deg: float = 0.0, intervals: list[float] | None = None, **edits) -> list[v.Fix]:
+          current=(0.05, -0.02), bias_deg: float = 0.0, intervals: list[float] | None = None,
+          distance_m: float | None = None, biases: list[float] | None = None, **edits) -> list[v.Fix]:
     """A glider running straight at `speed` through `current`, its fixes as it reports them
-    (`intervals`: each dive's fix-to-fix time, else `interval_s` every dive)."""
+    (`intervals`: each dive's fix-to-fix time, else `interval_s` every dive; `distance_m`: each dive runs
+    that far through the water whatever its time, its speed whatever makes it so; `biases`: each dive's
+    heading miss, else `bias_deg`)."""
     fixes, lat, lon, t = [], 52.0, -48.0, T0
     for k in range(n):
         interval_s = intervals[k] if intervals is not None and k < len(intervals) else interval_s
+        if biases is not None and k:
+            bias_deg = biases[k - 1]         # the heading miss the fix at the end of dive k - 1 reports
+        if distance_m is not None:
+            speed = distance_m / (interval_s - surface_s)
         # the engine's prediction of the dive knew the flow that carried it at the surface before it
         drift = (current[0] * surface_s, current[1] * surface_s) if k else None
         fixes.append(v.Fix(t, lat, lon, current=current if k else None, current_age_s=100.0,
@@ -52,6 +59,7 @@ def test_until_enough_dives_the_configured_vehicle_stands():
 
 
 @pytest.mark.parametrize("edit, why", [
+    ({"heading_miss_deg": -167.0}, "-167 deg off the model's course"),
     ({"current": (0.0, 0.0)}, "0, 0"),
     ({"current": None}, "no current estimate"),
     ({"current_age_s": 50 * 3600.0}, "older than the dive"),
@@ -120,3 +128,62 @@ class _Prior:
     heading_bias_deg: float = 0.0
     track_uncertainty_m: float = 0.0
     overrun_speed_fraction: float = 1.0
+
+
+# Sunfish's autoballast moves its pump from dive to dive: a dive sunk more slowly takes longer (9.6 to 12 h)
+# and makes the same yos, so it runs about the same 9 km through the water. A glider whose longer dives are
+# more yos runs further at its speed.
+PUMPED = [10.3, 9.7, 11.6, 10.1, 12.0, 9.8, 10.9, 11.3, 10.0, 11.8, 10.5, 9.9, 11.1, 10.2, 11.5] * 2
+
+
+def test_a_dive_sunk_more_slowly_goes_no_further_and_the_next_fix_is_predicted_so():
+    """Every whole dive 9 km through the water whatever its time: learned as such (a dive that runs long
+    flies on at 0 % of its speed), the speed is the one of the dive the model expects, and the prediction
+    read when a long dive surfaces is 9 km out, not the 10 km+ a speed flown all the longer dive makes."""
+    from engine.glider.goto_list import WaypointList
+    from engine.gplan.model import GliderModel
+    from engine.gplan.next_fix import predict_next_fix
+
+    got = v.learn(track(0.0, len(PUMPED) + 1, intervals=[h * 3600 for h in PUMPED], distance_m=9000.0), **PRIOR)
+    assert got.learned and got.overrun_speed_fraction == pytest.approx(0.0, abs=0.05)
+    assert got.speed_mps * got.underwater_s == pytest.approx(9000.0, rel=0.05)
+    assert "a dive running long flying on at 0% of it" in got.line()
+    model = got.model(GliderModel(speed_mps=0.3, waypoint_radius_m=100.0))
+    assert model.overrun_speed_fraction == got.overrun_speed_fraction
+    far = WaypointList(((53.0, -48.0),), num_legs_to_run=1, list_when_wpt_dist_m=100.0)
+    nxt = predict_next_fix((52.0, -48.0), T0, far, model, None, None)
+    long_dive = T0 + model.surface_time_s + 12.0 * 3600
+    assert math.hypot(*nxt.water_at(long_dive)) == pytest.approx(9000.0, rel=0.05)
+    flown_on = replace(model, overrun_speed_fraction=1.0)      # the learner before: the speed all dive long
+    overshoot = math.hypot(*predict_next_fix((52.0, -48.0), T0, far, flown_on, None, None).water_at(long_dive))
+    assert overshoot > 10_000.0
+
+
+def test_a_glider_whose_longer_dives_are_more_yos_flies_on_at_its_speed():
+    got = v.learn(track(0.25, len(PUMPED) + 1, intervals=[h * 3600 for h in PUMPED]), **PRIOR)
+    assert got.overrun_speed_fraction == pytest.approx(1.0)
+    assert got.speed_mps == pytest.approx(0.25, rel=1e-3)
+    assert "running long" not in got.line()
+
+
+def test_until_the_dives_say_it_clearly_a_dive_that_runs_long_flies_on_at_its_speed():
+    """Dives of about one length (the twin's) or too few: the prior, 1."""
+    assert v.learn(track(0.25, 30), **PRIOR).overrun_speed_fraction == 1.0
+    few = track(0.0, v.MIN_OVERRUN_DIVES, intervals=[h * 3600 for h in PUMPED], distance_m=9000.0)
+    assert v.learn(few, **PRIOR).overrun_speed_fraction == 1.0
+
+
+def test_the_heading_bias_follows_the_latest_dives():
+    """Its compass was off +8 deg for seven dives, -4 deg for the last three: the bias flown next is -4 (the
+    median of the ten, the learner's before, was still +8); a single odd dive moves it not."""
+    got = v.learn(track(0.25, 11, biases=[8.0] * 7 + [-4.0] * 3), **PRIOR)
+    assert got.heading_bias_deg == pytest.approx(-4.0)
+    odd = v.learn(track(0.25, 11, biases=[8.0] * 9 + [-4.0]), **PRIOR)
+    assert odd.heading_bias_deg == pytest.approx(8.0)
+
+
+@given(st.lists(st.floats(-30, 30), min_size=1, max_size=12))
+def test_the_recent_median_is_one_of_the_values_and_the_median_of_equal_ones(values):
+    got = v.recent_median(values)
+    assert got in values
+    assert v.recent_median([values[0]] * len(values)) == values[0]
