@@ -261,16 +261,22 @@ def flown_s(underwater_s: float, expected_s: float, late: float) -> float:
 
 def overrun_fraction(told: list[Dive]) -> float:
     """How much of its speed a dive that runs long flies on at (0..1): the slope of whole dives' through-water
-    distance against their time underwater over their mean speed; 1 (the prior) until their times spread."""
+    distance against their time underwater over their mean speed; 1 (the prior) until their times spread and
+    the slope says it clearly (two standard errors from 1: dives whose speeds spread, as gsim's imperfect
+    glider's do, make a noisy slope)."""
     if len(told) < MIN_OVERRUN_DIVES:
         return 1.0
     usual = statistics.median(d.underwater_s for d in told)
     whole = [d for d in told if d.underwater_s >= WHOLE_DIVE * usual]
-    times = [d.underwater_s for d in whole]
+    times, runs = [d.underwater_s for d in whole], [d.distance_m for d in whole]
     if len(whole) < MIN_OVERRUN_DIVES or statistics.pstdev(times) < OVERRUN_SPREAD_S:
         return 1.0
-    slope = statistics.linear_regression(times, [d.distance_m for d in whole]).slope
-    speed = sum(d.distance_m for d in whole) / sum(times)
+    slope, at = statistics.linear_regression(times, runs)
+    spread = sum((r - at - slope * t) ** 2 for t, r in zip(times, runs)) / (len(whole) - 2)
+    slope_se = math.sqrt(spread / (statistics.pvariance(times) * len(whole)))
+    speed = sum(runs) / sum(times)
+    if abs(slope - speed) <= 2.0 * slope_se:
+        return 1.0
     return min(max(slope / speed, 0.0), 1.0)
 
 

@@ -187,3 +187,26 @@ def test_the_recent_median_is_one_of_the_values_and_the_median_of_equal_ones(val
     got = v.recent_median(values)
     assert got in values
     assert v.recent_median([values[0]] * len(values)) == values[0]
+
+
+def test_speeds_that_spread_from_dive_to_dive_do_not_pass_for_a_pump():
+    """gsim's imperfect glider: each dive's speed ±12 % and its time ±6.5 %, one independent of the other (a
+    longer dive is more yos at its speed): the slope of distance on time is noisy, and the prior stands."""
+    import random
+
+    draw = random.Random(2023)
+    speeds = [0.276 * (1 + 0.12 * draw.gauss(0, 1)) for _ in range(41)]
+    hours = [4.0 * (1 + 0.065 * draw.gauss(0, 1)) for _ in range(41)]
+    fixes = track(0.276, 42, intervals=[h * 3600 for h in hours])
+    # each dive's own speed: the fixes re-laid along the same bearing, as far as that speed takes it
+    out, lat, lon = [], 52.0, -48.0
+    for k, f in enumerate(fixes):
+        out.append(v.Fix(**{**f.__dict__, "lat": lat, "lon": lon}))
+        if k < len(speeds):
+            under = hours[k] * 3600 - 300.0
+            east, north = speeds[k] * under * math.sin(math.radians(20)) + 0.05 * hours[k] * 3600, \
+                speeds[k] * under * math.cos(math.radians(20)) - 0.02 * hours[k] * 3600
+            lat, lon = (float(x) for x in destination(lat, lon, math.degrees(math.atan2(east, north)),
+                                                      math.hypot(east, north)))
+    got = v.learn(out, **PRIOR)
+    assert got.learned and got.overrun_speed_fraction == 1.0
