@@ -36,7 +36,8 @@ them that are not a missed surfacing (far longer than the dives of late), whose 
 estimate is there, fresh (not older than the dive), not the firmware's 0, 0 before its
 first and not faster than the glider, that the model had run straight (not reaching
 its waypoint, turning, holding station: on a virtual mooring most dives) and that did not
-fly far off the model's course (another list than the model flew: an upload unseen). Kept apart on
+fly far off the model's course (not the list the model flew: a waypoint or an upload it
+did not know of). Kept apart on
 purpose: the times must never wait on the speed, since a dive is measured against its
 prediction only when it is about as long as predicted, and a dive not measured tells no
 speed (learned together, a few short dives in a row once froze the interval short, and no
@@ -209,8 +210,8 @@ def _why_no_speed(b: Fix, dt: float, typical: float, speed: float) -> str | None
         return (f"the list had it run {b.run_fraction:.0%} of a straight dive (a waypoint reached, a turn, "
                 "holding station): its motion says little of its speed")
     if b.heading_miss_deg is not None and abs(b.heading_miss_deg) > OFF_COURSE_DEG:
-        return (f"it flew {b.heading_miss_deg:+.0f} deg off the model's course: another list than the model flew "
-                "(an upload unseen?)")
+        return (f"it flew {b.heading_miss_deg:+.0f} deg off the model's course: not the list the model flew (a "
+                "waypoint or an upload it did not know of)")
     return None
 
 

@@ -294,7 +294,8 @@ class GliderCycle:
         said = {}
         if predicted is not None:
             said = {"miss_m": round(miss, 1), "predicted": [plat, plon],
-                    **{k: made.get(k) for k in ("flying", "speed_mps", "current_mps", "heading_bias_deg")}}
+                    **{k: made.get(k) for k in ("flying", "speed_mps", "current_mps", "heading_bias_deg",
+                                                 "overrun_speed_fraction")}}
             said.update(_dive_against_model(made, self.journal.surfacing(made["surfacing_id"]), row, (plat, plon)))
             if made.get("naive"):
                 nlat, nlon = NextFix.from_json(made["naive"]).at(row.fix_time.timestamp())
