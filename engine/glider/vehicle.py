@@ -20,7 +20,8 @@ error, a steering offset, or whatever the model gets wrong of where the glider p
 flown with it, the replay of sunfish's two months misses by less (README).
 
 Each estimate is a median over the last dives that tell it (`SPEED_WINDOW` for the speed,
-`WINDOW` for the times; the heading bias's weighted toward the latest, for it drifts); until
+`WINDOW` for the times and the heading bias, its weighted toward the latest when that foretold
+the last dives better: a bias that drifts); until
 `MIN_DIVES` are in, the configured value stands (the prior). How far a dive that runs past
 its expected time goes is learned too (`overrun_speed_fraction`): the slope of the whole
 dives' through-water distance against their time underwater, as a fraction of the speed.
@@ -247,12 +248,23 @@ def learn(fixes: list[Fix], *, prior_speed_mps: float, prior_interval_s: float, 
     if len(usable) >= MIN_DIVES:
         late = overrun_fraction(told[-OVERRUN_WINDOW:])
         expected = out.underwater_s
-        biases = [d.heading_bias_deg for d in told if d.heading_bias_deg is not None][-WINDOW:]
+        biases = [d.heading_bias_deg for d in told if d.heading_bias_deg is not None]
         out = replace(out, speed_mps=statistics.median(d.distance_m / max(flown_s(d.underwater_s, expected, late), 1.0)
                                                        for d in usable),
-                      heading_bias_deg=recent_median(biases) if biases else 0.0, learned=True,
+                      heading_bias_deg=heading_bias(biases) if biases else 0.0, learned=True,
                       overrun_speed_fraction=late)
     return out
+
+
+def heading_bias(biases: list[float]) -> float:
+    """The bias to fly next from the dives' heading misses (oldest first): the median of the last WINDOW, or
+    the same weighted toward the latest when that foretold the last WINDOW dives' misses better (a bias that
+    drifts, as sunfish's; one steady under the noise of each dive, as gsim's, keeps the plain median)."""
+    def missed(estimate) -> float:
+        return sum(abs(biases[k] - estimate(biases[max(k - WINDOW, 0):k]))
+                   for k in range(max(len(biases) - WINDOW, MIN_DIVES), len(biases)))
+    best = min((statistics.median, recent_median), key=missed)    # a tie: the plain median
+    return best(biases[-WINDOW:])
 
 
 def flown_s(underwater_s: float, expected_s: float, late: float) -> float:
