@@ -210,3 +210,21 @@ def test_speeds_that_spread_from_dive_to_dive_do_not_pass_for_a_pump():
                                                       math.hypot(east, north)))
     got = v.learn(out, **PRIOR)
     assert got.learned and got.overrun_speed_fraction == 1.0
+
+
+def test_a_compass_steady_under_each_dives_noise_mostly_keeps_the_plain_median():
+    """gsim's compass: 3 deg off, ±1 deg from dive to dive and no drift. The latest dives foretell the next no
+    better than the last ten do, so over 200 such gliders the bias flown is mostly the ten's median, and errs
+    less than the one weighted toward the latest would."""
+    import random
+    import statistics
+
+    plain, errs, weighted = 0, [], []
+    for seed in range(200):
+        draw = random.Random(seed)
+        misses = [3.0 + draw.gauss(0, 1) for _ in range(24)]
+        got = v.learn(track(0.25, len(misses) + 1, biases=misses), **PRIOR).heading_bias_deg
+        plain += got == pytest.approx(statistics.median(misses[-v.WINDOW:]))
+        errs.append(abs(got - 3.0))
+        weighted.append(abs(v.recent_median(misses[-v.WINDOW:]) - 3.0))
+    assert plain > 120 and statistics.mean(errs) < 0.85 * statistics.mean(weighted)
