@@ -831,7 +831,7 @@ def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
     # straight, it flies its speed to the expected end of the dive and the learned fraction of it past that
     expected = max(float(made["surfacing"][0]) - dives_at, 0.0)
     late = float(made.get("overrun_speed_fraction", 1.0))
-    straight = min(underwater, expected) + late * max(underwater - expected, 0.0)
+    straight = vehicle.flown_s(underwater, expected, late)
     out = {"run_fraction": round(math.hypot(*pw) / (made["speed_mps"] * max(straight, 1.0)), 3),
            "surface_drift_m": list(drift)}
     if math.hypot(*pw) >= 1.0 and math.hypot(*w) >= 1.0:
