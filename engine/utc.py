@@ -23,7 +23,7 @@ def given_utc(text: str) -> datetime:
     """A time a pilot typed (ISO 8601 with its zone) as aware UTC; ValueError says in one line what is wrong."""
     s = text.strip()
     try:
-        t = datetime.fromisoformat(s.replace("Z", "+00:00"))
+        t = parse_utc(s)
     except ValueError:
         raise ValueError(f"{text!r} is not an ISO 8601 time (e.g. 2022-01-15T00:00:00Z)") from None
     try:

@@ -45,6 +45,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from engine.glider.many_dives import water_displacement
+from engine.gplan.tracking import waypoint_reach
+
 STEP_S = 600.0          # trapezoidal steps of at most this (the flow's scales: hours and kilometres)
 PICARD_TOL_M = 0.2      # the fixed-point iteration stops when no node moves more than this
 PICARD_MAX = 80
@@ -208,9 +211,6 @@ class Refiner:
         """
         if self.steering is None:
             return self._velocity(theta)
-        from engine.glider.many_dives import water_displacement
-        from engine.gplan.tracking import waypoint_reach
-
         sch, g, st = self.sch, self.glider, self.steering
         tau, s = g.surfacing_interval_s, g.speed_mps
         idx = sch.dive_start[:, None] + np.arange(sch.dive_end[0] - sch.dive_start[0])[None, :]   # steps of each dive
