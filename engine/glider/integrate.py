@@ -90,14 +90,17 @@ def _finish(x, y, t, h, wx, wy, statuses) -> Path:
 
 
 def rk4_path(flow: FlowInFrame, x0: float, y0: float, times, wx, wy, *,
-             tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS) -> Path:
+             tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS, sphere: bool = False) -> Path:
     """RK4 of ground velocity (wx[i], wy[i]) + flow over the steps between `times`, by sweeps.
 
     Each sweep places every stage point of every step from the last sweep's path and
     stage flows and samples them all in one flow call (per-call overhead, not the
     points, is what a sweep costs), until the path moves less than `tol_m`.
+    `sphere`: the motion east is in the sphere's metres (`LocalFrame.east_scale` at each
+    stage point), so the frame is exact however far north or south the path goes (gsim's
+    true ocean); without it the frame's metre east is its origin parallel's everywhere.
     """
-    return rk4_paths(flow, [(x0, y0, times, wx, wy)], tol_m=tol_m, max_sweeps=max_sweeps)[0]
+    return rk4_paths(flow, [(x0, y0, times, wx, wy)], tol_m=tol_m, max_sweeps=max_sweeps, sphere=sphere)[0]
 
 
 class _Sweeping:
@@ -110,6 +113,7 @@ class _Sweeping:
         self.h = np.diff(self.t)
         self.n, self.half = len(self.h), 0.5 * np.diff(self.t)
         self.stage_t = np.concatenate([self.t[:-1], self.t[:-1] + self.half, self.t[:-1] + self.half, self.t[1:]])
+        self.stage_wx = np.tile(self.wx, 4)
 
     def first_guess(self, u0: float, v0: float) -> None:
         """Through-water motion plus the flow where the path starts, at every stage."""
@@ -140,7 +144,8 @@ class _Sweeping:
         return None
 
 
-def rk4_paths(flow: FlowInFrame, paths, *, tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS) -> list[Path]:
+def rk4_paths(flow: FlowInFrame, paths, *, tol_m: float = SWEEP_TOL_M, max_sweeps: int = MAX_SWEEPS,
+              sphere: bool = False) -> list[Path]:
     """`rk4_path` for many paths at once, each (x0, y0, times, wx, wy): one flow call per sweep for all of them.
 
     The planner weighs dozens of candidate dives from one place (station keeping's aim
@@ -165,8 +170,12 @@ def rk4_paths(flow: FlowInFrame, paths, *, tol_m: float = SWEEP_TOL_M, max_sweep
         if not todo:
             break
         placed = [s.stages() for s in todo.values()]
-        su, sv, status = flow.sample(np.concatenate([p[0] for p in placed]), np.concatenate([p[1] for p in placed]),
+        sy = np.concatenate([p[1] for p in placed])
+        su, sv, status = flow.sample(np.concatenate([p[0] for p in placed]), sy,
                                      np.concatenate([s.stage_t for s in todo.values()]))
+        if sphere:   # the ground velocity east, water and flow alike, in frame metres: (w + u) x scale - w
+            stage_wx = np.concatenate([s.stage_wx for s in todo.values()])
+            su = (stage_wx + su) * flow.frame.east_scale(sy) - stage_wx
         start = 0
         for i, s in list(todo.items()):
             end = start + 4 * s.n
@@ -176,24 +185,31 @@ def rk4_paths(flow: FlowInFrame, paths, *, tol_m: float = SWEEP_TOL_M, max_sweep
                 out[i] = done
                 del todo[i]
     for i, s in todo.items():    # not converged: step it
-        out[i] = rk4_path_stepwise(flow, s.x0, s.y0, s.t, s.wx, s.wy)
+        out[i] = rk4_path_stepwise(flow, s.x0, s.y0, s.t, s.wx, s.wy, sphere=sphere)
     return out
 
 
-def rk4_path_stepwise(flow: FlowInFrame, x0: float, y0: float, times, wx, wy) -> Path:
+def rk4_path_stepwise(flow: FlowInFrame, x0: float, y0: float, times, wx, wy, *, sphere: bool = False) -> Path:
     """The same RK4, one step and one flow call per stage at a time: the plain reference."""
     t = np.asarray(times, dtype=float)
     n = len(t) - 1
     xs, ys = [float(x0)], [float(y0)]
     statuses = np.zeros(max(n, 0), dtype=np.int8)
     x, y = float(x0), float(y0)
+
+    def sample(px, py, pt, a):
+        u, v, status = flow.sample(px, py, pt)
+        if sphere:
+            u = (a + u) * flow.frame.east_scale(py) - a
+        return u, v, status
+
     for i in range(n):
         ti, h = float(t[i]), float(t[i + 1] - t[i])
         a, b = float(wx[i]), float(wy[i])
-        u1, v1, s1 = flow.sample(x, y, ti)
-        u2, v2, s2 = flow.sample(x + 0.5 * h * (a + u1), y + 0.5 * h * (b + v1), ti + 0.5 * h)
-        u3, v3, s3 = flow.sample(x + 0.5 * h * (a + u2), y + 0.5 * h * (b + v2), ti + 0.5 * h)
-        u4, v4, s4 = flow.sample(x + h * (a + u3), y + h * (b + v3), ti + h)
+        u1, v1, s1 = sample(x, y, ti, a)
+        u2, v2, s2 = sample(x + 0.5 * h * (a + u1), y + 0.5 * h * (b + v1), ti + 0.5 * h, a)
+        u3, v3, s3 = sample(x + 0.5 * h * (a + u2), y + 0.5 * h * (b + v2), ti + 0.5 * h, a)
+        u4, v4, s4 = sample(x + h * (a + u3), y + h * (b + v3), ti + h, a)
         x += h * (a + float(u1 + 2 * u2 + 2 * u3 + u4) / 6.0)
         y += h * (b + float(v1 + 2 * v2 + 2 * v3 + v4) / 6.0)
         xs.append(x)

@@ -100,7 +100,10 @@ class SurfacingRecord:
     water_vx: float | None          # m_water_vx/vy as the log shows them (None before the first dive)
     water_vy: float | None
     true_water_vx: float | None     # the true flow averaged along the path between the dive-start
-    true_water_vy: float | None     # fix and this fix (None when no dive came before this fix)
+    true_water_vy: float | None     # fix and this fix, as noiseless fixes would measure it in the glider's
+                                    # frame (east: its start parallel's metres, 0.2 % short 20 km south of a
+                                    # 31 N start, of the current's motion and of the glider's own);
+                                    # None when no dive came before this fix
     log_file: str                   # "" when the call failed
     connection_start_s: float       # when the call was (or would have been) connected
     called: bool = True             # False: the Iridium call failed, no log was written
@@ -278,7 +281,9 @@ class SimulatedGlider:
         self._set_segment(self._integrate(times, np.zeros(n), np.zeros(n)))
 
     def _integrate(self, times, wx, wy) -> "_Segment":
-        path = rk4_path(self.flow, self._x, self._y, times, wx, wy)
+        # the true ocean moves the glider over the sphere: the frame's east metres are its start parallel's,
+        # and a glider 30 km south of a 32 N start covers 0.3 % more frame metres east than it flies
+        path = rk4_path(self.flow, self._x, self._y, times, wx, wy, sphere=True)
         self._flow_missing_steps += path.not_ok_steps
         return _Segment(path.t, path.x, path.y)
 

@@ -134,6 +134,33 @@ def test_paths_swept_together_are_each_the_path_swept_alone_bit_for_bit(name):
     assert np.array_equal(stepped[0].x, slow.x) and np.array_equal(stepped[0].y, slow.y)
 
 
+def _rhumb_lon_deg(lat0_deg, lat1_deg, east_over_north):
+    """Longitude gained sailing from lat0 to lat1 with ground velocity east/north in a fixed ratio: on the
+    sphere dlon/dlat = ratio x sec(lat), so the gain is ratio x (gd^-1(lat1) - gd^-1(lat0)), in degrees."""
+    def inverse_gudermannian(deg):
+        return math.log(math.tan(math.pi / 4 + math.radians(deg) / 2))
+    return math.degrees(east_over_north * (inverse_gudermannian(lat1_deg) - inverse_gudermannian(lat0_deg)))
+
+
+@pytest.mark.parametrize("stepwise", [False, True])
+def test_on_the_sphere_a_glider_carried_far_north_gains_the_longitude_of_its_rhumb_line(stepwise):
+    # 48 h at 0.3 m/s east through water in a 0.5 m/s current north, from 60 N: 86 km north, where a metre
+    # east is 2.4 % more longitude than on the start's parallel (gsim's true ocean flies this way)
+    frame = LocalFrame(60.0, 5.0)
+    flow = FlowInFrame(Uniform(0.0, 0.5), frame)
+    times = step_times(T0, T0 + 48 * 3600.0)
+    n = len(times) - 1
+    wx, wy = np.full(n, 0.3), np.zeros(n)
+    integrate = rk4_path_stepwise if stepwise else rk4_path
+    lat, lon = frame.to_latlon(*integrate(flow, 0.0, 0.0, times, wx, wy, sphere=True).end)
+    assert lat == pytest.approx(60.0 + 0.5 * 48 * 3600 / frame.m_per_deg_lat, abs=1e-9)
+    expected = 5.0 + _rhumb_lon_deg(60.0, float(lat), 0.3 / 0.5)
+    assert abs(lon - expected) * frame.m_per_deg_lon < 1.0            # within a metre after 52 km east
+    # the flat frame puts it on the start parallel's metres: a kilometre short of where the sphere does
+    _, flat_lon = frame.to_latlon(*integrate(flow, 0.0, 0.0, times, wx, wy).end)
+    assert (expected - flat_lon) * frame.m_per_deg_lon > 500.0
+
+
 def test_strong_shear_falls_back_to_stepping_and_still_matches():
     tight = FlowInFrame(RankineVortex(center=(31.40, -80.87), core_radius_m=50.0, max_speed_mps=1.5),
                         LocalFrame(31.40, -80.87))

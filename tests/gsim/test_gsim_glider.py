@@ -125,7 +125,10 @@ def test_estimate_with_gps_noise_is_within_a_centimetre_per_second(tmp_path):
     measured = [r for r in glider.surfacings if r.true_water_vx is not None]
     assert len(measured) >= 8
     for r in measured:
-        assert r.true_water_vx == pytest.approx(UNIFORM["u_mps"], abs=1e-9)
+        # as the glider's frame measures it: its metre east is its start parallel's, 0.2 % short 20 km south,
+        # of the current's motion east and of the glider's own (under 1 mm/s)
+        assert r.true_water_vx == pytest.approx(UNIFORM["u_mps"], abs=1e-3)
+        assert r.true_water_vy == pytest.approx(UNIFORM["v_mps"], abs=1e-9)
         assert abs(r.water_vx - UNIFORM["u_mps"]) < 0.01 and abs(r.water_vy - UNIFORM["v_mps"]) < 0.01
 
 
@@ -312,3 +315,22 @@ def test_a_true_ocean_with_holes_is_reported_at_the_next_fix(tmp_path):
     assert missing and missing[0].time_s == glider.surfacings[1].time_s
     steps = int(missing[0].detail.split()[0])
     assert 150 < steps < 241 and missing[0].detail.endswith("met no flow value (taken as still water)")
+
+
+def test_the_true_ocean_carries_the_glider_over_the_sphere(tmp_path):
+    """A glider 9.5 h at the surface at 60 N in a current toward the NE drifts along its rhumb line: 17 km
+    north, where a metre east is 0.5 % more longitude than on its start's parallel (the start's flat frame
+    would leave it 24 m west). A route 30 km off its start's parallel ran 0.3 % long east-west before."""
+    sim = sim_config(glider_spec(start=[60.0, 5.0], goto={"waypoints": [[60.0, 5.0]]}, gps_noise_m=0,
+                                 surfacing={"every_min": 240, "surface_time_min": 600},
+                                 flow={"type": "uniform", "u_mps": 0.3, "v_mps": 0.5}))
+    glider = _glider(sim, tmp_path)
+    t = sim.start_time_s + 9.5 * 3600.0
+    _advance_to(glider, t)
+    assert not glider.underwater
+    lat, lon = glider.true_position(t)
+    assert lat == pytest.approx(60.0 + 0.5 * 9.5 * 3600.0 / LocalFrame.m_per_deg_lat, abs=1e-9)
+    # on the sphere dlon/dlat = (u / v) sec(lat): the inverse Gudermannian, no frame at all
+    gd_inv = lambda deg: math.log(math.tan(math.pi / 4 + math.radians(deg) / 2))   # noqa: E731
+    rhumb_lon = 5.0 + math.degrees(0.3 / 0.5 * (gd_inv(lat) - gd_inv(60.0)))
+    assert distance_m(lat, lon, lat, rhumb_lon) < 1.0
