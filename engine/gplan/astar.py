@@ -283,7 +283,7 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     done = refiner.refine((np.asarray(x, float), np.asarray(y, float), ts))
     spent = time.perf_counter() - clock
     if done is None or not done.arrival_s < route.arrival_s:
-        why = "no sooner" if done is not None else "its first guess did not arrive clear of unusable cells"
+        why = "no sooner" if done is not None else "nothing arrives clear of unusable cells"
         return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent,
                                    reason=_noted(route.reason, f"headings not optimised ({why})"))
     points = []

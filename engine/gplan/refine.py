@@ -133,10 +133,16 @@ class Refiner:
         theta, x, y = self._first_guess(rx, ry, rt)
         arr, ks = self._arrival(x[None], y[None])
         first = float(arr[0])
-        if not math.isfinite(first) or ks[0] < sch.dive_start[0] or not self._clear(x[None], y[None], ks)[0]:
-            return None      # no arrival, one before the first dive (nothing to steer), or through unusable cells
+        # its headings are the route's, then flown as the glider flies (its swing, the sphere's east metres):
+        # after dozens of dives that can pass the target a little outside its circle (the eddy's, 0.7-0.9 km
+        # on a 500 m circle) and come in only a day later, drifting about it; the extremals then start from
+        # where it passes the target, as the fan's do
+        self.pass_by = rt[-1] + cycle
+        end = self._ends(arr, ks, x[None], y[None])[0]
+        if end <= sch.dive_start[0] or not self._clear(x[None], y[None], np.array([end - 1]))[0]:
+            return None      # arrives before the first dive (nothing to steer), or through unusable cells
         best = (first, theta, x, y, int(ks[0]))
-        fitted = self._fitted_direction(theta, x, y, int(ks[0]) + 1)
+        fitted = self._fitted_direction(theta, x, y, end)
         rounds = 0
         # narrowing is greedy (each round keeps the best ray's neighbourhood), and the best ray of a
         # wide fan need not lie in the best basin: on the eddy the 3 degree fan narrows onto 142.05 h,
@@ -154,7 +160,21 @@ class Refiner:
                 centre = float(psi[j])
                 half = 2.0 * half / (FAN_RAYS - 1)
         t_best, theta, x, y, k = best
+        if not math.isfinite(t_best):
+            return None      # neither the first guess nor any extremal arrives
         return Refined(self._points(x, y, t_best, k), theta, t_best, first, rounds)
+
+    def _ends(self, arr, ks, x, y):
+        """Where each track's (rows) costate starts: its arrival, or where it passes the target when it
+        arrives later than `pass_by` or not at all."""
+        return np.where((ks >= 0) & (arr <= self.pass_by), ks + 1, self._closest_pass(x, y)[0])
+
+    def _closest_pass(self, x, y):
+        """(node, distance) nearest the target of each track (rows) by `pass_by` (the route's arrival and a
+        cycle): where a track that just misses the circle passes it, not where it drifts about it later."""
+        d = np.where(self.sch.t <= self.pass_by, np.hypot(x - self.tx, y - self.ty), np.inf)
+        k = np.argmin(d, axis=1)
+        return k, d[np.arange(d.shape[0]), k]
 
     def _fitted_direction(self, theta, x, y, end) -> float:
         """The terminal costate direction whose minimum-principle headings best fit the first guess's.
@@ -184,12 +204,11 @@ class Refiner:
         cx, cy = np.repeat(x[None], c, axis=0), np.repeat(y[None], c, axis=0)
         for _ in range(SWEEPS):
             arr, ks = self._arrival(cx, cy)
-            d = np.hypot(cx - self.tx, cy - self.ty)
-            end = np.where(ks >= 0, ks + 1, np.argmin(d, axis=1))
+            end = self._ends(arr, ks, cx, cy)
             th = self._minimum_principle(th, cx, cy, end, psi)
             cx, cy = self._fly(th, cx, cy)
         arr, ks = self._arrival(cx, cy)
-        miss = np.min(np.hypot(cx - self.tx, cy - self.ty), axis=1)
+        miss = self._closest_pass(cx, cy)[1]
         return th, cx, cy, arr, ks, miss
 
     # --- the flight ------------------------------------------------------------------------

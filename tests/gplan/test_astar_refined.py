@@ -6,6 +6,7 @@ Pontryagin extremals (RK4, continuous headings), which shares no code with the p
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -110,4 +111,22 @@ def test_a_route_far_off_its_starts_parallel_arrives_when_the_glider_model_flyin
     # the independent optimum where a metre east is the sphere's (the glider model's world)
     best, _ = optimal_arrival_s(start, 0.0, target, 500.0, GLIDER, flow, max_hours=120, true_east=True, **REFERENCE)
     assert plan.route.arrival_s == pytest.approx(plan.arrival_s, rel=0.001)
+    assert best * 0.999 <= plan.arrival_s <= best * 1.003
+
+
+def test_a_route_round_an_eddy_on_a_real_slocums_schedule_is_optimised_and_lands_on_the_optimum():
+    # 40 km round a Rankine eddy (5 km core, 0.5 m/s) on the schedule a Slocum really keeps and the vehicle
+    # learner measures: its 4 h timer, then the climb from mid-yo (about 3 min), and 11.5 min from the fix to
+    # the dive. Flown as the glider steers (its heading swinging toward far waypoints), the route's own
+    # headings pass the target outside its 500 m circle and come in only after drifting about it; the
+    # extremals must start from where it passes, not from that late arrival (it was 1.7 % late, unoptimised)
+    glider = dataclasses.replace(GLIDER, surfacing_interval_s=243.4 * 60, surface_time_s=11.5 * 60)
+    flow = flow_from_spec({"type": "rankine_vortex", "center": list(CENTRE), "core_radius_m": 5000,
+                           "max_speed_mps": 0.5, "rotation": "counterclockwise"})
+    start, target = at(270, 20), at(90, 20)
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    plan = plan_astar(start, 0.0, mission, 0, glider, flow,
+                      settings=AstarSettings(cells=30, neighbourhood=3, horizon_days=14, refine=1))
+    best, _ = optimal_arrival_s(start, 0.0, target, 500.0, glider, flow, max_hours=60, true_east=True, **REFERENCE)
+    assert plan.route.per_dive and "headings optimised dive by dive" in plan.route.reason, plan.route.reason
     assert best * 0.999 <= plan.arrival_s <= best * 1.003
