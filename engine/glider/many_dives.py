@@ -7,11 +7,13 @@ glider holds: with its current correction off it points from its dead-reckoned p
 at the waypoint, and that position moves with its own estimate c, so the heading swings
 over the dive (4-8 degrees in a 0.3 m/s cross-current toward a waypoint 27 km off), which
 bends the track and costs speed. This is the same law, vectorised over the dives: the
-same steps of `max_dt_s` (the last shorter), each held from its start, the heading from
-`engine.glider.steering` (correction on: allowing for c, saturating the same way).
+same steps of `max_dt_s` (the last shorter), each held from its start, the heading
+`engine.glider.steering` gives with nothing allowed for (pointing at the waypoint).
 
-Not modelled, because the far waypoints it is for are never reached in one dive: the
-waypoint achieved (the list completing, the glider climbing) and the on-waypoint rule.
+Not modelled: the current correction on (the optimiser flies its dives with it off, so that
+law stays in `steering.heading_rad` alone), and, because the far waypoints it is for are never
+reached in one dive, the waypoint achieved (the list completing, the glider climbing) and the
+on-waypoint rule.
 """
 from __future__ import annotations
 
@@ -28,7 +30,7 @@ def step_offsets(duration_s: float, max_dt_s: float = MAX_DT_S) -> np.ndarray:
     return np.minimum(np.arange(n + 1) * max_dt_s, duration_s)
 
 
-def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *, correction: bool,
+def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *,
                        max_dt_s: float = MAX_DT_S, at=None):
     """Through-water displacement so far (east, north metres) at each step time, for dives of any array shape.
 
@@ -53,17 +55,9 @@ def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *, c
         t, dt = times[i], times[i + 1] - times[i]
         # the line of sight from where dead reckoning believes it is
         lx, ly = wx - twx - cx * t, wy - twy - cy * t
-        if correction:
-            dist = np.maximum(np.hypot(lx, ly), 1e-12)
-            los = np.arctan2(lx, ly)
-            cross = (-cx * ly + cy * lx) / dist
-            heading = np.where(np.abs(cross) > s, los + np.copysign(math.pi / 2, cross),
-                               los + np.arcsin(np.clip(cross / s, -1.0, 1.0)))
-            ex, ey = np.sin(heading), np.cos(heading)
-        else:
-            # pointing at the waypoint: no angle needed
-            inv = 1.0 / np.maximum(np.sqrt(lx * lx + ly * ly), 1e-12)
-            ex, ey = lx * inv, ly * inv
+        # pointing at the waypoint: no angle needed
+        inv = 1.0 / np.maximum(np.sqrt(lx * lx + ly * ly), 1e-12)
+        ex, ey = lx * inv, ly * inv
         while k < out_t.size and out_t[k] <= times[i + 1]:
             f = out_t[k] - t
             dx[k], dy[k] = twx + s * ex * f, twy + s * ey * f

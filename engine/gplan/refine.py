@@ -230,7 +230,7 @@ class Refiner:
         wx, wy = 0.5 * vx * tau + beyond * hx, 0.5 * vy * tau + beyond * hy
         # the displacement at the schedule's nodes of a dive, and the mean velocity over each step
         off = sch.t[sch.dive_start[0]:sch.dive_end[0] + 1] - sch.t[sch.dive_start[0]]
-        _, at_x, at_y = water_displacement(wx, wy, cx, cy, s, tau, correction=False, max_dt_s=st.max_dt_s, at=off)
+        _, at_x, at_y = water_displacement(wx, wy, cx, cy, s, tau, max_dt_s=st.max_dt_s, at=off)
         out_x, out_y = np.zeros((x.shape[0], sch.dt.size)), np.zeros((x.shape[0], sch.dt.size))
         out_x[:, idx] = np.diff(at_x, axis=2) / np.diff(off)
         out_y[:, idx] = np.diff(at_y, axis=2) / np.diff(off)

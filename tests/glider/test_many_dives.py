@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from engine.geo import LocalFrame
 from engine.glider.dive import fly_dive
@@ -21,8 +20,7 @@ def one_dive(wx, wy, estimate, correction, duration_s=14400.0):
     return np.concatenate([[0.0], np.cumsum(f.water_u * steps)]), np.concatenate([[0.0], np.cumsum(f.water_v * steps)])
 
 
-@pytest.mark.parametrize("correction", [False, True])
-def test_a_swinging_heading_toward_a_far_waypoint_is_the_glider_models_to_the_centimetre(correction):
+def test_a_swinging_heading_toward_a_far_waypoint_is_the_glider_models_to_the_centimetre():
     # a 0.3-0.45 m/s estimate across the line to a waypoint 27 km off: the heading swings by degrees
     waypoints = [(26500.0, 3200.0), (-12000.0, 24000.0), (5000.0, -26000.0)]
     estimates = [(0.14, -0.2), (0.3, 0.1), (-0.25, -0.35)]
@@ -30,21 +28,16 @@ def test_a_swinging_heading_toward_a_far_waypoint_is_the_glider_models_to_the_ce
     wy = np.array([[w[1] for w in waypoints]] * len(estimates))
     cx = np.array([[e[0]] * len(waypoints) for e in estimates])
     cy = np.array([[e[1]] * len(waypoints) for e in estimates])
-    times, dx, dy = water_displacement(wx, wy, cx, cy, 0.3, 14400.0, correction=correction)
+    times, dx, dy = water_displacement(wx, wy, cx, cy, 0.3, 14400.0)
     assert times.size == 241 and dx.shape == (3, 3, 241)
     at = np.array([0.0, 590.0, 600.0, 7230.0, 14400.0])
-    _, ax, ay = water_displacement(wx, wy, cx, cy, 0.3, 14400.0, correction=correction, at=at)
+    _, ax, ay = water_displacement(wx, wy, cx, cy, 0.3, 14400.0, at=at)
     swings = []
     for i, e in enumerate(estimates):
         for j, w in enumerate(waypoints):
-            ex, ey = one_dive(*w, e, correction)
+            ex, ey = one_dive(*w, e, correction=False)
             assert np.max(np.hypot(dx[i, j] - ex, dy[i, j] - ey)) < 0.01
             assert np.hypot(ax[i, j] - np.interp(at, times, ex), ay[i, j] - np.interp(at, times, ey)).max() < 0.01
             heading = np.degrees(np.arctan2(np.diff(ex), np.diff(ey)))
             swings.append(np.ptp(heading))
-    if not correction:
-        assert max(swings) > 4.0     # it does swing: a constant heading would be kilometres off these
-    else:
-        # its own correction holds the line of sight, one heading, while the estimate is slower than the
-        # glider (the first); a faster one saturates it and the heading turns as the line of sight does
-        assert max(swings[:len(waypoints)]) < 0.01
+    assert max(swings) > 4.0     # it does swing: a constant heading would be kilometres off these
