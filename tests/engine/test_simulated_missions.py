@@ -38,7 +38,8 @@ def twin(config):
 @pytest.fixture(scope="module")
 def mooring_runs(tmp_path_factory):
     config = twin(perfect_forecast(load_config(MOORING)))
-    return {c: simulate(config, 120, tmp_path_factory.mktemp(c), planner=p)[0]
+    # 96 h: both arrive by 73 h (GENIoS 70.2 h, naive 72.3 h), and the last quarter is a day on station
+    return {c: simulate(config, 96, tmp_path_factory.mktemp(c), planner=p)[0]
             for c, p in (("genios", "track"), ("naive", "naive"))}
 
 
@@ -64,7 +65,7 @@ def test_line_control_genios_holds_the_line_tighter_and_completes_legs(line_runs
 
 def test_every_surfacing_got_a_plan_and_the_glider_flew_it(mooring_runs, tmp_path):
     run = mooring_runs["genios"]
-    assert len(run.surfacings) >= 25                     # 4-hourly over five days
+    assert len(run.surfacings) >= 22                     # 4-hourly over four days
     assert len(run.uploads) == len(run.surfacings)       # one verified upload per surfacing
     predicted = [s for s in run.surfacings if s["predicted_lat"] is not None]
     assert len(predicted) == len(run.surfacings) - 1     # all but the first came from a delivered plan
