@@ -174,7 +174,10 @@ def dives(fixes: list[Fix], *, prior_interval_s: float, prior_surface_s: float, 
         dive = Dive(a, b, surface, dt - surface, timed=why is None)
         why = why or _why_no_speed(b, dt, typical, prior_speed_mps)
         if why is None:
-            speed = _speed(a, b, dive.underwater_s)
+            # a heading that swings over the dive (toward a far waypoint from its dead reckoning) runs a chord
+            # shorter than its run: the model's prediction of this very dive says how much (the eddy's last
+            # dives 0.5 %, which the learner took for a slower glider)
+            speed = _speed(a, b, dive.underwater_s) / min(b.run_fraction, 1.0)
             why = None if speed <= 2.0 * max(prior_speed_mps, 0.1) else \
                 f"through-water speed {speed:.2f} m/s is not a glider's (a fix or an estimate is wrong)"
             dive = replace(dive, speed_mps=speed, heading_bias_deg=b.heading_miss_deg) if why is None else dive

@@ -52,6 +52,16 @@ def test_a_glider_of_known_speed_interval_and_surface_time_is_learned():
     assert got.line().startswith("speed 0.24 m/s from the last 20 dives")
 
 
+def test_a_glider_whose_heading_swings_over_each_dive_is_learned_at_its_speed_not_its_chords():
+    # its current correction off, the glider steers for a far waypoint from its dead reckoning and its heading
+    # swings: each dive's straight chord is 0.5 % shorter than its run at 0.30 m/s, as the model predicted
+    # it (the eddy's last dives); the chord over the time learned 0.2985 m/s, a glider slower than it is
+    fixes = [replace(f, run_fraction=0.995) if f.run_fraction is not None else f
+             for f in track(0.3 * 0.995, v.SPEED_WINDOW + 2)]
+    got = v.learn(fixes, **PRIOR)
+    assert got.learned and got.speed_mps == pytest.approx(0.3, rel=1e-4)
+
+
 def test_until_enough_dives_the_configured_vehicle_stands():
     got = v.learn(track(0.2, v.MIN_DIVES), **PRIOR)      # MIN_DIVES fixes: one dive short
     assert not got.learned and got.speed_mps == 0.3
