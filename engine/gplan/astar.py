@@ -282,10 +282,7 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius, steering)
     done = refiner.refine((np.asarray(x, float), np.asarray(y, float), ts))
     spent = time.perf_counter() - clock
-    # sooner than the route flown on the glider's schedule (the first guess), not than the grid's own arrival,
-    # which spreads the glider's speed over the cycle: the eddy's last day, refined 141.91 h against the grid's
-    # 141.87 h was refused, and the glider model flying the grid route said 142.06 h
-    if done is None or not done.arrival_s < done.first_guess_s:
+    if done is None or not done.arrival_s < route.arrival_s:
         why = "no sooner" if done is not None else "nothing arrives clear of unusable cells"
         return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent,
                                    reason=_noted(route.reason, f"headings not optimised ({why})"))
