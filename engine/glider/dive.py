@@ -133,3 +133,21 @@ def fly_dive(goto: GotoList, dr_fix: tuple[float, float, float], estimate: tuple
         indices=np.array(indices, dtype=int), achieved=tuple(achieved), states=tuple(states),
         completed_s=completed_s, goto=goto, water_dx=twx, water_dy=twy,
     )
+
+
+def dead_reckoned(flight: DiveFlight, dr_fix: tuple[float, float, float],
+                  estimate: tuple[float, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """Where the glider believes it is at each of `flight.times` (x, y arrays), as `fly_dive` reckoned it.
+
+    Its dead reckoning runs on the heading it steered (not the one a compass error really
+    flies), at the speed it flew, plus its current estimate since the fix: the planner asks
+    where that belief will be when the glider truly is somewhere (a turn point is achieved
+    by belief, not by position).
+    """
+    x0, y0, t_fix = (float(v) for v in dr_fix)
+    cx, cy = (float(estimate[0]), float(estimate[1])) if estimate is not None else (0.0, 0.0)
+    dt = np.diff(flight.times)
+    speed = np.hypot(flight.water_u, flight.water_v)
+    wx = np.concatenate(([0.0], np.cumsum(speed * np.sin(flight.headings_rad) * dt)))
+    wy = np.concatenate(([0.0], np.cumsum(speed * np.cos(flight.headings_rad) * dt)))
+    return x0 + wx + cx * (flight.times - t_fix), y0 + wy + cy * (flight.times - t_fix)

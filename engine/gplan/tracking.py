@@ -53,10 +53,13 @@ are `engine.gplan.planner`'s.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from engine.flow.base import FlowField
+from engine.geo import distance_to_polyline
+from engine.glider.dive import dead_reckoned
 from engine.glider.goto_list import GotoList
 from engine.glider.integrate import MAX_DT_S, Path
 from engine.gplan.heading import flow_cancelling_heading
@@ -79,6 +82,23 @@ RING_DIRECTIONS = 8
 # Line control's turn points tried beside the target when turning at the target itself is predicted
 # to pass more than half the target's radius from it.
 TURN_RINGS_M = (250.0, 500.0)
+TURN_ITERATIONS = 4       # moving the turn point to where the glider's belief is converges in two or three
+TURN_TOL_M = 25.0
+
+
+@dataclass(frozen=True)
+class _Turn:
+    """One turn point tried: its onward waypoint and heading's verdict, the dive flown, how it did."""
+
+    turn: tuple[float, float]
+    onward: tuple[float, float]
+    feasible: bool
+    law_note: str
+    flight: object
+    path: Path
+    turned: float | None      # when the glider achieves the turn point (None: not this dive)
+    closest: float            # closest approach to the target, metres
+    off_line_m: float         # RMS distance from the line over the dive
 
 
 def ring_points(x: float, y: float, radii_m) -> list[tuple[float, float]]:
@@ -377,25 +397,20 @@ class _GeniosPlanner(Planner):
         """Line control: a leg that reaches the active target goes through it and on toward the next.
 
         Flying a far heading waypoint would carry the glider hours past the end of the
-        line; instead the target itself is the waypoint, followed by a heading waypoint
-        toward the next target, so the goto_list turns at the target mid-dive. None when
-        the target itself is not a waypoint the rules allow here.
+        line; instead a turn point is the waypoint (`_turn_point`: where the glider's dead
+        reckoning will be when it truly is at the target), followed by a heading waypoint
+        toward the next target (`_onward`), so the goto_list turns at the target mid-dive.
+        None when the target itself is not a waypoint the rules allow here.
         """
-        g = self.glider
         tx, ty = self.targets_xy[self.index]
         previous = planned[-1] if planned else (0.0, 0.0)
         if self.fit.problem(previous, (tx, ty), first=not planned) is not None:
             return None
         nxt = self.mission.next_index(self.index)
-        times = t + np.linspace(0.0, g.surfacing_interval_s, 9)
-        u, v, _ = self.predict.flow.sample(np.full(9, tx), np.full(9, ty), times)
-        psi, feasible, law_note = flow_cancelling_heading(
-            (tx, ty), self.targets_xy[nxt], (float(np.mean(u)), float(np.mean(v))), g.speed_mps)
-        reach = WAYPOINT_FACTOR * g.speed_mps * g.surfacing_interval_s + WAYPOINT_MARGIN_M
-        budget = self.fit.budget_m(False)
-        onward = (tx + min(reach, budget) * math.sin(psi), ty + min(reach, budget) * math.cos(psi))
         notes = [f"through target {self.index + 1} and on toward target {nxt + 1}"]
-        turn, flight, path, aim_note = self._turn_point(x, y, t, previous, onward, first=not planned)
+        best, aim_note = self._turn_point(x, y, t, previous, nxt, first=not planned)
+        turn, onward, flight, path = best.turn, best.onward, best.flight, best.path
+        feasible, law_note = best.feasible, best.law_note
         if aim_note:
             notes.append(aim_note)
         problem = self.fit.problem(turn, onward, first=False) or self.fit.track_problem(path.x, path.y)
@@ -413,33 +428,101 @@ class _GeniosPlanner(Planner):
         return PlannedDive("turn", points, turn, self.index, feasible, "; ".join(filter(None, (*notes, law_note))),
                      law_note, flight=flight, path=path)
 
-    def _turn_point(self, x, y, t, previous, onward, *, first):
-        """Where the glider turns: the target, or an offset from it that brings its predicted track closer.
+    def _onward(self, turn, nxt, t_turn, t_end):
+        """The heading waypoint after the turn point `turn`, reached at `t_turn`: (waypoint, feasible, law note).
+
+        The heading is the flow-cancelling one from the target along the line to the next
+        target, in the flow there from the turn to the end of the dive (at least an hour);
+        the waypoint goes where the glider's own current correction flies that heading from
+        the turn point, as `_heading_waypoint` places a leg's: along its dead-reckoned
+        velocity, or along the heading without correction. Placed along the heading alone,
+        a glider correcting for the tide of the dive before flew off the line after turning.
+        """
+        g, tau = self.glider, self.glider.surfacing_interval_s
+        tx, ty = self.targets_xy[self.index]
+        times = t_turn + np.linspace(0.0, max(t_end - t_turn, 3600.0), 9)
+        u, v, _ = self.predict.flow.sample(np.full(9, tx), np.full(9, ty), times)
+        psi, feasible, law_note = flow_cancelling_heading(
+            (tx, ty), self.targets_xy[nxt], (float(np.mean(u)), float(np.mean(v))), g.speed_mps)
+        dx, dy = math.sin(psi), math.cos(psi)
+        if g.current_correction and self.estimate is not None:
+            cx, cy = self.estimate
+            vx, vy = g.speed_mps * dx + cx, g.speed_mps * dy + cy
+            if g.speed_mps + cx * dx + cy * dy > 1e-3:
+                dx, dy = vx / math.hypot(vx, vy), vy / math.hypot(vx, vy)
+        reach = min(WAYPOINT_FACTOR * g.speed_mps * tau + WAYPOINT_MARGIN_M, self.fit.budget_m(False))
+        return (turn[0] + reach * dx, turn[1] + reach * dy), feasible, law_note
+
+    def _turn_point(self, x, y, t, previous, nxt, *, first):
+        """Where the glider turns: the target, or the point its dead reckoning will be at when it is there.
 
         The glider achieves a waypoint by its own dead reckoning, which its lagging current
-        estimate sets off by hundreds of metres in a tide, so turning at the target itself
-        can pass outside the target's radius (a leg then not completed). As station keeping
-        does, the turn point absorbs the predicted error: when turning at the target is
-        predicted to pass more than half the radius from it, the candidate (the target, or
-        rings of offsets) whose predicted track passes closest.
+        estimate (the dive before's mean, in a tide that has since turned) sets off by up to
+        kilometres over a dive, so turning at the target itself it passed the target and
+        flew on past the end of the line for an hour or more (1.8 km beyond it, on the twin
+        with a perfect forecast) before its belief got there. The turn point is moved to
+        where the predicted dead reckoning is when the predicted track is at the target
+        (iterated: moving it moves the turn). Of that point and the target, and rings of
+        offsets about it when neither passes within half the radius, the one kept is the
+        one whose predicted dive stays closest to the line (RMS) among those passing within
+        half the radius of the target, else the one passing closest (the target itself unless
+        that is more than TURN_TOL_M better).
         """
         tx, ty = self.targets_xy[self.index]
+        t_end = t + self.glider.surfacing_interval_s
+        half = 0.5 * self.mission.radius_m
 
-        def flown(points):
-            flights = self._dives(x, y, t, [[c, onward] for c in points], TRAVERSE_ONCE)
-            return [(float(np.min(np.hypot(path.x - tx, path.y - ty))), c, flight, path)
-                    for c, (flight, path) in zip(points, flights)]
+        def flown(turns):
+            ons = [self._onward(c, nxt, t, t_end) for c in turns]
+            flights = self._dives(x, y, t, [[c, on[0]] for c, on in zip(turns, ons)], TRAVERSE_ONCE)
+            out = []
+            for c, on, (flight, path) in zip(turns, ons, flights):
+                turned = flight.achieved[0][0] if flight.achieved else None
+                if turned is not None:   # the onward heading again, in the flow from the turn on
+                    on = self._onward(c, nxt, turned, t_end)
+                    flight, path = self._dive(x, y, t, [c, on[0]], TRAVERSE_ONCE)
+                out.append(_Turn(c, on[0], on[1], on[2], flight, path, turned,
+                                 float(np.min(np.hypot(path.x - tx, path.y - ty))), self._off_line_rms(path)))
+            return out
 
-        [best] = [plain] = flown([(tx, ty)])
-        if plain[0] > 0.5 * self.mission.radius_m:
-            for b in flown([c for c in ring_points(tx, ty, TURN_RINGS_M)
-                            if self.fit.problem(previous, c, first=first) is None]):
-                best = min(best, b, key=lambda b: b[0])
+        [plain] = flown([(tx, ty)])
+        tried = [plain]
+        turn = plain
+        for _ in range(TURN_ITERATIONS):
+            if turn.turned is not None:
+                i = int(np.searchsorted(turn.flight.times, turn.turned))
+                shift = (tx - turn.path.x[i], ty - turn.path.y[i])
+                point = (turn.turn[0] + shift[0], turn.turn[1] + shift[1])
+            else:   # never achieved this dive: where its belief is as it passes the target
+                i = int(np.argmin(np.hypot(turn.path.x - tx, turn.path.y - ty)))
+                bx, by = dead_reckoned(turn.flight, (x, y, t), self.estimate)
+                shift = (bx[i] - turn.path.x[i], by[i] - turn.path.y[i])
+                point = (tx + shift[0], ty + shift[1])
+            if math.hypot(point[0] - turn.turn[0], point[1] - turn.turn[1]) < TURN_TOL_M:
+                break
+            if self.fit.problem(previous, point, first=first) is not None:
+                break
+            [turn] = flown([point])
+            tried.append(turn)
+        if min(c.closest for c in tried) > half:
+            centre = min(tried, key=lambda c: c.closest).turn
+            tried += flown([c for c in ring_points(*centre, TURN_RINGS_M)
+                            if self.fit.problem(previous, c, first=first) is None])
+        passing = [c for c in tried if c.closest <= half]
+        best = (min(passing, key=lambda c: c.off_line_m) if passing else min(tried, key=lambda c: c.closest))
+        if plain.closest <= half and plain.off_line_m <= best.off_line_m + TURN_TOL_M:
+            best = plain    # the target itself unless a turn point is clearly better
         if best is plain:
-            return (*plain[1:], None)
-        offset = math.hypot(best[1][0] - tx, best[1][1] - ty)
-        return best[1], best[2], best[3], (f"turning {offset:.0f} m off the target against the predicted flow "
-                                           f"(predicted closest approach {best[0]:.0f} m, {plain[0]:.0f} m at the target)")
+            return plain, None
+        offset = math.hypot(best.turn[0] - tx, best.turn[1] - ty)
+        return best, (f"turning {offset:.0f} m off the target, where the glider's dead reckoning will be when it is "
+                      f"there (predicted closest approach {best.closest:.0f} m, {best.off_line_m:.0f} m RMS off the "
+                      f"line; at the target {plain.closest:.0f} m and {plain.off_line_m:.0f} m)")
+
+    def _off_line_rms(self, path: Path) -> float:
+        """RMS distance of a predicted path from the mission's line (every leg of it, looped)."""
+        d = distance_to_polyline(path.x, path.y, self.targets_xy, closed=True)
+        return float(np.sqrt(np.mean(d * d)))
 
     def _station_leg(self, k, x, y, t, planned, *, choose_offset: bool, in_file: bool):
         """Station keeping: circle the best aim point; None if no candidate point fits the rules (in the file)."""

@@ -267,13 +267,16 @@ def test_line_control_turns_off_the_target_when_turning_at_it_would_pass_outside
     plan = plan_genios(fix, T0, Mission("line_control", (a, b), radius_m=500.0), 1, GLIDER, flow)
     assert plan.legs[0].note.startswith("through target 2")
     assert "turning" in plan.legs[0].note and plan.waypoints[0] != b
-    assert 0.0 < distance_m(*plan.waypoints[0], *b) <= 500.0
-    # flown by a separate glider: the turn brings it within half the radius of B; at B itself it would not
+    # where its dead reckoning will be when it is at B: the current it does not know, times the
+    # dive's hours to B (3 km in about 3 h), up-current of B
+    (wx, wy), (bx, by) = xy(plan.waypoints[0]), xy(b)
+    assert 400.0 < bx - wx < 700.0 and abs(wy - by) < 150.0
+    # flown by a separate glider: the turn brings it within 100 m of B; at B itself it would not
+    # come within half the radius
     track, at_b = [], []
     fly_independently(plan.waypoints[0], fix, T0, flow, GLIDER, onward=plan.waypoints[1:2], track=track)
     fly_independently(b, fix, T0, flow, GLIDER, onward=plan.waypoints[1:2], track=at_b)
-    bx, by = xy(b)
-    assert min(math.hypot(x - bx, y - by) for x, y in track) < 250.0
+    assert min(math.hypot(x - bx, y - by) for x, y in track) < 100.0
     assert min(math.hypot(x - bx, y - by) for x, y in at_b) > 250.0
 
 
