@@ -32,11 +32,16 @@ from engine.flow.base import FlowField, FlowSample, to_epoch_s
 from engine.flow.dive_mean import DIVE_SAMPLES, Dive, dive_means, dives
 from engine.flow.forecast import current_field, forecast_of
 from engine.flow.tide import M2_PERIOD_S
-from engine.geo import along_across
+from engine.geo import LocalFrame, along_across
 
 ZERO_ESTIMATE = (0.0, 0.0)   # the firmware's m_water_vx/vy before it has an estimate
 OMEGA_M2 = 2.0 * math.pi / M2_PERIOD_S
 MIN_FIT_DIVES = 6            # a steady part and an M2 harmonic in u and v: 3 unknowns each, twice as many dives
+# The glider's compass error, fitted beside the flow's (a vehicle's, not the ocean's): its estimates absorb it as a
+# current across its heading that turns with the heading. Held toward none by this many dives' worth of prior,
+# so dives all on one heading (where it cannot be told from a steady residual) leave it to the residual.
+COMPASS_PRIOR_DIVES = 1.0
+MAX_COMPASS_DEG = 10.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,9 @@ class Residual:
     model: tuple[float, float]     # the forecast's dive mean (NaN: none)
     used: bool
     why: str = ""                  # why not used ("" when used)
+    # the glider's dead-reckoned through-water velocity over the dive turned 90 deg clockwise (m/s): a compass
+    # error of b radians shows in its estimate as b times this (0, 0: not known, or not believable)
+    across: tuple[float, float] = (0.0, 0.0)
 
     @property
     def residual(self) -> tuple[float, float]:
@@ -77,6 +85,7 @@ class GliADCIRC:
         # [steady, M2 cos, M2 sin] x [u, v] (m/s)
         self._times = np.empty(0)
         self._coef = np.empty((0, 3, 2))
+        self._compass = np.empty(0)      # the compass error fitted with each, radians clockwise
         self._model_means: dict[tuple, tuple[float, float]] = {}
 
     # --- what the forecast files say, for the gate and the plan's details ----------------
@@ -101,18 +110,20 @@ class GliADCIRC:
     # --- learning from the glider --------------------------------------------------------
 
     def update(self, estimates: Iterable[dict], fixes: Sequence, *, surface_time_s: float = 0.0,
-               longest_dive_s: float | None = None) -> "GliADCIRC":
+               longest_dive_s: float | None = None, speed_mps: float | None = None) -> "GliADCIRC":
         """Learn from every journaled glider estimate (rebuilt from all of them: the same journal, the same field).
 
         `estimates`: `Journal.flow_estimates(glider, "glider")`; `fixes`: the glider's
         surfacings oldest first (`Journal.surfacings(glider, rejected=False)`), to
-        find each dive's start; `surface_time_s`: the time at the surface before a dive.
+        find each dive's start; `surface_time_s`: the time at the surface before a dive;
+        `speed_mps`: the glider's through-water speed, to fit its compass error too
+        (None: not fitted).
         """
         found = dives(estimates, fixes, surface_time_s=surface_time_s, longest_dive_s=longest_dive_s)
         means = self._means(found)
         residuals: list[Residual] = []
         accepted: list[Residual] = []
-        times, coefs = [], []
+        times, coefs, compass = [], [], []
         pending: Residual | None = None     # an outlier the next dive may confirm as a change
         for d, m in zip(found, means):
             glider = (d.u_mps, d.v_mps)
@@ -121,8 +132,10 @@ class GliADCIRC:
                 residuals.append(Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, False, why))
                 continue
             r = (glider[0] - m[0], glider[1] - m[1])
+            across = _across(d, speed_mps)
             if accepted:
                 cu, cv = _regressors(d.start_s, d.end_s) @ coefs[-1]   # the correction so far, over this dive
+                cu, cv = cu + compass[-1] * across[0], cv + compass[-1] * across[1]
                 limit = self.outlier_mps + math.hypot(*m)                # the forecast wrong by as much as it says
                 if math.hypot(r[0] - cu, r[1] - cv) > limit:
                     if pending is not None and math.hypot(r[0] - pending.residual[0],
@@ -134,44 +147,54 @@ class GliADCIRC:
                     else:
                         pending = Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, False,
                                            f"an outlier: {math.hypot(r[0] - cu, r[1] - cv):.2f} m/s from the "
-                                           f"correction so far (limit {limit:.2f})")
+                                           f"correction so far (limit {limit:.2f})", across)
                         residuals.append(pending)
                         continue
             pending = None
-            accepted.append(Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, True))
+            accepted.append(Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, True, "", across))
             residuals.append(accepted[-1])
             times.append(d.end_s)
-            coefs.append(self._fit(accepted))
+            coef, b = self._fit(accepted, speed_mps)
+            coefs.append(coef)
+            compass.append(b)
         self.residuals = residuals
         self._times, self._coef = np.array(times), np.array(coefs).reshape(-1, 3, 2)
+        self._compass = np.array(compass)
         return self
 
-    def _fit(self, accepted: list[Residual]) -> np.ndarray:
-        """The correction's coefficients after the newest dive: [steady, M2 cos, M2 sin] x [u, v].
+    def _fit(self, accepted: list[Residual], speed_mps: float | None = None) -> tuple[np.ndarray, float]:
+        """The correction's coefficients after the newest dive, [steady, M2 cos, M2 sin] x [u, v], and the
+        glider's compass error (radians clockwise; 0 without `speed_mps`).
 
         The steady part is the mean over the window; with `tide_fit_h` and at least
         MIN_FIT_DIVES dives spanning a whole M2 period within it, the residuals are
         fitted by least squares as a steady part plus an M2 harmonic, each dive by its
-        own mean of cos and sin over its hours (like with like).
+        own mean of cos and sin over its hours (like with like). With the glider's speed,
+        the compass error is fitted with them, one for u and v (`_with_compass`).
         """
         now = accepted[-1].time_s
-        coef = np.zeros((3, 2))
         if self.tide_fit_s is not None:
             recent = [r for r in accepted if now - r.time_s < self.tide_fit_s - 1.0]
             if len(recent) >= MIN_FIT_DIVES and now - recent[0].start_s >= M2_PERIOD_S:
                 x = np.array([_regressors(r.start_s, r.time_s) for r in recent])
-                y = np.array([r.residual for r in recent])
-                return np.linalg.lstsq(x, y, rcond=None)[0]
+                return _with_compass(x, recent, speed_mps)
         recent = [r for r in accepted if now - r.time_s < self.window_s - 1.0]   # the newest is always in
-        coef[0] = np.mean([r.residual for r in recent], axis=0)
-        return coef
+        coef, b = _with_compass(np.ones((len(recent), 1)), recent, speed_mps)
+        out = np.zeros((3, 2))
+        out[0] = coef[0]
+        return out, b
 
     def learn(self, journal, glider: str, vehicle) -> "GliADCIRC":
         """`update` from what the journal holds of `glider` (its estimates and fixes); `vehicle`: the engine's
         GliderModel (the time at the surface before each dive; a dive longer than two intervals is not one)."""
         return self.update(journal.flow_estimates(glider, "glider"), journal.surfacings(glider, rejected=False),
                            surface_time_s=vehicle.surface_time_s,
-                           longest_dive_s=vehicle.longest_dive_s)
+                           longest_dive_s=vehicle.longest_dive_s, speed_mps=vehicle.speed_mps)
+
+    @property
+    def compass_error_deg(self) -> float:
+        """The glider's compass error as last fitted: it flies this far clockwise of the heading it believes."""
+        return float(math.degrees(self._compass[-1])) if self._compass.size else 0.0
 
     def _unusable(self, glider: tuple[float, float], model: tuple[float, float]) -> str:
         if glider == ZERO_ESTIMATE:
@@ -232,6 +255,8 @@ class GliADCIRC:
             c = self._coef[-1]
             out["tide_fit_h"] = round(self.tide_fit_s / 3600.0, 3)
             out["m2_amplitude_mps"] = [round(float(math.hypot(c[1, i], c[2, i])), 4) for i in (0, 1)]
+        if self._compass.size:
+            out["compass_error_deg"] = round(self.compass_error_deg, 2)
         return out
 
 
@@ -261,6 +286,42 @@ def dive_errors(field: GliADCIRC, along_deg: float | None = None) -> dict | None
             [f"along {along_deg:g}", f"across {(along_deg + 90) % 360:g}"],
             "forecast_rms_mps": m, "gliadcirc_rms_mps": g,
             "lower_pct": [round(100 * (1 - b / a), 1) if a > 0 else None for a, b in zip(m, g)]}
+
+
+def _across(d: Dive, speed_mps: float | None) -> tuple[float, float]:
+    """The dive's dead-reckoned through-water velocity turned 90 deg clockwise (m/s), from its fixes and estimate.
+
+    The glider believes it moved (fix to fix) - its estimate x the time: that is the
+    heading it steered, which a compass error b turns into a current of b x this in its
+    estimate. (0, 0) without a speed, or when that motion is faster than 1.5 x the speed
+    (fixes or an estimate that do not belong together).
+    """
+    if speed_mps is None or not d.duration_s > 0:
+        return 0.0, 0.0
+    x, y = LocalFrame(*d.start).to_xy(*d.end)
+    wx, wy = float(x) / d.duration_s - d.u_mps, float(y) / d.duration_s - d.v_mps
+    if math.hypot(wx, wy) > 1.5 * speed_mps:
+        return 0.0, 0.0
+    return wy, -wx
+
+
+def _with_compass(x: np.ndarray, recent: list[Residual], speed_mps: float | None) -> tuple[np.ndarray, float]:
+    """Least squares of the residuals on regressors `x` (dives x k) for u and v, and one compass error b shared
+    by both (each dive's residual less b x its `across`), held toward 0 by COMPASS_PRIOR_DIVES and within
+    MAX_COMPASS_DEG; b is 0 without a speed."""
+    y = np.array([r.residual for r in recent])
+    if speed_mps is None:
+        return np.linalg.lstsq(x, y, rcond=None)[0], 0.0
+    n, k = x.shape
+    across = np.array([r.across for r in recent])
+    a = np.zeros((2 * n + 1, 2 * k + 1))
+    a[:n, :k], a[n:2 * n, k:2 * k] = x, x
+    a[:n, -1], a[n:2 * n, -1] = across[:, 0], across[:, 1]
+    a[-1, -1] = math.sqrt(COMPASS_PRIOR_DIVES) * speed_mps
+    sol = np.linalg.lstsq(a, np.concatenate([y[:, 0], y[:, 1], [0.0]]), rcond=None)[0]
+    b = float(np.clip(sol[-1], -math.radians(MAX_COMPASS_DEG), math.radians(MAX_COMPASS_DEG)))
+    coef = np.linalg.lstsq(x, y - b * across, rcond=None)[0]
+    return coef, b
 
 
 def _regressors(start_s: float, end_s: float) -> np.ndarray:

@@ -151,3 +151,16 @@ def dead_reckoned(flight: DiveFlight, dr_fix: tuple[float, float, float],
     wx = np.concatenate(([0.0], np.cumsum(speed * np.sin(flight.headings_rad) * dt)))
     wy = np.concatenate(([0.0], np.cumsum(speed * np.cos(flight.headings_rad) * dt)))
     return x0 + wx + cx * (flight.times - t_fix), y0 + wy + cy * (flight.times - t_fix)
+
+
+def measured_current(flight: DiveFlight, path) -> tuple[float, float]:
+    """The current the glider will report for a dive flown as `flight` along `path` (engine.glider.integrate.Path).
+
+    Its estimate is whatever its dead reckoning cannot explain: where it got to less where it believes it flew
+    through the water, over the dive's time. That is the flow along the path, plus the part of its own motion
+    a compass error hides from it (none without one).
+    """
+    d = path.duration_s
+    if d <= 0:
+        return 0.0, 0.0
+    return (float(path.x[-1] - path.x[0] - flight.water_dx) / d, float(path.y[-1] - path.y[0] - flight.water_dy) / d)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from engine.flow.base import FlowField
+from engine.glider.dive import measured_current
 from engine.glider.integrate import MAX_DT_S
 from engine.gplan.heading import flow_cancelling_heading
 from engine.gplan.model import GliderModel, Mission, Plan
@@ -69,7 +70,7 @@ class _NaivePlanner(Planner):
             self.index = self._advance_targets(path.x[1:], path.y[1:])
             x, y = path.end
             t += path.duration_s
-            self.estimate = path.mean_flow()
+            self.estimate = measured_current(flight, path)
         return dives, file_xy, legs_to_run
 
     def _naive_list(self, start_xy, *, quiet: bool):

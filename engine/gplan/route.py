@@ -39,6 +39,7 @@ import numpy as np
 
 from engine.flow.base import FlowField
 from engine.glider.energy import SLOCUM
+from engine.glider.dive import measured_current
 from engine.glider.integrate import MAX_DT_S
 from engine.gplan.astar import AstarSettings, Route, plan_route
 from engine.gplan.model import GliderModel, Mission, Plan
@@ -186,7 +187,7 @@ def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider
                 return float(path.t[k]), points
         lat, lon = p.frame.to_latlon(*d.path.end)
         pos, t = (float(lat), float(lon)), float(d.path.t[-1])
-        estimate = d.path.mean_flow()
+        estimate = measured_current(d.flight, d.path)
         points.append((pos[0], pos[1], t))
     return None, points
 

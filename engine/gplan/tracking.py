@@ -59,7 +59,7 @@ import numpy as np
 
 from engine.flow.base import FlowField
 from engine.geo import distance_to_polyline
-from engine.glider.dive import dead_reckoned
+from engine.glider.dive import dead_reckoned, measured_current
 from engine.glider.goto_list import GotoList
 from engine.glider.integrate import MAX_DT_S, Path
 from engine.gplan.heading import flow_cancelling_heading
@@ -188,7 +188,7 @@ class _GeniosPlanner(Planner):
             self.index = self._advance_targets(d.path.x[1:], d.path.y[1:])
             x, y = d.path.end
             t += d.path.duration_s
-            self.estimate = d.path.mean_flow()  # what the glider will measure over this dive
+            self.estimate = measured_current(d.flight, d.path)  # what the glider will measure over this dive
         if station_from == 0:
             file_xy, legs_to_run = [dives[0].waypoint], LOOP
         else:
@@ -229,7 +229,7 @@ class _GeniosPlanner(Planner):
                              flight=flight, path=path, first=d.first))
             x, y = path.end
             t += path.duration_s
-            self.estimate = path.mean_flow()
+            self.estimate = measured_current(flight, path)
         problem = self.fit.track_problem(out[0].path.x, out[0].path.y)
         if problem:
             self.warnings.append(f"leg 1, flying the whole list: {problem}")

@@ -483,8 +483,10 @@ class GliderCycle:
         if self._forecast_problem(flow, latest) is not None:
             return      # never a prediction on a forecast the gate would not plan on: its misses would mislead
         current = latest.depth_averaged_current
-        nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, flow, current)
+        flown = _with_compass(model, flow)
+        nxt = predict_next_fix((latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, flown, flow, current)
         # the same list predicted on what naive steers by: its miss says whether the forecast beats no forecast
+        # (its belief, the glider's own estimate, already holds the glider's compass error)
         belief = forecast_trust.naive_belief(current)
         naive = None if belief is None else predict_next_fix(
             (latest.lat, latest.lon), latest.fix_time.timestamp(), wlist, model, belief, current)
@@ -492,7 +494,7 @@ class GliderCycle:
         u, v = (math.nan, math.nan) if here is None else (float(np.ravel(here.u)[0]), float(np.ravel(here.v)[0]))
         self.journal.set_state(self.name, "prediction", {
             "key": key, "surfacing_id": latest.id, "plan_id": now_flying.plan_id, "flying": now_flying.to_json(),
-            "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": model.heading_bias_deg,
+            "speed_mps": model.speed_mps, "surface_s": model.surface_time_s, "heading_bias_deg": flown.heading_bias_deg,
             "overrun_speed_fraction": model.overrun_speed_fraction,
             "current_mps": [round(u, 4), round(v, 4)] if math.isfinite(u) and math.isfinite(v) else None,
             **nxt.to_json(), "naive": None if naive is None else naive.to_json()})
@@ -618,6 +620,7 @@ class GliderCycle:
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
                                     glider_current=current, rules=self.cfg.safety)
         flow = flow if flow is not None else self.cfg.flow
+        model = _with_compass(model, flow)
         if self.mode == "autonomous" and self._trust()["state"] == forecast_trust.DISTRUSTED:
             # steering as naive: nothing of the forecast (its misses keep measuring it, engine.run.flying)
             return naive.plan_naive(fix, t, self.cfg.mission, index, model, horizon_s=self.horizon_s,
@@ -804,6 +807,15 @@ def _epoch_or_none(text) -> float | None:
         return parse_utc(text).timestamp() if text else None
     except (TypeError, ValueError):
         return None
+
+
+def _with_compass(model, flow):
+    """The glider model with the compass error GliADCIRC fitted from its estimates (engine.flow.gliadcirc): what
+    it truly flies, beside what it believes it flies. The vehicle learner cannot see that error (it measures
+    the glider's motion through its estimate, which absorbs it); GliADCIRC takes it out of the current."""
+    if not isinstance(flow, GliADCIRC) or not flow.compass_error_deg:
+        return model
+    return dataclasses.replace(model, heading_bias_deg=model.heading_bias_deg + flow.compass_error_deg)
 
 
 def _dive_against_model(made: dict, start: SurfacingRow, end: SurfacingRow,
