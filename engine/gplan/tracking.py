@@ -461,8 +461,9 @@ class _GeniosPlanner(Planner):
         kilometres over a dive, so turning at the target itself it passed the target and
         flew on past the end of the line for an hour or more (1.8 km beyond it, on the twin
         with a perfect forecast) before its belief got there. The turn point is moved to
-        where the predicted dead reckoning is when the predicted track is at the target
-        (iterated: moving it moves the turn). Of that point and the target, and rings of
+        where the predicted dead reckoning is when the predicted track passes the target,
+        flying on the same heading (then moved along that line for how early or late it is
+        achieved). Of that point and the target, and rings of
         offsets about it when neither passes within half the radius, the one kept is the
         one whose predicted dive stays closest to the line (RMS) among those passing within
         half the radius of the target, else the one passing closest (the target itself unless
@@ -487,23 +488,41 @@ class _GeniosPlanner(Planner):
 
         [plain] = flown([(tx, ty)])
         tried = [plain]
-        turn = plain
-        for _ in range(TURN_ITERATIONS):
-            if turn.turned is not None:
-                i = int(np.searchsorted(turn.flight.times, turn.turned))
-                shift = (tx - turn.path.x[i], ty - turn.path.y[i])
-                point = (turn.turn[0] + shift[0], turn.turn[1] + shift[1])
-            else:   # never achieved this dive: where its belief is as it passes the target
-                i = int(np.argmin(np.hypot(turn.path.x - tx, turn.path.y - ty)))
+        # Flying on past the target on the same heading (a waypoint beyond it, on the line its belief runs
+        # along), where is its belief as it passes the target? A turn point there is on that same line, so
+        # the glider steers the same heading until it achieves it.
+        ux, uy = tx - x, ty - y
+        norm = math.hypot(ux, uy)
+        if norm > self.glider.waypoint_radius_m:
+            ux, uy = ux / norm, uy / norm
+            reach = WAYPOINT_FACTOR * self.glider.speed_mps * self.glider.surfacing_interval_s + WAYPOINT_MARGIN_M
+            flight, path = self._dive(x, y, t, [(tx + reach * ux, ty + reach * uy)], TRAVERSE_ONCE)
+            i = int(np.argmin(np.hypot(path.x - tx, path.y - ty)))
+            bx, by = dead_reckoned(flight, (x, y, t), self.estimate)
+            point = (float(bx[i]), float(by[i]))
+            for _ in range(TURN_ITERATIONS):
+                if self.fit.problem(previous, point, first=first) is not None:
+                    break
+                [turn] = flown([point])
+                tried.append(turn)
+                if turn.turned is None:
+                    break
+                # achieved a little early or late (its radius, the heading's swing): move it along its line
+                # by the belief's distance for the position's miss there
+                j = int(np.searchsorted(turn.flight.times, turn.turned))
+                miss = (tx - turn.path.x[j]) * ux + (ty - turn.path.y[j]) * uy
+                if abs(miss) < TURN_TOL_M:
+                    break
                 bx, by = dead_reckoned(turn.flight, (x, y, t), self.estimate)
-                shift = (bx[i] - turn.path.x[i], by[i] - turn.path.y[i])
-                point = (tx + shift[0], ty + shift[1])
-            if math.hypot(point[0] - turn.turn[0], point[1] - turn.turn[1]) < TURN_TOL_M:
-                break
-            if self.fit.problem(previous, point, first=first) is not None:
-                break
-            [turn] = flown([point])
-            tried.append(turn)
+                believed = (bx[j] - bx[0]) * ux + (by[j] - by[0]) * uy
+                moved = (turn.path.x[j] - turn.path.x[0]) * ux + (turn.path.y[j] - turn.path.y[0]) * uy
+                ratio = float(np.clip(believed / moved, 0.1, 10.0)) if moved > 1.0 else 1.0
+                point = (point[0] + miss * ratio * ux, point[1] + miss * ratio * uy)
+        if plain.turned is not None:   # and the target moved by how far from it the glider turns there
+            j = int(np.searchsorted(plain.flight.times, plain.turned))
+            point = (2 * tx - plain.path.x[j], 2 * ty - plain.path.y[j])
+            if self.fit.problem(previous, point, first=first) is None:
+                tried += flown([point])
         if min(c.closest for c in tried) > half:
             centre = min(tried, key=lambda c: c.closest).turn
             tried += flown([c for c in ring_points(*centre, TURN_RINGS_M)

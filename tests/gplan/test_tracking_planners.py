@@ -280,6 +280,29 @@ def test_line_control_turns_off_the_target_when_turning_at_it_would_pass_outside
     assert min(math.hypot(x - bx, y - by) for x, y in at_b) > 250.0
 
 
+def test_line_control_turns_at_the_end_of_the_line_by_its_dead_reckoning_not_an_hour_past_it():
+    # the tide has turned since the last dive: the glider's estimate says 0.1 m/s toward A, the flow
+    # is 0.15 m/s toward B. Steering for B by that belief it gets there long after it truly is there:
+    # turning at B itself it runs on kilometres past the end of the line before it turns
+    a, b = at_xy(0.0, 0.0), at_xy(0.0, 6000.0)
+    fix, stale = at_xy(0.0, 3000.0), (0.0, -0.1)
+    flow = Uniform(0.0, 0.15)
+    plan = plan_genios(fix, T0, Mission("line_control", (a, b), radius_m=500.0), 1, GLIDER, flow, glider_current=stale)
+    assert plan.legs[0].note.startswith("through target 2") and "dead reckoning" in plan.legs[0].note
+    # the turn point is short of B, by what its belief will lag: flown by a separate glider, it
+    # passes B and turns there
+    track, at_b = [], []
+    fly_independently(plan.waypoints[0], fix, T0, flow, GLIDER, stale, onward=plan.waypoints[1:2], track=track)
+    fly_independently(b, fix, T0, flow, GLIDER, stale, onward=plan.waypoints[1:2], track=at_b)
+    bx, by = xy(b)
+    assert xy(plan.waypoints[0])[1] < by - 1000.0
+    assert min(math.hypot(x - bx, y - by) for x, y in track) < 100.0
+    assert max(y for _, y in track) - by < 150.0              # not past the end of the line
+    assert max(y for _, y in at_b) - by > 2000.0               # turning at B itself: kilometres past it
+    # after the turn it heads back along the line, not off it
+    assert max(abs(x) for x, _ in track) < 150.0
+
+
 def test_line_control_with_three_targets_goes_round_the_loop():
     pts = (at_xy(0.0, 0.0), at_xy(0.0, 2000.0), at_xy(2000.0, 2000.0))
     plan = plan_genios(FIX, T0, Mission("line_control", pts, radius_m=300.0), 0,
