@@ -177,3 +177,51 @@ def test_the_shipped_ocean_without_its_demo_file_is_the_flow_the_file_was_writte
     a, b = truth.flow.velocity(lat, lon, t), twin.velocity(lat, lon, t)
     assert "adcirc" not in str(analytic_twin(truth.flow_spec))
     assert np.abs(a.u - b.u).max() < 0.005 and np.abs(a.v - b.v).max() < 0.005   # the mesh's interpolation only
+
+
+def compass_biased_line(bias_deg: float, flow=(0.1, 0.0), speed=0.28, legs=(1, 1, 1, -1, -1, -1, 1, 1, 1)):
+    """Fixes and estimates of a glider flying north and south along a line (one dive per entry of `legs`) in a
+    steady `flow`, its compass reading `bias_deg` anticlockwise of where it truly goes: its estimate (what its
+    dead reckoning cannot explain) is the flow plus the part of its own motion the compass hides."""
+    from engine.geo import LocalFrame
+
+    b = math.radians(bias_deg)
+    frame = LocalFrame(31.3, -80.13)
+    x = y = 0.0
+    rows, values = [], []
+    for k, leg in enumerate((0, *legs)):
+        if k:
+            wx, wy = 0.0, leg * speed                                 # what it believes it flew through the water
+            tx, ty = (wx * math.cos(b) + wy * math.sin(b), -wx * math.sin(b) + wy * math.cos(b))  # truly: b clockwise
+            x, y = x + (tx + flow[0]) * DIVE_S, y + (ty + flow[1]) * DIVE_S
+            values.append((flow[0] + tx - wx, flow[1] + ty - wy))
+        lat, lon = frame.to_latlon(x, y)
+        rows.append({"id": k + 1, "fix_time": T0 + k * (DIVE_S + SURFACE_S), "lat": float(lat), "lon": float(lon)})
+    return rows, estimates(rows, values)
+
+
+def test_a_compass_error_is_learned_as_the_gliders_not_as_a_current_that_turns_with_its_heading():
+    # a perfect forecast, a 3 deg compass error: the estimates carry 0.015 m/s across the glider's
+    # heading, eastward going north and westward going south
+    rows, found = compass_biased_line(3.0)
+    model = Uniform(0.1, 0.0)
+    field = GliADCIRC(model).update(found, rows, surface_time_s=SURFACE_S, speed_mps=0.28)
+    assert field.compass_error_deg == pytest.approx(3.0, abs=0.5)   # held a little toward none by its prior
+    assert field.describe()["compass_error_deg"] == round(field.compass_error_deg, 2)
+    # the current is the forecast's: nothing of the compass in it
+    assert math.hypot(*field.correction_at(rows[-1]["fix_time"])) < 0.002
+    # without the glider's speed it is not fitted: the correction holds the compass error as a current,
+    # the mean of its eastward and westward parts over the dives fitted (wrong for either heading)
+    blind = GliADCIRC(model).update(found, rows, surface_time_s=SURFACE_S)
+    assert blind.compass_error_deg == 0.0
+    assert math.hypot(*blind.correction_at(rows[-1]["fix_time"])) > 0.004
+
+
+def test_dives_all_on_one_heading_leave_a_compass_error_in_the_current_they_cannot_tell_it_from():
+    # going north only, a compass error and a steady eastward residual look the same: the fit leaves it
+    # to the residual (which then foretells the next dive north as well)
+    rows, found = compass_biased_line(3.0, legs=(1,) * 4)
+    field = GliADCIRC(Uniform(0.1, 0.0)).update(found, rows, surface_time_s=SURFACE_S, speed_mps=0.28)
+    assert abs(field.compass_error_deg) < 1.0
+    du, dv = field.correction_at(rows[-1]["fix_time"])
+    assert du + math.radians(field.compass_error_deg) * 0.28 == pytest.approx(0.28 * math.sin(math.radians(3.0)), abs=0.002)
