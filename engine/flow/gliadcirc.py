@@ -12,6 +12,15 @@ M2 harmonic, so a forecast tide that is early, late, too strong or too weak is c
 exp(-dt / decay); `correction_at(t)` is only what was known at t, never a hindcast; before
 the first estimate the field is the forecast. The correction is uniform in space.
 
+The glider's compass error is in its estimates too: its dead reckoning runs on the heading its
+compass reads, so what it truly flew beside that shows as a current across its heading, b x
+its speed, that reverses when the heading does (at every end of a line). Given the glider's
+speed (`learn` passes the model's), each fit also takes one b for u and v, each dive's
+residual less b x its dead-reckoned through-water velocity turned 90 deg clockwise
+(`_across`), held toward none by COMPASS_PRIOR_DIVES (dives all on one heading cannot tell
+it from a steady residual, and leave it there). The correction is then the flow's alone, and
+`compass_error_deg` is what the planner's glider flies (engine.run.cycle._with_compass).
+
 A residual is not used when the estimate is missing, exactly 0, 0 (the firmware's value
 before its first), faster than `max_estimate_mps`, off the forecast along the dive, or an
 outlier (`outlier_mps` plus the forecast's own speed over the dive: a forecast may be wrong
