@@ -31,6 +31,7 @@ import logging
 import os
 import threading
 import time
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -41,7 +42,9 @@ from engine.flow.folder import ForecastFolder
 from engine.flow.forecast import ForecastError
 from engine.flow.grid import _window
 from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
-from engine.flow.ocean_axes import horizontal, is_vertical, record_times, time_dimension
+from engine.flow.ocean_axes import horizontal, is_lat, is_lon, is_vertical, record_times, time_dimension
+from engine.flow.ocean_model import model_kind
+from engine.flow.ocean_roms import RomsFile, bathymetry, land_mask
 from engine.flow.ocean_zlevel import velocity_pair
 from engine.utc import from_epoch_s, utc_iso
 
@@ -76,41 +79,50 @@ def fetch_cycle(url: str, folder: Path, region, now_s: float, days: float, *, pr
             remote.close()
 
 
+@dataclass
+class Subset:
+    """What one model's region is on the server: the velocity pair, the index window per dimension, the
+    horizontal coordinates (read whole, for the check) and the masks of the u and v points."""
+
+    u: object
+    v: object
+    time_dim: str
+    y_dim: str           # the dimensions lon and lat are on (ROMS: the rho points')
+    x_dim: str
+    index: dict
+    lon: np.ndarray
+    lat: np.ndarray
+    layout: str
+    rows: slice
+    cols: slice
+    water: tuple = (None, None)
+
+
 def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, prefix: str) -> Path:
     where = Path(url)
-    pair = velocity_pair(remote, where)
-    if pair is None or pair[0].ndim != 4 or not is_vertical(remote, pair[0].dimensions[1]):
-        raise FetchError(f"{url}: no 3-D velocity on z-levels (fetching reads z-level models: CMEMS, HYCOM, "
-                         "RTOFS, MOM6)")
-    u, v, _ = pair
-    time_dim = time_dimension(remote, u, where)
-    z_dim, y_dim, x_dim = u.dimensions[1:]
-    lon, lat, layout = horizontal(remote, u, y_dim, x_dim, where)
-    times = record_times(remote, time_dim, where)
-    lat_min, lat_max, lon_min, lon_max = region
-    if layout == "grid":
-        rows, cols = _axis_window(lat, lat_min, lat_max), _axis_window(lon, lon_min, lon_max)
+    kind = model_kind(remote)
+    if kind == "roms":
+        sub = _roms_subset(remote, url, region)
+    elif kind == "fvcom":
+        raise FetchError(f"{url}: an FVCOM model (unstructured): fetching reads z-level models (CMEMS, HYCOM, "
+                         "RTOFS, MOM6) and ROMS on s-levels, not FVCOM yet; fetch its files by hand into the folder")
     else:
-        inside = (lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)
-        if not inside.any():
-            rows = cols = slice(0, 0)
-        else:
-            r, c = np.nonzero(inside)
-            rows = slice(max(r.min() - 1, 0), min(r.max() + 2, lat.shape[0]))
-            cols = slice(max(c.min() - 1, 0), min(c.max() + 2, lat.shape[1]))
-    if rows.stop <= rows.start or cols.stop <= cols.start:
-        raise FetchError(f"{url}: the model does not reach the region lat {lat_min:g}..{lat_max:g}, "
-                         f"lon {lon_min:g}..{lon_max:g}")
+        sub = _zlevel_subset(remote, url, region)
+    times = record_times(remote, sub.time_dim, where)
     wanted = np.flatnonzero((times >= now_s - BEFORE_NOW_S) & (times <= now_s + days * 86400.0))
     if wanted.size == 0:
         raise FetchError(f"{url}: no records between 12 h before now and {days:g} days ahead (the server's run "
                          f"spans {_iso(times[0])} to {_iso(times[-1])})")
     recs = slice(int(wanted[0]), int(wanted[-1]) + 1)
-    index = {time_dim: recs, y_dim: rows, x_dim: cols, z_dim: slice(None)}
+    index = {**sub.index, sub.time_dim: recs}
     issued = issue_time(remote, times)
-    # what is copied: every variable on these dimensions only (coordinates, u, v, h, angle, mask)
+    # what is copied: every variable on these dimensions only (coordinates, u, v, h, zeta, angle, masks, the
+    # s-coordinate's parameters), but no 3-D field other than the velocities (temperature, salinity: not flown)
+    z_dim = sub.u.dimensions[1]
     keep = [var for var in remote.variables.values() if set(var.dimensions) <= set(index)
-            and var.dtype != str and var.dtype.kind != "S"]
+            and var.dtype != str and var.dtype.kind != "S"
+            and not (z_dim in var.dimensions and sub.time_dim in var.dimensions
+                     and var.name not in (sub.u.name, sub.v.name))]
     data = {}
     for var in keep:
         sel = tuple(index[d] for d in var.dimensions)
@@ -120,7 +132,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
         if data[var.name].shape != want:
             raise FetchError(f"{url}: {var.name} came back as {data[var.name].shape}, not the {want} asked for: "
                              "refusing it")
-    _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs)
+    _check(url, sub, keep, data, index)
     name = f"{prefix}-{datetime.fromtimestamp(issued, tz=timezone.utc):%Y%m%dT%H%MZ}.nc"
     final = folder / name
     part = folder / f".{name}.part"
@@ -133,6 +145,72 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
     return final
 
 
+def _no_region(url: str, region) -> FetchError:
+    lat_min, lat_max, lon_min, lon_max = region
+    return FetchError(f"{url}: the model does not reach the region lat {lat_min:g}..{lat_max:g}, "
+                      f"lon {lon_min:g}..{lon_max:g}")
+
+
+def _curvilinear_window(lon, lat, region, pad: int):
+    """The index box of a 2-D lon/lat grid's points inside `region`, `pad` points more each side."""
+    lat_min, lat_max, lon_min, lon_max = region
+    inside = (lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)
+    if not inside.any():
+        return slice(0, 0), slice(0, 0)
+    r, c = np.nonzero(inside)
+    return (slice(max(r.min() - pad, 0), min(r.max() + 1 + pad, lat.shape[0])),
+            slice(max(c.min() - pad, 0), min(c.max() + 1 + pad, lat.shape[1])))
+
+
+def _zlevel_subset(remote, url: str, region) -> Subset:
+    where = Path(url)
+    pair = velocity_pair(remote, where)
+    if pair is None or pair[0].ndim != 4 or not is_vertical(remote, pair[0].dimensions[1]):
+        raise FetchError(f"{url}: no 3-D velocity on z-levels or ROMS s-levels (fetching reads CMEMS, HYCOM, "
+                         "RTOFS, MOM6 and ROMS)")
+    u, v, _ = pair
+    time_dim = time_dimension(remote, u, where)
+    z_dim, y_dim, x_dim = u.dimensions[1:]
+    lon, lat, layout = horizontal(remote, u, y_dim, x_dim, where)
+    lat_min, lat_max, lon_min, lon_max = region
+    if layout == "grid":
+        rows, cols = _axis_window(lat, lat_min, lat_max), _axis_window(lon, lon_min, lon_max)
+    else:
+        rows, cols = _curvilinear_window(lon, lat, region, 1)
+    if rows.stop <= rows.start or cols.stop <= cols.start:
+        raise _no_region(url, region)
+    index = {y_dim: rows, x_dim: cols, z_dim: slice(None)}
+    return Subset(u, v, time_dim, y_dim, x_dim, index, lon, lat, layout, rows, cols)
+
+
+def _roms_subset(remote, url: str, region) -> Subset:
+    """ROMS's C-grid cut consistently: the rho points' box (two more each side: the reader averages u and v
+    onto rho points from the faces either side, so a cut's outermost rho points have none), u, v and psi
+    from the same first index with as many points fewer as their grid has (u: one column fewer), so each
+    face stays between the same two rho points; the vertical and every other dimension whole."""
+    where = Path(url)
+    u, v = RomsFile.velocities(remote, where)
+    h = bathymetry(remote, where)
+    rho_y, rho_x = h.dimensions
+    lon, lat, layout = horizontal(remote, h, rho_y, rho_x, where)
+    if layout == "grid":
+        lon, lat = np.meshgrid(lon, lat)
+    rows, cols = _curvilinear_window(lon, lat, region, 2)
+    if rows.stop - rows.start < 3 or cols.stop - cols.start < 3:
+        raise _no_region(url, region)
+    index = {d: slice(None) for d in remote.dimensions}
+    y_dims = {u.dimensions[2], v.dimensions[2]} | {d for d in remote.dimensions if d.startswith("eta_")}
+    x_dims = {u.dimensions[3], v.dimensions[3]} | {d for d in remote.dimensions if d.startswith("xi_")}
+    for dims, rho, window in ((y_dims, rho_y, rows), (x_dims, rho_x, cols)):
+        for d in dims | {rho}:
+            size, extra = len(remote.dimensions[d]), len(remote.dimensions[d]) - len(remote.dimensions[rho])
+            index[d] = slice(window.start, min(window.stop + extra, size))
+    index[u.dimensions[1]] = index[v.dimensions[1]] = slice(None)
+    water = land_mask(remote, u.dimensions[2:]), land_mask(remote, v.dimensions[2:])
+    time_dim = time_dimension(remote, u, where)
+    return Subset(u, v, time_dim, rho_y, rho_x, index, lon, lat, "curvilinear", rows, cols, water)
+
+
 def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
     flipped = axis.size > 1 and axis[0] > axis[-1]
     a = axis[::-1] if flipped else axis
@@ -142,18 +220,39 @@ def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
     return slice(axis.size - w.stop, axis.size - w.start) if flipped else w
 
 
-def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -> None:
-    """The subset is what the server holds: coordinates at the right indices, a value read again agrees,
-    values in range and not all zero."""
-    y_dim, x_dim = u.dimensions[2:]
-    for dim, axis, sel in ((x_dim, lon, cols), (y_dim, lat, rows)):
-        if layout == "grid" and dim in data:
-            got = np.asarray(data[dim], dtype=float)
-            got = np.where(got > 180, got - 360, got) if dim == x_dim else got
-            if not np.allclose(got, axis[sel], atol=1e-6):
-                raise FetchError(f"{url}: the subset's {dim} is not the server's own axis at the indices asked "
+def _fills(var, dtype) -> list:
+    """The variable's fill values its type can hold (a fill it cannot hold marks nothing: met.no's int16 with
+    _FillValue 1e37)."""
+    fill = attr(var, "_FillValue")
+    if fill is None:
+        return []
+    values = np.atleast_1d(np.asarray(fill, dtype=float))
+    if np.dtype(dtype).kind in "iu":
+        info = np.iinfo(dtype)
+        values = values[(values >= info.min) & (values <= info.max)]
+    return list(values.astype(dtype))
+
+
+def _check(url, sub: Subset, keep, data, index) -> None:
+    """The subset is what the server holds: its coordinates are the server's own (read whole, apart) at the
+    indices asked for, a velocity value read again in a request of its own agrees, values in range and
+    not all zero."""
+    rows, cols = sub.rows, sub.cols
+    if sub.layout == "grid":
+        axes = ((sub.lon, is_lon, (sub.x_dim,), cols), (sub.lat, is_lat, (sub.y_dim,), rows))
+    else:
+        axes = ((sub.lon, is_lon, (sub.y_dim, sub.x_dim), (rows, cols)),
+                (sub.lat, is_lat, (sub.y_dim, sub.x_dim), (rows, cols)))
+    for axis, is_axis, dims, sel in axes:
+        for var in keep:
+            if var.dimensions != dims or not is_axis(var):
+                continue
+            got = np.asarray(decode(var, data[var.name]), dtype=float)
+            got = np.where(got > 180, got - 360, got) if is_axis is is_lon else got
+            if not np.allclose(got, axis[sel], atol=1e-6, equal_nan=True):
+                raise FetchError(f"{url}: the subset's {var.name} is not the server's own at the indices asked "
                                  "for: a DAP subsetting error; refusing it")
-    for var in (u, v):
+    for var, water in zip((sub.u, sub.v), sub.water):
         a = data[var.name]
         if a.size == 0:
             raise FetchError(f"{url}: {var.name} came back empty")
@@ -165,10 +264,11 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
         if not (again == a[mid] or (np.isnan(again) and np.isnan(a[mid]))):
             raise FetchError(f"{url}: {var.name} at {probe} is {again!r} read alone but {a[mid]!r} in the subset: "
                              "a DAP subsetting error; refusing it")
-        fill = attr(var, "_FillValue")
         present = np.isfinite(a) if a.dtype.kind == "f" else np.ones(a.shape, bool)
-        if fill is not None:
-            present &= a != np.asarray(fill).astype(a.dtype)
+        for fill in _fills(var, a.dtype):
+            present &= a != fill
+        if water is not None:           # land faces (ROMS mask_u/mask_v 0) hold whatever the model left there
+            present &= water[tuple(index[d] for d in var.dimensions[2:])]
         lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
         with np.errstate(invalid="ignore"):
             outside = present & (((a < lo) if lo is not None else False) | ((a > hi) if hi is not None else False))
@@ -176,7 +276,7 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
             raise FetchError(f"{url}: {outside.sum()} {var.name} values lie outside its own valid range "
                              f"{lo}..{hi}: refusing it")
         values = decode(var, a) * speed_to_mps(var, Path(url))
-        finite = values[np.isfinite(values)]
+        finite = values[present & np.isfinite(values)]
         if finite.size == 0:
             raise FetchError(f"{url}: every {var.name} value in the region is missing (land, or a wrong subset)")
         limit = MAX_CURRENT_MPS
@@ -198,7 +298,8 @@ def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> No
         for var in keep:
             attrs = {k: var.getncattr(k) for k in var.ncattrs()}
             fill = attrs.pop("_FillValue", None)
-            new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fill)
+            fills = _fills(var, var.dtype) if fill is not None else []
+            new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fills[0] if fills else None)
             new.set_auto_maskandscale(False)
             new.setncatts(attrs)
             new[...] = data[var.name]

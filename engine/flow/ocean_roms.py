@@ -45,6 +45,29 @@ def is_roms_file(ds) -> bool:
     return s_coordinate(ds) is not None
 
 
+def formula_terms(scoord) -> dict:
+    """The s-coordinate's formula_terms as {term: variable name} (s, C, eta, depth, depth_c)."""
+    return dict(re.findall(r"(\w+)\s*:\s*(\w+)", text(scoord, "formula_terms")))
+
+
+def bathymetry(ds, path: Path):
+    """The water depth `h` the s-levels stretch over; its dimensions are the rho points'."""
+    name = formula_terms(s_coordinate(ds)).get("depth", "h")
+    h_var = ds.variables.get(name)
+    if h_var is None:
+        raise ForecastError(f"{path}: no bathymetry {name} (the s-level depths need it)")
+    return h_var
+
+
+def land_mask(ds, dims) -> np.ndarray | None:
+    """True at water on `dims` (mask_rho/u/v/psi, or a land flag), None when the file has no mask there."""
+    for var in ds.variables.values():
+        if var.dimensions == tuple(dims) and (var.name.startswith("mask") or
+                                              "land" in text(var, "flag_meanings").lower()):
+            return decoded(var) > 0.5
+    return None
+
+
 def stretching(vstretching: int, s: np.ndarray, theta_s: float, theta_b: float, path: Path) -> np.ndarray:
     """Cs_r from the stretching parameters (ROMS set_scoord)."""
     if vstretching == 1:
@@ -90,13 +113,11 @@ class RomsFile:
 
     def _read_grid(self, ds, path: Path) -> None:
         scoord = s_coordinate(ds)
-        terms = dict(re.findall(r"(\w+)\s*:\s*(\w+)", text(scoord, "formula_terms")))
+        terms = formula_terms(scoord)
         self.s_dim = scoord.dimensions[0]
-        self.u, self.v = self._velocities(ds, path)
+        self.u, self.v = self.velocities(ds, path)
         self.time_dim = time_dimension(ds, self.u, path)
-        h_var = ds.variables.get(terms.get("depth", "h"))
-        if h_var is None:
-            raise ForecastError(f"{path}: no bathymetry {terms.get('depth', 'h')} (the s-level depths need it)")
+        h_var = bathymetry(ds, path)
         self.rho_dims = h_var.dimensions
         self.lon, self.lat, layout = horizontal(ds, h_var, *self.rho_dims, path)
         if layout == "grid":
@@ -125,9 +146,9 @@ class RomsFile:
         self.c = c
         angle = stored_angle(ds, self.rho_dims, path)
         self.angle = np.zeros(self.h.shape) if angle is None else angle
-        self.mask_rho = self._mask(ds, self.rho_dims)
-        self.mask_u = self._mask(ds, self.u.dimensions[2:])
-        self.mask_v = self._mask(ds, self.v.dimensions[2:])
+        self.mask_rho = land_mask(ds, self.rho_dims)
+        self.mask_u = land_mask(ds, self.u.dimensions[2:])
+        self.mask_v = land_mask(ds, self.v.dimensions[2:])
         self.scale = speed_to_mps(self.u, path), speed_to_mps(self.v, path)
         self.times_s = record_times(ds, self.time_dim, path)
         if self.times_s.size == 0:
@@ -136,7 +157,7 @@ class RomsFile:
         self.rows, self.cols = slice(None), slice(None)
 
     @staticmethod
-    def _velocities(ds, path: Path):
+    def velocities(ds, path: Path):
         def find(standard_names, field, name):
             for var in ds.variables.values():
                 if var.ndim == 4 and (text(var, "standard_name").lower() in standard_names
@@ -149,13 +170,6 @@ class RomsFile:
             raise ForecastError(f"{path}: an s-level ROMS file without 3-D u/v (sea_water_x/y_velocity, "
                                 "field u-velocity/v-velocity)")
         return u, v
-
-    def _mask(self, ds, dims) -> np.ndarray | None:
-        for var in ds.variables.values():
-            if var.dimensions == tuple(dims) and (var.name.startswith("mask") or
-                                                  "land" in text(var, "flag_meanings").lower()):
-                return decoded(var) > 0.5
-        return None
 
     def crop(self, rows: slice, cols: slice) -> None:
         self.rows, self.cols = rows, cols

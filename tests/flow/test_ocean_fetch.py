@@ -147,3 +147,54 @@ def test_fetching_needs_a_folder_and_a_region(tmp_path):
     with pytest.raises(ConfigError) as exc:
         flow_from_spec({"type": "ocean_model", "folder": str(tmp_path), "source": {}})
     assert "give either opendap" in str(exc.value)
+
+
+NORDIC = "ocean3d/opendrift_Nordic_subset.nc"
+LOFOTEN = (67.0, 67.6, 13.0, 14.8)        # inside the Nordic-4km subset, its edges cutting the grid
+NORDIC_NOW = datetime(2016, 2, 2, 12, tzinfo=timezone.utc).timestamp()
+
+
+def nordic(path):
+    from tests.flow.opendap_server import servable
+
+    return servable(xr.open_dataset(path, mask_and_scale=False, decode_times=False))
+
+
+def test_a_fetched_roms_cycle_depth_averages_as_the_server_s_file_over_the_region(shared_data, tmp_path):
+    """met.no's Nordic-4km ROMS (35 s-levels, rotated grid, all packed int16) fetched over a box that cuts its
+    grid: the rho, u, v and psi points cut alike, so at every rho point in the box the fetched cycle's depth
+    averages (u and v averaged onto it from the faces either side, turned by `angle`) are the whole file's."""
+    import netCDF4
+
+    path = shared_data / NORDIC
+    with opendap_server({"nordic": nordic(path)}) as url:
+        written = fetch_cycle(url("nordic"), tmp_path, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+    assert written.name == "nordic-20160202T1200Z.nc"
+    with netCDF4.Dataset(written) as ds, netCDF4.Dataset(path) as whole:
+        assert ds["u"].dtype == np.int16 and ds["u"].scale_factor == whole["u"].scale_factor   # still packed
+        assert ds.dimensions["xi_rho"].size < whole.dimensions["xi_rho"].size                # a real cut
+        for name in ("Vtransform", "Vstretching", "theta_s", "theta_b", "hc", "Cs_r", "Cs_w", "s_w", "angle"):
+            assert name in ds.variables, name
+        lon, lat = whole["lon_rho"][:], whole["lat_rho"][:]
+    inside = (lat >= LOFOTEN[0]) & (lat <= LOFOTEN[1]) & (lon >= LOFOTEN[2]) & (lon <= LOFOTEN[3])
+    for band in ((0.0, 30.0), (0.0, 1000.0)):
+        local, original = read_ocean_model([written], depth_m=band), read_ocean_model([path], depth_m=band)
+        assert local.forecast.valid_from_s == original.forecast.valid_from_s
+        for t in original.forecast.valid_from_s + 86400.0 * np.array([0.0, 0.5, 1.0, 2.0]):
+            times = np.full(inside.sum(), t)
+            a, b = local.velocity(lat[inside], lon[inside], times), original.velocity(lat[inside], lon[inside], times)
+            np.testing.assert_array_equal(a.status, b.status)
+            assert (a.status == FlowStatus.OK).sum() > 100
+            np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12)      # float precision
+            np.testing.assert_allclose(a.v, b.v, rtol=0, atol=1e-12)
+            assert np.nanmax(np.hypot(a.u, a.v)) > 0.05
+
+
+def test_a_model_the_fetcher_cannot_subset_is_refused_in_one_line(shared_data, tmp_path):
+    fvcom = xr.open_dataset(shared_data / "ocean3d/gridded_tri_grid_example-FVCOM.nc", mask_and_scale=False,
+                            decode_times=False)
+    with opendap_server({"fvcom": fvcom}) as url:
+        with pytest.raises(FetchError) as exc:
+            fetch_cycle(url("fvcom"), tmp_path, (37.5, 38.0, -122.6, -122.2), NOW, 2.0)
+    assert "FVCOM" in str(exc.value) and "\n" not in str(exc.value) and url("fvcom") in str(exc.value)
+    assert list(tmp_path.iterdir()) == []
