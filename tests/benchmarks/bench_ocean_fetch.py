@@ -7,6 +7,11 @@ them and writes the local cycle, in a child process as the engine's fetcher does
 baseline, in the same run: the same subset read from the local file and written with
 netCDF4 (no server, no checks, no child process).
 
+The same for met.no's Nordic-4km ROMS (../shared/data/ocean3d/opendrift_Nordic_subset.nc:
+35 s-levels, rotated grid, packed int16, about 100 variables): the box off Lofoten and
+the records from 12 h before to 2 days after 2016-02-02 12:00 (all 3 daily means); its
+baseline, the same fetch_cycle reading the local file itself (no server, no child).
+
     python tests/benchmarks/bench_ocean_fetch.py          # human summary
     python tests/benchmarks/bench_ocean_fetch.py --json   # {"figures": [...]}
 """
@@ -25,14 +30,17 @@ import xarray as xr
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from engine.flow.fetch import fetch_in_child  # noqa: E402
-from tests.flow.opendap_server import opendap_server  # noqa: E402
+from engine.flow.fetch import fetch_cycle, fetch_in_child  # noqa: E402
+from tests.flow.opendap_server import opendap_server, servable  # noqa: E402
 from tests.benchmarks.figures import arguments, show  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data" / "ocean3d" / "cmt_dataset_french_coast.nc"
 BAY = (45.5, 47.8, -5.0, -1.5)
 NOW = 1738994400.0          # 2025-02-08 06:00 Z
 REPEATS = 3
+NORDIC = DATA.parent / "opendrift_Nordic_subset.nc"
+LOFOTEN = (67.2, 67.5, 13.5, 14.6)
+NORDIC_NOW = 1454414400.0   # 2016-02-02 12:00 Z
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
@@ -80,8 +88,31 @@ def main() -> int:
     figures = [figure(f"fetch of a 2-day regional subset ({size_mb:.1f} MB) from a local OPeNDAP server, checked, "
                       "in a child process (median of 3)", ours, "s",
                       "the same subset copied from the local file with netCDF4", base, base / ours, "<= 10 s")]
+    if NORDIC.is_file():
+        figures.append(roms_figure())
     show(figures, args.json)
     return 0
+
+
+def roms_figure() -> dict:
+    served = servable(xr.open_dataset(NORDIC, mask_and_scale=False, decode_times=False))
+    fetch_s, local_s = [], []
+    with tempfile.TemporaryDirectory(prefix="genios-bench-fetch-") as tmp, opendap_server({"nordic": served}) as url:
+        for i in range(REPEATS):
+            folder, local = Path(tmp) / f"fetch{i}", Path(tmp) / f"local{i}"
+            folder.mkdir()
+            local.mkdir()
+            start = time.perf_counter()
+            written = fetch_in_child(url("nordic"), folder, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+            fetch_s.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            fetch_cycle(str(NORDIC), local, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+            local_s.append(time.perf_counter() - start)
+        size_mb = written.stat().st_size / 1e6
+    ours, base = statistics.median(fetch_s), statistics.median(local_s)
+    return figure(f"fetch of a 2-day ROMS s-level region ({size_mb:.2f} MB, Nordic-4km off Lofoten) from a local "
+                  "OPeNDAP server, checked, in a child process (median of 3)", ours, "s",
+                  "the same fetch_cycle reading the local file (no server)", base, base / ours, "<= 10 s")
 
 
 if __name__ == "__main__":

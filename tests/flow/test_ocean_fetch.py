@@ -150,7 +150,7 @@ def test_fetching_needs_a_folder_and_a_region(tmp_path):
 
 
 NORDIC = "ocean3d/opendrift_Nordic_subset.nc"
-LOFOTEN = (67.0, 67.6, 13.0, 14.8)        # inside the Nordic-4km subset, its edges cutting the grid
+LOFOTEN = (67.2, 67.5, 13.5, 14.6)        # inside the Nordic-4km subset: the box cuts its grid on all four sides
 NORDIC_NOW = datetime(2016, 2, 2, 12, tzinfo=timezone.utc).timestamp()
 
 
@@ -160,31 +160,56 @@ def nordic(path):
     return servable(xr.open_dataset(path, mask_and_scale=False, decode_times=False))
 
 
-def test_a_fetched_roms_cycle_depth_averages_as_the_server_s_file_over_the_region(shared_data, tmp_path):
+def staggered(path, out):
+    """The Nordic subset as ROMS itself writes a C-grid: one u column, one v row, one psi row and column
+    fewer than rho (met.no's cut kept the face beyond the last rho point), the values untouched."""
+    ds = xr.open_dataset(path, mask_and_scale=False, decode_times=False)
+    ds = ds.isel(xi_u=slice(0, -1), eta_v=slice(0, -1), eta_psi=slice(0, -1), xi_psi=slice(0, -1))
+    for var in ds.variables.values():
+        if var.dtype.kind in "iu" and "_FillValue" in var.attrs:   # 1e37 in an int16: it marks nothing
+            del var.attrs["_FillValue"]
+        var.encoding.pop("_FillValue", None)
+    ds.to_netcdf(out)
+    return out
+
+
+@pytest.mark.parametrize("grid", ["as met.no cut it", "staggered as ROMS writes it"])
+def test_a_fetched_roms_cycle_depth_averages_as_the_server_s_file_over_the_region(shared_data, tmp_path, grid):
     """met.no's Nordic-4km ROMS (35 s-levels, rotated grid, all packed int16) fetched over a box that cuts its
     grid: the rho, u, v and psi points cut alike, so at every rho point in the box the fetched cycle's depth
-    averages (u and v averaged onto it from the faces either side, turned by `angle`) are the whole file's."""
+    averages (u and v averaged onto it from the faces either side, turned by `angle`) are the served file's."""
     import netCDF4
 
     path = shared_data / NORDIC
+    if grid.startswith("staggered"):
+        path = staggered(path, tmp_path / "staggered.nc")
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
     with opendap_server({"nordic": nordic(path)}) as url:
-        written = fetch_cycle(url("nordic"), tmp_path, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+        written = fetch_cycle(url("nordic"), folder, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
     assert written.name == "nordic-20160202T1200Z.nc"
     with netCDF4.Dataset(written) as ds, netCDF4.Dataset(path) as whole:
         assert ds["u"].dtype == np.int16 and ds["u"].scale_factor == whole["u"].scale_factor   # still packed
-        assert ds.dimensions["xi_rho"].size < whole.dimensions["xi_rho"].size                # a real cut
-        for name in ("Vtransform", "Vstretching", "theta_s", "theta_b", "hc", "Cs_r", "Cs_w", "s_w", "angle"):
+        for dim in ("eta_rho", "xi_rho"):
+            assert ds.dimensions[dim].size < whole.dimensions[dim].size                        # a real cut
+        for rho, face in (("xi_rho", "xi_u"), ("eta_rho", "eta_v"), ("xi_rho", "xi_psi")):    # stagger kept
+            assert (ds.dimensions[rho].size - ds.dimensions[face].size
+                    == whole.dimensions[rho].size - whole.dimensions[face].size)
+        for name in ("Vtransform", "Vstretching", "theta_s", "theta_b", "hc", "Cs_r", "Cs_w", "s_w", "angle",
+                     "zeta", "mask_u", "mask_v", "mask_rho"):
             assert name in ds.variables, name
+        assert "temp" not in ds.variables                                   # not flown: not fetched
         lon, lat = whole["lon_rho"][:], whole["lat_rho"][:]
     inside = (lat >= LOFOTEN[0]) & (lat <= LOFOTEN[1]) & (lon >= LOFOTEN[2]) & (lon <= LOFOTEN[3])
     for band in ((0.0, 30.0), (0.0, 1000.0)):
         local, original = read_ocean_model([written], depth_m=band), read_ocean_model([path], depth_m=band)
-        assert local.forecast.valid_from_s == original.forecast.valid_from_s
+        assert (local.forecast.valid_from_s, local.forecast.valid_until_s) == \
+            (original.forecast.valid_from_s, original.forecast.valid_until_s)
         for t in original.forecast.valid_from_s + 86400.0 * np.array([0.0, 0.5, 1.0, 2.0]):
             times = np.full(inside.sum(), t)
             a, b = local.velocity(lat[inside], lon[inside], times), original.velocity(lat[inside], lon[inside], times)
             np.testing.assert_array_equal(a.status, b.status)
-            assert (a.status == FlowStatus.OK).sum() > 100
+            assert (a.status == FlowStatus.OK).sum() > 60
             np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12)      # float precision
             np.testing.assert_allclose(a.v, b.v, rtol=0, atol=1e-12)
             assert np.nanmax(np.hypot(a.u, a.v)) > 0.05
