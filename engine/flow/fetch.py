@@ -31,7 +31,7 @@ import logging
 import os
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -82,20 +82,17 @@ def fetch_cycle(url: str, folder: Path, region, now_s: float, days: float, *, pr
 @dataclass
 class Subset:
     """What one model's region is on the server: the velocity pair, the index window per dimension, the
-    horizontal coordinates (read whole, for the check) and the masks of the u and v points."""
+    horizontal coordinates read whole apart (for the check: (values, is_lon/is_lat, dimensions, where the
+    window's are)), the water masks of the u and v points, and for a mesh the nodes and elements picked
+    out of the window (relative to its start)."""
 
     u: object
     v: object
     time_dim: str
-    y_dim: str           # the dimensions lon and lat are on (ROMS: the rho points')
-    x_dim: str
     index: dict
-    lon: np.ndarray
-    lat: np.ndarray
-    layout: str
-    rows: slice
-    cols: slice
+    coords: tuple
     water: tuple = (None, None)
+    pick: dict = field(default_factory=dict)
 
 
 def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, prefix: str) -> Path:
@@ -180,7 +177,11 @@ def _zlevel_subset(remote, url: str, region) -> Subset:
     if rows.stop <= rows.start or cols.stop <= cols.start:
         raise _no_region(url, region)
     index = {y_dim: rows, x_dim: cols, z_dim: slice(None)}
-    return Subset(u, v, time_dim, y_dim, x_dim, index, lon, lat, layout, rows, cols)
+    if layout == "grid":
+        coords = ((lon, is_lon, (x_dim,), cols), (lat, is_lat, (y_dim,), rows))
+    else:
+        coords = ((lon, is_lon, (y_dim, x_dim), (rows, cols)), (lat, is_lat, (y_dim, x_dim), (rows, cols)))
+    return Subset(u, v, time_dim, index, coords)
 
 
 def _roms_subset(remote, url: str, region) -> Subset:
@@ -208,7 +209,8 @@ def _roms_subset(remote, url: str, region) -> Subset:
     index[u.dimensions[1]] = index[v.dimensions[1]] = slice(None)
     water = land_mask(remote, u.dimensions[2:]), land_mask(remote, v.dimensions[2:])
     time_dim = time_dimension(remote, u, where)
-    return Subset(u, v, time_dim, rho_y, rho_x, index, lon, lat, "curvilinear", rows, cols, water)
+    coords = ((lon, is_lon, (rho_y, rho_x), (rows, cols)), (lat, is_lat, (rho_y, rho_x), (rows, cols)))
+    return Subset(u, v, time_dim, index, coords, water)
 
 
 def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
@@ -237,13 +239,7 @@ def _check(url, sub: Subset, keep, data, index) -> None:
     """The subset is what the server holds: its coordinates are the server's own (read whole, apart) at the
     indices asked for, a velocity value read again in a request of its own agrees, values in range and
     not all zero."""
-    rows, cols = sub.rows, sub.cols
-    if sub.layout == "grid":
-        axes = ((sub.lon, is_lon, (sub.x_dim,), cols), (sub.lat, is_lat, (sub.y_dim,), rows))
-    else:
-        axes = ((sub.lon, is_lon, (sub.y_dim, sub.x_dim), (rows, cols)),
-                (sub.lat, is_lat, (sub.y_dim, sub.x_dim), (rows, cols)))
-    for axis, is_axis, dims, sel in axes:
+    for axis, is_axis, dims, sel in sub.coords:
         for var in keep:
             if var.dimensions != dims or not is_axis(var):
                 continue
