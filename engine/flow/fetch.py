@@ -3,7 +3,11 @@
 `fetch_cycle(url, folder, region, now_s, days)` subsets the model on the server to the
 deployment's box and the records from 12 h before now to `days` ahead, and writes it as
 one local netCDF per cycle named by its issue time (`<prefix>-YYYYmmddTHHMMZ.nc`), with
-the server's own metadata. It is written under a hidden `.part` name and renamed into
+the server's own metadata. z-level grids are cut to the box; ROMS's C-grid with its rho,
+u, v and psi points from the same first index (each staggered grid as many points fewer as
+the server's), so the reader's face-to-rho averaging and rotation by `angle` hold at the
+box's edges; FVCOM to the elements with a node in the box and their nodes, `nv`/`nbe`
+renumbered; anything else is refused in one line. It is written under a hidden `.part` name and renamed into
 place once whole, so the watched folder (engine.flow.folder) never reads a half-written
 file, and planning never waits on the network: the engine reads the local files only.
 
@@ -44,6 +48,7 @@ from engine.flow.grid import _window
 from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
 from engine.flow.ocean_axes import horizontal, is_lat, is_lon, is_vertical, record_times, time_dimension
 from engine.flow.ocean_model import model_kind
+from engine.flow.ocean_fvcom import FvcomFile
 from engine.flow.ocean_roms import RomsFile, bathymetry, land_mask
 from engine.flow.ocean_zlevel import velocity_pair
 from engine.utc import from_epoch_s, utc_iso
@@ -101,8 +106,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
     if kind == "roms":
         sub = _roms_subset(remote, url, region)
     elif kind == "fvcom":
-        raise FetchError(f"{url}: an FVCOM model (unstructured): fetching reads z-level models (CMEMS, HYCOM, "
-                         "RTOFS, MOM6) and ROMS on s-levels, not FVCOM yet; fetch its files by hand into the folder")
+        sub = _fvcom_subset(remote, url, region)
     else:
         sub = _zlevel_subset(remote, url, region)
     times = record_times(remote, sub.time_dim, where)
@@ -130,6 +134,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
             raise FetchError(f"{url}: {var.name} came back as {data[var.name].shape}, not the {want} asked for: "
                              "refusing it")
     _check(url, sub, keep, data, index)
+    _pick(sub, keep, data)
     name = f"{prefix}-{datetime.fromtimestamp(issued, tz=timezone.utc):%Y%m%dT%H%MZ}.nc"
     final = folder / name
     part = folder / f".{name}.part"
@@ -211,6 +216,48 @@ def _roms_subset(remote, url: str, region) -> Subset:
     time_dim = time_dimension(remote, u, where)
     coords = ((lon, is_lon, (rho_y, rho_x), (rows, cols)), (lat, is_lat, (rho_y, rho_x), (rows, cols)))
     return Subset(u, v, time_dim, index, coords, water)
+
+
+def _fvcom_subset(remote, url: str, region) -> Subset:
+    """FVCOM's elements with a node in the region (the reader's own crop) and their nodes. DAP reads index
+    ranges, so the range spanning them is read and they are picked out of it; `nv` (and `nbe`) renumbered."""
+    where = Path(url)
+    mesh = FvcomFile.mesh(remote, where)
+    lat_min, lat_max, lon_min, lon_max = region
+    lon, lat = mesh.node_lon[mesh.nodes], mesh.node_lat[mesh.nodes]
+    elements = np.flatnonzero(((lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)).any(1))
+    if elements.size == 0:
+        raise _no_region(url, region)
+    nodes = np.unique(mesh.nodes[elements])
+    index = {d: slice(None) for d in remote.dimensions}
+    node_dim, elem_dim = mesh.node_dim, mesh.elem_dim
+    index[node_dim] = node_window = slice(int(nodes[0]), int(nodes[-1]) + 1)
+    index[elem_dim] = slice(int(elements[0]), int(elements[-1]) + 1)
+    coords = ((mesh.node_lon, is_lon, (node_dim,), node_window), (mesh.node_lat, is_lat, (node_dim,), node_window))
+    pick = {node_dim: nodes - nodes[0], elem_dim: elements - elements[0], "nodes": nodes, "elements": elements,
+            "base": mesh.base}
+    return Subset(mesh.u, mesh.v, mesh.time_dim, index, coords, pick=pick)
+
+
+def _pick(sub: Subset, keep, data) -> None:
+    """A mesh's region out of the index range read: its nodes and elements, `nv` naming them by their new
+    numbers (as 1- or 0-based as the server's), `nbe` too (0, FVCOM's 'no neighbour', for one cut off)."""
+    if not sub.pick:
+        return
+    base = sub.pick["base"]
+    for var in keep:
+        for axis, dim in enumerate(var.dimensions):
+            if dim in sub.pick:
+                data[var.name] = np.take(data[var.name], sub.pick[dim], axis=axis)
+    for name, numbers in (("nv", sub.pick["nodes"]), ("nbe", sub.pick["elements"])):
+        if name in data:
+            new = np.zeros(int(numbers.max()) + 2, dtype=np.int64)     # global (0-based) -> new (0 = none)
+            new[numbers] = np.arange(numbers.size) + 1
+            old = data[name].astype(np.int64) - base
+            renumbered = np.where((old >= 0) & (old < new.size - 1), new[np.clip(old, 0, new.size - 1)], 0)
+            if name == "nv":
+                renumbered = renumbered - 1 + base
+            data[name] = renumbered.astype(data[name].dtype)
 
 
 def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:

@@ -48,6 +48,14 @@ class FvcomFile:
             ds.close()
             raise
 
+    @classmethod
+    def mesh(cls, ds, path: Path) -> "FvcomFile":
+        """The mesh (nodes, elements, sigma, h) of a dataset already open, remote or local."""
+        self = cls.__new__(cls)
+        self.path, self.ds = Path(path), ds
+        self._read_mesh(ds, self.path)
+        return self
+
     def _read_mesh(self, ds, path: Path) -> None:
         sig = sigma_layers(ds)
         self.u = variable_by(ds, standard_names=EAST, names=("u",))
@@ -59,7 +67,8 @@ class FvcomFile:
         nv = read_raw(ds.variables["nv"]).astype(np.int64)
         if nv.shape[0] == 3 and nv.shape[1] != 3:
             nv = nv.T
-        self.nodes = nv - (1 if nv.min() == 1 else 0)     # 1-based in every FVCOM file seen
+        self.base = 1 if nv.min() == 1 else 0
+        self.nodes = nv - self.base                       # 1-based in every FVCOM file seen
         node_dim = sig.dimensions[-1] if sig.ndim == 2 else None
         lon = next((v for v in ds.variables.values() if v.ndim == 1 and is_lon(v) and
                     (node_dim is None or v.dimensions[0] == node_dim) and v.dimensions[0] != self.elem_dim), None)
@@ -67,6 +76,7 @@ class FvcomFile:
                     v.dimensions == (lon.dimensions if lon is not None else ())), None)
         if lon is None or lat is None:
             raise ForecastError(f"{path}: no node longitude/latitude")
+        self.node_dim = lon.dimensions[0]
         node_lon = decoded(lon).astype(float)
         self.node_lon = np.where(node_lon > 180, node_lon - 360, node_lon)
         self.node_lat = decoded(lat).astype(float)

@@ -20,10 +20,20 @@ def servable(ds):
       plugin declares it a Grid without maps but sends it as an array, and libnetcdf's client then fails
       every read of the dataset ("index exceeds dimension bounds");
     - an integer variable's _FillValue its type cannot hold (met.no's int16 with 1e37, which marks nothing)
-      dropped: libnetcdf's client wraps it to an int16 (-18753) that would mask real values."""
+      dropped: libnetcdf's client wraps it to an int16 (-18753) that would mask real values;
+    - text variables (FVCOM's Times) left out: the plugin cannot serve a character array, and every read
+      of the dataset then fails;
+    - the dimension of a variable of more dimensions named like it (FVCOM's siglay(siglay, node)) renamed
+      `<name>_dim`: the plugin serves siglay as a map of 20 x 551 values and libnetcdf's client crashes
+      (a double free) reading the dataset."""
     ds = ds.reset_coords()
+    ds = ds.drop_vars([name for name, var in ds.variables.items() if var.dtype.kind in "SUO"])
     scalars = [name for name, var in ds.variables.items() if var.ndim == 0]
-    ds = ds.assign({name: ds[name].expand_dims("one") for name in scalars})
+    clash = {name: f"{name}_dim" for name, var in ds.variables.items() if var.ndim > 1 and var.dims[0] == name}
+    if clash:
+        ds = ds.rename_dims(clash)
+    if scalars:
+        ds = ds.assign({name: ds[name].expand_dims("one") for name in scalars})
     for var in ds.variables.values():
         fill = var.attrs.get("_FillValue")
         if fill is not None and var.dtype.kind in "iu":

@@ -215,11 +215,73 @@ def test_a_fetched_roms_cycle_depth_averages_as_the_server_s_file_over_the_regio
             assert np.nanmax(np.hypot(a.u, a.v)) > 0.05
 
 
+FVCOM = "ocean3d/gridded_tri_grid_example-FVCOM.nc"
+RICHARDSON = (37.862, 37.885, -122.51, -122.48)     # part of NOAA SFBOFS's mesh in the file
+FVCOM_NOW = datetime(2024, 5, 23, 3, tzinfo=timezone.utc).timestamp()
+
+
+def test_a_fetched_fvcom_cycle_is_the_served_mesh_s_elements_in_the_region(shared_data, tmp_path):
+    """NOAA SFBOFS FVCOM (unstructured, 20 sigma layers): the elements with a node in the box and their nodes,
+    `nv` renumbered; each element's depth average (FVCOM's u/v hold over the element) is the served file's.
+    The test server cannot serve the text `Times`, so the fetched records' times are the float32 `time`
+    (days since 2013): within a float32 step (21 s) of the file's own Times."""
+    import netCDF4
+
+    from engine.flow.ocean_fvcom import FvcomFile
+    from tests.flow.opendap_server import servable
+
+    as_served = servable(served(shared_data / FVCOM))
+    path = tmp_path / "as_served.nc"
+    as_served.to_netcdf(path)
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
+    with opendap_server({"fvcom": as_served}) as url:
+        written = fetch_cycle(url("fvcom"), folder, RICHARDSON, FVCOM_NOW, 2.0, prefix="sfbofs")
+    assert written.name == "sfbofs-20240523T0000Z.nc"
+    fetched, own = FvcomFile(written), FvcomFile(shared_data / FVCOM)
+    assert np.abs(fetched.times_s - own.times_s).max() < 21.1
+    fetched.ds.close()
+    own.ds.close()
+    with netCDF4.Dataset(written) as ds, netCDF4.Dataset(path) as whole:
+        assert 0 < ds.dimensions["nele"].size < whole.dimensions["nele"].size
+        assert 0 < ds.dimensions["node"].size < whole.dimensions["node"].size
+        nv, lon, lat = ds["nv"][:], ds["lon"][:], ds["lat"][:]
+        assert nv.min() == 1 and nv.max() == ds.dimensions["node"].size        # renumbered, still 1-based
+        # the renumbered triangles are the server's own: the same corners as the element they replace
+        wnv, wlon, wlat = whole["nv"][:], whole["lon"][:], whole["lat"][:]
+        wlonc, wlatc, lonc, latc = whole["lonc"][:], whole["latc"][:], ds["lonc"][:], ds["latc"][:]
+        nbe, wnbe = ds["nbe"][:], whole["nbe"][:]
+        for e in range(nv.shape[1]):
+            w = np.flatnonzero((wlonc == lonc[e]) & (wlatc == latc[e]))
+            assert w.size == 1
+            np.testing.assert_array_equal(lon[nv[:, e] - 1], wlon[wnv[:, w[0]] - 1])
+            np.testing.assert_array_equal(lat[nv[:, e] - 1], wlat[wnv[:, w[0]] - 1])
+            for j in range(3):          # a neighbour kept is the same element; one cut off is 0 (none)
+                if nbe[j, e]:
+                    assert (lonc[nbe[j, e] - 1], latc[nbe[j, e] - 1]) == \
+                        (wlonc[wnbe[j, w[0]] - 1], wlatc[wnbe[j, w[0]] - 1])
+        for name in ("siglay", "siglev", "h", "zeta", "wet_cells", "nbe"):
+            assert name in ds.variables, name
+        clon, clat = lonc.astype(float) - 360.0, latc.astype(float)
+    for band in ((0.0, 10.0), (0.0, 1000.0)):
+        local, original = read_ocean_model([written], depth_m=band), read_ocean_model([path], depth_m=band)
+        assert (local.forecast.valid_from_s, local.forecast.valid_until_s) == \
+            (original.forecast.valid_from_s, original.forecast.valid_until_s)
+        for t in original.forecast.valid_from_s + 3600.0 * np.array([0.0, 2.5, 9.0]):
+            times = np.full(clon.size, t)
+            a, b = local.velocity(clat, clon, times), original.velocity(clat, clon, times)
+            np.testing.assert_array_equal(a.status, b.status)
+            assert (a.status == FlowStatus.OK).sum() > 20
+            np.testing.assert_array_equal(a.u, b.u)
+            np.testing.assert_array_equal(a.v, b.v)
+            assert np.nanmax(np.hypot(a.u, a.v)) > 0.05
+
+
 def test_a_model_the_fetcher_cannot_subset_is_refused_in_one_line(shared_data, tmp_path):
-    fvcom = xr.open_dataset(shared_data / "ocean3d/gridded_tri_grid_example-FVCOM.nc", mask_and_scale=False,
-                            decode_times=False)
-    with opendap_server({"fvcom": fvcom}) as url:
+    """A surface-only product (the CMEMS clip's top level alone) has no depths to average over."""
+    surface = served(shared_data / CMEMS).isel(depth=0)
+    with opendap_server({"surface": surface}) as url:
         with pytest.raises(FetchError) as exc:
-            fetch_cycle(url("fvcom"), tmp_path, (37.5, 38.0, -122.6, -122.2), NOW, 2.0)
-    assert "FVCOM" in str(exc.value) and "\n" not in str(exc.value) and url("fvcom") in str(exc.value)
+            fetch_cycle(url("surface"), tmp_path, BAY, NOW, 2.0)
+    assert "no 3-D velocity" in str(exc.value) and "\n" not in str(exc.value) and url("surface") in str(exc.value)
     assert list(tmp_path.iterdir()) == []
