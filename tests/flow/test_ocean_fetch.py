@@ -215,6 +215,17 @@ def test_a_fetched_roms_cycle_depth_averages_as_the_server_s_file_over_the_regio
             assert np.nanmax(np.hypot(a.u, a.v)) > 0.05
 
 
+def test_a_roms_region_all_on_land_is_refused_and_nothing_is_written(shared_data, tmp_path):
+    """met.no's u on land is whatever the model left there (land is only in mask_u): all faces land, no u."""
+    ds = nordic(shared_data / NORDIC)
+    land = ds.assign(mask_u=ds.mask_u.where(False, np.int16(32767)))       # decodes to 0: land
+    with opendap_server({"land": land}) as url:
+        with pytest.raises(FetchError) as exc:
+            fetch_cycle(url("land"), tmp_path, LOFOTEN, NORDIC_NOW, 2.0)
+    assert "every u value in the region is missing" in str(exc.value) and "\n" not in str(exc.value)
+    assert list(tmp_path.iterdir()) == []
+
+
 FVCOM = "ocean3d/gridded_tri_grid_example-FVCOM.nc"
 RICHARDSON = (37.862, 37.885, -122.51, -122.48)     # part of NOAA SFBOFS's mesh in the file
 FVCOM_NOW = datetime(2024, 5, 23, 3, tzinfo=timezone.utc).timestamp()
