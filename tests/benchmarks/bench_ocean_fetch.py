@@ -10,7 +10,8 @@ netCDF4 (no server, no checks, no child process).
 The same for met.no's Nordic-4km ROMS (../shared/data/ocean3d/opendrift_Nordic_subset.nc:
 35 s-levels, rotated grid, packed int16, about 100 variables): the box off Lofoten and
 the records from 12 h before to 2 days after 2016-02-02 12:00 (all 3 daily means); its
-baseline, the same fetch_cycle reading the local file itself (no server, no child).
+baseline, the same fetch_cycle reading the local file itself (no server, no child). And
+NOAA SFBOFS FVCOM (gridded_tri_grid_example-FVCOM.nc) over a box in San Francisco Bay.
 
     python tests/benchmarks/bench_ocean_fetch.py          # human summary
     python tests/benchmarks/bench_ocean_fetch.py --json   # {"figures": [...]}
@@ -41,6 +42,9 @@ REPEATS = 3
 NORDIC = DATA.parent / "opendrift_Nordic_subset.nc"
 LOFOTEN = (67.2, 67.5, 13.5, 14.6)
 NORDIC_NOW = 1454414400.0   # 2016-02-02 12:00 Z
+FVCOM = DATA.parent / "gridded_tri_grid_example-FVCOM.nc"
+RICHARDSON = (37.862, 37.885, -122.51, -122.48)
+FVCOM_NOW = 1716433200.0    # 2024-05-23 03:00 Z
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
@@ -89,28 +93,31 @@ def main() -> int:
                       "in a child process (median of 3)", ours, "s",
                       "the same subset copied from the local file with netCDF4", base, base / ours, "<= 10 s")]
     if NORDIC.is_file():
-        figures.append(roms_figure())
+        figures.append(model_figure("ROMS s-level (Nordic-4km off Lofoten)", NORDIC, LOFOTEN, NORDIC_NOW, "nordic"))
+    if FVCOM.is_file():
+        figures.append(model_figure("FVCOM (SFBOFS, 10 hourly records)", FVCOM, RICHARDSON, FVCOM_NOW, "sfbofs"))
     show(figures, args.json)
     return 0
 
 
-def roms_figure() -> dict:
-    served = servable(xr.open_dataset(NORDIC, mask_and_scale=False, decode_times=False))
+def model_figure(label: str, path: Path, region, now: float, prefix: str) -> dict:
+    """A fetch of `path` served as xpublish-opendap can (servable), beside the same fetch_cycle of the file."""
+    served = servable(xr.open_dataset(path, mask_and_scale=False, decode_times=False))
     fetch_s, local_s = [], []
-    with tempfile.TemporaryDirectory(prefix="genios-bench-fetch-") as tmp, opendap_server({"nordic": served}) as url:
+    with tempfile.TemporaryDirectory(prefix="genios-bench-fetch-") as tmp, opendap_server({prefix: served}) as url:
         for i in range(REPEATS):
             folder, local = Path(tmp) / f"fetch{i}", Path(tmp) / f"local{i}"
             folder.mkdir()
             local.mkdir()
             start = time.perf_counter()
-            written = fetch_in_child(url("nordic"), folder, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+            written = fetch_in_child(url(prefix), folder, region, now, 2.0, prefix=prefix)
             fetch_s.append(time.perf_counter() - start)
             start = time.perf_counter()
-            fetch_cycle(str(NORDIC), local, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+            fetch_cycle(str(path), local, region, now, 2.0, prefix=prefix)
             local_s.append(time.perf_counter() - start)
         size_mb = written.stat().st_size / 1e6
     ours, base = statistics.median(fetch_s), statistics.median(local_s)
-    return figure(f"fetch of a 2-day ROMS s-level region ({size_mb:.2f} MB, Nordic-4km off Lofoten) from a local "
+    return figure(f"fetch of a 2-day {label} region ({size_mb:.2f} MB) from a local "
                   "OPeNDAP server, checked, in a child process (median of 3)", ours, "s",
                   "the same fetch_cycle reading the local file (no server)", base, base / ours, "<= 10 s")
 
