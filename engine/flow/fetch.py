@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import threading
 import time
 from dataclasses import dataclass, field
@@ -98,6 +99,7 @@ class Subset:
     coords: tuple
     water: tuple = (None, None)
     pick: dict = field(default_factory=dict)
+    wide_fills: frozenset = frozenset()     # integer variables whose declared fill their type cannot hold
 
 
 def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, prefix: str) -> Path:
@@ -116,6 +118,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
                          f"spans {_iso(times[0])} to {_iso(times[-1])})")
     recs = slice(int(wanted[0]), int(wanted[-1]) + 1)
     index = {**sub.index, sub.time_dim: recs}
+    sub.wide_fills = wide_fills(remote, url)
     issued = issue_time(remote, times)
     # what is copied: every variable on these dimensions only (coordinates, u, v, h, zeta, angle, masks, the
     # s-coordinate's parameters), but no 3-D field other than the velocities (temperature, salinity: not flown)
@@ -139,7 +142,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
     final = folder / name
     part = folder / f".{name}.part"
     try:
-        _write(part, remote, keep, data, index, issued, url)
+        _write(part, remote, keep, data, issued, url, sub.wide_fills)
         os.replace(part, final)
     finally:
         if part.exists():
@@ -269,17 +272,46 @@ def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
     return slice(axis.size - w.stop, axis.size - w.start) if flipped else w
 
 
-def _fills(var, dtype) -> list:
+def _fills(var, dtype, wide=frozenset()) -> list:
     """The variable's fill values its type can hold (a fill it cannot hold marks nothing: met.no's int16 with
-    _FillValue 1e37)."""
+    _FillValue 1e37; `wide`: the variables whose fill the server declares so, see wide_fills)."""
     fill = attr(var, "_FillValue")
-    if fill is None:
+    if fill is None or var.name in wide:
         return []
     values = np.atleast_1d(np.asarray(fill, dtype=float))
     if np.dtype(dtype).kind in "iu":
         info = np.iinfo(dtype)
         values = values[(values >= info.min) & (values <= info.max)]
     return list(values.astype(dtype))
+
+
+def wide_fills(remote, url: str) -> frozenset:
+    """The variables whose _FillValue the server's DAS declares wider than their integer type (met.no's int16
+    u/v with Float32 1e37). libnetcdf's DAP client casts such a fill into the type, a different value at
+    each open (-18753, -7105...), which would then mask real values; the DAS says what the server meant."""
+    if not url.startswith(("http://", "https://")):
+        return frozenset()
+    import urllib.request
+
+    try:
+        with urllib.request.urlopen(url.split("?")[0] + ".das", timeout=120) as answer:
+            das = answer.read().decode("utf-8", "replace")
+    except (OSError, ValueError) as exc:
+        raise FetchError(f"{url}: cannot read its attributes (.das): {exc}") from None
+    wide = set()
+    for name, body in re.findall(r"^\s*([^\s{}]+) \{\n(.*?)^\s*\}", das, re.MULTILINE | re.DOTALL):
+        var = remote.variables.get(name)
+        m = re.search(r"^\s*\w+ _FillValue ([^;]+);", body, re.MULTILINE)
+        if var is None or m is None or var.dtype.kind not in "iu":
+            continue
+        try:
+            declared = float(m.group(1))
+        except ValueError:
+            continue
+        info = np.iinfo(var.dtype)
+        if not info.min <= declared <= info.max:
+            wide.add(name)
+    return frozenset(wide)
 
 
 def _check(url, sub: Subset, keep, data, index) -> None:
@@ -308,7 +340,7 @@ def _check(url, sub: Subset, keep, data, index) -> None:
             raise FetchError(f"{url}: {var.name} at {probe} is {again!r} read alone but {a[mid]!r} in the subset: "
                              "a DAP subsetting error; refusing it")
         present = np.isfinite(a) if a.dtype.kind == "f" else np.ones(a.shape, bool)
-        for fill in _fills(var, a.dtype):
+        for fill in _fills(var, a.dtype, sub.wide_fills):
             present &= a != fill
         if water is not None:           # land faces (ROMS mask_u/mask_v 0) hold whatever the model left there
             present &= water[tuple(index[d] for d in var.dimensions[2:])]
@@ -331,7 +363,7 @@ def _check(url, sub: Subset, keep, data, index) -> None:
                              "refusing it")
 
 
-def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> None:
+def _write(part: Path, remote, keep, data, issued: float, url: str, wide=frozenset()) -> None:
     with create_nc(part) as out:
         out.setncatts({k: remote.getncattr(k) for k in remote.ncattrs()})
         out.forecast_reference_time = datetime.fromtimestamp(issued, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -341,7 +373,7 @@ def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> No
         for var in keep:
             attrs = {k: var.getncattr(k) for k in var.ncattrs()}
             fill = attrs.pop("_FillValue", None)
-            fills = _fills(var, var.dtype) if fill is not None else []
+            fills = _fills(var, var.dtype, wide) if fill is not None else []
             new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fills[0] if fills else None)
             new.set_auto_maskandscale(False)
             new.setncatts(attrs)

@@ -8,19 +8,18 @@ import socket
 import threading
 import time
 
-import numpy as np
 import pytest
 
 
 def servable(ds):
-    """A dataset as xpublish-opendap can serve it to libnetcdf's DAP client, the values untouched:
+    """A dataset as xpublish-opendap can serve it to libnetcdf's DAP client, the values and attributes
+    untouched (met.no's int16 _FillValue 1e37 too, which the client casts into a random int16: the fetcher
+    reads the declared fill from the DAS):
     - its coordinates as variables (the plugin serves data variables and dimensions only, so a ROMS file's
       2-D lon_rho/lat_rho would be missing);
     - a 0-d variable (ROMS's hc, theta_s, Vtransform...) as a 1-element array on a dimension `one`: the
       plugin declares it a Grid without maps but sends it as an array, and libnetcdf's client then fails
       every read of the dataset ("index exceeds dimension bounds");
-    - an integer variable's _FillValue its type cannot hold (met.no's int16 with 1e37, which marks nothing)
-      dropped: libnetcdf's client wraps it to an int16 (-18753) that would mask real values;
     - text variables (FVCOM's Times) left out: the plugin cannot serve a character array, and every read
       of the dataset then fails;
     - the dimension of a variable of more dimensions named like it (FVCOM's siglay(siglay, node)) renamed
@@ -34,12 +33,6 @@ def servable(ds):
         ds = ds.rename_dims(clash)
     if scalars:
         ds = ds.assign({name: ds[name].expand_dims("one") for name in scalars})
-    for var in ds.variables.values():
-        fill = var.attrs.get("_FillValue")
-        if fill is not None and var.dtype.kind in "iu":
-            info = np.iinfo(var.dtype)
-            if not info.min <= float(fill) <= info.max:
-                del var.attrs["_FillValue"]
     return ds
 
 

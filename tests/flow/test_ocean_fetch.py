@@ -226,6 +226,45 @@ def test_a_roms_region_all_on_land_is_refused_and_nothing_is_written(shared_data
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_fill_wider_than_its_int16_masks_nothing_in_the_fetched_cycle(shared_data, tmp_path):
+    """met.no's int16 u declares _FillValue 1e37 (it marks nothing); libnetcdf's DAP client casts it into an
+    int16, a different one at each open (-18753, -7105...), which would mask a real u of that raw value. The
+    fetch reads the declared fill from the server's DAS: a u at sea of such a raw value is kept."""
+    import netCDF4
+
+    from tests.flow.opendap_server import servable
+
+    path = shared_data / NORDIC
+    raw = xr.open_dataset(path, mask_and_scale=False, decode_times=False)
+    with opendap_server({"probe": servable(raw)}) as url:
+        with netCDF4.Dataset(url("probe")) as remote:
+            wrapped = int(remote["u"].getncattr("_FillValue"))        # what the client made of 1e37 this time
+    u = raw.u.values.copy()
+    u[:, :, 10, 15] = wrapped                               # a face at sea (mask_u 1) inside the box
+    assert raw.mask_u.values[10, 15] * raw.mask_u.scale_factor + raw.mask_u.add_offset > 0.5
+    mine = raw.assign(u=raw.u.copy(data=u))
+    local_copy = tmp_path / "with_that_u.nc"
+    no_fills = mine.copy()
+    for var in no_fills.variables.values():
+        if var.dtype.kind in "iu":
+            var.attrs.pop("_FillValue", None)
+    no_fills.to_netcdf(local_copy)
+    folder = tmp_path / "forecasts"
+    folder.mkdir()
+    with opendap_server({"as_met_no_serves_it": servable(mine)}) as url:
+        written = fetch_cycle(url("as_met_no_serves_it"), folder, LOFOTEN, NORDIC_NOW, 2.0, prefix="nordic")
+    with netCDF4.Dataset(written) as ds:
+        assert "_FillValue" not in ds["u"].ncattrs()
+    local, original = read_ocean_model([written], depth_m=(0, 30)), read_ocean_model([local_copy], depth_m=(0, 30))
+    lat, lon = raw.lat_rho.values * raw.lat_rho.scale_factor + raw.lat_rho.add_offset, \
+        raw.lon_rho.values * raw.lon_rho.scale_factor + raw.lon_rho.add_offset
+    inside = (lat >= LOFOTEN[0]) & (lat <= LOFOTEN[1]) & (lon >= LOFOTEN[2]) & (lon <= LOFOTEN[3])
+    t = np.full(inside.sum(), original.forecast.valid_from_s + 3600.0)
+    a, b = local.velocity(lat[inside], lon[inside], t), original.velocity(lat[inside], lon[inside], t)
+    np.testing.assert_array_equal(a.status, b.status)
+    np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12)
+
+
 FVCOM = "ocean3d/gridded_tri_grid_example-FVCOM.nc"
 RICHARDSON = (37.862, 37.885, -122.51, -122.48)     # part of NOAA SFBOFS's mesh in the file
 FVCOM_NOW = datetime(2024, 5, 23, 3, tzinfo=timezone.utc).timestamp()
