@@ -7,9 +7,10 @@ the server's own metadata. z-level grids are cut to the box; ROMS's C-grid with 
 u, v and psi points from the same first index (each staggered grid as many points fewer as
 the server's), so the reader's face-to-rho averaging and rotation by `angle` hold at the
 box's edges; FVCOM to the elements with a node in the box and their nodes, `nv`/`nbe`
-renumbered; anything else is refused in one line. It is written under a hidden `.part` name and renamed into
-place once whole, so the watched folder (engine.flow.folder) never reads a half-written
-file, and planning never waits on the network: the engine reads the local files only.
+renumbered; anything else is refused in one line. It is written under a hidden `.part`
+name and renamed into place once whole, so the watched folder (engine.flow.folder) never
+reads a half-written file, and planning never waits on the network: the engine reads the
+local files only.
 
 What comes back is checked before it is kept (libnetcdf's DAP client is known to get
 subset reads silently wrong from some servers, and pydap 3.5 cannot serve a CMEMS file
@@ -46,7 +47,7 @@ from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.folder import ForecastFolder
 from engine.flow.forecast import ForecastError
 from engine.flow.grid import _window
-from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
+from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, holdable, issue_time, open_remote, speed_to_mps
 from engine.flow.ocean_axes import horizontal, is_lat, is_lon, is_vertical, record_times, time_dimension
 from engine.flow.ocean_model import model_kind
 from engine.flow.ocean_fvcom import FvcomFile
@@ -278,11 +279,7 @@ def _fills(var, dtype, wide=frozenset()) -> list:
     fill = attr(var, "_FillValue")
     if fill is None or var.name in wide:
         return []
-    values = np.atleast_1d(np.asarray(fill, dtype=float))
-    if np.dtype(dtype).kind in "iu":
-        info = np.iinfo(dtype)
-        values = values[(values >= info.min) & (values <= info.max)]
-    return list(values.astype(dtype))
+    return list(holdable(fill, dtype))
 
 
 def wide_fills(remote, url: str) -> frozenset:
@@ -299,7 +296,8 @@ def wide_fills(remote, url: str) -> frozenset:
     except (OSError, ValueError) as exc:
         raise FetchError(f"{url}: cannot read its attributes (.das): {exc}") from None
     wide = set()
-    for name, body in re.findall(r"^\s*([^\s{}]+) \{\n(.*?)^\s*\}", das, re.MULTILINE | re.DOTALL):
+    # each variable's block (no braces inside: so not the outer "Attributes {" one)
+    for name, body in re.findall(r"^\s*([^\s{}]+) \{\n([^{}]*?)^\s*\}", das, re.MULTILINE):
         var = remote.variables.get(name)
         m = re.search(r"^\s*\w+ _FillValue ([^;]+);", body, re.MULTILINE)
         if var is None or m is None or var.dtype.kind not in "iu":

@@ -119,6 +119,16 @@ def read_raw(var, index=slice(None)) -> np.ndarray:
         return np.asarray(var[index])
 
 
+def holdable(value, dtype) -> np.ndarray:
+    """A fill (or missing) value's values a variable of `dtype` can hold, in that type: a fill an integer
+    type cannot hold marks nothing (met.no's int16 with _FillValue 1e37)."""
+    values = np.atleast_1d(np.asarray(value, dtype=float))
+    if np.dtype(dtype).kind in "iu":
+        info = np.iinfo(dtype)
+        values = values[(values >= info.min) & (values <= info.max)]
+    return values.astype(dtype)
+
+
 def decode(var, raw: np.ndarray, *, owned: bool = False) -> np.ndarray:
     """CF decoding of a data variable's raw values: missing values NaN, then scale and offset. `owned`: raw is
     a fresh array nobody else holds (a record just read), decoded in place when its type allows."""
@@ -128,11 +138,7 @@ def decode(var, raw: np.ndarray, *, owned: bool = False) -> np.ndarray:
     for name in ("_FillValue", "missing_value", "dry_Value"):
         value = attr(var, name)
         if value is not None:
-            values = np.atleast_1d(np.asarray(value, dtype=float))
-            if raw.dtype.kind in "iu":   # a fill the type cannot hold marks nothing (met.no's int16 with 1e37)
-                info = np.iinfo(raw.dtype)
-                values = values[(values >= info.min) & (values <= info.max)]
-            for fill in values.astype(raw.dtype):
+            for fill in holdable(value, raw.dtype):
                 missing |= raw == fill
     lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
     valid_range = attr(var, "valid_range")
