@@ -119,7 +119,6 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
                          f"spans {_iso(times[0])} to {_iso(times[-1])})")
     recs = slice(int(wanted[0]), int(wanted[-1]) + 1)
     index = {**sub.index, sub.time_dim: recs}
-    sub.wide_fills = wide_fills(remote, url)
     issued = issue_time(remote, times)
     # what is copied: every variable on these dimensions only (coordinates, u, v, h, zeta, angle, masks, the
     # s-coordinate's parameters), but no 3-D field other than the velocities (temperature, salinity: not flown)
@@ -128,6 +127,7 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
             and var.dtype != str and var.dtype.kind != "S"
             and not (z_dim in var.dimensions and sub.time_dim in var.dimensions
                      and var.name not in (sub.u.name, sub.v.name))]
+    sub.wide_fills = wide_fills(remote, url, keep)
     data = {}
     for var in keep:
         sel = tuple(index[d] for d in var.dimensions)
@@ -282,16 +282,19 @@ def _fills(var, dtype, wide=frozenset()) -> list:
     return list(holdable(fill, dtype))
 
 
-def wide_fills(remote, url: str) -> frozenset:
+def wide_fills(remote, url: str, keep) -> frozenset:
     """The variables whose _FillValue the server's DAS declares wider than their integer type (met.no's int16
     u/v with Float32 1e37). libnetcdf's DAP client casts such a fill into the type, a different value at
     each open (-18753, -7105...), which would then mask real values; the DAS says what the server meant."""
-    if not url.startswith(("http://", "https://")):
+    names = [var.name for var in keep if var.dtype.kind in "iu" and "_FillValue" in var.ncattrs()]
+    if not names or not url.startswith(("http://", "https://")):
         return frozenset()
+    import urllib.parse
     import urllib.request
 
-    try:
-        with urllib.request.urlopen(url.split("?")[0] + ".das", timeout=120) as answer:
+    try:   # only those variables' attributes (a server ignoring the projection answers them all: as good)
+        das_url = f"{url.split('?')[0]}.das?{urllib.parse.quote(','.join(names), safe=',')}"
+        with urllib.request.urlopen(das_url, timeout=120) as answer:
             das = answer.read().decode("utf-8", "replace")
     except (OSError, ValueError) as exc:
         raise FetchError(f"{url}: cannot read its attributes (.das): {exc}") from None
