@@ -16,6 +16,8 @@ import numpy as np
 from engine.flow.base import FlowField, FlowSample, FlowStatus, to_epoch_s
 from engine.geo import LocalFrame
 
+_OK = int(FlowStatus.OK)   # read once: a planner sums its fields per sub-step
+
 
 def broadcast_points(lat, lon, t):
     """lat, lon, t as float arrays of one broadcast shape (t may be datetimes)."""
@@ -187,7 +189,7 @@ class Sum:
         u = samples[0].u + sum(s.u for s in samples[1:])
         v = samples[0].v + sum(s.v for s in samples[1:])
         status = np.maximum.reduce([np.asarray(s.status) for s in samples]).astype(np.int8)
-        bad = status != FlowStatus.OK
+        bad = status != _OK
         return FlowSample(u=np.where(bad, np.nan, u), v=np.where(bad, np.nan, v), status=status,
                           forecast=next((s.forecast for s in samples if s.forecast is not None), None))
 

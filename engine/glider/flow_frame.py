@@ -12,6 +12,8 @@ import numpy as np
 from engine.flow.base import FlowField, FlowStatus
 from engine.geo import LocalFrame, wrap_lon_deg
 
+_OK, _NO_DATA = int(FlowStatus.OK), int(FlowStatus.NO_DATA)   # read once: the planner samples here per sub-step
+
 
 class FlowInFrame:
     """(u, v) m/s and statuses at frame metres (x east, y north) and POSIX times. `flow` None: still water."""
@@ -34,10 +36,10 @@ class FlowInFrame:
                                wrap_lon_deg(self.lon0 + np.asarray(x) * self.deg_per_m_lon), t)
         u, v, status = np.asarray(s.u, dtype=float), np.asarray(s.v, dtype=float), np.asarray(s.status)
         # a value the source calls OK but is not a number would turn every position into NaN: no data
-        unusable = ~(np.isfinite(u) & np.isfinite(v)) & (status == FlowStatus.OK)
-        if unusable.any():
-            status = np.where(unusable, FlowStatus.NO_DATA, status).astype(np.int8)
+        finite = np.isfinite(u) & np.isfinite(v)
+        if not finite.all():
+            status = np.where(~finite & (status == _OK), _NO_DATA, status).astype(np.int8)
         if status.any():
-            bad = status != FlowStatus.OK
+            bad = status != _OK
             return np.where(bad, 0.0, u), np.where(bad, 0.0, v), status
         return u, v, status

@@ -101,7 +101,12 @@ HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min 
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
-SUBSTEPS_PER_CALL = 4      # sub-steps integrated per flow call
+SUBSTEPS_PER_CALL = 4       # in a flow that changes in time, sub-steps integrated per flow call
+PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid)
+STEADY_PROBES = 16          # times across the horizon the forecast is compared with the start's
+LAND_SAMPLES_PER_CELL = 8   # an edge is checked for unusable nodes this often a cell
+FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for the largest current
+_OK, _OUT_OF_TIME = int(FlowStatus.OK), int(FlowStatus.OUT_OF_TIME)   # read once (an enum member costs a lookup)
 CORRIDOR_CELLS = 4          # the refined search stays within this many coarse cells of the coarse route
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
@@ -438,7 +443,9 @@ class _Search:
             _, _, status = self.flow.sample(self.node_x[idx], self.node_y[idx], np.full(idx.size, self.t0))
             usable[idx] = (status == FlowStatus.OK) | (status == FlowStatus.OUT_OF_TIME)
         self.usable = usable
+        self._usable_or_off = np.append(usable, False)   # indexed by a node or -1 (off the grid)
         self.dirs = directions(int(self.settings.neighbourhood))
+        self.steady = self._is_steady()
         self.max_flow = self._max_flow() if max_flow is None else float(max_flow)
 
     def _in_corridor(self) -> np.ndarray:
@@ -455,16 +462,23 @@ class _Search:
             drawn[j[ok], i[ok]] = False
         return (distance_transform_edt(drawn) * self.cell <= width).ravel()
 
-    def _max_flow(self) -> float:
-        if not self.has_flow:
-            return 0.0
+    def _scan_nodes(self):
+        """About FLOW_SCAN_NODES x FLOW_SCAN_NODES nodes spread over the grid (x, y)."""
         step = max(1, max(self.nx, self.ny) // FLOW_SCAN_NODES)
         ii, jj = np.meshgrid(np.arange(0, self.nx, step), np.arange(0, self.ny, step))
         idx = (jj * self.nx + ii).ravel()
-        times = np.arange(self.t0, self.t_end + 1.0, FLOW_SCAN_STEP_S)
+        return self.node_x[idx], self.node_y[idx]
+
+    def _max_flow(self) -> float:
+        if not self.has_flow:
+            return 0.0
+        x, y = self._scan_nodes()
+        times = np.array([self.t0]) if self.steady else np.arange(self.t0, self.t_end + 1.0, FLOW_SCAN_STEP_S)
+        per = max(1, FLOW_SCAN_BATCH // x.size)
         best = 0.0
-        for t in times:
-            u, v, _ = self.flow.sample(self.node_x[idx], self.node_y[idx], np.full(idx.size, t))
+        for a in range(0, times.size, per):
+            tt = times[a:a + per]
+            u, v, _ = self.flow.sample(np.tile(x, tt.size), np.tile(y, tt.size), np.repeat(tt, x.size))
             best = max(best, float(np.max(np.hypot(u, v))))
         return best * FLOW_MARGIN
 
@@ -476,6 +490,100 @@ class _Search:
         return np.where(inside, j * self.nx + i, -1)
 
     # --- edges -----------------------------------------------------------------------------
+
+    def _is_steady(self) -> bool:
+        """Does the forecast look the same at STEADY_PROBES times across the horizon as at the start?
+
+        On the scan's nodes, to the bit: then an edge's flow does not depend on when it is flown
+        and its first pass (`_integrate`) is exact; any difference and every edge is corrected.
+        """
+        if not self.has_flow:
+            return True
+        x, y = self._scan_nodes()
+        u0, v0, s0 = self.flow.sample(x, y, np.full(x.size, self.t0))
+        span = self.t_end - self.t0
+        times = self.t0 + span * ((np.arange(1, STEADY_PROBES + 1) * 0.6180339887498949) % 1.0)
+        times = np.append(times, self.t_end)
+        u, v, s = self.flow.sample(np.tile(x, times.size), np.tile(y, times.size), np.repeat(times, x.size))
+        return bool(np.array_equal(u, np.tile(u0, times.size)) and np.array_equal(v, np.tile(v0, times.size))
+                    and np.array_equal(s, np.tile(s0, times.size)))
+
+    def _lattice_clear(self) -> np.ndarray:
+        """(node, heading) -> the edge from that node along that heading stays on usable nodes.
+
+        Every edge is looked at LAND_SAMPLES_PER_CELL times a cell; the nodes nearest those
+        points are the same offsets from every node along a heading, so this is a few shifted
+        copies of the usable mask, once per search.
+        """
+        usable = self.usable.reshape(self.ny, self.nx)
+        out = np.empty((self.n, len(self.dirs)), dtype=bool)
+        for k, (di, dj) in enumerate(self.dirs.tolist()):
+            q = max(1, math.ceil(LAND_SAMPLES_PER_CELL * math.hypot(di, dj)))
+            f = (np.arange(q) + 0.5) / q
+            ok = usable.copy()
+            for oi, oj in set(zip(np.rint(f * di).astype(int).tolist(), np.rint(f * dj).astype(int).tolist())):
+                shifted = np.zeros_like(usable)     # shifted[j, i] = usable[j + oj, i + oi], off the grid unusable
+                j0, j1, i0, i1 = max(0, -oj), min(self.ny, self.ny - oj), max(0, -oi), min(self.nx, self.nx - oi)
+                if j0 < j1 and i0 < i1:
+                    shifted[j0:j1, i0:i1] = usable[j0 + oj:j1 + oj, i0 + oi:i1 + oi]
+                ok &= shifted
+            out[:, k] = ok.ravel()
+        return out
+
+    def _segment_clear(self, x0, y0, ex, ey, length) -> np.ndarray:
+        """Segments (any heading and length) that stay on usable nodes, looked at as often as the lattice's edges."""
+        q = np.maximum(np.ceil(LAND_SAMPLES_PER_CELL * length / self.cell), 1).astype(np.int64)
+        e = np.repeat(np.arange(x0.size), q)
+        d = (np.arange(e.size) - np.repeat(np.cumsum(q) - q, q) + 0.5) / q[e] * length[e]
+        cell = self._cell_of(x0[e] + ex[e] * d, y0[e] + ey[e] * d)
+        bad = cell < 0
+        bad[~bad] = ~self.usable[cell[~bad]]
+        return np.bincount(e[bad], minlength=x0.size) == 0
+
+    def _integrate(self, x0, y0, t0, ex, ey, length, s, w0, deadline=None):
+        """In a steady flow: arrival times and causes (0: arrived; inf and the cause if blocked) of whole edges.
+
+        Each edge at (duty) speed s is cut into equal pieces of at most PIECE_M, each
+        crossed in the closed form with the flow at its midpoint; the flow does not change
+        in time, so a piece's time is all it needs and every piece of every edge is sampled
+        in one call (the times given with it are what `w0`, the ground speed the edge leaves
+        with, gives: the forecast's own statuses may still depend on them). Edges still
+        under way at `deadline` (per edge) are given up (inf). Whether the edge stays on
+        usable nodes is the caller's (`_lattice_clear`, `_segment_clear`).
+        """
+        m = x0.size
+        s = np.broadcast_to(np.asarray(s, dtype=float), (m,))
+        count = np.maximum(np.ceil(length / PIECE_M - 1e-9), 1).astype(np.int64)
+        e = np.repeat(np.arange(m), count)
+        first = np.cumsum(count) - count
+        step = (length / count)[e]
+        mid = (np.arange(e.size) - first[e] + 0.5) * step
+        exe, eye, se = ex[e], ey[e], s[e]
+        u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e] + mid / w0[e])
+        along = exe * u + eye * v
+        cross_f = exe * v - eye * u
+        disc = se * se - cross_f * cross_f
+        speed = along + np.sqrt(np.maximum(disc, 0.0))
+        ok = (disc >= 0.0) & (speed > 1e-3 * se)
+        land = None
+        if status.any():
+            late = status == _OUT_OF_TIME
+            self.beyond_forecast += int(np.count_nonzero(late))
+            land = (status != _OK) & ~late
+            ok &= ~land
+        arrival = t0 + np.add.reduceat(np.where(ok, step / np.where(ok, speed, 1.0), np.inf), first)
+        cause = np.zeros(m, dtype=np.int8)
+        bad = np.flatnonzero(~ok)
+        if bad.size:       # the first blocked piece of an edge says why
+            edges, where = np.unique(e[bad], return_index=True)
+            cause[edges] = BLOCKED_CURRENT if land is None else \
+                np.where(land[bad[where]], BLOCKED_LAND, BLOCKED_CURRENT)
+        cause[(cause == 0) & (arrival > t0 + SLOW_EDGE_FACTOR * length / s)] = BLOCKED_SLOW
+        cause[(cause == 0) & (arrival > self.t_end)] = BLOCKED_HORIZON
+        arrival[cause != 0] = np.inf
+        if deadline is not None:
+            arrival[arrival > deadline] = np.inf
+        return arrival, cause
 
     def _substep(self, x0, y0, ex, ey, rem, t, w, s):
         """Up to SUBSTEPS_PER_CALL sub-steps of edges at (duty) speeds s: (distance made, time after, ground speed,
@@ -499,39 +607,37 @@ class _Search:
         u, v, status = u.reshape(shape), v.reshape(shape), status.reshape(shape)
         cell = self._cell_of(px.ravel(), py.ravel()).reshape(shape)
         # beyond the forecast's time span the flow counts as zero (FlowInFrame's value), and the route says so
-        late = status == FlowStatus.OUT_OF_TIME
+        late = status == _OUT_OF_TIME
         if late.any():
             self.beyond_forecast += int(np.count_nonzero(late))
-        land = ((status != FlowStatus.OK) & ~late) | (cell < 0)
-        land[~land] = ~self.usable[cell[~land]]
+        land = ((status != _OK) & ~late) | ~self._usable_or_off[cell]     # cell -1 (off the grid): unusable
         along = ex[:, None] * u + ey[:, None] * v
         cross_f = ex[:, None] * v - ey[:, None] * u
         sc = s[:, None]
         disc = sc * sc - cross_f * cross_f
         speed = along + np.sqrt(np.maximum(disc, 0.0))
         current = ~land & ((disc < 0) | (speed <= 1e-3 * sc))
-        m = x0.size
-        made = np.zeros(m)
-        t_out = t.astype(float).copy()
-        w_out = w.astype(float).copy()
-        fin = np.zeros(m, dtype=bool)
-        cause = np.zeros(m, dtype=np.int8)
-        going = np.ones(m, dtype=bool)
-        for j in range(SUBSTEPS_PER_CALL):
-            blocked = going & (land[:, j] | current[:, j])
-            cause[blocked & land[:, j]] = BLOCKED_LAND
-            cause[blocked & ~land[:, j]] = BLOCKED_CURRENT
-            going &= ~blocked
-            wn = np.where(going, speed[:, j], s)
-            left = rem - made
-            finishing = going & (left <= wn * sub)
-            t_out = np.where(finishing, t_out + left / wn, np.where(going, t_out + sub, t_out))
-            made = np.where(finishing, rem, np.where(going, made + wn * sub, made))
-            w_out = np.where(going, wn, w_out)
-            fin |= finishing
-            going &= ~finishing
-            if not going.any():
-                break
+        # the sub-steps in order: each edge stops at its first blocked sub-step or the one it finishes in
+        kk = SUBSTEPS_PER_CALL
+        blocked = land | current
+        step = speed * sub
+        made_k = np.cumsum(np.concatenate([np.zeros((x0.size, 1)), step[:, :-1]], axis=1), axis=1)   # before each
+        left = rem[:, None] - made_k
+        ends = blocked | (left <= step)
+        stops = ends.any(axis=1)
+        j = np.where(stops, np.argmax(ends, axis=1), kk)
+        rows = np.arange(x0.size)
+        jc = np.minimum(j, kk - 1)
+        halt = stops & blocked[rows, jc]
+        fin = stops & ~halt
+        cause = np.where(halt, np.where(land[rows, jc], BLOCKED_LAND, BLOCKED_CURRENT), 0).astype(np.int8)
+        t_k = np.cumsum(np.concatenate([np.asarray(t, dtype=float)[:, None], np.full((x0.size, kk), sub)], axis=1),
+                        axis=1)[rows, j]                       # the time after j whole sub-steps
+        made_all = made_k[:, -1] + step[:, -1]
+        made = np.where(fin, rem, np.where(halt, made_k[rows, jc], made_all))
+        t_out = np.where(fin, t_k + left[rows, jc] / speed[rows, jc], t_k)
+        w_out = np.where(fin, speed[rows, jc], np.where(halt, np.where(j > 0, speed[rows, np.maximum(j - 1, 0)],
+                                                                          w), speed[:, -1]))
         return made, t_out, w_out, fin, cause
 
     def _speed_guess(self, ex, ey, u, v, s):
@@ -540,6 +646,27 @@ class _Search:
         return np.maximum(along + np.sqrt(np.maximum(s * s - cross_f * cross_f, 0.0)), 0.1 * s)
 
     def cross(self, x0, y0, t0, ex, ey, length, s, deadline=None):
+        """Arrival times of edges from (x0, y0) at t0 along unit (ex, ey) for `length` m at (duty) speed s.
+
+        inf and a cause if blocked (an unusable node on the way: BLOCKED_LAND); edges still
+        under way at `deadline` (per edge) are given up (inf).
+        """
+        if not self.steady:
+            return self._cross_lazy(x0, y0, t0, ex, ey, length, s, deadline)
+        m = x0.size
+        t0 = np.broadcast_to(np.asarray(t0, dtype=float), (m,))
+        s = np.broadcast_to(np.asarray(s, dtype=float), (m,))
+        arrival = np.full(m, np.inf)
+        cause = np.full(m, BLOCKED_LAND, dtype=np.int8)
+        go = np.flatnonzero(self._segment_clear(x0, y0, ex, ey, length))
+        if go.size:
+            fu, fv, _ = self.flow.sample(x0[go], y0[go], t0[go])
+            w0 = self._speed_guess(ex[go], ey[go], fu, fv, s[go])
+            arrival[go], cause[go] = self._integrate(x0[go], y0[go], t0[go], ex[go], ey[go], length[go], s[go], w0,
+                                                     None if deadline is None else np.asarray(deadline)[go])
+        return arrival, cause
+
+    def _cross_lazy(self, x0, y0, t0, ex, ey, length, s, deadline=None):
         """Arrival times of edges from (x0, y0) at t0 along unit (ex, ey) for `length` m at (duty) speed s.
 
         inf and a cause if blocked; edges still under way at `deadline` (per edge) are given
@@ -610,49 +737,110 @@ class _Search:
             return self._route(False, "the target is not a usable cell (outside the operating area or the "
                                       "forecast, in an exclusion area, or on land)", [], [], None, 0)
         n, goal = self.n, self.n       # node n is the goal: the target's circle
-        flow_max = self.max_flow
         # the cheapest cost per metre any edge can have: price / (speed + the largest current)
-        rate = float(np.min(self.price / (self.sv + flow_max)))
+        rate = float(np.min(self.price / (self.sv + self.max_flow)))
         nx_all = np.append(self.node_x, tx)
         ny_all = np.append(self.node_y, ty)
         dist_goal = np.maximum(np.hypot(nx_all - tx, ny_all - ty) - self.radius, 0.0)
         dist_goal[goal] = 0.0
-        h = dist_goal * rate / (1.0 + HEURISTIC_SLACK)
+        lab = _Labels(n, self.usable, dist_goal * rate / (1.0 + HEURISTIC_SLACK))
+        lab.g[self.start_node] = 0.0
+        lab.tg[self.start_node] = self.t0
+        lab.key[self.start_node] = lab.h[self.start_node]
         band = self.cell * rate * HEURISTIC_SLACK / (1.0 + HEURISTIC_SLACK)
-        reach = float(np.max(np.hypot(self.dirs[:, 0], self.dirs[:, 1]))) * self.cell
-        near_goal = np.append(np.hypot(self.node_x - tx, self.node_y - ty) <= reach, False)
+        expanded = (self._bands_whole if self.steady else self._bands_lazy)(lab, band)
+        g, tg, parent, pk = lab.g, lab.tg, lab.parent, lab.pk
+        if not math.isfinite(g[goal]):
+            return self._infeasible(tg[:n], expanded)
+        chain = [goal]
+        while parent[chain[-1]] >= 0:
+            chain.append(int(parent[chain[-1]]))
+        chain.reverse()
+        xs = np.append(self.node_x[chain[:-1]], tx)
+        ys = np.append(self.node_y[chain[:-1]], ty)
+        ts = tg[chain]
+        ks = pk[chain[1:]]                 # leg i (point i to i + 1) flies speed ks[i]
+        pts, legs = self._smooth(xs, ys, ts, ks)
+        return self._route(True, f"{st.headings}-heading A* on {self.nx} x {self.ny} nodes of "
+                                 f"{self.cell / 1000:.2f} km" + self._speeds_note(), pts, legs, pts[-1][2], expanded)
 
-        g = np.full(n + 1, np.inf)          # cost (s or J)
-        tg = np.full(n + 1, np.inf)         # the time it is reached (POSIX s), carried with the cost
-        parent = np.full(n + 1, -1, dtype=np.int64)
-        pk = np.zeros(n + 1, dtype=np.int64)   # the speed (index) of the edge into the node
-        key = np.full(n + 1, np.inf)
-        closed = np.append(~self.usable, False)
-        g[self.start_node] = 0.0
-        tg[self.start_node] = self.t0
-        key[self.start_node] = h[self.start_node]
+    def _band(self, lab, band):
+        """The next band of nodes to expand, closed, and their edges: (nodes, src, dst, heading) or None at the end.
+
+        None when nothing more is reachable or the goal's label is final (its key is within
+        the band of the smallest)."""
+        kmin = float(np.min(lab.key))
+        if not math.isfinite(kmin) or lab.key[self.n] < kmin + band:
+            return None
+        nodes = np.flatnonzero(lab.key < kmin + band)
+        lab.key[nodes] = np.inf
+        lab.closed[nodes] = True
+        di, dj = self.dirs[:, 0], self.dirs[:, 1]
+        vi = (nodes % self.nx)[:, None] + di[None, :]
+        vj = (nodes // self.nx)[:, None] + dj[None, :]
+        inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
+        v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], self.n)
+        return nodes, inside & ~lab.closed[v], v
+
+    def _lattice_edges(self):
+        """Per heading: its length (m) and unit vector."""
         di, dj = self.dirs[:, 0], self.dirs[:, 1]
         lengths = np.hypot(di, dj) * self.cell
-        ux, uy = di * self.cell / lengths, dj * self.cell / lengths
-        step_idx = dj * self.nx + di
-        pool = _Pool()
+        return lengths, di * self.cell / lengths, dj * self.cell / lengths
+
+    def _goal_edges(self, nodes, fu, fv):
+        """Straight edges from those of `nodes` within an edge's reach of the target to its circle:
+        (which of nodes, unit vector, length)."""
+        tx, ty = self.target_xy
+        reach = float(np.max(np.hypot(self.dirs[:, 0], self.dirs[:, 1]))) * self.cell
+        dx, dy = tx - self.node_x[nodes], ty - self.node_y[nodes]
+        dist = np.hypot(dx, dy)
+        near = np.flatnonzero(dist <= reach)
+        safe = np.maximum(dist[near], 1e-9)
+        return near, dx[near] / safe, dy[near] / safe, np.maximum(dist[near] - self.radius, 1e-6)
+
+    def _bands_whole(self, lab, band) -> int:
+        """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`)."""
+        clear = self._lattice_clear()
+        lengths, ux, uy = self._lattice_edges()
         expanded = 0
 
-        def relax(dst, cost, arrival, src, k):
-            better = cost < g[dst]
-            if not better.any():
-                return
-            bt, bc, ba, bu, bk = dst[better], cost[better], arrival[better], src[better], k[better]
-            order = np.lexsort((ba, bc, bt))
-            bt, bc, ba, bu, bk = bt[order], bc[order], ba[order], bu[order], bk[order]
-            first = np.ones(bt.size, dtype=bool)
-            first[1:] = bt[1:] != bt[:-1]
-            bt, bc, ba, bu, bk = bt[first], bc[first], ba[first], bu[first], bk[first]
-            g[bt] = bc
-            tg[bt] = ba
-            parent[bt] = bu
-            pk[bt] = bk
-            key[bt] = bc + h[bt]
+        def launch(src, dst, ex, ey, length, fu, fv):
+            x0, y0, t0 = self.node_x[src], self.node_y[src], lab.tg[src]
+            for k in range(self.sv.size):
+                s, price = float(self.sv[k]), float(self.price[k])
+                arrival, cause = self._integrate(x0, y0, t0, ex, ey, length, s, self._speed_guess(ex, ey, fu, fv, s))
+                self._count_blocked(cause)
+                ok = np.flatnonzero(cause == 0)
+                lab.relax(dst[ok], lab.g[src[ok]] + price * (arrival[ok] - t0[ok]), arrival[ok], src[ok],
+                          np.full(ok.size, k, dtype=np.int64))
+
+        while (step := self._band(lab, band)) is not None:
+            nodes, live, v = step
+            expanded += nodes.size
+            walled = live & ~clear[nodes]
+            if walled.any():          # they cross an unusable node
+                self.blocked[BLOCKED_LAND] += int(np.count_nonzero(walled)) * self.sv.size
+                live &= ~walled
+            src, kk = np.nonzero(live)
+            # each edge's first ground-speed guess: the closed form with the flow at its node as it leaves
+            fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], lab.tg[nodes])
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src])
+            near, ex, ey, span = self._goal_edges(nodes, fu, fv)
+            if near.size:
+                ok = self._segment_clear(self.node_x[nodes[near]], self.node_y[nodes[near]], ex, ey, span)
+                self.blocked[BLOCKED_LAND] += int(np.count_nonzero(~ok)) * self.sv.size
+                near = near[ok]
+                launch(nodes[near], np.full(near.size, self.n), ex[ok], ey[ok], span[ok], fu[near], fv[near])
+        return expanded
+
+    def _bands_lazy(self, lab, band) -> int:
+        """The search in a flow that changes in time: edges integrated lazily in time (`_Pool`, `_substep`)."""
+        g, tg, h, closed = lab.g, lab.tg, lab.h, lab.closed
+        flow_max = self.max_flow
+        lengths, ux, uy = self._lattice_edges()
+        pool = _Pool()
+        expanded = 0
 
         def advance(until):
             """Integrate pending edges until each one's arrival key is known to be `until` or later, or it ends.
@@ -679,77 +867,53 @@ class _Search:
                                                      p.ex[due], p.ey[due], rem, p.t[due], p.w[due], p.s[due])
                 c = np.where((c == 0) & (tn > p.limit[due]), BLOCKED_SLOW, c)
                 c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c)
-                if c.any():
-                    for cause in CAUSES:
-                        self.blocked[cause] += int(np.count_nonzero(c == cause))
+                self._count_blocked(c)
                 ok = c == 0
                 done = due[ok & fin]
-                relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
+                lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
                 go = ok & ~fin
                 p.d[due[go]] += made[go]
                 p.t[due[go]] = tn[go]
                 p.w[due[go]] = wn[go]
                 p.t[due[~go]] = np.inf   # finished or blocked: never due again
 
-        def launch(src, dst, x0, y0, ex, ey, length, fu, fv):
+        def launch(src, dst, ex, ey, length, fu, fv):
             """Edges leaving `src` nodes, one per speed the glider may choose."""
             for k in range(self.sv.size):
                 s, price = float(self.sv[k]), float(self.price[k])
-                pool.add(src, dst, x0, y0, ex, ey, length, tg[src], self._speed_guess(ex, ey, fu, fv, s), s,
-                         price, g[src] - price * tg[src], k)
+                pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
+                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k)
 
         while True:
-            kmin = float(np.min(key))
+            kmin = float(np.min(lab.key))
             if not math.isfinite(kmin):
                 advance(math.inf)
-                kmin = float(np.min(key))
-                if not math.isfinite(kmin):
+                if not math.isfinite(float(np.min(lab.key))):
                     break
-            advance(kmin + band)
+            advance(float(np.min(lab.key)) + band)
             pool.compact()
-            kmin = float(np.min(key))
-            if not math.isfinite(kmin):
-                continue
-            nodes = np.flatnonzero(key < kmin + band)
-            if key[goal] < kmin + band:
-                break
-            key[nodes] = np.inf
-            closed[nodes] = True
+            step = self._band(lab, band)
+            if step is None:
+                if math.isfinite(float(np.min(lab.key))):
+                    break          # the goal's label is final
+                continue           # nothing open now: pending edges may still arrive
+            nodes, live, v = step
             expanded += nodes.size
-            ni, nj = nodes % self.nx, nodes // self.nx
-            vi = ni[:, None] + di[None, :]
-            vj = nj[:, None] + dj[None, :]
-            inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
-            v = np.where(inside, nodes[:, None] + step_idx[None, :], n)
-            live = inside & ~closed[v]
             src, kk = np.nonzero(live)
-            u_nodes = nodes[src]
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
-            launch(u_nodes, v[src, kk], self.node_x[u_nodes], self.node_y[u_nodes], ux[kk], uy[kk], lengths[kk],
-                   fu[src], fv[src])
-            near = near_goal[nodes]
-            if near.any():
-                last = nodes[near]
-                dx, dy = tx - self.node_x[last], ty - self.node_y[last]
-                dist = np.hypot(dx, dy)
-                safe = np.maximum(dist, 1e-9)
-                launch(last, np.full(last.size, goal), self.node_x[last], self.node_y[last], dx / safe, dy / safe,
-                       np.maximum(dist - self.radius, 1e-6), fu[near], fv[near])
-        if not math.isfinite(g[goal]):
-            return self._infeasible(tg[:n], expanded)
-        chain = [goal]
-        while parent[chain[-1]] >= 0:
-            chain.append(int(parent[chain[-1]]))
-        chain.reverse()
-        xs = np.append(self.node_x[chain[:-1]], tx)
-        ys = np.append(self.node_y[chain[:-1]], ty)
-        ts = tg[chain]
-        ks = pk[chain[1:]]                 # leg i (point i to i + 1) flies speed ks[i]
-        pts, legs = self._smooth(xs, ys, ts, ks)
-        return self._route(True, f"{st.headings}-heading A* on {self.nx} x {self.ny} nodes of "
-                                 f"{self.cell / 1000:.2f} km" + self._speeds_note(), pts, legs, pts[-1][2], expanded)
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src])
+            near, ex, ey, span = self._goal_edges(nodes, fu, fv)
+            if near.size:
+                launch(nodes[near], np.full(near.size, self.n), ex, ey, span, fu[near], fv[near])
+        return expanded
+
+    def _count_blocked(self, cause):
+        if cause.any():
+            counts = np.bincount(cause, minlength=len(CAUSES) + 1)
+            for c in CAUSES:
+                self.blocked[c] += int(counts[c])
 
     def _speeds_note(self) -> str:
         if self.speeds.size == 1 or self.settings.objective == "energy":
@@ -861,42 +1025,82 @@ class _Search:
                      leg_speeds_mps=tuple(float(self.speeds[k]) for k in legs))
 
 
+class _Labels:
+    """The search's labels, one per node and one for the goal (node n): cost (s or J), the time it is reached
+    (POSIX s, carried with the cost), parent, the speed (index) of the edge into it, key g + h, closed."""
+
+    def __init__(self, n, usable, h):
+        self.g = np.full(n + 1, np.inf)
+        self.tg = np.full(n + 1, np.inf)
+        self.parent = np.full(n + 1, -1, dtype=np.int64)
+        self.pk = np.zeros(n + 1, dtype=np.int64)
+        self.key = np.full(n + 1, np.inf)
+        self.closed = np.append(~usable, False)
+        self.h = h
+
+    def relax(self, dst, cost, arrival, src, k):
+        """Edges src -> dst arriving at `arrival` for `cost` (speed k): the cheapest into each node, if better."""
+        better = cost < self.g[dst]
+        if not better.any():
+            return
+        bt, bc, ba, bu, bk = dst[better], cost[better], arrival[better], src[better], k[better]
+        order = np.lexsort((ba, bc, bt))
+        bt, bc, ba, bu, bk = bt[order], bc[order], ba[order], bu[order], bk[order]
+        first = np.ones(bt.size, dtype=bool)
+        first[1:] = bt[1:] != bt[:-1]
+        bt, bc, ba, bu, bk = bt[first], bc[first], ba[first], bu[first], bk[first]
+        self.g[bt] = bc
+        self.tg[bt] = ba
+        self.parent[bt] = bu
+        self.pk[bt] = bk
+        self.key[bt] = bc + self.h[bt]
+
+
 class _Pool:
     """Edges being integrated: each advances only as far as the search needs its arrival (t = inf: ended).
 
     Per edge: its (duty) speed s, its price p (cost per second: 1 for time, W for energy)
-    and off, so that its cost on arriving at time t is off + p t.
+    and off, so that its cost on arriving at time t is off + p t. Kept in buffers that
+    double when full (a band adds hundreds of edges to tens of thousands), the views the
+    first `size` of them.
     """
 
     FLOATS = ("x0", "y0", "ex", "ey", "length", "d", "t", "w", "limit", "s", "p", "off")
 
     def __init__(self):
-        self.f = np.zeros((len(self.FLOATS), 0))
-        self.i = np.zeros((3, 0), dtype=np.int64)
+        self.f = np.zeros((len(self.FLOATS), 1024))
+        self.i = np.zeros((3, 1024), dtype=np.int64)
+        self.size = 0
         self._views()
 
     def _views(self):
+        f, i, n = self.f, self.i, self.size
         for k, name in enumerate(self.FLOATS):
-            setattr(self, name, self.f[k])
-        self.src, self.dst, self.k = self.i[0], self.i[1], self.i[2]
-
-    @property
-    def size(self) -> int:
-        return self.i.shape[1]
+            setattr(self, name, f[k, :n])
+        self.src, self.dst, self.k = i[0, :n], i[1, :n], i[2, :n]
 
     def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k):
         m = src.size
-        new = np.vstack([x0, y0, ex, ey, length, np.zeros(m), t, w, t + SLOW_EDGE_FACTOR * length / s,
-                         np.full(m, s), np.full(m, price), off])
-        self.f = np.concatenate([self.f, new], axis=1)
-        self.i = np.concatenate([self.i, np.vstack([src, dst, np.full(m, k, dtype=np.int64)])], axis=1)
+        a, b = self.size, self.size + m
+        if b > self.f.shape[1]:
+            cap = max(2 * self.f.shape[1], b)
+            self.f = np.concatenate([self.f[:, :a], np.zeros((self.f.shape[0], cap - a))], axis=1)
+            self.i = np.concatenate([self.i[:, :a], np.zeros((3, cap - a), dtype=np.int64)], axis=1)
+        f = self.f
+        for row, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
+                                     off)):
+            f[row, a:b] = value
+        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b] = src, dst, k
+        self.size = b
         self._views()
 
     def compact(self):
         live = np.isfinite(self.t)
-        if live.sum() < 0.7 * live.size:
-            self.f = self.f[:, live]
-            self.i = self.i[:, live]
+        n = int(np.count_nonzero(live))
+        if n < 0.7 * live.size:
+            self.f[:, :n] = self.f[:, :self.size][:, live]
+            self.i[:, :n] = self.i[:, :self.size][:, live]
+            self.size = n
             self._views()
 
 
