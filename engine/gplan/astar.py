@@ -176,6 +176,7 @@ class Route:
     leg_speeds_mps: tuple[float, ...] = ()           # through-water speed of each leg (points[i] to points[i + 1])
     per_dive: bool = False                           # its points are where the glider dives and surfaces (refine)
     refine_s: float = 0.0                            # of compute_s, the heading optimisation's
+    grid_points: tuple[tuple[float, float, float], ...] = ()   # the grid's own route, before its shortcuts
 
     @property
     def cost(self) -> float | None:
@@ -280,12 +281,21 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     grid = _Search(start, t0, target, radius, glider, flow, dataclasses.replace(settings, refine=1), rules, power,
                    max_flow=route.max_flow_mps)
     frame = grid.frame
-    x, y = frame.to_xy(np.array([p[0] for p in route.points]), np.array([p[1] for p in route.points]))
-    ts = np.array([p[2] for p in route.points])
     # the glider steering its far waypoints by dead reckoning, as route tracking will give them
     steering = Steering(RuleFit(grid.rules, frame).budget_m(True), glider_current)
     refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius, steering)
-    done = refiner.refine((np.asarray(x, float), np.asarray(y, float), ts))
+
+    def refined(points):
+        x, y = frame.to_xy(np.array([p[0] for p in points]), np.array([p[1] for p in points]))
+        return refiner.refine((np.asarray(x, float), np.asarray(y, float), np.array([p[2] for p in points])))
+
+    done = refined(route.points)
+    if (done is None or not done.arrival_s < route.arrival_s) and len(route.grid_points) > len(route.points):
+        # the refinement narrows greedily from its first guess: on the eddy the shortcut route leads it into no
+        # sooner basin, the grid's own route (its zigzag, not straightened) into the optimum's
+        again = refined(route.grid_points)
+        if again is not None and (done is None or again.arrival_s < done.arrival_s):
+            done = again
     spent = time.perf_counter() - clock
     if done is None or not done.arrival_s < route.arrival_s:
         why = "no sooner" if done is not None else "its first guess did not arrive clear of unusable cells"
@@ -761,8 +771,11 @@ class _Search:
         ts = tg[chain]
         ks = pk[chain[1:]]                 # leg i (point i to i + 1) flies speed ks[i]
         pts, legs = self._smooth(xs, ys, ts, ks)
-        return self._route(True, f"{st.headings}-heading A* on {self.nx} x {self.ny} nodes of "
-                                 f"{self.cell / 1000:.2f} km" + self._speeds_note(), pts, legs, pts[-1][2], expanded)
+        route = self._route(True, f"{st.headings}-heading A* on {self.nx} x {self.ny} nodes of "
+                                  f"{self.cell / 1000:.2f} km" + self._speeds_note(), pts, legs, pts[-1][2], expanded)
+        lat, lon = self.frame.to_latlon(xs, ys)
+        return dataclasses.replace(route, grid_points=tuple((float(a), float(b), float(c))
+                                                            for a, b, c in zip(lat, lon, ts)))
 
     def _band(self, lab, band):
         """The next band of nodes to expand, closed, and their edges: (nodes, src, dst, heading) or None at the end.
