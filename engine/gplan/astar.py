@@ -550,14 +550,13 @@ class _Search:
         bad[~bad] = ~self.usable[cell[~bad]]
         return np.bincount(e[bad], minlength=x0.size) == 0
 
-    def _integrate(self, x0, y0, t0, ex, ey, length, s, w0, deadline=None):
+    def _integrate(self, x0, y0, t0, ex, ey, length, s, deadline=None):
         """In a steady flow: arrival times and causes (0: arrived; inf and the cause if blocked) of whole edges.
 
         Each edge at (duty) speed s is cut into equal pieces of at most PIECE_M, each
         crossed in the closed form with the flow at its midpoint; the flow does not change
-        in time, so a piece's time is all it needs and every piece of every edge is sampled
-        in one call (the times given with it are what `w0`, the ground speed the edge leaves
-        with, gives: the forecast's own statuses may still depend on them). Edges still
+        in time (`_is_steady`), so every piece of every edge is sampled in one call, at the
+        time the edge leaves. Edges still
         under way at `deadline` (per edge) are given up (inf). Whether the edge stays on
         usable nodes is the caller's (`_lattice_clear`, `_segment_clear`).
         """
@@ -569,7 +568,7 @@ class _Search:
         step = (length / count)[e]
         mid = (np.arange(e.size) - first[e] + 0.5) * step
         exe, eye, se = ex[e], ey[e], s[e]
-        u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e] + mid / w0[e])
+        u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e])
         along = exe * u + eye * v
         cross_f = exe * v - eye * u
         disc = se * se - cross_f * cross_f
@@ -670,9 +669,7 @@ class _Search:
         cause = np.full(m, BLOCKED_LAND, dtype=np.int8)
         go = np.flatnonzero(self._segment_clear(x0, y0, ex, ey, length))
         if go.size:
-            fu, fv, _ = self.flow.sample(x0[go], y0[go], t0[go])
-            w0 = self._speed_guess(ex[go], ey[go], fu, fv, s[go])
-            arrival[go], cause[go] = self._integrate(x0[go], y0[go], t0[go], ex[go], ey[go], length[go], s[go], w0,
+            arrival[go], cause[go] = self._integrate(x0[go], y0[go], t0[go], ex[go], ey[go], length[go], s[go],
                                                      None if deadline is None else np.asarray(deadline)[go])
         return arrival, cause
 
@@ -801,32 +798,35 @@ class _Search:
         lengths = np.hypot(di, dj) * self.cell
         return lengths, di * self.cell / lengths, dj * self.cell / lengths
 
-    def _goal_edges(self, nodes, fu, fv):
-        """Straight edges from those of `nodes` within an edge's reach of the target to its circle:
-        (which of nodes, unit vector, length)."""
+    def _near_goal(self) -> np.ndarray:
+        """Nodes within an edge's reach of the target (a straight edge to its circle leaves them)."""
         tx, ty = self.target_xy
         reach = float(np.max(np.hypot(self.dirs[:, 0], self.dirs[:, 1]))) * self.cell
+        return np.hypot(self.node_x - tx, self.node_y - ty) <= reach
+
+    def _goal_edges(self, nodes):
+        """Straight edges from `nodes` to the target's circle: unit vector and length."""
+        tx, ty = self.target_xy
         dx, dy = tx - self.node_x[nodes], ty - self.node_y[nodes]
         dist = np.hypot(dx, dy)
-        near = np.flatnonzero(dist <= reach)
-        safe = np.maximum(dist[near], 1e-9)
-        return near, dx[near] / safe, dy[near] / safe, np.maximum(dist[near] - self.radius, 1e-6)
+        safe = np.maximum(dist, 1e-9)
+        return dx / safe, dy / safe, np.maximum(dist - self.radius, 1e-6)
 
     def _bands_whole(self, lab, band) -> int:
         """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`)."""
         clear = self._lattice_clear()
         lengths, ux, uy = self._lattice_edges()
+        near_goal = self._near_goal()
         expanded = 0
 
-        def launch(src, dst, ex, ey, length, fu, fv):
+        def launch(src, dst, ex, ey, length):
             x0, y0, t0 = self.node_x[src], self.node_y[src], lab.tg[src]
             for k in range(self.sv.size):
-                s, price = float(self.sv[k]), float(self.price[k])
-                arrival, cause = self._integrate(x0, y0, t0, ex, ey, length, s, self._speed_guess(ex, ey, fu, fv, s))
+                arrival, cause = self._integrate(x0, y0, t0, ex, ey, length, float(self.sv[k]))
                 self._count_blocked(cause)
                 ok = np.flatnonzero(cause == 0)
-                lab.relax(dst[ok], lab.g[src[ok]] + price * (arrival[ok] - t0[ok]), arrival[ok], src[ok],
-                          np.full(ok.size, k, dtype=np.int64))
+                lab.relax(dst[ok], lab.g[src[ok]] + float(self.price[k]) * (arrival[ok] - t0[ok]), arrival[ok],
+                          src[ok], np.full(ok.size, k, dtype=np.int64))
 
         while (step := self._band(lab, band)) is not None:
             nodes, live, v = step
@@ -836,15 +836,13 @@ class _Search:
                 self.blocked[BLOCKED_LAND] += int(np.count_nonzero(walled)) * self.sv.size
                 live &= ~walled
             src, kk = np.nonzero(live)
-            # each edge's first ground-speed guess: the closed form with the flow at its node as it leaves
-            fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], lab.tg[nodes])
-            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src])
-            near, ex, ey, span = self._goal_edges(nodes, fu, fv)
-            if near.size:
-                ok = self._segment_clear(self.node_x[nodes[near]], self.node_y[nodes[near]], ex, ey, span)
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk])
+            last = nodes[near_goal[nodes]]
+            if last.size:
+                ex, ey, span = self._goal_edges(last)
+                ok = self._segment_clear(self.node_x[last], self.node_y[last], ex, ey, span)
                 self.blocked[BLOCKED_LAND] += int(np.count_nonzero(~ok)) * self.sv.size
-                near = near[ok]
-                launch(nodes[near], np.full(near.size, self.n), ex[ok], ey[ok], span[ok], fu[near], fv[near])
+                launch(last[ok], np.full(int(np.count_nonzero(ok)), self.n), ex[ok], ey[ok], span[ok])
         return expanded
 
     def _bands_lazy(self, lab, band) -> int:
@@ -852,6 +850,7 @@ class _Search:
         g, tg, h, closed = lab.g, lab.tg, lab.h, lab.closed
         flow_max = self.max_flow
         lengths, ux, uy = self._lattice_edges()
+        near_goal = self._near_goal()
         pool = _Pool()
         expanded = 0
 
@@ -917,9 +916,10 @@ class _Search:
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
             launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src])
-            near, ex, ey, span = self._goal_edges(nodes, fu, fv)
-            if near.size:
-                launch(nodes[near], np.full(near.size, self.n), ex, ey, span, fu[near], fv[near])
+            near = near_goal[nodes]
+            if near.any():
+                ex, ey, span = self._goal_edges(nodes[near])
+                launch(nodes[near], np.full(int(np.count_nonzero(near)), self.n), ex, ey, span, fu[near], fv[near])
         return expanded
 
     def _count_blocked(self, cause):
