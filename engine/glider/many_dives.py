@@ -49,6 +49,10 @@ def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *, c
     k = 0
     while k < out_t.size and out_t[k] <= times[0]:
         k += 1
+    if not correction:
+        _pointing(wx, wy, cx, cy, s, times, out_t, k, dx, dy)
+        return out_t, np.moveaxis(dx, 0, -1).reshape(shape + (out_t.size,)), \
+            np.moveaxis(dy, 0, -1).reshape(shape + (out_t.size,))
     for i in range(times.size - 1):
         t, dt = times[i], times[i + 1] - times[i]
         # the line of sight from where dead reckoning believes it is
@@ -72,3 +76,37 @@ def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *, c
         twy = twy + (s * dt) * ey
     return out_t, np.moveaxis(dx, 0, -1).reshape(shape + (out_t.size,)), \
         np.moveaxis(dy, 0, -1).reshape(shape + (out_t.size,))
+
+
+def _pointing(wx, wy, cx, cy, s, times, out_t, k, dx, dy):
+    """`water_displacement` without current correction, into dx, dy from record k on.
+
+    The glider points at the waypoint from where dead reckoning believes it is, so the
+    line of sight l = w - (its displacement) - c t is all it needs: each step
+    l -= s dt l/|l| + c dt, a few operations in place per step (the route optimiser flies
+    hundreds of dives 240 steps each, at every iteration).
+    """
+    lx, ly = wx.copy(), wy.copy()          # at t = 0 the line of sight is the waypoint itself
+    r, f = np.empty_like(lx), np.empty_like(lx)
+    drift = {}                             # c dt, per step length (all max_dt_s but the last)
+    for i in range(times.size - 1):
+        t, dt = times[i], times[i + 1] - times[i]
+        np.multiply(lx, lx, out=r)
+        np.multiply(ly, ly, out=f)
+        r += f
+        np.sqrt(r, out=r)
+        np.maximum(r, 1e-12, out=r)
+        while k < out_t.size and out_t[k] <= times[i + 1]:
+            g = s * (out_t[k] - t) / r      # the displacement so far plus this step's share of it
+            dx[k] = wx - lx - cx * t + g * lx
+            dy[k] = wy - ly - cy * t + g * ly
+            k += 1
+        if dt not in drift:
+            drift[dt] = (cx * dt, cy * dt)
+        ddx, ddy = drift[dt]
+        np.divide(-s * dt, r, out=f)
+        f += 1.0                            # l (1 - s dt / |l|) - c dt
+        lx *= f
+        lx -= ddx
+        ly *= f
+        ly -= ddy
