@@ -17,13 +17,21 @@ every primitive direction: 1 gives 8 headings, 2 gives 16, 3 gives 32, 4 gives 4
 More headings matter: in a cross-current stronger than the glider (|f⊥| > s) the
 glider can hold a line only within asin(s/|f|) of straight downstream (0.3 m/s in
 0.75 m/s: 23.6°), and 16 headings (26.6° apart) then have no edge across the jet.
-An edge's travel time is integrated through time along it: sub-steps of at most
-`substep_s` (15 min), each crossed in the closed form for a locally uniform
-current u sampled at the sub-step's midpoint (position and time):
+An edge's travel time is integrated through time along it: in sub-steps, each crossed
+in the closed form for a locally uniform current u sampled at the sub-step's midpoint
+(position and time):
 
     t = |Δx| / (ê·u + sqrt((ê·u)² + s² − |u|²)),
 
-feasible iff the root is real and the denominator positive. The glider's speed s
+feasible iff the root is real and the denominator positive. In a flow that changes in
+time the sub-steps last at most `substep_s` (15 min: a tide's phase must be met when it
+is met); in a steady one (`_is_steady`: the forecast the same, to the bit, at
+STEADY_PROBES times across the horizon as at the start) they are pieces of at most
+PIECE_M (1 km) of the edge, whose time does not matter, each again in SUBPIECES where
+the ground speed changes by more than STEEP to a neighbouring piece, is below half the
+glider's, or a piece beside it is blocked: 1/speed is steep there (a current that nearly
+stops the glider), and a 0.75 m/s jet 8 km wide was crossed 4 % too soon in whole
+kilometres (tests/gplan/test_astar.py). The glider's speed s
 is its through-water speed times its duty cycle (dive / (dive + surface time)):
 at the surface it drifts, so over a surfacing cycle it makes s·dive/(dive+surface)
 through the water plus the flow. The flow is never frozen at departure: a plan that
@@ -43,12 +51,20 @@ improve another in it and the labels are exact for the grid, as a one-node-at-a-
 time A* with the same heuristic would give, at a fraction of the Python overhead.
 The search ends when the smallest key reaches the best arrival found (the goal
 is reached by a straight edge from any node within reach of the target circle).
-Edges are integrated lazily (`_Pool`): each advances only until its key is known
-to be past the next band (its time so far plus what is left of it at the fastest
-ground speed), and is dropped once it can no longer improve its node; the flow for
-the next SUBSTEPS_PER_CALL sub-steps of every edge under way is sampled in one call.
-That takes one route on 200 x 200 across the jet crossing from the 16 s of a plain
-Python A* to about 1.6 s.
+In a steady flow every edge leaving a band is integrated whole when the band is
+expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an edge
+that would cross an unusable node is never integrated (`_lattice_clear`, once per
+search). The search is then a few dozen numpy calls a band, and the bands (about 900
+on 200 x 200 across the strong jet) are what it costs: 13 s -> 2.0 s there (README).
+In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
+only until its key is known to be past the next band (its time so far plus what is left
+of it at the fastest ground speed), and is dropped once it can no longer improve its
+node; the flow for the next SUBSTEPS_PER_CALL sub-steps of every edge under way is
+sampled in one call. That takes one route on 200 x 200 across the jet crossing from the
+16 s of a plain Python A* to about 1.6 s at load 1; whole edges in 15 min sub-steps would
+integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
+by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
+corrections).
 
 The route. The grid route is straightened where a direct edge (integrated the same
 way) arrives no later than the grid's run of edges, twice over; then, with
@@ -102,7 +118,9 @@ FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nod
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
 SUBSTEPS_PER_CALL = 4       # in a flow that changes in time, sub-steps integrated per flow call
-PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid)
+PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
+SUBPIECES = 4               # ... and a piece in this many where the ground speed changes fast or is slow:
+STEEP = 0.1                 # by more than this fraction to a neighbouring piece, or below half the glider's speed
 STEADY_PROBES = 16          # times across the horizon the forecast is compared with the start's
 LAND_SAMPLES_PER_CELL = 8   # an edge is checked for unusable nodes this often a cell
 FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for the largest current
@@ -504,8 +522,10 @@ class _Search:
     def _is_steady(self) -> bool:
         """Does the forecast look the same at STEADY_PROBES times across the horizon as at the start?
 
-        On the scan's nodes, to the bit: then an edge's flow does not depend on when it is flown
-        and its first pass (`_integrate`) is exact; any difference and every edge is corrected.
+        On the scan's nodes, to the bit (statuses too): then an edge's time does not depend on
+        when it is flown and it is integrated whole (`_integrate`); any difference, and edges
+        are integrated through time (`_substep`). The probes are spread by the golden ratio
+        so that no period of a tide or a forecast's records lands on all of them.
         """
         if not self.has_flow:
             return True
@@ -554,33 +574,63 @@ class _Search:
         """In a steady flow: arrival times and causes (0: arrived; inf and the cause if blocked) of whole edges.
 
         Each edge at (duty) speed s is cut into equal pieces of at most PIECE_M, each
-        crossed in the closed form with the flow at its midpoint; the flow does not change
-        in time (`_is_steady`), so every piece of every edge is sampled in one call, at the
-        time the edge leaves. Edges still
-        under way at `deadline` (per edge) are given up (inf). Whether the edge stays on
-        usable nodes is the caller's (`_lattice_clear`, `_segment_clear`).
+        crossed in the closed form with the flow at its midpoint (the steep ones again in
+        SUBPIECES); the flow does not change in time (`_is_steady`), so every piece of
+        every edge is sampled in one call, at the time the edge leaves. Edges still under
+        way at `deadline` (per edge) are given up (inf). Whether the edge stays on usable
+        nodes is the caller's (`_lattice_clear`, `_segment_clear`).
         """
         m = x0.size
-        s = np.broadcast_to(np.asarray(s, dtype=float), (m,))
+        s = np.asarray(s, dtype=float)        # one speed (the search's) or one per edge
         count = np.maximum(np.ceil(length / PIECE_M - 1e-9), 1).astype(np.int64)
         e = np.repeat(np.arange(m), count)
         first = np.cumsum(count) - count
         step = (length / count)[e]
         mid = (np.arange(e.size) - first[e] + 0.5) * step
-        exe, eye, se = ex[e], ey[e], s[e]
+        exe, eye, se = ex[e], ey[e], (s if s.ndim == 0 else s[e])
         u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e])
         along = exe * u + eye * v
         cross_f = exe * v - eye * u
         disc = se * se - cross_f * cross_f
         speed = along + np.sqrt(np.maximum(disc, 0.0))
         ok = (disc >= 0.0) & (speed > 1e-3 * se)
+        tau = step / np.where(ok, speed, 1.0)
+        # where the ground speed changes fast along the edge or is slow (1/speed steep: by a current that nearly
+        # stops the glider) the midpoint is not enough: those pieces again, in SUBPIECES parts
+        inner = np.ones(e.size, dtype=bool)        # the piece before is on the same edge
+        inner[first] = False
+        jump = np.zeros(e.size)                    # |speed change| from the piece before, on the same edge
+        jump[1:] = np.abs(speed[1:] - speed[:-1])
+        jump[~inner] = 0.0
+        near = ~ok
+        near[1:] |= ~ok[:-1] & inner[1:]           # a blocked piece either side
+        near[:-1] |= ~ok[1:] & inner[1:]
+        change = jump.copy()
+        change[:-1] = np.maximum(change[:-1], jump[1:])
+        steep = near | (change > STEEP * np.abs(speed)) | (speed < 0.5 * se)
+        if steep.any():
+            j = np.flatnonzero(steep)
+            f = (np.arange(SUBPIECES) + 0.5) / SUBPIECES - 0.5
+            sub = (mid[j][:, None] + f[None, :] * step[j][:, None]).ravel()
+            je = np.repeat(j, SUBPIECES)
+            su, sv, sst = self.flow.sample(x0[e[je]] + exe[je] * sub, y0[e[je]] + eye[je] * sub, t0[e[je]])
+            sa = exe[je] * su + eye[je] * sv
+            sc = exe[je] * sv - eye[je] * su
+            sj = se if se.ndim == 0 else se[je]
+            sd = sj * sj - sc * sc
+            sg = sa + np.sqrt(np.maximum(sd, 0.0))
+            sok = ((sd >= 0.0) & (sg > 1e-3 * sj)).reshape(-1, SUBPIECES)
+            if sst.any():
+                status[j] = np.max(sst.reshape(-1, SUBPIECES), axis=1)
+            ok[j] = sok.all(axis=1)
+            tau[j] = np.sum((step[je] / SUBPIECES / np.where(sok.ravel(), sg, 1.0)).reshape(-1, SUBPIECES), axis=1)
         land = None
         if status.any():
             late = status == _OUT_OF_TIME
             self.beyond_forecast += int(np.count_nonzero(late))
             land = (status != _OK) & ~late
             ok &= ~land
-        arrival = t0 + np.add.reduceat(np.where(ok, step / np.where(ok, speed, 1.0), np.inf), first)
+        arrival = t0 + np.add.reduceat(np.where(ok, tau, np.inf), first)
         cause = np.zeros(m, dtype=np.int8)
         bad = np.flatnonzero(~ok)
         if bad.size:       # the first blocked piece of an edge says why
@@ -664,12 +714,13 @@ class _Search:
             return self._cross_lazy(x0, y0, t0, ex, ey, length, s, deadline)
         m = x0.size
         t0 = np.broadcast_to(np.asarray(t0, dtype=float), (m,))
-        s = np.broadcast_to(np.asarray(s, dtype=float), (m,))
+        s = np.asarray(s, dtype=float)
         arrival = np.full(m, np.inf)
         cause = np.full(m, BLOCKED_LAND, dtype=np.int8)
         go = np.flatnonzero(self._segment_clear(x0, y0, ex, ey, length))
         if go.size:
-            arrival[go], cause[go] = self._integrate(x0[go], y0[go], t0[go], ex[go], ey[go], length[go], s[go],
+            arrival[go], cause[go] = self._integrate(x0[go], y0[go], t0[go], ex[go], ey[go], length[go],
+                                                     s if s.ndim == 0 else np.broadcast_to(s, (m,))[go],
                                                      None if deadline is None else np.asarray(deadline)[go])
         return arrival, cause
 

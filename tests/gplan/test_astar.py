@@ -176,3 +176,20 @@ def test_past_the_forecasts_end_the_route_assumes_no_current_and_says_so():
     s = duty_speed(GLIDER)
     # 10 h helped by 0.1 m/s, then still water
     assert route.duration_h == pytest.approx(10 + (60_000 - 500 - (s + 0.1) * 36_000) / s / 3600, rel=0.01)
+
+
+def test_a_steady_flow_arrives_as_when_integrated_through_time():
+    """In a steady flow every edge is integrated whole, in pieces of space; the same jet with a tide of a
+    micrometre a second is integrated through time, in 15 min sub-steps: both plan the same crossing."""
+    start, target = at(270, 30), at(90, 30)
+    settings = AstarSettings(cells=60, margin_km=30, horizon_days=6, refine=1, optimise_headings=False)
+    steady = plan_route(start, 0.0, target, 500.0, GLIDER, jet_flow(0.75, 8_000, tide=False), settings)
+    jet = {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": 0.75, "width_m": 8_000,
+           "profile": "gaussian"}
+    stirred = flow_from_spec({"type": "sum", "fields": [
+        {"type": "tide", "major_mps": 1e-6, "minor_mps": 0.0, "major_axis_deg": 0, "epoch": 0}, jet]})
+    timed = plan_route(start, 0.0, target, 500.0, GLIDER, stirred, settings)
+    assert steady.feasible and timed.feasible, (steady.reason, timed.reason)
+    assert steady.duration_h == pytest.approx(timed.duration_h, rel=0.005)   # whole kilometres: 4.4 % soon
+    # its causes still reach the pilot: the jet blocks the edges straight across it
+    assert steady.blocked.get("a current stronger than the glider", 0) > 0
