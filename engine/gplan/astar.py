@@ -589,11 +589,7 @@ class _Search:
         mid = (np.arange(e.size) - first[e] + 0.5) * step
         exe, eye, se = ex[e], ey[e], (s if s.ndim == 0 else s[e])
         u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e])
-        along = exe * u + eye * v
-        cross_f = exe * v - eye * u
-        disc = se * se - cross_f * cross_f
-        speed = along + np.sqrt(np.maximum(disc, 0.0))
-        ok = (disc >= 0.0) & (speed > 1e-3 * se)
+        speed, ok = _made_good(exe, eye, u, v, se)
         tau = step / np.where(ok, speed, 1.0)
         # where the ground speed changes fast along the edge or is slow (1/speed steep: by a current that nearly
         # stops the glider) the midpoint is not enough: those pieces again, in SUBPIECES parts
@@ -614,12 +610,8 @@ class _Search:
             sub = (mid[j][:, None] + f[None, :] * step[j][:, None]).ravel()
             je = np.repeat(j, SUBPIECES)
             su, sv, sst = self.flow.sample(x0[e[je]] + exe[je] * sub, y0[e[je]] + eye[je] * sub, t0[e[je]])
-            sa = exe[je] * su + eye[je] * sv
-            sc = exe[je] * sv - eye[je] * su
-            sj = se if se.ndim == 0 else se[je]
-            sd = sj * sj - sc * sc
-            sg = sa + np.sqrt(np.maximum(sd, 0.0))
-            sok = ((sd >= 0.0) & (sg > 1e-3 * sj)).reshape(-1, SUBPIECES)
+            sg, sok = _made_good(exe[je], eye[je], su, sv, se if se.ndim == 0 else se[je])
+            sok = sok.reshape(-1, SUBPIECES)
             if sst.any():
                 status[j] = np.max(sst.reshape(-1, SUBPIECES), axis=1)
             ok[j] = sok.all(axis=1)
@@ -670,12 +662,8 @@ class _Search:
         if late.any():
             self.beyond_forecast += int(np.count_nonzero(late))
         land = ((status != _OK) & ~late) | ~self._usable_or_off[cell]     # cell -1 (off the grid): unusable
-        along = ex[:, None] * u + ey[:, None] * v
-        cross_f = ex[:, None] * v - ey[:, None] * u
-        sc = s[:, None]
-        disc = sc * sc - cross_f * cross_f
-        speed = along + np.sqrt(np.maximum(disc, 0.0))
-        current = ~land & ((disc < 0) | (speed <= 1e-3 * sc))
+        speed, moving = _made_good(ex[:, None], ey[:, None], u, v, s[:, None])
+        current = ~land & ~moving
         # the sub-steps in order: each edge stops at its first blocked sub-step or the one it finishes in
         kk = SUBSTEPS_PER_CALL
         blocked = land | current
@@ -1166,6 +1154,16 @@ class _Pool:
             self.i[:, :n] = self.i[:, :self.size][:, live]
             self.size = n
             self._views()
+
+
+def _made_good(ex, ey, u, v, s):
+    """The closed form: ground speed along unit (ex, ey) at through-water speed s in a current (u, v), and where
+    the glider makes way along it at all (the root is real and the speed above a thousandth of s)."""
+    along = ex * u + ey * v
+    cross_f = ex * v - ey * u
+    disc = s * s - cross_f * cross_f
+    speed = along + np.sqrt(np.maximum(disc, 0.0))
+    return speed, (disc >= 0.0) & (speed > 1e-3 * s)
 
 
 def _poly_xy(frame: LocalFrame, polygon) -> np.ndarray:
