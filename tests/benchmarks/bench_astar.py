@@ -16,8 +16,8 @@ figure beside a baseline measured in the same run:
   against A* predicted (target: A* never slower); where one never arrives, how close it got;
 - the engine's choice (engine/gplan/choice.py) and its one line;
 - plan time: the 200 x 200 search alone, the heading optimisation, and the whole configured
-  plan, each beside one 24 h plan of the straight-line tracker from the same fix (target: the
-  search within 20 x).
+  plan, each beside one 24 h plan of the straight-line tracker from the same fix, the fastest
+  of TRACKER_RUNS (target: the search within 20 x).
 
 Then uniform flow against Zermelo's closed form, and with --energy the energy objective on the
 jet crossing (minutes). `genios simulate` figures (flown) are in README.md with their commands.
@@ -52,6 +52,7 @@ from optimum import optimal_arrival_s  # noqa: E402
 SCENARIOS = {"jet": ROOT / "config" / "bench-jet-crossing.yaml", "strong": ROOT / "config" / "bench-strong-jet.yaml",
              "eddy": ROOT / "config" / "bench-eddy.yaml"}
 ENERGY_SPEEDS = (0.2, 0.3, 0.4)
+TRACKER_RUNS = 5
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
@@ -87,9 +88,11 @@ def run_scenario(key, path, figures, table):
     horizon_h = settings.horizon_days * 24.0
     name = path.name
 
-    clock = time.perf_counter()
-    plan_genios(start, t0, g.mission, 0, g.glider, g.flow, horizon_s=cfg.horizon_h * 3600, rules=g.safety)
-    track_plan_s = time.perf_counter() - clock
+    track_plan_s = math.inf      # the fastest of TRACKER_RUNS: a 50 ms plan timed once is mostly the machine's load
+    for _ in range(TRACKER_RUNS):
+        clock = time.perf_counter()
+        plan_genios(start, t0, g.mission, 0, g.glider, g.flow, horizon_s=cfg.horizon_h * 3600, rules=g.safety)
+        track_plan_s = min(track_plan_s, time.perf_counter() - clock)
 
     clock = time.perf_counter()
     best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h)
