@@ -46,34 +46,16 @@ def water_displacement(wx, wy, cx, cy, speed_mps: float, duration_s: float, *,
     out_t = times if at is None else np.asarray(at, dtype=float)
     dx = np.zeros((out_t.size, wx.size))      # time-major: each record is one contiguous row
     dy = np.zeros_like(dx)
-    twx, twy = np.zeros(wx.size), np.zeros(wx.size)
-    s = float(speed_mps)
     k = 0
     while k < out_t.size and out_t[k] <= times[0]:
         k += 1
-    if not correction:
-        _pointing(wx, wy, cx, cy, s, times, out_t, k, dx, dy)
-        return out_t, np.moveaxis(dx, 0, -1).reshape(shape + (out_t.size,)), \
-            np.moveaxis(dy, 0, -1).reshape(shape + (out_t.size,))
-    for i in range(times.size - 1):
-        t, dt = times[i], times[i + 1] - times[i]
-        # the line of sight from where dead reckoning believes it is
-        lx, ly = wx - twx - cx * t, wy - twy - cy * t
-        # pointing at the waypoint: no angle needed
-        inv = 1.0 / np.maximum(np.sqrt(lx * lx + ly * ly), 1e-12)
-        ex, ey = lx * inv, ly * inv
-        while k < out_t.size and out_t[k] <= times[i + 1]:
-            f = out_t[k] - t
-            dx[k], dy[k] = twx + s * ex * f, twy + s * ey * f
-            k += 1
-        twx = twx + (s * dt) * ex
-        twy = twy + (s * dt) * ey
+    _pointing(wx, wy, cx, cy, float(speed_mps), times, out_t, k, dx, dy)
     return out_t, np.moveaxis(dx, 0, -1).reshape(shape + (out_t.size,)), \
         np.moveaxis(dy, 0, -1).reshape(shape + (out_t.size,))
 
 
 def _pointing(wx, wy, cx, cy, s, times, out_t, k, dx, dy):
-    """`water_displacement` without current correction, into dx, dy from record k on.
+    """`water_displacement`'s steps, into dx, dy from record k on.
 
     The glider points at the waypoint from where dead reckoning believes it is, so the
     line of sight l = w - (its displacement) - c t is all it needs: each step
