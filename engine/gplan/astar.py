@@ -55,7 +55,7 @@ In a steady flow every edge leaving a band is integrated whole when the band is
 expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an edge
 that would cross an unusable node is never integrated (`_lattice_clear`, once per
 search). The search is then a few dozen numpy calls a band, and the bands (about 900
-on 200 x 200 across the strong jet) are what it costs: 13 s -> 2.0 s there (README).
+on 200 x 200 across the strong jet) are what it costs: 5.7 s -> 1.3 s of CPU there (README).
 In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
 only until its key is known to be past the next band (its time so far plus what is left
 of it at the fastest ground speed), and is dropped once it can no longer improve its

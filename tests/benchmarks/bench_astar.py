@@ -17,7 +17,8 @@ figure beside a baseline measured in the same run:
 - the engine's choice (engine/gplan/choice.py) and its one line;
 - plan time: the 200 x 200 search alone, the heading optimisation, and the whole configured
   plan, each beside one 24 h plan of the straight-line tracker from the same fix, the fastest
-  of TRACKER_RUNS (target: the search within 20 x).
+  of TRACKER_RUNS (target: the search within 20 x); the search also in CPU seconds against the
+  tracker's (the wall clock of a shared machine is mostly the others' load).
 
 Then uniform flow against Zermelo's closed form, and with --energy the energy objective on the
 jet crossing (minutes). `genios simulate` figures (flown) are in README.md with their commands.
@@ -88,11 +89,12 @@ def run_scenario(key, path, figures, table):
     horizon_h = settings.horizon_days * 24.0
     name = path.name
 
-    track_plan_s = math.inf      # the fastest of TRACKER_RUNS: a 50 ms plan timed once is mostly the machine's load
+    track_plan_s = track_cpu_s = math.inf   # the fastest of TRACKER_RUNS: a 50 ms plan timed once is mostly the load
     for _ in range(TRACKER_RUNS):
-        clock = time.perf_counter()
+        clock, cpu = time.perf_counter(), time.process_time()
         plan_genios(start, t0, g.mission, 0, g.glider, g.flow, horizon_s=cfg.horizon_h * 3600, rules=g.safety)
         track_plan_s = min(track_plan_s, time.perf_counter() - clock)
+        track_cpu_s = min(track_cpu_s, time.process_time() - cpu)
 
     clock = time.perf_counter()
     best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h)
@@ -133,11 +135,17 @@ def run_scenario(key, path, figures, table):
     figures.append(figure(f"{name}: the engine's choice: {plan.choice.reason}", None, "", "", None, None,
                           "the fastest, in one line"))
 
+    cpu = time.process_time()
     search = plan_route(start, t0, target, radius, g.glider, g.flow,
                         dataclasses.replace(settings, cells=200, refine=1, optimise_headings=False), rules=g.safety)
+    search_cpu_s = time.process_time() - cpu
     figures.append(figure(f"{name}: the 200 x 200 search alone ({search.headings} headings, {search.expanded} nodes "
                           f"expanded)", search.compute_s, "s", "one 24 h plan of the straight-line tracker, same fix",
                           track_plan_s, search.compute_s / track_plan_s, "<= 20"))
+    # the same in CPU seconds: on a shared machine the wall clock is mostly the others' load
+    figures.append(figure(f"{name}: the 200 x 200 search alone, CPU", search_cpu_s, "s",
+                          "one 24 h plan of the straight-line tracker, same fix, CPU", track_cpu_s,
+                          search_cpu_s / track_cpu_s, "<= 20"))
     figures.append(figure(f"{name}: the heading optimisation after the search", route.refine_s, "s",
                           "one 24 h plan of the straight-line tracker, same fix", track_plan_s,
                           route.refine_s / track_plan_s, "(stated)"))
@@ -148,7 +156,8 @@ def run_scenario(key, path, figures, table):
                   "astar_route_h": route_h, "astar_predicted_h": astar_h,
                   "grid_only_h": search.duration_h if search.feasible else None,
                   "naive_h": baselines["naive"], "track_h": baselines["track"], "chosen": plan.choice.chosen,
-                  "search_s": search.compute_s, "refine_s": route.refine_s, "plan_s": route.compute_s,
+                  "search_s": search.compute_s, "search_cpu_s": search_cpu_s, "tracker_cpu_s": track_cpu_s,
+                  "refine_s": route.refine_s, "plan_s": route.compute_s,
                   "tracker_plan_s": track_plan_s, "reference_s": ref_s})
 
 
