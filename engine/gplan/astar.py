@@ -682,7 +682,7 @@ class _Search:
                         axis=1)[rows, j]                       # the time after j whole sub-steps
         made_all = made_k[:, -1] + step[:, -1]
         made = np.where(fin, rem, np.where(halt, made_k[rows, jc], made_all))
-        t_out = np.where(fin, t_k + left[rows, jc] / speed[rows, jc], t_k)
+        t_out = np.where(fin, t_k + left[rows, jc] / np.where(fin, speed[rows, jc], 1.0), t_k)   # 0 where blocked
         w_out = np.where(fin, speed[rows, jc], np.where(halt, np.where(j > 0, speed[rows, np.maximum(j - 1, 0)],
                                                                           w), speed[:, -1]))
         return made, t_out, w_out, fin, cause
