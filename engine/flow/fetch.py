@@ -3,9 +3,14 @@
 `fetch_cycle(url, folder, region, now_s, days)` subsets the model on the server to the
 deployment's box and the records from 12 h before now to `days` ahead, and writes it as
 one local netCDF per cycle named by its issue time (`<prefix>-YYYYmmddTHHMMZ.nc`), with
-the server's own metadata. It is written under a hidden `.part` name and renamed into
-place once whole, so the watched folder (engine.flow.folder) never reads a half-written
-file, and planning never waits on the network: the engine reads the local files only.
+the server's own metadata. z-level grids are cut to the box; ROMS's C-grid with its rho,
+u, v and psi points from the same first index (each staggered grid as many points fewer as
+the server's), so the reader's face-to-rho averaging and rotation by `angle` hold at the
+box's edges; FVCOM to the elements with a node in the box and their nodes, `nv`/`nbe`
+renumbered; anything else is refused in one line. It is written under a hidden `.part`
+name and renamed into place once whole, so the watched folder (engine.flow.folder) never
+reads a half-written file, and planning never waits on the network: the engine reads the
+local files only.
 
 What comes back is checked before it is kept (libnetcdf's DAP client is known to get
 subset reads silently wrong from some servers, and pydap 3.5 cannot serve a CMEMS file
@@ -29,8 +34,10 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import threading
 import time
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -40,8 +47,11 @@ from engine.flow.base import MAX_CURRENT_MPS
 from engine.flow.folder import ForecastFolder
 from engine.flow.forecast import ForecastError
 from engine.flow.grid import _window
-from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, issue_time, open_remote, speed_to_mps
-from engine.flow.ocean_axes import horizontal, is_vertical, record_times, time_dimension
+from engine.flow.ncfile import NC_LOCK, attr, create_nc, decode, holdable, issue_time, open_remote, speed_to_mps
+from engine.flow.ocean_axes import horizontal, is_lat, is_lon, is_vertical, record_times, time_dimension
+from engine.flow.ocean_model import model_kind
+from engine.flow.ocean_fvcom import FvcomFile
+from engine.flow.ocean_roms import RomsFile, bathymetry, land_mask
 from engine.flow.ocean_zlevel import velocity_pair
 from engine.utc import from_epoch_s, utc_iso
 
@@ -76,41 +86,48 @@ def fetch_cycle(url: str, folder: Path, region, now_s: float, days: float, *, pr
             remote.close()
 
 
+@dataclass
+class Subset:
+    """What one model's region is on the server: the velocity pair, the index window per dimension, the
+    horizontal coordinates read whole apart (for the check: (values, is_lon/is_lat, dimensions, where the
+    window's are)), the water masks of the u and v points, and for a mesh the nodes and elements picked
+    out of the window (relative to its start)."""
+
+    u: object
+    v: object
+    time_dim: str
+    index: dict
+    coords: tuple
+    water: tuple = (None, None)
+    pick: dict = field(default_factory=dict)
+    wide_fills: frozenset = frozenset()     # integer variables whose declared fill their type cannot hold
+
+
 def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, prefix: str) -> Path:
     where = Path(url)
-    pair = velocity_pair(remote, where)
-    if pair is None or pair[0].ndim != 4 or not is_vertical(remote, pair[0].dimensions[1]):
-        raise FetchError(f"{url}: no 3-D velocity on z-levels (fetching reads z-level models: CMEMS, HYCOM, "
-                         "RTOFS, MOM6)")
-    u, v, _ = pair
-    time_dim = time_dimension(remote, u, where)
-    z_dim, y_dim, x_dim = u.dimensions[1:]
-    lon, lat, layout = horizontal(remote, u, y_dim, x_dim, where)
-    times = record_times(remote, time_dim, where)
-    lat_min, lat_max, lon_min, lon_max = region
-    if layout == "grid":
-        rows, cols = _axis_window(lat, lat_min, lat_max), _axis_window(lon, lon_min, lon_max)
+    kind = model_kind(remote)
+    if kind == "roms":
+        sub = _roms_subset(remote, url, region)
+    elif kind == "fvcom":
+        sub = _fvcom_subset(remote, url, region)
     else:
-        inside = (lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)
-        if not inside.any():
-            rows = cols = slice(0, 0)
-        else:
-            r, c = np.nonzero(inside)
-            rows = slice(max(r.min() - 1, 0), min(r.max() + 2, lat.shape[0]))
-            cols = slice(max(c.min() - 1, 0), min(c.max() + 2, lat.shape[1]))
-    if rows.stop <= rows.start or cols.stop <= cols.start:
-        raise FetchError(f"{url}: the model does not reach the region lat {lat_min:g}..{lat_max:g}, "
-                         f"lon {lon_min:g}..{lon_max:g}")
+        sub = _zlevel_subset(remote, url, region)
+    times = record_times(remote, sub.time_dim, where)
     wanted = np.flatnonzero((times >= now_s - BEFORE_NOW_S) & (times <= now_s + days * 86400.0))
     if wanted.size == 0:
         raise FetchError(f"{url}: no records between 12 h before now and {days:g} days ahead (the server's run "
                          f"spans {_iso(times[0])} to {_iso(times[-1])})")
     recs = slice(int(wanted[0]), int(wanted[-1]) + 1)
-    index = {time_dim: recs, y_dim: rows, x_dim: cols, z_dim: slice(None)}
+    index = {**sub.index, sub.time_dim: recs}
     issued = issue_time(remote, times)
-    # what is copied: every variable on these dimensions only (coordinates, u, v, h, angle, mask)
+    # what is copied: every variable on these dimensions only (coordinates, u, v, h, zeta, angle, masks, the
+    # s-coordinate's parameters), but no 3-D field other than the velocities (temperature, salinity: not flown)
+    z_dim = sub.u.dimensions[1]
     keep = [var for var in remote.variables.values() if set(var.dimensions) <= set(index)
-            and var.dtype != str and var.dtype.kind != "S"]
+            and var.dtype != str and var.dtype.kind != "S"
+            and not (z_dim in var.dimensions and sub.time_dim in var.dimensions
+                     and var.name not in (sub.u.name, sub.v.name))]
+    sub.wide_fills = wide_fills(remote, url, keep)
     data = {}
     for var in keep:
         sel = tuple(index[d] for d in var.dimensions)
@@ -120,17 +137,131 @@ def _fetch(remote, url: str, folder: Path, region, now_s: float, days: float, pr
         if data[var.name].shape != want:
             raise FetchError(f"{url}: {var.name} came back as {data[var.name].shape}, not the {want} asked for: "
                              "refusing it")
-    _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs)
+    _check(url, sub, keep, data, index)
+    _pick(sub, keep, data)
     name = f"{prefix}-{datetime.fromtimestamp(issued, tz=timezone.utc):%Y%m%dT%H%MZ}.nc"
     final = folder / name
     part = folder / f".{name}.part"
     try:
-        _write(part, remote, keep, data, index, issued, url)
+        _write(part, remote, keep, data, issued, url, sub.wide_fills)
         os.replace(part, final)
     finally:
         if part.exists():
             part.unlink()
     return final
+
+
+def _no_region(url: str, region) -> FetchError:
+    lat_min, lat_max, lon_min, lon_max = region
+    return FetchError(f"{url}: the model does not reach the region lat {lat_min:g}..{lat_max:g}, "
+                      f"lon {lon_min:g}..{lon_max:g}")
+
+
+def _curvilinear_window(lon, lat, region, pad: int):
+    """The index box of a 2-D lon/lat grid's points inside `region`, `pad` points more each side."""
+    lat_min, lat_max, lon_min, lon_max = region
+    inside = (lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)
+    if not inside.any():
+        return slice(0, 0), slice(0, 0)
+    r, c = np.nonzero(inside)
+    return (slice(max(r.min() - pad, 0), min(r.max() + 1 + pad, lat.shape[0])),
+            slice(max(c.min() - pad, 0), min(c.max() + 1 + pad, lat.shape[1])))
+
+
+def _zlevel_subset(remote, url: str, region) -> Subset:
+    where = Path(url)
+    pair = velocity_pair(remote, where)
+    if pair is None or pair[0].ndim != 4 or not is_vertical(remote, pair[0].dimensions[1]):
+        raise FetchError(f"{url}: no 3-D velocity on z-levels or ROMS s-levels (fetching reads CMEMS, HYCOM, "
+                         "RTOFS, MOM6 and ROMS)")
+    u, v, _ = pair
+    time_dim = time_dimension(remote, u, where)
+    z_dim, y_dim, x_dim = u.dimensions[1:]
+    lon, lat, layout = horizontal(remote, u, y_dim, x_dim, where)
+    lat_min, lat_max, lon_min, lon_max = region
+    if layout == "grid":
+        rows, cols = _axis_window(lat, lat_min, lat_max), _axis_window(lon, lon_min, lon_max)
+    else:
+        rows, cols = _curvilinear_window(lon, lat, region, 1)
+    if rows.stop <= rows.start or cols.stop <= cols.start:
+        raise _no_region(url, region)
+    index = {y_dim: rows, x_dim: cols, z_dim: slice(None)}
+    if layout == "grid":
+        coords = ((lon, is_lon, (x_dim,), cols), (lat, is_lat, (y_dim,), rows))
+    else:
+        coords = ((lon, is_lon, (y_dim, x_dim), (rows, cols)), (lat, is_lat, (y_dim, x_dim), (rows, cols)))
+    return Subset(u, v, time_dim, index, coords)
+
+
+def _roms_subset(remote, url: str, region) -> Subset:
+    """ROMS's C-grid cut consistently: the rho points' box (two more each side: the reader averages u and v
+    onto rho points from the faces either side, so a cut's outermost rho points have none), u, v and psi
+    from the same first index with as many points fewer as their grid has (u: one column fewer), so each
+    face stays between the same two rho points; the vertical and every other dimension whole."""
+    where = Path(url)
+    u, v = RomsFile.velocities(remote, where)
+    h = bathymetry(remote, where)
+    rho_y, rho_x = h.dimensions
+    lon, lat, layout = horizontal(remote, h, rho_y, rho_x, where)
+    if layout == "grid":
+        lon, lat = np.meshgrid(lon, lat)
+    rows, cols = _curvilinear_window(lon, lat, region, 2)
+    if rows.stop - rows.start < 3 or cols.stop - cols.start < 3:
+        raise _no_region(url, region)
+    index = {d: slice(None) for d in remote.dimensions}
+    y_dims = {u.dimensions[2], v.dimensions[2]} | {d for d in remote.dimensions if d.startswith("eta_")}
+    x_dims = {u.dimensions[3], v.dimensions[3]} | {d for d in remote.dimensions if d.startswith("xi_")}
+    for dims, rho, window in ((y_dims, rho_y, rows), (x_dims, rho_x, cols)):
+        for d in dims | {rho}:
+            size, extra = len(remote.dimensions[d]), len(remote.dimensions[d]) - len(remote.dimensions[rho])
+            index[d] = slice(window.start, min(window.stop + extra, size))
+    index[u.dimensions[1]] = index[v.dimensions[1]] = slice(None)
+    water = land_mask(remote, u.dimensions[2:]), land_mask(remote, v.dimensions[2:])
+    time_dim = time_dimension(remote, u, where)
+    coords = ((lon, is_lon, (rho_y, rho_x), (rows, cols)), (lat, is_lat, (rho_y, rho_x), (rows, cols)))
+    return Subset(u, v, time_dim, index, coords, water)
+
+
+def _fvcom_subset(remote, url: str, region) -> Subset:
+    """FVCOM's elements with a node in the region (the reader's own crop) and their nodes. DAP reads index
+    ranges, so the range spanning them is read and they are picked out of it; `nv` (and `nbe`) renumbered."""
+    where = Path(url)
+    mesh = FvcomFile.mesh(remote, where)
+    lat_min, lat_max, lon_min, lon_max = region
+    lon, lat = mesh.node_lon[mesh.nodes], mesh.node_lat[mesh.nodes]
+    elements = np.flatnonzero(((lat >= lat_min) & (lat <= lat_max) & (lon >= lon_min) & (lon <= lon_max)).any(1))
+    if elements.size == 0:
+        raise _no_region(url, region)
+    nodes = np.unique(mesh.nodes[elements])
+    index = {d: slice(None) for d in remote.dimensions}
+    node_dim, elem_dim = mesh.node_dim, mesh.elem_dim
+    index[node_dim] = node_window = slice(int(nodes[0]), int(nodes[-1]) + 1)
+    index[elem_dim] = slice(int(elements[0]), int(elements[-1]) + 1)
+    coords = ((mesh.node_lon, is_lon, (node_dim,), node_window), (mesh.node_lat, is_lat, (node_dim,), node_window))
+    pick = {node_dim: nodes - nodes[0], elem_dim: elements - elements[0], "nodes": nodes, "elements": elements,
+            "base": mesh.base}
+    return Subset(mesh.u, mesh.v, mesh.time_dim, index, coords, pick=pick)
+
+
+def _pick(sub: Subset, keep, data) -> None:
+    """A mesh's region out of the index range read: its nodes and elements, `nv` naming them by their new
+    numbers (as 1- or 0-based as the server's), `nbe` too (0, FVCOM's 'no neighbour', for one cut off)."""
+    if not sub.pick:
+        return
+    base = sub.pick["base"]
+    for var in keep:
+        for axis, dim in enumerate(var.dimensions):
+            if dim in sub.pick:
+                data[var.name] = np.take(data[var.name], sub.pick[dim], axis=axis)
+    for name, numbers in (("nv", sub.pick["nodes"]), ("nbe", sub.pick["elements"])):
+        if name in data:
+            new = np.zeros(int(numbers.max()) + 2, dtype=np.int64)     # global (0-based) -> new (0 = none)
+            new[numbers] = np.arange(numbers.size) + 1
+            old = data[name].astype(np.int64) - base
+            renumbered = np.where((old >= 0) & (old < new.size - 1), new[np.clip(old, 0, new.size - 1)], 0)
+            if name == "nv":
+                renumbered = renumbered - 1 + base
+            data[name] = renumbered.astype(data[name].dtype)
 
 
 def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
@@ -142,18 +273,62 @@ def _axis_window(axis: np.ndarray, lo: float, hi: float) -> slice:
     return slice(axis.size - w.stop, axis.size - w.start) if flipped else w
 
 
-def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -> None:
-    """The subset is what the server holds: coordinates at the right indices, a value read again agrees,
-    values in range and not all zero."""
-    y_dim, x_dim = u.dimensions[2:]
-    for dim, axis, sel in ((x_dim, lon, cols), (y_dim, lat, rows)):
-        if layout == "grid" and dim in data:
-            got = np.asarray(data[dim], dtype=float)
-            got = np.where(got > 180, got - 360, got) if dim == x_dim else got
-            if not np.allclose(got, axis[sel], atol=1e-6):
-                raise FetchError(f"{url}: the subset's {dim} is not the server's own axis at the indices asked "
+def _fills(var, dtype, wide=frozenset()) -> list:
+    """The variable's fill values its type can hold (a fill it cannot hold marks nothing: met.no's int16 with
+    _FillValue 1e37; `wide`: the variables whose fill the server declares so, see wide_fills)."""
+    fill = attr(var, "_FillValue")
+    if fill is None or var.name in wide:
+        return []
+    return list(holdable(fill, dtype))
+
+
+def wide_fills(remote, url: str, keep) -> frozenset:
+    """The variables whose _FillValue the server's DAS declares wider than their integer type (met.no's int16
+    u/v with Float32 1e37). libnetcdf's DAP client casts such a fill into the type, a different value at
+    each open (-18753, -7105...), which would then mask real values; the DAS says what the server meant."""
+    names = [var.name for var in keep if var.dtype.kind in "iu" and "_FillValue" in var.ncattrs()]
+    if not names or not url.startswith(("http://", "https://")):
+        return frozenset()
+    import urllib.parse
+    import urllib.request
+
+    try:   # only those variables' attributes (a server ignoring the projection answers them all: as good)
+        das_url = f"{url.split('?')[0]}.das?{urllib.parse.quote(','.join(names), safe=',')}"
+        with urllib.request.urlopen(das_url, timeout=120) as answer:
+            das = answer.read().decode("utf-8", "replace")
+    except (OSError, ValueError) as exc:
+        raise FetchError(f"{url}: cannot read its attributes (.das): {exc}") from None
+    wide = set()
+    # each variable's block (no braces inside: so not the outer "Attributes {" one)
+    for name, body in re.findall(r"^\s*([^\s{}]+) \{\n([^{}]*?)^\s*\}", das, re.MULTILINE):
+        var = remote.variables.get(name)
+        m = re.search(r"^\s*\w+ _FillValue ([^;]+);", body, re.MULTILINE)
+        if var is None or m is None or var.dtype.kind not in "iu":
+            continue
+        try:
+            declared = float(m.group(1))
+        except ValueError:
+            continue
+        info = np.iinfo(var.dtype)
+        if not info.min <= declared <= info.max:
+            wide.add(name)
+    return frozenset(wide)
+
+
+def _check(url, sub: Subset, keep, data, index) -> None:
+    """The subset is what the server holds: its coordinates are the server's own (read whole, apart) at the
+    indices asked for, a velocity value read again in a request of its own agrees, values in range and
+    not all zero."""
+    for axis, is_axis, dims, sel in sub.coords:
+        for var in keep:
+            if var.dimensions != dims or not is_axis(var):
+                continue
+            got = np.asarray(decode(var, data[var.name]), dtype=float)
+            got = np.where(got > 180, got - 360, got) if is_axis is is_lon else got
+            if not np.allclose(got, axis[sel], atol=1e-6, equal_nan=True):
+                raise FetchError(f"{url}: the subset's {var.name} is not the server's own at the indices asked "
                                  "for: a DAP subsetting error; refusing it")
-    for var in (u, v):
+    for var, water in zip((sub.u, sub.v), sub.water):
         a = data[var.name]
         if a.size == 0:
             raise FetchError(f"{url}: {var.name} came back empty")
@@ -165,10 +340,11 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
         if not (again == a[mid] or (np.isnan(again) and np.isnan(a[mid]))):
             raise FetchError(f"{url}: {var.name} at {probe} is {again!r} read alone but {a[mid]!r} in the subset: "
                              "a DAP subsetting error; refusing it")
-        fill = attr(var, "_FillValue")
         present = np.isfinite(a) if a.dtype.kind == "f" else np.ones(a.shape, bool)
-        if fill is not None:
-            present &= a != np.asarray(fill).astype(a.dtype)
+        for fill in _fills(var, a.dtype, sub.wide_fills):
+            present &= a != fill
+        if water is not None:           # land faces (ROMS mask_u/mask_v 0) hold whatever the model left there
+            present &= water[tuple(index[d] for d in var.dimensions[2:])]
         lo, hi = attr(var, "valid_min"), attr(var, "valid_max")
         with np.errstate(invalid="ignore"):
             outside = present & (((a < lo) if lo is not None else False) | ((a > hi) if hi is not None else False))
@@ -176,7 +352,7 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
             raise FetchError(f"{url}: {outside.sum()} {var.name} values lie outside its own valid range "
                              f"{lo}..{hi}: refusing it")
         values = decode(var, a) * speed_to_mps(var, Path(url))
-        finite = values[np.isfinite(values)]
+        finite = values[present & np.isfinite(values)]
         if finite.size == 0:
             raise FetchError(f"{url}: every {var.name} value in the region is missing (land, or a wrong subset)")
         limit = MAX_CURRENT_MPS
@@ -188,7 +364,7 @@ def _check(remote, url, u, v, data, index, lon, lat, layout, rows, cols, recs) -
                              "refusing it")
 
 
-def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> None:
+def _write(part: Path, remote, keep, data, issued: float, url: str, wide=frozenset()) -> None:
     with create_nc(part) as out:
         out.setncatts({k: remote.getncattr(k) for k in remote.ncattrs()})
         out.forecast_reference_time = datetime.fromtimestamp(issued, tz=timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -198,7 +374,8 @@ def _write(part: Path, remote, keep, data, index, issued: float, url: str) -> No
         for var in keep:
             attrs = {k: var.getncattr(k) for k in var.ncattrs()}
             fill = attrs.pop("_FillValue", None)
-            new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fill)
+            fills = _fills(var, var.dtype, wide) if fill is not None else []
+            new = out.createVariable(var.name, var.dtype, var.dimensions, fill_value=fills[0] if fills else None)
             new.set_auto_maskandscale(False)
             new.setncatts(attrs)
             new[...] = data[var.name]

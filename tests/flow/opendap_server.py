@@ -11,6 +11,31 @@ import time
 import pytest
 
 
+def servable(ds):
+    """A dataset as xpublish-opendap can serve it to libnetcdf's DAP client, the values and attributes
+    untouched (met.no's int16 _FillValue 1e37 too, which the client casts into a random int16: the fetcher
+    reads the declared fill from the DAS):
+    - its coordinates as variables (the plugin serves data variables and dimensions only, so a ROMS file's
+      2-D lon_rho/lat_rho would be missing);
+    - a 0-d variable (ROMS's hc, theta_s, Vtransform...) as a 1-element array on a dimension `one`: the
+      plugin declares it a Grid without maps but sends it as an array, and libnetcdf's client then fails
+      every read of the dataset ("index exceeds dimension bounds");
+    - text variables (FVCOM's Times) left out: the plugin cannot serve a character array, and every read
+      of the dataset then fails;
+    - the dimension of a variable of more dimensions named like it (FVCOM's siglay(siglay, node)) renamed
+      `<name>_dim`: the plugin serves siglay as a map of 20 x 551 values and libnetcdf's client crashes
+      (a double free) reading the dataset."""
+    ds = ds.reset_coords()
+    ds = ds.drop_vars([name for name, var in ds.variables.items() if var.dtype.kind in "SUO"])
+    scalars = [name for name, var in ds.variables.items() if var.ndim == 0]
+    clash = {name: f"{name}_dim" for name, var in ds.variables.items() if var.ndim > 1 and var.dims[0] == name}
+    if clash:
+        ds = ds.rename_dims(clash)
+    if scalars:
+        ds = ds.assign({name: ds[name].expand_dims("one") for name in scalars})
+    return ds
+
+
 @contextlib.contextmanager
 def opendap_server(datasets: dict, port: int = 0):
     """Serve {name: xarray.Dataset} (on `port`, or any free one); yields a function name -> the dataset's OPeNDAP
