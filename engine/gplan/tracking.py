@@ -343,16 +343,16 @@ class _GeniosPlanner(Planner):
         vx, vy = g.speed_mps * hx + cx, g.speed_mps * hy + cy
         dr_speed = math.hypot(vx, vy)
         notes = []
-        dx, dy = hx, hy
+        line = self._dead_reckoned_line(hx, hy)
+        if line is not None:
+            dx, dy = line
+        else:
+            # its estimate beats it head-on: its correction flies psi only saturated, toward a
+            # waypoint square to psi (the side nearer the target)
+            tx, ty = self.targets_xy[self.index]
+            side = 1.0 if hy * (tx - x) - hx * (ty - y) >= 0 else -1.0
+            dx, dy = side * hy, -side * hx
         if g.current_correction and self.estimate is not None:
-            if g.speed_mps + cx * hx + cy * hy > 1e-3:
-                dx, dy = vx / dr_speed, vy / dr_speed
-            else:
-                # its estimate beats it head-on: its correction flies psi only saturated, toward a
-                # waypoint square to psi (the side nearer the target)
-                tx, ty = self.targets_xy[self.index]
-                side = 1.0 if hy * (tx - x) - hx * (ty - y) >= 0 else -1.0
-                dx, dy = side * hy, -side * hx
             flown = flow_cancelling_heading((0.0, 0.0), (dx, dy), self.estimate, g.speed_mps)[0]
             if abs(_angle_diff(flown, psi)) > math.radians(1.0):
                 notes.append(f"the glider's own current correction will not fly {math.degrees(psi):.0f} deg "
@@ -428,6 +428,20 @@ class _GeniosPlanner(Planner):
         return PlannedDive("turn", points, turn, self.index, feasible, "; ".join(filter(None, (*notes, law_note))),
                      law_note, flight=flight, path=path)
 
+    def _dead_reckoned_line(self, hx, hy):
+        """The direction a waypoint goes for the glider to fly unit heading (hx, hy): with its current
+        correction on and an estimate, the line its dead reckoning runs along, s·h + the estimate (the
+        direction it makes good to the waypoint); the heading itself without. None when its estimate
+        beats it head-on (no waypoint makes its correction fly that heading)."""
+        g = self.glider
+        if not (g.current_correction and self.estimate is not None):
+            return hx, hy
+        cx, cy = self.estimate
+        if g.speed_mps + cx * hx + cy * hy <= 1e-3:
+            return None
+        vx, vy = g.speed_mps * hx + cx, g.speed_mps * hy + cy
+        return vx / math.hypot(vx, vy), vy / math.hypot(vx, vy)
+
     def _onward(self, turn, nxt, t_turn, t_end):
         """The heading waypoint after the turn point `turn`, reached at `t_turn`: (waypoint, feasible, law note).
 
@@ -444,12 +458,8 @@ class _GeniosPlanner(Planner):
         u, v, _ = self.predict.flow.sample(np.full(9, tx), np.full(9, ty), times)
         psi, feasible, law_note = flow_cancelling_heading(
             (tx, ty), self.targets_xy[nxt], (float(np.mean(u)), float(np.mean(v))), g.speed_mps)
-        dx, dy = math.sin(psi), math.cos(psi)
-        if g.current_correction and self.estimate is not None:
-            cx, cy = self.estimate
-            vx, vy = g.speed_mps * dx + cx, g.speed_mps * dy + cy
-            if g.speed_mps + cx * dx + cy * dy > 1e-3:
-                dx, dy = vx / math.hypot(vx, vy), vy / math.hypot(vx, vy)
+        hx, hy = math.sin(psi), math.cos(psi)
+        dx, dy = self._dead_reckoned_line(hx, hy) or (hx, hy)     # saturated: along the heading
         reach = min(WAYPOINT_FACTOR * g.speed_mps * tau + WAYPOINT_MARGIN_M, self.fit.budget_m(False))
         return (turn[0] + reach * dx, turn[1] + reach * dy), feasible, law_note
 
