@@ -125,6 +125,7 @@ STEADY_PROBES = 16          # times across the horizon the forecast is compared 
 LAND_SAMPLES_PER_CELL = 8   # an edge is checked for unusable nodes this often a cell
 FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for the largest current
 _OK, _OUT_OF_TIME = int(FlowStatus.OK), int(FlowStatus.OUT_OF_TIME)   # read once (an enum member costs a lookup)
+PREVIOUS_FAN_DEG = (1.0,)   # the last plan's route, already refined, is refined again in this fan only
 CORRIDOR_CELLS = 4          # the refined search stays within this many coarse cells of the coarse route
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
@@ -195,6 +196,7 @@ class Route:
     per_dive: bool = False                           # its points are where the glider dives and surfaces (refine)
     refine_s: float = 0.0                            # of compute_s, the heading optimisation's
     grid_points: tuple[tuple[float, float, float], ...] = ()   # the grid's own route, before its shortcuts
+    declined: Route | None = None   # its headings optimised, not sooner than this grid route's own arrival
 
     @property
     def cost(self) -> float | None:
@@ -231,7 +233,7 @@ def duty_speed(glider: GliderModel, speed_mps=None):
 def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[float, float], radius_m: float,
                glider: GliderModel, flow, settings: AstarSettings = AstarSettings(), *,
                rules: SafetyRules | None = None, power: SlocumPower = SLOCUM,
-               glider_current: tuple[float, float] | None = None) -> Route:
+               glider_current: tuple[float, float] | None = None, previous=None) -> Route:
     """The time- (or energy-) optimal grid route from `start` at `start_time_s` to within `radius_m` of `target`.
 
     The route may choose its through-water speed per edge among `settings.speeds_mps`;
@@ -241,6 +243,9 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
     finer, only within CORRIDOR_CELLS coarse cells of it (the finer route is kept when it
     arrives sooner, or uses less energy for the energy objective): most of the fine grid's
     gain at a fraction of its cost.
+
+    `previous`: the (lat, lon, POSIX s) points of the route planned at the last surfacing to
+    the same target, a second first guess for the heading optimisation (`_optimise_headings`).
     """
     args = (start, float(start_time_s), target, float(radius_m), glider, flow)
     coarse, settings_used, time_price = _energy_search(args, settings, rules, power)
@@ -265,7 +270,7 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
         return route
     speeds = sorted(set(route.leg_speeds_mps))
     if len(speeds) == 1:
-        return _optimise_headings(route, args, settings, rules, power, speeds[0], glider_current)
+        return _optimise_headings(route, args, settings, rules, power, speeds[0], glider_current, previous)
     if settings.objective == "energy":
         # never more than a single speed flown time-optimally, its headings optimised too
         for v in settings.speeds_mps:
@@ -281,11 +286,18 @@ def plan_route(start: tuple[float, float], start_time_s: float, target: tuple[fl
 
 
 def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: float,
-                       glider_current=None) -> Route:
+                       glider_current=None, previous=None) -> Route:
     """The route's headings optimised dive by dive on the glider's schedule (engine.gplan.refine), if sooner.
 
     `speed_mps`: the one through-water speed the route flies; `glider_current`: the glider's
     own current estimate as it dives (its dead reckoning carries it: `refine.Steering`).
+    `previous`: the last surfacing's route (lat, lon, POSIX s) to the same target, refined
+    too from where the glider is and kept when it arrives sooner. The refinement narrows
+    greedily from its first guess, and from a fix 4 h further on the same route the grid's
+    route can lead it into another basin: flown in gsim, the strong jet's plan 32 (132 h,
+    50 km short of the jet) refined its grid route to 372.9 h where plan 31 had found
+    361.0 h, so the naive pilot (364.3 h) was flown for 7 of the next 9 plans and the
+    glider arrived 2.3 h later than plan 31 said.
     """
     from engine.gplan.refine import Refiner, Steering, usable_in
     from engine.gplan.rules import RuleFit
@@ -303,9 +315,9 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     steering = Steering(RuleFit(grid.rules, frame).budget_m(True), glider_current)
     refiner = Refiner(grid.flow, usable_in(grid), glider, t0, grid.t_end, grid.target_xy, radius, steering)
 
-    def refined(points):
+    def refined(points, **how):
         x, y = frame.to_xy(np.array([p[0] for p in points]), np.array([p[1] for p in points]))
-        return refiner.refine((np.asarray(x, float), np.asarray(y, float), np.array([p[2] for p in points])))
+        return refiner.refine((np.asarray(x, float), np.asarray(y, float), np.array([p[2] for p in points])), **how)
 
     done = refined(route.points)
     if (done is None or not done.arrival_s < route.arrival_s) and len(route.grid_points) > len(route.points):
@@ -314,23 +326,47 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
         again = refined(route.grid_points)
         if again is not None and (done is None or again.arrival_s < done.arrival_s):
             done = again
+    kept = _ahead(previous, t0, glider.surfacing_interval_s + glider.surface_time_s)
+    continued = False
+    if kept:
+        again = refined(kept, widths=PREVIOUS_FAN_DEG)
+        if again is not None and (done is None or again.arrival_s < done.arrival_s):
+            done, continued = again, True
     spent = time.perf_counter() - clock
-    if done is None or not done.arrival_s < route.arrival_s:
-        why = "no sooner" if done is not None else "nothing arrives clear of unusable cells"
+    if done is None:
         return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent,
-                                   reason=_noted(route.reason, f"headings not optimised ({why})"))
+                                   reason=_noted(route.reason, "headings not optimised (nothing arrives clear of "
+                                                               "unusable cells)"))
     points = []
     for px, py, pt in done.points:
         lat, lon = frame.to_latlon(px, py)
         points.append((float(lat), float(lon), float(pt)))
     dts = np.diff([p[2] for p in points])
     energy = float(np.sum(grid.power[0] * dts))
+    source = ", from the last plan's route" if continued else ""
     reason = _noted(route.reason, f"headings optimised dive by dive on the glider's schedule "
-                                  f"({(route.arrival_s - t0) / 3600:.2f} h -> {(done.arrival_s - t0) / 3600:.2f} h, "
-                                  f"{spent:.1f} s)")
-    return dataclasses.replace(route, points=tuple(points), arrival_s=done.arrival_s, reason=reason,
-                               compute_s=route.compute_s + spent, refine_s=spent, energy_j=energy,
-                               leg_speeds_mps=(float(speed_mps),) * (len(points) - 1), per_dive=True)
+                                  f"({(route.arrival_s - t0) / 3600:.2f} h -> {(done.arrival_s - t0) / 3600:.2f} h"
+                                  f"{source}, {spent:.1f} s)")
+    optimised = dataclasses.replace(route, points=tuple(points), arrival_s=done.arrival_s, reason=reason,
+                                    compute_s=route.compute_s + spent, refine_s=spent, energy_j=energy,
+                                    leg_speeds_mps=(float(speed_mps),) * (len(points) - 1), per_dive=True)
+    if done.arrival_s < route.arrival_s:
+        return optimised
+    # the grid's own arrival spreads the glider's speed over the cycle and is often sooner than the glider
+    # flying it: the glider model flying both decides (engine.gplan.route.plan_astar)
+    return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent, declined=optimised,
+                               reason=_noted(route.reason, "headings not optimised (no sooner)"))
+
+
+def _ahead(points, t0: float, cycle_s: float):
+    """The part of a route (lat, lon, POSIX s) still ahead at t0, from the point before it; None if it ends
+    within a cycle (nothing left to follow)."""
+    if not points or len(points) < 2 or float(points[-1][2]) <= t0 + cycle_s:
+        return None
+    times = np.array([float(p[2]) for p in points])
+    first = max(int(np.searchsorted(times, t0, side="right")) - 1, 0)
+    kept = tuple((float(a), float(b), float(c)) for a, b, c in points[first:])
+    return kept if len(kept) >= 2 else None
 
 
 def _noted(reason: str, note: str) -> str:

@@ -71,8 +71,11 @@ def choose(arrivals_h: dict, flown_to_h: dict | None = None, compute_s: dict | N
 
 
 def plan_fastest(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current, *, rules,
-                 settings=None) -> Plan:
-    """The A* plan, or the baseline its own prediction says arrives sooner, with the `Choice` in `Plan.choice`."""
+                 settings=None, previous_route=None) -> Plan:
+    """The A* plan, or the baseline its own prediction says arrives sooner, with the `Choice` in `Plan.choice`.
+
+    `previous_route`: the last plan's route to the same target (`engine.gplan.route.plan_astar`).
+    """
     import dataclasses
 
     from engine.gplan.naive import plan_naive
@@ -81,7 +84,7 @@ def plan_fastest(fix, fix_time_s, mission, target_index, glider, flow, horizon_s
 
     clock = time.perf_counter()
     astar = plan_astar(fix, fix_time_s, mission, target_index, glider, flow, horizon_s=horizon_s,
-                       glider_current=glider_current, rules=rules, settings=settings)
+                       glider_current=glider_current, rules=rules, settings=settings, previous_route=previous_route)
     spent = {"astar": time.perf_counter() - clock}
     route = astar.route
     if route.feasible and set(route.leg_speeds_mps) - {glider.speed_mps}:

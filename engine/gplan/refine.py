@@ -123,8 +123,12 @@ class Refiner:
         self.radius = float(radius_m)
         self.calls = 0
 
-    def refine(self, route_xyt) -> Refined | None:
-        """Refined headings from a route's (x, y, t) points (the first at the start, the last on the target)."""
+    def refine(self, route_xyt, widths=FAN_WIDTHS_DEG) -> Refined | None:
+        """Refined headings from a route's (x, y, t) points (the first at the start, the last on the target).
+
+        `widths`: the fans narrowed (FAN_WIDTHS_DEG; a route already refined from the fix before
+        needs only the narrow one).
+        """
         rx, ry, rt = (np.asarray(a, dtype=float) for a in route_xyt)
         g = self.glider
         cycle = g.surface_time_s + g.surfacing_interval_s
@@ -147,7 +151,7 @@ class Refiner:
         # narrowing is greedy (each round keeps the best ray's neighbourhood), and the best ray of a
         # wide fan need not lie in the best basin: on the eddy the 3 degree fan narrows onto 142.05 h,
         # the 1 degree fan onto 141.95 h; on the strong jet the other way round (361.99 h against 372.5 h)
-        for width in FAN_WIDTHS_DEG:
+        for width in widths:
             centre, half = fitted, math.radians(width)
             for _ in range(FAN_ROUNDS):
                 rounds += 1

@@ -35,6 +35,8 @@ the reachable set ends) and the legs fall back to tracking the target itself.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from engine.flow.base import FlowField
@@ -114,18 +116,20 @@ class _RouteTracker(_GeniosPlanner):
 def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
                glider: GliderModel, flow: FlowField, horizon_s: float = 24 * 3600,
                glider_current: tuple[float, float] | None = None, *, rules: SafetyRules = NO_RULES,
-               settings: AstarSettings | None = None, dt_s: float = MAX_DT_S, predict: bool = True) -> Plan:
-    """A goto plan tracking an A* route from the fix to the active target, with the route and predicted arrival."""
+               settings: AstarSettings | None = None, dt_s: float = MAX_DT_S, predict: bool = True,
+               previous_route=None) -> Plan:
+    """A goto plan tracking an A* route from the fix to the active target, with the route and predicted arrival.
+
+    `previous_route`: the last plan's route to the same target, (lat, lon, POSIX s) points: the
+    heading optimisation starts from it too (`engine.gplan.astar.plan_route`'s `previous`).
+    """
     settings = settings or mission.astar or AstarSettings()
     target = mission.targets[target_index]
     route = plan_route(fix, fix_time_s, target, mission.radius_m, glider, flow, settings, rules=rules,
-                       glider_current=glider_current)
-    planner = _RouteTracker(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current,
-                            rules, dt_s, "sweeps", route=route)
-    plan = planner.run()
-    warnings = plan.warnings
+                       glider_current=glider_current, previous=previous_route)
+    warnings = ()
     if not route.feasible:
-        warnings = (*warnings, f"route planner: {route.reason}; tracking the target itself")
+        warnings = (f"route planner: {route.reason}; tracking the target itself",)
     arrival = None
     other_speeds = set(route.leg_speeds_mps) - {glider.speed_mps}
     if route.feasible and other_speeds:
@@ -137,12 +141,47 @@ def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
     if predict and route.feasible:
         arrival, _ = predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current,
                                      rules=rules, route=route, dt_s=dt_s)
+        route, arrival = _sooner_flown(route, arrival, fix, fix_time_s, mission, target_index, glider, flow,
+                                       glider_current, rules, dt_s)
+    planner = _RouteTracker(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current,
+                            rules, dt_s, "sweeps", route=route)
+    plan = planner.run()
+    warnings = (*plan.warnings, *warnings)
+    if predict and route.feasible:
         if arrival is None:
             warnings = (*warnings, "the glider model flying the route does not reach the target within "
                                    f"{ARRIVAL_CYCLES_MARGIN:g} x the route's time")
     return Plan(planner="astar", waypoints=plan.waypoints, num_legs_to_run=plan.num_legs_to_run,
                 legs=plan.legs, predicted_surfacing=plan.predicted_surfacing, target_index=plan.target_index,
                 warnings=tuple(dict.fromkeys(warnings)), route=route, arrival_s=arrival)
+
+
+def _sooner_flown(route: Route, arrival, fix, fix_time_s, mission, target_index, glider, flow, glider_current, rules,
+                  dt_s):
+    """The grid route or its optimised headings (`Route.declined`), whichever the glider model flies sooner.
+
+    The refinement keeps its headings only when they arrive before the grid route's own
+    arrival, which spreads the glider's speed over the surfacing cycle and is often sooner
+    than the glider flying the grid route: flown in gsim, the strong jet's plans from 204 h on
+    refused headings arriving at 363.47 h for a grid route of 363.38 h that the glider model
+    flew in 363.82 h, and the glider flew the grid route (or the naive pilot) to the end.
+    """
+    other = route.declined
+    if other is None:
+        return route, arrival
+    route = dataclasses.replace(route, declined=None)
+    flown, _ = predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current,
+                               rules=rules, route=other, dt_s=dt_s)
+    if flown is None or (arrival is not None and not flown < arrival):
+        return route, arrival
+    def hours(t):
+        return f"{(t - fix_time_s) / 3600:.2f} h"
+    grid = "does not arrive" if arrival is None else f"in {hours(arrival)}"
+    note = (f"headings optimised dive by dive on the glider's schedule ({hours(other.arrival_s)}, after the grid "
+            f"route's own {hours(route.arrival_s)}, but the glider model flies them in {hours(flown)} and the grid "
+            f"route {grid}; {other.refine_s:.1f} s)")
+    reason = route.reason.replace("headings not optimised (no sooner)", note)
+    return dataclasses.replace(other, reason=reason, compute_s=route.compute_s), flown
 
 
 def predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current, *, rules,

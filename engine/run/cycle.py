@@ -630,9 +630,26 @@ class GliderCycle:
 
             # the route, or a baseline its own prediction says arrives sooner (engine.gplan.choice)
             return plan_fastest(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
-                                rules=self.cfg.safety)
+                                rules=self.cfg.safety, previous_route=self._last_route(index))
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
+
+    def _last_route(self, index: int):
+        """The route the last plan found to target `index` ((lat, lon, POSIX s) points), or None.
+
+        A plan from the next fix refines it too (`engine.gplan.astar._optimise_headings`): from
+        there its own grid route can lead the refinement into a slower basin.
+        """
+        last = self.journal.last_plan(self.name)
+        route = (last.details or {}).get("route") if last is not None else None
+        if not route or not route.get("feasible") or len(route.get("path") or ()) < 2:
+            return None
+        path = [(p["lat"], p["lon"], parse_utc(p["time"]).timestamp()) for p in route["path"]]
+        target = self.cfg.mission.targets[index]
+        # its end is on this target's circle (a line's earlier target, or a moved one, is not this route)
+        if distance_m(path[-1][0], path[-1][1], *target) > self.cfg.mission.radius_m + 100.0:
+            return None
+        return path
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
         """The safety check of a goto file's parsed-back text, against the fix it was made from."""
