@@ -127,27 +127,33 @@ def run_route(args) -> int:
     out.update({
         "waypoints": [[round(lat, 6), round(lon, 6)] for lat, lon in plan.waypoints],
         "glider": g.name, "from": origin, "start": [fix[0], fix[1]], "start_time": utc_iso(from_epoch_s(t0)),
-        "target": list(g.mission.targets[index]), "warnings": list(plan.warnings),
+        "target": list(g.mission.targets[index]), "target_index": index, "warnings": list(plan.warnings),
         "total_s": round(time.perf_counter() - clock, 3),
     })
     if args.json:
         print(json.dumps(out, indent=2))
         say_planner_note(args)
         return 0
-    print(f"{g.name}: {out['planner']} from the {origin} ({fix[0]:.5f} {fix[1]:.5f}, {out['start_time']}) "
-          f"to target {index + 1}")
+    for line in route_lines(out):
+        print(line)
+    say_planner_note(args)
+    return 0
+
+
+def route_lines(out: dict) -> list[str]:
+    """The pilot's text for a route: the same facts as its JSON (`out`), one per line."""
+    lines = [f"{out['glider']}: {out['planner']} from the {out['from']} ({out['start'][0]:.5f} {out['start'][1]:.5f}, "
+             f"{out['start_time']}) to target {out['target_index'] + 1}"]
     arrival_h = out["arrival_time_h"] if out["arrival_time_h"] is not None else out.get("route_arrival_time_h")
     if out["feasible"] and arrival_h is not None:
         energy = "" if out["energy_kJ"] is None else f", {out['energy_kJ']:g} kJ"
-        print(f"  arrives after {arrival_h:g} h{energy} ({out['objective']}-optimal at "
-              f"{', '.join(f'{v:g}' for v in out['speeds_mps'])} m/s; {len(out['path'])} route points; "
-              f"planned in {out['compute_s']:g} s)")
+        lines.append(f"  arrives after {arrival_h:g} h{energy} ({out['objective']}-optimal at "
+                     f"{', '.join(f'{v:g}' for v in out['speeds_mps'])} m/s; {len(out['path'])} route points; "
+                     f"planned in {out['compute_s']:g} s)")
     else:
-        print(f"  no arrival: {out['reason']}")
+        lines.append(f"  no arrival: {out['reason']}")
     if out.get("choice"):
-        print(f"  planner: {out['choice']['reason']}")
-    print(f"  waypoints: {', '.join(f'{a:.5f} {b:.5f}' for a, b in out['waypoints'])}")
-    for w in out["warnings"]:
-        print(f"  warning: {w}")
-    say_planner_note(args)
-    return 0
+        lines.append(f"  planner: {out['choice']['reason']}")
+    lines.append(f"  waypoints: {', '.join(f'{a:.5f} {b:.5f}' for a, b in out['waypoints'])}")
+    lines += [f"  warning: {w}" for w in out["warnings"]]
+    return lines

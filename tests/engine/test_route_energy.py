@@ -14,6 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from engine.cli import main
+from engine.commands.route import route_lines
 from engine.config import load_config
 from engine.errors import ConfigError
 from tests.engine.jet_crossing import jet_crossing_config
@@ -64,8 +65,8 @@ def test_route_reports_the_energy_of_the_energy_route_and_of_the_time_route(tmp_
     assert energy["arrival_time_h"] is None and fastest["arrival_time_h"] is None
     assert energy["energy_kJ"] == energy["route_energy_kJ"]
     assert any("cannot command a speed" in w for w in energy["warnings"])
-    assert main(["route", "--config", str(path), "--state-dir", nothing, "--objective", "energy", *speeds]) == 0
-    text = capsys.readouterr().out
+    # the text a pilot reads says the same (the same object rendered: flying the route again would only repeat it)
+    text = "\n".join(route_lines(energy))
     assert f"arrives after {energy['route_arrival_time_h']:g} h, {energy['energy_kJ']:g} kJ (energy-optimal" in text
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 
 from engine.cli import main
+from engine.commands.route import route_lines
 from tests.engine.jet_crossing import CENTRE, jet_crossing_config
 
 
@@ -40,8 +41,7 @@ def test_naive_astar_and_track_side_by_side_and_the_route_says_which_is_fastest(
     assert choice["arrival_time_h"]["naive"] in (None, naive["arrival_time_h"])
     assert choice["arrival_time_h"]["track"] is None and choice["flown_to_h"]["track"] >= astar["arrival_time_h"]
     assert choice["reason"].startswith("flying the A* route: predicted") and "\n" not in choice["reason"]
-    text = _route(capsys, path)
-    assert f"  planner: {choice['reason']}" in text.splitlines()
+    assert f"  planner: {choice['reason']}" in route_lines(astar)     # the text a pilot reads says it too
 
 
 def test_route_planner_astar_as_the_pilot_reads_it_and_the_old_method_still_works_with_a_note(tmp_path, capsys):
@@ -49,15 +49,20 @@ def test_route_planner_astar_as_the_pilot_reads_it_and_the_old_method_still_work
     common = ["route", "--config", str(path), "--state-dir", str(tmp_path / "nothing")]
     assert main(common + ["--planner", "astar"]) == 0
     new = capsys.readouterr()
-    assert main(common + ["--method", "astar"]) == 0
-    old = capsys.readouterr()
     lines = new.out.splitlines()
     assert lines[0].startswith("bench-jet: astar from the simulation start (") and lines[0].endswith("to target 1")
     assert any(line.startswith("  planner: flying the A* route: predicted") for line in lines)
-    # the same plan either way (the planning times differ), told once after it, on stderr
-    assert [x for x in old.out.splitlines() if "planned in" not in x] == [x for x in lines if "planned in" not in x]
     assert new.err == ""
-    assert old.err == "genios route --method astar is now --planner astar (the old option still works)\n"
+    # the old spelling plans the same (the planning times differ), told once after it, on stderr (shown on the
+    # naive pilot, whose plan is quick: the option is read before any planner runs)
+    assert main(common + ["--planner", "naive"]) == 0
+    naive = capsys.readouterr()
+    assert main(common + ["--method", "naive"]) == 0
+    old = capsys.readouterr()
+    assert [x for x in old.out.splitlines() if "planned in" not in x] == \
+        [x for x in naive.out.splitlines() if "planned in" not in x]
+    assert naive.out.startswith("bench-jet: naive from the simulation start (")
+    assert old.err == "genios route --method naive is now --planner naive (the old option still works)\n"
     assert main(common + ["--method", "naive", "--planner", "astar"]) == 2
     both = capsys.readouterr()
     assert both.out == "" and both.err == ("genios route: --method naive disagrees with --planner astar (--method is "
