@@ -174,8 +174,10 @@ def _sooner_flown(route: Route, arrival, fix, fix_time_s, mission, target_index,
                                rules=rules, route=other, dt_s=dt_s)
     if flown is None or (arrival is not None and not flown < arrival):
         return route, arrival
+
     def hours(t):
         return f"{(t - fix_time_s) / 3600:.2f} h"
+
     grid = "does not arrive" if arrival is None else f"in {hours(arrival)}"
     note = (f"headings optimised dive by dive on the glider's schedule ({hours(other.arrival_s)}, after the grid "
             f"route's own {hours(route.arrival_s)}, but the glider model flies them in {hours(flown)} and the grid "
