@@ -10,7 +10,19 @@ With six dives or more over `tide_fit_h` the residuals are fitted as a steady pa
 M2 harmonic, so a forecast tide that is early, late, too strong or too weak is carried too
 (`tide_fit_h: null`: the mean only). Ahead of the last estimate the correction decays as
 exp(-dt / decay); `correction_at(t)` is only what was known at t, never a hindcast; before
-the first estimate the field is the forecast. The correction is uniform in space.
+the first estimate the field is the forecast.
+
+A residual that varies in space (a jet, an eddy the forecast lacks) is more than that fit can
+hold: a glider crossing a jet every leg averages it over the line, too weak in the jet and a
+current that is not there outside it. So beside the fit, which is the same everywhere, the
+correction has a local part (`local_km`): what the fit leaves of each dive's residual over the
+last `local_window_h` (its anomaly), objectively mapped (a Gaussian process of length
+`local_km`, each dive the mean along its line), so it is none far from every dive. It is scaled
+by its skill: how much of each dive's anomaly the dives of other passes (more than
+LOCAL_APART_S away in time) foretell. A glider's noise, or an error that changes in time, is not
+foretold by another pass, and leaves the correction the same everywhere; a jet crossed every
+leg is (skill 0.8-0.95 from the second pass). With some skill the fit and the local part are
+fitted in turn. `local_km: null`: uniform in space, as before.
 
 The glider's compass error is in its estimates too: its dead reckoning runs on the heading its
 compass reads, so what it truly flew beside that shows as a current across its heading, b x
@@ -51,6 +63,14 @@ MIN_FIT_DIVES = 6            # a steady part and an M2 harmonic in u and v: 3 un
 # so dives all on one heading (where it cannot be told from a steady residual) leave it to the residual.
 COMPASS_PRIOR_DIVES = 1.0
 MAX_COMPASS_DEG = 10.0
+# The local part (GliADCIRC._fit_with_local): each dive taken at LOCAL_SAMPLES points along its line; a dive's
+# anomaly noisy by LOCAL_NOISE of the signal's variance (0.02 m/s of a 0.05 m/s jet's); its skill judged on the
+# dives of other passes, more than LOCAL_APART_S from it.
+LOCAL_SAMPLES = 5
+LOCAL_NOISE = 0.16
+LOCAL_APART_S = 8 * 3600.0
+LOCAL_REACH, LOCAL_STEP, LOCAL_MAX_NODES = 4.0, 0.25, 40_000   # the grid it is interpolated on (_Grid)
+LOCAL_ITERATIONS = 3      # the fit and the local part fitted in turn (GliADCIRC._fit_with_local)
 
 
 @dataclass(frozen=True)
@@ -67,6 +87,7 @@ class Residual:
     # the glider's dead-reckoned through-water velocity over the dive turned 90 deg clockwise (m/s): a compass
     # error of b radians shows in its estimate as b times this (0, 0: not known, or not believable)
     across: tuple[float, float] = (0.0, 0.0)
+    path: tuple[tuple[float, float], tuple[float, float]] | None = None   # the fixes before and after (lat, lon)
 
     @property
     def residual(self) -> tuple[float, float]:
@@ -79,16 +100,26 @@ class Residual:
 
 
 class GliADCIRC:
-    """A FlowField: `model` plus the glider-learned correction (uniform in space, a function of time)."""
+    """A FlowField: `model` plus the glider-learned correction (a function of time, plus a local part near the dives)."""
 
     def __init__(self, model: FlowField, *, window_h: float = 12.42, decay_h: float = 48.0,
-                 outlier_mps: float = 0.25, max_estimate_mps: float = 1.5, tide_fit_h: float | None = 37.26):
+                 outlier_mps: float = 0.25, max_estimate_mps: float = 1.5, tide_fit_h: float | None = 37.26,
+                 local_km: float | None = 2.5, local_window_h: float = 72.0):
         self.model = model
         self.window_s = window_h * 3600.0
         self.tide_fit_s = None if tide_fit_h is None else tide_fit_h * 3600.0
         self.decay_s = decay_h * 3600.0
         self.outlier_mps = outlier_mps
         self.max_estimate_mps = max_estimate_mps
+        self.local_m = None if local_km is None else local_km * 1000.0
+        self.local_window_s = local_window_h * 3600.0
+        # the local part after each accepted estimate: its dives' points (frame metres, dives x LOCAL_SAMPLES)
+        # and their anomalies times its skill (dives x 2, m/s), in a frame about the first dive's start
+        self._local: list[tuple[np.ndarray, np.ndarray, np.ndarray] | None] = []   # None: none
+        self._grids: dict[int, _Grid] = {}
+        self._skills: list[float] = []     # each state's skill, for the journal's details
+        self._states: dict[tuple, tuple] = {}
+        self._frame: LocalFrame | None = None   # set by the first dive ever learned: the states are all in it
         self.residuals: list[Residual] = []
         # the filter's state after each accepted estimate: its time (s) and coefficients
         # [steady, M2 cos, M2 sin] x [u, v] (m/s)
@@ -114,7 +145,9 @@ class GliADCIRC:
             return self
         return GliADCIRC(now, window_h=self.window_s / 3600.0, decay_h=self.decay_s / 3600.0,
                          outlier_mps=self.outlier_mps, max_estimate_mps=self.max_estimate_mps,
-                         tide_fit_h=None if self.tide_fit_s is None else self.tide_fit_s / 3600.0)
+                         tide_fit_h=None if self.tide_fit_s is None else self.tide_fit_s / 3600.0,
+                         local_km=None if self.local_m is None else self.local_m / 1000.0,
+                         local_window_h=self.local_window_s / 3600.0)
 
     # --- learning from the glider --------------------------------------------------------
 
@@ -132,7 +165,8 @@ class GliADCIRC:
         means = self._means(found)
         residuals: list[Residual] = []
         accepted: list[Residual] = []
-        times, coefs, compass = [], [], []
+        times, coefs, compass, local = [], [], [], []
+        self._skills = []
         pending: Residual | None = None     # an outlier the next dive may confirm as a change
         for d, m in zip(found, means):
             glider = (d.u_mps, d.v_mps)
@@ -156,20 +190,75 @@ class GliADCIRC:
                     else:
                         pending = Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, False,
                                            f"an outlier: {math.hypot(r[0] - cu, r[1] - cv):.2f} m/s from the "
-                                           f"correction so far (limit {limit:.2f})", across)
+                                           f"correction so far (limit {limit:.2f})", across, (d.start, d.end))
                         residuals.append(pending)
                         continue
             pending = None
-            accepted.append(Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, True, "", across))
+            accepted.append(Residual(d.surfacing_id, d.end_s, d.start_s, glider, m, True, "", across,
+                                     (d.start, d.end)))
             residuals.append(accepted[-1])
             times.append(d.end_s)
-            coef, b = self._fit(accepted, speed_mps)
+            coef, b, part = self._fit_with_local(accepted, speed_mps)
             coefs.append(coef)
             compass.append(b)
+            local.append(part)
         self.residuals = residuals
         self._times, self._coef = np.array(times), np.array(coefs).reshape(-1, 3, 2)
         self._compass = np.array(compass)
+        self._local, self._grids = local, {}
         return self
+
+    def _fit_with_local(self, accepted: list[Residual], speed_mps: float | None):
+        """`_fit`, and the local part beside it: (coefficients, compass error, local part or None).
+
+        The local part is scaled by its skill (`_local_skill`: how well the dives of other passes foretell
+        each dive's anomaly), none where they do not (a glider's noise, an error that changes in time).
+        With some skill the two are fitted in turn (LOCAL_ITERATIONS times): the fit to the residuals less
+        the local part at each dive, the local part to what that fit leaves. Fitted once, the fit holds the
+        mean of a jet over where the glider happened to be, too strong where the jet is not."""
+        if self.local_m is None:
+            return (*self._fit(accepted, speed_mps), None)
+        # the engine learns from every estimate before each plan: each state is worked out once
+        key = (speed_mps, tuple((r.surfacing_id, r.glider, r.model, r.across, r.path) for r in accepted))
+        if key not in self._states:
+            self._states[key] = self._fitted_with_local(accepted, speed_mps)
+        coef, b, part, skill = self._states[key]
+        self._skills.append(skill)
+        return coef, b, part
+
+    def _fitted_with_local(self, accepted: list[Residual], speed_mps: float | None):
+        coef, b = self._fit(accepted, speed_mps)
+        xs, ys, anomaly, recent = self._anomalies(accepted, coef, b)
+        skill = self._skill(xs, ys, anomaly, recent)
+        for _ in range(LOCAL_ITERATIONS if skill > 0 else 0):
+            here = _local_map(xs, ys, skill * anomaly, xs.reshape(-1), ys.reshape(-1), self.local_m)
+            here = here.reshape(len(recent), LOCAL_SAMPLES, 2).mean(axis=1)    # each dive's mean along its line
+            less = {id(r): (r.glider[0] - du, r.glider[1] - dv) for r, (du, dv) in zip(recent, here)}
+            coef, b = self._fit([dataclasses.replace(r, glider=less[id(r)]) if id(r) in less else r
+                                 for r in accepted], speed_mps)
+            xs, ys, anomaly, recent = self._anomalies(accepted, coef, b)
+            skill = self._skill(xs, ys, anomaly, recent)
+        return coef, b, (xs, ys, skill * anomaly) if skill > 0 else None, skill
+
+    def _skill(self, xs, ys, anomaly, recent) -> float:
+        return _local_skill(xs, ys, anomaly, np.array([r.time_s for r in recent]), self.local_m)
+
+    def _anomalies(self, accepted: list[Residual], coef: np.ndarray, b: float):
+        """What the fit (`coef`, compass error `b`) leaves of each residual of the last `local_window_h`: the
+        dives' points along their lines (frame metres, dives x LOCAL_SAMPLES), those anomalies (dives x 2)
+        and the dives."""
+        now = accepted[-1].time_s
+        recent = [r for r in accepted if now - r.time_s < self.local_window_s - 1.0 and r.path is not None]
+        if self._frame is None:
+            self._frame = LocalFrame(*recent[-1].path[0])
+        fit = np.array([_regressors(r.start_s, r.time_s) for r in recent]) @ coef
+        anomaly = np.array([r.residual for r in recent]) - fit - b * np.array([r.across for r in recent])
+        f = np.linspace(0.0, 1.0, LOCAL_SAMPLES)
+        (x0, y0), (x1, y1) = (self._frame.to_xy(np.array([r.path[i][0] for r in recent]),
+                                                np.array([r.path[i][1] for r in recent])) for i in (0, 1))
+        xs = x0[:, None] + f * (x1 - x0)[:, None]
+        ys = y0[:, None] + f * (y1 - y0)[:, None]
+        return xs, ys, anomaly, recent
 
     def _fit(self, accepted: list[Residual], speed_mps: float | None = None) -> tuple[np.ndarray, float]:
         """The correction's coefficients after the newest dive, [steady, M2 cos, M2 sin] x [u, v], and the
@@ -224,9 +313,14 @@ class GliADCIRC:
 
     # --- the corrected field -------------------------------------------------------------
 
-    def correction_at(self, t_s) -> tuple:
-        """(du, dv) m/s added to the forecast at time(s) t: floats for a scalar t, arrays otherwise."""
+    def correction_at(self, t_s, lat=None, lon=None) -> tuple:
+        """(du, dv) m/s added to the forecast at time(s) t: floats for a scalar t, arrays otherwise.
+
+        With `lat`, `lon` (broadcast with t) the local part there too; without, the fit's alone (the
+        same everywhere)."""
         t = np.asarray(to_epoch_s(t_s), dtype=float)
+        if lat is not None:
+            lat, lon, t = np.broadcast_arrays(np.asarray(lat, dtype=float), np.asarray(lon, dtype=float), t)
         if not self._times.size:
             zero = np.zeros(t.shape)
             return (0.0, 0.0) if t.ndim == 0 else (zero, zero.copy())
@@ -237,15 +331,40 @@ class GliADCIRC:
         c = self._coef[kk]                               # (..., 3, 2)
         phase = OMEGA_M2 * t
         cos, sin = np.cos(phase), np.sin(phase)
-        du = (c[..., 0, 0] + c[..., 1, 0] * cos + c[..., 2, 0] * sin) * fade
-        dv = (c[..., 0, 1] + c[..., 1, 1] * cos + c[..., 2, 1] * sin) * fade
+        du = c[..., 0, 0] + c[..., 1, 0] * cos + c[..., 2, 0] * sin
+        dv = c[..., 0, 1] + c[..., 1, 1] * cos + c[..., 2, 1] * sin
+        if lat is not None and any(part is not None for part in self._local):
+            lu, lv = self._local_at(kk, lat, lon)
+            du, dv = du + lu, dv + lv
+        du, dv = du * fade, dv * fade
         return (float(du), float(dv)) if t.ndim == 0 else (du, dv)
+
+    def _local_at(self, kk: np.ndarray, lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The local part at each point, as known after estimate kk there (arrays of one shape)."""
+        x, y = self._frame.to_xy(lat, lon)
+        du, dv = np.zeros(kk.shape), np.zeros(kk.shape)
+        for k in np.unique(kk):
+            if self._local[k] is None:
+                continue        # no skill: none
+            at = kk == k
+            du[at], dv[at] = self._local_grid(int(k)).at(x[at], y[at])
+        return du, dv
+
+    def _local_grid(self, k: int) -> "_Grid":
+        """The local part after estimate k on a grid over its dives (a planner samples it tens of thousands of
+        times a plan: worked out once per estimate, then interpolated)."""
+        grid = self._grids.get(k)
+        if grid is None:
+            grid = self._grids[k] = _Grid.of(*self._local[k], self.local_m)
+        return grid
 
     def velocity(self, lat, lon, t) -> FlowSample:
         s = self.model.velocity(lat, lon, t)
         if not self._times.size:
             return s
-        du, dv = self.correction_at(np.broadcast_to(to_epoch_s(t), np.shape(s.u)))
+        shape = np.shape(s.u)
+        du, dv = self.correction_at(np.broadcast_to(to_epoch_s(t), shape), np.broadcast_to(lat, shape),
+                                    np.broadcast_to(lon, shape))
         return FlowSample(s.u + du, s.v + dv, s.status, s.forecast)   # NaN stays NaN where the model has none
 
     def describe(self, t_s: float | None = None) -> dict:
@@ -266,7 +385,89 @@ class GliADCIRC:
             out["m2_amplitude_mps"] = [round(float(math.hypot(c[1, i], c[2, i])), 4) for i in (0, 1)]
         if self._compass.size:
             out["compass_error_deg"] = round(self.compass_error_deg, 2)
+        if self._skills:
+            out["local_skill"] = round(self._skills[-1], 2)   # how much of the local part is used (0: none)
         return out
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """The local part on a regular grid (frame metres), bilinear between nodes, none beyond it.
+
+    Each node: the objective map of the dives' anomalies (`_local_map`). The grid reaches LOCAL_REACH
+    scales beyond the dives (a Gaussian there is below 1e-3); its step is LOCAL_STEP of the scale (the
+    interpolation within 1 % of the peak), coarser only to stay within LOCAL_MAX_NODES.
+    """
+
+    x0: float
+    y0: float
+    step: float
+    u: np.ndarray     # (ny, nx) m/s
+    v: np.ndarray
+
+    @classmethod
+    def of(cls, xs: np.ndarray, ys: np.ndarray, anomaly: np.ndarray, scale_m: float) -> "_Grid":
+        reach = LOCAL_REACH * scale_m
+        x0, y0 = float(xs.min()) - reach, float(ys.min()) - reach
+        width, height = float(xs.max()) + reach - x0, float(ys.max()) + reach - y0
+        step = max(LOCAL_STEP * scale_m, math.sqrt(width * height / LOCAL_MAX_NODES))
+        gx = x0 + step * np.arange(int(math.ceil(width / step)) + 1)
+        gy = y0 + step * np.arange(int(math.ceil(height / step)) + 1)
+        px, py = np.meshgrid(gx, gy)
+        part = _local_map(xs, ys, anomaly, px.reshape(-1), py.reshape(-1), scale_m)
+        return cls(x0, y0, step, part[:, 0].reshape(px.shape), part[:, 1].reshape(px.shape))
+
+    def at(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ny, nx = self.u.shape
+        fx, fy = (x - self.x0) / self.step, (y - self.y0) / self.step
+        inside = (fx >= 0) & (fx <= nx - 1) & (fy >= 0) & (fy <= ny - 1)
+        ix = np.clip(np.floor(fx).astype(int), 0, nx - 2)
+        iy = np.clip(np.floor(fy).astype(int), 0, ny - 2)
+        tx, ty = np.clip(fx - ix, 0.0, 1.0), np.clip(fy - iy, 0.0, 1.0)
+
+        def lerp(g):
+            low = g[iy, ix] * (1 - tx) + g[iy, ix + 1] * tx
+            high = g[iy + 1, ix] * (1 - tx) + g[iy + 1, ix + 1] * tx
+            return np.where(inside, low * (1 - ty) + high * ty, 0.0)
+
+        return lerp(self.u), lerp(self.v)
+
+
+def _local_map(xs: np.ndarray, ys: np.ndarray, anomaly: np.ndarray, px: np.ndarray, py: np.ndarray,
+               scale_m: float) -> np.ndarray:
+    """The local part at points (px, py) (points x 2, m/s) from the dives' anomalies (xs, ys: their points,
+    dives x LOCAL_SAMPLES): an objective map (a Gaussian process of length `scale_m`, each dive the mean along
+    its line, its anomaly noisy by LOCAL_NOISE of the signal's variance), none far from every dive."""
+    weights = _local_weights(xs, ys, anomaly, scale_m)
+    return _kernel(px[:, None, None], py[:, None, None], xs, ys, scale_m).mean(axis=-1) @ weights
+
+
+def _local_weights(xs, ys, anomaly, scale_m):
+    """The objective map's weights: (K + noise)^-1 anomaly, K the dives' Gaussians averaged along both lines."""
+    n = len(xs)
+    k = _kernel(xs.reshape(n, 1, -1, 1), ys.reshape(n, 1, -1, 1), xs.reshape(1, n, 1, -1),
+                ys.reshape(1, n, 1, -1), scale_m).mean(axis=(2, 3))
+    return np.linalg.solve(k + LOCAL_NOISE * np.eye(n), anomaly)
+
+
+def _local_skill(xs, ys, anomaly, times, scale_m) -> float:
+    """How much of the dives' anomalies the map of the other visits foretells (0: none, 1: all): each dive's
+    anomaly predicted from the dives more than LOCAL_APART_S from it (another pass, not the dives just
+    before and after, whose errors are alike in time as much as in space)."""
+    err = total = 0.0
+    for i in range(len(xs)):
+        others = np.abs(times - times[i]) > LOCAL_APART_S
+        total += float(np.sum(anomaly[i] ** 2))
+        if not others.any():
+            err += float(np.sum(anomaly[i] ** 2))
+            continue
+        guess = _local_map(xs[others], ys[others], anomaly[others], xs[i], ys[i], scale_m).mean(axis=0)
+        err += float(np.sum((anomaly[i] - guess) ** 2))
+    return 0.0 if total <= 0 else float(np.clip(1.0 - err / total, 0.0, 1.0))
+
+
+def _kernel(x1, y1, x2, y2, scale_m):
+    return np.exp(-0.5 * ((x1 - x2) ** 2 + (y1 - y2) ** 2) / scale_m ** 2)
 
 
 def dive_errors(field: GliADCIRC, along_deg: float | None = None) -> dict | None:
@@ -283,7 +484,8 @@ def dive_errors(field: GliADCIRC, along_deg: float | None = None) -> dict | None
     model = np.array([r.residual for r in used])
     # the correction's mean over each dive, as known when it began (its own estimate comes at its end)
     f = np.linspace(0.0, 1.0, DIVE_SAMPLES, endpoint=False)
-    du, dv = field.correction_at(np.array([r.start_s + f * (r.time_s - r.start_s) for r in used]))
+    lat, lon = (np.array([r.path[0][i] + f * (r.path[1][i] - r.path[0][i]) for r in used]) for i in (0, 1))
+    du, dv = field.correction_at(np.array([r.start_s + f * (r.time_s - r.start_s) for r in used]), lat, lon)
     corrected = model - np.column_stack([du.mean(axis=1), dv.mean(axis=1)])
 
     def rms(e):

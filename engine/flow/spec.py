@@ -489,13 +489,19 @@ class GliADCIRCFlow(FlowModel):
                                 "so far is an outlier, not used (unless the next dive agrees with it)")
     max_estimate_mps: Number = Field(1.5, gt=0, le=10, description="a glider estimate faster than this is "
                                      "not used")
+    local_km: Number | None = Field(2.5, gt=0, le=500, description="the correction's local part: what the fit "
+                                    "leaves of the dives' residuals, mapped to a point by the dives that ran within "
+                                    "about this distance of it (a jet or an eddy the forecast lacks); null: the "
+                                    "correction is the same everywhere")
+    local_window_h: Number = Field(72.0, gt=0, le=24 * 30, description="the local part uses the dives that ended "
+                                   "within this many hours")
 
     def build(self) -> FlowField:
         from engine.flow.gliadcirc import GliADCIRC
 
         return GliADCIRC(self.model.build(), window_h=self.window_h, decay_h=self.decay_h,
                          outlier_mps=self.outlier_mps, max_estimate_mps=self.max_estimate_mps,
-                         tide_fit_h=self.tide_fit_h)
+                         tide_fit_h=self.tide_fit_h, local_km=self.local_km, local_window_h=self.local_window_h)
 
 
 # The union of every registered type, chosen by `type:`; built after the last @flow_type.

@@ -225,3 +225,58 @@ def test_dives_all_on_one_heading_leave_a_compass_error_in_the_current_they_cann
     assert abs(field.compass_error_deg) < 1.0
     du, dv = field.correction_at(rows[-1]["fix_time"])
     assert du + math.radians(field.compass_error_deg) * 0.28 == pytest.approx(0.28 * math.sin(math.radians(3.0)), abs=0.002)
+
+
+def across_a_jet(legs: int = 12, step_m: float = 4000.0, peak: float = 0.15, width_m: float = 3000.0):
+    """A glider going east and west along a 16 km line whose middle a northward jet crosses, the forecast a steady
+    0.05 m/s east without the jet: its fixes, its estimates (the truth's mean over each dive) and the truth."""
+    from engine.geo import LocalFrame
+
+    frame = LocalFrame(31.3, -80.13)
+    centre = frame.to_latlon(8000.0, 0.0)
+    truth = flow_from_spec({"type": "sum", "fields": [
+        {"type": "uniform", "u_mps": 0.05, "v_mps": 0.0},
+        {"type": "jet", "center": [float(centre[0]), float(centre[1])], "toward_deg": 0,
+         "peak_mps": peak, "width_m": width_m}]})
+    xs = [step_m * min(k % 8, 8 - k % 8) for k in range(legs + 1)]          # 0, 4, 8, 12, 16, 12, 8, 4, 0, 4, ...
+    rows = []
+    for k, x in enumerate(xs):
+        lat, lon = frame.to_latlon(x, 0.0)
+        rows.append({"id": k + 1, "fix_time": T0 + k * (DIVE_S + SURFACE_S), "lat": float(lat), "lon": float(lon)})
+    found = dives(estimates(rows, [(0.0, 0.0)] * legs), rows, surface_time_s=SURFACE_S)
+    return rows, estimates(rows, [dive_mean(truth, d) for d in found]), truth, frame
+
+
+def test_a_jet_the_forecast_lacks_is_learned_where_the_glider_crossed_it_not_spread_along_the_line():
+    # every leg crosses the jet: a correction the same everywhere holds its mean over the line, too weak in the
+    # jet and a current that is not there at the ends of the line, where the glider turns
+    rows, found, truth, frame = across_a_jet()
+    field = GliADCIRC(Uniform(0.05, 0.0)).update(found, rows, surface_time_s=SURFACE_S)
+    t = rows[-1]["fix_time"]
+    lat, lon = frame.to_latlon(np.array([8000.0, 0.0, 16000.0]), np.zeros(3))
+    jet, west_end, east_end = field.velocity(lat, lon, t).v
+    assert jet > 0.09                                    # the jet's 0.15 peak, as 4 km dives across it see it
+    assert abs(west_end) < 0.02 and abs(east_end) < 0.02   # the truth there: under 0.001
+    assert jet - max(west_end, east_end) > 0.08
+    # far from every dive the correction is the fit's alone (the same everywhere)
+    far = frame.to_latlon(8000.0, 40000.0)
+    assert field.velocity(*far, t).v == pytest.approx(field.correction_at(t)[1], abs=1e-4)
+    # local_km: null is the correction as it was, the same everywhere
+    uniform = GliADCIRC(Uniform(0.05, 0.0), local_km=None).update(found, rows, surface_time_s=SURFACE_S)
+    assert uniform.velocity(lat, lon, t).v == pytest.approx(np.full(3, uniform.correction_at(t)[1]))
+    # and the dives were foretold better than by the uniform correction (each as known before it began)
+    assert math.hypot(*dive_errors(field)["gliadcirc_rms_mps"]) < math.hypot(*dive_errors(uniform)["gliadcirc_rms_mps"])
+
+
+def test_a_glider_noise_that_no_other_pass_foretells_leaves_the_correction_the_same_everywhere():
+    # the same line without the jet, each estimate off by a random 0.02 m/s: the dives of other passes do not
+    # foretell it, so there is no local part and the correction is the fit's, as with it off
+    rows, found, _, frame = across_a_jet(peak=0.0)
+    noise = np.random.default_rng(7).normal(0.0, 0.02, (len(found), 2))
+    noisy = [{**e, "u_mps": e["u_mps"] + du, "v_mps": e["v_mps"] + dv} for e, (du, dv) in zip(found, noise)]
+    field = GliADCIRC(Uniform(0.05, 0.0)).update(noisy, rows, surface_time_s=SURFACE_S)
+    uniform = GliADCIRC(Uniform(0.05, 0.0), local_km=None).update(noisy, rows, surface_time_s=SURFACE_S)
+    t = rows[-1]["fix_time"]
+    lat, lon = frame.to_latlon(np.linspace(0.0, 16000.0, 9), np.zeros(9))
+    assert field.velocity(lat, lon, t).u == pytest.approx(uniform.velocity(lat, lon, t).u, abs=0.005)
+    assert field.velocity(lat, lon, t).v == pytest.approx(uniform.velocity(lat, lon, t).v, abs=0.005)
