@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 
 from engine.run import flying
-from engine.checks import forecast_trust
+from engine.checks import arrival, forecast_trust
 from engine.checks import gate
 from engine.journal import outage
 from engine.checks import plausibility
@@ -286,6 +286,7 @@ class GliderCycle:
             self.journal.set_surfacing_prediction(row.id, plat, plon, made.get("plan_id"))
             miss = float(distance_m(s.lat, s.lon, plat, plon))
             offset = f", {miss:.0f} m from where the engine predicted it ({made['flying']['source']})"
+            self._check_arrival(row, made, now)
         target = self._target()
         to_target = float(distance_m(s.lat, s.lon, *target))
         message = (f"surfacing at {s.lat:.5f} {s.lon:.5f} (fix {utc_iso(s.fix_time)}), "
@@ -303,6 +304,33 @@ class GliderCycle:
         self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id, **said)
         if miss is not None and self.cfg.mission.planner != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
+
+    def _check_arrival(self, row: SurfacingRow, made: dict, now: datetime) -> None:
+        """Line control on GENIoS's plans: the target the plan flown into this fix counted as reached on the dive,
+        unless the fixes say the glider never came within its radius (engine.checks.arrival): then it is the
+        active target again. Naive's plans are left as they are (the baseline: a pilot pointing at the target)."""
+        mission = self.cfg.mission
+        if mission.kind != "line_control" or mission.planner == "naive" or not made.get("plan_id"):
+            return
+        plan = self.journal.plan(made["plan_id"])
+        legs = (plan.details or {}).get("legs") or []
+        if not legs or legs[0].get("target_index") is None:
+            return
+        passed = int(legs[0]["target_index"])
+        if passed == plan.target_index or self._target_index() != plan.target_index:
+            return      # the plan counted nothing reached on its first dive, or the engine has moved on since
+        start = self.journal.surfacing(made["surfacing_id"])
+        target = mission.targets[passed % len(mission.targets)]
+        closest = arrival.closest_approach_m(NextFix.from_json(made), (start.lat, start.lon, start.fix_time.timestamp()),
+                                             (row.lat, row.lon, row.fix_time.timestamp()), target)
+        if closest <= mission.radius_m:
+            return
+        reason = (f"target {passed + 1} not reached: by the glider's fixes its dive passed {closest:.0f} m from it "
+                  f"(radius {mission.radius_m:g} m), not through it as plan {plan.id} predicted; heading for it again")
+        log.warning("%s: %s", self.name, reason)
+        self.journal.set_state(self.name, "target_index", passed)
+        self.journal.record_decision(now, self.name, arrival.NOT_REACHED, reason, plan.id, surfacing_id=row.id,
+                                     closest_m=round(closest, 1))
 
     def _judge_fix(self, s: Surfacing) -> plausibility.FixVerdict:
         """The plausibility stage's word on a new fix of this glider, against the fixes the journal holds."""
