@@ -5,44 +5,49 @@ reached: its target index moves on to the next one, and the engine keeps that wh
 uploaded. The glider turns where its dead reckoning achieves the turn point, which the planner
 placed from the forecast; where the forecast is wrong there (a jet it lacks, a tide it has
 wrong), the glider turns somewhere else. On the forecast-error sweep's `jet-across` it turned
-580-770 m short of the far end every time, and so never reached it in a week, each plan
-heading back for the other end as if it had.
+580-770 m from the far end every time, and so never reached it in a week, each plan heading
+back for the other end as if it had.
 
-At the next fix the dive is rebuilt from its prediction and the fix (`closest_approach_m`): the
-predicted path (the glider's own dead reckoning steering its goto list, through the corrected
-forecast), moved by the prediction's miss at the fix spread evenly over the dive (what the
-forecast still got wrong, taken as steady). The target was reached when that path passes within
-its radius. When it was not, the engine says so in one line ("target 2 not reached: ...; heading
-for it again") and the next plan heads for it again (`engine.run.cycle`). Measured against the
-true track on `jet-across` (8 checks): within 70 m of the true closest approach in seven, and
-once 610 m where the glider truly passed 96 m from the target (a tide turning mid-dive): it then
-flew back through the target, a few hours lost, where counting a turn 580 m short as an arrival
-lost the far end for two days.
+At the next fix the dive is rebuilt as the glider's own navigation sees it (`closest_approach_m`):
+it achieved its first waypoint (the turn point) by dead reckoning, which runs on the current
+estimate it dived with, so it was truly there plus what that estimate got wrong until then: the
+new estimate (the dive's mean current, which the fixes measure) less the old, times the time it
+took (the waypoint's distance over the speed its dead reckoning made good toward it). The dive
+is the fix before, that point, the fix after; the target was reached when it passes within the
+radius. This does not depend on when the glider turned (its speed, a waypoint achieved early),
+which moving the prediction by its miss did: that misjudged two turns of 15 (a target passed at
+96 m and 377 m taken for 610 m and 708 m). When the target was not reached the engine says so in
+one line ("target 2 not reached: ...; heading for it again") and the next plan heads for it
+again (`engine.run.cycle`).
 """
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from engine.geo import LocalFrame, distance_to_polyline
-from engine.gplan.next_fix import NextFix
 
 NOT_REACHED = "target not reached"
 
 
-def closest_approach_m(prediction: NextFix, start: tuple[float, float, float], end: tuple[float, float, float],
-                       target: tuple[float, float]) -> float:
-    """How close the dive from `start` to `end` (lat, lon, POSIX s: the fixes) came to `target`, by the fixes.
-
-    `prediction`: the dive as predicted from `start`; its miss at `end` is spread evenly over the dive.
-    """
+def closest_approach_m(start: tuple[float, float, float], end: tuple[float, float, float],
+                       turn: tuple[float, float], before: tuple[float, float], after: tuple[float, float],
+                       speed_mps: float, surface_s: float, target: tuple[float, float]) -> float:
+    """How close the dive from fix `start` to fix `end` (lat, lon, POSIX s) came to `target`, by the glider's own
+    navigation: `turn` its first waypoint (lat, lon), `before`/`after` its current estimates (u, v m/s) at the
+    two fixes, `speed_mps` its speed through the water, `surface_s` its time at the surface before diving."""
     frame = LocalFrame(start[0], start[1])
-    t0, t1 = start[2], end[2]
-    times = np.asarray(prediction.times_s, dtype=float)
-    times = np.concatenate([[t0], times[(times > t0) & (times < t1)], [t1]])
-    x, y = frame.to_xy(np.interp(times, prediction.times_s, prediction.lats),
-                       np.interp(times, prediction.times_s, prediction.lons))
+    tx, ty = (float(v) for v in frame.to_xy(*turn))
     ex, ey = (float(v) for v in frame.to_xy(end[0], end[1]))
-    share = (times - t0) / max(t1 - t0, 1.0)
-    x, y = x + share * (ex - x[-1]), y + share * (ey - y[-1])
-    tx, ty = (float(v) for v in frame.to_xy(*target))
-    return float(distance_to_polyline(tx, ty, list(zip(x, y)), closed=False))
+    px, py = (float(v) for v in frame.to_xy(*target))
+    underwater = end[2] - start[2] - surface_s
+    points = [(0.0, 0.0), (ex, ey)]
+    reach = math.hypot(tx, ty)
+    if reach > 0 and underwater > 0:
+        dx, dy = tx / reach, ty / reach
+        along = before[0] * dx + before[1] * dy
+        side = before[0] * dy - before[1] * dx
+        made_good = along + math.sqrt(max(speed_mps ** 2 - side ** 2, 0.0))   # its dead reckoning toward the point
+        if made_good > 0 and reach / made_good < underwater:
+            took = reach / made_good
+            points.insert(1, (tx + (after[0] - before[0]) * took, ty + (after[1] - before[1]) * took))
+    return float(distance_to_polyline(px, py, points, closed=False))

@@ -320,9 +320,15 @@ class GliderCycle:
         if passed == plan.target_index or self._target_index() != plan.target_index:
             return      # the plan counted nothing reached on its first dive, or the engine has moved on since
         start = self.journal.surfacing(made["surfacing_id"])
+        waypoints = (plan.details or {}).get("waypoints") or []
+        before, after = start.depth_averaged_current, row.depth_averaged_current
+        if not waypoints or after is None or None in after or not made.get("speed_mps"):
+            return      # nothing to rebuild the dive from: the plan's word stands
         target = mission.targets[passed % len(mission.targets)]
-        closest = arrival.closest_approach_m(NextFix.from_json(made), (start.lat, start.lon, start.fix_time.timestamp()),
-                                             (row.lat, row.lon, row.fix_time.timestamp()), target)
+        closest = arrival.closest_approach_m(
+            (start.lat, start.lon, start.fix_time.timestamp()), (row.lat, row.lon, row.fix_time.timestamp()),
+            tuple(waypoints[0]), before if before is not None and None not in before else (0.0, 0.0), after,
+            float(made["speed_mps"]), float(made.get("surface_s") or 0.0), target)
         if closest <= mission.radius_m:
             return
         reason = (f"target {passed + 1} not reached: by the glider's fixes its dive passed {closest:.0f} m from it "
