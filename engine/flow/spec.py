@@ -491,8 +491,9 @@ class GliADCIRCFlow(FlowModel):
                                      "not used")
     local_km: Number | None = Field(2.5, gt=0, le=500, description="the correction's local part: what the fit "
                                     "leaves of the dives' residuals, mapped to a point by the dives that ran within "
-                                    "about this distance of it (a jet or an eddy the forecast lacks); null: the "
-                                    "correction is the same everywhere")
+                                    "about this distance of it (a jet or an eddy the forecast lacks), used as far as "
+                                    "the dives of other passes foretell it; null: the correction is the same "
+                                    "everywhere")
     local_window_h: Number = Field(72.0, gt=0, le=24 * 30, description="the local part uses the dives that ended "
                                    "within this many hours")
 
