@@ -121,6 +121,11 @@ def _paired(recent: list[float], naive_misses) -> tuple[float, float] | None:
     return sum(f for f, _ in pairs) / len(pairs), sum(n for _, n in pairs) / len(pairs)
 
 
+def measured(pairs: list[tuple[float, float | None]], rules: TrustRules) -> bool:
+    """Has a surfacing measured the forecast against naive's belief and found it no worse (`pairs`: recent_pairs)?"""
+    return any(n is not None and f - n <= rules.worse_than_naive_m for f, n in pairs)
+
+
 def recent_misses(journal, glider: str, count: int) -> list[float]:
     """The prediction misses (m) of the glider's latest `count` fixes that had a prediction, oldest first."""
     return [f for f, _ in recent_pairs(journal, glider, count)]

@@ -15,6 +15,15 @@ arrival), or, when the route is not predicted to arrive, for its horizon. Where 
 arrives the route is kept (it says where its reachable set ends). The choice is one line,
 `Choice.reason`, which the engine journals with the plan, `genios route` prints, and the TUI
 shows. This is the one place the choice is made.
+
+With `planner: track` a virtual mooring's transit makes the same choice (`plan_transit`): far
+from its mooring what counts is the time to get there, and flow-cancelling tracking is flown
+only while its own prediction does not say the naive pilot gets there sooner, both flown over
+the plan's horizon through the same forecast (the time to the target: the predicted arrival,
+or the end of the horizon and the distance left at the glider's speed). A forecast tide four
+times the true one made the first transit plan heading across a tide it could not beat
+predicted 2.6 km farther from the mooring after a day than heading at it; flown, the glider
+was 3.6 km behind naive after one dive. On station the tracker's station keeping is kept.
 """
 from __future__ import annotations
 
@@ -116,3 +125,66 @@ def plan_fastest(fix, fix_time_s, mission, target_index, glider, flow, horizon_s
     chosen_h = arrivals[choice.chosen]
     return dataclasses.replace(plan, route=route, choice=choice,
                                arrival_s=None if chosen_h is None else fix_time_s + chosen_h * 3600.0)
+
+
+def time_to_target_h(plan: Plan, fix, fix_time_s: float, target, speed_mps: float) -> float:
+    """Hours from the fix to the target: the plan's predicted arrival, else its last predicted surfacing
+    and the distance left from there at the glider's speed through the water."""
+    from engine.geo import distance_m
+
+    if plan.arrival_s is not None:
+        return (plan.arrival_s - fix_time_s) / 3600.0
+    if not plan.legs:
+        return float(distance_m(*fix, *target)) / speed_mps / 3600.0
+    last = plan.legs[-1]
+    return (last.end_time_s - fix_time_s + float(distance_m(*last.end, *target)) / speed_mps) / 3600.0
+
+
+def plan_transit(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current, *, rules,
+                 getting_there: bool = True, forecast_measured: bool = True) -> Plan:
+    """Flow-cancelling tracking, or on a mooring's transit the naive pilot when its own prediction says naive
+    gets there sooner (through the same forecast), with the `Choice` in `Plan.choice`.
+
+    `getting_there`: the mooring is not yet kept (on station the tracker's station keeping is
+    flown as it is). `forecast_measured`: the forecast has been measured against naive's belief
+    and was no worse (`forecast_trust.measured`); until then the transit is naive's: a transit
+    bets hours on the forecast, and a forecast nothing has measured may be four times wrong.
+    """
+    import dataclasses
+
+    from engine.gplan.naive import plan_naive
+    from engine.gplan.planner import LOOP
+    from engine.gplan.tracking import plan_genios
+
+    clock = time.perf_counter()
+    track = plan_genios(fix, fix_time_s, mission, target_index, glider, flow, horizon_s=horizon_s,
+                        glider_current=glider_current, rules=rules, getting_there=getting_there)
+    spent = {"track": time.perf_counter() - clock}
+    target = mission.targets[target_index]
+    # a line holds its line; a list that loops is station keeping from the first dive
+    if mission.kind != "virtual_mooring" or not getting_there or track.num_legs_to_run == LOOP:
+        return track
+    clock = time.perf_counter()
+    naive = plan_naive(fix, fix_time_s, mission, target_index, glider, horizon_s=horizon_s, flow=flow,
+                       glider_current=glider_current, rules=rules)
+    spent["naive"] = time.perf_counter() - clock
+    hours = {m: time_to_target_h(p, fix, fix_time_s, target, glider.speed_mps)
+             for m, p in (("track", track), ("naive", naive))}
+    flown = {m: (p.legs[-1].end_time_s - fix_time_s) / 3600.0 if p.legs else 0.0
+             for m, p in (("track", track), ("naive", naive))}
+
+    def said(m, p):
+        return (f"{m} arrives in {hours[m]:.2f} h" if p.arrival_s is not None else
+                f"{m} about {hours[m]:.1f} h (not within its {flown[m]:.0f} h)")
+
+    both = f"{said('track', track)}; {said('naive', naive)}"
+    if not forecast_measured:
+        return dataclasses.replace(naive, choice=Choice(
+            "naive", f"flying {NAMES['naive']} to the target: no surfacing has yet measured the forecast against "
+                     f"the glider's own current ({both})", hours, flown, spent))
+    if hours["naive"] * 3600.0 < hours["track"] * 3600.0 - TIE_S:
+        return dataclasses.replace(naive, choice=Choice(
+            "naive", f"flying {NAMES['naive']}, not {NAMES['track']}: its own prediction says {NAMES['naive']} "
+                     f"gets to the target sooner ({both})", hours, flown, spent))
+    return dataclasses.replace(track, choice=Choice(
+        "track", f"flying {NAMES['track']}: predicted no later than {NAMES['naive']} ({both})", hours, flown, spent))

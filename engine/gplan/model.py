@@ -102,4 +102,5 @@ class Plan:
     warnings: tuple[str, ...]
     route: object = None                             # engine.gplan.astar.Route the legs track (planner astar)
     arrival_s: float | None = None                   # when the glider model flying the plan reaches the target
+                                                     # (its active one at the fix; within the horizon, else None)
     choice: object = None                            # engine.gplan.choice.Choice: route or baseline, and why

@@ -155,7 +155,19 @@ class Planner:
         surfacing = (*self._latlon(*first.path.end), first.t + first.path.duration_s)
         return Plan(planner=self.planner, waypoints=tuple(self._latlon(*w) for w in file_xy),
                     num_legs_to_run=legs_to_run, legs=tuple(legs), predicted_surfacing=surfacing,
-                    target_index=self.index, warnings=tuple(dict.fromkeys(self.warnings)))
+                    target_index=self.index, warnings=tuple(dict.fromkeys(self.warnings)),
+                    arrival_s=self._arrival(dives))
+
+    def _arrival(self, dives) -> float | None:
+        """When the predicted track first comes within the radius of the target active at the fix (None: not
+        within the horizon)."""
+        tx, ty = self.targets_xy[self.start_index]
+        for d in dives:
+            for path in (d.drift, d.path):
+                inside = np.flatnonzero(np.hypot(path.x - tx, path.y - ty) <= self.mission.radius_m)
+                if inside.size:
+                    return float(path.t[inside[0]])
+        return None
 
     def _dive(self, x, y, t, points, legs_to_run, index=0):
         goto = self.predict.goto(points, legs_to_run, x, y, t, index)

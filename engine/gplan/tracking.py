@@ -79,6 +79,9 @@ MAX_HEADING_ITERATIONS = 6
 # Station-keeping aim points tried for the next dive: the target, and rings of offsets around it.
 STATION_RINGS_M = (300.0, 700.0, 1500.0, 3000.0)
 RING_DIRECTIONS = 8
+# Station keeping that starts outside the target's radius: the aim points predicted to come within it
+# this close to the soonest count as arriving together, and of them the one nearest on average is kept.
+ARRIVAL_TIE_S = 900.0
 # Line control's turn points tried beside the target when turning at the target itself is predicted
 # to pass more than half the target's radius from it.
 TURN_RINGS_M = (250.0, 500.0)
@@ -110,15 +113,19 @@ def ring_points(x: float, y: float, radii_m) -> list[tuple[float, float]]:
 def plan_genios(fix: tuple[float, float], fix_time_s: float, mission: Mission, target_index: int,
                 glider: GliderModel, flow: FlowField, horizon_s: float = 24 * 3600,
                 glider_current: tuple[float, float] | None = None, *, rules: SafetyRules = NO_RULES,
-                dt_s: float = MAX_DT_S, integrator: str = "sweeps") -> Plan:
+                dt_s: float = MAX_DT_S, integrator: str = "sweeps", getting_there: bool = False) -> Plan:
     """Flow-cancelling waypoints for the next `horizon_s` from a fix, within `rules`, and the predicted surfacing.
 
     `glider_current` is the glider's own depth-averaged current estimate (m_water_vx/vy),
     used only to model how it aims off when `glider.current_correction` is on.
     `integrator` "stepwise" runs the plain one-step-at-a-time RK4 (same answer, slower).
+    `getting_there`: a mooring not yet kept (the engine knows from its journal): station keeping
+    that starts outside the radius aims for the soonest arrival before the mean distance.
     """
-    return _GeniosPlanner(fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
-                          glider_current, rules, dt_s, integrator).run()
+    planner = _GeniosPlanner(fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
+                             glider_current, rules, dt_s, integrator)
+    planner.getting_there = getting_there
+    return planner.run()
 
 
 def waypoint_reach(ax, ay, dx, dy, dr_speed, tau, budget_m, far: bool):
@@ -148,6 +155,7 @@ def _angle_diff(a: float, b: float) -> float:
 class _GeniosPlanner(Planner):
     planner = "track"
     far_waypoints = False     # see FAR_SHARE
+    getting_there = False     # see plan_genios
 
     # --- design, then the prediction of the finished list ----------------------------------
 
@@ -554,7 +562,17 @@ class _GeniosPlanner(Planner):
         return float(np.sqrt(np.mean(d * d)))
 
     def _station_leg(self, k, x, y, t, planned, *, choose_offset: bool, in_file: bool):
-        """Station keeping: circle the best aim point; None if no candidate point fits the rules (in the file)."""
+        """Station keeping: circle the best aim point; None if no candidate point fits the rules (in the file).
+
+        The best is the one whose predicted dive stays nearest the target on average, except
+        that a glider getting there (`getting_there`: not yet on station) that dives outside the
+        target's radius wants the time to it first: the aim points predicted to come within it
+        soonest (within ARRIVAL_TIE_S; one that does not, at the dive's end plus the distance
+        left at its speed) go first. Aiming up-tide of the target for the lowest mean distance,
+        a glider 3 km out passed 580 m from it and came in a dive later, 4.5 h after naive,
+        which heads at it. On station the glider's excursions out of the radius are the tide's,
+        and the mean distance is what counts.
+        """
         tx, ty = self.targets_xy[self.index]
         candidates = [(tx, ty)]
         if choose_offset:
@@ -562,19 +580,27 @@ class _GeniosPlanner(Planner):
         previous = planned[-1] if planned else (0.0, 0.0)
         if in_file:
             candidates = [c for c in candidates if self.fit.problem(previous, c, first=not planned) is None]
-        best = None
+        scored = []
         for (wx, wy), (flight, path) in zip(candidates, self._dives(x, y, t, [[c] for c in candidates], LOOP)):
             if in_file and self.fit.track_problem(path.x, path.y) is not None:
                 continue
-            cost = float(np.mean(np.hypot(path.x - tx, path.y - ty)))  # time-averaged distance
-            if best is None or cost < best[0]:
-                best = (cost, (wx, wy), flight, path)
-        if best is None:
+            d = np.hypot(path.x - tx, path.y - ty)
+            inside = np.flatnonzero(d <= self.mission.radius_m)
+            # when it gets there: within the radius, else the dive's end and the distance left at its speed
+            entry = (float(path.t[inside[0]]) if inside.size else
+                     float(path.t[-1]) + max(float(d[-1]) - self.mission.radius_m, 0.0) / self.glider.speed_mps)
+            scored.append((entry, float(np.mean(d)), (wx, wy), flight, path))   # mean: time-averaged distance
+        if not scored:
             return None
-        cost, waypoint, flight, path = best
+        arriving = self.getting_there and math.hypot(x - tx, y - ty) > self.mission.radius_m
+        if arriving:
+            soonest = min(s[0] for s in scored)
+            scored = [s for s in scored if s[0] <= soonest + ARRIVAL_TIE_S]
+        entry, cost, waypoint, flight, path = min(scored, key=lambda s: s[1])
         offset = math.hypot(waypoint[0] - tx, waypoint[1] - ty)
+        arriving = f"getting there: at the target in about {(entry - t) / 3600.0:.1f} h, " if arriving else ""
         note = (f"station keeping: aiming {offset:.0f} m off the target against the predicted flow "
-                f"(predicted mean distance {cost:.0f} m)" if offset > 0 else
-                f"station keeping at the target (predicted mean distance {cost:.0f} m)")
+                f"({arriving}predicted mean distance {cost:.0f} m)" if offset > 0 else
+                f"station keeping at the target ({arriving}predicted mean distance {cost:.0f} m)")
         return PlannedDive("station", (waypoint,), waypoint, self.index, True, note, flight=flight, path=path)
 

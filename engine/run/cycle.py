@@ -556,7 +556,7 @@ class GliderCycle:
             self.name, latest.id, created_at=now, planner=plan.planner, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
             details={**_plan_details(plan), **_forecast_details(flow, latest),
-                     "forecast_trust": self._trust()["state"]},
+                     "forecast_trust": self._trust()["state"], **self._station_at(plan)},
         )
         if plan.choice is not None:
             self.journal.record_decision(now, self.name, "planner choice", plan.choice.reason, row.id,
@@ -631,8 +631,30 @@ class GliderCycle:
             # the route, or a baseline its own prediction says arrives sooner (engine.gplan.choice)
             return plan_fastest(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
                                 rules=self.cfg.safety)
+        if self.cfg.mission.kind == "virtual_mooring":
+            from engine.gplan.choice import plan_transit
+
+            # its transit, or naive's when its own prediction says naive gets there sooner (engine.gplan.choice)
+            rules = self.cfg.trust or forecast_trust.TrustRules()
+            measured = self.mode != "autonomous" or not rules.enabled or forecast_trust.measured(
+                forecast_trust.recent_pairs(self.journal, self.name, rules.misses), rules)
+            return plan_transit(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
+                                rules=self.cfg.safety, getting_there=not self._kept(index),
+                                forecast_measured=measured)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
+
+    def _station_at(self, plan) -> dict:
+        """A mooring's station-keeping plan (the tracker's looped list) names its target: `_kept` reads it."""
+        if self.cfg.mission.kind != "virtual_mooring" or plan.planner != "track" or plan.num_legs_to_run != -1:
+            return {}
+        return {"station_at": [round(c, 6) for c in self.cfg.mission.targets[plan.target_index]]}
+
+    def _kept(self, index: int) -> bool:
+        """Has the glider been keeping station at this target: has it taken a station-keeping plan for it?"""
+        target = [round(c, 6) for c in self.cfg.mission.targets[index]]
+        return any(p.state == "delivered" and p.details.get("station_at") == target
+                   for p in self.journal.plans(self.name))
 
     def _judge(self, text: str, made_from: SurfacingRow) -> tuple[str, ...]:
         """The safety check of a goto file's parsed-back text, against the fix it was made from."""
