@@ -131,15 +131,18 @@ def test_a_plan_failing_the_safety_check_is_never_uploaded(site, real_logs, monk
     # forecast): here it puts its first waypoint far outside the operating area.
     import dataclasses
 
+    import engine.gplan.naive as naive
     import engine.gplan.tracking as tracking
 
-    real_plan = tracking.plan_genios
+    def astray(real_plan):
+        def plan_astray(*args, **kwargs):
+            plan = real_plan(*args, **kwargs)
+            return dataclasses.replace(plan, waypoints=((62.9, 2.75),) + plan.waypoints[1:])
+        return plan_astray
 
-    def astray(*args, **kwargs):
-        plan = real_plan(*args, **kwargs)
-        return dataclasses.replace(plan, waypoints=((62.9, 2.75),) + plan.waypoints[1:])
-
-    monkeypatch.setattr(tracking, "plan_genios", astray)
+    # both the planners a mooring's transit chooses between (engine.gplan.choice.plan_transit)
+    monkeypatch.setattr(tracking, "plan_genios", astray(tracking.plan_genios))
+    monkeypatch.setattr(naive, "plan_naive", astray(naive.plan_naive))
     site.write_config(mode="autonomous")
     site.drop_log(real_logs[0])
     assert run("engine", "run", "--once", "--config", str(site.config)) == 0
