@@ -90,3 +90,32 @@ def test_a_transit_predicted_slower_than_heading_at_the_target_is_not_flown():
     # on a line the tracker holds its line: no choice
     line = dataclasses.replace(g.mission, kind="line_control", targets=((31.40, -80.87), MOORING))
     assert plan_transit((31.40, -80.87), start, line, 1, model, flow, 24 * 3600, None, rules=g.safety).choice is None
+
+
+def test_station_keeping_from_outside_the_radius_aims_to_get_there_first_until_it_has_kept_station():
+    """3 km NE of the mooring, 9 h into the shelf's tide: aiming up-tide for the lowest mean distance comes in
+    later than aiming for the soonest arrival; once on station the mean distance decides again."""
+    import math
+
+    from engine.geo import LocalFrame
+    from engine.gplan.tracking import plan_genios
+
+    config = mooring(None)
+    g = config.gliders[0]
+    model = GliderModel(speed_mps=0.28, surfacing_interval_s=4 * 3600, surface_time_s=720, waypoint_radius_m=100)
+    flow = flow_from_spec(TRUTH)
+    target = (31.3000, -80.1333)
+    mission = dataclasses.replace(g.mission, targets=(target,))
+    lat, lon = LocalFrame(*target).to_latlon(3000 * math.sin(math.radians(45)), 3000 * math.cos(math.radians(45)))
+    fix, t = (float(lat), float(lon)), config.simulation.start_time_s + 9 * 3600
+
+    def planned(getting_there):
+        plan = plan_genios(fix, t, mission, 0, model, flow, glider_current=(0.05, 0.09), rules=g.safety,
+                           getting_there=getting_there)
+        return (plan.arrival_s - t) / 3600.0, plan.legs[0].note
+
+    arriving_h, note = planned(True)
+    on_station_h, station_note = planned(False)
+    assert arriving_h < on_station_h - 0.5
+    assert note.startswith("station keeping") and "getting there: at the target in about" in note
+    assert "getting there" not in station_note
