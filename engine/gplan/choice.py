@@ -16,14 +16,15 @@ arrives the route is kept (it says where its reachable set ends). The choice is 
 `Choice.reason`, which the engine journals with the plan, `genios route` prints, and the TUI
 shows. This is the one place the choice is made.
 
-With `planner: track` a virtual mooring's transit makes the same choice (`plan_transit`): far
-from its mooring what counts is the time to get there, and flow-cancelling tracking is flown
-only while its own prediction does not say the naive pilot gets there sooner, both flown over
-the plan's horizon through the same forecast (the time to the target: the predicted arrival,
-or the end of the horizon and the distance left at the glider's speed). A forecast tide four
-times the true one made the first transit plan heading across a tide it could not beat
-predicted 2.6 km farther from the mooring after a day than heading at it; flown, the glider
-was 3.6 km behind naive after one dive. On station the tracker's station keeping is kept.
+With `planner: track` a virtual mooring's transit, until the glider has kept station there, is
+chosen here too (`plan_transit`): far from its mooring what counts is the time to get there.
+Flow-cancelling tracking is flown once a surfacing has measured the forecast against the
+glider's own current and found it no worse (`forecast_trust.measured`), and only while its own
+prediction is no later than naive's through the same forecast (the time to the target: the
+predicted arrival, or the end of the horizon and the distance left at the glider's speed);
+otherwise the naive pilot. With the forecast's tide four times the truth's, the first two dives
+tracked across a tide that was not there, 5.8 km behind naive after them (the forecast itself
+said tracking was 0.8 h sooner). On station the tracker's station keeping is flown as it is.
 """
 from __future__ import annotations
 

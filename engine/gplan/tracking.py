@@ -598,9 +598,9 @@ class _GeniosPlanner(Planner):
             scored = [s for s in scored if s[0] <= soonest + ARRIVAL_TIE_S]
         entry, cost, waypoint, flight, path = min(scored, key=lambda s: s[1])
         offset = math.hypot(waypoint[0] - tx, waypoint[1] - ty)
-        arriving = f"getting there: at the target in about {(entry - t) / 3600.0:.1f} h, " if arriving else ""
+        soon = f"getting there: at the target in about {(entry - t) / 3600.0:.1f} h, " if arriving else ""
         note = (f"station keeping: aiming {offset:.0f} m off the target against the predicted flow "
-                f"({arriving}predicted mean distance {cost:.0f} m)" if offset > 0 else
-                f"station keeping at the target ({arriving}predicted mean distance {cost:.0f} m)")
+                f"({soon}predicted mean distance {cost:.0f} m)" if offset > 0 else
+                f"station keeping at the target ({soon}predicted mean distance {cost:.0f} m)")
         return PlannedDive("station", (waypoint,), waypoint, self.index, True, note, flight=flight, path=path)
 

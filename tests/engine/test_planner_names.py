@@ -22,6 +22,7 @@ from tests.in_process import genios
 from tests_paths import CONFIG_DIR
 
 MOORING = CONFIG_DIR / "sim-grays-reef-mooring.yaml"
+LINE = CONFIG_DIR / "sim-grays-reef-line.yaml"
 OLD_JOURNAL = Path(__file__).parent / "data" / "journal_before_planner.sql"
 SHIPPED_MISSION = ", radius_m: 500, planner: track}"
 
@@ -143,8 +144,11 @@ def test_a_journal_written_before_the_rename_opens_and_its_genios_plans_read_as_
 
 
 def _simulated(tmp_path: Path, name: str, *planner: str):
-    """`genios simulate` of 5 h of the shipped mooring: (its JSON, every plan's planner in its journal, stderr)."""
-    done = genios("simulate", "--config", str(MOORING), "--hours", "5", "--json",
+    """`genios simulate` of 5 h of the shipped line: (its JSON, every plan's planner in its journal, stderr).
+
+    The line, not the mooring: a mooring's transit flies naive until a surfacing has measured the forecast
+    (engine.gplan.choice.plan_transit), so 5 h of it would be naive's whatever the planner."""
+    done = genios("simulate", "--config", str(LINE), "--hours", "5", "--json",
                   "--state-dir", str(tmp_path / name), *planner)
     assert done.returncode == 0, done.stderr
     journal = Journal(tmp_path / name / "state" / "journal.sqlite", create=False, readonly=True)
