@@ -631,18 +631,21 @@ class GliderCycle:
             # the route, or a baseline its own prediction says arrives sooner (engine.gplan.choice)
             return plan_fastest(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
                                 rules=self.cfg.safety)
-        if self.cfg.mission.kind == "virtual_mooring":
+        mooring = self.cfg.mission.kind == "virtual_mooring"
+        trust = self.cfg.trust or forecast_trust.TrustRules()
+        if mooring and trust.enabled:
             from engine.gplan.choice import plan_transit
 
-            # its transit, or naive's when its own prediction says naive gets there sooner (engine.gplan.choice)
-            rules = self.cfg.trust or forecast_trust.TrustRules()
-            measured = self.mode != "autonomous" or not rules.enabled or forecast_trust.measured(
-                forecast_trust.recent_pairs(self.journal, self.name, rules.misses), rules)
+            # its transit, or naive's when its own prediction says naive gets there sooner (engine.gplan.choice);
+            # with the trust switch off the engine never steers as naive on its own
+            measured = self.mode != "autonomous" or forecast_trust.measured(
+                forecast_trust.recent_pairs(self.journal, self.name, trust.misses), trust)
             return plan_transit(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
                                 rules=self.cfg.safety, getting_there=not self._kept(index),
                                 forecast_measured=measured)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
-                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
+                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety,
+                                    getting_there=mooring and not self._kept(index))
 
     def _station_at(self, plan) -> dict:
         """A mooring's station-keeping plan (the tracker's looped list) names its target: `_kept` reads it."""
