@@ -69,7 +69,8 @@ def test_dry_run_records_what_it_would_have_sent(site, real_logs):
     assert plan.state == "withheld" and "would have uploaded" in plan.reason
     assert recorded.read_text() == plan.goto_text                      # byte for byte what autonomy would send
     assert [d["kind"] for d in j.decisions("unit_1033") if d["plan_id"] == plan.id] == [
-        "plan proposed", "plan uploading", "plan withheld"]             # the autonomous path, last write diverted
+        "plan proposed", "planner choice", "plan uploading", "plan withheld"]   # the autonomous path, last write
+    # diverted (a mooring's transit says which planner flies it and why: engine.gplan.choice.plan_transit)
     j.close()
 
 
