@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 
 from engine.run import flying
-from engine.checks import forecast_trust
+from engine.checks import arrival, forecast_trust
 from engine.checks import gate
 from engine.journal import outage
 from engine.checks import plausibility
@@ -286,6 +286,7 @@ class GliderCycle:
             self.journal.set_surfacing_prediction(row.id, plat, plon, made.get("plan_id"))
             miss = float(distance_m(s.lat, s.lon, plat, plon))
             offset = f", {miss:.0f} m from where the engine predicted it ({made['flying']['source']})"
+            self._check_arrival(row, made, now)
         target = self._target()
         to_target = float(distance_m(s.lat, s.lon, *target))
         message = (f"surfacing at {s.lat:.5f} {s.lon:.5f} (fix {utc_iso(s.fix_time)}), "
@@ -303,6 +304,39 @@ class GliderCycle:
         self.journal.record_decision(now, self.name, "surfacing", message, surfacing_id=row.id, **said)
         if miss is not None and self.cfg.mission.planner != "naive":   # naive predicts in still water: no forecast
             self._judge_forecast(row, now)
+
+    def _check_arrival(self, row: SurfacingRow, made: dict, now: datetime) -> None:
+        """Line control on GENIoS's plans: the target the plan flown into this fix counted as reached on the dive,
+        unless the fixes say the glider never came within its radius (engine.checks.arrival): then it is the
+        active target again. Naive's plans are left as they are (the baseline: a pilot pointing at the target)."""
+        mission = self.cfg.mission
+        if mission.kind != "line_control" or mission.planner == "naive" or not made.get("plan_id"):
+            return
+        plan = self.journal.plan(made["plan_id"])
+        legs = (plan.details or {}).get("legs") or []
+        if not legs or legs[0].get("target_index") is None:
+            return
+        passed = int(legs[0]["target_index"])
+        if passed == plan.target_index or self._target_index() != plan.target_index:
+            return      # the plan counted nothing reached on its first dive, or the engine has moved on since
+        start = self.journal.surfacing(made["surfacing_id"])
+        waypoints = (plan.details or {}).get("waypoints") or []
+        before, after = start.depth_averaged_current, row.depth_averaged_current
+        if not waypoints or after is None or None in after or not made.get("speed_mps"):
+            return      # nothing to rebuild the dive from: the plan's word stands
+        target = mission.targets[passed % len(mission.targets)]
+        closest = arrival.closest_approach_m(
+            (start.lat, start.lon, start.fix_time.timestamp()), (row.lat, row.lon, row.fix_time.timestamp()),
+            tuple(waypoints[0]), before if before is not None and None not in before else (0.0, 0.0), after,
+            float(made["speed_mps"]), float(made.get("surface_s") or 0.0), target)
+        if closest <= mission.radius_m:
+            return
+        reason = (f"target {passed + 1} not reached: by the glider's fixes its dive passed {closest:.0f} m from it "
+                  f"(radius {mission.radius_m:g} m), not through it as plan {plan.id} predicted; heading for it again")
+        log.warning("%s: %s", self.name, reason)
+        self.journal.set_state(self.name, "target_index", passed)
+        self.journal.record_decision(now, self.name, arrival.NOT_REACHED, reason, plan.id, surfacing_id=row.id,
+                                     closest_m=round(closest, 1))
 
     def _judge_fix(self, s: Surfacing) -> plausibility.FixVerdict:
         """The plausibility stage's word on a new fix of this glider, against the fixes the journal holds."""
@@ -556,7 +590,7 @@ class GliderCycle:
             self.name, latest.id, created_at=now, planner=plan.planner, sha256=sha, goto_text=text,
             state=state, reason=reason, target_index=plan.target_index, predicted=_predicted(plan),
             details={**_plan_details(plan), **_forecast_details(flow, latest),
-                     "forecast_trust": self._trust()["state"]},
+                     "forecast_trust": self._trust()["state"], **self._station_at(plan)},
         )
         if plan.choice is not None:
             self.journal.record_decision(now, self.name, "planner choice", plan.choice.reason, row.id,
@@ -631,8 +665,33 @@ class GliderCycle:
             # the route, or a baseline its own prediction says arrives sooner (engine.gplan.choice)
             return plan_fastest(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
                                 rules=self.cfg.safety, previous_route=self._last_route(index))
+        mooring = self.cfg.mission.kind == "virtual_mooring"
+        trust = self.cfg.trust or forecast_trust.TrustRules()
+        if mooring and trust.enabled:
+            from engine.gplan.choice import plan_transit
+
+            # its transit, or naive's when its own prediction says naive gets there sooner (engine.gplan.choice);
+            # with the trust switch off the engine never steers as naive on its own
+            measured = self.mode != "autonomous" or forecast_trust.measured(
+                forecast_trust.recent_pairs(self.journal, self.name, trust.misses), trust)
+            return plan_transit(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
+                                rules=self.cfg.safety, getting_there=not self._kept(index),
+                                forecast_measured=measured)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
-                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety)
+                                    horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety,
+                                    getting_there=mooring and not self._kept(index))
+
+    def _station_at(self, plan) -> dict:
+        """A mooring's station-keeping plan (the tracker's looped list) names its target: `_kept` reads it."""
+        if self.cfg.mission.kind != "virtual_mooring" or plan.planner != "track" or plan.num_legs_to_run != -1:
+            return {}
+        return {"station_at": [round(c, 6) for c in self.cfg.mission.targets[plan.target_index]]}
+
+    def _kept(self, index: int) -> bool:
+        """Has the glider been keeping station at this target: has it taken a station-keeping plan for it?"""
+        target = [round(c, 6) for c in self.cfg.mission.targets[index]]
+        return any(p.state == "delivered" and p.details.get("station_at") == target
+                   for p in self.journal.plans(self.name))
 
     def _last_route(self, index: int):
         """The route the last plan found to target `index` ((lat, lon, POSIX s) points), or None.
