@@ -273,6 +273,24 @@ class LateFlow(FlowModel):
 
 
 @flow_type
+class TidalStreamFlow(FlowModel):
+    """`field`'s current flooding and ebbing with the tide: its value times cos(2π(t − epoch)/period − phase)
+    (a jet through a strait that turns with the tide, slack where `field` is still)."""
+
+    type: Literal["tidal_stream"]
+    field: "FlowSpec" = Field(description="the stream at full flood, phase 0 (a flow mapping, e.g. a jet)")
+    period_s: Number = Field(M2_PERIOD_S, ge=SHORTEST_PERIOD_S, description="tidal period (s); the default is M2 "
+                                                                             "(12.42 h)")
+    epoch: Epoch = Field(0.0, description="when the phase angle is zero, before the lag (default 1970-01-01)")
+    phase_deg: Number = Field(0.0, description="phase lag (degrees): full flood phase_deg / 360 periods after epoch")
+
+    def build(self) -> FlowField:
+        from engine.flow.analytic import TidalStream
+
+        return TidalStream(self.field.build(), self.period_s, self.epoch, self.phase_deg)
+
+
+@flow_type
 class BoundedFlow(_Box):
     """`field` inside a lat/lon box, OUTSIDE beyond it."""
 

@@ -35,6 +35,8 @@ the reachable set ends) and the legs fall back to tracking the target itself.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from engine.flow.base import FlowField
@@ -59,6 +61,7 @@ class _RouteTracker(_GeniosPlanner):
         self.route_xyt = None
         self.dives = None
         self._arrived = False
+        self._on_schedule = False     # this leg aims where a per-dive route is when the dive ends
         if route is not None and route.feasible and len(route.points) >= 2:
             lats = np.array([p[0] for p in route.points])
             lons = np.array([p[1] for p in route.points])
@@ -67,7 +70,22 @@ class _RouteTracker(_GeniosPlanner):
             self.route_xyt = (np.asarray(x, float), np.asarray(y, float), ts)
         self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
 
+    def _wanted_heading(self, pos, aim, path):
+        """Holding the line to the route, as tracking does; but where a cross-flow stronger than the glider
+        will not let it be held (inside a tidal stream), the route's own heading on its schedule: the one
+        that puts the glider where the route is when the dive ends (the water it must make good, the
+        flow met carrying the rest). Holding the line there saturates and leaves the route for good: the
+        tidal gate's route (config/bench-tidal-gate.yaml) was then never flown in, tracking it."""
+        wanted = super()._wanted_heading(pos, aim, path)
+        if wanted[1] or not self._on_schedule or path.duration_s <= 0:
+            return wanted
+        fx, fy = path.mean_flow()
+        wx = aim[0] - pos[0] - fx * path.duration_s
+        wy = aim[1] - pos[1] - fy * path.duration_s
+        return math.atan2(wx, wy) % math.tau, False, f"{wanted[2]}: flying the route's heading"
+
     def _aim(self, x, y, t):
+        self._on_schedule = False
         if self.route_xyt is None or self.index != self.start_index:
             return super()._aim(x, y, t)
         rx, ry, rt = self.route_xyt
@@ -77,6 +95,7 @@ class _RouteTracker(_GeniosPlanner):
             ahead = t + g.surfacing_interval_s
             if ahead >= rt[-1]:
                 return super()._aim(x, y, t)
+            self._on_schedule = True
             return float(np.interp(ahead, rt, rx)), float(np.interp(ahead, rt, ry))
         # a grid route spreads the glider's speed over the cycle: its point one cycle ahead of the nearest one
         # progress: the nearest point on the route's segments

@@ -259,6 +259,11 @@ class _GeniosPlanner(Planner):
             return target
         return ax + ex * ahead / length, ay + ey * ahead / length
 
+    def _wanted_heading(self, pos, aim, path) -> tuple[float, bool, str]:
+        """The heading the flow met along `path` calls for: the one holding the line to `aim` (a route tracker's
+        may differ), whether the line can be held, and why not."""
+        return flow_cancelling_heading(pos, aim, path.mean_flow(), self.glider.speed_mps)
+
     def _genios_leg(self, k, x, y, t, planned):
         g = self.glider
         target = self._aim(x, y, t)
@@ -274,7 +279,7 @@ class _GeniosPlanner(Planner):
                 return None
             flight, path = self._dive(x, y, t, [waypoint], TRAVERSE_ONCE)
             # the heading the flow met along this very path calls for, against what was flown
-            wanted, feasible, law_note = flow_cancelling_heading((x, y), target, path.mean_flow(), g.speed_mps)
+            wanted, feasible, law_note = self._wanted_heading((x, y), target, path)
             error = _angle_diff(wanted, math.atan2(path.water_x, path.water_y))
             if abs(error) * g.speed_mps * g.surfacing_interval_s < HEADING_TOL_M:
                 break
