@@ -24,7 +24,7 @@ gliders:
       target: [32.0, -64.9470]     # 5 km east of the channel's axis
       radius_m: 500
       planner: astar
-      astar: {cells: 100, refine: 1, neighbourhood: 4, objective: time, horizon_days: 2}   # then headings optimised
+      astar: {cells: 200, refine: 1, neighbourhood: 4, objective: time, horizon_days: 2}   # then headings optimised
     mode: autonomous
     glider:
       speed_mps: 0.3
@@ -55,7 +55,7 @@ gliders:
       max_first_waypoint_km: 30
       max_leg_km: 30
       max_fix_age_h: 6
-      operating_area: [[31.85, -65.12], [32.25, -65.12], [32.25, -64.88], [31.85, -64.88]]
+      operating_area: [[31.75, -65.3], [32.25, -65.3], [32.25, -64.7], [31.75, -64.7]]   # room for far waypoints
 
 simulation:
   seed: 13

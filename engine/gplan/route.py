@@ -50,6 +50,7 @@ from engine.gplan.tracking import _GeniosPlanner
 from engine.settings.planner import PLANNERS
 from engine.checks.safety import SafetyRules
 
+ROUTE_MISS_M = 500.0         # a per-dive leg holding the line further than this from the route flies its heading
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 
 
@@ -61,7 +62,9 @@ class _RouteTracker(_GeniosPlanner):
         self.route_xyt = None
         self.dives = None
         self._arrived = False
-        self._on_schedule = False     # this leg aims where a per-dive route is when the dive ends
+        self._on_schedule = False     # this leg aims where a per-dive route is when the dive ends ...
+        self._own_heading = False     # ... and flies the route's heading, not the line (_wanted_heading)
+        self._aim_time = 0.0          # when the route is at the aim
         if route is not None and route.feasible and len(route.points) >= 2:
             lats = np.array([p[0] for p in route.points])
             lons = np.array([p[1] for p in route.points])
@@ -71,21 +74,35 @@ class _RouteTracker(_GeniosPlanner):
         self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
 
     def _wanted_heading(self, pos, aim, path):
-        """Holding the line to the route, as tracking does; but where a cross-flow stronger than the glider
-        will not let it be held (inside a tidal stream), the route's own heading on its schedule: the one
-        that puts the glider where the route is when the dive ends (the water it must make good, the
-        flow met carrying the rest). Holding the line there saturates and leaves the route for good: the
-        tidal gate's route (config/bench-tidal-gate.yaml) was then never flown in, tracking it."""
+        """Holding the line to the route, as tracking does; but on a per-dive route, where the line cannot be
+        held (a cross-flow stronger than the glider) or holding it ends the dive more than ROUTE_MISS_M from
+        where the route is then, the route's own heading on its schedule for the rest of the leg: the one that
+        puts the glider where the route is when the dive ends (the water it must make good, the flow met
+        carrying the rest). A route that waits for the tide (config/bench-tidal-gate.yaml: a dive holding
+        against the flood in the channel's fringe, 1.9 km made good in 4 h) is not a line to hold: held,
+        its first dive ended 1.2 km off and the glider never came in behind the route."""
         wanted = super()._wanted_heading(pos, aim, path)
-        if wanted[1] or not self._on_schedule or path.duration_s <= 0:
+        if not self._on_schedule or path.duration_s <= 0:
             return wanted
-        fx, fy = path.mean_flow()
-        wx = aim[0] - pos[0] - fx * path.duration_s
-        wy = aim[1] - pos[1] - fy * path.duration_s
-        return math.atan2(wx, wy) % math.tau, False, f"{wanted[2]}: flying the route's heading"
+        if not self._own_heading:
+            miss = math.hypot(float(path.x[-1]) - aim[0], float(path.y[-1]) - aim[1])
+            self._own_heading = not wanted[1] or miss > ROUTE_MISS_M
+            if not self._own_heading:
+                self._on_schedule = False      # decided for this leg: the line
+                return wanted
+        # the flow met until the route is at `aim`: the ground made good then, less the water run so far
+        # (the water run grows evenly over a dive)
+        span = min(max(self._aim_time - float(path.t[0]), 1.0), path.duration_s)
+        at = float(path.t[0]) + span
+        share = span / path.duration_s
+        flow_x = float(np.interp(at, path.t, path.x)) - pos[0] - share * path.water_x
+        flow_y = float(np.interp(at, path.t, path.y)) - pos[1] - share * path.water_y
+        wx, wy = aim[0] - pos[0] - flow_x, aim[1] - pos[1] - flow_y
+        note = f"{wanted[2]}: flying the route's heading" if wanted[2] else "flying the route's heading"
+        return math.atan2(wx, wy) % math.tau, wanted[1], note
 
     def _aim(self, x, y, t):
-        self._on_schedule = False
+        self._on_schedule = self._own_heading = False
         if self.route_xyt is None or self.index != self.start_index:
             return super()._aim(x, y, t)
         rx, ry, rt = self.route_xyt
@@ -94,8 +111,10 @@ class _RouteTracker(_GeniosPlanner):
             # a route on the glider's schedule (headings optimised dive by dive): where it is when this dive ends
             ahead = t + g.surfacing_interval_s
             if ahead >= rt[-1]:
-                return super()._aim(x, y, t)
-            self._on_schedule = True
+                if t >= rt[-1]:
+                    return super()._aim(x, y, t)
+                ahead = rt[-1]          # the dive it arrives in: where the route comes into the target's circle
+            self._on_schedule, self._aim_time = True, ahead
             return float(np.interp(ahead, rt, rx)), float(np.interp(ahead, rt, ry))
         # a grid route spreads the glider's speed over the cycle: its point one cycle ahead of the nearest one
         # progress: the nearest point on the route's segments

@@ -1,7 +1,7 @@
 """Benchmark: the A* route planner (planner: astar) on the scenarios of config/, against an independent optimum
 and the baselines a pilot would otherwise fly.
 
-Per scenario (config/bench-jet-crossing.yaml, bench-strong-jet.yaml, bench-eddy.yaml), every
+Per scenario (config/bench-jet-crossing.yaml, bench-strong-jet.yaml, bench-eddy.yaml, bench-tidal-gate.yaml), every
 figure beside a baseline measured in the same run:
 
 - the time-optimal arrival: a refined fan of Pontryagin extremals (RK4, continuous headings,
@@ -23,7 +23,10 @@ figure beside a baseline measured in the same run:
 Then uniform flow against Zermelo's closed form, and with --energy the energy objective on the
 jet crossing (minutes). `genios simulate` figures (flown) are in README.md with their commands.
 
-    python tests/benchmarks/bench_astar.py [--json] [--scenarios jet,strong,eddy] [--energy]
+On the tidal gate (bench-tidal-gate.yaml) also the best crossing on one heading through the water (no
+waiting: optimum.py one_heading) and the optimum after holding station at the start for 1-3 h.
+
+    python tests/benchmarks/bench_astar.py [--json] [--scenarios jet,strong,eddy,tide] [--energy]
 """
 from __future__ import annotations
 
@@ -48,10 +51,12 @@ from engine.gplan.astar import AstarSettings, duty_speed, plan_route  # noqa: E4
 from engine.gplan.choice import plan_fastest  # noqa: E402
 from engine.gplan.route import predict_arrival  # noqa: E402
 from engine.gplan.tracking import plan_genios  # noqa: E402
-from optimum import optimal_arrival_s  # noqa: E402
+from optimum import optimal_arrival_s, per_dive_optimum_s  # noqa: E402
 
 SCENARIOS = {"jet": ROOT / "config" / "bench-jet-crossing.yaml", "strong": ROOT / "config" / "bench-strong-jet.yaml",
-             "eddy": ROOT / "config" / "bench-eddy.yaml"}
+             "eddy": ROOT / "config" / "bench-eddy.yaml", "tide": ROOT / "config" / "bench-tidal-gate.yaml"}
+WAITING = ("tide",)      # scenarios where timing the tide is the point: the best single heading beside the optimum
+HOLDS_H = (1.0, 2.0, 3.0)   # ... and the optimum after holding station at the start this long, which must not beat it
 ENERGY_SPEEDS = (0.2, 0.3, 0.4)
 TRACKER_RUNS = 5
 
@@ -104,10 +109,27 @@ def run_scenario(key, path, figures, table):
     true_best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h, true_east=True)
     true_h = hours(true_best, t0)
 
+    straight_h = per_dive_h = None
+    if key in WAITING:
+        straight_h = waiting_figures(name, start, t0, target, radius, g, horizon_h, best_h, figures)
+        # one heading a dive (what a goto file commands), searched directly: over a crossing of three dives
+        # the continuous optimum's turning within a dive is worth an hour's share (1 %)
+        clock = time.process_time()
+        per_dive, _ = per_dive_optimum_s(start, t0, target, radius, g.glider, g.flow,
+                                         max_hours=best_h + (g.glider.surfacing_interval_s + g.glider.surface_time_s)
+                                         / 3600.0 * 0.25)
+        per_dive_h, per_dive_cpu = hours(per_dive, t0), time.process_time() - clock
     plan = plan_fastest(start, t0, g.mission, 0, g.glider, g.flow, cfg.horizon_h * 3600, None, rules=g.safety)
     route = plan.route
     astar_h = plan.choice.arrivals_h["astar"]
     route_h = route.duration_h if route.feasible else None
+    if per_dive_h is not None:
+        ref = f"the optimum on one heading a dive (optimum.py per_dive_optimum_s, {per_dive_cpu:.0f} s CPU)"
+        for what, value in (("route's own arrival", route_h), ("predicted arrival", astar_h)):
+            figures.append(figure(f"{name}: A* as configured, {what}", value, "h", ref, per_dive_h,
+                                  None if value is None else value / per_dive_h, "<= 1.003"))
+        figures.append(figure(f"{name}: the optimum on one heading a dive", per_dive_h, "h",
+                              "time-optimal arrival, continuous headings", best_h, per_dive_h / best_h, "(stated)"))
     ref_name = f"time-optimal arrival (Pontryagin extremals, {ref_s:.0f} s)"
     for what, value in (("route's own arrival", route_h), ("predicted arrival (glider model flying the route)",
                                                             astar_h)):
@@ -156,9 +178,32 @@ def run_scenario(key, path, figures, table):
                   "astar_route_h": route_h, "astar_predicted_h": astar_h,
                   "grid_only_h": search.duration_h if search.feasible else None,
                   "naive_h": baselines["naive"], "track_h": baselines["track"], "chosen": plan.choice.chosen,
+                  "one_heading_h": straight_h, "per_dive_optimum_h": per_dive_h,
                   "search_s": search.compute_s, "search_cpu_s": search_cpu_s, "tracker_cpu_s": track_cpu_s,
                   "refine_s": route.refine_s, "plan_s": route.compute_s,
                   "tracker_plan_s": track_plan_s, "reference_s": ref_s})
+
+
+def waiting_figures(name, start, t0, target, radius, g, horizon_h, best_h, figures):
+    """What timing the tide is worth, by the reference alone: the best crossing on one heading through the water
+    (no waiting, no turning), and the optimum after first holding station at the start (it never beats the optimum
+    shot at once: a time-optimal track stays on the edge of what is reachable, so the optimum waits by flying,
+    loitering up-stream in slack water, not by stopping). Returns the one-heading arrival (h)."""
+    from engine.flow.analytic import Late
+
+    one, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h, one_heading=True)
+    figures.append(figure(f"{name}: the best crossing on one heading (no waiting)", hours(one, t0), "h",
+                          "time-optimal arrival", best_h, None if one is None else hours(one, t0) / best_h,
+                          "(stated: what timing the tide is worth)"))
+    for hold in HOLDS_H:
+        # holding station for `hold` h, then the optimum: the same fan in the flow `hold` h on
+        held, _ = optimal_arrival_s(start, t0, target, radius, g.glider, Late(g.flow, -hold * 3600.0),
+                                    max_hours=horizon_h)
+        value = None if held is None else hold + hours(held, t0)
+        figures.append(figure(f"{name}: hold station {hold:g} h at the start, then the optimum", value, "h",
+                              "time-optimal arrival", best_h, None if value is None else value / best_h,
+                              ">= 1.0 (holding still never pays)"))
+    return hours(one, t0)
 
 
 def uniform_figure(figures):

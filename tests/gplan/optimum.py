@@ -27,7 +27,7 @@ GRAD_M = 50.0
 
 
 def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, dt_s=240.0, rays=360,
-                      rounds=4, refine_rays=48, drift_first=True, true_east=False):
+                      rounds=4, refine_rays=48, drift_first=True, true_east=False, one_heading=False):
     """(earliest arrival POSIX s, best initial heading rad) over a refined fan of extremals; (None, None) if none.
 
     `drift_first`: the schedule starts with the surface drift, as every plan made at a
@@ -36,7 +36,10 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
     cos(lat0), so an eastward u moves x at u cos(lat0) / cos(lat)): the world the engine's
     glider model flies in, each dive in a frame about its own fix. Without it the optimum
     is the start frame's (gsim's glider flies in one frame about its start), 0.2 % sooner
-    on the eddy's route 40 km south of the start's parallel.
+    on the eddy's route 40 km south of the start's parallel. `one_heading`: the costate is
+    frozen, so each ray holds its first heading through the water all the way (a straight
+    line through the water, no waiting): the best of them is the best such crossing, the
+    baseline that shows what timing the tide is worth (config/bench-tidal-gate.yaml).
     """
     frame = LocalFrame(*start)
     field = FlowInFrame(flow, frame)
@@ -69,6 +72,8 @@ def optimal_arrival_s(start, t0, target, radius_m, glider, flow, *, max_hours, d
             dk = (east(y + GRAD_M) - east(y - GRAD_M)) / (2 * GRAD_M)
             norm = np.maximum(np.hypot(k * px, py), 1e-300)
             hx, hy = k * px / norm, py / norm
+            if one_heading:
+                return k * (speed * hx + u[0]), speed * hy + v[0], 0.0 * px, 0.0 * py
             return (k * (speed * hx + u[0]), speed * hy + v[0],
                     -(k * ux * px + vx * py), -(dk * (speed * hx + u[0]) * px + k * uy * px + vy * py))
 
@@ -131,3 +136,89 @@ def _entry_fraction(x0, y0, x1, y1, tx, ty, r):
         f = (s - np.sqrt(np.maximum(r * r - h2, 0.0))) / length
     inside = np.hypot(x0 - tx, y0 - ty) <= r
     return np.where(inside | (length == 0), 0.0, np.clip(np.nan_to_num(f), 0.0, 1.0))
+
+
+def per_dive_optimum_s(start, t0, target, radius_m, glider, flow, *, max_hours, dt_s=240.0, grid=24,
+                       starts=3, true_east=False):
+    """(earliest arrival POSIX s, headings rad) over one through-water heading per dive: what a goto file can
+    command (a far waypoint along a heading, flown without current correction, is one heading), on the
+    4 h dive / 12 min drift schedule starting with the drift; (None, None) if none arrives.
+
+    The continuous-heading optimum (`optimal_arrival_s`) turns the glider within a dive; over
+    dozens of dives the difference is nothing, over the three dives of a crossing that meets a
+    tide turning it is not. Searched directly: every combination of `grid` headings a dive at
+    once (as many dives as `max_hours` holds, at most 3 on the grid, the rest following the last),
+    then Nelder-Mead from the `starts` best, on the arrival (or, for a track that misses, the
+    horizon plus its closest approach at the glider's speed). Independent of the planner.
+    """
+    from scipy.optimize import minimize
+
+    frame = LocalFrame(*start)
+    field = FlowInFrame(flow, frame)
+    tx, ty = (float(v) for v in frame.to_xy(*target))
+    s, surface = glider.speed_mps, glider.surface_time_s
+    cycle = glider.surfacing_interval_s + surface
+    dives = max(1, math.ceil(max_hours * 3600.0 / cycle))
+    steps = int(max_hours * 3600.0 / dt_s)
+    lat0 = math.radians(frame.lat0)
+    m_per_rad = frame.m_per_deg_lat * 180.0 / math.pi
+
+    def east(y):
+        return math.cos(lat0) / np.cos(lat0 + y / m_per_rad) if true_east else 1.0
+
+    def fly(headings):
+        """Arrival per row of headings (rows, dives): POSIX s, or inf and the closest approach."""
+        n = headings.shape[0]
+        x, y = np.zeros(n), np.zeros(n)
+        arrival, closest = np.full(n, np.inf), np.full(n, math.hypot(tx, ty))
+        going = np.ones(n, dtype=bool)
+        t = float(t0)
+        for _ in range(steps):
+            phase = (t - t0) % cycle
+            k = min(int((t - t0) // cycle), dives - 1)
+            speed = 0.0 if phase < surface - 1e-6 else s
+            hx, hy = speed * np.sin(headings[:, k]), speed * np.cos(headings[:, k])
+
+            def rhs(x, y, tt):
+                u, v, _ = field.sample(x, y, np.full(n, tt))
+                return east(y) * (hx + u), hy + v
+            a = rhs(x, y, t)
+            b = rhs(x + 0.5 * dt_s * a[0], y + 0.5 * dt_s * a[1], t + 0.5 * dt_s)
+            c = rhs(x + 0.5 * dt_s * b[0], y + 0.5 * dt_s * b[1], t + 0.5 * dt_s)
+            d = rhs(x + dt_s * c[0], y + dt_s * c[1], t + dt_s)
+            nx = x + dt_s / 6 * (a[0] + 2 * b[0] + 2 * c[0] + d[0])
+            ny = y + dt_s / 6 * (a[1] + 2 * b[1] + 2 * c[1] + d[1])
+            d1 = np.hypot(nx - tx, ny - ty)
+            hit = going & (d1 <= radius_m)
+            if hit.any():
+                arrival[hit] = t + _entry_fraction(x[hit], y[hit], nx[hit], ny[hit], tx, ty, radius_m) * dt_s
+                going &= ~hit
+            closest = np.minimum(closest, np.where(going, d1, closest))
+            x, y, t = nx, ny, t + dt_s
+            if not going.any():
+                break
+        return arrival, closest
+
+    def cost(rows):
+        arrival, closest = fly(rows)
+        return np.where(np.isfinite(arrival), arrival, t0 + max_hours * 3600.0 + closest / s)
+
+    free = min(dives, 3)
+    axes = np.meshgrid(*[np.linspace(0.0, 2 * math.pi, grid, endpoint=False)] * free, indexing="ij")
+    rows = np.stack([a.ravel() for a in axes], axis=1)
+    rows = np.concatenate([rows, np.repeat(rows[:, -1:], dives - free, axis=1)], axis=1)
+    first = cost(rows)
+    # only the dives begun before the grid's best arrival matter (the rest follow the last of them)
+    used = max(1, min(dives, math.ceil((float(np.min(first)) - t0) / cycle)))
+
+    def whole(h):
+        return np.concatenate([h, np.repeat(h[-1:], dives - used)])[None, :]
+
+    best_t, best_h = math.inf, None
+    for i in np.argsort(first)[:starts]:
+        result = minimize(lambda h: float(cost(whole(h))[0]), rows[i, :used], method="Nelder-Mead",
+                          options={"xatol": 1e-4, "fatol": 1.0, "maxiter": 2000})
+        if result.fun < best_t:
+            best_t, best_h = float(result.fun), whole(result.x)[0]
+    arrival, _ = fly(best_h[None, :])
+    return (float(arrival[0]), best_h) if math.isfinite(arrival[0]) else (None, None)

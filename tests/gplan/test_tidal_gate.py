@@ -1,0 +1,60 @@
+"""A transit where timing the tide pays: a channel flooding at five times the glider's speed, crossed.
+
+A reduced config/bench-tidal-gate.yaml (the same channel and start, a coarser grid). The reference
+is optimum.py's fan of Pontryagin extremals (no planner code); its `one_heading` fan is the best
+crossing on one heading through the water, with no waiting.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from engine.checks.safety import SafetyRules
+from engine.flow.spec import flow_from_spec
+from engine.geo import LocalFrame
+from engine.gplan.astar import AstarSettings
+from engine.gplan.model import Mission
+from engine.gplan.route import plan_astar, predict_arrival
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from optimum import optimal_arrival_s  # noqa: E402
+from jet_sea import CENTRE, GLIDER, at  # noqa: E402
+
+REFERENCE = dict(dt_s=240.0, rays=120, rounds=4, refine_rays=24)
+# room for the far waypoints a per-dive route is flown with
+AREA = ((31.75, -65.3), (32.25, -65.3), (32.25, -64.7), (31.75, -64.7))
+
+
+def channel():
+    """0.6 m/s north on the axis, plus a 0.9 m/s tide at full flood 3.1 h after t = 0: 1.5 m/s flood, 0.3 ebb."""
+    def jet(peak):
+        return {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": peak, "width_m": 3000,
+                "profile": "gaussian"}
+    return flow_from_spec({"type": "sum", "fields": [
+        jet(0.6), {"type": "tidal_stream", "epoch": 0, "phase_deg": 90, "field": jet(0.9)}]})
+
+
+def test_the_route_times_the_tide_and_is_flown_in_sooner_than_any_single_heading_or_the_naive_pilot():
+    start, target = at(270, 5), at(90, 5)
+    flow = channel()
+    rules = SafetyRules(operating_area=AREA)
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    plan = plan_astar(start, 0.0, mission, 0, GLIDER, flow, rules=rules,
+                      settings=AstarSettings(cells=100, neighbourhood=4, horizon_days=2, refine=1))
+    best, _ = optimal_arrival_s(start, 0.0, target, 500.0, GLIDER, flow, max_hours=40, **REFERENCE)
+    straight, _ = optimal_arrival_s(start, 0.0, target, 500.0, GLIDER, flow, max_hours=40, one_heading=True,
+                                    **REFERENCE)
+    naive, _ = predict_arrival(start, 0.0, mission, 0, GLIDER, flow, None, rules=rules, route=None,
+                               planner="naive", max_hours=40)
+    route = plan.route
+    assert route.feasible and route.per_dive, route.reason
+    # timing the tide is worth hours here: one heading all the way arrives a fifth later than the optimum
+    assert straight > 1.2 * best
+    # the glider model flies the route in (it used to hold the line into the flood and never came in)
+    assert plan.arrival_s is not None and abs(plan.arrival_s - route.arrival_s) <= 0.005 * route.arrival_s
+    assert plan.arrival_s < straight and plan.arrival_s < naive
+    # the route's first dive waits: it makes good less than half what the glider runs through the water
+    (lat0, lon0, t0), (lat1, lon1, t1) = route.points[1], route.points[2]
+    x, y = LocalFrame(lat0, lon0).to_xy(lat1, lon1)
+    assert (x * x + y * y) ** 0.5 < 0.5 * GLIDER.speed_mps * (t1 - t0)
+    assert best * 0.999 <= route.arrival_s <= best * 1.03
