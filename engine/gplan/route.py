@@ -50,7 +50,8 @@ from engine.gplan.tracking import _GeniosPlanner
 from engine.settings.planner import PLANNERS
 from engine.checks.safety import SafetyRules
 
-ROUTE_MISS_M = 500.0         # a per-dive leg holding the line further than this from the route flies its heading
+ROUTE_MISS_SHARE = 0.3       # a per-dive leg whose line ends further than this share of its way from the route flies
+                             # the route's heading (the tidal gate's 2.0 and 0.37; the strong jet's at most 0.27)
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 
 
@@ -65,6 +66,7 @@ class _RouteTracker(_GeniosPlanner):
         self._on_schedule = False     # this leg aims where a per-dive route is when the dive ends ...
         self._own_heading = False     # ... and flies the route's heading, not the line (_wanted_heading)
         self._aim_time = 0.0          # when the route is at the aim
+        self._route_end = None        # on the dive the route arrives in: where it comes into the target's circle
         if route is not None and route.feasible and len(route.points) >= 2:
             lats = np.array([p[0] for p in route.points])
             lons = np.array([p[1] for p in route.points])
@@ -74,22 +76,29 @@ class _RouteTracker(_GeniosPlanner):
         self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
 
     def _wanted_heading(self, pos, aim, path):
-        """Holding the line to the route, as tracking does; but on a per-dive route, where the line cannot be
-        held (a cross-flow stronger than the glider) or holding it ends the dive more than ROUTE_MISS_M from
-        where the route is then, the route's own heading on its schedule for the rest of the leg: the one that
-        puts the glider where the route is when the dive ends (the water it must make good, the flow met
-        carrying the rest). A route that waits for the tide (config/bench-tidal-gate.yaml: a dive holding
-        against the flood in the channel's fringe, 1.9 km made good in 4 h) is not a line to hold: held,
-        its first dive ended 1.2 km off and the glider never came in behind the route."""
+        """Holding the line to the route, as tracking does; but on a per-dive route, where holding it ends the
+        dive further from where the route is then than ROUTE_MISS_SHARE of the way there, the route's own
+        heading on its schedule for the rest of the leg: the one that puts the glider where the route is when
+        the dive ends (the water it must make good, the flow met carrying the rest). On the dive the route
+        arrives in: the line to the target, unless that misses the target's circle; then the route's heading
+        to where it comes into it. A route that waits for the tide (config/bench-tidal-gate.yaml: its first
+        dive holds against the flood in the channel's fringe, 1.9 km made good in 4 h) is not a line to hold:
+        held, that dive ended 3.8 km off, the next 1.9 km, and the glider never came in behind the route."""
         wanted = super()._wanted_heading(pos, aim, path)
         if not self._on_schedule or path.duration_s <= 0:
             return wanted
         if not self._own_heading:
-            miss = math.hypot(float(path.x[-1]) - aim[0], float(path.y[-1]) - aim[1])
-            self._own_heading = not wanted[1] or miss > ROUTE_MISS_M
+            if self._route_end is None:
+                miss = math.hypot(float(path.x[-1]) - aim[0], float(path.y[-1]) - aim[1])
+                self._own_heading = miss > ROUTE_MISS_SHARE * math.hypot(aim[0] - pos[0], aim[1] - pos[1])
+            else:
+                tx, ty = self.targets_xy[self.index]
+                self._own_heading = not bool(np.any(np.hypot(path.x - tx, path.y - ty) <= self.mission.radius_m))
             if not self._own_heading:
                 self._on_schedule = False      # decided for this leg: the line
                 return wanted
+        if self._route_end is not None:
+            aim = self._route_end
         # the flow met until the route is at `aim`: the ground made good then, less the water run so far
         # (the water run grows evenly over a dive)
         span = min(max(self._aim_time - float(path.t[0]), 1.0), path.duration_s)
@@ -103,6 +112,7 @@ class _RouteTracker(_GeniosPlanner):
 
     def _aim(self, x, y, t):
         self._on_schedule = self._own_heading = False
+        self._route_end = None
         if self.route_xyt is None or self.index != self.start_index:
             return super()._aim(x, y, t)
         rx, ry, rt = self.route_xyt
@@ -111,10 +121,12 @@ class _RouteTracker(_GeniosPlanner):
             # a route on the glider's schedule (headings optimised dive by dive): where it is when this dive ends
             ahead = t + g.surfacing_interval_s
             if ahead >= rt[-1]:
-                if t >= rt[-1]:
-                    return super()._aim(x, y, t)
-                ahead = rt[-1]          # the dive it arrives in: where the route comes into the target's circle
-            self._on_schedule, self._aim_time = True, ahead
+                if t < rt[-1]:
+                    # the dive it arrives in: the line to the target, unless that misses the target's circle
+                    # where the route comes into it (_wanted_heading)
+                    self._on_schedule, self._aim_time, self._route_end = True, rt[-1], (float(rx[-1]), float(ry[-1]))
+                return super()._aim(x, y, t)
+            self._on_schedule, self._aim_time, self._route_end = True, ahead, None
             return float(np.interp(ahead, rt, rx)), float(np.interp(ahead, rt, ry))
         # a grid route spreads the glider's speed over the cycle: its point one cycle ahead of the nearest one
         # progress: the nearest point on the route's segments

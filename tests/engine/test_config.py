@@ -211,7 +211,7 @@ def test_four_flow_mistakes_are_four_lines_at_their_lines(tmp_path):
         f"{path}:12: gliders[0].flow.fields[1].minor_mps: |minor| must not exceed major_mps (0.2), got 0.5",
         f"{path}:13: gliders[0].flow.fields[2].width_m: must be > 0, got -1",
         f"{path}:19: gliders[0].flow.fields[3].field.type: unknown flow type 'tidal' (expected one of: uniform, "
-        "tide, jet, rankine_vortex, double_gyre, sum, late, bounded, adcirc, grid, ocean_model, gliadcirc)",
+        "tide, jet, rankine_vortex, double_gyre, sum, late, tidal_stream, bounded, adcirc, grid, ocean_model, gliadcirc)",
     ]
 
 

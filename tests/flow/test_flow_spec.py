@@ -118,7 +118,7 @@ def test_the_documented_grays_reef_example_has_the_numbers_it_claims():
 
 JET = {"type": "jet", "center": [31.4, -80.9], "toward_deg": 30, "peak_mps": 1, "width_m": 6000}
 GYRE = {"type": "double_gyre", "lat_min": 31, "lat_max": 31.5, "lon_min": -81, "lon_max": -80, "speed_mps": 0.2}
-TYPES = "uniform, tide, jet, rankine_vortex, double_gyre, sum, late, bounded, adcirc, grid, ocean_model, gliadcirc"
+TYPES = "uniform, tide, jet, rankine_vortex, double_gyre, sum, late, tidal_stream, bounded, adcirc, grid, ocean_model, gliadcirc"
 
 
 @pytest.mark.parametrize("spec, expected", [
@@ -238,3 +238,20 @@ def test_a_new_flow_type_is_one_model_and_may_wrap_a_flow_and_hold_files(tmp_pat
         check(union, {"type": "wrapped", "model": {"type": "tide", "major_mps": "x"}, "files": [3]}, where="flow")
     assert str(info.value).splitlines() == ["flow.model.major_mps: expected a number, got 'x'",
                                             "flow.files[0]: expected a path (text), got 3"]
+
+
+def test_a_tidal_stream_floods_at_full_strength_slackens_and_ebbs_where_its_pattern_flows_and_is_slack_beside_it():
+    stream = flow_from_spec({"type": "tidal_stream", "epoch": "2024-06-01T00:00:00Z", "phase_deg": 90, "field": {
+        "type": "jet", "center": [32.0, -65.0], "toward_deg": 0, "peak_mps": 0.9, "width_m": 3000,
+        "profile": "gaussian"}})
+    epoch = datetime(2024, 6, 1, tzinfo=timezone.utc).timestamp()
+    quarter = M2_PERIOD_S / 4
+    axis, beside = (32.0, -65.0), destination(32.0, -65.0, 90, 30_000)
+    times = epoch + np.array([0.0, quarter, 2 * quarter, 3 * quarter])
+    on = stream.velocity(np.full(4, axis[0]), np.full(4, axis[1]), times)
+    np.testing.assert_allclose(on.v, [0.0, 0.9, 0.0, -0.9], atol=1e-9)   # slack, full flood north, slack, ebb
+    np.testing.assert_allclose(on.u, 0.0, atol=1e-9)
+    off = stream.velocity(np.full(4, beside[0]), np.full(4, beside[1]), times)
+    assert np.all(np.abs(off.v) < 1e-9)                                    # slack water 30 km off the axis
+    with pytest.raises(ConfigError, match=r"flow.period_s: must be >= 3600, got 10"):
+        flow_from_spec({"type": "tidal_stream", "period_s": 10, "field": {"type": "uniform", "u": 0.1, "v": 0}})
