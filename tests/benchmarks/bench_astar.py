@@ -261,6 +261,14 @@ def markdown(table) -> str:
                     f" | {h(r['track_h'])}{pct(r['track_h'], best)} | {r['chosen']} | "
                     f"{r['search_s']:.2f} s / {r['tracker_plan_s']:.3f} s = {r['search_s'] / r['tracker_plan_s']:.0f}x"
                     f" | {r['refine_s']:.2f} s |")
+    for r in table:
+        if r.get("per_dive_optimum_h") is not None:
+            best = r["per_dive_optimum_h"]
+            rows.append(f"\n{r['scenario']}: the optimum on one heading a dive {h(best)} (continuous headings "
+                        f"{h(r['optimum_h'])}); against it A* route {h(r['astar_route_h'])}"
+                        f"{pct(r['astar_route_h'], best)}, predicted {h(r['astar_predicted_h'])}"
+                        f"{pct(r['astar_predicted_h'], best)}; the best crossing on one heading, no waiting, "
+                        f"{h(r['one_heading_h'])}{pct(r['one_heading_h'], r['optimum_h'])} over the optimum")
     return "\n".join(rows)
 
 
