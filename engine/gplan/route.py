@@ -36,6 +36,7 @@ the reachable set ends) and the legs fall back to tracking the target itself.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -50,6 +51,8 @@ from engine.gplan.tracking import _GeniosPlanner
 from engine.settings.planner import PLANNERS
 from engine.checks.safety import SafetyRules
 
+ROUTE_MISS_SHARE = 0.3       # a per-dive leg whose line ends further than this share of its way from the route flies
+                             # the route's heading (the tidal gate's 2.0 and 0.37; the strong jet's at most 0.27)
 ARRIVAL_CYCLES_MARGIN = 1.5   # the arrival prediction flies at most this x the route's surfacing cycles (+ 6)
 
 
@@ -61,6 +64,10 @@ class _RouteTracker(_GeniosPlanner):
         self.route_xyt = None
         self.dives = None
         self._arrived = False
+        self._on_schedule = False     # this leg aims where a per-dive route is when the dive ends ...
+        self._own_heading = False     # ... and flies the route's heading, not the line (_wanted_heading)
+        self._aim_time = 0.0          # when the route is at the aim
+        self._route_end = None        # on the dive the route arrives in: where it comes into the target's circle
         if route is not None and route.feasible and len(route.points) >= 2:
             lats = np.array([p[0] for p in route.points])
             lons = np.array([p[1] for p in route.points])
@@ -69,7 +76,44 @@ class _RouteTracker(_GeniosPlanner):
             self.route_xyt = (np.asarray(x, float), np.asarray(y, float), ts)
         self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
 
+    def _wanted_heading(self, pos, aim, path):
+        """Holding the line to the route, as tracking does; but on a per-dive route, where holding it ends the
+        dive further from where the route is then than ROUTE_MISS_SHARE of the way there, the route's own
+        heading on its schedule for the rest of the leg: the one that puts the glider where the route is when
+        the dive ends (the water it must make good, the flow met carrying the rest). On the dive the route
+        arrives in: the line to the target, unless that misses the target's circle; then the route's heading
+        to where it comes into it. A route that waits for the tide (config/bench-tidal-gate.yaml: its first
+        dive holds against the flood in the channel's fringe, 1.9 km made good in 4 h) is not a line to hold:
+        held, that dive ended 3.8 km off, the next 1.9 km, and the glider never came in behind the route."""
+        wanted = super()._wanted_heading(pos, aim, path)
+        if not self._on_schedule or path.duration_s <= 0:
+            return wanted
+        if not self._own_heading:
+            if self._route_end is None:
+                miss = math.hypot(float(path.x[-1]) - aim[0], float(path.y[-1]) - aim[1])
+                self._own_heading = miss > ROUTE_MISS_SHARE * math.hypot(aim[0] - pos[0], aim[1] - pos[1])
+            else:
+                tx, ty = self.targets_xy[self.index]
+                self._own_heading = not bool(np.any(np.hypot(path.x - tx, path.y - ty) <= self.mission.radius_m))
+            if not self._own_heading:
+                self._on_schedule = False      # decided for this leg: the line
+                return wanted
+        if self._route_end is not None:
+            aim = self._route_end
+        # the flow met until the route is at `aim`: the ground made good then, less the water run so far
+        # (the water run grows evenly over a dive)
+        span = min(max(self._aim_time - float(path.t[0]), 1.0), path.duration_s)
+        at = float(path.t[0]) + span
+        share = span / path.duration_s
+        flow_x = float(np.interp(at, path.t, path.x)) - pos[0] - share * path.water_x
+        flow_y = float(np.interp(at, path.t, path.y)) - pos[1] - share * path.water_y
+        wx, wy = aim[0] - pos[0] - flow_x, aim[1] - pos[1] - flow_y
+        note = f"{wanted[2]}: flying the route's heading" if wanted[2] else "flying the route's heading"
+        return math.atan2(wx, wy) % math.tau, wanted[1], note
+
     def _aim(self, x, y, t):
+        self._on_schedule = self._own_heading = False
+        self._route_end = None
         if self.route_xyt is None or self.index != self.start_index:
             return super()._aim(x, y, t)
         rx, ry, rt = self.route_xyt
@@ -78,7 +122,12 @@ class _RouteTracker(_GeniosPlanner):
             # a route on the glider's schedule (headings optimised dive by dive): where it is when this dive ends
             ahead = t + g.surfacing_interval_s
             if ahead >= rt[-1]:
+                if t < rt[-1]:
+                    # the dive it arrives in: the line to the target, unless that misses the target's circle
+                    # where the route comes into it (_wanted_heading)
+                    self._on_schedule, self._aim_time, self._route_end = True, rt[-1], (float(rx[-1]), float(ry[-1]))
                 return super()._aim(x, y, t)
+            self._on_schedule, self._aim_time, self._route_end = True, ahead, None
             return float(np.interp(ahead, rt, rx)), float(np.interp(ahead, rt, ry))
         # a grid route spreads the glider's speed over the cycle: its point one cycle ahead of the nearest one
         # progress: the nearest point on the route's segments
