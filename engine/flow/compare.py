@@ -201,7 +201,8 @@ def _round(x: float | None, digits: int = 4) -> float | None:
     return None if x is None else round(float(x), digits)
 
 
-Correction = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]   # times (s) -> (du, dv) m/s
+# (times s, lats, lons) -> (du, dv) m/s: GliADCIRC's correction is not the same everywhere (its local part)
+Correction = Callable[[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 def compare_flow(fixes: Sequence[Fix], model: FlowField, correction: Correction, *, glider: str,
@@ -287,7 +288,7 @@ def _dive_values(model: FlowField, correction: Correction, dives: list[Dive], co
         return [], []
     lat, lon, t = dive_points(dives, samples)
     sample = model.velocity(lat, lon, t)
-    du, dv = correction(np.minimum(t, np.array([d.end_s for d in dives])[:, None] - KNOWN_AFTER_S))
+    du, dv = correction(np.minimum(t, np.array([d.end_s for d in dives])[:, None] - KNOWN_AFTER_S), lat, lon)
     status = np.asarray(sample.status)
     a_out, g_out = [], []
     for k, d in enumerate(dives):
@@ -306,7 +307,7 @@ def _dive_values(model: FlowField, correction: Correction, dives: list[Dive], co
 def _point_values(model: FlowField, correction: Correction, lats, lons, times,
                   comp: Components) -> tuple[list[Value], list[Value]]:
     sample = model.velocity(lats, lons, times)
-    du, dv = correction(times)
+    du, dv = correction(times, lats, lons)
     a_out, g_out = [], []
     for k in range(len(times)):
         s = int(sample.status[k])

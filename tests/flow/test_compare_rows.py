@@ -13,7 +13,7 @@ H = 3600.0
 LABELS = {"adcirc": "engine forecast (uniform)", "gliadcirc": "GliADCIRC over engine forecast (uniform)"}
 
 
-def no_correction(t):
+def no_correction(t, lat, lon):
     t = np.asarray(t, dtype=float)
     return np.zeros(t.shape), np.zeros(t.shape)
 
@@ -56,7 +56,7 @@ def test_a_dive_partly_off_the_forecast_has_no_mean_and_says_how_much():
 def test_gliadcirc_is_the_model_plus_the_correction_known_before_each_dive():
     seen = []
 
-    def correction(t):
+    def correction(t, lat, lon):
         t = np.asarray(t, dtype=float)
         seen.append(t.max())
         return np.full(t.shape, 0.05), np.zeros(t.shape)
@@ -68,6 +68,21 @@ def test_gliadcirc_is_the_model_plus_the_correction_known_before_each_dive():
     assert seen[0] < fixes[-1].time_s
     assert [p.time_s for p in c.forecast][:2] == [fixes[-1].time_s, fixes[-1].time_s + 1800.0]
     assert c.forecast[0].gliadcirc.u == pytest.approx(0.15)
+
+
+def test_gliadcirc_is_read_where_each_dive_went_and_where_the_glider_is_going():
+    # a correction that is not the same everywhere (GliADCIRC's local part: a jet the forecast lacks north of 31.015 N)
+    def correction(t, lat, lon):
+        lat = np.broadcast_to(np.asarray(lat, dtype=float), np.shape(t))
+        return np.where(lat > 31.015, 0.2, 0.0), np.zeros(lat.shape)
+
+    fixes = track(3)                      # dives 31.00 -> 31.01 and 31.01 -> 31.02 N
+    c = run(fixes, Uniform(0.1, 0.0), correction, track=[(fixes[-1].time_s, 31.02, -80.0),
+                                                          (fixes[-1].time_s + 12 * H, 30.9, -80.0)])
+    assert c.rows[1].gliadcirc.u == pytest.approx(0.1)              # the first dive never went there
+    assert 0.1 < c.rows[2].gliadcirc.u < 0.3                        # the second crossed into it half-way
+    assert c.forecast[0].gliadcirc.u == pytest.approx(0.3)          # ahead: in it at the last fix ...
+    assert c.forecast[-1].gliadcirc.u == pytest.approx(0.1)         # ... and out of it 12 h on, heading south
 
 
 def test_without_a_coast_angle_the_components_are_north_and_east():
