@@ -43,9 +43,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-RESIDUAL = (0.10, 30.0)   # the true steady residual: speed m/s, toward deg
+from tests.engine.shelf import RESIDUAL as SHELF_RESIDUAL, TIDE  # noqa: E402  (the shelf's true ocean, once)
+
+RESIDUAL = (SHELF_RESIDUAL["speed_mps"], SHELF_RESIDUAL["toward_deg"])   # the true steady residual: m/s, toward deg
 LINE_MID = [31.2333, -80.0667]
 MOORING = [31.3000, -80.1333]
 LINE_BEARING = 141.0      # target 1 -> target 2, degrees true

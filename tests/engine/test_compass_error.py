@@ -8,36 +8,21 @@ before, GliADCIRC learned the error as a current, wrong after every turn, and th
 """
 from __future__ import annotations
 
-import dataclasses
 import statistics
 
 import pytest
 
-from engine.config import load_config
-from engine.flow.spec import flow_from_spec
 from engine.gsim.imperfections import Imperfections
 from engine.journal.store import Journal
 from engine.simulate.virtual import prepare, simulate
-from tests_paths import CONFIG_DIR
+from tests.engine.shelf import SHORT_LINE, TRUTH, on_the_shelf
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-TRUTH = {"type": "sum", "fields": [TIDE, {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}]}
-SHORT_LINE = ((31.3000, -80.1333), (31.2333, -80.0667))   # the shipped line's first half, 9.7 km
 HOURS = 44
 
 
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory):
-    config = load_config(CONFIG_DIR / "sim-grays-reef-line.yaml")
-    truth = flow_from_spec(TRUTH)
-    sim = config.simulation
-    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(
-        g, flow=truth, imperfections=Imperfections(compass_bias_deg=3.0)) for g in sim.gliders))
-    spec = {"type": "gliadcirc", "model": TRUTH}
-    config = dataclasses.replace(config, simulation=sim, gliders=tuple(dataclasses.replace(
-        g, flow_spec=spec, flow=flow_from_spec(spec), mission=dataclasses.replace(g.mission, targets=SHORT_LINE))
-        for g in config.gliders))
+    config = on_the_shelf("line", TRUTH, targets=SHORT_LINE, imperfections=Imperfections(compass_bias_deg=3.0))
     workdir = tmp_path_factory.mktemp("compass")
     run = simulate(config, HOURS, workdir, planner=None)[0]
     journal = Journal(prepare(config, workdir, None).journal_path, create=False, readonly=True)

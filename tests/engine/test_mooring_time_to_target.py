@@ -13,32 +13,15 @@ import dataclasses
 
 import pytest
 
-from engine.config import load_config
 from engine.flow.spec import flow_from_spec
 from engine.gplan.model import GliderModel
 from engine.journal.store import Journal
 from engine.simulate.virtual import prepare, simulate
-from tests_paths import CONFIG_DIR
+from tests.engine.shelf import RESIDUAL, TIDE_4X, TRUTH, on_the_shelf
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-RESIDUAL = {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}
-TRUTH = {"type": "sum", "fields": [TIDE, RESIDUAL]}
-TIDE_4X = {"type": "sum", "fields": [{**TIDE, "major_mps": 0.8, "minor_mps": -0.2}, RESIDUAL]}
+FORECAST_4X = {"type": "sum", "fields": [TIDE_4X, RESIDUAL]}   # the sweep's `amp4x`
 MOORING = (31.3506, -80.5060)    # 35 km from the start along the shipped mooring's transit
 HOURS = 45
-
-
-def mooring(forecast: dict | None):
-    """The shipped mooring mission 35 km out, imperfect glider, true ocean tide + residual; GliADCIRC over `forecast`."""
-    config = load_config(CONFIG_DIR / "sim-grays-reef-mooring.yaml")
-    truth = flow_from_spec(TRUTH)
-    sim = config.simulation
-    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(g, flow=truth) for g in sim.gliders))
-    spec = {"type": "gliadcirc", "model": forecast or TRUTH}
-    return dataclasses.replace(config, simulation=sim, gliders=tuple(dataclasses.replace(
-        g, flow_spec=spec, flow=flow_from_spec(spec), mission=dataclasses.replace(g.mission, targets=(MOORING,)))
-        for g in config.gliders))
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +29,7 @@ def flown(tmp_path_factory):
     runs = {}
     for key, planner in (("genios", None), ("naive", "naive")):
         workdir = tmp_path_factory.mktemp(key)
-        config = mooring(TIDE_4X)
+        config = on_the_shelf("mooring", FORECAST_4X, targets=(MOORING,))
         runs[key] = (simulate(config, HOURS, workdir, planner=planner)[0], prepare(config, workdir, planner))
     return runs
 
@@ -76,10 +59,10 @@ def test_a_transit_predicted_slower_than_heading_at_the_target_is_not_flown():
     """From the start, across the forecast's 0.8 m/s tide: flown only if its own prediction is no later than naive."""
     from engine.gplan.choice import plan_transit
 
-    config = mooring(TIDE_4X)
+    config = on_the_shelf("mooring", FORECAST_4X, targets=(MOORING,))
     g = config.gliders[0]
     model = GliderModel(speed_mps=0.28, surfacing_interval_s=4 * 3600, surface_time_s=720, waypoint_radius_m=100)
-    flow = flow_from_spec(TIDE_4X)
+    flow = flow_from_spec(FORECAST_4X)
     start = config.simulation.start_time_s
     plan = plan_transit((31.40, -80.87), start, g.mission, 0, model, flow, 24 * 3600, None, rules=g.safety)
     hours = plan.choice.arrivals_h
@@ -100,7 +83,7 @@ def test_station_keeping_from_outside_the_radius_aims_to_get_there_first_until_i
     from engine.geo import LocalFrame
     from engine.gplan.tracking import plan_genios
 
-    config = mooring(None)
+    config = on_the_shelf("mooring", None, targets=(MOORING,))
     g = config.gliders[0]
     model = GliderModel(speed_mps=0.28, surfacing_interval_s=4 * 3600, surface_time_s=720, waypoint_radius_m=100)
     flow = flow_from_spec(TRUTH)

@@ -10,39 +10,18 @@ forecast after its second dive, says so in one line, and comes back once GliADCI
 """
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 
 from engine.checks import gate
 from engine.checks.forecast_trust import DISTRUSTED, STEERING_AS_NAIVE, TRUSTED, TrustRules, judge
-from engine.config import load_config
-from engine.flow.spec import flow_from_spec
 from engine.journal.store import Journal
 from engine.run.status import engine_status, format_status
 from engine.simulate.virtual import prepare, simulate
 from engine.utc import parse_utc
-from tests_paths import CONFIG_DIR
+from tests.engine.shelf import SHORT_LINE, TIDE_4X, on_the_shelf
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-TRUTH = {"type": "sum", "fields": [TIDE, {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}]}
-WRONG = {"type": "sum", "fields": [{**TIDE, "major_mps": 0.8, "minor_mps": -0.2},
-                                   {"type": "uniform", "speed_mps": 0.05, "toward_deg": 200}]}
-SHORT_LINE = ((31.3000, -80.1333), (31.2333, -80.0667))   # the shipped line's first half, 9.7 km
+WRONG = {"type": "sum", "fields": [TIDE_4X, {"type": "uniform", "speed_mps": 0.05, "toward_deg": 200}]}
 HOURS = 40
-
-
-def short_line(forecast: dict | None):
-    """The shipped line mission, half as long, imperfect glider, true ocean tide + residual; GliADCIRC over `forecast`."""
-    config = load_config(CONFIG_DIR / "sim-grays-reef-line.yaml")
-    truth = flow_from_spec(TRUTH)
-    sim = config.simulation
-    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(g, flow=truth) for g in sim.gliders))
-    spec = {"type": "gliadcirc", "model": forecast or TRUTH}
-    return dataclasses.replace(config, simulation=sim, gliders=tuple(dataclasses.replace(
-        g, flow_spec=spec, flow=flow_from_spec(spec), mission=dataclasses.replace(g.mission, targets=SHORT_LINE))
-        for g in config.gliders))
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +29,7 @@ def flown(tmp_path_factory):
     runs = {}
     for key, planner in (("genios", None), ("naive", "naive")):
         workdir = tmp_path_factory.mktemp(key)
-        config = short_line(WRONG)
+        config = on_the_shelf("line", WRONG, targets=SHORT_LINE)
         runs[key] = (simulate(config, HOURS, workdir, planner=planner)[0], prepare(config, workdir, planner))
     return runs
 

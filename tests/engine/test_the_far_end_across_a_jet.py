@@ -8,38 +8,25 @@ short of it, and the engine took the predicted arrival for a real one: in 24 h i
 """
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
 
 from engine.checks.arrival import NOT_REACHED
-from engine.config import load_config
-from engine.flow.spec import flow_from_spec
 from engine.geo import distance_m
 from engine.journal.store import Journal
 from engine.simulate.virtual import prepare, simulate
 from engine.utc import parse_utc
-from tests_paths import CONFIG_DIR
+from tests.engine.shelf import RESIDUAL, SHORT_LINE, TIDE, TRUTH, on_the_shelf
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-SHELF = [TIDE, {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}]
-SHORT_LINE = ((31.3000, -80.1333), (31.2333, -80.0667))   # the shipped line's first half, 9.7 km
 JET = {"type": "jet", "center": [31.26665, -80.1], "toward_deg": 231, "peak_mps": 0.25, "width_m": 5000}
 HOURS = 24
 
 
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory):
-    config = load_config(CONFIG_DIR / "sim-grays-reef-line.yaml")
-    truth = flow_from_spec({"type": "sum", "fields": [*SHELF, JET]})
-    sim = config.simulation
-    sim = dataclasses.replace(sim, gliders=tuple(dataclasses.replace(g, flow=truth) for g in sim.gliders))
-    spec = {"type": "gliadcirc", "model": {"type": "sum", "fields": SHELF}}   # the jet is not in it
-    config = dataclasses.replace(config, simulation=sim, gliders=tuple(dataclasses.replace(
-        g, flow_spec=spec, flow=flow_from_spec(spec), mission=dataclasses.replace(g.mission, targets=SHORT_LINE))
-        for g in config.gliders))
+    # the jet is in the true ocean, not in the forecast
+    config = on_the_shelf("line", TRUTH, truth={"type": "sum", "fields": [TIDE, RESIDUAL, JET]}, targets=SHORT_LINE)
     workdir = tmp_path_factory.mktemp("jet-line")
     run = simulate(config, HOURS, workdir, planner=None)[0]
     journal = Journal(prepare(config, workdir, None).journal_path, create=False, readonly=True)

@@ -19,12 +19,9 @@ from engine.checks.forecast_trust import DISTRUSTED, TRUSTED, TrustRules, judge
 from engine.journal.store import Journal
 from engine.simulate.virtual import prepare, simulate
 from engine.run.status import engine_status, format_status
+from tests.engine.shelf import RESIDUAL, TIDE, TRUTH
 from tests_paths import CONFIG_DIR
 
-TIDE = {"type": "tide", "major_mps": 0.2, "minor_mps": -0.05, "major_axis_deg": 300,
-        "epoch": "2023-03-10T00:00:00Z", "reference": [31.40, -80.87], "amplitude_gradient_per_km": [-0.00433, 0.0025]}
-RESIDUAL = {"type": "uniform", "speed_mps": 0.10, "toward_deg": 30}
-TRUTH = {"type": "sum", "fields": [TIDE, RESIDUAL]}
 # the residual reversed (a wind-driven flow that turned): the forecast 0.2 m/s wrong
 REVERSED = {"type": "sum", "fields": [TIDE, {**RESIDUAL, "toward_deg": 210}]}
 FORECASTS = {"raw": TIDE, "gliadcirc": {"type": "gliadcirc", "model": TIDE},
