@@ -224,31 +224,6 @@ class Late:
 
 
 @dataclass(frozen=True)
-class TidalStream:
-    """`field`'s current flooding and ebbing: its value times cos(2π(t − epoch)/period − phase).
-
-    A tidal stream that keeps its pattern and turns with the tide: e.g. a jet through a strait,
-    flowing one way at full strength at phase 0, slack a quarter period later, then the other
-    way. Where `field` is still (beyond the strait) the water stays slack whatever the tide.
-    """
-
-    field: FlowField
-    period_s: float
-    epoch_s: float = 0.0
-    phase_deg: float = 0.0
-
-    def __post_init__(self):
-        if not self.period_s > 0:
-            raise ValueError("tidal stream period_s must be positive")
-
-    def velocity(self, lat, lon, t) -> FlowSample:
-        lat, lon, t = broadcast_points(lat, lon, t)
-        s = self.field.velocity(lat, lon, t)
-        turn = np.cos(2.0 * np.pi * (t - self.epoch_s) / self.period_s - np.radians(self.phase_deg))
-        return FlowSample(u=s.u * turn, v=s.v * turn, status=s.status, forecast=s.forecast)
-
-
-@dataclass(frozen=True)
 class Bounded:
     """`field` inside a lat/lon box (edges included), OUTSIDE beyond it."""
 

@@ -285,7 +285,7 @@ class TidalStreamFlow(FlowModel):
     phase_deg: Number = Field(0.0, description="phase lag (degrees): full flood phase_deg / 360 periods after epoch")
 
     def build(self) -> FlowField:
-        from engine.flow.analytic import TidalStream
+        from engine.flow.tide import TidalStream
 
         return TidalStream(self.field.build(), self.period_s, self.epoch, self.phase_deg)
 

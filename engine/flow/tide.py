@@ -12,6 +12,9 @@ of `reference`, both axes are scaled by max(0, 1 + gx·x + gy·y) with
 (gx, gy) = `amplitude_gradient_per_km` (fraction per km), and the phase lag
 grows by px·x + py·y degrees with (px, py) = `phase_gradient_deg_per_km`
 (a progressive tide travels toward increasing phase lag).
+
+`TidalStream` is any flow pattern turning with the same phase angle (a jet through a strait that
+floods and ebbs).
 """
 from __future__ import annotations
 
@@ -20,10 +23,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.flow.analytic import broadcast_points, ok_sample, unit_vector
-from engine.flow.base import FlowSample
+from engine.flow.base import FlowField, FlowSample
 from engine.geo import LocalFrame
 
 M2_PERIOD_S = 12.42 * 3600.0
+
+
+def phase_angle(t, epoch_s: float, period_s: float, phase_deg):
+    """The tide's phase angle (radians) at POSIX time(s) t: 2π(t − epoch)/period − phase."""
+    return 2.0 * np.pi * (t - epoch_s) / period_s - np.radians(phase_deg)
 
 
 @dataclass(frozen=True)
@@ -63,9 +71,34 @@ class Tide:
             px, py = self.phase_gradient_deg_per_km
             scale = np.maximum(0.0, 1.0 + gx * xk + gy * yk)
             phase_deg = self.phase_deg + px * xk + py * yk
-        theta = 2.0 * np.pi * (t - self.epoch_s) / self.period_s - np.radians(phase_deg)
+        theta = phase_angle(t, self.epoch_s, self.period_s, phase_deg)
         along = scale * self.major_mps * np.cos(theta)
         across = scale * self.minor_mps * np.sin(theta)
         e, n = self._axis
         # the minor axis is the major axis turned 90° counter-clockwise: (−n, e)
         return ok_sample(along * e - across * n, along * n + across * e)
+
+
+@dataclass(frozen=True)
+class TidalStream:
+    """`field`'s current flooding and ebbing: its value times cos(2π(t − epoch)/period − phase).
+
+    A tidal stream that keeps its pattern and turns with the tide: e.g. a jet through a strait,
+    flowing one way at full strength at phase 0, slack a quarter period later, then the other
+    way. Where `field` is still (beyond the strait) the water stays slack whatever the tide.
+    """
+
+    field: FlowField
+    period_s: float
+    epoch_s: float = 0.0
+    phase_deg: float = 0.0
+
+    def __post_init__(self):
+        if not self.period_s > 0:
+            raise ValueError("tidal stream period_s must be positive")
+
+    def velocity(self, lat, lon, t) -> FlowSample:
+        lat, lon, t = broadcast_points(lat, lon, t)
+        s = self.field.velocity(lat, lon, t)
+        turn = np.cos(phase_angle(t, self.epoch_s, self.period_s, self.phase_deg))
+        return FlowSample(u=s.u * turn, v=s.v * turn, status=s.status, forecast=s.forecast)

@@ -125,6 +125,7 @@ STEADY_PROBES = 16          # times across the horizon the forecast is compared 
 LAND_SAMPLES_PER_CELL = 8   # an edge is checked for unusable nodes this often a cell
 FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for the largest current
 _OK, _OUT_OF_TIME = int(FlowStatus.OK), int(FlowStatus.OUT_OF_TIME)   # read once (an enum member costs a lookup)
+NOT_SOONER = "headings not optimised (no sooner)"   # the note on a refinement refused (gplan.route reads it)
 PREVIOUS_FAN_DEG = (1.0,)   # the last plan's route, already refined, is refined again in this fan only
 CORRIDOR_CELLS = 4          # the refined search stays within this many coarse cells of the coarse route
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
@@ -355,7 +356,7 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     # the grid's own arrival spreads the glider's speed over the cycle and is often sooner than the glider
     # flying it: the glider model flying both decides (engine.gplan.route.plan_astar)
     return dataclasses.replace(route, compute_s=route.compute_s + spent, refine_s=spent, declined=optimised,
-                               reason=_noted(route.reason, "headings not optimised (no sooner)"))
+                               reason=_noted(route.reason, NOT_SOONER))
 
 
 def _ahead(points, t0: float, cycle_s: float):

@@ -44,7 +44,7 @@ from engine.flow.base import FlowField
 from engine.glider.energy import SLOCUM
 from engine.glider.dive import measured_current
 from engine.glider.integrate import MAX_DT_S
-from engine.gplan.astar import AstarSettings, Route, plan_route
+from engine.gplan.astar import NOT_SOONER, AstarSettings, Route, plan_route
 from engine.gplan.model import GliderModel, Mission, Plan
 from engine.gplan.planner import NO_RULES
 from engine.gplan.tracking import _GeniosPlanner
@@ -231,7 +231,7 @@ def _sooner_flown(route: Route, arrival, fix, fix_time_s, mission, target_index,
     note = (f"headings optimised dive by dive on the glider's schedule ({hours(other.arrival_s)}, after the grid "
             f"route's own {hours(route.arrival_s)}, but the glider model flies them in {hours(flown)} and the grid "
             f"route {grid}; {other.refine_s:.1f} s)")
-    reason = route.reason.replace("headings not optimised (no sooner)", note)
+    reason = route.reason.replace(NOT_SOONER, note)
     return dataclasses.replace(other, reason=reason, compute_s=route.compute_s), flown
 
 
