@@ -118,6 +118,8 @@ FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nod
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
 SUBSTEPS_PER_CALL = 4       # in a flow that changes in time, sub-steps integrated per flow call
+LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
+LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times with the speeds found
 PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
 SUBPIECES = 4               # ... and a piece in this many where the ground speed changes fast or is slow:
 STEEP = 0.1                 # by more than this fraction to a neighbouring piece, or below half the glider's speed
@@ -673,36 +675,48 @@ class _Search:
             arrival[arrival > deadline] = np.inf
         return arrival, cause
 
-    def _substep(self, x0, y0, ex, ey, rem, t, w, s):
-        """Up to SUBSTEPS_PER_CALL sub-steps of edges at (duty) speeds s: (distance made, time after, ground speed,
+    def _substep(self, x0, y0, ex, ey, rem, t, w, s, steps=SUBSTEPS_PER_CALL, corrections=0):
+        """Up to `steps` sub-steps of edges at (duty) speeds s: (distance made, time after, ground speed,
         finished, cause).
 
         Each sub-step is crossed in the closed form with the flow at its midpoint in space
         and time. The flow for the next few sub-steps is sampled in one call, at midpoints
         placed with the ground speed the edge had so far (metres off where the sub-step
-        really is, against flow scales of kilometres); times are exact.
+        really is, against flow scales of kilometres); times are exact. With `corrections`
+        the midpoints are placed again that many times with the ground speeds just found,
+        each sub-step's after the ones before it, and the flow sampled there (for a few
+        edges flown over many sub-steps in one call: `_cross_lazy`).
         """
         sub = float(self.settings.substep_s)
         s = np.broadcast_to(np.asarray(s, dtype=float), x0.shape)
-        k = np.arange(SUBSTEPS_PER_CALL)[None, :]
+        k = np.arange(steps)[None, :]
         wc = w[:, None]
         begin = np.minimum(wc * sub * k, rem[:, None])
         dt = np.minimum(sub, (rem[:, None] - begin) / wc)
         mid = begin + 0.5 * wc * dt
-        px, py = x0[:, None] + ex[:, None] * mid, y0[:, None] + ey[:, None] * mid
-        u, v, status = self.flow.sample(px.ravel(), py.ravel(), (t[:, None] + sub * k + 0.5 * dt).ravel())
-        shape = px.shape
-        u, v, status = u.reshape(shape), v.reshape(shape), status.reshape(shape)
+        for again in range(corrections + 1):
+            px, py = x0[:, None] + ex[:, None] * mid, y0[:, None] + ey[:, None] * mid
+            u, v, status = self.flow.sample(px.ravel(), py.ravel(), (t[:, None] + sub * k + 0.5 * dt).ravel())
+            shape = px.shape
+            u, v, status = u.reshape(shape), v.reshape(shape), status.reshape(shape)
+            speed, moving = _made_good(ex[:, None], ey[:, None], u, v, s[:, None])
+            if again == corrections:
+                break
+            # the midpoints again, each sub-step starting where the ones before it end
+            ahead = np.where(moving, speed, wc)
+            before = np.cumsum(np.concatenate([np.zeros((x0.size, 1)), ahead[:, :-1] * sub], axis=1), axis=1)
+            begin = np.minimum(before, rem[:, None])
+            dt = np.minimum(sub, (rem[:, None] - begin) / ahead)
+            mid = begin + 0.5 * ahead * dt
         cell = self._cell_of(px.ravel(), py.ravel()).reshape(shape)
         # beyond the forecast's time span the flow counts as zero (FlowInFrame's value), and the route says so
         late = status == _OUT_OF_TIME
         if late.any():
             self.beyond_forecast += int(np.count_nonzero(late))
         land = ((status != _OK) & ~late) | ~self._usable_or_off[cell]     # cell -1 (off the grid): unusable
-        speed, moving = _made_good(ex[:, None], ey[:, None], u, v, s[:, None])
         current = ~land & ~moving
         # the sub-steps in order: each edge stops at its first blocked sub-step or the one it finishes in
-        kk = SUBSTEPS_PER_CALL
+        kk = steps
         blocked = land | current
         step = speed * sub
         made_k = np.cumsum(np.concatenate([np.zeros((x0.size, 1)), step[:, :-1]], axis=1), axis=1)   # before each
@@ -769,7 +783,8 @@ class _Search:
         act = np.arange(m)
         while act.size:
             made, tn, wn, fin, c = self._substep(x0[act] + ex[act] * d[act], y0[act] + ey[act] * d[act], ex[act],
-                                                 ey[act], length[act] - d[act], t[act], w[act], s[act])
+                                                 ey[act], length[act] - d[act], t[act], w[act], s[act],
+                                                 LONG_STEPS, LONG_CORRECTIONS)
             c = np.where((c == 0) & (tn > limit[act]), BLOCKED_SLOW, c)
             c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c).astype(np.int8)
             cause[act] = c
@@ -937,18 +952,28 @@ class _Search:
             fastest ground speed its speed can have (s + the largest current) times its
             price: an edge is stepped while that + h(its node) is below `until`. Edges that
             can no longer improve their node (it is closed, or even the cheapest finish
-            would not beat its label) are dropped.
+            would not beat its label) are dropped. After the first pass only the edges just
+            stepped are looked at again: no other edge's bound has moved (one that died
+            meanwhile is dropped at the next call: labels only fall, nodes only close).
             """
+            p = pool
+            cand = None       # the whole pool
             while True:
-                p = pool
-                lb = p.off + p.p * (p.t + (p.length - p.d) / (p.s + flow_max))
-                dead = np.isfinite(p.t) & (closed[p.dst] | (lb >= g[p.dst]))
-                p.t[dead] = np.inf
-                late = lb + h[p.dst] < until
-                late &= np.isfinite(p.t)
-                if not late.any():
+                if cand is None:
+                    lb = p.off + p.p * (p.t + (p.length - p.d) / (p.s + flow_max))
+                    dead = np.isfinite(p.t) & (closed[p.dst] | (lb >= g[p.dst]))
+                    p.t[dead] = np.inf
+                    late = lb + h[p.dst] < until
+                    late &= np.isfinite(p.t)
+                    due = np.flatnonzero(late)
+                else:
+                    dst = p.dst[cand]
+                    lb = p.off[cand] + p.p[cand] * (p.t[cand] + (p.length[cand] - p.d[cand]) / (p.s[cand] + flow_max))
+                    dead = closed[dst] | (lb >= g[dst])
+                    p.t[cand[dead]] = np.inf
+                    due = cand[~dead & (lb + h[dst] < until)]
+                if not due.size:
                     return
-                due = np.flatnonzero(late)
                 dst = p.dst[due]
                 rem = p.length[due] - p.d[due]
                 made, tn, wn, fin, c = self._substep(p.x0[due] + p.ex[due] * p.d[due], p.y0[due] + p.ey[due] * p.d[due],
@@ -960,9 +985,10 @@ class _Search:
                 done = due[ok & fin]
                 lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
                 go = ok & ~fin
-                p.d[due[go]] += made[go]
-                p.t[due[go]] = tn[go]
-                p.w[due[go]] = wn[go]
+                cand = due[go]
+                p.d[cand] += made[go]
+                p.t[cand] = tn[go]
+                p.w[cand] = wn[go]
                 p.t[due[~go]] = np.inf   # finished or blocked: never due again
 
         def launch(src, dst, ex, ey, length, fu, fv):
