@@ -530,11 +530,53 @@ class _Search:
         return (distance_transform_edt(drawn) * self.cell <= width).ravel()
 
     def _scan_nodes(self):
-        """About FLOW_SCAN_NODES x FLOW_SCAN_NODES nodes spread over the grid (x, y)."""
-        step = max(1, max(self.nx, self.ny) // FLOW_SCAN_NODES)
+        """About FLOW_SCAN_NODES x FLOW_SCAN_NODES nodes spread over the grid (x, y), every `_scan_step` nodes."""
+        step = self._scan_step()
         ii, jj = np.meshgrid(np.arange(0, self.nx, step), np.arange(0, self.ny, step))
         idx = (jj * self.nx + ii).ravel()
         return self.node_x[idx], self.node_y[idx]
+
+    def _scan_step(self) -> int:
+        return max(1, max(self.nx, self.ny) // FLOW_SCAN_NODES)
+
+    def _heuristic_ahead(self, rate):
+        """A lower bound on the cost from every node to the target's circle, consistent with every edge; None
+        without a scan of its own (a refined search, the heading optimisation: the straight-line bound then).
+
+        Along the line from the start to the target (unit d): to arrive, a route must make good the
+        node's distance q ahead of the target along d, less the radius, and it makes good along d at
+        most s + the largest current component along d where it is. Those components are the scan's
+        largest over the horizon in slabs across d one scan step wide, each slab taking its
+        neighbours' too (a point between scan nodes) and the global bound's margin (FLOW_MARGIN - 1 of
+        the largest current). So h(q) = the integral from the radius to q of the cheapest cost per
+        metre at s + that component: any edge from q1 to q2 < q1 costs at least h(q1) - h(q2). Where the
+        current across d is strong and along it weak (a jet across the route) this is the glider's
+        own speed, not s + the largest current: the search expands fewer nodes (README, plan time).
+        """
+        along = getattr(self, "_scan_along", None)
+        if along is None:
+            return None
+        from scipy.ndimage import maximum_filter1d
+
+        x, y = self._scan_nodes()
+        dx, dy = self._ahead_unit
+        tx, ty = self.target_xy
+        width = self._scan_step() * self.cell
+        q = (tx - x) * dx + (ty - y) * dy
+        lo = min(float(np.min(q)), 0.0) - width
+        slab = np.floor((q - lo) / width).astype(np.int64)
+        count = int(np.max(slab)) + 3
+        most = np.zeros(count)
+        np.maximum.at(most, slab, np.maximum(along, 0.0))
+        best = float(np.max(self._scan_max))
+        # a slab's neighbours too (points between scan nodes), with the margin, never above the largest current
+        near = maximum_filter1d(most, size=5, mode="nearest")
+        near = np.minimum(near * FLOW_MARGIN + (FLOW_MARGIN - 1.0) * best, best * FLOW_MARGIN)
+        per_m = np.min(self.price[None, :] / (self.sv[None, :] + near[:, None]), axis=1)
+        edges = lo + width * np.arange(count + 1)
+        total = np.concatenate([[0.0], np.cumsum(per_m * width)])
+        qn = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy, 0.0)   # the goal: 0
+        return np.maximum(np.interp(qn, edges, total) - np.interp(self.radius, edges, total), 0.0)
 
     def _max_flow(self) -> float:
         if not self.has_flow:
@@ -542,12 +584,18 @@ class _Search:
         x, y = self._scan_nodes()
         times = np.array([self.t0]) if self.steady else np.arange(self.t0, self.t_end + 1.0, FLOW_SCAN_STEP_S)
         per = max(1, FLOW_SCAN_BATCH // x.size)
-        best = 0.0
+        each = np.zeros(x.size)         # each scan node's largest current over the horizon ...
+        along = np.full(x.size, -np.inf)  # ... and its largest component toward the target (`_heuristic_ahead`)
+        tx, ty = self.target_xy
+        dist = math.hypot(tx, ty)
+        dx, dy = (tx / dist, ty / dist) if dist > 0 else (1.0, 0.0)
         for a in range(0, times.size, per):
             tt = times[a:a + per]
             u, v, _ = self.flow.sample(np.tile(x, tt.size), np.tile(y, tt.size), np.repeat(tt, x.size))
-            best = max(best, float(np.max(np.hypot(u, v))))
-        return best * FLOW_MARGIN
+            each = np.maximum(each, np.max(np.hypot(u, v).reshape(tt.size, x.size), axis=0))
+            along = np.maximum(along, np.max((u * dx + v * dy).reshape(tt.size, x.size), axis=0))
+        self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
+        return float(np.max(each)) * FLOW_MARGIN
 
     def _cell_of(self, x, y) -> np.ndarray:
         """The node nearest each point (-1 outside the grid)."""
@@ -841,7 +889,11 @@ class _Search:
         ny_all = np.append(self.node_y, ty)
         dist_goal = np.maximum(np.hypot(nx_all - tx, ny_all - ty) - self.radius, 0.0)
         dist_goal[goal] = 0.0
-        lab = _Labels(n, self.usable, dist_goal * rate / (1.0 + HEURISTIC_SLACK))
+        h = dist_goal * rate
+        ahead = self._heuristic_ahead(rate)
+        if ahead is not None:
+            h = np.maximum(h, ahead)      # the larger of two consistent bounds
+        lab = _Labels(n, self.usable, h / (1.0 + HEURISTIC_SLACK))
         lab.g[self.start_node] = 0.0
         lab.tg[self.start_node] = self.t0
         lab.key[self.start_node] = lab.h[self.start_node]
