@@ -188,10 +188,15 @@ class Sum:
         samples = [f.velocity(lat, lon, t) for f in self.fields]
         u = samples[0].u + sum(s.u for s in samples[1:])
         v = samples[0].v + sum(s.v for s in samples[1:])
-        status = np.maximum.reduce([np.asarray(s.status) for s in samples]).astype(np.int8)
+        status = np.asarray(samples[0].status)
+        for s in samples[1:]:     # the worst; a planner sums its fields per sub-step: no stacked copy
+            status = np.maximum(status, s.status)
+        status = status.astype(np.int8, copy=False)
+        forecast = next((s.forecast for s in samples if s.forecast is not None), None)
+        if not status.any():      # all OK (most samples): nothing to blank
+            return FlowSample(u=u, v=v, status=status, forecast=forecast)
         bad = status != _OK
-        return FlowSample(u=np.where(bad, np.nan, u), v=np.where(bad, np.nan, v), status=status,
-                          forecast=next((s.forecast for s in samples if s.forecast is not None), None))
+        return FlowSample(u=np.where(bad, np.nan, u), v=np.where(bad, np.nan, v), status=status, forecast=forecast)
 
     @property
     def forecast(self):
