@@ -113,11 +113,12 @@ from engine.schema import check_record, field_defaults
 from engine.settings.astar import AstarFields
 
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
+BUCKET_BANDS = 4            # a steady flow's search expands this many bands at once (again where improved)
 HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min / V · ε / (1 + ε)
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
-SUBSTEPS_PER_CALL = 4       # in a flow that changes in time, sub-steps integrated per flow call
+SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
 LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times with the speeds found
 PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
@@ -736,7 +737,8 @@ class _Search:
         edges flown over many sub-steps in one call: `_cross_lazy`).
         """
         sub = float(self.settings.substep_s)
-        s = np.broadcast_to(np.asarray(s, dtype=float), x0.shape)
+        if not (type(s) is np.ndarray and s.shape == x0.shape):     # the pool's and `_cross_lazy`'s already are
+            s = np.broadcast_to(np.asarray(s, dtype=float), x0.shape)
         k = np.arange(steps)[None, :]
         wc = w[:, None]
         begin = np.minimum(wc * sub * k, rem[:, None])
@@ -767,7 +769,8 @@ class _Search:
         kk = steps
         blocked = land | current
         step = speed * sub
-        made_k = np.cumsum(np.concatenate([np.zeros((x0.size, 1)), step[:, :-1]], axis=1), axis=1)   # before each
+        made_k = np.zeros_like(step)                                          # made before each sub-step
+        np.cumsum(step[:, :-1], axis=1, out=made_k[:, 1:])
         left = rem[:, None] - made_k
         ends = blocked | (left <= step)
         stops = ends.any(axis=1)
@@ -777,8 +780,9 @@ class _Search:
         halt = stops & blocked[rows, jc]
         fin = stops & ~halt
         cause = np.where(halt, np.where(land[rows, jc], BLOCKED_LAND, BLOCKED_CURRENT), 0).astype(np.int8)
-        t_k = np.cumsum(np.concatenate([np.asarray(t, dtype=float)[:, None], np.full((x0.size, kk), sub)], axis=1),
-                        axis=1)[rows, j]                       # the time after j whole sub-steps
+        t_k = np.full((x0.size, kk + 1), sub)
+        t_k[:, 0] = t
+        t_k = np.cumsum(t_k, axis=1, out=t_k)[rows, j]         # the time after j whole sub-steps
         made_all = made_k[:, -1] + step[:, -1]
         made = np.where(fin, rem, np.where(halt, made_k[rows, jc], made_all))
         t_out = np.where(fin, t_k + left[rows, jc] / np.where(fin, speed[rows, jc], 1.0), t_k)   # 0 where blocked
@@ -956,7 +960,14 @@ class _Search:
         return dx / safe, dy / safe, np.maximum(dist - self.radius, 1e-6)
 
     def _bands_whole(self, lab, band) -> int:
-        """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`)."""
+        """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`).
+
+        In buckets of BUCKET_BANDS bands (delta-stepping): every open node whose key is within the
+        bucket is expanded at once, and a node an expansion improves within the bucket is opened and
+        expanded again, until none is left in it; no node of a later bucket can improve one of an
+        earlier (the heuristic is consistent), so the labels are as exact as band by band, in a
+        fraction of the passes (each pass is a few dozen numpy calls, what the search costs here).
+        """
         clear = self._lattice_clear()
         lengths, ux, uy = self._lattice_edges()
         near_goal = self._near_goal()
@@ -971,8 +982,26 @@ class _Search:
                 lab.relax(dst[ok], lab.g[src[ok]] + float(self.price[k]) * (arrival[ok] - t0[ok]), arrival[ok],
                           src[ok], np.full(ok.size, k, dtype=np.int64))
 
-        while (step := self._band(lab, band)) is not None:
-            nodes, live, v = step
+        n = self.n
+        when = np.full(n + 1, -1, dtype=np.int64)     # the bucket each node was last expanded in
+        bucket, top = 0, -math.inf
+        di, dj = self.dirs[:, 0], self.dirs[:, 1]
+        while True:
+            kmin = float(np.min(lab.key))
+            if not math.isfinite(kmin) or lab.key[n] < kmin + band:
+                break          # nothing more is reachable, or the goal's label is final
+            if kmin >= top:    # the next bucket
+                bucket, top = bucket + 1, kmin + BUCKET_BANDS * band
+            nodes = np.flatnonzero(lab.key[:n] < top)
+            lab.key[nodes] = np.inf
+            lab.closed[nodes] = True
+            when[nodes] = bucket
+            vi = (nodes % self.nx)[:, None] + di[None, :]
+            vj = (nodes // self.nx)[:, None] + dj[None, :]
+            inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
+            v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], n)
+            # a node expanded in this bucket may still be improved by another in it (then it is expanded again)
+            live = inside & (~lab.closed[v] | (when[v] == bucket))
             expanded += nodes.size
             walled = live & ~clear[nodes]
             if walled.any():          # they cross an unusable node
@@ -1221,6 +1250,7 @@ class _Labels:
         self.parent[bt] = bu
         self.pk[bt] = bk
         self.key[bt] = bc + self.h[bt]
+        self.closed[bt] = False       # open again if it was expanded (only `_bands_whole` relaxes such a node)
 
 
 class _Pool:
