@@ -557,8 +557,6 @@ class _Search:
         along = getattr(self, "_scan_along", None)
         if along is None:
             return None
-        from scipy.ndimage import maximum_filter1d
-
         x, y = self._scan_nodes()
         dx, dy = self._ahead_unit
         tx, ty = self.target_xy
@@ -571,7 +569,8 @@ class _Search:
         np.maximum.at(most, slab, np.maximum(along, 0.0))
         best = float(np.max(self._scan_max))
         # a slab's neighbours too (points between scan nodes), with the margin, never above the largest current
-        near = maximum_filter1d(most, size=5, mode="nearest")
+        padded = np.concatenate([[most[0]] * 2, most, [most[-1]] * 2])
+        near = np.max(np.stack([padded[k:k + count] for k in range(5)]), axis=0)
         near = np.minimum(near * FLOW_MARGIN + (FLOW_MARGIN - 1.0) * best, best * FLOW_MARGIN)
         per_m = np.min(self.price[None, :] / (self.sv[None, :] + near[:, None]), axis=1)
         edges = lo + width * np.arange(count + 1)
