@@ -49,18 +49,27 @@ faster than V) and, because every edge costs at least L_min/V, every edge's redu
 cost is at least L_min/V · ε/(1+ε) = the band width; so no node in a band can
 improve another in it and the labels are exact for the grid, as a one-node-at-a-
 time A* with the same heuristic would give, at a fraction of the Python overhead.
+h is also never below the cost of making good the distance along the start-to-target
+line at s + the largest current component along that line, slab by slab across it
+(`_heuristic_ahead`, consistent too; the larger of the two is taken): across a jet that
+is the glider's own speed, not s + the jet, and the search expands fewer nodes.
 The search ends when the smallest key reaches the best arrival found (the goal
 is reached by a straight edge from any node within reach of the target circle).
 In a steady flow every edge leaving a band is integrated whole when the band is
 expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an edge
 that would cross an unusable node is never integrated (`_lattice_clear`, once per
-search). The search is then a few dozen numpy calls a band, and the bands (about 900
-on 200 x 200 across the strong jet) are what it costs: 5.7 s -> 1.3 s of CPU there (README).
+search). The search is then a few dozen numpy calls a pass, so it expands BUCKET_BANDS
+bands a pass and expands again a node improved within them (delta-stepping: still exact,
+as no later pass can improve an earlier one's node): on 200 x 200 across the strong jet
+613 passes -> 260 (README, plan time).
 In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
 only until its key is known to be past the next band (its time so far plus what is left
 of it at the fastest ground speed), and is dropped once it can no longer improve its
 node; the flow for the next SUBSTEPS_PER_CALL sub-steps of every edge under way is
-sampled in one call. That takes one route on 200 x 200 across the jet crossing from the
+sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
+with the edge's last ground speed, 0.01 % early over the jet crossing's route against
+placing them again from the speeds found). Whole edges flown on their own (shortcuts,
+the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again. That takes one route on 200 x 200 across the jet crossing from the
 16 s of a plain Python A* to about 1.6 s at load 1; whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
@@ -120,7 +129,7 @@ FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
 SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
-LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times with the speeds found
+LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1 moved the tidal gate's shortcuts: +0.1 %)
 PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
 SUBPIECES = 4               # ... and a piece in this many where the ground speed changes fast or is slow:
 STEEP = 0.1                 # by more than this fraction to a neighbouring piece, or below half the glider's speed
