@@ -69,7 +69,8 @@ node; the flow for the next SUBSTEPS_PER_CALL sub-steps of every edge under way 
 sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
-the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again. That takes one route on 200 x 200 across the jet crossing from the
+the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again.
+That takes one route on 200 x 200 across the jet crossing from the
 16 s of a plain Python A* to about 1.6 s at load 1; whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
@@ -129,7 +130,8 @@ FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
 SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
-LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1 moved the tidal gate's shortcuts: +0.1 %)
+LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1: +0.1 %
+                            # on the tidal gate, its shortcuts chosen otherwise)
 PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
 SUBPIECES = 4               # ... and a piece in this many where the ground speed changes fast or is slow:
 STEEP = 0.1                 # by more than this fraction to a neighbouring piece, or below half the glider's speed
