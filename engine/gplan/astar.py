@@ -479,6 +479,7 @@ class _Search:
         self.rules = rules if rules is not None else SafetyRules()
         self.blocked = {c: 0 for c in CAUSES}
         self.beyond_forecast = 0      # flow samples past the forecast's time span (taken as no current)
+        self.pruned = 0               # edges never integrated: they could not have improved their node
         self.corridor = corridor
         self._grid(max_flow)
 
@@ -589,6 +590,16 @@ class _Search:
         qn = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy, 0.0)   # the goal: 0
         return np.maximum(np.interp(qn, edges, total) - np.interp(self.radius, edges, total), 0.0)
 
+    def _fastest(self) -> np.ndarray:
+        """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
+        the largest current component along it (the scan's, steady flows only, with the margin of the largest
+        current: FLOW_MARGIN - 1 of it), never above s + the largest current."""
+        along = getattr(self, "_scan_heading", None)
+        best = self.max_flow / FLOW_MARGIN
+        cap = np.full(len(self.dirs), self.max_flow) if along is None else \
+            np.minimum(np.maximum(along, 0.0) + (FLOW_MARGIN - 1.0) * best, self.max_flow)
+        return self.sv[None, :] + cap[:, None]
+
     def _max_flow(self) -> float:
         if not self.has_flow:
             return 0.0
@@ -606,6 +617,9 @@ class _Search:
             each = np.maximum(each, np.max(np.hypot(u, v).reshape(tt.size, x.size), axis=0))
             along = np.maximum(along, np.max((u * dx + v * dy).reshape(tt.size, x.size), axis=0))
         self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
+        if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`)
+            _, hx, hy = self._lattice_edges()
+            self._scan_heading = np.max(hx[:, None] * u[None, :] + hy[:, None] * v[None, :], axis=1)
         return float(np.max(each)) * FLOW_MARGIN
 
     def _cell_of(self, x, y) -> np.ndarray:
@@ -983,14 +997,24 @@ class _Search:
         near_goal = self._near_goal()
         expanded = 0
 
-        def launch(src, dst, ex, ey, length):
-            x0, y0, t0 = self.node_x[src], self.node_y[src], lab.tg[src]
+        fastest = self._fastest()
+
+        def launch(src, dst, ex, ey, length, heading=None):
+            """Edges leaving `src` (`heading`: their lattice heading; None: to the target's circle), integrated
+            unless even at the fastest ground speed they could make (`_fastest`) they would not improve `dst`."""
             for k in range(self.sv.size):
-                arrival, cause = self._integrate(x0, y0, t0, ex, ey, length, float(self.sv[k]))
+                price = float(self.price[k])
+                top = self.sv[k] + self.max_flow if heading is None else fastest[heading, k]
+                go = np.flatnonzero(lab.g[src] + price * length / top < lab.g[dst])
+                if go.size < src.size:
+                    self.pruned += src.size - go.size
+                s_, d_ = src[go], dst[go]
+                x0, y0, t0 = self.node_x[s_], self.node_y[s_], lab.tg[s_]
+                arrival, cause = self._integrate(x0, y0, t0, ex[go], ey[go], length[go], float(self.sv[k]))
                 self._count_blocked(cause)
                 ok = np.flatnonzero(cause == 0)
-                lab.relax(dst[ok], lab.g[src[ok]] + float(self.price[k]) * (arrival[ok] - t0[ok]), arrival[ok],
-                          src[ok], np.full(ok.size, k, dtype=np.int64))
+                lab.relax(d_[ok], lab.g[s_[ok]] + price * (arrival[ok] - t0[ok]), arrival[ok],
+                          s_[ok], np.full(ok.size, k, dtype=np.int64))
 
         n = self.n
         when = np.full(n + 1, -1, dtype=np.int64)     # the bucket each node was last expanded in
@@ -1018,7 +1042,7 @@ class _Search:
                 self.blocked[BLOCKED_LAND] += int(np.count_nonzero(walled)) * self.sv.size
                 live &= ~walled
             src, kk = np.nonzero(live)
-            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk])
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], kk)
             last = nodes[near_goal[nodes]]
             if last.size:
                 ex, ey, span = self._goal_edges(last)
