@@ -486,11 +486,9 @@ class _GeniosPlanner(Planner):
         with a perfect forecast) before its belief got there. The turn point is moved to
         where the predicted dead reckoning is when the predicted track passes the target,
         flying on the same heading (then moved along that line for how early or late it is
-        achieved). Of that point and the target, and rings of
-        offsets about it when neither passes within half the radius, the one kept is the
-        one whose predicted dive stays closest to the line (RMS) among those passing within
-        half the radius of the target, else the one passing closest (the target itself unless
-        that is more than TURN_TOL_M better).
+        achieved). Of that point and the target, and rings of offsets about it when none
+        turns passing within half the radius, the one kept is `_best_turn`'s (the target
+        itself unless that is more than TURN_TOL_M better).
         """
         tx, ty = self.targets_xy[self.index]
         t_end = t + self.glider.surfacing_interval_s
@@ -546,13 +544,28 @@ class _GeniosPlanner(Planner):
             point = (2 * tx - plain.path.x[j], 2 * ty - plain.path.y[j])
             if self.fit.problem(previous, point, first=first) is None:
                 tried += flown([point])
-        if min(c.closest for c in tried) > half:
-            centre = min(tried, key=lambda c: c.closest).turn
+        if not any(c.turned is not None and c.closest <= half for c in tried):
+            # about the closest turn point the glider achieves: rings about one it never achieves find the
+            # same (`amp0.25x-wrongres`' line, 46 h: about the target itself, none of 16 turned)
+            centre = min([c for c in tried if c.turned is not None] or tried, key=lambda c: c.closest).turn
             tried += flown([c for c in ring_points(*centre, TURN_RINGS_M)
                             if self.fit.problem(previous, c, first=first) is None])
-        passing = [c for c in tried if c.closest <= half]
-        best = (min(passing, key=lambda c: c.off_line_m) if passing else min(tried, key=lambda c: c.closest))
-        if plain.closest <= half and plain.off_line_m <= best.off_line_m + TURN_TOL_M:
+        best = _best_turn(tried, half, self.mission.radius_m)
+        if best.turned is not None and best.closest > half:
+            # none turns passing within half the radius: move the best turn point by the whole miss, from where
+            # the glider truly is when it turns to the target (its belief lags across the line as well as along)
+            turn = best
+            for _ in range(TURN_ITERATIONS):
+                j = int(np.searchsorted(turn.flight.times, turn.turned))
+                point = (turn.turn[0] + tx - turn.path.x[j], turn.turn[1] + ty - turn.path.y[j])
+                if self.fit.problem(previous, point, first=first) is not None:
+                    break
+                [turn] = flown([point])
+                tried.append(turn)
+                if turn.turned is None or turn.closest <= half:
+                    break
+            best = _best_turn(tried, half, self.mission.radius_m)
+        if plain.turned is not None and plain.closest <= half and plain.off_line_m <= best.off_line_m + TURN_TOL_M:
             best = plain    # the target itself unless a turn point is clearly better
         if best is plain:
             return plain, None
@@ -609,3 +622,19 @@ class _GeniosPlanner(Planner):
                 f"station keeping at the target ({soon}predicted mean distance {cost:.0f} m)")
         return PlannedDive("station", (waypoint,), waypoint, self.index, True, note, flight=flight, path=path)
 
+
+def _best_turn(tried: list[_Turn], half_m: float, radius_m: float) -> _Turn:
+    """The turn point kept: of those the glider is predicted to achieve this dive, the one staying closest to the
+    line (RMS) among those passing within half the radius of the target, else within the radius, else the one
+    passing closest (of any tried when none is achieved).
+
+    A turn point never achieved flies the glider on past the end of the line for the rest of the dive: one
+    passing 241 m from the target but never turned (861 m RMS off the line predicted) was chosen over one
+    turning 440 m from it (488 m), and the glider flew 1.8 km past the end (`residual-0.10-E`'s line, 118 h).
+    """
+    turning = [c for c in tried if c.turned is not None]
+    for within in (half_m, radius_m):
+        passing = [c for c in turning if c.closest <= within]
+        if passing:
+            return min(passing, key=lambda c: c.off_line_m)
+    return min(turning or tried, key=lambda c: c.closest)

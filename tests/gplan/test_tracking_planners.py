@@ -1,4 +1,5 @@
 """The GENIoS and naive planners: where the waypoints take the glider, with numbers."""
+import itertools
 import math
 import textwrap
 
@@ -459,3 +460,37 @@ def test_a_flow_source_giving_nan_as_ok_counts_as_no_data_not_nan_waypoints():
     assert np.allclose(plan.waypoints, still.waypoints, rtol=0, atol=1e-9)
     assert "leg 1: 100% of the predicted track is without flow data; the flow there was taken as zero" \
         in plan.warnings
+
+
+def test_line_control_turns_at_the_end_of_the_shelf_line_whatever_its_stale_estimate_says():
+    # the shipped line off Gray's Reef in its tide and residual, the glider 2.5-3.5 km short of its far end
+    # with a current estimate from the dive before (0.1-0.2 m/s, two directions), at two hours of the
+    # tide: flown by a separate glider, each plan turns it at the end of the line within the dive, and it
+    # surfaces on its way back, never on past the end. The planner used to keep a turn point its own
+    # prediction never achieved over one it did: 4 of these 16 surfaced 0.6-2.1 km past the end (and 4 of
+    # 192 over every hour of the tide, 8 directions, 1.5-3.5 km short; none now).
+    from engine.config import load_config
+    from engine.geo import bearing_deg, destination
+    from tests.engine.shelf import CONFIG_DIR, TRUTH
+
+    cfg = load_config(CONFIG_DIR / "sim-grays-reef-line.yaml").gliders[0]
+    mission, glider, flow = cfg.mission, cfg.glider, flow_from_spec(TRUTH)
+    (ax, ay), (bx, by) = xy(mission.targets[0]), xy(mission.targets[1])
+    length = math.hypot(bx - ax, by - ay)
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    back = bearing_deg(*mission.targets[1], *mission.targets[0])
+    start = 1678406400.0     # the shelf tide's epoch, 2023-03-10
+    for short_km, tide_h, toward, speed in itertools.product((2.5, 3.5), (3.0, 6.0), (270, 315), (0.1, 0.2)):
+        fix = tuple(float(c) for c in destination(*mission.targets[1], back, short_km * 1000.0))
+        estimate = (speed * math.sin(math.radians(toward)), speed * math.cos(math.radians(toward)))
+        t = start + tide_h * 3600.0
+        plan = plan_genios(fix, t, mission, 1, glider, flow, horizon_s=8 * 3600, glider_current=estimate,
+                           rules=cfg.safety)
+        assert plan.legs[0].note.startswith("through target 2")
+        track = []
+        fly_independently(plan.waypoints[0], fix, t, flow, glider, estimate, 60.0, onward=plan.waypoints[1:2],
+                          track=track)
+        along = [(x - ax) * ux + (y - ay) * uy for x, y in track]
+        case = f"{short_km} km short, tide hour {tide_h:g}, estimate {speed} m/s toward {toward}"
+        assert along[-1] < length + mission.radius_m, f"{case}: surfaces {along[-1] - length:.0f} m past the end"
+        assert along[-1] < max(along) - 100.0, f"{case}: never turned"
