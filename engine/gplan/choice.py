@@ -25,6 +25,12 @@ predicted arrival, or the end of the horizon and the distance left at the glider
 otherwise the naive pilot. With the forecast's tide four times the truth's, the first two dives
 tracked across a tide that was not there, 5.8 km behind naive after them (the forecast itself
 said tracking was 0.8 h sooner). On station the tracker's station keeping is flown as it is.
+A line's first dive, before the glider has a current estimate of its own, is naive's too: with
+the forecast's tide four times a weak true one, line control's first dive ended 1.6 km off the
+line (naive's 1.1 km) and its second won that back at the cost of 1.2 km along it, an hour later
+at the far end than naive. Only the first: naive until a surfacing has measured the forecast (two
+dives, as on a mooring's transit) left a perfect forecast's line 443 m RMS against 307 m (each
+dive off the line costs a line, where a transit only pays in time).
 """
 from __future__ import annotations
 
@@ -151,8 +157,9 @@ def plan_transit(fix, fix_time_s, mission, target_index, glider, flow, horizon_s
 
     `getting_there`: the mooring is not yet kept (on station the tracker's station keeping is
     flown as it is). `forecast_measured`: the forecast has been measured against naive's belief
-    and was no worse (`forecast_trust.measured`); until then the transit is naive's: a transit
-    bets hours on the forecast, and a forecast nothing has measured may be four times wrong.
+    and was no worse (`forecast_trust.measured`; on a line: the glider has a current estimate);
+    until then the transit, and a line, are naive's: they bet hours on the forecast, and a forecast
+    nothing has measured may be four times wrong.
     """
     import dataclasses
 
@@ -160,12 +167,18 @@ def plan_transit(fix, fix_time_s, mission, target_index, glider, flow, horizon_s
     from engine.gplan.planner import LOOP
     from engine.gplan.tracking import plan_genios
 
+    if mission.kind == "line_control" and not forecast_measured:
+        naive = plan_naive(fix, fix_time_s, mission, target_index, glider, horizon_s=horizon_s, flow=flow,
+                           glider_current=glider_current, rules=rules)
+        return dataclasses.replace(naive, choice=Choice(
+            "naive", f"flying {NAMES['naive']} along the line: the glider has no current estimate yet to measure "
+                     "the forecast by"))
     clock = time.perf_counter()
     track = plan_genios(fix, fix_time_s, mission, target_index, glider, flow, horizon_s=horizon_s,
                         glider_current=glider_current, rules=rules, getting_there=getting_there)
     spent = {"track": time.perf_counter() - clock}
     target = mission.targets[target_index]
-    # a line holds its line; a list that loops is station keeping from the first dive
+    # a line holds its line once its forecast is measured; a list that loops is station keeping from the first dive
     if mission.kind != "virtual_mooring" or not getting_there or track.num_legs_to_run == LOOP:
         return track
     clock = time.perf_counter()

@@ -667,15 +667,19 @@ class GliderCycle:
                                 rules=self.cfg.safety, previous_route=self._last_route(index))
         mooring = self.cfg.mission.kind == "virtual_mooring"
         trust = self.cfg.trust or forecast_trust.TrustRules()
-        if mooring and trust.enabled:
+        if trust.enabled:
             from engine.gplan.choice import plan_transit
 
-            # its transit, or naive's when its own prediction says naive gets there sooner (engine.gplan.choice);
-            # with the trust switch off the engine never steers as naive on its own
-            measured = self.mode != "autonomous" or forecast_trust.measured(
-                forecast_trust.recent_pairs(self.journal, self.name, trust.misses), trust)
+            # a mooring's transit, or naive's when its own prediction says naive gets there sooner; a line's
+            # first dive naive's, before the glider has an estimate (engine.gplan.choice); with the trust
+            # switch off the engine never steers as naive on its own
+            if mooring:
+                measured = self.mode != "autonomous" or forecast_trust.measured(
+                    forecast_trust.recent_pairs(self.journal, self.name, trust.misses), trust)
+            else:
+                measured = self.mode != "autonomous" or forecast_trust.naive_belief(current) is not None
             return plan_transit(fix, t, self.cfg.mission, index, model, flow, self.horizon_s, current,
-                                rules=self.cfg.safety, getting_there=not self._kept(index),
+                                rules=self.cfg.safety, getting_there=mooring and not self._kept(index),
                                 forecast_measured=measured)
         return tracking.plan_genios(fix, t, self.cfg.mission, index, model, flow,
                                     horizon_s=self.horizon_s, glider_current=current, rules=self.cfg.safety,

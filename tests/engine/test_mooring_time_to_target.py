@@ -70,9 +70,15 @@ def test_a_transit_predicted_slower_than_heading_at_the_target_is_not_flown():
     assert (plan.planner == "naive") == (hours["naive"] < hours["track"] - 60 / 3600)
     assert plan.choice.reason.startswith("flying the naive pilot, not flow-cancelling tracking" if plan.planner ==
                                          "naive" else "flying flow-cancelling tracking: predicted no later")
-    # on a line the tracker holds its line: no choice
+    # on a line the tracker holds its line: no choice; but its first dive, before the glider has an estimate
+    # to measure the forecast by, is naive's, and says so
     line = dataclasses.replace(g.mission, kind="line_control", targets=((31.40, -80.87), MOORING))
     assert plan_transit((31.40, -80.87), start, line, 1, model, flow, 24 * 3600, None, rules=g.safety).choice is None
+    first = plan_transit((31.40, -80.87), start, line, 1, model, flow, 24 * 3600, None, rules=g.safety,
+                         forecast_measured=False)
+    assert first.planner == first.choice.chosen == "naive"
+    assert first.choice.reason == ("flying the naive pilot along the line: the glider has no current estimate yet "
+                                   "to measure the forecast by")
 
 
 def test_station_keeping_from_outside_the_radius_aims_to_get_there_first_until_it_has_kept_station():

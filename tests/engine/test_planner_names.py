@@ -144,11 +144,12 @@ def test_a_journal_written_before_the_rename_opens_and_its_genios_plans_read_as_
 
 
 def _simulated(tmp_path: Path, name: str, *planner: str):
-    """`genios simulate` of 5 h of the shipped line: (its JSON, every plan's planner in its journal, stderr).
+    """`genios simulate` of 9 h of the shipped line: (its JSON, every plan's planner in its journal, stderr).
 
     The line, not the mooring: a mooring's transit flies naive until a surfacing has measured the forecast
-    (engine.gplan.choice.plan_transit), so 5 h of it would be naive's whatever the planner."""
-    done = genios("simulate", "--config", str(LINE), "--hours", "5", "--json",
+    (engine.gplan.choice.plan_transit), so 9 h of it would be naive's whatever the planner. A line's first
+    dive is naive's too, before the glider has a current estimate."""
+    done = genios("simulate", "--config", str(LINE), "--hours", "9", "--json",
                   "--state-dir", str(tmp_path / name), *planner)
     assert done.returncode == 0, done.stderr
     journal = Journal(tmp_path / name / "state" / "journal.sqlite", create=False, readonly=True)
@@ -163,7 +164,7 @@ def test_simulate_planner_naive_flies_naive_and_the_old_controller_naive_still_d
     new, old = _simulated(tmp_path, "new", "--planner", "naive"), _simulated(tmp_path, "old", "--controller", "naive")
     configured = _simulated(tmp_path, "configured")
     assert new[0]["planner"] == "naive" and new[1] and set(new[1]) == {"naive"}
-    assert configured[0]["planner"] == "track" and set(configured[1]) == {"track"}
+    assert configured[0]["planner"] == "track" and configured[1][0] == "naive" and set(configured[1][1:]) == {"track"}
     assert configured[0]["surfacings"][1:] != new[0]["surfacings"][1:]   # the planner changed where it went
     assert old[0]["surfacings"] == new[0]["surfacings"] and old[1] == new[1]
     assert old[2].splitlines()[-1] == ("genios simulate --controller naive is now --planner naive "
