@@ -520,7 +520,8 @@ class _Search:
             usable &= ~_inside(self.node_x, self.node_y, _poly_xy(self.frame, zone))
         if self.has_flow:
             idx = np.flatnonzero(usable)
-            _, _, status = self.flow.sample(self.node_x[idx], self.node_y[idx], np.full(idx.size, self.t0))
+            fu, fv, status = self.flow.sample(self.node_x[idx], self.node_y[idx], np.full(idx.size, self.t0))
+            self._start_flow = (fu, fv)      # every usable node's current at the start (`_max_flow`, steady)
             usable[idx] = (status == FlowStatus.OK) | (status == FlowStatus.OUT_OF_TIME)
         self.usable = usable
         self._usable_or_off = np.append(usable, False)   # indexed by a node or -1 (off the grid)
@@ -617,8 +618,11 @@ class _Search:
             each = np.maximum(each, np.max(np.hypot(u, v).reshape(tt.size, x.size), axis=0))
             along = np.maximum(along, np.max((u * dx + v * dy).reshape(tt.size, x.size), axis=0))
         self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
-        if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`)
+        if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
+            # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
             _, hx, hy = self._lattice_edges()
+            fu, fv = self._start_flow
+            u, v = np.concatenate([u, fu]), np.concatenate([v, fv])
             self._scan_heading = np.max(hx[:, None] * u[None, :] + hy[:, None] * v[None, :], axis=1)
         return float(np.max(each)) * FLOW_MARGIN
 
