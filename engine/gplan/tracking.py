@@ -497,15 +497,17 @@ class _GeniosPlanner(Planner):
         def flown(turns):
             ons = [self._onward(c, nxt, t, t_end) for c in turns]
             flights = self._dives(x, y, t, [[c, on[0]] for c, on in zip(turns, ons)], TRAVERSE_ONCE)
-            out = []
-            for c, on, (flight, path) in zip(turns, ons, flights):
-                turned = flight.achieved[0][0] if flight.achieved else None
-                if turned is not None:   # the onward heading again, in the flow from the turn on
-                    on = self._onward(c, nxt, turned, t_end)
-                    flight, path = self._dive(x, y, t, [c, on[0]], TRAVERSE_ONCE)
-                out.append(_Turn(c, on[0], on[1], on[2], flight, path, turned,
-                                 float(np.min(np.hypot(path.x - tx, path.y - ty))), self._off_line_rms(path)))
-            return out
+            turned = [flight.achieved[0][0] if flight.achieved else None for flight, _ in flights]
+            # where the glider achieves its turn point, the onward heading again in the flow from the turn on
+            again = [i for i, when in enumerate(turned) if when is not None]
+            for i in again:
+                ons[i] = self._onward(turns[i], nxt, turned[i], t_end)
+            for i, dive in zip(again, self._dives(x, y, t, [[turns[i], ons[i][0]] for i in again], TRAVERSE_ONCE)
+                               if again else ()):
+                flights[i] = dive
+            return [_Turn(c, on[0], on[1], on[2], flight, path, when,
+                          float(np.min(np.hypot(path.x - tx, path.y - ty))), self._off_line_rms(path))
+                    for c, on, (flight, path), when in zip(turns, ons, flights, turned)]
 
         [plain] = flown([(tx, ty)])
         tried = [plain]
