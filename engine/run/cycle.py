@@ -96,6 +96,7 @@ class GliderCycle:
         self.outages = Outages(journal, cfg.name)
         self._log_states_written: dict[str, tuple] = {}
         self._held: set[int] = set()
+        self._kept_targets: set[tuple] = set()      # targets kept station at (GliderCycle._kept): once, for good
         self._forecast_refusals: set[str] = set()   # "surfacing id, forecast" already journaled
         self._unrecorded = False     # log bytes read but their surfacings not yet in the journal
         self._impossible_stamps: set[str] = set()   # archive/ names stamped in the future, said once
@@ -692,10 +693,14 @@ class GliderCycle:
         return {"station_at": [round(c, 6) for c in self.cfg.mission.targets[plan.target_index]]}
 
     def _kept(self, index: int) -> bool:
-        """Has the glider been keeping station at this target: has it taken a station-keeping plan for it?"""
+        """Has the glider been keeping station at this target: has it taken a station-keeping plan for it?
+
+        Once it has, it always has: remembered, so a week on station does not read every plan at every plan."""
         target = [round(c, 6) for c in self.cfg.mission.targets[index]]
-        return any(p.state == "delivered" and p.details.get("station_at") == target
-                   for p in self.journal.plans(self.name))
+        if tuple(target) not in self._kept_targets and any(
+                p.details.get("station_at") == target for p in self.journal.plans(self.name, ("delivered",))):
+            self._kept_targets.add(tuple(target))
+        return tuple(target) in self._kept_targets
 
     def _last_route(self, index: int):
         """The route the last plan found to target `index` ((lat, lon, POSIX s) points), or None.
