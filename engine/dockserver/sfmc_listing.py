@@ -77,11 +77,12 @@ def parse_page(body) -> tuple[int, list[Entry]]:
         if not isinstance(item, dict):
             raise ListingError(f"listing entry {i} is not an object")
         name, size = item.get("fileName"), item.get("fileSize")
+        # a control character (a newline, a NUL) names no dockserver file, and would break the one-line error
         if not isinstance(name, str) or not name or len(name) > MAX_NAME or "/" in name or "\\" in name \
-                or "\x00" in name or name in (".", ".."):
+                or any(ord(c) < 32 or ord(c) == 127 for c in name) or name in (".", ".."):
             raise ListingError(f"listing entry {i}: fileName {str(name)[:40]!r} is not a plain file name")
         if isinstance(size, bool) or not isinstance(size, int) or size < 0:
-            raise ListingError(f"listing entry {i} ({name}): fileSize {str(size)[:20]!r} is not a size in bytes")
+            raise ListingError(f"listing entry {i} ({name!r}): fileSize {str(size)[:20]!r} is not a size in bytes")
         entries.append(Entry(name, parse_time(item.get("dateTimeModified")), size))
     if len(entries) > limit:
         raise ListingError(f"a listing page holds {len(entries)} entries, more than its limit {limit}")

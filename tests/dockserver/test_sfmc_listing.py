@@ -7,7 +7,7 @@ import time
 from datetime import datetime, timedelta, timezone
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from engine.dockserver.sfmc_listing import (
@@ -42,6 +42,8 @@ def test_the_cutoff_minute_includes_every_time_at_or_after_it(t, later_s):
 
 @given(st.one_of(json_values, st.fixed_dictionaries({"limit": st.integers(-2, 30), "results": st.lists(
     st.one_of(entry_dicts, json_values), max_size=25)})))
+@example({"limit": 5, "results": [{"fileName": "\n", "dateTimeModified": "2024-01-01 00:00:00", "fileSize": -1}]})
+@example({"limit": 5, "results": [{"fileName": "a\rb.log", "dateTimeModified": "2024-01-01 00:00:00", "fileSize": 1}]})
 def test_a_page_is_read_exactly_or_refused_in_one_line(body):
     try:
         limit, entries = parse_page(body)
