@@ -116,6 +116,8 @@ from engine.flow.base import FlowStatus
 from engine.geo import LocalFrame
 from engine.glider.energy import SLOCUM, SlocumPower
 from engine.glider.flow_frame import FlowInFrame
+from engine.glider.steering import saturated
+from engine.gplan.heading import made_good
 from engine.gplan.model import GliderModel
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
@@ -1340,13 +1342,11 @@ class _Pool:
 
 
 def _made_good(ex, ey, u, v, s):
-    """The closed form: ground speed along unit (ex, ey) at through-water speed s in a current (u, v), and where
-    the glider makes way along it at all (the root is real and the speed above a thousandth of s)."""
-    along = ex * u + ey * v
-    cross_f = ex * v - ey * u
-    disc = s * s - cross_f * cross_f
-    speed = along + np.sqrt(np.maximum(disc, 0.0))
-    return speed, (disc >= 0.0) & (speed > 1e-3 * s)
+    """Ground speed along unit (ex, ey) at through-water speed s in a current (u, v) (`heading.made_good`), and
+    where the glider makes way along it at all (the cross-flow cancelled, the speed above a thousandth of s)."""
+    along, cross_f = ex * u + ey * v, ex * v - ey * u
+    speed = made_good(along, cross_f, s)
+    return speed, ~saturated(cross_f, s) & (speed > 1e-3 * s)
 
 
 def _poly_xy(frame: LocalFrame, polygon) -> np.ndarray:

@@ -20,7 +20,13 @@ def speed_made_good_mps(f_along: float, f_cross: float, speed_mps: float) -> flo
     """Ground speed along the line when the heading cancels the cross-flow (NaN if it cannot)."""
     if saturated(f_cross, speed_mps):
         return math.nan
-    return math.sqrt(speed_mps * speed_mps - f_cross * f_cross) + f_along
+    return float(made_good(f_along, f_cross, speed_mps))
+
+
+def made_good(f_along, f_cross, speed_mps):
+    """sqrt(s² − f⊥²) + f∥, the ground speed along a line when the heading cancels the cross-flow, for arrays
+    too (the A* search's edges); where the cross-flow beats the glider (`saturated`) it is f∥ alone."""
+    return f_along + np.sqrt(np.maximum(speed_mps * speed_mps - f_cross * f_cross, 0.0))
 
 
 def flow_cancelling_heading(pos_xy, target_xy, flow_uv, speed_mps) -> tuple[float, bool, str]:
