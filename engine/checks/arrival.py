@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 
 from engine.geo import LocalFrame, distance_to_polyline
+from engine.glider.steering import made_good
 
 NOT_REACHED = "target not reached"
 
@@ -46,8 +47,8 @@ def closest_approach_m(start: tuple[float, float, float], end: tuple[float, floa
         dx, dy = tx / reach, ty / reach
         along = before[0] * dx + before[1] * dy
         side = before[0] * dy - before[1] * dx
-        made_good = along + math.sqrt(max(speed_mps ** 2 - side ** 2, 0.0))   # its dead reckoning toward the point
-        if made_good > 0 and reach / made_good < underwater:
-            took = reach / made_good
+        toward = float(made_good(along, side, speed_mps))      # its dead reckoning toward the point
+        if toward > 0 and reach / toward < underwater:
+            took = reach / toward
             points.insert(1, (tx + (after[0] - before[0]) * took, ty + (after[1] - before[1]) * took))
     return float(distance_to_polyline(px, py, points, closed=False))

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 ON_WAYPOINT_M = 1e-3
 
 
@@ -44,6 +46,13 @@ def line_components(pos_xy, target_xy, flow_uv) -> tuple[float, float, float]:
 def saturated(cross_mps: float, speed_mps: float) -> bool:
     """The one saturation rule: a cross-current faster than the glider cannot be cancelled."""
     return abs(cross_mps) > speed_mps
+
+
+def made_good(f_along, f_cross, speed_mps):
+    """sqrt(s² − f⊥²) + f∥, the ground speed along a line when the heading cancels the cross-flow, for arrays
+    too (the A* search's edges, the glider's dead reckoning toward a waypoint); where the cross-flow beats the
+    glider (`saturated`) it is f∥ alone."""
+    return f_along + np.sqrt(np.maximum(speed_mps * speed_mps - f_cross * f_cross, 0.0))
 
 
 def heading_rad(dx: float, dy: float, speed_mps: float, current: tuple[float, float] | None) -> float:

@@ -116,8 +116,7 @@ from engine.flow.base import FlowStatus
 from engine.geo import LocalFrame
 from engine.glider.energy import SLOCUM, SlocumPower
 from engine.glider.flow_frame import FlowInFrame
-from engine.glider.steering import saturated
-from engine.gplan.heading import made_good
+from engine.glider.steering import made_good, saturated
 from engine.gplan.model import GliderModel
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
@@ -1342,7 +1341,7 @@ class _Pool:
 
 
 def _made_good(ex, ey, u, v, s):
-    """Ground speed along unit (ex, ey) at through-water speed s in a current (u, v) (`heading.made_good`), and
+    """Ground speed along unit (ex, ey) at through-water speed s in a current (u, v) (`steering.made_good`), and
     where the glider makes way along it at all (the cross-flow cancelled, the speed above a thousandth of s)."""
     along, cross_f = ex * u + ey * v, ex * v - ey * u
     speed = made_good(along, cross_f, s)

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from engine.glider.steering import ON_WAYPOINT_M, heading_rad, line_components, saturated
+from engine.glider.steering import ON_WAYPOINT_M, heading_rad, line_components, made_good, saturated
 
 
 def speed_made_good_mps(f_along: float, f_cross: float, speed_mps: float) -> float:
@@ -21,12 +21,6 @@ def speed_made_good_mps(f_along: float, f_cross: float, speed_mps: float) -> flo
     if saturated(f_cross, speed_mps):
         return math.nan
     return float(made_good(f_along, f_cross, speed_mps))
-
-
-def made_good(f_along, f_cross, speed_mps):
-    """sqrt(s² − f⊥²) + f∥, the ground speed along a line when the heading cancels the cross-flow, for arrays
-    too (the A* search's edges); where the cross-flow beats the glider (`saturated`) it is f∥ alone."""
-    return f_along + np.sqrt(np.maximum(speed_mps * speed_mps - f_cross * f_cross, 0.0))
 
 
 def flow_cancelling_heading(pos_xy, target_xy, flow_uv, speed_mps) -> tuple[float, bool, str]:
