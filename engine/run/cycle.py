@@ -421,6 +421,8 @@ class GliderCycle:
 
     def _record_loads(self, update, now: datetime) -> None:
         """The lists the glider echoed reading and the files SFMC sent, each journaled once beside its surfacing."""
+        if not update.goto_loaded and not update.transfers:
+            return       # most polls bring neither: the history is not read (it grows all deployment)
         known = {(d["log_file"], d["line"], d["complete"]) for d in (
             json.loads(r["details"] or "{}") for r in self.journal.decisions(self.name, "goto loaded"))}
         for g in update.goto_loaded:
