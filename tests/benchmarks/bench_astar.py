@@ -115,10 +115,19 @@ def run_scenario(key, path, figures, table):
         # one heading a dive (what a goto file commands), searched directly: over a crossing of three dives
         # the continuous optimum's turning within a dive is worth an hour's share (1 %)
         clock = time.process_time()
-        per_dive, _ = per_dive_optimum_s(start, t0, target, radius, g.glider, g.flow,
-                                         max_hours=best_h + (g.glider.surfacing_interval_s + g.glider.surface_time_s)
-                                         / 3600.0 * 0.25)
-        per_dive_h, per_dive_cpu = hours(per_dive, t0), time.process_time() - clock
+        within_h = best_h + (g.glider.surfacing_interval_s + g.glider.surface_time_s) / 3600.0 * 0.25
+        one = per_dive_optimum_s(start, t0, target, radius, g.glider, g.flow, max_hours=within_h)
+        per_dive_h, per_dive_cpu = hours(one[0], t0), time.process_time() - clock
+        # two headings a dive, which a goto file could command only by a waypoint achieved by dead reckoning
+        # within the dive: what the rest of the gap to the continuous optimum is worth
+        clock = time.process_time()
+        two, _ = per_dive_optimum_s(start, t0, target, radius, g.glider, g.flow, max_hours=within_h, parts=2,
+                                    one_heading=one)
+        figures.append(figure(f"{name}: the optimum on two headings a dive (each half a dive; optimum.py, "
+                              f"{time.process_time() - clock:.0f} s CPU)", hours(two, t0), "h",
+                              "time-optimal arrival, continuous headings", best_h,
+                              None if two is None else hours(two, t0) / best_h,
+                              "(stated: what a second heading within each dive is worth)"))
     plan = plan_fastest(start, t0, g.mission, 0, g.glider, g.flow, cfg.horizon_h * 3600, None, rules=g.safety)
     route = plan.route
     astar_h = plan.choice.arrivals_h["astar"]

@@ -139,7 +139,7 @@ def _entry_fraction(x0, y0, x1, y1, tx, ty, r):
 
 
 def per_dive_optimum_s(start, t0, target, radius_m, glider, flow, *, max_hours, dt_s=240.0, grid=24,
-                       starts=3, true_east=False):
+                       starts=3, true_east=False, parts=1, max_iterations=2000, one_heading=None):
     """(earliest arrival POSIX s, headings rad) over one through-water heading per dive: what a goto file can
     command (a far waypoint along a heading, flown without current correction, is one heading), on the
     4 h dive / 12 min drift schedule starting with the drift; (None, None) if none arrives.
@@ -150,6 +150,12 @@ def per_dive_optimum_s(start, t0, target, radius_m, glider, flow, *, max_hours, 
     once (as many dives as `max_hours` holds, at most 3 on the grid, the rest following the last),
     then Nelder-Mead from the `starts` best, on the arrival (or, for a track that misses, the
     horizon plus its closest approach at the glider's speed). Independent of the planner.
+
+    `parts` > 1: each dive cut into that many equal parts, each on a heading of its own (what a goto
+    file could command only through waypoints its dead reckoning achieves within the dive): Nelder-Mead
+    from the one-heading optimum (`one_heading`: its (arrival, headings) if already found), each heading
+    repeated, at most `max_iterations` steps (so an upper bound of that optimum); the headings returned
+    are (dive, part) in order.
     """
     from scipy.optimize import minimize
 
@@ -175,7 +181,9 @@ def per_dive_optimum_s(start, t0, target, radius_m, glider, flow, *, max_hours, 
         t = float(t0)
         for _ in range(steps):
             phase = (t - t0) % cycle
-            k = min(int((t - t0) // cycle), dives - 1)
+            k = min(int((t - t0) // cycle), dives - 1) * parts
+            if parts > 1 and phase >= surface:
+                k += min(parts - 1, int((phase - surface) / (glider.surfacing_interval_s / parts)))
             speed = 0.0 if phase < surface - 1e-6 else s
             hx, hy = speed * np.sin(headings[:, k]), speed * np.cos(headings[:, k])
 
@@ -202,6 +210,25 @@ def per_dive_optimum_s(start, t0, target, radius_m, glider, flow, *, max_hours, 
     def cost(rows):
         arrival, closest = fly(rows)
         return np.where(np.isfinite(arrival), arrival, t0 + max_hours * 3600.0 + closest / s)
+
+    if parts > 1:
+        one, headings = one_heading or per_dive_optimum_s(start, t0, target, radius_m, glider, flow,
+                                                          max_hours=max_hours, dt_s=dt_s, grid=grid, starts=starts,
+                                                          true_east=true_east)
+        if one is None:
+            return None, None
+        used = max(1, min(dives, math.ceil((one - t0) / cycle)))
+        tail = dives * parts - used * parts
+
+        def split(h):
+            return np.concatenate([h, np.repeat(h[-1:], tail)])[None, :]
+
+        result = minimize(lambda h: float(cost(split(h))[0]), np.repeat(headings[:used], parts), method="Nelder-Mead",
+                          options={"xatol": 1e-4, "fatol": 1.0, "maxiter": max_iterations})
+        best = split(result.x)
+        arrival, _ = fly(best)
+        return (float(arrival[0]), best[0]) if math.isfinite(arrival[0]) and arrival[0] <= one else (one, np.repeat(
+            headings, parts))
 
     free = min(dives, 3)
     axes = np.meshgrid(*[np.linspace(0.0, 2 * math.pi, grid, endpoint=False)] * free, indexing="ij")
