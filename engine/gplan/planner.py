@@ -169,9 +169,9 @@ class Planner:
                     return float(path.t[inside[0]])
         return None
 
-    def _dive(self, x, y, t, points, legs_to_run, index=0):
+    def _dive(self, x, y, t, points, legs_to_run, index=0, known=None):
         goto = self.predict.goto(points, legs_to_run, x, y, t, index)
-        return self.predict.dive(x, y, t, goto, self.estimate)
+        return self.predict.dive(x, y, t, goto, self.estimate, known=known)
 
     def _dives(self, x, y, t, lists, legs_to_run):
         """`_dive` for each list of points (candidates from one place), integrated together."""

@@ -55,19 +55,27 @@ class Predictor:
                              initial_wpt=index, list_when_wpt_dist_m=self.glider.waypoint_radius_m, source="plan")
         return GotoList(wlist, self.frame, x, y, t)
 
-    def drift(self, x: float, y: float, t: float, duration_s: float) -> Path:
-        """At the surface: carried by the flow."""
+    def drift(self, x: float, y: float, t: float, duration_s: float, known: Path | None = None) -> Path:
+        """At the surface: carried by the flow. `known`: a drift already integrated, returned when it starts at
+        (x, y, t) and ends at t + duration_s, as this one would (the horizon flown again from the same places)."""
         if duration_s <= 0:
             return still_path(x, y, t)
+        if known is not None and (known.x[0], known.y[0], known.t[0], known.t[-1]) == (x, y, t, t + duration_s):
+            return known
         times = step_times(t, t + duration_s, (), self.dt_s)
         n = len(times) - 1
         return self.integrate(self.flow, x, y, times, np.zeros(n), np.zeros(n))
 
     def dive(self, x: float, y: float, t: float, goto: GotoList,
-             estimate: tuple[float, float] | None, overrun: tuple[float, float] | None = None) -> tuple[DiveFlight, Path]:
+             estimate: tuple[float, float] | None, overrun: tuple[float, float] | None = None,
+             known: tuple[DiveFlight, Path] | None = None) -> tuple[DiveFlight, Path]:
         """One dive from (x, y) at t flying `goto`, with the current estimate the glider has then
-        (`overrun`: `engine.glider.dive.fly_dive`'s, for a dive flown past its expected time)."""
+        (`overrun`: `engine.glider.dive.fly_dive`'s, for a dive flown past its expected time). `known`: a dive
+        already flown; its path is reused when this one starts at the same place and steers the same steps
+        (the path is a function of those alone: integrating it again gives it to the bit)."""
         flight = self._fly(x, y, t, goto, estimate, overrun)
+        if known is not None and _same_steps(x, y, flight, *known):
+            return flight, known[1]
         return flight, self.integrate(self.flow, x, y, flight.times, flight.water_u, flight.water_v)
 
     def dives(self, x: float, y: float, t: float, gotos, estimate) -> list[tuple[DiveFlight, Path]]:
@@ -82,3 +90,10 @@ class Predictor:
                         t0=t, duration_s=g.surfacing_interval_s, max_dt_s=self.dt_s,
                         heading_bias_rad=math.radians(g.heading_bias_deg),
                         overrun=overrun if overrun is not None and overrun[1] != 1.0 else None)
+
+
+def _same_steps(x: float, y: float, flight: DiveFlight, known_flight: DiveFlight, known_path: Path) -> bool:
+    """Whether a dive from (x, y) flying `flight` is `known_path`: the same start and the same through-water steps."""
+    return ((float(known_path.x[0]), float(known_path.y[0])) == (float(x), float(y))
+            and np.array_equal(flight.times, known_flight.times) and np.array_equal(flight.water_u, known_flight.water_u)
+            and np.array_equal(flight.water_v, known_flight.water_v))

@@ -215,11 +215,13 @@ class _GeniosPlanner(Planner):
         carried: GotoList | None = None
         out = []
         for k, d in enumerate(dives):
-            drift = self.predict.drift(x, y, t, g.surface_time_s)
+            # up to the first dive the finished list changes, the horizon is the one designed: its paths are reused
+            drift = self.predict.drift(x, y, t, g.surface_time_s, known=d.drift)
             x, y = drift.end
             t += g.surface_time_s
+            known = (d.flight, d.path) if d.flight is not None and d.path is not None else None
             if d.kind == "station":
-                flight, path = self._dive(x, y, t, [d.waypoint], LOOP)
+                flight, path = self._dive(x, y, t, [d.waypoint], LOOP, known=known)
                 carried = None
             else:
                 points, legs = (file_xy, legs_to_run) if k == 0 else (planned, TRAVERSE_ONCE)
@@ -230,7 +232,7 @@ class _GeniosPlanner(Planner):
                                              f"the prediction ends there")
                         break
                     index = max(index, carried.index)
-                flight, path = self._dive(x, y, t, points, legs, index)
+                flight, path = self._dive(x, y, t, points, legs, index, known=known)
                 carried = flight.goto
             out.append(PlannedDive(kind=d.kind, points=d.points, waypoint=d.waypoint, target_index=d.target_index,
                              feasible=d.feasible, note=d.note, law_note=d.law_note, drift=drift, x=x, y=y, t=t,
