@@ -102,7 +102,7 @@ def test_simulate_command_json(capsys):
 
 def test_simulate_twin_flag_flies_the_exact_twin_on_its_regular_schedule(capsys):
     def fix_times(*extra):
-        assert main(["simulate", "--config", str(MOORING), "--hours", "25", "--json", *extra]) == 0
+        assert main(["simulate", "--config", str(MOORING), "--hours", "13", "--json", *extra]) == 0
         out = json.loads(capsys.readouterr().out)
         return [s["time"] for s in out["surfacings"]], out["missed_calls"]
 
@@ -110,7 +110,7 @@ def test_simulate_twin_flag_flies_the_exact_twin_on_its_regular_schedule(capsys)
     regular, none = fix_times("--twin")
     # the twin surfaces every 4 h 12 min 40 s (the timer, the climb, the surface time), on the dot
     assert regular[:3] == ["2023-03-10T00:00:30Z", "2023-03-10T04:13:10Z", "2023-03-10T08:25:50Z"]
-    assert none == [] and len(regular) == 6
+    assert none == [] and len(regular) == 4 and regular[3] == "2023-03-10T12:38:30Z"
     # the shipped glider does not: its dive lengths vary
     assert imperfect[0] == regular[0] and not set(imperfect[1:]) & set(regular[1:])
 
