@@ -8,6 +8,7 @@ know (the half minute between the glider's last fix and its dive, its climb).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -166,3 +167,38 @@ def test_a_traverse_once_list_completes_mid_dive_in_both_and_the_glider_surfaces
     climb_s = cfg.dive.depth_at(flight.completed_s) / cfg.dive.vertical_speed_mps
     assert surfaced - done.time_s == pytest.approx(climb_s)
     assert path.t[-1] == pytest.approx(done.time_s)
+
+
+def test_a_dive_reuses_a_known_path_only_where_it_flies_the_same_steps_from_the_same_place():
+    # the planner flies its horizon a second time with the finished list and hands each dive the one it designed
+    from engine.flow.spec import flow_from_spec
+    from engine.utc import parse_utc
+
+    flow = flow_from_spec(SHELF)
+    predict = Predictor(GliderModel(speed_mps=0.3, surfacing_interval_s=14400.0, surface_time_s=720.0), flow, FRAME,
+                        dt_s=60.0)
+    t0 = parse_utc(START).timestamp()
+    far = [(20000.0, 5000.0)]
+    known = predict.dive(0.0, 0.0, t0, predict.goto(far, -2, 0.0, 0.0, t0), (0.05, 0.02))
+    # the same waypoint in a longer list, from the same place: the same steps, so the very same path
+    flight, path = predict.dive(0.0, 0.0, t0, predict.goto(far + [(40000.0, 0.0)], -2, 0.0, 0.0, t0), (0.05, 0.02),
+                                known=known)
+    assert path is known[1] and np.array_equal(flight.water_u, known[0].water_u)
+    # the same steps flown from somewhere else: a path of its own
+    elsewhere = dataclasses.replace(known[1], x=known[1].x + 50.0)
+    _, path = predict.dive(0.0, 0.0, t0, predict.goto(far, -2, 0.0, 0.0, t0), (0.05, 0.02), known=(known[0], elsewhere))
+    assert path is not elsewhere and np.array_equal(path.x, known[1].x)
+    # another estimate (other headings), another start, another waypoint: each integrated afresh, as without `known`
+    for x, waypoints, estimate in ((0.0, far, (0.1, 0.0)), (50.0, far, (0.05, 0.02)),
+                                   (0.0, [(20000.0, 6000.0)], (0.05, 0.02))):
+        goto = predict.goto(waypoints, -2, x, 0.0, t0)
+        flight, path = predict.dive(x, 0.0, t0, goto, estimate, known=known)
+        _, fresh = predict.dive(x, 0.0, t0, predict.goto(waypoints, -2, x, 0.0, t0), estimate)
+        assert path is not known[1]
+        assert np.array_equal(path.x, fresh.x) and np.array_equal(path.y, fresh.y)
+        assert not np.array_equal(path.x, known[1].x)
+    # a drift: the known one where it starts and ends as this one would, else its own
+    drift = predict.drift(0.0, 0.0, t0, 720.0)
+    assert predict.drift(0.0, 0.0, t0, 720.0, known=drift) is drift
+    assert predict.drift(0.0, 0.0, t0 + 60.0, 720.0, known=drift) is not drift
+    assert predict.drift(0.0, 0.0, t0, 600.0, known=drift) is not drift
