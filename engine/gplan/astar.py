@@ -309,11 +309,9 @@ def _optimise_headings(route: Route, args, settings, rules, power, speed_mps: fl
     own current estimate as it dives (its dead reckoning carries it: `refine.Steering`).
     `previous`: the last surfacing's route (lat, lon, POSIX s) to the same target, refined
     too from where the glider is and kept when it arrives sooner. The refinement narrows
-    greedily from its first guess, and from a fix 4 h further on the same route the grid's
-    route can lead it into another basin: flown in gsim, the strong jet's plan 32 (132 h,
-    50 km short of the jet) refined its grid route to 372.9 h where plan 31 had found
-    361.0 h, so the naive pilot (364.3 h) was flown for 7 of the next 9 plans and the
-    glider arrived 2.3 h later than plan 31 said.
+    greedily from its first guess, and from a fix one dive further on along the same route the
+    grid's route can lead it into a later basin than the last plan found (the strong jet flown
+    in gsim: README, Path planning).
     """
     from engine.gplan.refine import Refiner, Steering, usable_in
     from engine.gplan.rules import RuleFit

@@ -22,15 +22,14 @@ Flow-cancelling tracking is flown once a surfacing has measured the forecast aga
 glider's own current and found it no worse (`forecast_trust.measured`), and only while its own
 prediction is no later than naive's through the same forecast (the time to the target: the
 predicted arrival, or the end of the horizon and the distance left at the glider's speed);
-otherwise the naive pilot. With the forecast's tide four times the truth's, the first two dives
-tracked across a tide that was not there, 5.8 km behind naive after them (the forecast itself
-said tracking was 0.8 h sooner). On station the tracker's station keeping is flown as it is.
-A line's first dive, before the glider has a current estimate of its own, is naive's too: with
-the forecast's tide four times a weak true one, line control's first dive ended 1.6 km off the
-line (naive's 1.1 km) and its second won that back at the cost of 1.2 km along it, an hour later
-at the far end than naive. Only the first: naive until a surfacing has measured the forecast (two
-dives, as on a mooring's transit) left a perfect forecast's line 443 m RMS against 307 m (each
-dive off the line costs a line, where a transit only pays in time).
+otherwise the naive pilot: with a forecast tide four times the truth's, the first dives
+tracked across a tide that was not there and fell kilometres behind naive, though the forecast
+said tracking was sooner. On station the tracker's station keeping is flown as it is.
+A line's first dive, before the glider has a current estimate of its own, is naive's too: on a
+forecast nothing has measured, line control's first dive can end further off the line than
+naive's, and winning that back costs time along it. Only the first: naive for two dives, as on
+a mooring's transit, costs a perfect forecast's line far more (each dive off the line costs a
+line, where a transit only pays in time). The figures: README, "Never worse than naive?".
 """
 from __future__ import annotations
 

@@ -35,8 +35,8 @@ carries its estimate of the flow met over the dive before, so its heading swings
 (`engine.glider.many_dives`); the optimised heading is the waypoint's direction. The metric: the
 route's frame about the start counts a metre east as the start parallel's, while the glider model
 flies each dive in a frame about its own fix, so eastward motion is scaled by the frame's
-`LocalFrame.east_scale`. Without either the eddy's route said 141.73 h and the glider model
-flying it 142.08 h; with both, 142.05 h and 142.07 h.
+`LocalFrame.east_scale`. Without either, the eddy's refined route promised a quarter of a
+percent sooner than the glider model flying it; with both they agree (README, Path planning).
 """
 from __future__ import annotations
 
@@ -138,9 +138,9 @@ class Refiner:
         arr, ks = self._arrival(x[None], y[None])
         first = float(arr[0])
         # its headings are the route's, then flown as the glider flies (its swing, the sphere's east metres):
-        # after dozens of dives that can pass the target a little outside its circle (the eddy's, 0.7-0.9 km
-        # on a 500 m circle) and come in only a day later, drifting about it; the extremals then start from
-        # where it passes the target, as the fan's do
+        # after dozens of dives that can pass the target a little outside its circle (the eddy's does) and
+        # come in only a day later, drifting about it; the extremals then start from where it passes the
+        # target, as the fan's do
         self.pass_by = rt[-1] + cycle
         end = self._ends(arr, ks, x[None], y[None])[0]
         if end <= sch.dive_start[0] or not self._clear(x[None], y[None], np.array([end - 1]))[0]:
@@ -149,8 +149,8 @@ class Refiner:
         fitted = self._fitted_direction(theta, x, y, end)
         rounds = 0
         # narrowing is greedy (each round keeps the best ray's neighbourhood), and the best ray of a
-        # wide fan need not lie in the best basin: on the eddy the 3 degree fan narrows onto 142.05 h,
-        # the 1 degree fan onto 141.95 h; on the strong jet the other way round (361.99 h against 372.5 h)
+        # wide fan need not lie in the best basin: on the eddy the narrow fan finds the sooner one, on
+        # the strong jet the wide fan does
         for width in widths:
             centre, half = fitted, math.radians(width)
             for _ in range(FAN_ROUNDS):

@@ -83,8 +83,8 @@ class _RouteTracker(_GeniosPlanner):
         the dive ends (the water it must make good, the flow met carrying the rest). On the dive the route
         arrives in: the line to the target, unless that misses the target's circle; then the route's heading
         to where it comes into it. A route that waits for the tide (config/bench-tidal-gate.yaml: its first
-        dive holds against the flood in the channel's fringe, 1.9 km made good in 4 h) is not a line to hold:
-        held, that dive ended 3.8 km off, the next 1.9 km, and the glider never came in behind the route."""
+        dive holds against the flood in the channel's fringe) is not a line to hold: held, the dives end
+        kilometres off the route and the glider never comes in behind it (README, "Waiting for the tide")."""
         wanted = super()._wanted_heading(pos, aim, path)
         if not self._on_schedule or path.duration_s <= 0:
             return wanted
@@ -211,9 +211,8 @@ def _sooner_flown(route: Route, arrival, fix, fix_time_s, mission, target_index,
 
     The refinement keeps its headings only when they arrive before the grid route's own
     arrival, which spreads the glider's speed over the surfacing cycle and is often sooner
-    than the glider flying the grid route: flown in gsim, the strong jet's plans from 204 h on
-    refused headings arriving at 363.47 h for a grid route of 363.38 h that the glider model
-    flew in 363.82 h, and the glider flew the grid route (or the naive pilot) to the end.
+    than the glider flying the grid route: refused against it, headings the glider would fly
+    sooner were thrown away (the strong jet flown in gsim: README, Path planning).
     """
     other = route.declined
     if other is None:

@@ -251,9 +251,9 @@ class _GeniosPlanner(Planner):
         Virtual mooring: the target. Line control: a point on the line from the previous
         target to the active one, one dive's run through the water ahead of the glider's
         place along it (line-of-sight guidance), and the target itself once that point
-        would pass it. Aiming at the target alone, a glider set 2.6 km off the line by a
-        wrong first dive took 20 h to close on it again, the cross-track error shrinking
-        only as the target came near; aimed along the line it is back within a dive or two.
+        would pass it. Aiming at the target alone, a glider set off the line by a wrong first
+        dive closes on it only as the target comes near; aimed along the line it is back within
+        a dive or two (README, "What flow-cancelling tracking buys").
         """
         target = self.targets_xy[self.index]
         if self.mission.kind != "line_control":
@@ -484,8 +484,8 @@ class _GeniosPlanner(Planner):
         The glider achieves a waypoint by its own dead reckoning, which its lagging current
         estimate (the dive before's mean, in a tide that has since turned) sets off by up to
         kilometres over a dive, so turning at the target itself it passed the target and
-        flew on past the end of the line for an hour or more (1.8 km beyond it, on the twin
-        with a perfect forecast) before its belief got there. The turn point is moved to
+        flew on past the end of the line for an hour or more, even on a perfect forecast,
+        before its belief got there. The turn point is moved to
         where the predicted dead reckoning is when the predicted track passes the target,
         flying on the same heading (then moved along that line for how early or late it is
         achieved). Of that point and the target, and rings of offsets about it when none
@@ -591,8 +591,8 @@ class _GeniosPlanner(Planner):
         target's radius wants the time to it first: the aim points predicted to come within it
         soonest (within ARRIVAL_TIE_S; one that does not, at the dive's end plus the distance
         left at its speed) go first. Aiming up-tide of the target for the lowest mean distance,
-        a glider 3 km out passed 580 m from it and came in a dive later, 4.5 h after naive,
-        which heads at it. On station the glider's excursions out of the radius are the tide's,
+        a glider a few kilometres out passes it just outside the radius and comes in a dive
+        later than naive, which heads at it. On station the glider's excursions out of the radius are the tide's,
         and the mean distance is what counts.
         """
         tx, ty = self.targets_xy[self.index]
@@ -632,9 +632,9 @@ def _best_turn(tried: list[_Turn], half_m: float, radius_m: float) -> _Turn:
     line (RMS) among those passing within half the radius of the target, else within the radius, else the one
     passing closest (of any tried when none is achieved).
 
-    A turn point never achieved flies the glider on past the end of the line for the rest of the dive: one
-    passing 241 m from the target but never turned (861 m RMS off the line predicted) was chosen over one
-    turning 440 m from it (488 m), and the glider flew 1.8 km past the end (`residual-0.10-E`'s line, 118 h).
+    A turn point never achieved flies the glider on past the end of the line for the rest of the dive, however
+    close it passes the target: kept for its closest pass over one the glider turns at, it flew the glider
+    kilometres past the end (README, "Never worse than naive?": `residual-0.10-E`'s line).
     """
     turning = [c for c in tried if c.turned is not None]
     for within in (half_m, radius_m):
