@@ -88,3 +88,25 @@ def test_no_engine_module_imports_the_tui_stack():
     assert result["attempts"] == [], "engine modules that try to import the TUI stack (module, while importing): " \
         + ", ".join(f"{name} (from {who})" for name, who in result["attempts"])
     assert result["loaded"] == []
+
+
+_LOAD = r"""
+import json, sys
+from engine.config import load_config
+config = load_config(sys.argv[1])
+print(json.dumps({"gliders": [g.name for g in config.gliders],
+                  "loaded": sorted(m for m in ("xarray", "pandas") if m in sys.modules)}))
+"""
+
+
+def test_a_shipped_simulation_reads_its_demo_adcirc_file_without_xarray():
+    # every `genios` command on the shipped missions loads their config, which names the demo ADCIRC
+    # file; only a process that finds it missing (or written from other settings) writes it, with xarray
+    config = str(REPO_ROOT / "config" / "sim-grays-reef-mooring.yaml")
+    for _ in range(2):      # the first may write the file (a fresh clone); the second finds it there
+        done = subprocess.run([sys.executable, "-c", _LOAD, config], capture_output=True, text=True,
+                              cwd=REPO_ROOT, timeout=120)
+        assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    assert result["gliders"] == ["usf-sam"]
+    assert result["loaded"] == [], f"loading {config} imported {result['loaded']}"

@@ -31,7 +31,6 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from engine.flow.base import FlowField
 from engine.geo import LocalFrame
@@ -106,6 +105,8 @@ def shelf_mesh(coast_spacing_km: float = 1.0, growth: float = 0.05, seed: int = 
 def write_fort64(path: Path, mesh: Mesh, flow: FlowField, start: datetime, hours: float,
                  step_s: float = 1800.0) -> dict:
     """Write `flow` sampled at the mesh nodes every `step_s` for `hours` from `start` (ADCIRC fort.64.nc)."""
+    import xarray as xr    # here, not at the top: every config naming the demo ocean imports this module, and
+                           # only one that finds no file from the same settings writes it (xarray is 0.6 s of CPU)
     if start.tzinfo is None:
         raise ValueError("start must be timezone-aware UTC")
     if not hours > 0 or not step_s > 0:
