@@ -4,6 +4,9 @@ A fresh interpreter imports every module under engine/ and reports what it tried
 to import. Attempts are recorded by a meta-path finder, so the test catches an
 import of textual or rich even where they are not installed (an attempt wrapped
 in try/except ImportError still counts: the engine must not depend on them at all).
+
+And what a `genios` command on a shipped mission pays to start: its config names the demo
+ADCIRC file, and finding it there must not import xarray and pandas (0.6 s of CPU a process).
 """
 from __future__ import annotations
 
