@@ -24,7 +24,9 @@ Then uniform flow against Zermelo's closed form, and with --energy the energy ob
 jet crossing (minutes). `genios simulate` figures (flown) are in README.md with their commands.
 
 On the tidal gate (bench-tidal-gate.yaml) also the best crossing on one heading through the water (no
-waiting: optimum.py one_heading) and the optimum after holding station at the start for 1-3 h.
+waiting: optimum.py one_heading), the optimum after holding station at the start for 1-3 h, and the
+optimum on one and on two headings a dive (optimum.py per_dive_optimum_s: what a goto file commands, and
+what a waypoint achieved mid-dive would add).
 
     python tests/benchmarks/bench_astar.py [--json] [--scenarios jet,strong,eddy,tide] [--energy]
 """
