@@ -106,7 +106,8 @@ def write_fort64(path: Path, mesh: Mesh, flow: FlowField, start: datetime, hours
                  step_s: float = 1800.0) -> dict:
     """Write `flow` sampled at the mesh nodes every `step_s` for `hours` from `start` (ADCIRC fort.64.nc)."""
     import xarray as xr    # here, not at the top: every config naming the demo ocean imports this module, and
-                           # only one that finds no file from the same settings writes it (xarray is 0.6 s of CPU)
+                           # only one that finds no file from the same settings writes it (xarray and pandas are
+                           # a large share of a `genios` command's start-up)
     if start.tzinfo is None:
         raise ValueError("start must be timezone-aware UTC")
     if not hours > 0 or not step_s > 0:
