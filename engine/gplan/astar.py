@@ -58,10 +58,10 @@ is reached by a straight edge from any node within reach of the target circle).
 In a steady flow every edge leaving a band is integrated whole when the band is
 expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an edge
 that would cross an unusable node is never integrated (`_lattice_clear`, once per
-search). The search is then a few dozen numpy calls a pass, so it expands BUCKET_BANDS
-bands a pass and expands again a node improved within them (delta-stepping: still exact,
-as no later pass can improve an earlier one's node): on 200 x 200 across the strong jet
-613 passes -> 260 (README, plan time).
+search). The search is then a few dozen numpy calls a pass, so a pass expands every key within
+the cheapest cost of BUCKET_CELLS cells and expands again a node improved within it
+(delta-stepping: still exact, as no later pass can improve an earlier one's node, and
+exact with any consistent heuristic, so there h is divided by 1 + STEADY_SLACK only).
 In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
 only until its key is known to be past the next band (its time so far plus what is left
 of it at the fastest ground speed), and is dropped once it can no longer improve its
@@ -124,8 +124,12 @@ from engine.schema import check_record, field_defaults
 from engine.settings.astar import AstarFields
 
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
-BUCKET_BANDS = 4            # a steady flow's search expands this many bands at once (again where improved)
 HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min / V · ε / (1 + ε)
+# A steady flow's search expands again a node improved within its pass, so its exactness needs no band
+# and its heuristic is nearly whole (fewer nodes expanded); a pass takes the keys within the cheapest
+# cost of BUCKET_CELLS cells (the same routes to the bit, a quarter less CPU on the strong jet)
+STEADY_SLACK = 0.05
+BUCKET_CELLS = 1.0
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
@@ -924,12 +928,16 @@ class _Search:
         ahead = self._heuristic_ahead(rate)
         if ahead is not None:
             h = np.maximum(h, ahead)      # the larger of two consistent bounds
-        lab = _Labels(n, self.usable, h / (1.0 + HEURISTIC_SLACK))
+        slack = STEADY_SLACK if self.steady else HEURISTIC_SLACK
+        lab = _Labels(n, self.usable, h / (1.0 + slack))
         lab.g[self.start_node] = 0.0
         lab.tg[self.start_node] = self.t0
         lab.key[self.start_node] = lab.h[self.start_node]
-        band = self.cell * rate * HEURISTIC_SLACK / (1.0 + HEURISTIC_SLACK)
-        expanded = (self._bands_whole if self.steady else self._bands_lazy)(lab, band)
+        band = self.cell * rate * slack / (1.0 + slack)
+        if self.steady:
+            expanded = self._bands_whole(lab, band, self.cell * rate * BUCKET_CELLS)
+        else:
+            expanded = self._bands_lazy(lab, band)
         g, tg, parent, pk = lab.g, lab.tg, lab.parent, lab.pk
         if not math.isfinite(g[goal]):
             return self._infeasible(tg[:n], expanded)
@@ -986,10 +994,10 @@ class _Search:
         safe = np.maximum(dist, 1e-9)
         return dx / safe, dy / safe, np.maximum(dist - self.radius, 1e-6)
 
-    def _bands_whole(self, lab, band) -> int:
+    def _bands_whole(self, lab, band, width) -> int:
         """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`).
 
-        In buckets of BUCKET_BANDS bands (delta-stepping): every open node whose key is within the
+        In buckets `width` wide in keys (delta-stepping): every open node whose key is within the
         bucket is expanded at once, and a node an expansion improves within the bucket is opened and
         expanded again, until none is left in it; no node of a later bucket can improve one of an
         earlier (the heuristic is consistent), so the labels are as exact as band by band, in a
@@ -1028,7 +1036,7 @@ class _Search:
             if not math.isfinite(kmin) or lab.key[n] < kmin + band:
                 break          # nothing more is reachable, or the goal's label is final
             if kmin >= top:    # the next bucket
-                bucket, top = bucket + 1, kmin + BUCKET_BANDS * band
+                bucket, top = bucket + 1, kmin + width
             nodes = np.flatnonzero(lab.key[:n] < top)
             lab.key[nodes] = np.inf
             lab.closed[nodes] = True
