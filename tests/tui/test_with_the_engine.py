@@ -27,6 +27,12 @@ def plan_state(app):
     return None if g is None or g.get("plan") is None else (g["plan"]["id"], g["plan"]["state"])
 
 
+def previous_state(app):
+    """The state of the goto file uploaded before the current plan (the approval's diff is against it)."""
+    g = app.current_glider()
+    return None if g is None or g.get("previous_goto") is None else g["previous_goto"]["state"]
+
+
 async def test_m_then_y_switches_the_mode_and_the_badge_follows_the_engine(site, served, messages):
     site.write_config(mode="autonomous")
     served()
@@ -82,7 +88,10 @@ async def test_manual_mode_a_shows_the_goto_file_and_its_diff_and_y_uploads_it(s
         # shown against it, the last file uploaded, and n leaves it be.
         site.drop_log(real_logs[1])
         await pilot.press("r")
-        await messages.until(pilot, lambda: plan_state(app) == (2, "proposed"), "the second plan")
+        # one surfacing's cycle journals plan #2 before its gate withdraws plan #1 (the withdrawal reads
+        # to-glider first), and a snapshot may fall between the two: the withdrawal shows a moment later
+        await messages.until(pilot, lambda: plan_state(app) == (2, "proposed") and previous_state(app) == "withdrawn",
+                             "the second plan, the first withdrawn")
         await pilot.press("a")
         await messages.until(pilot, lambda: isinstance(app.screen, ApproveScreen), "the second goto file")
         text = screen_text(app)
