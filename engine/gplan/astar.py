@@ -217,6 +217,7 @@ class Route:
     refine_s: float = 0.0                            # of compute_s, the heading optimisation's
     grid_points: tuple[tuple[float, float, float], ...] = ()   # the grid's own route, before its shortcuts
     declined: Route | None = None   # its headings optimised, not sooner than this grid route's own arrival
+    turn: tuple | None = None       # (turn point, waypoint after it), (lat, lon): its first dive turns (gplan.turn)
 
     @property
     def cost(self) -> float | None:

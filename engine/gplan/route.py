@@ -11,8 +11,11 @@ line's turn takes over as in path tracking.
 A route whose headings were optimised dive by dive (`Route.per_dive`) is on the
 glider's schedule: each leg then holds the line to where the route is when that dive
 ends, with its waypoint far out along the heading (`tracking.FAR_SHARE`), so that the
-glider holds the heading the route was optimised for. Whether the route is flown at all
-is `engine.gplan.choice`'s decision.
+glider holds the heading the route was optimised for. A route that arrives within a few
+dives may turn within its first one (`Route.turn`, `engine.gplan.turn`): that dive's
+waypoints are the turn point, which the glider achieves by dead reckoning mid-dive, and
+the waypoint after it; `plan_astar` keeps the turn only when the glider model flying it
+arrives sooner. Whether the route is flown at all is `engine.gplan.choice`'s decision.
 
 The predicted arrival is never the grid's: it is what the glider model flying the
 route gives (`predict_arrival`): surfacing after surfacing from the fix, each dive
@@ -45,9 +48,11 @@ from engine.glider.energy import SLOCUM
 from engine.glider.dive import measured_current
 from engine.glider.integrate import MAX_DT_S
 from engine.gplan.astar import NOT_SOONER, AstarSettings, Route, plan_route
+from engine.gplan.choice import TIE_S
 from engine.gplan.model import GliderModel, Mission, Plan
-from engine.gplan.planner import NO_RULES
+from engine.gplan.planner import NO_RULES, TRAVERSE_ONCE, PlannedDive
 from engine.gplan.tracking import _GeniosPlanner
+from engine.gplan.turn import turned_route
 from engine.settings.planner import PLANNERS
 from engine.checks.safety import SafetyRules
 
@@ -75,6 +80,10 @@ class _RouteTracker(_GeniosPlanner):
             ts = np.array([p[2] for p in route.points])
             self.route_xyt = (np.asarray(x, float), np.asarray(y, float), ts)
         self.per_dive = self.far_waypoints = route is not None and route.per_dive and route.feasible
+        # a route that turns within its first dive (engine.gplan.turn) does so only in the plan from its own fix
+        self.turn_xy = None
+        if self.per_dive and route.turn is not None and route.start_time_s == self.fix_time_s:
+            self.turn_xy = tuple(tuple(float(c) for c in self.frame.to_xy(*w)) for w in route.turn)
 
     def _wanted_heading(self, pos, aim, path):
         """Holding the line to the route, as tracking does; but on a per-dive route, where holding it ends the
@@ -110,6 +119,27 @@ class _RouteTracker(_GeniosPlanner):
         wx, wy = aim[0] - pos[0] - flow_x, aim[1] - pos[1] - flow_y
         note = f"{wanted[2]}: flying the route's heading" if wanted[2] else "flying the route's heading"
         return math.atan2(wx, wy) % math.tau, wanted[1], note
+
+    def _genios_leg(self, k, x, y, t, planned):
+        if k == 0 and self.turn_xy is not None:
+            turned = self._turn_leg_first(x, y, t)
+            if turned is not None:
+                return turned
+        return super()._genios_leg(k, x, y, t, planned)
+
+    def _turn_leg_first(self, x, y, t):
+        """The route's first dive as it was searched: the turn point, achieved by dead reckoning mid-dive, then
+        the waypoint after it; None (one heading, with a warning) where a safety rule refuses either or the track."""
+        w1, w2 = self.turn_xy
+        problem = self.fit.problem((0.0, 0.0), w1, first=True) or self.fit.problem(w1, w2, first=False)
+        if problem is None:
+            flight, path = self._dive(x, y, t, [w1, w2], TRAVERSE_ONCE)
+            problem = self.fit.track_problem(path.x, path.y)
+        if problem:
+            self.warnings.append(f"the route's turn within the first dive is refused ({problem}): one heading instead")
+            return None
+        note = "turns mid-dive: waypoint 1 is achieved by dead reckoning, then the glider heads for waypoint 2"
+        return PlannedDive("turn", (w1, w2), w2, self.index, True, note, flight=flight, path=path)
 
     def _aim(self, x, y, t):
         self._on_schedule = self._own_heading = False
@@ -195,6 +225,16 @@ def plan_astar(fix: tuple[float, float], fix_time_s: float, mission: Mission, ta
     planner = _RouteTracker(fix, fix_time_s, mission, target_index, glider, flow, horizon_s, glider_current,
                             rules, dt_s, "sweeps", route=route)
     plan = planner.run()
+    if predict and route.feasible and route.per_dive and arrival is not None and not other_speeds:
+        turned = turned_route(route, [math.radians(leg.heading_deg) for leg in plan.legs], fix, fix_time_s, mission,
+                              target_index, glider, flow, glider_current, rules, dt_s)
+        if turned is not None:
+            flown, _ = predict_arrival(fix, fix_time_s, mission, target_index, glider, flow, glider_current,
+                                       rules=rules, route=turned, dt_s=dt_s)
+            if flown is not None and flown < arrival - TIE_S:     # the glider model flying it decides
+                route, arrival = turned, flown
+                plan = _RouteTracker(fix, fix_time_s, mission, target_index, glider, flow, horizon_s,
+                                     glider_current, rules, dt_s, "sweeps", route=route).run()
     warnings = (*plan.warnings, *warnings)
     if predict and route.feasible:
         if arrival is None:
@@ -314,6 +354,7 @@ def route_json(plan: Plan, glider: GliderModel | None = None) -> dict:
         "cell_m": round(float(r.cell_m), 1), "max_flow_mps": round(float(r.max_flow_mps), 3),
         "blocked": dict(r.blocked), "expanded": int(r.expanded),
         "refine_s": round(float(r.refine_s), 3), "per_dive": bool(r.per_dive),
+        "turn": None if r.turn is None else [[round(lat, 6), round(lon, 6)] for lat, lon in r.turn],
         **({"choice": plan.choice.as_json()} if plan.choice is not None else {}),
     }
 

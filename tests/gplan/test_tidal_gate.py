@@ -14,7 +14,7 @@ from engine.flow.spec import flow_from_spec
 from engine.geo import LocalFrame
 from engine.gplan.astar import AstarSettings
 from engine.gplan.model import Mission
-from engine.gplan.route import plan_astar, predict_arrival
+from engine.gplan.route import _RouteTracker, plan_astar, predict_arrival
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402
@@ -53,8 +53,33 @@ def test_the_route_times_the_tide_and_is_flown_in_sooner_than_any_single_heading
     # the glider model flies the route in (it used to hold the line into the flood and never came in)
     assert plan.arrival_s is not None and abs(plan.arrival_s - route.arrival_s) <= 0.005 * route.arrival_s
     assert plan.arrival_s < straight and plan.arrival_s < naive
-    # the route's first dive waits: it makes good less than half what the glider runs through the water
+    # the route's first dive waits: it makes good toward the target less than half what the glider runs
+    # through the water (edging south, up-stream of the flood, as the optimum does)
     (lat0, lon0, t0), (lat1, lon1, t1) = route.points[1], route.points[2]
     x, y = LocalFrame(lat0, lon0).to_xy(lat1, lon1)
-    assert (x * x + y * y) ** 0.5 < 0.5 * GLIDER.speed_mps * (t1 - t0)
-    assert best * 0.999 <= route.arrival_s <= best * 1.03
+    tx, ty = LocalFrame(lat0, lon0).to_xy(*target)
+    assert (x * tx + y * ty) / (tx * tx + ty * ty) ** 0.5 < 0.5 * GLIDER.speed_mps * (t1 - t0)
+    assert best * 0.999 <= route.arrival_s
+    # it turns within its first dive (engine.gplan.turn): the turn point, then the waypoint after it; so the
+    # prediction lands within 0.3 % of the optimum, where one heading a dive could not (+1 %: bench_astar.py)
+    assert route.turn is not None and plan.waypoints[:2] == route.turn
+    assert plan.legs[0].note.startswith("turns mid-dive")
+    assert plan.arrival_s <= best * 1.003
+
+
+def test_a_turn_a_safety_rule_refuses_is_not_flown_and_the_plan_says_so():
+    start, target = at(270, 5), at(90, 5)
+    flow = channel()
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar")
+    settings = AstarSettings(cells=100, neighbourhood=4, horizon_days=2, refine=1)
+    route = plan_astar(start, 0.0, mission, 0, GLIDER, flow, rules=SafetyRules(operating_area=AREA),
+                       settings=settings).route
+    lat, lon = route.turn[0]
+    # an exclusion area about the turn point, which the search never saw
+    d = 0.005
+    box = ((lat - d, lon - d), (lat + d, lon - d), (lat + d, lon + d), (lat - d, lon + d))
+    rules = SafetyRules(operating_area=AREA, exclusion_areas=(box,))
+    tracker = _RouteTracker(start, 0.0, mission, 0, GLIDER, flow, 24 * 3600, None, rules, 60.0, "sweeps", route=route)
+    plan = tracker.run()
+    assert any(w.startswith("the route's turn within the first dive is refused (") for w in plan.warnings)
+    assert plan.waypoints[0] != route.turn[0] and not plan.legs[0].note.startswith("turns mid-dive")
