@@ -127,7 +127,7 @@ SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the r
 HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min / V · ε / (1 + ε)
 # A steady flow's search expands again a node improved within its pass, so its exactness needs no band
 # and its heuristic is nearly whole (fewer nodes expanded); a pass takes the keys within the cheapest
-# cost of BUCKET_CELLS cells (the same routes to the bit, a quarter less CPU on the strong jet)
+# cost of BUCKET_CELLS cells (the same routes to the bit, fewer nodes expanded: README, Path planning)
 STEADY_SLACK = 0.05
 BUCKET_CELLS = 1.0
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...

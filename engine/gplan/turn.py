@@ -158,8 +158,11 @@ class _Flight:
         if not math.isfinite(limit):
             return None
         wanted = (mx + min(beyond, limit) * hx, my + min(beyond, limit) * hy)
-        for point, how in self.fit.candidates(at, wanted, lambda w: self.fit.problem(previous, w, first=False)):
-            return None if "turned" in how else point
+        ex, ey = wanted[0] - at[0], wanted[1] - at[1]
+        for point, _ in self.fit.candidates(at, wanted, lambda w: self.fit.problem(previous, w, first=False)):
+            px, py = point[0] - at[0], point[1] - at[1]
+            # the first fit on the heading's own line (pulled back along it), not one turned off it
+            return point if abs(ex * py - ey * px) <= 1e-9 * (ex * ex + ey * ey) and ex * px + ey * py > 0 else None
         return None
 
     def _entry(self, path):
