@@ -276,6 +276,7 @@ class _GeniosPlanner(Planner):
 
     def _genios_leg(self, k, x, y, t, planned):
         g = self.glider
+        place = len(planned)  # its waypoint's place in the list, for the notes (a turn leg before it adds two)
         target = self._aim(x, y, t)
         first = not planned
         previous = planned[-1] if planned else (0.0, 0.0)   # the fix is the frame's origin
@@ -284,7 +285,7 @@ class _GeniosPlanner(Planner):
         u, v, _ = self.predict.flow.sample(np.full(9, x), np.full(9, y), times)
         command = flow_cancelling_heading((x, y), target, (float(np.mean(u)), float(np.mean(v))), g.speed_mps)[0]
         for _ in range(MAX_HEADING_ITERATIONS):
-            waypoint, note, pulled = self._heading_waypoint(k, x, y, command, previous, first)
+            waypoint, note, pulled = self._heading_waypoint(place, x, y, command, previous, first)
             if waypoint is None:
                 return None
             flight, path = self._dive(x, y, t, [waypoint], TRAVERSE_ONCE)
@@ -296,13 +297,13 @@ class _GeniosPlanner(Planner):
             command += error
         if pulled:
             if flight.achieved:
-                pulled += f": the glider achieves it mid-dive and heads on for waypoint {k + 2}"
+                pulled += f": the glider achieves it mid-dive and heads on for waypoint {place + 2}"
             if first:
                 self.warnings.append(pulled)
         notes = [n for n in (law_note, note, pulled) if n]
         problem = self.fit.problem(previous, waypoint, first=first) or self.fit.track_problem(path.x, path.y)
         if problem:
-            fitted = self._fitted(k, x, y, t, waypoint, previous, first, problem, (x, y))
+            fitted = self._fitted(place, x, y, t, waypoint, previous, first, problem, (x, y))
             if fitted is None:
                 return None
             waypoint, flight, path, fit_note = fitted
@@ -314,7 +315,7 @@ class _GeniosPlanner(Planner):
         return PlannedDive("heading", (waypoint,), waypoint, self.index, feasible, "; ".join(notes), law_note,
                      flight=flight, path=path)
 
-    def _fitted(self, k, x, y, t, wanted, previous, first, problem, anchor, *, then=()):
+    def _fitted(self, place, x, y, t, wanted, previous, first, problem, anchor, *, then=()):
         """The first rule-fitting candidate for `wanted` whose predicted track is clear, flown; None if none."""
         def problem_of(w):
             return self.fit.problem(previous, w, first=first)
@@ -322,9 +323,9 @@ class _GeniosPlanner(Planner):
         for candidate, how in self.fit.candidates(anchor, wanted, problem_of, first=first and not then):
             flight, path = self._dive(x, y, t, [*then, candidate], TRAVERSE_ONCE)
             if self.fit.track_problem(path.x, path.y) is None:
-                what = f"waypoint {k + 1}" if not then else "the onward waypoint"
+                what = f"waypoint {place + 1}" if not then else "the onward waypoint"
                 return candidate, flight, path, f"{what} {how or 'moved'} ({problem})"
-        self._stop_reason = f"no waypoint {k + 1} fits the safety rules ({problem})"
+        self._stop_reason = f"no waypoint {place + 1} fits the safety rules ({problem})"
         return None
 
     def _unfitted_leg(self, x, y, t):
@@ -338,7 +339,7 @@ class _GeniosPlanner(Planner):
         flight, path = self._dive(x, y, t, [waypoint], TRAVERSE_ONCE)
         return PlannedDive("heading", (waypoint,), waypoint, self.index, True, self._stop_reason, flight=flight, path=path)
 
-    def _heading_waypoint(self, k, x, y, psi, previous, first):
+    def _heading_waypoint(self, place, x, y, psi, previous, first):
         """The waypoint that makes the glider fly heading `psi` from (x, y), and a note if a limit moved it.
 
         Its dead reckoning moves at v = s·(sin psi, cos psi) + its estimate. With current
@@ -381,12 +382,12 @@ class _GeniosPlanner(Planner):
             point = (mid_x + beyond_m * dx, mid_y + beyond_m * dy)
             if not math.isfinite(beyond_m) or math.hypot(point[0] - x, point[1] - y) < 2 * g.waypoint_radius_m:
                 name = self.fit.limit_name(first)
-                self._stop_reason = (f"no waypoint {k + 1} within {name} {self.fit.limit_m(first) / 1000:g} of "
-                                     f"{'the fix' if first else f'waypoint {k}'} is more than "
+                self._stop_reason = (f"no waypoint {place + 1} within {name} {self.fit.limit_m(first) / 1000:g} of "
+                                     f"{'the fix' if first else f'waypoint {place}'} is more than "
                                      f"{2 * g.waypoint_radius_m:g} m ahead of the glider as it dives")
                 return None, "", None
-            pulled = (f"waypoint {k + 1} is pulled in to {self.fit.distance_m(previous, point) / 1000:.1f} km "
-                      f"from {'the fix' if first else f'waypoint {k}'} ({self.fit.limit_name(first)} "
+            pulled = (f"waypoint {place + 1} is pulled in to {self.fit.distance_m(previous, point) / 1000:.1f} km "
+                      f"from {'the fix' if first else f'waypoint {place}'} ({self.fit.limit_name(first)} "
                       f"{self.fit.limit_m(first) / 1000:g})")
             return point, "; ".join(notes), pulled
         return (mid_x + beyond_m * dx, mid_y + beyond_m * dy), "; ".join(notes), None
@@ -431,7 +432,7 @@ class _GeniosPlanner(Planner):
         problem = self.fit.problem(turn, onward, first=False) or self.fit.track_problem(path.x, path.y)
         points = (turn, onward)
         if problem:
-            fitted = self._fitted(k, x, y, t, onward, turn, False, problem, turn, then=(turn,))
+            fitted = self._fitted(len(planned), x, y, t, onward, turn, False, problem, turn, then=(turn,))
             if fitted is None:
                 points = (turn,)
                 flight, path = self._dive(x, y, t, points, TRAVERSE_ONCE)

@@ -3,7 +3,7 @@
 config/bench-tidal-gate.yaml as shipped (a 10 km crossing of a channel that floods at 1.5 m/s), the
 engine planning A* at every surfacing. The first plan's goto file turns within its first dive
 (engine.gplan.turn): its waypoint 1 is achieved by dead reckoning mid-dive. What the world says:
-every plan is delivered (none refused by the gate), the simulated glider's own dialog reports that
+the plans it dives with are delivered and none is refused by the gate, the simulated glider's dialog says
 it dived steering for waypoint 1 and surfaced having achieved it, and it comes within the target's
 radius in about 12.1 h, against 12.25 h flown on one heading a dive and the continuous optimum's
 12.02 h (bench_astar.py; gsim's surfacings last a few minutes longer than the plans').
@@ -33,7 +33,7 @@ def flown(tmp_path_factory):
 def test_the_first_plan_turns_mid_dive_and_the_glider_does(flown):
     run, plans, surfacings = flown
     first = plans[0]
-    assert first.details["route"]["reason"].find("a turn within the first dive") >= 0
+    assert "a turn within the first dive" in first.details["route"]["reason"]
     turn_point = first.details["waypoints"][0]
     # the glider's own reports: it dives steering for the turn point, and surfaces having achieved it (its next
     # list, taken at that surfacing, is steered for by then)
@@ -46,5 +46,7 @@ def test_the_first_plan_turns_mid_dive_and_the_glider_does(flown):
 
 def test_every_plan_is_delivered_and_the_glider_arrives_within_a_percent_of_the_optimum(flown):
     run, plans, _ = flown
-    assert plans and all(p.state == "delivered" for p in plans[:3]), [(p.id, p.state) for p in plans]
+    states = [(p.id, p.state) for p in plans]
+    assert len(plans) >= 3 and all(p.state == "delivered" for p in plans[:3]), states   # the three dives' plans
+    assert not any(p.state == "refused" for p in plans), states
     assert run.time_to_target_h is not None and run.time_to_target_h <= 12.015 * 1.01

@@ -64,6 +64,8 @@ def test_the_route_times_the_tide_and_is_flown_in_sooner_than_any_single_heading
     # prediction lands within 0.3 % of the optimum, where one heading a dive could not (+1 %: bench_astar.py)
     assert route.turn is not None and plan.waypoints[:2] == route.turn
     assert plan.legs[0].note.startswith("turns mid-dive")
+    # the notes count waypoints as the goto file does: the next leg's is waypoint 3, after the turn's two
+    assert "waypoint 3 pulled back" in plan.legs[1].note, plan.legs[1].note
     assert plan.arrival_s <= best * 1.003
 
 
