@@ -28,11 +28,16 @@ waiting: optimum.py one_heading), the optimum after holding station at the start
 optimum on one and on two headings a dive (optimum.py per_dive_optimum_s: what a goto file commands, and
 what a waypoint achieved mid-dive would add).
 
-    python tests/benchmarks/bench_astar.py [--json] [--scenarios jet,strong,eddy,tide] [--energy]
+With --wrong-tide, the tidal gate flown by gsim (the engine in the loop) where gsim's true tide is not the
+engine's forecast (its timing, strength or place), beside the same engine with the turn within the first dive
+switched off: a plan that turns bets on the forecast's tide.
+
+    python tests/benchmarks/bench_astar.py [--json] [--scenarios jet,strong,eddy,tide] [--energy] [--wrong-tide]
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import json
 import math
@@ -283,11 +288,71 @@ def markdown(table) -> str:
     return "\n".join(rows)
 
 
+# the tidal gate flown by gsim where the true tide is not the forecast's (--wrong-tide): each a change to gsim's ocean
+WRONG_TIDES = {
+    "as forecast": {},
+    "30 min early": {"phase_deg": 90 - 14.5},      # 30 min of the M2's 12.42 h
+    "30 min late": {"phase_deg": 90 + 14.5},
+    "20 % stronger": {"scale": 1.2},
+    "20 % weaker": {"scale": 0.8},
+    "500 m east (the channel)": {"east_m": 500.0},
+}
+
+
+def _true_tide(flow: dict, change: dict) -> dict:
+    flow = copy.deepcopy(flow)
+    residual, stream = flow["fields"][0], flow["fields"][1]
+    if "phase_deg" in change:
+        stream["phase_deg"] = change["phase_deg"]
+    for jet in (residual, stream["field"]):
+        jet["peak_mps"] *= change.get("scale", 1.0)
+        if "east_m" in change:
+            jet["center"] = [float(v) for v in destination(*jet["center"], 90.0, change["east_m"])]
+    return flow
+
+
+def wrong_tide_figures(figures):
+    """The tidal gate flown by gsim (the engine in the loop, `genios simulate`) where gsim's true tide differs from
+    the engine's forecast, beside the same engine with the turn within the first dive switched off."""
+    import tempfile
+
+    import yaml
+
+    import engine.gplan.turn as turn
+    import engine.simulate.virtual as virtual
+
+    raw = yaml.safe_load(SCENARIOS["tide"].read_text())
+    searched = turn.TURN_MAX_DIVES
+    step = virtual.TRACK_STEP_S
+    virtual.TRACK_STEP_S = 60.0            # the arrival to the minute, not to gsim's 5-minute samples
+    try:
+        for name, change in WRONG_TIDES.items():
+            flown = {}
+            for label, dives in (("turn", searched), ("one heading", 0)):
+                turn.TURN_MAX_DIVES = dives
+                with tempfile.TemporaryDirectory() as d:
+                    cfg = copy.deepcopy(raw)
+                    cfg["state_dir"] = f"{d}/state"
+                    cfg["gliders"][0]["dockserver"]["path"] = f"{d}/dockserver"
+                    cfg["simulation"]["gliders"][0]["flow"] = _true_tide(cfg["gliders"][0]["flow"], change)
+                    path = Path(d) / "gate.yaml"
+                    path.write_text(yaml.safe_dump(cfg))
+                    flown[label] = virtual.simulate(load_config(path), 30, Path(d) / "run")[0].time_to_target_h
+            figures.append(figure(f"tidal gate flown in gsim, true tide {name}: the plan turning within its first dive",
+                                  flown["turn"], "h", "the same engine, one heading a dive (the turn not searched)",
+                                  flown["one heading"], None if None in flown.values() else
+                                  flown["turn"] / flown["one heading"], "(stated: what the turn bets on the forecast)"))
+    finally:
+        turn.TURN_MAX_DIVES, virtual.TRACK_STEP_S = searched, step
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object of figures")
     parser.add_argument("--scenarios", default=",".join(SCENARIOS), help="comma-separated: " + ", ".join(SCENARIOS))
     parser.add_argument("--energy", action="store_true", help="also the energy objective (minutes)")
+    parser.add_argument("--wrong-tide", action="store_true",
+                        help="also the tidal gate flown by gsim in a true tide the forecast gets wrong (a minute)")
     args = parser.parse_args()
     figures, table = [], []
     for key in [k.strip() for k in args.scenarios.split(",") if k.strip()]:
@@ -295,6 +360,8 @@ def main() -> int:
     uniform_figure(figures)
     if args.energy:
         energy_figures(figures)
+    if args.wrong_tide:
+        wrong_tide_figures(figures)
     if args.json:
         print(json.dumps({"figures": figures, "table": table}))
         return 0
