@@ -2,7 +2,7 @@
 
 Route tracking commands one heading a dive (a far waypoint along it). Where the route arrives
 within a few dives and the optimum turns within one (the tidal gate: edge up-stream in the
-slack water, then cross as the flood eases), one heading a dive costs about 1 % against the
+slack water, then cross as the flood eases), one heading a dive is most of the gap to the
 continuous optimum (README, "Waiting for the tide"). A goto file can say more: a waypoint the
 glider achieves half way through the dive, then the far one. With its current correction off
 the glider points at each waypoint from its dead reckoning, which carries its current
@@ -38,7 +38,7 @@ from engine.gplan.rules import RuleFit
 from engine.gplan.tracking import waypoint_reach
 
 TURN_MAX_DIVES = 4        # searched only where the route arrives within this many dives: over more, one dive's
-                          # turning is a small share of the whole (the other benchmarks' 40-90 dives: nothing)
+                          # turning is a small share of the whole (README, Path planning)
 TURN_SHARE = 0.5          # the first guess's turn point: this share of a dive's run through the water out
 TURN_TOL_S = 10.0         # Nelder-Mead stops when its arrivals agree to this ...
 TURN_TOL = 0.01           # ... and its headings (rad) and turn distance (km) to this (0.6 deg, 10 m)
