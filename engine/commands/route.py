@@ -101,7 +101,7 @@ def run_route(args) -> int:
                "route_arrival_time_h": r["route_arrival_time_h"],
                "energy_kJ": r["energy_kJ"] if set(r["speeds_mps"]) - {g.glider.speed_mps} or energy is None
                else round(energy, 1), "route_energy_kJ": r["route_energy_kJ"], "speeds_mps": r["speeds_mps"],
-               "path": r["path"], "compute_s": r["compute_s"], "refine_s": r["refine_s"],
+               "path": r["path"], "compute_s": r["compute_s"], "refine_s": r["refine_s"], "turn": r["turn"],
                "choice": r["choice"]}
     else:
         if planner == "track":
@@ -155,5 +155,16 @@ def route_lines(out: dict) -> list[str]:
     if out.get("choice"):
         lines.append(f"  planner: {out['choice']['reason']}")
     lines.append(f"  waypoints: {', '.join(f'{a:.5f} {b:.5f}' for a, b in out['waypoints'])}")
+    if _flies_turn(out):
+        lines.append("  turns within the first dive: waypoint 1 is a turn point the glider achieves by dead reckoning "
+                     "mid-dive, then it heads for waypoint 2")
     lines += [f"  warning: {w}" for w in out["warnings"]]
     return lines
+
+
+def _flies_turn(out: dict) -> bool:
+    """Does the plan fly its route's turn within the first dive (its first two waypoints are the turn's)?"""
+    turn = out.get("turn")
+    waypoints = out.get("waypoints") or []
+    return bool(turn) and len(waypoints) >= 2 and all(
+        abs(a - c) < 1e-5 and abs(b - d) < 1e-5 for (a, b), (c, d) in zip(waypoints[:2], turn))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import pytest
 
+from engine.cli import main
 from engine.config import load_config
 from engine.geo import distance_m
 from engine.journal.store import Journal
@@ -50,3 +51,14 @@ def test_every_plan_is_delivered_and_the_glider_arrives_within_a_percent_of_the_
     assert len(plans) >= 3 and all(p.state == "delivered" for p in plans[:3]), states   # the three dives' plans
     assert not any(p.state == "refused" for p in plans), states
     assert run.time_to_target_h is not None and run.time_to_target_h <= 12.015 * 1.01
+
+
+def test_genios_route_tells_the_pilot_that_waypoint_1_is_a_turn_point(tmp_path, capsys):
+    common = ["route", "--config", str(CONFIG_DIR / "bench-tidal-gate.yaml"), "--state-dir", str(tmp_path / "none")]
+    assert main(common) == 0
+    text = capsys.readouterr().out
+    assert "  turns within the first dive: waypoint 1 is a turn point the glider achieves by dead reckoning " \
+           "mid-dive, then it heads for waypoint 2" in text
+    assert main([*common, "--planner", "track"]) == 0       # a plan with no turn says nothing of one
+    assert "turns within the first dive" not in capsys.readouterr().out
+
