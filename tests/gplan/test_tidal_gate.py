@@ -9,12 +9,16 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from engine.checks.safety import SafetyRules
+import pytest
+
+from engine.checks.safety import SafetyRules, check_goto_text
 from engine.flow.spec import flow_from_spec
 from engine.geo import LocalFrame
 from engine.gplan.astar import AstarSettings
 from engine.gplan.model import Mission
+from engine.gplan.choice import plan_fastest
 from engine.gplan.route import _RouteTracker, plan_astar, predict_arrival
+from engine.slocum.goto import format_goto, make_goto
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from optimum import optimal_arrival_s  # noqa: E402
@@ -85,3 +89,30 @@ def test_a_turn_a_safety_rule_refuses_is_not_flown_and_the_plan_says_so():
     plan = tracker.run()
     assert any(w.startswith("the route's turn within the first dive is refused (") for w in plan.warnings)
     assert plan.waypoints[0] != route.turn[0] and not plan.legs[0].note.startswith("turns mid-dive")
+
+
+@pytest.mark.parametrize("flood_mps, width_m, tide_later_h", [(0.6, 4000, 0.0), (0.9, 4000, 3.0), (1.3, 2000, 0.0)])
+def test_a_turning_plan_in_any_channel_passes_the_gates_safety_check_and_beats_both_baselines(flood_mps, width_m,
+                                                                                               tide_later_h):
+    """Variants of the gate (flood, width, the tide's timing) where the plan turns within its first dive: its goto
+    file, parsed back as the gate parses it, breaks no rule, and A* is predicted no later than naive or tracking."""
+    start, target = at(270, 5), at(90, 5)
+
+    def jet(peak):
+        return {"type": "jet", "center": list(CENTRE), "toward_deg": 0, "peak_mps": peak, "width_m": width_m,
+                "profile": "gaussian"}
+    flow = flow_from_spec({"type": "sum", "fields": [jet(flood_mps * 2 / 3), {
+        "type": "tidal_stream", "epoch": 0, "phase_deg": 90 + 360 * tide_later_h / 12.42, "field": jet(flood_mps)}]})
+    rules = SafetyRules(max_first_waypoint_km=30, max_leg_km=30, operating_area=AREA)
+    mission = Mission("virtual_mooring", (target,), 500.0, planner="astar",
+                      astar=AstarSettings(cells=100, neighbourhood=4, horizon_days=2, refine=1))
+    plan = plan_fastest(start, 0.0, mission, 0, GLIDER, flow, 24 * 3600, None, rules=rules)
+    assert plan.choice.chosen == "astar" and plan.route.turn is not None, plan.choice.reason
+    assert plan.waypoints[:2] == plan.route.turn
+    text = format_goto(make_goto(plan.waypoints, num_legs_to_run=plan.num_legs_to_run,
+                                 list_when_wpt_dist_m=GLIDER.waypoint_radius_m))
+    verdict = check_goto_text(text, last_fix=start, rules=rules)
+    assert verdict.ok, verdict.problems
+    arrivals = plan.choice.arrivals_h
+    assert all(arrivals[m] is None or arrivals["astar"] <= arrivals[m] for m in ("naive", "track")), arrivals
+
