@@ -66,7 +66,7 @@ def turned_route(route, headings_rad, fix, fix_time_s, mission, target_index, gl
     first = np.array([h[0], TURN_SHARE * g.speed_mps * g.surfacing_interval_s / 1000.0, h[0], *h[1:]])
     found = minimize(flight.arrival_s, first, method="Nelder-Mead",
                      options={"fatol": TURN_TOL_S, "xatol": TURN_TOL, "maxiter": 400 * first.size, "adaptive": True})
-    points, turn, arrival, _ = flight.fly(found.x if found.fun < flight.arrival_s(first) else first)
+    points, turn, arrival, _ = flight.fly(found.x)      # its best vertex: never later than the first guess
     if arrival is None or turn is None:      # none arrives, or it arrives before it dives: nothing to turn
         return None
     spent = time.perf_counter() - clock
