@@ -354,8 +354,12 @@ def main() -> int:
     parser.add_argument("--wrong-tide", action="store_true",
                         help="also the tidal gate flown by gsim in a true tide the forecast gets wrong (a minute)")
     args = parser.parse_args()
+    keys = [k.strip() for k in args.scenarios.split(",") if k.strip()]
+    unknown = [k for k in keys if k not in SCENARIOS]
+    if unknown:
+        parser.error(f"--scenarios: no scenario {', '.join(unknown)} (choose from {', '.join(SCENARIOS)})")
     figures, table = [], []
-    for key in [k.strip() for k in args.scenarios.split(",") if k.strip()]:
+    for key in keys:
         run_scenario(key, SCENARIOS[key], figures, table)
     uniform_figure(figures)
     if args.energy:
