@@ -41,37 +41,41 @@ slower than a `1/SLOW_EDGE_FACTOR` of the glider's speed, or ends after the hori
 dropped. Past the forecast's time span (a 3-day ADCIRC cycle under a 14-day horizon)
 the flow counts as zero, as the glider model takes it, and the route's reason says so.
 
-The search. Label-setting in order of key g + h, expanded a band of keys at a time
-(all nodes whose key is within `band` of the smallest, vectorised over the band and
-all headings). h = distance to the arrival circle / (V·(1+ε)), V = s + the largest
-current in the forecast over the domain and horizon: admissible (no edge is
-faster than V) and, because every edge costs at least L_min/V, every edge's reduced
-cost is at least L_min/V · ε/(1+ε) = the band width; so no node in a band can
-improve another in it and the labels are exact for the grid, as a one-node-at-a-
-time A* with the same heuristic would give, at a fraction of the Python overhead.
-h is also never below the cost of making good the distance along the start-to-target
-line at s + the largest current component along that line, slab by slab across it
-(`_heuristic_ahead`, consistent too; the larger of the two is taken): across a jet that
-is the glider's own speed, not s + the jet, and the search expands fewer nodes.
-The search ends when the smallest key reaches the best arrival found (the goal
-is reached by a straight edge from any node within reach of the target circle).
-In a steady flow every edge leaving a band is integrated whole when the band is
+The search. Label-setting in order of key g + h, in buckets of keys (delta-stepping):
+every open node whose key is within the bucket is expanded at once, vectorised over
+the nodes and all headings, and a node improved within the bucket is expanded again
+until none is left in it. h is consistent (no edge's reduced cost is negative), so no
+node of a later bucket can improve one of an earlier: the labels are exact for the
+grid, as a one-node-at-a-time Dijkstra gives (tests/gplan/test_astar_exact.py), at a
+fraction of the Python overhead. h is the largest of three consistent bounds:
+- the distance to the arrival circle / V, V = s + the largest current in the forecast
+  over the domain and horizon (no edge is faster than V);
+- the cost of making good the distance along the start-to-target line at s + the largest
+  current component along that line, slab by slab across it (`_heuristic_ahead`): across
+  a jet that is the glider's own speed, not s + the jet;
+- with the time objective in a flow that changes, the same along the line but knowing
+  when (`_clock`): at each time the glider makes good at most s + the largest component
+  anywhere then, so a tide that helps for six hours and hinders for six counts as that,
+  not as its peak all the way. On the jet crossing it is 87 % of the grid's arrival from
+  the start, against 58 % for the slab bound: the search expands 9,190 nodes, not 28,647.
+The search ends when the goal's label keys no higher than any open node (the goal is
+reached by a straight edge from any node within reach of the target circle) and, in a
+flow that changes, than any edge still under way.
+In a steady flow every edge leaving a bucket's nodes is integrated whole when they are
 expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an edge
 that would cross an unusable node is never integrated (`_lattice_clear`, once per
-search). The search is then a few dozen numpy calls a pass, so a pass expands every key within
-the cheapest cost of BUCKET_CELLS cells and expands again a node improved within it
-(delta-stepping: still exact, as no later pass can improve an earlier one's node, and
-exact with any consistent heuristic, so there h is divided by 1 + STEADY_SLACK only).
+search).
 In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
-only until its key is known to be past the next band (its time so far plus what is left
-of it at the fastest ground speed), and is dropped once it can no longer improve its
-node; the flow for the next SUBSTEPS_PER_CALL sub-steps of every edge under way is
+only until its key is known to be past the bucket's top (its time so far plus what is
+left of it at the fastest ground speed), and is dropped once it can no longer improve its
+node. A bucket is the cheapest cost of BUCKET_CELLS cells in both. The flow for the next
+SUBSTEPS_PER_CALL sub-steps of every edge under way is
 sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
 the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again.
 That takes one route on 200 x 200 across the jet crossing from the
-16 s of a plain Python A* to about 1.6 s at load 1; whole edges in 15 min sub-steps would
+16 s of a plain Python A* to about 0.7 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
@@ -91,13 +95,13 @@ chosen and every route reports its energy, `power.mean_w(v) x time` per leg
 surfacing cycle). `objective: energy` minimises that energy within the horizon: labels
 cost joules and carry the time they are reached (the flow and the horizon depend on
 it); the heuristic is the distance x min over speeds of P(v) / (s(v) + the largest
-current), admissible for the same reason as the time one, with the band from the same
-bound. Label-setting on joules is exact in a steady flow but not in a time-varying one
-(not FIFO: `_Search.run`), so the energy objective keeps the least energy of a few
-searches (`_energy_search`), never more than the best single speed flown
-time-optimally. At one speed the energy route is the time route. The loop can fly only
-the glider's one speed (a goto file cannot command a speed), so config validation
-refuses other speeds with `planner: astar`; several speeds are `genios route`'s.
+current), consistent for the same reason as the time one. Label-setting on joules is
+exact in a steady flow but not in a time-varying one (not FIFO: `_Search.run`), so
+the energy objective keeps the least energy of a few searches (`_energy_search`),
+never more than the best single speed flown time-optimally. At one speed the energy
+route is the time route. The loop can fly only the glider's one speed (a goto file
+cannot command a speed), so config validation refuses other speeds with `planner:
+astar`; several speeds are `genios route`'s.
 
 When no path exists within the horizon the route says so and why: where the
 reachable set ends (its closest node to the target and when it was reached), and
@@ -124,12 +128,7 @@ from engine.schema import check_record, field_defaults
 from engine.settings.astar import AstarFields
 
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
-HEURISTIC_SLACK = 1.0       # ε: h = distance / (V (1 + ε)); band width L_min / V · ε / (1 + ε)
-# A steady flow's search expands again a node improved within its pass, so its exactness needs no band
-# and its heuristic is nearly whole (fewer nodes expanded); a pass takes the keys within the cheapest
-# cost of BUCKET_CELLS cells (the same routes to the bit, fewer nodes expanded: README, Path planning)
-STEADY_SLACK = 0.05
-BUCKET_CELLS = 1.0
+BUCKET_CELLS = 1.0          # a bucket of the search: the keys within the cheapest cost of this many cells
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
@@ -595,6 +594,43 @@ class _Search:
         qn = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy, 0.0)   # the goal: 0
         return np.maximum(np.interp(qn, edges, total) - np.interp(self.radius, edges, total), 0.0)
 
+    def _clock(self):
+        """The time bound that knows when (the time objective in a flow that changes, with a scan of its own):
+        a `_Clock`, or None.
+
+        To arrive, a route must make good the node's distance ahead of the target along d, less
+        the radius (`_heuristic_ahead`), and at time tau it makes good along d at most b(tau) =
+        s + the largest current component along d anywhere then: the scan's, the larger at the
+        scan's two times either side of tau, with a margin for what the scan misses between its
+        nodes and times (FLOW_MARGIN - 1 of the component and of its spread across the nodes: a
+        current the same everywhere peaks at no point between them). So from a node at time t the
+        route arrives no sooner than the first T with the integral of b from t to T equal to that
+        distance; and that is consistent with every edge, which from t to t' makes good at most
+        the integral of b from t to t' (a sub-step is crossed with the flow at its midpoint: for a
+        current changing smoothly over its quarter hour, its mean over it, within that margin). A
+        tide that helps for six hours and hinders for six counts as that, not as its peak all the
+        way. As exact as the scan, as the other two bounds are (tests/gplan/test_astar_exact.py).
+        """
+        times = getattr(self, "_scan_times", None)
+        if times is None or self.steady or self.settings.objective != "time" or times.size < 2:
+            return None
+        m, spread = self._scan_toward, self._scan_spread
+        # interval i (times i to i + 1): the larger of its ends, with the margin of the scan's (points between
+        # its nodes and times: FLOW_MARGIN - 1 of the component and of how much it varies across the nodes)
+        near = np.maximum(m[:-1], m[1:])
+        near = np.minimum(near + (FLOW_MARGIN - 1.0) * (np.abs(near) + np.maximum(spread[:-1], spread[1:])),
+                          self.max_flow)
+        s = float(np.max(self.sv))
+        rate = np.maximum(s + near, 1e-3 * s)
+        far = 1e10       # after the scan's last time: s + the largest current
+        tau = np.append(times, times[-1] + far)
+        made = np.concatenate([[0.0], np.cumsum(rate * np.diff(times)), [0.0]])
+        made[-1] = made[-2] + (s + self.max_flow) * far
+        tx, ty = self.target_xy
+        dx, dy = self._ahead_unit
+        q = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy - self.radius, 0.0)   # the goal: 0
+        return _Clock(tau, made, np.maximum(q, 0.0))
+
     def _fastest(self) -> np.ndarray:
         """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
         the largest current component along it (the scan's, steady flows only, with the margin of the largest
@@ -613,15 +649,21 @@ class _Search:
         per = max(1, FLOW_SCAN_BATCH // x.size)
         each = np.zeros(x.size)         # each scan node's largest current over the horizon ...
         along = np.full(x.size, -np.inf)  # ... and its largest component toward the target (`_heuristic_ahead`)
+        at_time, spread = [], []          # ... and the largest such component anywhere at each time (`_clock`)
         tx, ty = self.target_xy
         dist = math.hypot(tx, ty)
         dx, dy = (tx / dist, ty / dist) if dist > 0 else (1.0, 0.0)
         for a in range(0, times.size, per):
             tt = times[a:a + per]
             u, v, _ = self.flow.sample(np.tile(x, tt.size), np.tile(y, tt.size), np.repeat(tt, x.size))
-            each = np.maximum(each, np.max(np.hypot(u, v).reshape(tt.size, x.size), axis=0))
-            along = np.maximum(along, np.max((u * dx + v * dy).reshape(tt.size, x.size), axis=0))
+            each = np.maximum(each, np.max((u * u + v * v).reshape(tt.size, x.size), axis=0))   # squared
+            toward = (u * dx + v * dy).reshape(tt.size, x.size)
+            along = np.maximum(along, np.max(toward, axis=0))
+            at_time.append(np.max(toward, axis=1))
+            spread.append(at_time[-1] - np.min(toward, axis=1))
+        each = np.sqrt(each)
         self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
+        self._scan_times, self._scan_toward, self._scan_spread = times, np.concatenate(at_time), np.concatenate(spread)
         if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
             _, hx, hy = self._lattice_edges()
@@ -929,16 +971,14 @@ class _Search:
         ahead = self._heuristic_ahead(rate)
         if ahead is not None:
             h = np.maximum(h, ahead)      # the larger of two consistent bounds
-        slack = STEADY_SLACK if self.steady else HEURISTIC_SLACK
-        lab = _Labels(n, self.usable, h / (1.0 + slack))
+        lab = _Labels(n, self.usable, h, self._clock())
         lab.g[self.start_node] = 0.0
         lab.tg[self.start_node] = self.t0
-        lab.key[self.start_node] = lab.h[self.start_node]
-        band = self.cell * rate * slack / (1.0 + slack)
+        lab.key[self.start_node] = lab.key_of(np.array([self.start_node]), np.zeros(1), np.array([self.t0]))[0]
         if self.steady:
-            expanded = self._bands_whole(lab, band, self.cell * rate * BUCKET_CELLS)
+            expanded = self._bands_whole(lab, self.cell * rate * BUCKET_CELLS)
         else:
-            expanded = self._bands_lazy(lab, band)
+            expanded = self._bands_lazy(lab, self.cell * rate * BUCKET_CELLS)
         g, tg, parent, pk = lab.g, lab.tg, lab.parent, lab.pk
         if not math.isfinite(g[goal]):
             return self._infeasible(tg[:n], expanded)
@@ -956,24 +996,6 @@ class _Search:
         lat, lon = self.frame.to_latlon(xs, ys)
         return dataclasses.replace(route, grid_points=tuple((float(a), float(b), float(c))
                                                             for a, b, c in zip(lat, lon, ts)))
-
-    def _band(self, lab, band):
-        """The next band of nodes to expand, closed, and their edges: (nodes, src, dst, heading) or None at the end.
-
-        None when nothing more is reachable or the goal's label is final (its key is within
-        the band of the smallest)."""
-        kmin = float(np.min(lab.key))
-        if not math.isfinite(kmin) or lab.key[self.n] < kmin + band:
-            return None
-        nodes = np.flatnonzero(lab.key < kmin + band)
-        lab.key[nodes] = np.inf
-        lab.closed[nodes] = True
-        di, dj = self.dirs[:, 0], self.dirs[:, 1]
-        vi = (nodes % self.nx)[:, None] + di[None, :]
-        vj = (nodes // self.nx)[:, None] + dj[None, :]
-        inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
-        v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], self.n)
-        return nodes, inside & ~lab.closed[v], v
 
     def _lattice_edges(self):
         """Per heading: its length (m) and unit vector."""
@@ -995,14 +1017,14 @@ class _Search:
         safe = np.maximum(dist, 1e-9)
         return dx / safe, dy / safe, np.maximum(dist - self.radius, 1e-6)
 
-    def _bands_whole(self, lab, band, width) -> int:
-        """The search in a steady flow: every edge leaving a band is integrated whole at once (`_integrate`).
+    def _bands_whole(self, lab, width) -> int:
+        """The search in a steady flow: every edge leaving a pass's nodes is integrated whole (`_integrate`).
 
         In buckets `width` wide in keys (delta-stepping): every open node whose key is within the
         bucket is expanded at once, and a node an expansion improves within the bucket is opened and
         expanded again, until none is left in it; no node of a later bucket can improve one of an
-        earlier (the heuristic is consistent), so the labels are as exact as band by band, in a
-        fraction of the passes (each pass is a few dozen numpy calls, what the search costs here).
+        earlier (the heuristic is consistent), so the labels are exact, in a fraction of the
+        passes of one node at a time (each pass is a few dozen numpy calls, what the search costs here).
         """
         clear = self._lattice_clear()
         lengths, ux, uy = self._lattice_edges()
@@ -1033,9 +1055,9 @@ class _Search:
         bucket, top = 0, -math.inf
         di, dj = self.dirs[:, 0], self.dirs[:, 1]
         while True:
-            kmin = float(np.min(lab.key))
-            if not math.isfinite(kmin) or lab.key[n] < kmin + band:
-                break          # nothing more is reachable, or the goal's label is final
+            kmin = float(np.min(lab.key[:n]))
+            if lab.key[n] <= kmin:
+                break          # the goal's label is final (no open node keys below it), or nothing is reachable
             if kmin >= top:    # the next bucket
                 bucket, top = bucket + 1, kmin + width
             nodes = np.flatnonzero(lab.key[:n] < top)
@@ -1063,42 +1085,43 @@ class _Search:
                 launch(last[ok], np.full(int(np.count_nonzero(ok)), self.n), ex[ok], ey[ok], span[ok])
         return expanded
 
-    def _bands_lazy(self, lab, band) -> int:
-        """The search in a flow that changes in time: edges integrated lazily in time (`_Pool`, `_substep`)."""
-        g, tg, h, closed = lab.g, lab.tg, lab.h, lab.closed
+    def _bands_lazy(self, lab, width) -> int:
+        """The search in a flow that changes: edges integrated lazily in time (`_Pool`, `_substep`).
+
+        In buckets `width` wide in keys, as `_bands_whole`: the open nodes whose keys are within the
+        bucket are expanded, their edges integrated as far as the bucket needs (`advance`), and a node
+        improved within the bucket is expanded again, until no node or edge is left in it.
+        """
+        g, tg, closed, n = lab.g, lab.tg, lab.closed, self.n
         flow_max = self.max_flow
         lengths, ux, uy = self._lattice_edges()
         near_goal = self._near_goal()
+        di, dj = self.dirs[:, 0], self.dirs[:, 1]
         pool = _Pool()
+        final = closed.copy()        # closed in an earlier bucket: nothing can improve them
         expanded = 0
 
         def advance(until):
             """Integrate pending edges until each one's arrival key is known to be `until` or later, or it ends.
 
-            A pending edge's cost is at least its cost so far + what is left of it at the
-            fastest ground speed its speed can have (s + the largest current) times its
-            price: an edge is stepped while that + h(its node) is below `until`. Edges that
-            can no longer improve their node (it is closed, or even the cheapest finish
-            would not beat its label) are dropped. After the first pass only the edges just
-            stepped are looked at again: no other edge's bound has moved (one that died
-            meanwhile is dropped at the next call: labels only fall, nodes only close).
+            A pending edge arrives no sooner than its time so far + what is left of it at the
+            fastest ground speed its speed can have (s + the largest current), and costs at least
+            its cost so far + that time's at its price: an edge is stepped while the key of that
+            bound is below `until`. Edges that can no longer improve their node (final, or even
+            the cheapest finish would not beat its label) are dropped. After the first pass only
+            the edges just stepped are looked at again: no other edge's bound has moved (one that
+            died meanwhile is dropped at the next call: labels only fall, nodes only close).
             """
             p = pool
-            cand = None       # the whole pool
-            while True:
-                if cand is None:
-                    lb = p.off + p.p * (p.t + (p.length - p.d) / (p.s + flow_max))
-                    dead = np.isfinite(p.t) & (closed[p.dst] | (lb >= g[p.dst]))
-                    p.t[dead] = np.inf
-                    late = lb + h[p.dst] < until
-                    late &= np.isfinite(p.t)
-                    due = np.flatnonzero(late)
-                else:
-                    dst = p.dst[cand]
-                    lb = p.off[cand] + p.p[cand] * (p.t[cand] + (p.length[cand] - p.d[cand]) / (p.s[cand] + flow_max))
-                    dead = closed[dst] | (lb >= g[dst])
-                    p.t[cand[dead]] = np.inf
-                    due = cand[~dead & (lb + h[dst] < until)]
+            cand = np.flatnonzero(np.isfinite(p.t))   # the whole pool first
+            while cand.size:
+                dst = p.dst[cand]
+                soon = p.t[cand] + (p.length[cand] - p.d[cand]) / (p.s[cand] + flow_max)
+                lb = p.off[cand] + p.p[cand] * soon
+                dead = final[dst] | (lb >= g[dst])
+                p.t[cand[dead]] = np.inf
+                keep = ~dead
+                due = cand[keep][lab.key_of(dst[keep], lb[keep], soon[keep]) < until]
                 if not due.size:
                     return
                 dst = p.dst[due]
@@ -1125,22 +1148,31 @@ class _Search:
                 pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
                          self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k)
 
+        top = -math.inf
         while True:
-            kmin = float(np.min(lab.key))
-            if not math.isfinite(kmin):
-                advance(math.inf)
-                if not math.isfinite(float(np.min(lab.key))):
-                    break
-            advance(float(np.min(lab.key)) + band)
+            advance(min(top, float(lab.key[n])))     # every edge that could key below the bucket's top
             pool.compact()
-            step = self._band(lab, band)
-            if step is None:
-                if math.isfinite(float(np.min(lab.key))):
-                    break          # the goal's label is final
-                continue           # nothing open now: pending edges may still arrive
-            nodes, live, v = step
+            kmin = float(np.min(lab.key[:n]))
+            if lab.key[n] <= min(kmin, top):
+                break                    # the goal's label is final: no node or edge can key below it
+            if kmin >= top:              # the bucket is done: every label keyed below its top is final
+                final[:] = closed
+                if not math.isfinite(kmin):
+                    advance(float(lab.key[n]))    # nothing open: pending edges may still arrive
+                    kmin = float(np.min(lab.key[:n]))
+                    if not math.isfinite(kmin):
+                        break            # the goal's label (if any) is final
+                top = kmin + width
+                continue
+            nodes = np.flatnonzero(lab.key[:n] < top)
+            lab.key[nodes] = np.inf
+            closed[nodes] = True
             expanded += nodes.size
-            src, kk = np.nonzero(live)
+            vi = (nodes % self.nx)[:, None] + di[None, :]
+            vj = (nodes // self.nx)[:, None] + dj[None, :]
+            inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
+            v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], n)
+            src, kk = np.nonzero(inside & ~final[v])
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
@@ -1148,7 +1180,7 @@ class _Search:
             near = near_goal[nodes]
             if near.any():
                 ex, ey, span = self._goal_edges(nodes[near])
-                launch(nodes[near], np.full(int(np.count_nonzero(near)), self.n), ex, ey, span, fu[near], fv[near])
+                launch(nodes[near], np.full(int(np.count_nonzero(near)), n), ex, ey, span, fu[near], fv[near])
         return expanded
 
     def _count_blocked(self, cause):
@@ -1271,7 +1303,8 @@ class _Labels:
     """The search's labels, one per node and one for the goal (node n): cost (s or J), the time it is reached
     (POSIX s, carried with the cost), parent, the speed (index) of the edge into it, key g + h, closed."""
 
-    def __init__(self, n, usable, h):
+    def __init__(self, n, usable, h, clock=None):
+        self.clock = clock      # a `_Clock` (then h is the larger of the two bounds) or None
         self.g = np.full(n + 1, np.inf)
         self.tg = np.full(n + 1, np.inf)
         self.parent = np.full(n + 1, -1, dtype=np.int64)
@@ -1279,6 +1312,12 @@ class _Labels:
         self.key = np.full(n + 1, np.inf)
         self.closed = np.append(~usable, False)
         self.h = h
+
+    def key_of(self, nodes, cost, t):
+        """g + h of labels at `nodes` for `cost`, reached at times t (a lower bound if both are)."""
+        if self.clock is None:
+            return cost + self.h[nodes]
+        return cost + np.maximum(self.h[nodes], self.clock.h(nodes, t))
 
     def relax(self, dst, cost, arrival, src, k):
         """Edges src -> dst arriving at `arrival` for `cost` (speed k): the cheapest into each node, if better."""
@@ -1295,8 +1334,22 @@ class _Labels:
         self.tg[bt] = ba
         self.parent[bt] = bu
         self.pk[bt] = bk
-        self.key[bt] = bc + self.h[bt]
-        self.closed[bt] = False       # open again if it was expanded (only `_bands_whole` relaxes such a node)
+        self.key[bt] = self.key_of(bt, bc, ba)
+        self.closed[bt] = False       # open again if it was expanded (a node improved within its bucket)
+
+
+class _Clock:
+    """The earliest a node's label can reach the target's circle, knowing when it is reached (`_Search._clock`):
+    the distance each node must make good along the start-to-target line, and the most it can make good from
+    the start to every time (piecewise linear, increasing)."""
+
+    def __init__(self, times, made, ahead):
+        self.times, self.made, self.ahead = times, made, ahead
+
+    def h(self, nodes, t):
+        """The least time from `nodes` reached at times t to the circle."""
+        arrive = np.interp(np.interp(t, self.times, self.made) + self.ahead[nodes], self.made, self.times)
+        return arrive - t
 
 
 class _Pool:
@@ -1304,7 +1357,7 @@ class _Pool:
 
     Per edge: its (duty) speed s, its price p (cost per second: 1 for time, W for energy)
     and off, so that its cost on arriving at time t is off + p t. Kept in buffers that
-    double when full (a band adds hundreds of edges to tens of thousands), the views the
+    double when full (a pass adds hundreds of edges to tens of thousands), the views the
     first `size` of them.
     """
 

@@ -1,10 +1,13 @@
-"""The steady-flow search is exact for its grid: the arrival a plain one-node-at-a-time Dijkstra finds.
+"""The search is exact for its grid: the arrival a plain one-node-at-a-time Dijkstra finds.
 
-The search expands whole passes of keys at once with a heuristic (`_Search._bands_whole`), so its
-claim to the grid's optimum rests on the heuristic being consistent and a pass expanding again what
-it improves. The reference here knows neither: it prices every lattice edge once with the search's
-own integrator (`_Search.cross`, so both search the same graph) and runs heapq's Dijkstra with no
-heuristic. Any steady flow: jets of any strength and direction, eddies either way round.
+The search expands whole passes of keys at once with a heuristic (`_Search._bands_whole` in a steady
+flow, `_bands_lazy` with its edges integrated only as far as each pass needs in one that changes), so
+its claim to the grid's optimum rests on the heuristic being consistent and a pass expanding again what
+it improves. The references here know neither and run heapq's Dijkstra with no heuristic. In a steady
+flow every lattice edge is priced once with the search's own integrator (`_Search.cross`, so both
+search the same graph): any jet, eddies either way round. In a flow that changes, the edges out of a
+node are integrated whole when it is taken off the heap, at the time it is reached, sub-step by
+sub-step with the search's `_substep`: tides of any size, turning and phase, and tidal streams.
 """
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ from hypothesis import given, settings as hsettings, strategies as st
 
 from engine.flow.spec import flow_from_spec
 from engine.glider.energy import SLOCUM
-from engine.gplan.astar import AstarSettings, _Search
+from engine.gplan.astar import SLOW_EDGE_FACTOR, AstarSettings, _Search
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from jet_sea import CENTRE, GLIDER, at  # noqa: E402
@@ -108,3 +111,100 @@ def test_the_reference_tells_a_search_that_stops_early():
     route = inflated.run()
     assert route.feasible
     assert route.grid_points[-1][2] > reference * (1 + 1e-6)
+
+
+def edge_arrivals(search: _Search, node: int, t: float, ex, ey, length) -> np.ndarray:
+    """Arrival times of edges leaving `node` at time t along units (ex, ey) for `length` m (inf: blocked), each
+    integrated whole, as the search's pool integrates an edge: its first ground speed from the flow at the node,
+    then the search's sub-steps a call at a time, dropped when too slow or after the horizon."""
+    s = float(search.sv[0])
+    m = ex.size
+    x0, y0 = np.full(m, search.node_x[node]), np.full(m, search.node_y[node])
+    fu, fv, _ = search.flow.sample(x0, y0, np.full(m, t))
+    w = search._speed_guess(ex, ey, fu, fv, s)
+    limit = t + SLOW_EDGE_FACTOR * length / s
+    arrival, d, now = np.full(m, np.inf), np.zeros(m), np.full(m, t)
+    going = np.arange(m)
+    while going.size:
+        made, tn, wn, fin, cause = search._substep(x0[going] + ex[going] * d[going], y0[going] + ey[going] * d[going],
+                                                   ex[going], ey[going], length[going] - d[going], now[going],
+                                                   w[going], np.full(going.size, s))
+        ok = (cause == 0) & (tn <= limit[going]) & (tn <= search.t_end)
+        arrival[going[ok & fin]] = tn[ok & fin]
+        on = ok & ~fin
+        d[going[on]] += made[on]
+        now[going[on]], w[going[on]] = tn[on], wn[on]
+        going = going[on]
+    return arrival
+
+
+def time_dependent_dijkstra_arrival_s(search: _Search) -> float:
+    """The grid's earliest arrival on the target's circle, each node's edges flown from when it is reached."""
+    n, nx, ny = search.n, search.nx, search.ny
+    lengths, ux, uy = search._lattice_edges()
+    near = search._near_goal()
+    best = {search.start_node: search.t0}
+    queue = [(search.t0, search.start_node)]
+    done = set()
+    while queue:
+        t, u = heapq.heappop(queue)
+        if u == n:
+            return t
+        if u in done:
+            continue
+        done.add(u)
+        i, j = u % nx + search.dirs[:, 0], u // nx + search.dirs[:, 1]
+        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        k = np.flatnonzero(inside)
+        dst = list(j[k] * nx + i[k])
+        arrive = list(edge_arrivals(search, u, t, ux[k], uy[k], lengths[k]))
+        if near[u]:
+            ex, ey, span = search._goal_edges(np.array([u]))
+            dst.append(n)
+            arrive.append(edge_arrivals(search, u, t, ex, ey, span)[0])
+        for v, a in zip(dst, arrive):
+            # an edge that crosses an unusable node is blocked by the integrator itself (its sub-steps' cells)
+            if v < n and not search.usable[v]:
+                continue
+            if a < best.get(v, np.inf):
+                best[v] = a
+                heapq.heappush(queue, (a, v))
+    return np.inf
+
+
+changing_flows = st.one_of(
+    st.builds(lambda major, ratio, axis, phase, grad, lag: {
+        "type": "tide", "major_mps": major, "minor_mps": major * ratio, "major_axis_deg": axis, "phase_deg": phase,
+        "reference": list(CENTRE), "amplitude_gradient_per_km": [grad, -grad / 2],
+        "phase_gradient_deg_per_km": [lag, 0.0]},
+        st.floats(0.05, 0.45), st.floats(-1, 1), st.floats(0, 360), st.floats(0, 360), st.floats(-0.02, 0.02),
+        st.floats(-3, 3)),
+    st.builds(lambda peak, width, toward, off, phase: {
+        "type": "tidal_stream", "period_s": 44712, "phase_deg": phase,
+        "field": {"type": "jet", "center": list(at(90, off)), "toward_deg": toward, "peak_mps": peak,
+                  "width_m": width, "profile": "gaussian"}},
+        st.floats(0.1, 0.8), st.floats(3_000, 20_000), st.floats(0, 360), st.floats(-15, 15), st.floats(0, 360)),
+    st.builds(lambda peak, toward, major: {"type": "sum", "fields": [
+        {"type": "tide", "major_mps": major, "minor_mps": 0.7 * major, "major_axis_deg": 30},
+        {"type": "jet", "center": list(CENTRE), "toward_deg": toward, "peak_mps": peak, "width_m": 8_000,
+         "profile": "gaussian"}]},
+        st.floats(0.1, 0.6), st.floats(0, 360), st.floats(0.05, 0.3)),
+)
+
+
+@hsettings(max_examples=10, deadline=None)
+@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bearing, start_h):
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                     AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
+                     None, SLOCUM)
+    assert not search.steady
+    route = search.run()
+    reference = time_dependent_dijkstra_arrival_s(search)
+    if not np.isfinite(reference):
+        assert not route.feasible
+        return
+    assert route.feasible, route.reason
+    grid_arrival = route.grid_points[-1][2]
+    assert abs(grid_arrival - reference) <= 1e-6 * (reference - search.t0), (grid_arrival, reference)
