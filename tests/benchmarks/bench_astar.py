@@ -15,10 +15,10 @@ figure beside a baseline measured in the same run:
   and flow-cancelling tracking (`--planner track`), flown the same way for the whole horizon,
   against A* predicted (target: A* never slower); where one never arrives, how close it got;
 - the engine's choice (engine/gplan/choice.py) and its one line;
-- plan time: the 200 x 200 search alone, the heading optimisation, and the whole configured
-  plan, each beside one 24 h plan of the straight-line tracker from the same fix, the fastest
-  of TRACKER_RUNS (target: the search within 20 x); the search also in CPU seconds against the
-  tracker's (the wall clock of a shared machine is mostly the others' load).
+- plan time: the 200 x 200 search alone (the fastest of SEARCH_RUNS), the heading optimisation,
+  and the whole configured plan, each beside one 24 h plan of the straight-line tracker from the
+  same fix, the fastest of TRACKER_RUNS (target: the search within 20 x); the search also in CPU
+  seconds against the tracker's (the wall clock of a shared machine is mostly the others' load).
 
 Then uniform flow against Zermelo's closed form, and with --energy the energy objective on the
 jet crossing (minutes). `genios simulate` figures (flown) are in README.md with their commands.
@@ -66,6 +66,7 @@ WAITING = ("tide",)      # scenarios where timing the tide is the point: the bes
 HOLDS_H = (1.0, 2.0, 3.0)   # ... and the optimum after holding station at the start this long, which must not beat it
 ENERGY_SPEEDS = (0.2, 0.3, 0.4)
 TRACKER_RUNS = 5
+SEARCH_RUNS = 3          # the search timed as the tracker is, the fastest of a few: once, it is partly the load
 
 
 def figure(name, value, unit, baseline_name, baseline_value, ratio, target):
@@ -173,13 +174,17 @@ def run_scenario(key, path, figures, table):
     figures.append(figure(f"{name}: the engine's choice: {plan.choice.reason}", None, "", "", None, None,
                           "the fastest, in one line"))
 
-    cpu = time.process_time()
-    search = plan_route(start, t0, target, radius, g.glider, g.flow,
-                        dataclasses.replace(settings, cells=200, refine=1, optimise_headings=False), rules=g.safety)
-    search_cpu_s = time.process_time() - cpu
+    search_s = search_cpu_s = math.inf
+    for _ in range(SEARCH_RUNS):
+        cpu = time.process_time()
+        search = plan_route(start, t0, target, radius, g.glider, g.flow,
+                            dataclasses.replace(settings, cells=200, refine=1, optimise_headings=False), rules=g.safety)
+        search_cpu_s = min(search_cpu_s, time.process_time() - cpu)
+        search_s = min(search_s, search.compute_s)
     figures.append(figure(f"{name}: the 200 x 200 search alone ({search.headings} headings, {search.expanded} nodes "
-                          f"expanded)", search.compute_s, "s", "one 24 h plan of the straight-line tracker, same fix",
-                          track_plan_s, search.compute_s / track_plan_s, "<= 20"))
+                          f"expanded; fastest of {SEARCH_RUNS})", search_s, "s",
+                          "one 24 h plan of the straight-line tracker, same fix", track_plan_s,
+                          search_s / track_plan_s, "<= 20"))
     # the same in CPU seconds: on a shared machine the wall clock is mostly the others' load
     figures.append(figure(f"{name}: the 200 x 200 search alone, CPU", search_cpu_s, "s",
                           "one 24 h plan of the straight-line tracker, same fix, CPU", track_cpu_s,
@@ -195,7 +200,7 @@ def run_scenario(key, path, figures, table):
                   "grid_only_h": search.duration_h if search.feasible else None,
                   "naive_h": baselines["naive"], "track_h": baselines["track"], "chosen": plan.choice.chosen,
                   "one_heading_h": straight_h, "per_dive_optimum_h": per_dive_h,
-                  "search_s": search.compute_s, "search_cpu_s": search_cpu_s, "tracker_cpu_s": track_cpu_s,
+                  "search_s": search_s, "search_cpu_s": search_cpu_s, "tracker_cpu_s": track_cpu_s,
                   "refine_s": route.refine_s, "plan_s": route.compute_s,
                   "tracker_plan_s": track_plan_s, "reference_s": ref_s})
 
