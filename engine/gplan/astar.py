@@ -57,7 +57,7 @@ fraction of the Python overhead. h is the largest of three consistent bounds:
   when (`_clock`): at each time the glider makes good at most s + the largest component
   anywhere then, so a tide that helps for six hours and hinders for six counts as that,
   not as its peak all the way. On the jet crossing it is 87 % of the grid's arrival from
-  the start, against 58 % for the slab bound: the search expands 9,190 nodes, not 28,647.
+  the start, against 58 % for the slab bound: the search expands 9,094 nodes, not 28,647.
 The search ends when the goal's label keys no higher than any open node (the goal is
 reached by a straight edge from any node within reach of the target circle) and, in a
 flow that changes, than any edge still under way.
@@ -66,16 +66,18 @@ expanded (`_bands_whole`): all pieces of all its edges in one flow call, and an 
 that would cross an unusable node is never integrated (`_lattice_clear`, once per
 search).
 In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each advances
-only until its key is known to be past the bucket's top (its time so far plus what is
-left of it at the fastest ground speed), and is dropped once it can no longer improve its
-node. A bucket is the cheapest cost of BUCKET_CELLS cells in both. The flow for the next
-SUBSTEPS_PER_CALL sub-steps of every edge under way is
-sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
+only until its key is known to be past the bucket's top, and is dropped once it can no
+longer improve its node; both on the soonest it can arrive from where it is, at s + the
+largest current component along its heading anywhere at each time (`_reach`: an edge east
+in a tide counts the tide's turning). On the jet crossing that integrates 1.7 M sub-steps
+where s + the largest current all the way integrated 2.4 M. A bucket is the cheapest
+cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
+every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
 the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again.
 That takes one route on 200 x 200 across the jet crossing from the
-16 s of a plain Python A* to about 0.7 s (README, plan time); whole edges in 15 min sub-steps would
+16 s of a plain Python A* to about 0.6 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
@@ -132,6 +134,9 @@ BUCKET_CELLS = 1.0          # a bucket of the search: the keys within the cheape
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
+SPREAD_MARGIN = 0.1         # ... and a component at a time, by this much of how much it varies across the nodes
+                            # (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its peak
+                            # between them: tests/gplan/test_astar_exact.py, narrow tidal streams)
 SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
 LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1: +0.1 %
@@ -601,9 +606,8 @@ class _Search:
         To arrive, a route must make good the node's distance ahead of the target along d, less
         the radius (`_heuristic_ahead`), and at time tau it makes good along d at most b(tau) =
         s + the largest current component along d anywhere then: the scan's, the larger at the
-        scan's two times either side of tau, with a margin for what the scan misses between its
-        nodes and times (FLOW_MARGIN - 1 of the component and of its spread across the nodes: a
-        current the same everywhere peaks at no point between them). So from a node at time t the
+        scan's two times either side of tau, with margins for what the scan misses between its
+        nodes and times (`_bound_rate`). So from a node at time t the
         route arrives no sooner than the first T with the integral of b from t to T equal to that
         distance; and that is consistent with every edge, which from t to t' makes good at most
         the integral of b from t to t' (a sub-step is crossed with the flow at its midpoint: for a
@@ -614,22 +618,50 @@ class _Search:
         times = getattr(self, "_scan_times", None)
         if times is None or self.steady or self.settings.objective != "time" or times.size < 2:
             return None
-        m, spread = self._scan_toward, self._scan_spread
-        # interval i (times i to i + 1): the larger of its ends, with the margin of the scan's (points between
-        # its nodes and times: FLOW_MARGIN - 1 of the component and of how much it varies across the nodes)
-        near = np.maximum(m[:-1], m[1:])
-        near = np.minimum(near + (FLOW_MARGIN - 1.0) * (np.abs(near) + np.maximum(spread[:-1], spread[1:])),
-                          self.max_flow)
         s = float(np.max(self.sv))
-        rate = np.maximum(s + near, 1e-3 * s)
-        far = 1e10       # after the scan's last time: s + the largest current
-        tau = np.append(times, times[-1] + far)
-        made = np.concatenate([[0.0], np.cumsum(rate * np.diff(times)), [0.0]])
-        made[-1] = made[-2] + (s + self.max_flow) * far
+        rate = self._bound_rate(self._scan_toward[:, None], self._scan_spread[:, None], s)
         tx, ty = self.target_xy
         dx, dy = self._ahead_unit
         q = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy - self.radius, 0.0)   # the goal: 0
-        return _Clock(tau, made, np.maximum(q, 0.0))
+        return _Clock(_Progress(times, rate, np.full(1, s + self.max_flow), self._span_m()), np.maximum(q, 0.0))
+
+    def _reach(self):
+        """How soon an edge under way can arrive, knowing when (a flow that changes, with a scan of its own): a
+        `_Progress` with a row per (lattice heading, speed) and then one per speed for edges to the target's
+        circle (at s + the largest current), or None.
+
+        At each time an edge makes good along its heading at most s + the largest current
+        component along it anywhere then, bounded from the scan's largest along the eight octant
+        directions either side (`_between_octants`), with `_bound_rate`'s margins. An edge east
+        in a tide then counts the tide's turning, not s + the largest current all the way, and an
+        edge that cannot improve its node is dropped (or left) before most of it is integrated.
+        """
+        octants = getattr(self, "_scan_octants", None)
+        if octants is None or self.steady or self._scan_times.size < 2:
+            return None
+        _, hx, hy = self._lattice_edges()
+        along = _between_octants(octants, hx, hy)                 # (time, heading)
+        spread = along + _between_octants(octants, -hx, -hy)      # its largest less its smallest
+        rows = [self._bound_rate(along, spread, float(v)) for v in self.sv]   # (heading, time) per speed
+        lattice = np.stack(rows, axis=1).reshape(len(self.dirs) * self.sv.size, -1)   # row = heading x speeds + k
+        fastest = self.sv + self.max_flow
+        goal = np.repeat(fastest[:, None], lattice.shape[1], axis=1)
+        return _Progress(self._scan_times, np.concatenate([lattice, goal]),
+                         np.concatenate([np.tile(fastest, len(self.dirs)), fastest]), self._span_m())
+
+    def _span_m(self) -> float:
+        """Further than any route or edge in the grid has to make good."""
+        return 2.0 * self.cell * math.hypot(self.nx, self.ny) + 2.0 * self.radius
+
+    def _bound_rate(self, along, spread, s):
+        """(row, interval) the fastest an edge or route can make good at speed s along a direction, between each
+        two of the scan's times: s + the larger of the largest current component `along` it at the two (time,
+        row), with margins for what the scan misses between its times (FLOW_MARGIN - 1 of the component) and
+        between its nodes (SPREAD_MARGIN of the component's `spread` across them: a current the same
+        everywhere peaks at no point between them), never above the largest current nor below 0.001 s."""
+        near = np.maximum(along[:-1], along[1:])
+        near = near + (FLOW_MARGIN - 1.0) * np.abs(near) + SPREAD_MARGIN * np.maximum(spread[:-1], spread[1:])
+        return np.maximum(s + np.minimum(near, self.max_flow), 1e-3 * s).T
 
     def _fastest(self) -> np.ndarray:
         """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
@@ -650,6 +682,7 @@ class _Search:
         each = np.zeros(x.size)         # each scan node's largest current over the horizon ...
         along = np.full(x.size, -np.inf)  # ... and its largest component toward the target (`_heuristic_ahead`)
         at_time, spread = [], []          # ... and the largest such component anywhere at each time (`_clock`)
+        octants = []                      # ... and the largest toward east, north-east, ... anywhere (`_reach`)
         tx, ty = self.target_xy
         dist = math.hypot(tx, ty)
         dx, dy = (tx / dist, ty / dist) if dist > 0 else (1.0, 0.0)
@@ -661,9 +694,15 @@ class _Search:
             along = np.maximum(along, np.max(toward, axis=0))
             at_time.append(np.max(toward, axis=1))
             spread.append(at_time[-1] - np.min(toward, axis=1))
+            if not self.steady:
+                uu, vv = u.reshape(tt.size, x.size), v.reshape(tt.size, x.size)
+                diag, anti = (uu + vv) * math.sqrt(0.5), (vv - uu) * math.sqrt(0.5)
+                octants.append(np.stack([uu.max(1), diag.max(1), vv.max(1), anti.max(1), -uu.min(1), -diag.min(1),
+                                         -vv.min(1), -anti.min(1)], axis=1))
         each = np.sqrt(each)
         self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
         self._scan_times, self._scan_toward, self._scan_spread = times, np.concatenate(at_time), np.concatenate(spread)
+        self._scan_octants = np.concatenate(octants) if octants else None
         if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
             _, hx, hy = self._lattice_edges()
@@ -1099,13 +1138,14 @@ class _Search:
         di, dj = self.dirs[:, 0], self.dirs[:, 1]
         pool = _Pool()
         final = closed.copy()        # closed in an earlier bucket: nothing can improve them
+        reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
         expanded = 0
 
         def advance(until):
             """Integrate pending edges until each one's arrival key is known to be `until` or later, or it ends.
 
             A pending edge arrives no sooner than its time so far + what is left of it at the
-            fastest ground speed its speed can have (s + the largest current), and costs at least
+            fastest ground speed it can have from then on (`_reach`), and costs at least
             its cost so far + that time's at its price: an edge is stepped while the key of that
             bound is below `until`. Edges that can no longer improve their node (final, or even
             the cheapest finish would not beat its label) are dropped. After the first pass only
@@ -1116,12 +1156,9 @@ class _Search:
             cand = np.flatnonzero(np.isfinite(p.t))   # the whole pool first
             while cand.size:
                 dst = p.dst[cand]
-                soon = p.t[cand] + (p.length[cand] - p.d[cand]) / (p.s[cand] + flow_max)
-                lb = p.off[cand] + p.p[cand] * soon
-                dead = final[dst] | (lb >= g[dst])
+                dead = final[dst] | (p.lb[cand] >= g[dst])
                 p.t[cand[dead]] = np.inf
-                keep = ~dead
-                due = cand[keep][lab.key_of(dst[keep], lb[keep], soon[keep]) < until]
+                due = cand[~dead & (p.kl[cand] < until)]
                 if not due.size:
                     return
                 dst = p.dst[due]
@@ -1140,13 +1177,26 @@ class _Search:
                 p.t[cand] = tn[go]
                 p.w[cand] = wn[go]
                 p.t[due[~go]] = np.inf   # finished or blocked: never due again
+                bound(cand)
 
-        def launch(src, dst, ex, ey, length, fu, fv):
-            """Edges leaving `src` nodes, one per speed the glider may choose."""
+        def bound(rows):
+            """The pool's `rows`' lower bounds: cost (lb) and key (kl), from the soonest each can arrive."""
+            p = pool
+            rem = p.length[rows] - p.d[rows]
+            soon = p.t[rows] + rem / (p.s[rows] + flow_max) if reach is None else \
+                reach.soonest(p.row[rows], p.t[rows], rem)
+            p.lb[rows] = p.off[rows] + p.p[rows] * soon
+            p.kl[rows] = lab.key_of(p.dst[rows], p.lb[rows], soon)
+
+        def launch(src, dst, ex, ey, length, fu, fv, heading=None):
+            """Edges leaving `src` nodes (`heading`: their lattice heading; None: to the target's circle), one per
+            speed the glider may choose."""
             for k in range(self.sv.size):
                 s, price = float(self.sv[k]), float(self.price[k])
+                row = len(self.dirs) * self.sv.size + k if heading is None else heading * self.sv.size + k
                 pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
-                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k)
+                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row)
+                bound(np.arange(pool.size - src.size, pool.size))
 
         top = -math.inf
         while True:
@@ -1176,7 +1226,7 @@ class _Search:
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
-            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src])
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src], kk)
             near = near_goal[nodes]
             if near.any():
                 ex, ey, span = self._goal_edges(nodes[near])
@@ -1338,34 +1388,56 @@ class _Labels:
         self.closed[bt] = False       # open again if it was expanded (a node improved within its bucket)
 
 
+class _Progress:
+    """The most an edge or a route can make good along its direction from the scan's first time to every time,
+    per row (`_Search._clock`, `_reach`): piecewise linear and increasing, at each interval's rate, and after the
+    scan's last time at `tail` (m/s, per row) for `span_m` more."""
+
+    def __init__(self, times, rate, tail, span_m):
+        rows = rate.shape[0]
+        rel = times - times[0]
+        made = np.concatenate([np.zeros((rows, 1)), np.cumsum(rate * np.diff(times)[None, :], axis=1)], axis=1)
+        at = np.concatenate([np.repeat(rel[None, :], rows, axis=0), (rel[-1] + span_m / tail)[:, None]], axis=1)
+        made = np.concatenate([made, made[:, -1:] + span_m], axis=1)
+        # every row in one table for np.interp, each offset past the one before (both columns increase)
+        self.t0, self.span_t, self.span_m = float(times[0]), float(at.max()) + 1.0, float(made.max()) + 1.0
+        row = np.arange(rows)[:, None]
+        self.at, self.made = (at + row * self.span_t).ravel(), (made + row * self.span_m).ravel()
+
+    def soonest(self, row, t, distance):
+        """The soonest edges or routes of `row`s can have made good `distance` along their direction from time t."""
+        made = np.interp(t - self.t0 + row * self.span_t, self.at, self.made)
+        return self.t0 + np.interp(made + distance, self.made, self.at) - row * self.span_t
+
+
 class _Clock:
     """The earliest a node's label can reach the target's circle, knowing when it is reached (`_Search._clock`):
-    the distance each node must make good along the start-to-target line, and the most it can make good from
-    the start to every time (piecewise linear, increasing)."""
+    the distance each node must make good along the start-to-target line, and the most it can make good there
+    (`_Progress`, one row)."""
 
-    def __init__(self, times, made, ahead):
-        self.times, self.made, self.ahead = times, made, ahead
+    def __init__(self, progress, ahead):
+        self.progress, self.ahead = progress, ahead
 
     def h(self, nodes, t):
         """The least time from `nodes` reached at times t to the circle."""
-        arrive = np.interp(np.interp(t, self.times, self.made) + self.ahead[nodes], self.made, self.times)
-        return arrive - t
+        return self.progress.soonest(0, t, self.ahead[nodes]) - t
 
 
 class _Pool:
     """Edges being integrated: each advances only as far as the search needs its arrival (t = inf: ended).
 
     Per edge: its (duty) speed s, its price p (cost per second: 1 for time, W for energy)
-    and off, so that its cost on arriving at time t is off + p t. Kept in buffers that
+    and off, so that its cost on arriving at time t is off + p t; its `_Search._reach` row;
+    the lower bounds on its cost (lb) and key (kl), which move only when it is stepped. Kept in buffers that
     double when full (a pass adds hundreds of edges to tens of thousands), the views the
     first `size` of them.
     """
 
-    FLOATS = ("x0", "y0", "ex", "ey", "length", "d", "t", "w", "limit", "s", "p", "off")
+    FLOATS = ("x0", "y0", "ex", "ey", "length", "d", "t", "w", "limit", "s", "p", "off", "lb", "kl")
 
     def __init__(self):
         self.f = np.zeros((len(self.FLOATS), 1024))
-        self.i = np.zeros((3, 1024), dtype=np.int64)
+        self.i = np.zeros((4, 1024), dtype=np.int64)
         self.size = 0
         self._views()
 
@@ -1373,20 +1445,20 @@ class _Pool:
         f, i, n = self.f, self.i, self.size
         for k, name in enumerate(self.FLOATS):
             setattr(self, name, f[k, :n])
-        self.src, self.dst, self.k = i[0, :n], i[1, :n], i[2, :n]
+        self.src, self.dst, self.k, self.row = i[0, :n], i[1, :n], i[2, :n], i[3, :n]
 
-    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k):
+    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row):
         m = src.size
         a, b = self.size, self.size + m
         if b > self.f.shape[1]:
             cap = max(2 * self.f.shape[1], b)
             self.f = np.concatenate([self.f[:, :a], np.zeros((self.f.shape[0], cap - a))], axis=1)
-            self.i = np.concatenate([self.i[:, :a], np.zeros((3, cap - a), dtype=np.int64)], axis=1)
+            self.i = np.concatenate([self.i[:, :a], np.zeros((4, cap - a), dtype=np.int64)], axis=1)
         f = self.f
-        for row, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
-                                     off)):
-            f[row, a:b] = value
-        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b] = src, dst, k
+        for r, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
+                                   off)):
+            f[r, a:b] = value
+        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b], self.i[3, a:b] = src, dst, k, row
         self.size = b
         self._views()
 
@@ -1398,6 +1470,19 @@ class _Pool:
             self.i[:, :n] = self.i[:, :self.size][:, live]
             self.size = n
             self._views()
+
+
+def _between_octants(octants, ex, ey) -> np.ndarray:
+    """(time, direction) the largest current component along each unit (ex, ey), bounded from the largest along
+    the eight octant directions (`octants`, (time, 8): east, then every 45 degrees counter-clockwise): a
+    direction between two of them is a sum a d1 + b d2 of theirs with a, b >= 0, and a component along it is
+    at most a x d1's + b x d2's."""
+    angle = np.arctan2(ey, ex) % math.tau
+    j = np.minimum((angle // (math.pi / 4)).astype(np.int64), 7)
+    lo = j * (math.pi / 4)
+    a = np.sin(lo + math.pi / 4 - angle) / math.sin(math.pi / 4)
+    b = np.sin(angle - lo) / math.sin(math.pi / 4)
+    return a[None, :] * octants[:, j] + b[None, :] * octants[:, (j + 1) % 8]
 
 
 def _made_good(ex, ey, u, v, s):

@@ -208,3 +208,40 @@ def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bea
     assert route.feasible, route.reason
     grid_arrival = route.grid_points[-1][2]
     assert abs(grid_arrival - reference) <= 1e-6 * (reference - search.t0), (grid_arrival, reference)
+
+
+@hsettings(max_examples=4, deadline=None)
+@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearing, start_h):
+    """The lazy search drops an edge, or leaves it, on the soonest it can arrive (`_Search._reach`): flown sub-step
+    by sub-step from every node at several times, no edge arrives before that bound at any step of the way."""
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                     AstarSettings(cells=8, margin_km=10, horizon_days=1, refine=1, optimise_headings=False),
+                     None, SLOCUM)
+    reach = search._reach()
+    lengths, ux, uy = search._lattice_edges()
+    s = float(search.sv[0])
+    rows = np.arange(len(search.dirs)) * search.sv.size
+    checked = 0
+    for node in np.flatnonzero(search.usable):
+        for t in search.t0 + np.arange(0.0, 12 * 3600.0, 4 * 3600.0):
+            arrival = edge_arrivals(search, node, t, ux, uy, lengths)
+            m = ux.size
+            x0, y0 = np.full(m, search.node_x[node]), np.full(m, search.node_y[node])
+            fu, fv, _ = search.flow.sample(x0, y0, np.full(m, t))
+            w = search._speed_guess(ux, uy, fu, fv, s)
+            d, now, going = np.zeros(m), np.full(m, t), np.flatnonzero(np.isfinite(arrival))
+            while going.size:
+                soonest = reach.soonest(rows[going], now[going], lengths[going] - d[going])
+                assert np.all(soonest <= arrival[going] + 1e-6), (node, t, np.max(soonest - arrival[going]))
+                checked += going.size
+                made, tn, wn, fin, _ = search._substep(x0[going] + ux[going] * d[going],
+                                                       y0[going] + uy[going] * d[going], ux[going], uy[going],
+                                                       lengths[going] - d[going], now[going], w[going],
+                                                       np.full(going.size, s))
+                on = ~fin
+                d[going[on]] += made[on]
+                now[going[on]], w[going[on]] = tn[on], wn[on]
+                going = going[on]
+    assert checked > 0
