@@ -47,9 +47,13 @@ the nodes and all headings, and a node improved within the bucket is expanded ag
 until none is left in it. h is consistent (no edge's reduced cost is negative), so no
 node of a later bucket can improve one of an earlier: the labels are exact for the
 grid, as a one-node-at-a-time Dijkstra gives (tests/gplan/test_astar_exact.py), at a
-fraction of the Python overhead. h is the largest of three consistent bounds:
+fraction of the Python overhead. h is the largest of four consistent bounds:
 - the distance to the arrival circle / V, V = s + the largest current in the forecast
   over the domain and horizon (no edge is faster than V);
+- along each lattice heading, the distance to make good along it at s + the largest
+  current component along it (`_heuristic_headings`): across a jet, a node on the side it
+  flows toward is as far from the target as the glider alone makes good against it (the
+  strong jet's search expands 8,008 nodes, not 12,977);
 - the cost of making good the distance along the start-to-target line at s + the largest
   current component along that line, slab by slab across it (`_heuristic_ahead`): across
   a jet that is the glider's own speed, not s + the jet;
@@ -134,9 +138,10 @@ BUCKET_CELLS = 1.0          # a bucket of the search: the keys within the cheape
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
-SPREAD_MARGIN = 0.1         # ... and a component at a time, by this much of how much it varies across the nodes
-                            # (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its peak
-                            # between them: tests/gplan/test_astar_exact.py, narrow tidal streams)
+SPREAD_MARGIN = 0.1         # ... and a component along a heading by this much of how much it varies across the
+                            # nodes (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its
+                            # peak between them; without it a 3 km eddy on 3 km cells was searched 0.1 % late and
+                            # narrow tidal streams later: tests/gplan/test_astar_exact.py)
 SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
 LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1: +0.1 %
@@ -599,6 +604,23 @@ class _Search:
         qn = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy, 0.0)   # the goal: 0
         return np.maximum(np.interp(qn, edges, total) - np.interp(self.radius, edges, total), 0.0)
 
+    def _heuristic_headings(self) -> np.ndarray:
+        """A lower bound on the cost from every node to the target's circle, consistent with every edge: along each
+        lattice heading e, a route must make good the node's distance to the target along e less the radius, and
+        it makes good along e at most s + the largest current component along e (`_fastest`). So across a jet
+        flowing north, a node north of the target is as far from it as the glider alone makes good going south.
+        """
+        if getattr(self, "_scan_heading", None) is None:
+            return np.zeros(self.n + 1)      # no scan of its own (a refined search): no better than distance / V
+        per_m = np.min(self.price[None, :] / self._fastest(), axis=1)   # the cheapest cost a metre along each
+        _, hx, hy = self._lattice_edges()
+        tx, ty = self.target_xy
+        dx, dy = np.append(tx - self.node_x, 0.0), np.append(ty - self.node_y, 0.0)   # the goal: 0
+        h = np.zeros(dx.size)
+        for k in range(hx.size):       # a heading at a time: 7 x faster than one (n, 2) @ (2, headings) product
+            np.maximum(h, (dx * hx[k] + dy * hy[k] - self.radius) * per_m[k], out=h)
+        return h
+
     def _clock(self):
         """The time bound that knows when (the time objective in a flow that changes, with a scan of its own):
         a `_Clock`, or None.
@@ -665,8 +687,8 @@ class _Search:
 
     def _fastest(self) -> np.ndarray:
         """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
-        the largest current component along it (the scan's, steady flows only, with the margin of the largest
-        current: FLOW_MARGIN - 1 of it), never above s + the largest current."""
+        the largest current component along it (the scan's, with the margin of the largest current:
+        FLOW_MARGIN - 1 of it), never above s + the largest current."""
         along = getattr(self, "_scan_heading", None)
         best = self.max_flow / FLOW_MARGIN
         cap = np.full(len(self.dirs), self.max_flow) if along is None else \
@@ -708,7 +730,14 @@ class _Search:
             _, hx, hy = self._lattice_edges()
             fu, fv = self._start_flow
             u, v = np.concatenate([u, fu]), np.concatenate([v, fv])
-            self._scan_heading = np.max(hx[:, None] * u[None, :] + hy[:, None] * v[None, :], axis=1)
+            toward = hx[:, None] * u[None, :] + hy[:, None] * v[None, :]
+            along, against = np.max(toward, axis=1), -np.min(toward, axis=1)
+        else:             # ... over the horizon, bounded between the octants
+            _, hx, hy = self._lattice_edges()
+            most = np.max(self._scan_octants, axis=0)[None, :]
+            along, against = _between_octants(most, hx, hy)[0], _between_octants(most, -hx, -hy)[0]
+        # and between the nodes sampled, SPREAD_MARGIN of how much it varies across them
+        self._scan_heading = along + SPREAD_MARGIN * (along + against)
         return float(np.max(each)) * FLOW_MARGIN
 
     def _cell_of(self, x, y) -> np.ndarray:
@@ -1009,7 +1038,8 @@ class _Search:
         h = dist_goal * rate
         ahead = self._heuristic_ahead(rate)
         if ahead is not None:
-            h = np.maximum(h, ahead)      # the larger of two consistent bounds
+            h = np.maximum(h, ahead)      # the larger of consistent bounds
+        h = np.maximum(h, self._heuristic_headings())
         lab = _Labels(n, self.usable, h, self._clock())
         lab.g[self.start_node] = 0.0
         lab.tg[self.start_node] = self.t0

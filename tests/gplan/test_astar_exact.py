@@ -100,6 +100,18 @@ def test_the_steady_search_arrives_when_dijkstra_says(spec, bearing):
     assert abs(grid_arrival - reference) <= 1e-6 * (reference - search.t0), (grid_arrival, reference)
 
 
+def test_an_eddy_no_wider_than_a_cell_is_searched_exactly():
+    """A 3 km eddy on 3 km cells peaks between the nodes its current is bounded from: without a margin for that
+    (`astar.SPREAD_MARGIN`) the search's bound along a heading is too small and its route 0.1 % late."""
+    spec = {"type": "rankine_vortex", "center": list(CENTRE), "core_radius_m": 3_000, "max_speed_mps": 0.1875}
+    start, target = at(0, 25), at(180, 25)
+    search = _Search(start, 0.0, target, 500.0, GLIDER, flow_from_spec(spec), SETTINGS, None, SLOCUM)
+    route = search.run()
+    reference = dijkstra_arrival_s(search)
+    assert route.feasible, route.reason
+    assert abs(route.grid_points[-1][2] - reference) <= 1e-6 * reference, (route.grid_points[-1][2], reference)
+
+
 def test_the_reference_tells_a_search_that_stops_early():
     """The comparison can fail: the same grid searched with a heuristic that overestimates is later."""
     spec = {"type": "rankine_vortex", "center": list(CENTRE), "core_radius_m": 8_000, "max_speed_mps": 0.4}
