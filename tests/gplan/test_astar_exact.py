@@ -90,14 +90,17 @@ def test_the_steady_search_arrives_when_dijkstra_says(spec, bearing):
     start, target = at(bearing, 25), at(bearing + 180, 25)
     search = _Search(start, 0.0, target, 500.0, GLIDER, flow_from_spec(spec), SETTINGS, None, SLOCUM)
     assert search.steady
-    route = search.run()
-    reference = dijkstra_arrival_s(search)
+    arrives_as(search.run(), dijkstra_arrival_s(search), search.t0)
+
+
+def arrives_as(route, reference: float, t0: float):
+    """The search's grid route reaches the target's circle when the reference says, or neither does."""
     if not np.isfinite(reference):
         assert not route.feasible
         return
     assert route.feasible, route.reason
     grid_arrival = route.grid_points[-1][2]
-    assert abs(grid_arrival - reference) <= 1e-6 * (reference - search.t0), (grid_arrival, reference)
+    assert abs(grid_arrival - reference) <= 1e-6 * (reference - t0), (grid_arrival, reference)
 
 
 def test_an_eddy_no_wider_than_a_cell_is_searched_exactly():
@@ -106,10 +109,9 @@ def test_an_eddy_no_wider_than_a_cell_is_searched_exactly():
     spec = {"type": "rankine_vortex", "center": list(CENTRE), "core_radius_m": 3_000, "max_speed_mps": 0.1875}
     start, target = at(0, 25), at(180, 25)
     search = _Search(start, 0.0, target, 500.0, GLIDER, flow_from_spec(spec), SETTINGS, None, SLOCUM)
-    route = search.run()
     reference = dijkstra_arrival_s(search)
-    assert route.feasible, route.reason
-    assert abs(route.grid_points[-1][2] - reference) <= 1e-6 * reference, (route.grid_points[-1][2], reference)
+    assert np.isfinite(reference)
+    arrives_as(search.run(), reference, search.t0)
 
 
 def test_the_reference_tells_a_search_that_stops_early():
@@ -212,14 +214,7 @@ def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bea
                      AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
                      None, SLOCUM)
     assert not search.steady
-    route = search.run()
-    reference = time_dependent_dijkstra_arrival_s(search)
-    if not np.isfinite(reference):
-        assert not route.feasible
-        return
-    assert route.feasible, route.reason
-    grid_arrival = route.grid_points[-1][2]
-    assert abs(grid_arrival - reference) <= 1e-6 * (reference - search.t0), (grid_arrival, reference)
+    arrives_as(search.run(), time_dependent_dijkstra_arrival_s(search), search.t0)
 
 
 @hsettings(max_examples=4, deadline=None)
