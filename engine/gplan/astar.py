@@ -687,8 +687,8 @@ class _Search:
 
     def _fastest(self) -> np.ndarray:
         """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
-        the largest current component along it (the scan's, with the margin of the largest current:
-        FLOW_MARGIN - 1 of it), never above s + the largest current."""
+        the largest current component along it (the scan's, SPREAD_MARGIN included, and FLOW_MARGIN - 1 of the
+        largest current), never above s + the largest current."""
         along = getattr(self, "_scan_heading", None)
         best = self.max_flow / FLOW_MARGIN
         cap = np.full(len(self.dirs), self.max_flow) if along is None else \
