@@ -73,7 +73,7 @@ In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each 
 only until its key is known to be past the bucket's top, and is dropped once it can no
 longer improve its node; both on the soonest it can arrive from where it is, at s + the
 largest current component along its heading anywhere at each time (`_reach`: an edge east
-in a tide counts the tide's turning). On the jet crossing that integrates 1.7 M sub-steps
+in a tide counts the tide's turning). On the jet crossing that integrates 1.6 M sub-steps
 where s + the largest current all the way integrated 2.4 M. A bucket is the cheapest
 cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
 every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
