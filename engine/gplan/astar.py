@@ -725,15 +725,14 @@ class _Search:
         self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
         self._scan_times, self._scan_toward, self._scan_spread = times, np.concatenate(at_time), np.concatenate(spread)
         self._scan_octants = np.concatenate(octants) if octants else None
+        _, hx, hy = self._lattice_edges()
         if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
-            _, hx, hy = self._lattice_edges()
             fu, fv = self._start_flow
             u, v = np.concatenate([u, fu]), np.concatenate([v, fv])
             toward = hx[:, None] * u[None, :] + hy[:, None] * v[None, :]
             along, against = np.max(toward, axis=1), -np.min(toward, axis=1)
         else:             # ... over the horizon, bounded between the octants
-            _, hx, hy = self._lattice_edges()
             most = np.max(self._scan_octants, axis=0)[None, :]
             along, against = _between_octants(most, hx, hy)[0], _between_octants(most, -hx, -hy)[0]
         # and between the nodes sampled, SPREAD_MARGIN of how much it varies across them
