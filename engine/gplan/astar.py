@@ -47,7 +47,8 @@ the nodes and all headings, and a node improved within the bucket is expanded ag
 until none is left in it. h is consistent (no edge's reduced cost is negative), so no
 node of a later bucket can improve one of an earlier: the labels are exact for the
 grid, as a one-node-at-a-time Dijkstra gives (tests/gplan/test_astar_exact.py), at a
-fraction of the Python overhead. h is the largest of four consistent bounds:
+fraction of the Python overhead. h is the largest of four consistent bounds, each made of the forecast's
+largest currents over the grid and horizon (`engine.gplan.flow_scan`):
 - the distance to the arrival circle / V, V = s + the largest current in the forecast
   over the domain and horizon (no edge is faster than V);
 - along each lattice heading, the distance to make good along it at s + the largest
@@ -127,6 +128,8 @@ from engine.geo import LocalFrame
 from engine.glider.energy import SLOCUM, SlocumPower
 from engine.glider.flow_frame import FlowInFrame
 from engine.glider.steering import made_good, saturated
+from engine.gplan.flow_scan import FLOW_SCAN_NODES, FLOW_SCAN_STEP_S, probe_times, scan_sampled, scan_split, \
+    split_parts
 from engine.gplan.model import GliderModel
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
@@ -135,8 +138,6 @@ from engine.settings.astar import AstarFields
 
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
 BUCKET_CELLS = 1.0          # a bucket of the search: the keys within the cheapest cost of this many cells
-FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
-FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
 FLOW_MARGIN = 1.02          # and taken 2 % higher
 SPREAD_MARGIN = 0.1         # ... and a component along a heading by this much of how much it varies across the
                             # nodes (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its
@@ -149,9 +150,7 @@ LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times f
 PIECE_M = 1000.0            # in a steady flow an edge is integrated in pieces of at most this length (any grid) ...
 SUBPIECES = 4               # ... and a piece in this many where the ground speed changes fast or is slow:
 STEEP = 0.1                 # by more than this fraction to a neighbouring piece, or below half the glider's speed
-STEADY_PROBES = 16          # times across the horizon the forecast is compared with the start's
 LAND_SAMPLES_PER_CELL = 8   # an edge is checked for unusable nodes this often a cell
-FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for the largest current
 _OK, _OUT_OF_TIME = int(FlowStatus.OK), int(FlowStatus.OUT_OF_TIME)   # read once (an enum member costs a lookup)
 NOT_SOONER = "headings not optimised (no sooner)"   # the note on a refinement refused (gplan.route reads it)
 PREVIOUS_FAN_DEG = (1.0,)   # the last plan's route, already refined, is refined again in this fan only
@@ -593,7 +592,7 @@ class _Search:
         count = int(np.max(slab)) + 3
         most = np.zeros(count)
         np.maximum.at(most, slab, np.maximum(along, 0.0))
-        best = float(np.max(self._scan_max))
+        best = self._scan_max
         # a slab's neighbours too (points between scan nodes), with the margin, never above the largest current
         padded = np.concatenate([[most[0]] * 2, most, [most[-1]] * 2])
         near = np.max(np.stack([padded[k:k + count] for k in range(5)]), axis=0)
@@ -696,40 +695,28 @@ class _Search:
         return self.sv[None, :] + cap[:, None]
 
     def _max_flow(self) -> float:
+        """The largest current (FLOW_MARGIN included) and the scan the bounds are made of (`engine.gplan.flow_scan`)."""
         if not self.has_flow:
             return 0.0
         x, y = self._scan_nodes()
         times = np.array([self.t0]) if self.steady else np.arange(self.t0, self.t_end + 1.0, FLOW_SCAN_STEP_S)
-        per = max(1, FLOW_SCAN_BATCH // x.size)
-        each = np.zeros(x.size)         # each scan node's largest current over the horizon ...
-        along = np.full(x.size, -np.inf)  # ... and its largest component toward the target (`_heuristic_ahead`)
-        at_time, spread = [], []          # ... and the largest such component anywhere at each time (`_clock`)
-        octants = []                      # ... and the largest toward east, north-east, ... anywhere (`_reach`)
         tx, ty = self.target_xy
         dist = math.hypot(tx, ty)
-        dx, dy = (tx / dist, ty / dist) if dist > 0 else (1.0, 0.0)
-        for a in range(0, times.size, per):
-            tt = times[a:a + per]
-            u, v, _ = self.flow.sample(np.tile(x, tt.size), np.tile(y, tt.size), np.repeat(tt, x.size))
-            each = np.maximum(each, np.max((u * u + v * v).reshape(tt.size, x.size), axis=0))   # squared
-            toward = (u * dx + v * dy).reshape(tt.size, x.size)
-            along = np.maximum(along, np.max(toward, axis=0))
-            at_time.append(np.max(toward, axis=1))
-            spread.append(at_time[-1] - np.min(toward, axis=1))
-            if not self.steady:
-                uu, vv = u.reshape(tt.size, x.size), v.reshape(tt.size, x.size)
-                diag, anti = (uu + vv) * math.sqrt(0.5), (vv - uu) * math.sqrt(0.5)
-                octants.append(np.stack([uu.max(1), diag.max(1), vv.max(1), anti.max(1), -uu.min(1), -diag.min(1),
-                                         -vv.min(1), -anti.min(1)], axis=1))
-        each = np.sqrt(each)
-        self._scan_max, self._scan_along, self._ahead_unit = each, along, (dx, dy)
-        self._scan_times, self._scan_toward, self._scan_spread = times, np.concatenate(at_time), np.concatenate(spread)
-        self._scan_octants = np.concatenate(octants) if octants else None
+        d = (tx / dist, ty / dist) if dist > 0 else (1.0, 0.0)
+        scan = None
+        if not self.steady:    # a tide without gradients plus steady parts: no sampling everywhere at every time
+            parts = split_parts(self.flow.flow, self.frame, x, y, self.t0, probe_times(self.t0, self.t_end))
+            scan = None if parts is None else scan_split(*parts, x, y, times, d, octants=True)
+        if scan is None:
+            scan = scan_sampled(self.flow, x, y, times, d, octants=not self.steady)
+        self._scan_max, self._scan_along, self._ahead_unit = scan.largest, scan.along, d
+        self._scan_times, self._scan_toward, self._scan_spread = times, scan.toward, scan.spread
+        self._scan_octants = scan.octants
         _, hx, hy = self._lattice_edges()
         if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
             fu, fv = self._start_flow
-            u, v = np.concatenate([u, fu]), np.concatenate([v, fv])
+            u, v = np.concatenate([scan.first[0], fu]), np.concatenate([scan.first[1], fv])
             toward = hx[:, None] * u[None, :] + hy[:, None] * v[None, :]
             along, against = np.max(toward, axis=1), -np.min(toward, axis=1)
         else:             # ... over the horizon, bounded between the octants
@@ -737,7 +724,7 @@ class _Search:
             along, against = _between_octants(most, hx, hy)[0], _between_octants(most, -hx, -hy)[0]
         # and between the nodes sampled, SPREAD_MARGIN of how much it varies across them
         self._scan_heading = along + SPREAD_MARGIN * (along + against)
-        return float(np.max(each)) * FLOW_MARGIN
+        return scan.largest * FLOW_MARGIN
 
     def _cell_of(self, x, y) -> np.ndarray:
         """The node nearest each point (-1 outside the grid)."""
@@ -760,9 +747,7 @@ class _Search:
             return True
         x, y = self._scan_nodes()
         u0, v0, s0 = self.flow.sample(x, y, np.full(x.size, self.t0))
-        span = self.t_end - self.t0
-        times = self.t0 + span * ((np.arange(1, STEADY_PROBES + 1) * 0.6180339887498949) % 1.0)
-        times = np.append(times, self.t_end)
+        times = probe_times(self.t0, self.t_end)
         u, v, s = self.flow.sample(np.tile(x, times.size), np.tile(y, times.size), np.repeat(times, x.size))
         return bool(np.array_equal(u, np.tile(u0, times.size)) and np.array_equal(v, np.tile(v0, times.size))
                     and np.array_equal(s, np.tile(s0, times.size)))
