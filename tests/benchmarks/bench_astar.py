@@ -17,7 +17,8 @@ figure beside a baseline measured in the same run:
 - the engine's choice (engine/gplan/choice.py) and its one line;
 - plan time: the 200 x 200 search alone (the fastest of SEARCH_RUNS), the heading optimisation,
   and the whole configured plan, each beside one 24 h plan of the straight-line tracker from the
-  same fix, the fastest of TRACKER_RUNS (target: the search within 20 x); the search also in CPU
+  same fix, the fastest of TRACKER_RUNS and of one beside each search (the machine's speed drifts:
+  the ratio is of the two timed in the same minutes; target: the search within 20 x); the search also in CPU
   seconds against the tracker's (the wall clock of a shared machine is mostly the others' load).
 
 Then uniform flow against Zermelo's closed form, and with --energy the energy objective on the
@@ -65,7 +66,7 @@ SCENARIOS = {"jet": ROOT / "config" / "bench-jet-crossing.yaml", "strong": ROOT 
 WAITING = ("tide",)      # scenarios where timing the tide is the point: the best single heading beside the optimum
 HOLDS_H = (1.0, 2.0, 3.0)   # ... and the optimum after holding station at the start this long, which must not beat it
 ENERGY_SPEEDS = (0.2, 0.3, 0.4)
-TRACKER_RUNS = 5
+TRACKER_RUNS = 5         # the tracker's plan timed this many times, and once more beside each timed search
 SEARCH_RUNS = 3          # the search timed as the tracker is, the fastest of a few: once, it is partly the load
 
 
@@ -103,11 +104,16 @@ def run_scenario(key, path, figures, table):
     name = path.name
 
     track_plan_s = track_cpu_s = math.inf   # the fastest of TRACKER_RUNS: a 50 ms plan timed once is mostly the load
-    for _ in range(TRACKER_RUNS):
+
+    def time_tracker():
+        nonlocal track_plan_s, track_cpu_s
         clock, cpu = time.perf_counter(), time.process_time()
         plan_genios(start, t0, g.mission, 0, g.glider, g.flow, horizon_s=cfg.horizon_h * 3600, rules=g.safety)
         track_plan_s = min(track_plan_s, time.perf_counter() - clock)
         track_cpu_s = min(track_cpu_s, time.process_time() - cpu)
+
+    for _ in range(TRACKER_RUNS):
+        time_tracker()
 
     clock = time.perf_counter()
     best, _ = optimal_arrival_s(start, t0, target, radius, g.glider, g.flow, max_hours=horizon_h)
@@ -176,6 +182,7 @@ def run_scenario(key, path, figures, table):
 
     search_s = search_cpu_s = math.inf
     for _ in range(SEARCH_RUNS):
+        time_tracker()      # beside each search: this machine's speed drifts by half within a minute
         cpu = time.process_time()
         search = plan_route(start, t0, target, radius, g.glider, g.flow,
                             dataclasses.replace(settings, cells=200, refine=1, optimise_headings=False), rules=g.safety)
