@@ -138,7 +138,7 @@ from engine.settings.astar import AstarFields
 
 SLOW_EDGE_FACTOR = 8.0      # an edge slower than speed / this is dropped (the route is never optimistic)
 BUCKET_CELLS = 1.0          # a bucket of the search: the keys within the cheapest cost of this many cells
-FLOW_MARGIN = 1.02          # and taken 2 % higher
+FLOW_MARGIN = 1.02          # the scan's largest currents (engine.gplan.flow_scan) taken 2 % higher
 SPREAD_MARGIN = 0.1         # ... and a component along a heading by this much of how much it varies across the
                             # nodes (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its
                             # peak between them; without it a 3 km eddy on 3 km cells was searched 0.1 % late and
@@ -1275,9 +1275,12 @@ class _Search:
         kx = np.array([p[0] for p in pts])
         ky = np.array([p[1] for p in pts])
         kt = np.array([p[2] for p in pts])
-        return self._shortcuts(kx, ky, kt, np.array(legs, dtype=np.int64), SMOOTH_LOOKAHEAD)
+        return self._shortcuts(kx, ky, kt, np.array(legs, dtype=np.int64), SMOOTH_LOOKAHEAD, flown=True)
 
-    def _shortcuts(self, xs, ys, ts, ks, lookahead):
+    def _shortcuts(self, xs, ys, ts, ks, lookahead, flown=False):
+        """The route through (xs, ys) at times ts (legs at speeds ks) with every shortcut it can take, flown in
+        order; `flown`: ts are already the times flying these legs in order gives (then a route that takes no
+        shortcut is itself)."""
         n = len(xs)
         if n < 3:
             return [(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, ts)], [int(k) for k in ks]
@@ -1303,6 +1306,8 @@ class _Search:
             i = kept[-1]
             hops = np.flatnonzero(hop[i] >= 0)
             kept.append(i + int(hops[-1]) if hops.size else i + 1)
+        if flown and len(kept) == n:
+            return [(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, ts)], [int(k) for k in ks]
         # the kept route, flown in order
         out = [(float(xs[0]), float(ys[0]), float(ts[0]))]
         legs = []
