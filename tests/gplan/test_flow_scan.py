@@ -101,7 +101,7 @@ def test_a_part_with_no_value_somewhere_is_not_split():
     parts = split_parts(search.flow.flow, search.frame, x, y, search.t0, probe_times(search.t0, search.t_end))
     assert parts is not None and len(parts[0]) == len(parts[1]) == 1    # a uniform tide, a steady (boxed) jet ...
     assert scan_split(*parts, x, y, search._scan_times, search._ahead_unit, octants=True) is None   # ... not summed
-    split, sampled = both_scans(search)
+    _, sampled = both_scans(search)
     assert search._scan_max == sampled.largest
 
 
