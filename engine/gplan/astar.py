@@ -717,8 +717,10 @@ class _Search:
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
             fu, fv = self._start_flow
             u, v = np.concatenate([scan.first[0], fu]), np.concatenate([scan.first[1], fv])
-            toward = hx[:, None] * u[None, :] + hy[:, None] * v[None, :]
-            along, against = np.max(toward, axis=1), -np.min(toward, axis=1)
+            along, against = np.empty(hx.size), np.empty(hx.size)
+            for k in range(hx.size):    # a heading at a time (`_heuristic_headings`): 4 x faster than all at once
+                toward = hx[k] * u + hy[k] * v
+                along[k], against[k] = np.max(toward), -np.min(toward)
         else:             # ... over the horizon, bounded between the octants
             most = np.max(self._scan_octants, axis=0)[None, :]
             along, against = _between_octants(most, hx, hy)[0], _between_octants(most, -hx, -hy)[0]
