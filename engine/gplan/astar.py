@@ -61,8 +61,8 @@ largest currents over the grid and horizon (`engine.gplan.flow_scan`):
 - with the time objective in a flow that changes, the same along the line but knowing
   when (`_clock`): at each time the glider makes good at most s + the largest component
   anywhere then, so a tide that helps for six hours and hinders for six counts as that,
-  not as its peak all the way. On the jet crossing it is 87 % of the grid's arrival from
-  the start, against 58 % for the slab bound: the search expands 9,094 nodes, not 28,647.
+  not as its peak all the way. On the jet crossing it is 91 % of the grid's arrival from
+  the start, against 58 % for the slab bound: the search expands 8,410 nodes, not 28,647.
 The search ends when the goal's label keys no higher than any open node (the goal is
 reached by a straight edge from any node within reach of the target circle) and, in a
 flow that changes, than any edge still under way.
@@ -74,15 +74,18 @@ In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each 
 only until its key is known to be past the bucket's top, and is dropped once it can no
 longer improve its node; both on the soonest it can arrive from where it is, at s + the
 largest current component along its heading anywhere at each time (`_reach`: an edge east
-in a tide counts the tide's turning). On the jet crossing that integrates 1.6 M sub-steps
-where s + the largest current all the way integrated 2.4 M. A bucket is the cheapest
+in a tide counts the tide's turning). A node keyed below the top is expanded at the next
+sub-step call, not once every edge is resolved, and an edge whose node has a better label
+since it left is dropped (an edge leaves a node when the node is reached). On the jet
+crossing that and the route's smoothing integrate 1.4 M sub-steps where s + the largest
+current all the way integrated 2.4 M, in 346 calls for the buckets. A bucket is the cheapest
 cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
 every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
 the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again.
 That takes one route on 200 x 200 across the jet crossing from the
-16 s of a plain Python A* to about 0.6 s (README, plan time); whole edges in 15 min sub-steps would
+16 s of a plain Python A* to about 0.45 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
@@ -1143,9 +1146,12 @@ class _Search:
     def _bands_lazy(self, lab, width) -> int:
         """The search in a flow that changes: edges integrated lazily in time (`_Pool`, `_substep`).
 
-        In buckets `width` wide in keys, as `_bands_whole`: the open nodes whose keys are within the
-        bucket are expanded, their edges integrated as far as the bucket needs (`advance`), and a node
-        improved within the bucket is expanded again, until no node or edge is left in it.
+        In buckets `width` wide in keys, as `_bands_whole`, a sub-step call at a time: each pass steps
+        every edge that could still key below the bucket's top (`step`), then expands every open node
+        keyed below it, whose edges join the next pass; a node improved within the bucket is expanded
+        again, and the bucket is done when no node or edge is left in it. (Expanding only once every
+        edge below the top was resolved took 652 sub-step calls on the jet crossing, most of them for a
+        few dozen edges; this takes 346.)
         """
         g, tg, closed, n = lab.g, lab.tg, lab.closed, self.n
         flow_max = self.max_flow
@@ -1157,43 +1163,49 @@ class _Search:
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
         expanded = 0
 
-        def advance(until):
-            """Integrate pending edges until each one's arrival key is known to be `until` or later, or it ends.
+        def step(cand, until):
+            """The pool's rows `cand` whose arrival key could be below `until` integrated one sub-step call further:
+            the rows stepped that are still under way.
 
             A pending edge arrives no sooner than its time so far + what is left of it at the
             fastest ground speed it can have from then on (`_reach`), and costs at least
             its cost so far + that time's at its price: an edge is stepped while the key of that
             bound is below `until`. Edges that can no longer improve their node (final, or even
-            the cheapest finish would not beat its label) are dropped. After the first pass only
-            the edges just stepped are looked at again: no other edge's bound has moved (one that
-            died meanwhile is dropped at the next call: labels only fall, nodes only close).
+            the cheapest finish would not beat its label) are dropped, and so are edges that left a
+            label their own node no longer has: it was improved (and is expanded again), and an edge
+            leaves a node when it is reached, as the time-dependent Dijkstra it is checked against
+            does (tests/gplan/test_astar_exact.py). In a current stronger than the glider a later
+            start can arrive sooner: kept, such edges made the search and that Dijkstra disagree
+            (a route where it found none, or one sooner than it), and more often once nodes were
+            expanded before every edge below the top was resolved. An edge not stepped keeps its
+            bound, and `until` only falls within a bucket: it is looked at again in the next one.
             """
             p = pool
-            cand = np.flatnonzero(np.isfinite(p.t))   # the whole pool first
-            while cand.size:
-                dst = p.dst[cand]
-                dead = final[dst] | (p.lb[cand] >= g[dst])
-                p.t[cand[dead]] = np.inf
-                due = cand[~dead & (p.kl[cand] < until)]
-                if not due.size:
-                    return
-                dst = p.dst[due]
-                rem = p.length[due] - p.d[due]
-                made, tn, wn, fin, c = self._substep(p.x0[due] + p.ex[due] * p.d[due], p.y0[due] + p.ey[due] * p.d[due],
-                                                     p.ex[due], p.ey[due], rem, p.t[due], p.w[due], p.s[due])
-                c = np.where((c == 0) & (tn > p.limit[due]), BLOCKED_SLOW, c)
-                c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c)
-                self._count_blocked(c)
-                ok = c == 0
-                done = due[ok & fin]
-                lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
-                go = ok & ~fin
-                cand = due[go]
-                p.d[cand] += made[go]
-                p.t[cand] = tn[go]
-                p.w[cand] = wn[go]
-                p.t[due[~go]] = np.inf   # finished or blocked: never due again
-                bound(cand)
+            dst = p.dst[cand]
+            # (the node it left has a better label since: an edge from there at that time replaces it)
+            dead = final[dst] | (p.lb[cand] >= g[dst]) | (g[p.src[cand]] != p.g0[cand])
+            p.t[cand[dead]] = np.inf
+            due = cand[~dead & (p.kl[cand] < until)]
+            if not due.size:
+                return due
+            dst = p.dst[due]
+            rem = p.length[due] - p.d[due]
+            made, tn, wn, fin, c = self._substep(p.x0[due] + p.ex[due] * p.d[due], p.y0[due] + p.ey[due] * p.d[due],
+                                                 p.ex[due], p.ey[due], rem, p.t[due], p.w[due], p.s[due])
+            c = np.where((c == 0) & (tn > p.limit[due]), BLOCKED_SLOW, c)
+            c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c)
+            self._count_blocked(c)
+            ok = c == 0
+            done = due[ok & fin]
+            lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
+            go = ok & ~fin
+            on = due[go]
+            p.d[on] += made[go]
+            p.t[on] = tn[go]
+            p.w[on] = wn[go]
+            p.t[due[~go]] = np.inf   # finished or blocked: never due again
+            bound(on)
+            return on
 
         def bound(rows):
             """The pool's `rows`' lower bounds: cost (lb) and key (kl), from the soonest each can arrive."""
@@ -1211,25 +1223,33 @@ class _Search:
                 s, price = float(self.sv[k]), float(self.price[k])
                 row = len(self.dirs) * self.sv.size + k if heading is None else heading * self.sv.size + k
                 pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
-                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row)
+                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row, g[src])
                 bound(np.arange(pool.size - src.size, pool.size))
 
         top = -math.inf
+        cand = np.zeros(0, dtype=np.int64)   # pool rows to look at: stepped and still under way, or just launched
         while True:
-            advance(min(top, float(lab.key[n])))     # every edge that could key below the bucket's top
-            pool.compact()
+            if cand.size:
+                cand = step(cand, min(top, float(lab.key[n])))
             kmin = float(np.min(lab.key[:n]))
-            if lab.key[n] <= min(kmin, top):
-                break                    # the goal's label is final: no node or edge can key below it
-            if kmin >= top:              # the bucket is done: every label keyed below its top is final
-                final[:] = closed
-                if not math.isfinite(kmin):
-                    advance(float(lab.key[n]))    # nothing open: pending edges may still arrive
-                    kmin = float(np.min(lab.key[:n]))
-                    if not math.isfinite(kmin):
-                        break            # the goal's label (if any) is final
-                top = kmin + width
-                continue
+            if not cand.size:            # no edge left that could key below the bucket's top or the goal's label
+                if lab.key[n] <= min(kmin, top):
+                    break                # the goal's label is final: no node or edge can key below it
+                if kmin >= top:          # the bucket is done: every label keyed below its top is final
+                    final[:] = closed
+                    pool.compact()
+                    if not math.isfinite(kmin):     # nothing open: pending edges may still arrive
+                        rows = np.flatnonzero(np.isfinite(pool.t))
+                        while rows.size:
+                            rows = step(rows, float(lab.key[n]))
+                        kmin = float(np.min(lab.key[:n]))
+                        if not math.isfinite(kmin):
+                            break        # the goal's label (if any) is final
+                    top = kmin + width
+                    cand = np.flatnonzero(np.isfinite(pool.t))   # every edge against the new top
+                    continue
+            if kmin >= top:
+                continue                 # no node to expand: edges still to step
             nodes = np.flatnonzero(lab.key[:n] < top)
             lab.key[nodes] = np.inf
             closed[nodes] = True
@@ -1242,11 +1262,13 @@ class _Search:
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
+            first = pool.size
             launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src], kk)
             near = near_goal[nodes]
             if near.any():
                 ex, ey, span = self._goal_edges(nodes[near])
                 launch(nodes[near], np.full(int(np.count_nonzero(near)), n), ex, ey, span, fu[near], fv[near])
+            cand = np.concatenate([cand, np.arange(first, pool.size)])
         return expanded
 
     def _count_blocked(self, cause):
@@ -1449,12 +1471,13 @@ class _Pool:
 
     Per edge: its (duty) speed s, its price p (cost per second: 1 for time, W for energy)
     and off, so that its cost on arriving at time t is off + p t; its `_Search._reach` row;
-    the lower bounds on its cost (lb) and key (kl), which move only when it is stepped. Kept in buffers that
+    the lower bounds on its cost (lb) and key (kl), which move only when it is stepped; the cost of the label it
+    left (g0: an edge whose node has a better label since is dropped). Kept in buffers that
     double when full (a pass adds hundreds of edges to tens of thousands), the views the
     first `size` of them.
     """
 
-    FLOATS = ("x0", "y0", "ex", "ey", "length", "d", "t", "w", "limit", "s", "p", "off", "lb", "kl")
+    FLOATS = ("x0", "y0", "ex", "ey", "length", "d", "t", "w", "limit", "s", "p", "off", "lb", "kl", "g0")
 
     def __init__(self):
         self.f = np.zeros((len(self.FLOATS), 1024))
@@ -1468,7 +1491,7 @@ class _Pool:
             setattr(self, name, f[k, :n])
         self.src, self.dst, self.k, self.row = i[0, :n], i[1, :n], i[2, :n], i[3, :n]
 
-    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row):
+    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row, g0):
         m = src.size
         a, b = self.size, self.size + m
         if b > self.f.shape[1]:
@@ -1477,7 +1500,7 @@ class _Pool:
             self.i = np.concatenate([self.i[:, :a], np.zeros((4, cap - a), dtype=np.int64)], axis=1)
         f = self.f
         for r, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
-                                   off)):
+                                   off, 0.0, 0.0, g0)):
             f[r, a:b] = value
         self.i[0, a:b], self.i[1, a:b], self.i[2, a:b], self.i[3, a:b] = src, dst, k, row
         self.size = b

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from hypothesis import given, settings as hsettings, strategies as st
+from hypothesis import example, given, settings as hsettings, strategies as st
 
 from engine.flow.spec import flow_from_spec
 from engine.glider.energy import SLOCUM
@@ -206,8 +206,19 @@ changing_flows = st.one_of(
 )
 
 
+def _stream(phase_deg, width_m, toward_deg=0.0):
+    return {"type": "tidal_stream", "period_s": 44712, "phase_deg": phase_deg,
+            "field": {"type": "jet", "center": list(CENTRE), "toward_deg": toward_deg, "peak_mps": 0.5,
+                      "width_m": width_m, "profile": "gaussian"}}
+
+
 @hsettings(max_examples=10, deadline=None)
 @given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+# streams stronger than the glider, where an edge that left a label since improved (a later start, arriving
+# sooner) gave a route where Dijkstra has none, none where it has one, or one sooner than its
+@example(spec=_stream(13.0, 13168.0), bearing=30.0, start_h=3.0)
+@example(spec=_stream(0.0, 14761.0), bearing=0.0, start_h=3.0)
+@example(spec=_stream(15.0, 12534.0, toward_deg=1.0), bearing=12.0, start_h=0.0)
 def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bearing, start_h):
     start, target = at(bearing, 20), at(bearing + 180, 20)
     search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
