@@ -162,6 +162,12 @@ SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
 LAMBDA_BISECTIONS = 2       # ... then bisected this many times
 BEYOND_FORECAST = "past the forecast's end the route assumes no current"
+# One label a node is not the whole truth where a later start arrives sooner (a stream stronger than the glider):
+# a grid leg whose label left its node at another time, or at the edge of what the glider can cross by the search's
+# integration, cannot always be flown from when the glider really gets there (docs/navigation.md, section 3)
+UNFLOWN = ("; {} of its legs cannot be flown from when the glider gets there (a current stronger than the glider "
+           "then, which the search's edge, leaving at another time or integrated more coarsely, did not meet): the "
+           "route keeps the search's times there")
 MAX_SPEEDS = 6              # speeds the route may choose from (each multiplies the edges)
 
 _A = field_defaults(AstarFields)   # the section's defaults, written once
@@ -495,6 +501,7 @@ class _Search:
         self.blocked = {c: 0 for c in CAUSES}
         self.beyond_forecast = 0      # flow samples past the forecast's time span (taken as no current)
         self.pruned = 0               # edges never integrated: they could not have improved their node
+        self.unflown = 0              # legs of the route that cannot be flown in order (UNFLOWN)
         self.corridor = corridor
         self._grid(max_flow)
 
@@ -1049,8 +1056,10 @@ class _Search:
         ts = tg[chain]
         ks = pk[chain[1:]]                 # leg i (point i to i + 1) flies speed ks[i]
         pts, legs = self._smooth(xs, ys, ts, ks)
+        unflown = UNFLOWN.format(self.unflown) if self.unflown else ""
         route = self._route(True, f"{st.headings}-heading A* on {self.nx} x {self.ny} nodes of "
-                                  f"{self.cell / 1000:.2f} km" + self._speeds_note(), pts, legs, pts[-1][2], expanded)
+                                  f"{self.cell / 1000:.2f} km" + self._speeds_note() + unflown, pts, legs, pts[-1][2],
+                            expanded)
         lat, lon = self.frame.to_latlon(xs, ys)
         return dataclasses.replace(route, grid_points=tuple((float(a), float(b), float(c))
                                                             for a, b, c in zip(lat, lon, ts)))
@@ -1336,12 +1345,15 @@ class _Search:
         out = [(float(xs[0]), float(ys[0]), float(ts[0]))]
         legs = []
         t = float(ts[0])
+        self.unflown = 0
         for a, b in zip(kept[:-1], kept[1:]):
             k = int(hop[a, b - a]) if b > a + 1 else int(ks[a])
             arr, _ = self._segments(xs, ys, np.array([a]), np.array([b]), np.array([t]), k)
             if not math.isfinite(arr[0]):   # a shortcut the earlier start spoils (no FIFO): the grid's edges
                 for c in range(a + 1, b + 1):
                     arr, _ = self._segments(xs, ys, np.array([c - 1]), np.array([c]), np.array([t]), int(ks[c - 1]))
+                    if not math.isfinite(arr[0]):   # a leg the search made that flown from here is blocked (UNFLOWN)
+                        self.unflown += 1
                     t = float(arr[0]) if math.isfinite(arr[0]) else float(ts[c])
                     out.append((float(xs[c]), float(ys[c]), t))
                     legs.append(int(ks[c - 1]))

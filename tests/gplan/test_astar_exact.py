@@ -16,11 +16,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import example, given, settings as hsettings, strategies as st
 
 from engine.flow.spec import flow_from_spec
 from engine.glider.energy import SLOCUM
-from engine.gplan.astar import SLOW_EDGE_FACTOR, AstarSettings, _Search
+from engine.gplan.astar import SLOW_EDGE_FACTOR, UNFLOWN, AstarSettings, _Search
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from jet_sea import CENTRE, GLIDER, at  # noqa: E402
@@ -263,3 +264,45 @@ def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearin
                 now[going[on]], w[going[on]] = tn[on], wn[on]
                 going = going[on]
     assert checked > 0
+
+
+def flown_in_order(search: _Search, route) -> list:
+    """Each leg of the route flown from when the glider gets to its start, the legs before it flown first: the
+    arrival (inf where it cannot be flown then; after it, the route's own time is taken to go on)."""
+    x, y = search.frame.to_xy(np.array([p[0] for p in route.points]), np.array([p[1] for p in route.points]))
+    x, y = np.atleast_1d(x).astype(float), np.atleast_1d(y).astype(float)
+    t, arrivals = route.points[0][2], []
+    for a in range(len(x) - 1):
+        dx, dy = x[a + 1] - x[a], y[a + 1] - y[a]
+        length = float(np.hypot(dx, dy))
+        span = length - search.radius if a == len(x) - 2 else length
+        arrival, _ = search.cross(x[a:a + 1], y[a:a + 1], np.array([t]), np.array([dx / length]),
+                                  np.array([dy / length]), np.array([max(span, 1e-6)]), search.sv[0])
+        arrivals.append(float(arrival[0]))
+        t = arrivals[-1] if np.isfinite(arrivals[-1]) else route.points[a + 1][2]
+    return arrivals
+
+
+@hsettings(max_examples=10, deadline=None)
+@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+@example(spec={"type": "tidal_stream", "period_s": 44712, "phase_deg": 299,
+               "field": {"type": "jet", "center": list(at(90, -10)), "toward_deg": 226, "peak_mps": 0.66,
+                         "width_m": 6300, "profile": "gaussian"}}, bearing=88.0, start_h=6.1)
+def test_a_route_s_times_are_flying_it_in_order_or_it_says_which_legs_are_not(spec, bearing, start_h):
+    """One label a node is not the whole truth where a later start arrives sooner: a leg may not be flyable from
+    when the glider really gets there. Flown leg after leg, every leg arrives when the route says, or the route
+    says how many do not."""
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                     AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
+                     None, SLOCUM)
+    route = search.run()
+    if not route.feasible:
+        return
+    arrivals = flown_in_order(search, route)
+    blocked = sum(1 for a in arrivals if not np.isfinite(a))
+    said = UNFLOWN.format(blocked)
+    assert (said in route.reason) if blocked else ("cannot be flown" not in route.reason), route.reason
+    for a, point in zip(arrivals, route.points[1:]):
+        if np.isfinite(a):
+            assert a == pytest.approx(point[2], abs=1e-6)
