@@ -771,6 +771,8 @@ class _Search:
         points are the same offsets from every node along a heading, so this is a few shifted
         copies of the usable mask, once per search.
         """
+        if self.usable.all():     # the grid is a rectangle: every edge between its nodes stays on it
+            return np.ones((self.n, len(self.dirs)), dtype=bool)
         usable = self.usable.reshape(self.ny, self.nx)
         out = np.empty((self.n, len(self.dirs)), dtype=bool)
         for k, (di, dj) in enumerate(self.dirs.tolist()):
@@ -788,6 +790,8 @@ class _Search:
 
     def _segment_clear(self, x0, y0, ex, ey, length) -> np.ndarray:
         """Segments (any heading and length) that stay on usable nodes, looked at as often as the lattice's edges."""
+        if self.usable.all():     # the grid's own points are joined (nodes, the target): a segment stays on it
+            return np.ones(x0.size, dtype=bool)
         q = np.maximum(np.ceil(LAND_SAMPLES_PER_CELL * length / self.cell), 1).astype(np.int64)
         e = np.repeat(np.arange(x0.size), q)
         d = (np.arange(e.size) - np.repeat(np.cumsum(q) - q, q) + 0.5) / q[e] * length[e]
