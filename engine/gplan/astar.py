@@ -162,9 +162,9 @@ SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
 LAMBDA_BISECTIONS = 2       # ... then bisected this many times
 BEYOND_FORECAST = "past the forecast's end the route assumes no current"
-# One label a node is not the whole truth where a later start arrives sooner (a stream stronger than the glider):
-# a grid leg whose label left its node at another time, or at the edge of what the glider can cross by the search's
-# integration, cannot always be flown from when the glider really gets there (docs/navigation.md, section 3)
+# Where a later start arrives sooner (a stream stronger than the glider) a grid leg flown from another time than its
+# label left (a shortcut before it arrived sooner, or the route's finer integration drifted), or crossed by the
+# search's coarser integration at the edge of what the glider can cross, may not fly (docs/navigation.md, section 3)
 UNFLOWN = ("; {} of its legs cannot be flown from when the glider gets there (a current stronger than the glider "
            "then, which the search's edge, leaving at another time or integrated more coarsely, did not meet): the "
            "route keeps the search's times there")
