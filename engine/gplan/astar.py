@@ -1068,6 +1068,15 @@ class _Search:
         return dataclasses.replace(route, grid_points=tuple((float(a), float(b), float(c))
                                                             for a, b, c in zip(lat, lon, ts)))
 
+    def _neighbours(self, nodes):
+        """(node, heading): whether the lattice edge from each of `nodes` ends inside the grid, and the node it ends
+        at (n, the goal's index, where it does not)."""
+        di, dj = self.dirs[:, 0], self.dirs[:, 1]
+        vi = (nodes % self.nx)[:, None] + di[None, :]
+        vj = (nodes // self.nx)[:, None] + dj[None, :]
+        inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
+        return inside, np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], self.n)
+
     def _lattice_edges(self):
         """Per heading: its length (m) and unit vector."""
         di, dj = self.dirs[:, 0], self.dirs[:, 1]
@@ -1124,21 +1133,15 @@ class _Search:
         n = self.n
         when = np.full(n + 1, -1, dtype=np.int64)     # the bucket each node was last expanded in
         bucket, top = 0, -math.inf
-        di, dj = self.dirs[:, 0], self.dirs[:, 1]
         while True:
             kmin = float(np.min(lab.key[:n]))
             if lab.key[n] <= kmin:
                 break          # the goal's label is final (no open node keys below it), or nothing is reachable
             if kmin >= top:    # the next bucket
                 bucket, top = bucket + 1, kmin + width
-            nodes = np.flatnonzero(lab.key[:n] < top)
-            lab.key[nodes] = np.inf
-            lab.closed[nodes] = True
+            nodes = lab.take_below(top)
             when[nodes] = bucket
-            vi = (nodes % self.nx)[:, None] + di[None, :]
-            vj = (nodes // self.nx)[:, None] + dj[None, :]
-            inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
-            v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], n)
+            inside, v = self._neighbours(nodes)
             # a node expanded in this bucket may still be improved by another in it (then it is expanded again)
             live = inside & (~lab.closed[v] | (when[v] == bucket))
             expanded += nodes.size
@@ -1170,7 +1173,6 @@ class _Search:
         flow_max = self.max_flow
         lengths, ux, uy = self._lattice_edges()
         near_goal = self._near_goal()
-        di, dj = self.dirs[:, 0], self.dirs[:, 1]
         pool = _Pool()
         final = closed.copy()        # closed in an earlier bucket: nothing can improve them
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
@@ -1263,14 +1265,9 @@ class _Search:
                     continue
             if kmin >= top:
                 continue                 # no node to expand: edges still to step
-            nodes = np.flatnonzero(lab.key[:n] < top)
-            lab.key[nodes] = np.inf
-            closed[nodes] = True
+            nodes = lab.take_below(top)
             expanded += nodes.size
-            vi = (nodes % self.nx)[:, None] + di[None, :]
-            vj = (nodes // self.nx)[:, None] + dj[None, :]
-            inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
-            v = np.where(inside, nodes[:, None] + (dj * self.nx + di)[None, :], n)
+            inside, v = self._neighbours(nodes)
             src, kk = np.nonzero(inside & ~final[v])
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
@@ -1421,6 +1418,13 @@ class _Labels:
         self.key = np.full(n + 1, np.inf)
         self.closed = np.append(~usable, False)
         self.h = h
+
+    def take_below(self, top):
+        """The open nodes (not the goal) keyed below `top`, taken off the open set to be expanded."""
+        nodes = np.flatnonzero(self.key[:-1] < top)
+        self.key[nodes] = np.inf
+        self.closed[nodes] = True
+        return nodes
 
     def key_of(self, nodes, cost, t):
         """g + h of labels at `nodes` for `cost`, reached at times t (a lower bound if both are)."""
