@@ -503,6 +503,7 @@ class _Search:
         self.pruned = 0               # edges never integrated: they could not have improved their node
         self.unflown = 0              # legs of the route that cannot be flown in order (UNFLOWN)
         self.corridor = corridor
+        self.scan = None              # the forecast's largest currents (`_max_flow`; None: given, as a refined search's)
         self._grid(max_flow)
 
     # --- the grid --------------------------------------------------------------------------
@@ -589,11 +590,11 @@ class _Search:
         current across d is strong and along it weak (a jet across the route) this is the glider's
         own speed, not s + the largest current: the search expands fewer nodes (README, plan time).
         """
-        along = getattr(self, "_scan_along", None)
-        if along is None:
+        if self.scan is None:
             return None
+        along = self.scan.along
         x, y = self._scan_nodes()
-        dx, dy = self._ahead_unit
+        dx, dy = self.scan.d
         tx, ty = self.target_xy
         width = self._scan_step() * self.cell
         q = (tx - x) * dx + (ty - y) * dy
@@ -602,7 +603,7 @@ class _Search:
         count = int(np.max(slab)) + 3
         most = np.zeros(count)
         np.maximum.at(most, slab, np.maximum(along, 0.0))
-        best = self._scan_max
+        best = self.scan.largest
         # a slab's neighbours too (points between scan nodes), with the margin, never above the largest current
         padded = np.concatenate([[most[0]] * 2, most, [most[-1]] * 2])
         near = np.max(np.stack([padded[k:k + count] for k in range(5)]), axis=0)
@@ -646,15 +647,15 @@ class _Search:
         tide that helps for six hours and hinders for six counts as that, not as its peak all the
         way. As exact as the scan, as the other two bounds are (tests/gplan/test_astar_exact.py).
         """
-        times = getattr(self, "_scan_times", None)
-        if times is None or self.steady or self.settings.objective != "time" or times.size < 2:
+        scan = self.scan
+        if scan is None or self.steady or self.settings.objective != "time" or scan.times.size < 2:
             return None
         s = float(np.max(self.sv))
-        rate = self._bound_rate(self._scan_toward[:, None], self._scan_spread[:, None], s)
+        rate = self._bound_rate(scan.toward[:, None], scan.spread[:, None], s)
         tx, ty = self.target_xy
-        dx, dy = self._ahead_unit
+        dx, dy = scan.d
         q = np.append((tx - self.node_x) * dx + (ty - self.node_y) * dy - self.radius, 0.0)   # the goal: 0
-        return _Clock(_Progress(times, rate, np.full(1, s + self.max_flow), self._span_m()), np.maximum(q, 0.0))
+        return _Clock(_Progress(scan.times, rate, np.full(1, s + self.max_flow), self._span_m()), np.maximum(q, 0.0))
 
     def _reach(self):
         """How soon an edge under way can arrive, knowing when (a flow that changes, with a scan of its own): a
@@ -667,9 +668,9 @@ class _Search:
         in a tide then counts the tide's turning, not s + the largest current all the way, and an
         edge that cannot improve its node is dropped (or left) before most of it is integrated.
         """
-        octants = getattr(self, "_scan_octants", None)
-        if octants is None or self.steady or self._scan_times.size < 2:
+        if self.scan is None or self.scan.octants is None or self.steady or self.scan.times.size < 2:
             return None
+        octants = self.scan.octants
         _, hx, hy = self._lattice_edges()
         along = _between_octants(octants, hx, hy)                 # (time, heading)
         spread = along + _between_octants(octants, -hx, -hy)      # its largest less its smallest
@@ -677,7 +678,7 @@ class _Search:
         lattice = np.stack(rows, axis=1).reshape(len(self.dirs) * self.sv.size, -1)   # row = heading x speeds + k
         fastest = self.sv + self.max_flow
         goal = np.repeat(fastest[:, None], lattice.shape[1], axis=1)
-        return _Progress(self._scan_times, np.concatenate([lattice, goal]),
+        return _Progress(self.scan.times, np.concatenate([lattice, goal]),
                          np.concatenate([np.tile(fastest, len(self.dirs)), fastest]), self._span_m())
 
     def _span_m(self) -> float:
@@ -719,9 +720,7 @@ class _Search:
             scan = None if parts is None else scan_split(*parts, x, y, times, d, octants=True)
         if scan is None:
             scan = scan_sampled(self.flow, x, y, times, d, octants=not self.steady)
-        self._scan_max, self._scan_along, self._ahead_unit = scan.largest, scan.along, d
-        self._scan_times, self._scan_toward, self._scan_spread = times, scan.toward, scan.spread
-        self._scan_octants = scan.octants
+        self.scan = scan
         _, hx, hy = self._lattice_edges()
         if self.steady:   # one time: the largest current component along each lattice heading (`_fastest`), on
             # every usable node too (the scan's nodes are 4 cells apart: it missed 6 % of a 0.75 m/s jet's peak)
@@ -732,7 +731,7 @@ class _Search:
                 toward = hx[k] * u + hy[k] * v
                 along[k], against[k] = np.max(toward), -np.min(toward)
         else:             # ... over the horizon, bounded between the octants
-            most = np.max(self._scan_octants, axis=0)[None, :]
+            most = np.max(scan.octants, axis=0)[None, :]
             along, against = _between_octants(most, hx, hy)[0], _between_octants(most, -hx, -hy)[0]
         # and between the nodes sampled, SPREAD_MARGIN of how much it varies across them
         self._scan_heading = along + SPREAD_MARGIN * (along + against)

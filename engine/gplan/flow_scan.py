@@ -38,8 +38,9 @@ OCTANTS = np.array([[1.0, 0.0], [_R, _R], [0.0, 1.0], [-_R, _R], [-1.0, 0.0], [-
 
 @dataclass(frozen=True)
 class Scan:
-    """The scan's largest currents (m/s), d the unit direction from the start to the target."""
+    """The scan's largest currents (m/s) along `d`, the unit direction from the start to the target."""
 
+    d: tuple[float, float]
     times: np.ndarray          # the scan's times (POSIX s)
     largest: float             # the largest current anywhere at any time
     along: np.ndarray          # per scan node, its largest component along d over the horizon
@@ -77,7 +78,7 @@ def scan_sampled(flow: FlowInFrame, x, y, times, d, octants: bool) -> Scan:
             diag, anti = (u + v) * _R, (v - u) * _R
             octant_t.append(np.stack([u.max(1), diag.max(1), v.max(1), anti.max(1), -u.min(1), -diag.min(1),
                                       -v.min(1), -anti.min(1)], axis=1))
-    return Scan(times, math.sqrt(largest), along, np.concatenate(toward_t), np.concatenate(spread_t),
+    return Scan(d, times, math.sqrt(largest), along, np.concatenate(toward_t), np.concatenate(spread_t),
                 np.concatenate(octant_t) if octants else None, first)
 
 
@@ -117,7 +118,7 @@ def scan_split(uniform, steady, x, y, times, d, octants: bool) -> Scan | None:
     if octants:
         n_most = np.max(OCTANTS @ np.stack([nu, nv]), axis=1)                       # (8,)
         octant_t = (np.stack([uu, uv], axis=1) @ OCTANTS.T) + n_most[None, :]       # (time, 8)
-    return Scan(times, _largest_sum(nu, nv, uu, uv), n_toward + float(np.max(u_toward)), u_toward + most,
+    return Scan(d, times, _largest_sum(nu, nv, uu, uv), n_toward + float(np.max(u_toward)), u_toward + most,
                 np.full(times.size, most - least), octant_t, (nu + uu[0], nv + uv[0]))
 
 

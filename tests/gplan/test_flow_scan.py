@@ -44,8 +44,8 @@ def search_in(spec, bearing=90.0):
 def both_scans(search):
     """The split scan (None: nothing to split) and the sampled one, over the search's scan nodes and times."""
     x, y = search._scan_nodes()
-    times = search._scan_times
-    d = search._ahead_unit
+    times = search.scan.times
+    d = search.scan.d
     parts = split_parts(search.flow.flow, search.frame, x, y, search.t0, probe_times(search.t0, search.t_end))
     split = None if parts is None else scan_split(*parts, x, y, times, d, octants=True)
     return split, scan_sampled(search.flow, x, y, times, d, octants=True)
@@ -72,7 +72,7 @@ def test_a_tide_plus_steady_parts_is_scanned_as_sampling_everywhere_scans_it(tid
     assert split.largest == pytest.approx(sampled.largest, **close)
     for name in ("along", "toward", "spread", "octants"):
         np.testing.assert_allclose(getattr(split, name), getattr(sampled, name), rtol=1e-12, atol=1e-12, err_msg=name)
-    assert search._scan_max == pytest.approx(sampled.largest, **close)   # and the search took the split one
+    assert search.scan.largest == pytest.approx(sampled.largest, **close)   # and the search took the split one
 
 
 @pytest.mark.parametrize("spec", [
@@ -86,8 +86,8 @@ def test_a_forecast_varying_in_both_has_nothing_to_split(spec):
     search = search_in(spec)
     split, sampled = both_scans(search)
     assert split is None
-    assert search._scan_max == sampled.largest
-    np.testing.assert_array_equal(search._scan_octants, sampled.octants)
+    assert search.scan.largest == sampled.largest
+    np.testing.assert_array_equal(search.scan.octants, sampled.octants)
 
 
 def test_a_part_with_no_value_somewhere_is_not_split():
@@ -100,9 +100,9 @@ def test_a_part_with_no_value_somewhere_is_not_split():
     x, y = search._scan_nodes()
     parts = split_parts(search.flow.flow, search.frame, x, y, search.t0, probe_times(search.t0, search.t_end))
     assert parts is not None and len(parts[0]) == len(parts[1]) == 1    # a uniform tide, a steady (boxed) jet ...
-    assert scan_split(*parts, x, y, search._scan_times, search._ahead_unit, octants=True) is None   # ... not summed
+    assert scan_split(*parts, x, y, search.scan.times, search.scan.d, octants=True) is None   # ... not summed
     _, sampled = both_scans(search)
-    assert search._scan_max == sampled.largest
+    assert search.scan.largest == sampled.largest
 
 
 def test_the_route_is_the_same_split_or_sampled(monkeypatch):
