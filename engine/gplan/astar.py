@@ -548,6 +548,7 @@ class _Search:
             usable[idx] = (status == FlowStatus.OK) | (status == FlowStatus.OUT_OF_TIME)
         self.usable = usable
         self._usable_or_off = np.append(usable, False)   # indexed by a node or -1 (off the grid)
+        self._all_usable = bool(usable.all())          # a rectangle: no edge between its nodes needs a land check
         self.dirs = directions(int(self.settings.neighbourhood))
         self.steady = self._is_steady()
         self.max_flow = self._max_flow() if max_flow is None else float(max_flow)
@@ -770,7 +771,7 @@ class _Search:
         points are the same offsets from every node along a heading, so this is a few shifted
         copies of the usable mask, once per search.
         """
-        if self.usable.all():     # the grid is a rectangle: every edge between its nodes stays on it
+        if self._all_usable:      # the grid is a rectangle: every edge between its nodes stays on it
             return np.ones((self.n, len(self.dirs)), dtype=bool)
         usable = self.usable.reshape(self.ny, self.nx)
         out = np.empty((self.n, len(self.dirs)), dtype=bool)
@@ -789,7 +790,7 @@ class _Search:
 
     def _segment_clear(self, x0, y0, ex, ey, length) -> np.ndarray:
         """Segments (any heading and length) that stay on usable nodes, looked at as often as the lattice's edges."""
-        if self.usable.all():     # the grid's own points are joined (nodes, the target): a segment stays on it
+        if self._all_usable:      # the grid's own points are joined (nodes, the target): a segment stays on it
             return np.ones(x0.size, dtype=bool)
         q = np.maximum(np.ceil(LAND_SAMPLES_PER_CELL * length / self.cell), 1).astype(np.int64)
         e = np.repeat(np.arange(x0.size), q)
