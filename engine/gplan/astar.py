@@ -568,14 +568,24 @@ class _Search:
         return (distance_transform_edt(drawn) * self.cell <= width).ravel()
 
     def _scan_nodes(self):
-        """About FLOW_SCAN_NODES x FLOW_SCAN_NODES nodes spread over the grid (x, y), every `_scan_step` nodes."""
-        step = self._scan_step()
-        ii, jj = np.meshgrid(np.arange(0, self.nx, step), np.arange(0, self.ny, step))
-        idx = (jj * self.nx + ii).ravel()
-        return self.node_x[idx], self.node_y[idx]
+        """About FLOW_SCAN_NODES x FLOW_SCAN_NODES points spread over the grid (x, y), `_scan_spacing` apart: every
+        few nodes, or on a grid of fewer nodes a side, between them too (the edges' sub-steps meet a current
+        between the nodes: a 3 km jet between nodes 7.5 km apart was missed, and edges arrived sooner than
+        bounded, tests/gplan/test_astar_exact.py)."""
+        step = self._scan_spacing() / self.cell
+        if step >= 1:
+            i, j = np.arange(0, self.nx, int(step)), np.arange(0, self.ny, int(step))
+        else:
+            i, j = np.arange(0, self.nx - 1 + 1e-9, step), np.arange(0, self.ny - 1 + 1e-9, step)
+        ii, jj = np.meshgrid(i, j)
+        return ((ii + self.i0) * self.cell).ravel(), ((jj + self.j0) * self.cell).ravel()
 
-    def _scan_step(self) -> int:
-        return max(1, max(self.nx, self.ny) // FLOW_SCAN_NODES)
+    def _scan_spacing(self) -> float:
+        """How far apart the scan's points are (m): every few nodes, at most a cell."""
+        most = max(self.nx, self.ny)
+        if most >= FLOW_SCAN_NODES:
+            return self.cell * (most // FLOW_SCAN_NODES)
+        return self.cell / math.ceil(FLOW_SCAN_NODES / most)
 
     def _heuristic_ahead(self, rate):
         """A lower bound on the cost from every node to the target's circle, consistent with every edge; None
@@ -597,7 +607,7 @@ class _Search:
         x, y = self._scan_nodes()
         dx, dy = self.scan.d
         tx, ty = self.target_xy
-        width = self._scan_step() * self.cell
+        width = self._scan_spacing()
         q = (tx - x) * dx + (ty - y) * dy
         lo = min(float(np.min(q)), 0.0) - width
         slab = np.floor((q - lo) / width).astype(np.int64)

@@ -207,9 +207,10 @@ changing_flows = st.one_of(
 )
 
 
-def _stream(phase_deg, width_m, toward_deg=0.0):
+def _stream(phase_deg, width_m, toward_deg=0.0, at_km=None, peak_mps=0.5):
     return {"type": "tidal_stream", "period_s": 44712, "phase_deg": phase_deg,
-            "field": {"type": "jet", "center": list(CENTRE), "toward_deg": toward_deg, "peak_mps": 0.5,
+            "field": {"type": "jet", "center": list(CENTRE if at_km is None else at(90, at_km)),
+                      "toward_deg": toward_deg, "peak_mps": peak_mps,
                       "width_m": width_m, "profile": "gaussian"}}
 
 
@@ -231,6 +232,8 @@ def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bea
 
 @hsettings(max_examples=4, deadline=None)
 @given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+# a stream 3 km wide between nodes 7.5 km apart: the scan looked for currents at the nodes alone
+@example(spec=_stream(0.0, 3000.0, at_km=3.0), bearing=0.0, start_h=0.0)
 def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearing, start_h):
     """The lazy search drops an edge, or leaves it, on the soonest it can arrive (`_Search._reach`): flown sub-step
     by sub-step from every node at several times, no edge arrives before that bound at any step of the way."""
