@@ -76,9 +76,14 @@ longer improve its node; both on the soonest it can arrive from where it is, at 
 largest current component along its heading anywhere at each time (`_reach`: an edge east
 in a tide counts the tide's turning). A node keyed below the top is expanded at the next
 sub-step call, not once every edge is resolved, and an edge whose node has a better label
-since it left is dropped (an edge leaves a node when the node is reached). On the jet
-crossing that and the route's smoothing integrate 1.4 M sub-steps where s + the largest
-current all the way integrated 2.4 M, in 346 calls for the buckets. A bucket is the cheapest
+since it left is dropped (an edge leaves a node when the node is reached). Where a later
+start can arrive sooner (a current stronger than the glider) a node reached sooner after
+its edges left can then fail to reach a node one of them did: the edge from its new label
+is flown to its end (the pool's `check`), and where it gives no label as good, the labels
+reached through the old one are dropped and flown again from every expanded neighbour
+(`_Labels.unset`), as a one-node-at-a-time Dijkstra never has them (tests/gplan/test_astar_exact.py).
+On the jet crossing that and the route's smoothing integrate 1.4 M sub-steps where s + the
+largest current all the way integrated 2.4 M, in 346 calls for the buckets. A bucket is the cheapest
 cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
 every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
@@ -501,6 +506,7 @@ class _Search:
         self.blocked = {c: 0 for c in CAUSES}
         self.beyond_forecast = 0      # flow samples past the forecast's time span (taken as no current)
         self.pruned = 0               # edges never integrated: they could not have improved their node
+        self.relaunched = 0           # edges flown again into labels dropped (`_bands_lazy`)
         self.unflown = 0              # legs of the route that cannot be flown in order (UNFLOWN)
         self.corridor = corridor
         self.scan = None              # the forecast's largest currents (`_max_flow`; None: given, as a refined search's)
@@ -1138,7 +1144,7 @@ class _Search:
                 self._count_blocked(cause)
                 ok = np.flatnonzero(cause == 0)
                 lab.relax(d_[ok], lab.g[s_[ok]] + price * (arrival[ok] - t0[ok]), arrival[ok],
-                          s_[ok], np.full(ok.size, k, dtype=np.int64))
+                          s_[ok], np.full(ok.size, k, dtype=np.int64), lab.g[s_[ok]])
 
         n = self.n
         when = np.full(n + 1, -1, dtype=np.int64)     # the bucket each node was last expanded in
@@ -1208,9 +1214,10 @@ class _Search:
             p = pool
             dst = p.dst[cand]
             # (the node it left has a better label since: an edge from there at that time replaces it)
-            dead = final[dst] | (p.lb[cand] >= g[dst]) | (g[p.src[cand]] != p.g0[cand])
+            check = p.check[cand] == 1
+            dead = final[dst] | ((p.lb[cand] >= g[dst]) & ~check) | (g[p.src[cand]] != p.g0[cand])
             p.t[cand[dead]] = np.inf
-            due = cand[~dead & (p.kl[cand] < until)]
+            due = cand[~dead & ((p.kl[cand] < until) | check)]
             if not due.size:
                 return due
             dst = p.dst[due]
@@ -1222,7 +1229,8 @@ class _Search:
             self._count_blocked(c)
             ok = c == 0
             done = due[ok & fin]
-            lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done])
+            lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done],
+                      p.g0[done])
             go = ok & ~fin
             on = due[go]
             p.d[on] += made[go]
@@ -1230,6 +1238,11 @@ class _Search:
             p.w[on] = wn[go]
             p.t[due[~go]] = np.inf   # finished or blocked: never due again
             bound(on)
+            ended = due[~go & (p.check[due] == 1)]
+            if ended.size:     # checked: where the node's label now gives no better, what came through it is dropped
+                lost = ended[lab.stale(p.src[ended], p.dst[ended])]
+                if lost.size:
+                    on = np.concatenate([on, relaunch(lab.unset(np.unique(p.dst[lost])))])
             return on
 
         def bound(rows):
@@ -1244,12 +1257,37 @@ class _Search:
         def launch(src, dst, ex, ey, length, fu, fv, heading=None):
             """Edges leaving `src` nodes (`heading`: their lattice heading; None: to the target's circle), one per
             speed the glider may choose."""
+            check = lab.stale(src, dst).astype(np.int64)
             for k in range(self.sv.size):
                 s, price = float(self.sv[k]), float(self.price[k])
                 row = len(self.dirs) * self.sv.size + k if heading is None else heading * self.sv.size + k
                 pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
-                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row, g[src])
+                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row, g[src],
+                         check)
                 bound(np.arange(pool.size - src.size, pool.size))
+
+        def relaunch(nodes):
+            """Edges into `nodes` (labels just dropped) from every node expanded with the label it has: the pool's
+            new rows."""
+            first = pool.size
+            grid = nodes[nodes < n]
+            if grid.size:
+                di, dj = self.dirs[:, 0], self.dirs[:, 1]
+                wi, wj = (grid % self.nx)[:, None] - di[None, :], (grid // self.nx)[:, None] - dj[None, :]
+                inside = (wi >= 0) & (wi < self.nx) & (wj >= 0) & (wj < self.ny)
+                w = np.where(inside, wj * self.nx + wi, n)
+                at, kk = np.nonzero(inside & closed[w] & np.isfinite(g[w]))
+                src = w[at, kk]
+                fu, fv, _ = self.flow.sample(self.node_x[src], self.node_y[src], tg[src])
+                launch(src, grid[at], ux[kk], uy[kk], lengths[kk], fu, fv, kk)
+            if nodes[-1] == n:      # the goal: from every expanded node within reach of it
+                src = np.flatnonzero(near_goal & closed[:n] & np.isfinite(g[:n]))
+                if src.size:
+                    ex, ey, span = self._goal_edges(src)
+                    fu, fv, _ = self.flow.sample(self.node_x[src], self.node_y[src], tg[src])
+                    launch(src, np.full(src.size, n), ex, ey, span, fu, fv)
+            self.relaunched += pool.size - first
+            return np.arange(first, pool.size)
 
         top = -math.inf
         cand = np.zeros(0, dtype=np.int64)   # pool rows to look at: stepped and still under way, or just launched
@@ -1417,7 +1455,8 @@ class _Search:
 
 class _Labels:
     """The search's labels, one per node and one for the goal (node n): cost (s or J), the time it is reached
-    (POSIX s, carried with the cost), parent, the speed (index) of the edge into it, key g + h, closed."""
+    (POSIX s, carried with the cost), parent, the speed (index) of the edge into it, the cost of the parent's
+    label that edge left (pg), key g + h, closed."""
 
     def __init__(self, n, usable, h, clock=None):
         self.clock = clock      # a `_Clock` (then h is the larger of the two bounds) or None
@@ -1425,6 +1464,7 @@ class _Labels:
         self.tg = np.full(n + 1, np.inf)
         self.parent = np.full(n + 1, -1, dtype=np.int64)
         self.pk = np.zeros(n + 1, dtype=np.int64)
+        self.pg = np.full(n + 1, np.nan)
         self.key = np.full(n + 1, np.inf)
         self.closed = np.append(~usable, False)
         self.h = h
@@ -1436,27 +1476,46 @@ class _Labels:
         self.closed[nodes] = True
         return nodes
 
+    def stale(self, src, dst):
+        """Whether each label at `dst` came over an edge from `src` that left a label `src` no longer has."""
+        return (self.parent[dst] == src) & (self.pg[dst] != self.g[src])
+
+    def unset(self, nodes):
+        """The labels at `nodes` and every label reached through them dropped: the nodes dropped, all unreached."""
+        dropped = []
+        while nodes.size:
+            dropped.append(nodes)
+            self.g[nodes] = self.tg[nodes] = self.key[nodes] = np.inf
+            self.pg[nodes] = np.nan
+            self.closed[nodes] = False
+            children = np.flatnonzero(np.isin(self.parent, nodes))
+            self.parent[nodes] = -1
+            nodes = children
+        return np.unique(np.concatenate(dropped))
+
     def key_of(self, nodes, cost, t):
         """g + h of labels at `nodes` for `cost`, reached at times t (a lower bound if both are)."""
         if self.clock is None:
             return cost + self.h[nodes]
         return cost + np.maximum(self.h[nodes], self.clock.h(nodes, t))
 
-    def relax(self, dst, cost, arrival, src, k):
-        """Edges src -> dst arriving at `arrival` for `cost` (speed k): the cheapest into each node, if better."""
+    def relax(self, dst, cost, arrival, src, k, g0):
+        """Edges src -> dst that left labels costing g0, arriving at `arrival` for `cost` (speed k): the cheapest
+        into each node, if better."""
         better = cost < self.g[dst]
         if not better.any():
             return
-        bt, bc, ba, bu, bk = dst[better], cost[better], arrival[better], src[better], k[better]
+        bt, bc, ba, bu, bk, bg = dst[better], cost[better], arrival[better], src[better], k[better], g0[better]
         order = np.lexsort((ba, bc, bt))
-        bt, bc, ba, bu, bk = bt[order], bc[order], ba[order], bu[order], bk[order]
+        bt, bc, ba, bu, bk, bg = bt[order], bc[order], ba[order], bu[order], bk[order], bg[order]
         first = np.ones(bt.size, dtype=bool)
         first[1:] = bt[1:] != bt[:-1]
-        bt, bc, ba, bu, bk = bt[first], bc[first], ba[first], bu[first], bk[first]
+        bt, bc, ba, bu, bk, bg = bt[first], bc[first], ba[first], bu[first], bk[first], bg[first]
         self.g[bt] = bc
         self.tg[bt] = ba
         self.parent[bt] = bu
         self.pk[bt] = bk
+        self.pg[bt] = bg
         self.key[bt] = self.key_of(bt, bc, ba)
         self.closed[bt] = False       # open again if it was expanded (a node improved within its bucket)
 
@@ -1502,7 +1561,8 @@ class _Pool:
     Per edge: its (duty) speed s, its price p (cost per second: 1 for time, W for energy)
     and off, so that its cost on arriving at time t is off + p t; its `_Search._reach` row;
     the lower bounds on its cost (lb) and key (kl), which move only when it is stepped; the cost of the label it
-    left (g0: an edge whose node has a better label since is dropped). Kept in buffers that
+    left (g0: an edge whose node has a better label since is dropped); and `check`: its node's label improved
+    since an edge from it reached dst, which must be flown to its end (`_Search._bands_lazy`). Kept in buffers that
     double when full (a pass adds hundreds of edges to tens of thousands), the views the
     first `size` of them.
     """
@@ -1511,7 +1571,7 @@ class _Pool:
 
     def __init__(self):
         self.f = np.zeros((len(self.FLOATS), 1024))
-        self.i = np.zeros((4, 1024), dtype=np.int64)
+        self.i = np.zeros((5, 1024), dtype=np.int64)
         self.size = 0
         self._views()
 
@@ -1519,20 +1579,20 @@ class _Pool:
         f, i, n = self.f, self.i, self.size
         for k, name in enumerate(self.FLOATS):
             setattr(self, name, f[k, :n])
-        self.src, self.dst, self.k, self.row = i[0, :n], i[1, :n], i[2, :n], i[3, :n]
+        self.src, self.dst, self.k, self.row, self.check = i[0, :n], i[1, :n], i[2, :n], i[3, :n], i[4, :n]
 
-    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row, g0):
+    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row, g0, check):
         m = src.size
         a, b = self.size, self.size + m
         if b > self.f.shape[1]:
             cap = max(2 * self.f.shape[1], b)
             self.f = np.concatenate([self.f[:, :a], np.zeros((self.f.shape[0], cap - a))], axis=1)
-            self.i = np.concatenate([self.i[:, :a], np.zeros((4, cap - a), dtype=np.int64)], axis=1)
+            self.i = np.concatenate([self.i[:, :a], np.zeros((self.i.shape[0], cap - a), dtype=np.int64)], axis=1)
         f = self.f
         for r, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
                                    off, 0.0, 0.0, g0)):
             f[r, a:b] = value
-        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b], self.i[3, a:b] = src, dst, k, row
+        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b], self.i[3, a:b], self.i[4, a:b] = src, dst, k, row, check
         self.size = b
         self._views()
 

@@ -221,6 +221,8 @@ def _stream(phase_deg, width_m, toward_deg=0.0, at_km=None, peak_mps=0.5):
 @example(spec=_stream(13.0, 13168.0), bearing=30.0, start_h=3.0)
 @example(spec=_stream(0.0, 14761.0), bearing=0.0, start_h=3.0)
 @example(spec=_stream(15.0, 12534.0, toward_deg=1.0), bearing=12.0, start_h=0.0)
+# ... and a label kept through a node reached sooner since, from where the edge into it was blocked
+@example(spec=_stream(180.8, 3639.0, toward_deg=36.9, at_km=0.7, peak_mps=0.51), bearing=308.2, start_h=5.37)
 def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bearing, start_h):
     start, target = at(bearing, 20), at(bearing + 180, 20)
     search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
