@@ -88,15 +88,20 @@ cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-
 every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
-the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again.
-That takes one route on 200 x 200 across the jet crossing from the
+the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again: in a
+channel whose flood is three times the glider's the search's placement crossed a gate 1.5 %
+early and found a shortcut blocked that 60 s sub-steps fly, and the route flown so, its
+shortcuts chosen the search's way, was 7-11 % later after the heading optimisation
+(tests/gplan/test_tidal_gate.py). That takes one route on 200 x 200 across the jet crossing from the
 16 s of a plain Python A* to about 0.45 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
 
 The route. The grid route is straightened where a direct edge (integrated the same
-way) arrives no later than the grid's run of edges, twice over; then, with
+way) arrives no later than the grid's run of edges, twice over, and flown in order from the
+start; where a shortcut that arrives sooner leaves the glider where the next leg cannot be
+flown then, or later at the end, it is given up (`_fly_in_order`); then, with
 `refine` > 1, searched again on a grid that many times finer within CORRIDOR_CELLS
 coarse cells of it (`plan_route`): finer near the route costs less than finer everywhere.
 Then, with `optimise_headings` (the default), the glider's own heading dive by dive is
@@ -174,6 +179,10 @@ UNFLOWN = ("; {} of its legs cannot be flown from when the glider gets there (a 
            "then, which the search's edge, leaving at another time or integrated more coarsely, did not meet): the "
            "route keeps the search's times there")
 MAX_SPEEDS = 6              # speeds the route may choose from (each multiplies the edges)
+MAX_BACKTRACKS = 16         # shortcuts given up, flying the smoothed route in order, before its own legs are kept
+LATE_SLACK = 1e-3           # ... a flight later than the grid's labels by no more than this fraction is the two
+                            # integrations' difference (the route's finer: the labels 0.01 % early on the jet
+                            # crossing, 0.24 % on the tidal gate), not a shortcut's harm: its own legs are not flown
 
 _A = field_defaults(AstarFields)   # the section's defaults, written once
 
@@ -1349,25 +1358,30 @@ class _Search:
         route does (arrives no later, for the time objective). Every shortcut from every
         point is integrated in one batch per speed from the grid route's times; the kept
         points are then integrated once more in order from the start, so every time is the
-        one flying the kept route gives. The last leg still ends on the target's circle.
+        one flying the kept route gives, and a shortcut that spoils what comes after it is
+        given up (`_fly_in_order`). The last leg still ends on the target's circle.
         """
-        pts, legs = self._shortcuts(xs, ys, ts, ks, SMOOTH_LOOKAHEAD)
+        path = self._shortcuts(xs, ys, ts, ks)
         # once more over the kept points, any of them to any later one (the grid's ties put the
         # bends anywhere along a run, so a run's own points need not lie on its straight line)
-        kx = np.array([p[0] for p in pts])
-        ky = np.array([p[1] for p in pts])
-        kt = np.array([p[2] for p in pts])
-        return self._shortcuts(kx, ky, kt, np.array(legs, dtype=np.int64), SMOOTH_LOOKAHEAD, flown=True)
+        kept = np.array([leg[0] for leg in path])
+        path = self._shortcuts(xs[kept], ys[kept], np.array([leg[1] for leg in path]),
+                               np.array([leg[3] for leg in path[1:]], dtype=np.int64),
+                               [(m, *leg[1:]) for m, leg in enumerate(path)])
+        self.unflown = sum(1 for leg in path if leg[5])
+        return [(float(xs[kept[p]]), float(ys[kept[p]]), t) for p, t, *_ in path], [leg[3] for leg in path[1:]]
 
-    def _shortcuts(self, xs, ys, ts, ks, lookahead, flown=False):
+    def _shortcuts(self, xs, ys, ts, ks, own=None):
         """The route through (xs, ys) at times ts (legs at speeds ks) with every shortcut it can take, flown in
-        order; `flown`: ts are already the times flying these legs in order gives (then a route that takes no
-        shortcut is itself)."""
+        order (`_fly_in_order`'s path). `own`: these legs already flown in order (ts their times); None: ts are
+        the search's labels."""
         n = len(xs)
         if n < 3:
-            return [(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, ts)], [int(k) for k in ks]
+            return own if own is not None else \
+                [(m, float(ts[m]), float(ts[m] - ts[0]) if m else 0.0, int(ks[m - 1]) if m else -1, False, False)
+                 for m in range(n)]
         cs = np.concatenate([[0.0], np.cumsum(self.price[ks] * np.diff(ts))])   # the grid route's cost so far
-        ii, kk = np.meshgrid(np.arange(n - 1), np.arange(2, lookahead + 1), indexing="ij")
+        ii, kk = np.meshgrid(np.arange(n - 1), np.arange(2, SMOOTH_LOOKAHEAD + 1), indexing="ij")
         jj = ii + kk
         ok = jj < n
         ii, jj = ii[ok], jj[ok]
@@ -1380,37 +1394,77 @@ class _Search:
             cost = price * (arrival - ts[ii])
             take = cost < best
             best[take], best_k[take] = cost[take], k
-        cheaper = best <= budget + 1e-6 * float(np.max(self.price))
-        hop = np.full((n, lookahead + 1), -1, dtype=np.int64)    # the speed of each shortcut taken, -1: none
+        slack = 1e-6 * float(np.max(self.price))
+        cheaper = best <= budget + slack
+        if not cheaper.any() and own is not None:
+            return own
+        hop = np.full((n, SMOOTH_LOOKAHEAD + 1), -1, dtype=np.int64)    # the speed of each shortcut taken, -1: none
         hop[ii[cheaper], (jj - ii)[cheaper]] = best_k[cheaper]
-        kept = [0]
-        while kept[-1] < n - 1:
-            i = kept[-1]
+        # later than the labels by the two integrations' difference is not a shortcut's doing (`LATE_SLACK`)
+        most = cs[-1] * (1.0 + LATE_SLACK) if own is None else cs[-1]
+        return self._fly_in_order(xs, ys, ts, ks, hop, most + slack, own)
+
+    def _fly_in_order(self, xs, ys, ts, ks, hop=None, most=math.inf, own=None):
+        """The route with the shortcuts `hop` allows (the farthest from each point; None: none), flown in order
+        from the start: per point (index, time, cost so far, the speed of the leg into it, whether that leg is a
+        shortcut, whether it could not be flown), every time the one flying it gives.
+
+        Where a later start can arrive sooner (a current stronger than the glider) a shortcut that
+        arrives sooner than the route does can leave the glider where the route's next leg cannot
+        be flown then, or at the end later than the route's own legs flown in order (`own`, flown
+        when needed: the flight costs more than `most`): then the last shortcut before is not taken
+        and the route is flown again from where it left. A leg of the route's own that cannot be
+        flown from when the glider gets there with no shortcut before it (the route is flown more
+        finely than the search's edges: UNFLOWN) keeps the route's time; a flight with fewer such
+        legs than its own is kept whatever its time.
+        """
+        n = len(xs)
+        mine = hop is None
+        hop = np.full((n, 1), -1, dtype=np.int64) if mine else hop
+        path = [(0, float(ts[0]), 0.0, -1, False, False)]
+        backs = 0
+        while True:
+            i, t, cost = path[-1][:3]
+            if i == n - 1:
+                if mine or cost <= most:
+                    return path
+                if own is None:
+                    own = self._fly_in_order(xs, ys, ts, ks)
+                if (sum(1 for leg in path if leg[5]), cost) <= (sum(1 for leg in own if leg[5]), own[-1][2]):
+                    return path          # fewer legs it cannot fly than its own legs, or as few and no later
+                if backs < MAX_BACKTRACKS and self._undo_shortcut(path, hop):
+                    backs += 1
+                    continue
+                return own
             hops = np.flatnonzero(hop[i] >= 0)
-            kept.append(i + int(hops[-1]) if hops.size else i + 1)
-        if flown and len(kept) == n:
-            return [(float(x), float(y), float(t)) for x, y, t in zip(xs, ys, ts)], [int(k) for k in ks]
-        # the kept route, flown in order
-        out = [(float(xs[0]), float(ys[0]), float(ts[0]))]
-        legs = []
-        t = float(ts[0])
-        self.unflown = 0
-        for a, b in zip(kept[:-1], kept[1:]):
-            k = int(hop[a, b - a]) if b > a + 1 else int(ks[a])
-            arr, _ = self._segments(xs, ys, np.array([a]), np.array([b]), np.array([t]), k)
-            if not math.isfinite(arr[0]):   # a shortcut the earlier start spoils (no FIFO): the grid's edges
-                for c in range(a + 1, b + 1):
-                    arr, _ = self._segments(xs, ys, np.array([c - 1]), np.array([c]), np.array([t]), int(ks[c - 1]))
-                    if not math.isfinite(arr[0]):   # a leg the search made that flown from here is blocked (UNFLOWN)
-                        self.unflown += 1
-                    t = float(arr[0]) if math.isfinite(arr[0]) else float(ts[c])
-                    out.append((float(xs[c]), float(ys[c]), t))
-                    legs.append(int(ks[c - 1]))
-                continue
-            t = float(arr[0])
-            out.append((float(xs[b]), float(ys[b]), t))
-            legs.append(k)
-        return out, legs
+            b, k = (i + int(hops[-1]), int(hop[i, hops[-1]])) if hops.size else (i + 1, int(ks[i]))
+            arr, _ = self._segments(xs, ys, np.array([i]), np.array([b]), np.array([t]), k)
+            price = float(self.price[k])
+            if math.isfinite(arr[0]):
+                path.append((b, float(arr[0]), cost + price * (float(arr[0]) - t), k, b > i + 1, False))
+            elif b > i + 1:
+                hop[i, b - i] = -1     # this shortcut, flown from when the glider gets there, is blocked
+            else:
+                # the route's own leg, blocked from when the glider gets there: only from when a shortcut
+                # brought it (then not that shortcut), or from the route's own time too (UNFLOWN: its time)
+                spoiled = t != float(ts[i]) and math.isfinite(
+                    self._segments(xs, ys, np.array([i]), np.array([b]), np.array([float(ts[i])]), k)[0][0])
+                if spoiled and backs >= MAX_BACKTRACKS:
+                    return own if own is not None else self._fly_in_order(xs, ys, ts, ks)
+                if spoiled and self._undo_shortcut(path, hop):
+                    backs += 1
+                else:
+                    path.append((b, float(ts[b]), cost + price * max(float(ts[b]) - t, 0.0), k, False, True))
+
+    @staticmethod
+    def _undo_shortcut(path, hop) -> bool:
+        """The last shortcut flown on `path` not taken again: the path cut back to where it left (False: none)."""
+        for m in range(len(path) - 1, 0, -1):
+            if path[m][4]:
+                hop[path[m - 1][0], path[m][0] - path[m - 1][0]] = -1
+                del path[m:]
+                return True
+        return False
 
     def _segments(self, xs, ys, ii, jj, t0, k, deadline=None):
         """Edges from route point ii to jj leaving at t0 at speed k (the last point: on the target's circle)."""

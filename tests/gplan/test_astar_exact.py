@@ -11,6 +11,7 @@ sub-step with the search's `_substep`: tides of any size, turning and phase, and
 """
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import sys
 from pathlib import Path
@@ -21,7 +22,7 @@ from hypothesis import example, given, settings as hsettings, strategies as st
 
 from engine.flow.spec import flow_from_spec
 from engine.glider.energy import SLOCUM
-from engine.gplan.astar import SLOW_EDGE_FACTOR, UNFLOWN, AstarSettings, _Search
+from engine.gplan.astar import LATE_SLACK, SLOW_EDGE_FACTOR, UNFLOWN, AstarSettings, _Search
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from jet_sea import CENTRE, GLIDER, at  # noqa: E402
@@ -214,6 +215,17 @@ def _stream(phase_deg, width_m, toward_deg=0.0, at_km=None, peak_mps=0.5):
                       "width_m": width_m, "profile": "gaussian"}}
 
 
+# streams stronger than the glider where a leg could not be flown from when the glider got there: the route flown
+# more finely than the search's edges, and its shortcuts kept whatever came after them; then a label kept through
+# a node reached sooner since, from where the edge into it was blocked (also sooner than Dijkstra)
+_UNFLYABLE = [(_stream(299.0, 6300.0, toward_deg=226.0, at_km=-10.0, peak_mps=0.66), 88.0, 6.1),
+              (_stream(180.8, 3639.0, toward_deg=36.9, at_km=0.7, peak_mps=0.51), 308.2, 5.37)]
+# ... where a shortcut that arrives sooner leaves the glider where the next leg cannot be flown then, or where the
+# route flown in order from it arrives later than the grid's own
+_SHORTCUT_SPOILS = [(_stream(158.6, 7988.0, toward_deg=151.7, at_km=8.1, peak_mps=0.59), 27.3, 3.44),
+                    (_stream(160.3, 5999.0, toward_deg=178.6, at_km=-8.1, peak_mps=0.57), 58.3, 4.73)]
+
+
 @hsettings(max_examples=10, deadline=None)
 @given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
 # streams stronger than the glider, where an edge that left a label since improved (a later start, arriving
@@ -222,7 +234,7 @@ def _stream(phase_deg, width_m, toward_deg=0.0, at_km=None, peak_mps=0.5):
 @example(spec=_stream(0.0, 14761.0), bearing=0.0, start_h=3.0)
 @example(spec=_stream(15.0, 12534.0, toward_deg=1.0), bearing=12.0, start_h=0.0)
 # ... and a label kept through a node reached sooner since, from where the edge into it was blocked
-@example(spec=_stream(180.8, 3639.0, toward_deg=36.9, at_km=0.7, peak_mps=0.51), bearing=308.2, start_h=5.37)
+@example(*_UNFLYABLE[1])
 def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bearing, start_h):
     start, target = at(bearing, 20), at(bearing + 180, 20)
     search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
@@ -271,32 +283,43 @@ def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearin
     assert checked > 0
 
 
+def fly_leg(search: _Search, a, b, t: float, last: bool) -> float:
+    """The arrival flying from route point a (lat, lon, ...) at time t to point b (`last`: to the target's circle
+    about it); inf where it cannot be flown then."""
+    x, y = search.frame.to_xy(np.array([a[0], b[0]]), np.array([a[1], b[1]]))
+    x, y = np.atleast_1d(x).astype(float), np.atleast_1d(y).astype(float)
+    dx, dy = x[1] - x[0], y[1] - y[0]
+    length = float(np.hypot(dx, dy))
+    span = length - search.radius if last else length
+    arrival, _ = search.cross(x[:1], y[:1], np.array([t]), np.array([dx / length]), np.array([dy / length]),
+                              np.array([max(span, 1e-6)]), search.sv[0])
+    return float(arrival[0])
+
+
 def flown_in_order(search: _Search, route) -> list:
     """Each leg of the route flown from when the glider gets to its start, the legs before it flown first: the
     arrival (inf where it cannot be flown then; after it, the route's own time is taken to go on)."""
-    x, y = search.frame.to_xy(np.array([p[0] for p in route.points]), np.array([p[1] for p in route.points]))
-    x, y = np.atleast_1d(x).astype(float), np.atleast_1d(y).astype(float)
-    t, arrivals = route.points[0][2], []
-    for a in range(len(x) - 1):
-        dx, dy = x[a + 1] - x[a], y[a + 1] - y[a]
-        length = float(np.hypot(dx, dy))
-        span = length - search.radius if a == len(x) - 2 else length
-        arrival, _ = search.cross(x[a:a + 1], y[a:a + 1], np.array([t]), np.array([dx / length]),
-                                  np.array([dy / length]), np.array([max(span, 1e-6)]), search.sv[0])
-        arrivals.append(float(arrival[0]))
-        t = arrivals[-1] if np.isfinite(arrivals[-1]) else route.points[a + 1][2]
+    points = route.points
+    t, arrivals = points[0][2], []
+    for a in range(len(points) - 1):
+        arrivals.append(fly_leg(search, points[a], points[a + 1], t, a == len(points) - 2))
+        t = arrivals[-1] if np.isfinite(arrivals[-1]) else points[a + 1][2]
     return arrivals
 
 
 @hsettings(max_examples=10, deadline=None)
 @given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
-@example(spec={"type": "tidal_stream", "period_s": 44712, "phase_deg": 299,
-               "field": {"type": "jet", "center": list(at(90, -10)), "toward_deg": 226, "peak_mps": 0.66,
-                         "width_m": 6300, "profile": "gaussian"}}, bearing=88.0, start_h=6.1)
-def test_a_route_s_times_are_flying_it_in_order_or_it_says_which_legs_are_not(spec, bearing, start_h):
-    """One label a node is not the whole truth where a later start arrives sooner: a leg may not be flyable from
-    when the glider really gets there. Flown leg after leg, every leg arrives when the route says, or the route
-    says how many do not."""
+@example(*_UNFLYABLE[0])
+@example(*_UNFLYABLE[1])
+@example(*_SHORTCUT_SPOILS[0])
+@example(*_SHORTCUT_SPOILS[1])
+def test_a_route_flown_in_order_arrives_when_it_says_and_no_later_than_its_grid_route(spec, bearing, start_h):
+    """One label a node is not the whole truth where a later start arrives sooner: a shortcut that arrives sooner
+    can leave the glider where the next leg cannot be flown then, or later at the end. Flown leg after leg from
+    the start, every leg arrives when the route says, or the route says how many do not (the route is flown more
+    finely than the search's edges: legs of the grid's own, which no shortcut given up would fly); and the route
+    arrives no later than the grid's own legs flown so, or than the grid's labels by more than the two
+    integrations' difference (`astar.LATE_SLACK`)."""
     start, target = at(bearing, 20), at(bearing + 180, 20)
     search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
                      AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
@@ -308,6 +331,20 @@ def test_a_route_s_times_are_flying_it_in_order_or_it_says_which_legs_are_not(sp
     blocked = sum(1 for a in arrivals if not np.isfinite(a))
     said = UNFLOWN.format(blocked)
     assert (said in route.reason) if blocked else ("cannot be flown" not in route.reason), route.reason
-    for a, point in zip(arrivals, route.points[1:]):
-        if np.isfinite(a):
-            assert a == pytest.approx(point[2], abs=1e-6)
+    grid = route.grid_points
+    own = flown_in_order(search, dataclasses.replace(route, points=grid))   # the grid's own legs flown in order
+    reached = [grid[0][2]] + [a if np.isfinite(a) else p[2] for a, p in zip(own, grid[1:])]
+    for a, point, before in zip(arrivals, route.points[1:], route.points):
+        if np.isfinite(a):    # (to a millisecond: the points in lat/lon and back move the track by nanometres,
+            # which near the edge of what the glider can cross moves the time by microseconds)
+            assert a == pytest.approx(point[2], abs=1e-3)
+        else:    # a leg that cannot be flown is the grid's own, which cannot be flown from the grid's label's time,
+            # or from when its own legs flown in order get there: no shortcut given up would have flown it
+            g = [k for k, p in enumerate(grid) if p[:2] == before[:2]]
+            assert g and grid[g[0] + 1][:2] == point[:2], (before, point)
+            k = g[0]
+            tries = [fly_leg(search, grid[k], grid[k + 1], t, k == len(grid) - 2) for t in (grid[k][2], reached[k])]
+            assert not all(np.isfinite(tries)), (before, point, tries)
+    own_arrival = own[-1] if np.isfinite(own[-1]) else grid[-1][2]
+    labels = grid[-1][2] + LATE_SLACK * (grid[-1][2] - grid[0][2])
+    assert route.arrival_s <= max(own_arrival, labels) + 1e-6, (route.arrival_s, own_arrival, labels)
