@@ -16,7 +16,10 @@ def aware_utc(t: datetime) -> datetime:
     """`t` in UTC; ValueError when it names no zone (a glider's hours and a shore clock's can differ by many)."""
     if t.tzinfo is None or t.utcoffset() is None:
         raise ValueError(f"time {t.isoformat()} has no time zone (add Z for UTC)")
-    return t.astimezone(timezone.utc)
+    try:
+        return t.astimezone(timezone.utc)
+    except OverflowError:     # 0001-01-01T00:00+01:00 is before the first instant a datetime holds
+        raise ValueError(f"time {t.isoformat()} is outside the years 1-9999 in UTC") from None
 
 
 def given_utc(text: str) -> datetime:

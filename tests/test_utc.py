@@ -37,3 +37,19 @@ def test_any_text_is_a_time_or_one_line_saying_why(text):
         assert "\n" not in str(exc)
     else:
         assert got.tzinfo is not None and got.utcoffset() == timedelta(0)
+
+
+@pytest.mark.parametrize("text", ["0001-01-01T00:00:00+01:00", "9999-12-31T23:59:59-01:00"])
+def test_a_time_whose_utc_instant_no_datetime_holds_is_one_line_not_a_traceback(text):
+    with pytest.raises(ValueError, match=r"is outside the years 1-9999 in UTC"):
+        given_utc(text)
+
+
+@given(t=st.datetimes(), zone=ZONES)
+def test_any_instant_with_any_zone_is_utc_or_one_line_saying_why(t, zone):
+    try:
+        got = given_utc(t.replace(tzinfo=zone).isoformat())
+    except ValueError as exc:
+        assert "\n" not in str(exc)
+    else:
+        assert got.utcoffset() == timedelta(0)
