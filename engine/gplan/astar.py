@@ -1376,11 +1376,10 @@ class _Search:
         order (`_fly_in_order`'s path). `own`: these legs already flown in order (ts their times); None: ts are
         the search's labels."""
         n = len(xs)
+        cs = np.concatenate([[0.0], np.cumsum(self.price[ks] * np.diff(ts))])   # the grid route's cost so far
         if n < 3:
             return own if own is not None else \
-                [(m, float(ts[m]), float(ts[m] - ts[0]) if m else 0.0, int(ks[m - 1]) if m else -1, False, False)
-                 for m in range(n)]
-        cs = np.concatenate([[0.0], np.cumsum(self.price[ks] * np.diff(ts))])   # the grid route's cost so far
+                [(m, float(ts[m]), float(cs[m]), int(ks[m - 1]) if m else -1, False, False) for m in range(n)]
         ii, kk = np.meshgrid(np.arange(n - 1), np.arange(2, SMOOTH_LOOKAHEAD + 1), indexing="ij")
         jj = ii + kk
         ok = jj < n
