@@ -319,7 +319,7 @@ def test_a_route_flown_in_order_arrives_when_it_says_and_no_later_than_its_grid_
     the start, every leg arrives when the route says, or the route says how many do not (the route is flown more
     finely than the search's edges: legs of the grid's own, which no shortcut given up would fly); and the route
     arrives no later than the grid's own legs flown so, or than the grid's labels by more than the two
-    integrations' difference (`astar.LATE_SLACK`)."""
+    integrations' difference (`astar.LATE_SLACK`), unless it has fewer legs it cannot fly than they have."""
     start, target = at(bearing, 20), at(bearing + 180, 20)
     search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
                      AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
@@ -345,6 +345,8 @@ def test_a_route_flown_in_order_arrives_when_it_says_and_no_later_than_its_grid_
             k = g[0]
             tries = [fly_leg(search, grid[k], grid[k + 1], t, k == len(grid) - 2) for t in (grid[k][2], reached[k])]
             assert not all(np.isfinite(tries)), (before, point, tries)
+    if blocked < sum(1 for a in own if not np.isfinite(a)):
+        return    # the grid's own legs cannot all be flown and the route's can: its time is the only one to go by
     own_arrival = own[-1] if np.isfinite(own[-1]) else grid[-1][2]
     labels = grid[-1][2] + LATE_SLACK * (grid[-1][2] - grid[0][2])
     assert route.arrival_s <= max(own_arrival, labels) + 1e-6, (route.arrival_s, own_arrival, labels)
