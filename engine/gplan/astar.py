@@ -1200,6 +1200,7 @@ class _Search:
         near_goal = self._near_goal()
         pool = _Pool()
         final = closed.copy()        # closed in an earlier bucket: nothing can improve them
+        before = np.zeros(n, dtype=bool)   # expanded already
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
         expanded = 0
 
@@ -1224,6 +1225,9 @@ class _Search:
             dst = p.dst[cand]
             # (the node it left has a better label since: an edge from there at that time replaces it)
             check = p.check[cand] == 1
+            if check.any():    # still checking: the label at dst still came from the one this edge's node had before
+                at = np.flatnonzero(check)
+                check[at] = lab.stale(p.src[cand[at]], dst[at])
             dead = final[dst] | ((p.lb[cand] >= g[dst]) & ~check) | (g[p.src[cand]] != p.g0[cand])
             p.t[cand[dead]] = np.inf
             due = cand[~dead & ((p.kl[cand] < until) | check)]
@@ -1247,7 +1251,7 @@ class _Search:
             p.w[on] = wn[go]
             p.t[due[~go]] = np.inf   # finished or blocked: never due again
             bound(on)
-            ended = due[~go & (p.check[due] == 1)]
+            ended = due[~go & (p.check[due] == 1)]     # (a label replaced since is no longer stale: not lost)
             if ended.size:     # checked: where the node's label now gives no better, what came through it is dropped
                 lost = ended[lab.stale(p.src[ended], p.dst[ended])]
                 if lost.size:
@@ -1263,10 +1267,14 @@ class _Search:
             p.lb[rows] = p.off[rows] + p.p[rows] * soon
             p.kl[rows] = lab.key_of(p.dst[rows], p.lb[rows], soon)
 
-        def launch(src, dst, ex, ey, length, fu, fv, heading=None):
+        def launch(src, dst, ex, ey, length, fu, fv, heading=None, again=None):
             """Edges leaving `src` nodes (`heading`: their lattice heading; None: to the target's circle), one per
-            speed the glider may choose."""
-            check = lab.stale(src, dst).astype(np.int64)
+            speed the glider may choose; `again`: per edge, its node was expanded before (its edges then may
+            reach labels its old edges set: `check`)."""
+            check = np.zeros(src.size, dtype=np.int64)
+            if again is not None and again.any():
+                at = np.flatnonzero(again)
+                check[at] = lab.stale(src[at], dst[at])
             for k in range(self.sv.size):
                 s, price = float(self.sv[k]), float(self.price[k])
                 row = len(self.dirs) * self.sv.size + k if heading is None else heading * self.sv.size + k
@@ -1324,17 +1332,20 @@ class _Search:
                 continue                 # no node to expand: edges still to step
             nodes = lab.take_below(top)
             expanded += nodes.size
+            again = before[nodes]        # expanded before, since improved
+            before[nodes] = True
             inside, v = self._neighbours(nodes)
             src, kk = np.nonzero(inside & ~final[v])
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
             fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
             first = pool.size
-            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src], kk)
+            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src], kk, again[src])
             near = near_goal[nodes]
             if near.any():
                 ex, ey, span = self._goal_edges(nodes[near])
-                launch(nodes[near], np.full(int(np.count_nonzero(near)), n), ex, ey, span, fu[near], fv[near])
+                launch(nodes[near], np.full(int(np.count_nonzero(near)), n), ex, ey, span, fu[near], fv[near],
+                       again=again[near])
             cand = np.concatenate([cand, np.arange(first, pool.size)])
         return expanded
 
