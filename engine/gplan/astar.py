@@ -515,7 +515,6 @@ class _Search:
         self.blocked = {c: 0 for c in CAUSES}
         self.beyond_forecast = 0      # flow samples past the forecast's time span (taken as no current)
         self.pruned = 0               # edges never integrated: they could not have improved their node
-        self.relaunched = 0           # edges flown again into labels dropped (`_bands_lazy`)
         self.unflown = 0              # legs of the route that cannot be flown in order (UNFLOWN)
         self.corridor = corridor
         self.scan = None              # the forecast's largest currents (`_max_flow`; None: given, as a refined search's)
@@ -1093,10 +1092,11 @@ class _Search:
         return dataclasses.replace(route, grid_points=tuple((float(a), float(b), float(c))
                                                             for a, b, c in zip(lat, lon, ts)))
 
-    def _neighbours(self, nodes):
-        """(node, heading): whether the lattice edge from each of `nodes` ends inside the grid, and the node it ends
-        at (n, the goal's index, where it does not)."""
-        di, dj = self.dirs[:, 0], self.dirs[:, 1]
+    def _neighbours(self, nodes, into=False):
+        """(node, heading): whether the lattice edge from each of `nodes` (`into`: to it) along that heading ends
+        (starts) inside the grid, and the node at its other end (n, the goal's index, where there is none)."""
+        sign = -1 if into else 1
+        di, dj = sign * self.dirs[:, 0], sign * self.dirs[:, 1]
         vi = (nodes % self.nx)[:, None] + di[None, :]
         vj = (nodes // self.nx)[:, None] + dj[None, :]
         inside = (vi >= 0) & (vi < self.nx) & (vj >= 0) & (vj < self.ny)
@@ -1289,10 +1289,7 @@ class _Search:
             first = pool.size
             grid = nodes[nodes < n]
             if grid.size:
-                di, dj = self.dirs[:, 0], self.dirs[:, 1]
-                wi, wj = (grid % self.nx)[:, None] - di[None, :], (grid // self.nx)[:, None] - dj[None, :]
-                inside = (wi >= 0) & (wi < self.nx) & (wj >= 0) & (wj < self.ny)
-                w = np.where(inside, wj * self.nx + wi, n)
+                inside, w = self._neighbours(grid, into=True)
                 at, kk = np.nonzero(inside & closed[w] & np.isfinite(g[w]))
                 src = w[at, kk]
                 fu, fv, _ = self.flow.sample(self.node_x[src], self.node_y[src], tg[src])
@@ -1303,7 +1300,6 @@ class _Search:
                     ex, ey, span = self._goal_edges(src)
                     fu, fv, _ = self.flow.sample(self.node_x[src], self.node_y[src], tg[src])
                     launch(src, np.full(src.size, n), ex, ey, span, fu, fv)
-            self.relaunched += pool.size - first
             return np.arange(first, pool.size)
 
         top = -math.inf
