@@ -518,6 +518,7 @@ class _Search:
         self.unflown = 0              # legs of the route that cannot be flown in order (UNFLOWN)
         self.corridor = corridor
         self.scan = None              # the forecast's largest currents (`_max_flow`; None: given, as a refined search's)
+        self._scan_heading = None     # ... the largest component along each lattice heading, margin included
         self._grid(max_flow)
 
     # --- the grid --------------------------------------------------------------------------
@@ -645,7 +646,7 @@ class _Search:
         it makes good along e at most s + the largest current component along e (`_fastest`). So across a jet
         flowing north, a node north of the target is as far from it as the glider alone makes good going south.
         """
-        if getattr(self, "_scan_heading", None) is None:
+        if self._scan_heading is None:
             return np.zeros(self.n + 1)      # no scan of its own (a refined search): no better than distance / V
         per_m = np.min(self.price[None, :] / self._fastest(), axis=1)   # the cheapest cost a metre along each
         _, hx, hy = self._lattice_edges()
@@ -724,7 +725,7 @@ class _Search:
         """(heading, speed): the fastest ground speed an edge along a lattice heading can make at each speed: s +
         the largest current component along it (the scan's, SPREAD_MARGIN included, and FLOW_MARGIN - 1 of the
         largest current), never above s + the largest current."""
-        along = getattr(self, "_scan_heading", None)
+        along = self._scan_heading
         best = self.max_flow / FLOW_MARGIN
         cap = np.full(len(self.dirs), self.max_flow) if along is None else \
             np.minimum(np.maximum(along, 0.0) + (FLOW_MARGIN - 1.0) * best, self.max_flow)
