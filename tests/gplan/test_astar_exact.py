@@ -350,3 +350,28 @@ def test_a_route_flown_in_order_arrives_when_it_says_and_no_later_than_its_grid_
     own_arrival = own[-1] if np.isfinite(own[-1]) else grid[-1][2]
     labels = grid[-1][2] + LATE_SLACK * (grid[-1][2] - grid[0][2])
     assert route.arrival_s <= max(own_arrival, labels) + 1e-6, (route.arrival_s, own_arrival, labels)
+
+
+class _EveryShortcutFlownFinely(_Search):
+    """The search with no screening: every shortcut the route's way, none first the search's way."""
+
+    def cross(self, *args, coarse=False, **kwargs):
+        return super().cross(*args, **kwargs)
+
+
+@hsettings(max_examples=8, deadline=None)
+@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+@example(spec={"type": "sum", "fields": [  # a shortcut the search's integration finds blocked and the route's flies
+    {"type": "tide", "major_mps": 0.1543, "minor_mps": 0.7 * 0.1543, "major_axis_deg": 30},
+    {"type": "jet", "center": list(CENTRE), "toward_deg": 297.5, "peak_mps": 0.372, "width_m": 8_000,
+     "profile": "gaussian"}]}, bearing=205.0, start_h=8.4)
+def test_screening_the_shortcuts_the_searchs_way_gives_the_route_flying_each_finely_gives(spec, bearing, start_h):
+    """Smoothing a route through a flow that changes, every shortcut is first flown the search's cheaper way and
+    only those it finds no more than `astar.SCREEN_SLACK` dearer than the route, or blocked, are flown finely: the
+    route is the one flying every shortcut finely gives, to the bit."""
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    routes = [kind(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                   AstarSettings(cells=16, margin_km=10, horizon_days=3, refine=1, optimise_headings=False),
+                   None, SLOCUM).run() for kind in (_Search, _EveryShortcutFlownFinely)]
+    assert routes[0].points == routes[1].points
+    assert routes[0].reason == routes[1].reason
