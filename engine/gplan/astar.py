@@ -102,8 +102,9 @@ The route. The grid route is straightened where a direct edge (integrated the sa
 way) arrives no later than the grid's run of edges, twice over, and flown in order from the
 start (in a flow that changes, each shortcut is first flown the search's way, a third of the
 flow samples, and flown finely only where that finds it blocked or at most SCREEN_SLACK
-dearer: on the jet crossing 263 of 1,260 are, and the route is the same to the bit); where a shortcut that arrives sooner leaves the glider where the next leg cannot be
-flown then, or later at the end, it is given up (`_fly_in_order`); then, with
+dearer: on the jet crossing 263 of 1,260 are, and the route is the same to the bit); where
+a shortcut that arrives sooner leaves the glider where the next leg cannot be flown then, or
+later at the end, it is given up (`_fly_in_order`); then, with
 `refine` > 1, searched again on a grid that many times finer within CORRIDOR_CELLS
 coarse cells of it (`plan_route`): finer near the route costs less than finer everywhere.
 Then, with `optimise_headings` (the default), the glider's own heading dive by dive is
