@@ -1376,14 +1376,19 @@ class _Search:
         given up (`_fly_in_order`). The last leg still ends on the target's circle.
         """
         path = self._shortcuts(xs, ys, ts, ks)
-        # once more over the kept points, any of them to any later one (the grid's ties put the
-        # bends anywhere along a run, so a run's own points need not lie on its straight line)
         kept = np.array([leg[0] for leg in path])
-        path = self._shortcuts(xs[kept], ys[kept], np.array([leg[1] for leg in path]),
-                               np.array([leg[3] for leg in path[1:]], dtype=np.int64),
-                               [(m, *leg[1:]) for m, leg in enumerate(path)])
+        xs, ys, path = xs[kept], ys[kept], [(m, *leg[1:]) for m, leg in enumerate(path)]    # the kept points only
+        if any(leg[4] for leg in path):
+            # once more over the kept points, any of them to any later one (the grid's ties put the
+            # bends anywhere along a run, so a run's own points need not lie on its straight line).
+            # With none taken they are the same shortcuts, from times differing by the two integrations'
+            # difference: not looked at again (on the jet crossing they joined five pairs of legs, under 1 s
+            # sooner, and 0.05 s of its 0.41 s search; in 150 random changing flows 13 routes differ, the
+            # latest by 5.8 s in 38 h, one with 20 points where it had 9)
+            path = self._shortcuts(xs, ys, np.array([leg[1] for leg in path]),
+                                   np.array([leg[3] for leg in path[1:]], dtype=np.int64), path)
         self.unflown = sum(1 for leg in path if leg[5])
-        return [(float(xs[kept[p]]), float(ys[kept[p]]), t) for p, t, *_ in path], [leg[3] for leg in path[1:]]
+        return [(float(xs[p]), float(ys[p]), t) for p, t, *_ in path], [leg[3] for leg in path[1:]]
 
     def _shortcuts(self, xs, ys, ts, ks, own=None):
         """The route through (xs, ys) at times ts (legs at speeds ks) with every shortcut it can take, flown in
