@@ -82,8 +82,8 @@ its edges left can then fail to reach a node one of them did: the edge from its 
 is flown to its end (the pool's `check`), and where it gives no label as good, the labels
 reached through the old one are dropped and flown again from every expanded neighbour
 (`_Labels.unset`), as a one-node-at-a-time Dijkstra never has them (tests/gplan/test_astar_exact.py).
-On the jet crossing that and the route's smoothing integrate 1.4 M sub-steps where s + the
-largest current all the way integrated 2.4 M, in 346 calls for the buckets. A bucket is the cheapest
+On the jet crossing the buckets integrate 1.05 M sub-steps in 346 calls (s + the largest current
+all the way, with the route's smoothing, integrated 2.4 M). A bucket is the cheapest
 cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
 every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
@@ -93,7 +93,7 @@ channel whose flood is three times the glider's the search's placement crossed a
 early and found a shortcut blocked that 60 s sub-steps fly, and the route flown so, its
 shortcuts chosen the search's way, was 7-11 % later after the heading optimisation
 (tests/gplan/test_tidal_gate.py). That takes one route on 200 x 200 across the jet crossing from the
-16 s of a plain Python A* to about 0.45 s (README, plan time); whole edges in 15 min sub-steps would
+16 s of a plain Python A* to about 0.39 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
