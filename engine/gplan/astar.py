@@ -1006,10 +1006,11 @@ class _Search:
         if deadline is not None:
             limit = np.minimum(limit, deadline)
         act = np.arange(m)
+        steps, corrections = (SUBSTEPS_PER_CALL, 0) if coarse else (LONG_STEPS, LONG_CORRECTIONS)
         while act.size:
             made, tn, wn, fin, c = self._substep(x0[act] + ex[act] * d[act], y0[act] + ey[act] * d[act], ex[act],
                                                  ey[act], length[act] - d[act], t[act], w[act], s[act],
-                                                 *((SUBSTEPS_PER_CALL, 0) if coarse else (LONG_STEPS, LONG_CORRECTIONS)))
+                                                 steps, corrections)
             c = np.where((c == 0) & (tn > limit[act]), BLOCKED_SLOW, c)
             c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c).astype(np.int8)
             cause[act] = c
