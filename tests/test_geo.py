@@ -60,7 +60,7 @@ def test_wrap_lon_leaves_ordinary_longitudes_exactly_alone():
 
 # ---------------------------------------------------------------------------- the one point-to-segment distance
 
-from engine.geo import distance_to_polyline, point_segment_distance  # noqa: E402
+from engine.geo import distance_to_edges, distance_to_polyline, point_segment_distance, point_to_edges  # noqa: E402
 
 coord = st.floats(-5e4, 5e4, allow_nan=False)
 
@@ -79,6 +79,17 @@ def test_a_point_is_no_farther_from_a_segment_than_from_its_ends(px, py, ax, ay,
 def test_a_point_on_the_segment_is_on_it(ax, ay, bx, by, u):
     assert point_segment_distance(ax + u * (bx - ax), ay + u * (by - ay), ax, ay, bx, by) < 1e-6 * (
         1 + abs(ax) + abs(ay) + abs(bx) + abs(by))
+
+
+@given(coord, coord, st.lists(st.tuples(coord, coord), min_size=3, max_size=8))
+def test_one_point_is_as_far_from_a_polygons_edges_as_any_array_of_points_says(px, py, vertices):
+    """The planner's rule checks ask one waypoint at a time (`point_to_edges`, on the float path), the track
+    checks whole tracks (`distance_to_edges`, numpy): the same distance, to the rounding of a square root."""
+    poly = np.array(vertices)
+    one = point_to_edges(px, py, poly)
+    assert isinstance(one, float)
+    assert one == pytest.approx(float(distance_to_edges(np.array([px, px]), np.array([py, py]), poly)[0]),
+                                rel=1e-12, abs=1e-9)
 
 
 def test_a_line_of_three_targets_measures_every_leg():
