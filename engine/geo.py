@@ -235,12 +235,17 @@ def distance_to_polyline(xs, ys, points, *, closed: bool):
     """Least distance of each point (xs, ys) to the line through `points` ((x, y) in the same frame), segment by
     segment; `closed` adds the segment from the last point back to the first (a polygon, a looped line)."""
     xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
-    pts = [(float(x), float(y)) for x, y in points]
-    ends = list(zip(pts, pts[1:] + pts[:1])) if closed else list(zip(pts, pts[1:])) or [(pts[0], pts[0])]
     best = np.full(xs.shape, np.inf)
-    for (ax, ay), (bx, by) in ends:
+    for (ax, ay), (bx, by) in _segments_of(points, closed):
         best = np.minimum(best, point_segment_distance(xs, ys, ax, ay, bx, by))
     return best
+
+
+def _segments_of(points, closed: bool) -> list:
+    """The line through `points` as segments ((ax, ay), (bx, by)) of floats; `closed` adds the last back to the first
+    (a lone point: one segment of no length)."""
+    pts = [(float(x), float(y)) for x, y in points]
+    return list(zip(pts, pts[1:] + pts[:1])) if closed else list(zip(pts, pts[1:])) or [(pts[0], pts[0])]
 
 
 def distance_to_edges(xs, ys, poly: np.ndarray) -> np.ndarray:
@@ -261,5 +266,4 @@ def point_to_edges(x: float, y: float, poly: np.ndarray) -> float:
     float path (the planner's rule checks ask this of single waypoints thousands of times a plan; through numpy's
     one-element arrays each took 7 x as long: 49 us against 7 on a pentagon)."""
     px, py = float(x), float(y)
-    pts = [(float(a), float(b)) for a, b in poly]
-    return min(point_segment_distance(px, py, ax, ay, bx, by) for (ax, ay), (bx, by) in zip(pts, pts[1:] + pts[:1]))
+    return min(point_segment_distance(px, py, ax, ay, bx, by) for (ax, ay), (bx, by) in _segments_of(poly, True))
