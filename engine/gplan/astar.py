@@ -1388,7 +1388,7 @@ class _Search:
             # latest by 5.8 s in 38 h, one with 20 points where it had 9)
             path = self._shortcuts(xs, ys, np.array([leg[1] for leg in path]),
                                    np.array([leg[3] for leg in path[1:]], dtype=np.int64), path)
-        self.unflown = sum(1 for leg in path if leg[5])
+        self.unflown = _unflyable(path)
         return [(float(xs[p]), float(ys[p]), t) for p, t, *_ in path], [leg[3] for leg in path[1:]]
 
     def _shortcuts(self, xs, ys, ts, ks, own=None):
@@ -1458,7 +1458,7 @@ class _Search:
                     return path
                 if own is None:
                     own = self._fly_in_order(xs, ys, ts, ks)
-                if (sum(1 for leg in path if leg[5]), cost) <= (sum(1 for leg in own if leg[5]), own[-1][2]):
+                if (_unflyable(path), cost) <= (_unflyable(own), own[-1][2]):
                     return path          # fewer legs it cannot fly than its own legs, or as few and no later
                 if backs < MAX_BACKTRACKS and self._undo_shortcut(path, hop):
                     backs += 1
@@ -1686,6 +1686,11 @@ class _Pool:
             self.i[:, :n] = self.i[:, :self.size][:, live]
             self.size = n
             self._views()
+
+
+def _unflyable(path) -> int:
+    """How many legs of a `_Search._fly_in_order` path cannot be flown from when the glider gets there (UNFLOWN)."""
+    return sum(1 for leg in path if leg[5])
 
 
 def _between_octants(octants, ex, ey) -> np.ndarray:
