@@ -224,6 +224,8 @@ _UNFLYABLE = [(_stream(299.0, 6300.0, toward_deg=226.0, at_km=-10.0, peak_mps=0.
 # route flown in order from it arrives later than the grid's own
 _SHORTCUT_SPOILS = [(_stream(158.6, 7988.0, toward_deg=151.7, at_km=8.1, peak_mps=0.59), 27.3, 3.44),
                     (_stream(160.3, 5999.0, toward_deg=178.6, at_km=-8.1, peak_mps=0.57), 58.3, 4.73)]
+# ... and where a grid leg cannot be flown even from the grid's own time (the route says how many: UNFLOWN)
+_UNFLOWN_LEG = (_stream(336.0, 4459.0, toward_deg=304.2, at_km=-4.0, peak_mps=0.78), 143.8, 11.63)
 
 
 @hsettings(max_examples=10, deadline=None)
@@ -313,6 +315,7 @@ def flown_in_order(search: _Search, route) -> list:
 @example(*_UNFLYABLE[1])
 @example(*_SHORTCUT_SPOILS[0])
 @example(*_SHORTCUT_SPOILS[1])
+@example(*_UNFLOWN_LEG)
 def test_a_route_flown_in_order_arrives_when_it_says_and_no_later_than_its_grid_route(spec, bearing, start_h):
     """One label a node is not the whole truth where a later start arrives sooner: a shortcut that arrives sooner
     can leave the glider where the next leg cannot be flown then, or later at the end. Flown leg after leg from
