@@ -143,10 +143,10 @@ from engine.flow.base import FlowStatus
 from engine.geo import LocalFrame
 from engine.glider.energy import SLOCUM, SlocumPower
 from engine.glider.flow_frame import FlowInFrame
-from engine.glider.steering import made_good, saturated
 from engine.gplan.flow_scan import FLOW_SCAN_NODES, FLOW_SCAN_STEP_S, probe_times, scan_sampled, scan_split, \
     split_parts
 from engine.gplan.model import GliderModel
+from engine.gplan import kernels
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
 from engine.schema import check_record, field_defaults
@@ -172,6 +172,7 @@ NOT_SOONER = "headings not optimised (no sooner)"   # the note on a refinement r
 PREVIOUS_FAN_DEG = (1.0,)   # the last plan's route, already refined, is refined again in this fan only
 CORRIDOR_CELLS = 4          # the refined search stays within this many coarse cells of the coarse route
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
+PROGRESS_INDEX = 1024      # a _Progress row's distances indexed this finely (where to start looking one up)
 SCREEN_SLACK = 0.03         # a shortcut is flown finely if the search's integration finds it at most this much dearer
                             # than the route (their difference: 1.4 % at the 99th percentile in a tidal channel)
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
@@ -567,7 +568,6 @@ class _Search:
             self._start_flow = (fu, fv)      # every usable node's current at the start (`_max_flow`, steady)
             usable[idx] = (status == FlowStatus.OK) | (status == FlowStatus.OUT_OF_TIME)
         self.usable = usable
-        self._usable_or_off = np.append(usable, False)   # indexed by a node or -1 (off the grid)
         self._all_usable = bool(usable.all())          # a rectangle: no edge between its nodes needs a land check
         self.dirs = directions(int(self.settings.neighbourhood))
         self.steady = self._is_steady()
@@ -841,57 +841,23 @@ class _Search:
         nodes is the caller's (`_lattice_clear`, `_segment_clear`).
         """
         m = x0.size
-        s = np.asarray(s, dtype=float)        # one speed (the search's) or one per edge
-        count = np.maximum(np.ceil(length / PIECE_M - 1e-9), 1).astype(np.int64)
-        e = np.repeat(np.arange(m), count)
-        first = np.cumsum(count) - count
-        step = (length / count)[e]
-        mid = (np.arange(e.size) - first[e] + 0.5) * step
-        exe, eye, se = ex[e], ey[e], (s if s.ndim == 0 else s[e])
-        u, v, status = self.flow.sample(x0[e] + exe * mid, y0[e] + eye * mid, t0[e])
-        speed, ok = _made_good(exe, eye, u, v, se)
-        tau = step / np.where(ok, speed, 1.0)
+        s = np.ascontiguousarray(np.broadcast_to(np.asarray(s, dtype=float), (m,)))   # one speed or one per edge
+        t0 = np.ascontiguousarray(np.broadcast_to(np.asarray(t0, dtype=float), (m,)))
+        px, py, pt, first, count, edge, step, along = kernels.pieces(x0, y0, t0, ex, ey, length, PIECE_M)
+        u, v, status = self.flow.sample(px, py, pt)
+        tau, ok, steep = kernels.piece_times(u, v, ex, ey, s, edge, first, count, step, STEEP)
         # where the ground speed changes fast along the edge or is slow (1/speed steep: by a current that nearly
         # stops the glider) the midpoint is not enough: those pieces again, in SUBPIECES parts
-        inner = np.ones(e.size, dtype=bool)        # the piece before is on the same edge
-        inner[first] = False
-        jump = np.zeros(e.size)                    # |speed change| from the piece before, on the same edge
-        jump[1:] = np.abs(speed[1:] - speed[:-1])
-        jump[~inner] = 0.0
-        near = ~ok
-        near[1:] |= ~ok[:-1] & inner[1:]           # a blocked piece either side
-        near[:-1] |= ~ok[1:] & inner[1:]
-        change = jump.copy()
-        change[:-1] = np.maximum(change[:-1], jump[1:])
-        steep = near | (change > STEEP * np.abs(speed)) | (speed < 0.5 * se)
-        if steep.any():
-            j = np.flatnonzero(steep)
-            f = (np.arange(SUBPIECES) + 0.5) / SUBPIECES - 0.5
-            sub = (mid[j][:, None] + f[None, :] * step[j][:, None]).ravel()
-            je = np.repeat(j, SUBPIECES)
-            su, sv, sst = self.flow.sample(x0[e[je]] + exe[je] * sub, y0[e[je]] + eye[je] * sub, t0[e[je]])
-            sg, sok = _made_good(exe[je], eye[je], su, sv, se if se.ndim == 0 else se[je])
-            sok = sok.reshape(-1, SUBPIECES)
-            if sst.any():
-                status[j] = np.max(sst.reshape(-1, SUBPIECES), axis=1)
-            ok[j] = sok.all(axis=1)
-            tau[j] = np.sum((step[je] / SUBPIECES / np.where(sok.ravel(), sg, 1.0)).reshape(-1, SUBPIECES), axis=1)
-        land = None
-        if status.any():
-            late = status == _OUT_OF_TIME
-            self.beyond_forecast += int(np.count_nonzero(late))
-            land = (status != _OK) & ~late
-            ok &= ~land
-        arrival = t0 + np.add.reduceat(np.where(ok, tau, np.inf), first)
-        cause = np.zeros(m, dtype=np.int8)
-        bad = np.flatnonzero(~ok)
-        if bad.size:       # the first blocked piece of an edge says why
-            edges, where = np.unique(e[bad], return_index=True)
-            cause[edges] = BLOCKED_CURRENT if land is None else \
-                np.where(land[bad[where]], BLOCKED_LAND, BLOCKED_CURRENT)
-        cause[(cause == 0) & (arrival > t0 + SLOW_EDGE_FACTOR * length / s)] = BLOCKED_SLOW
-        cause[(cause == 0) & (arrival > self.t_end)] = BLOCKED_HORIZON
-        arrival[cause != 0] = np.inf
+        j = np.flatnonzero(steep)
+        if j.size:
+            status = status.copy()
+            qx, qy = kernels.subpieces(j, x0, y0, ex, ey, edge, step, along, SUBPIECES)
+            su, sv, sst = self.flow.sample(qx, qy, np.repeat(pt[j], SUBPIECES))
+            kernels.subpiece_times(j, su, sv, sst, ex, ey, s, edge, step, SUBPIECES, tau, ok, status)
+        arrival, cause, late = kernels.edge_times(tau, ok, status, t0, length, s, first, count, self.t_end,
+                                                  SLOW_EDGE_FACTOR, _OK, _OUT_OF_TIME, BLOCKED_LAND,
+                                                  BLOCKED_CURRENT, BLOCKED_SLOW, BLOCKED_HORIZON)
+        self.beyond_forecast += late
         if deadline is not None:
             arrival[arrival > deadline] = np.inf
         return arrival, cause
@@ -911,55 +877,16 @@ class _Search:
         sub = float(self.settings.substep_s)
         if not (type(s) is np.ndarray and s.shape == x0.shape):     # the pool's and `_cross_lazy`'s already are
             s = np.broadcast_to(np.asarray(s, dtype=float), x0.shape)
-        k = np.arange(steps)[None, :]
-        wc = w[:, None]
-        begin = np.minimum(wc * sub * k, rem[:, None])
-        dt = np.minimum(sub, (rem[:, None] - begin) / wc)
-        mid = begin + 0.5 * wc * dt
-        for again in range(corrections + 1):
-            px, py = x0[:, None] + ex[:, None] * mid, y0[:, None] + ey[:, None] * mid
-            u, v, status = self.flow.sample(px.ravel(), py.ravel(), (t[:, None] + sub * k + 0.5 * dt).ravel())
-            shape = px.shape
-            u, v, status = u.reshape(shape), v.reshape(shape), status.reshape(shape)
-            speed, moving = _made_good(ex[:, None], ey[:, None], u, v, s[:, None])
-            if again == corrections:
-                break
-            # the midpoints again, each sub-step starting where the ones before it end
-            ahead = np.where(moving, speed, wc)
-            before = np.cumsum(np.concatenate([np.zeros((x0.size, 1)), ahead[:, :-1] * sub], axis=1), axis=1)
-            begin = np.minimum(before, rem[:, None])
-            dt = np.minimum(sub, (rem[:, None] - begin) / ahead)
-            mid = begin + 0.5 * ahead * dt
-        cell = self._cell_of(px.ravel(), py.ravel()).reshape(shape)
-        # beyond the forecast's time span the flow counts as zero (FlowInFrame's value), and the route says so
-        late = status == _OUT_OF_TIME
-        if late.any():
-            self.beyond_forecast += int(np.count_nonzero(late))
-        land = ((status != _OK) & ~late) | ~self._usable_or_off[cell]     # cell -1 (off the grid): unusable
-        current = ~land & ~moving
-        # the sub-steps in order: each edge stops at its first blocked sub-step or the one it finishes in
-        kk = steps
-        blocked = land | current
-        step = speed * sub
-        made_k = np.zeros_like(step)                                          # made before each sub-step
-        np.cumsum(step[:, :-1], axis=1, out=made_k[:, 1:])
-        left = rem[:, None] - made_k
-        ends = blocked | (left <= step)
-        stops = ends.any(axis=1)
-        j = np.where(stops, np.argmax(ends, axis=1), kk)
-        rows = np.arange(x0.size)
-        jc = np.minimum(j, kk - 1)
-        halt = stops & blocked[rows, jc]
-        fin = stops & ~halt
-        cause = np.where(halt, np.where(land[rows, jc], BLOCKED_LAND, BLOCKED_CURRENT), 0).astype(np.int8)
-        t_k = np.full((x0.size, kk + 1), sub)
-        t_k[:, 0] = t
-        t_k = np.cumsum(t_k, axis=1, out=t_k)[rows, j]         # the time after j whole sub-steps
-        made_all = made_k[:, -1] + step[:, -1]
-        made = np.where(fin, rem, np.where(halt, made_k[rows, jc], made_all))
-        t_out = np.where(fin, t_k + left[rows, jc] / np.where(fin, speed[rows, jc], 1.0), t_k)   # 0 where blocked
-        w_out = np.where(fin, speed[rows, jc], np.where(halt, np.where(j > 0, speed[rows, np.maximum(j - 1, 0)],
-                                                                          w), speed[:, -1]))
+        s = np.ascontiguousarray(s, dtype=float)
+        px, py, pt = kernels.midpoints(x0, y0, ex, ey, rem, t, w, sub, steps)
+        for _ in range(corrections):
+            u, v, _status = self.flow.sample(px, py, pt)
+            px, py, pt = kernels.placed_again(u, v, x0, y0, ex, ey, s, rem, t, w, sub, steps)
+        u, v, status = self.flow.sample(px, py, pt)
+        made, t_out, w_out, fin, cause, late = kernels.walk(
+            u, v, status, px, py, ex, ey, s, rem, t, w, sub, steps, self.usable, float(self.cell), float(self.i0),
+            float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME, BLOCKED_LAND, BLOCKED_CURRENT)
+        self.beyond_forecast += late
         return made, t_out, w_out, fin, cause
 
     def _speed_guess(self, ex, ey, u, v, s):
@@ -1210,6 +1137,11 @@ class _Search:
         final = closed.copy()        # closed in an earlier bucket: nothing can improve them
         before = np.zeros(n, dtype=bool)   # expanded already
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
+        # (the kernels' tables where there is no reach or clock: never read)
+        none = (np.zeros((1, 2)), np.zeros((1, 2)), 0.0, 1.0, np.zeros((1, 1), dtype=np.int64), np.ones(1))
+        reach_table = none if reach is None else reach.table()
+        clock_table, clock_ahead = (none, np.zeros(1)) if lab.clock is None else \
+            (lab.clock.progress.table(), lab.clock.ahead)
         expanded = 0
 
         def step(cand, until):
@@ -1230,36 +1162,25 @@ class _Search:
             bound, and `until` only falls within a bucket: it is looked at again in the next one.
             """
             p = pool
-            dst = p.dst[cand]
-            # (the node it left has a better label since: an edge from there at that time replaces it)
-            check = p.check[cand] == 1
-            if check.any():    # still checking: the label at dst still came from the one this edge's node had before
-                at = np.flatnonzero(check)
-                check[at] = lab.stale(p.src[cand[at]], dst[at])
-            dead = final[dst] | ((p.lb[cand] >= g[dst]) & ~check) | (g[p.src[cand]] != p.g0[cand])
-            p.t[cand[dead]] = np.inf
-            due = cand[~dead & ((p.kl[cand] < until) | check)]
+            due = kernels.due_rows(cand, until, p.src, p.dst, p.lb, p.kl, p.g0, p.check, p.t, final, g, lab.parent,
+                                   lab.pg)
             if not due.size:
                 return due
-            dst = p.dst[due]
-            rem = p.length[due] - p.d[due]
-            made, tn, wn, fin, c = self._substep(p.x0[due] + p.ex[due] * p.d[due], p.y0[due] + p.ey[due] * p.d[due],
-                                                 p.ex[due], p.ey[due], rem, p.t[due], p.w[due], p.s[due])
-            c = np.where((c == 0) & (tn > p.limit[due]), BLOCKED_SLOW, c)
-            c = np.where((c == 0) & (tn > self.t_end), BLOCKED_HORIZON, c)
-            self._count_blocked(c)
-            ok = c == 0
-            done = due[ok & fin]
-            lab.relax(dst[ok & fin], p.off[done] + p.p[done] * tn[ok & fin], tn[ok & fin], p.src[done], p.k[done],
-                      p.g0[done])
-            go = ok & ~fin
-            on = due[go]
-            p.d[on] += made[go]
-            p.t[on] = tn[go]
-            p.w[on] = wn[go]
-            p.t[due[~go]] = np.inf   # finished or blocked: never due again
+            sub, steps = float(self.settings.substep_s), SUBSTEPS_PER_CALL
+            px, py, pt = kernels.midpoints_rows(due, p.x0, p.y0, p.ex, p.ey, p.length, p.d, p.t, p.w, sub, steps)
+            u, v, status = self.flow.sample(px, py, pt)
+            counts = np.zeros(len(CAUSES) + 1, dtype=np.int64)
+            done, tn, on, gone, late = kernels.advance(
+                due, u, v, status, px, py, p.ex, p.ey, p.s, p.length, p.d, p.t, p.w, p.limit, self.t_end, sub, steps,
+                self.usable, float(self.cell), float(self.i0), float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME,
+                BLOCKED_LAND, BLOCKED_CURRENT, BLOCKED_SLOW, BLOCKED_HORIZON, counts)
+            self.beyond_forecast += late
+            for c in CAUSES:
+                self.blocked[c] += int(counts[c])
+            if done.size:
+                lab.relax(p.dst[done], p.off[done] + p.p[done] * tn, tn, p.src[done], p.k[done], p.g0[done])
             bound(on)
-            ended = due[~go & (p.check[due] == 1)]     # (a label replaced since is no longer stale: not lost)
+            ended = gone[p.check[gone] == 1]     # (a label replaced since is no longer stale: not lost)
             if ended.size:     # checked: where the node's label now gives no better, what came through it is dropped
                 lost = ended[lab.stale(p.src[ended], p.dst[ended])]
                 if lost.size:
@@ -1269,11 +1190,8 @@ class _Search:
         def bound(rows):
             """The pool's `rows`' lower bounds: cost (lb) and key (kl), from the soonest each can arrive."""
             p = pool
-            rem = p.length[rows] - p.d[rows]
-            soon = p.t[rows] + rem / (p.s[rows] + flow_max) if reach is None else \
-                reach.soonest(p.row[rows], p.t[rows], rem)
-            p.lb[rows] = p.off[rows] + p.p[rows] * soon
-            p.kl[rows] = lab.key_of(p.dst[rows], p.lb[rows], soon)
+            kernels.bounds(rows, p.length, p.d, p.t, p.s, p.off, p.p, p.row, p.dst, p.lb, p.kl, g, flow_max,
+                           reach is not None, reach_table, lab.h, lab.clock is not None, clock_table, clock_ahead)
 
         def launch(src, dst, ex, ey, length, fu, fv, heading=None, again=None):
             """Edges leaving `src` nodes (`heading`: their lattice heading; None: to the target's circle), one per
@@ -1613,15 +1531,22 @@ class _Progress:
         made = np.concatenate([np.zeros((rows, 1)), np.cumsum(rate * np.diff(times)[None, :], axis=1)], axis=1)
         at = np.concatenate([np.repeat(rel[None, :], rows, axis=0), (rel[-1] + span_m / tail)[:, None]], axis=1)
         made = np.concatenate([made, made[:, -1:] + span_m], axis=1)
-        # every row in one table for np.interp, each offset past the one before (both columns increase)
-        self.t0, self.span_t, self.span_m = float(times[0]), float(at.max()) + 1.0, float(made.max()) + 1.0
-        row = np.arange(rows)[:, None]
-        self.at, self.made = (at + row * self.span_t).ravel(), (made + row * self.span_m).ravel()
+        self.t0, self.dt = float(times[0]), float(times[1] - times[0])
+        self.at, self.made = np.ascontiguousarray(at), np.ascontiguousarray(made)
+        # where to start looking up a distance made good: per row, the interval at every 1/PROGRESS_INDEX of it
+        self.per_m = PROGRESS_INDEX / made[:, -1]
+        marks = np.arange(PROGRESS_INDEX)[None, :] / self.per_m[:, None]
+        self.index = np.stack([np.searchsorted(made[r], marks[r], side="right") - 1 for r in range(rows)])
 
     def soonest(self, row, t, distance):
         """The soonest edges or routes of `row`s can have made good `distance` along their direction from time t."""
-        made = np.interp(t - self.t0 + row * self.span_t, self.at, self.made)
-        return self.t0 + np.interp(made + distance, self.made, self.at) - row * self.span_t
+        if isinstance(row, (int, np.integer)):
+            return kernels.soonest_one_row(self.table(), int(row), t, distance)
+        return kernels.soonest(self.table(), row, t, distance)
+
+    def table(self):
+        """The tables as the kernels take them."""
+        return self.at, self.made, self.t0, self.dt, self.index, self.per_m
 
 
 class _Clock:
@@ -1704,14 +1629,6 @@ def _between_octants(octants, ex, ey) -> np.ndarray:
     a = np.sin(lo + math.pi / 4 - angle) / math.sin(math.pi / 4)
     b = np.sin(angle - lo) / math.sin(math.pi / 4)
     return a[None, :] * octants[:, j] + b[None, :] * octants[:, (j + 1) % 8]
-
-
-def _made_good(ex, ey, u, v, s):
-    """Ground speed along unit (ex, ey) at through-water speed s in a current (u, v) (`steering.made_good`), and
-    where the glider makes way along it at all (the cross-flow cancelled, the speed above a thousandth of s)."""
-    along, cross_f = ex * u + ey * v, ex * v - ey * u
-    speed = made_good(along, cross_f, s)
-    return speed, ~saturated(cross_f, s) & (speed > 1e-3 * s)
 
 
 def _poly_xy(frame: LocalFrame, polygon) -> np.ndarray:

@@ -1,0 +1,450 @@
+"""The A* search's inner loops, compiled (numba): what `engine.gplan.astar` does per edge and sub-step.
+
+The search in a flow that changes integrates a million sub-steps of a hundred thousand
+edges in a few hundred calls; written as numpy array operations each call paid some fifty
+of numpy's fixed costs, and those, not the arithmetic, were most of the search (README,
+plan time). Here each call is one loop per edge. The flow is still sampled by
+`FlowInFrame` between the two halves of a call (`midpoints`, then `walk` or `advance`),
+so any forecast the engine reads works unchanged.
+
+The arithmetic is the numpy version's, operation for operation (no fused multiply-adds,
+no reordered sums), so a route is the same to the bit as before (tests/gplan/test_astar_exact.py
+holds the search to a Dijkstra through the same sub-steps). Compiled on first use and cached
+beside this file (numba's `cache=True`): a few seconds once per machine, then milliseconds.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from engine.glider import steering
+
+# FlowStatus.OK and OUT_OF_TIME and astar's causes are passed in by astar: one definition each. So is the
+# glider's ground speed along a line (steering.made_good) and when it cannot be made (steering.saturated):
+# compiled here from the same functions.
+_along_line = njit(cache=True)(steering.made_good)
+_saturated = njit(cache=True)(steering.saturated)
+
+
+@njit(cache=True)
+def _made_good(ex, ey, u, v, s):
+    """The ground speed along unit (ex, ey) at through-water speed s in the current (u, v), and whether the
+    glider makes way along it at all (the cross-current cancelled, the speed above a thousandth of s)."""
+    along, cross = ex * u + ey * v, ex * v - ey * u
+    speed = _along_line(along, cross, s)
+    return speed, not _saturated(cross, s) and speed > 1e-3 * s
+
+
+@njit(cache=True)
+def midpoints(x0, y0, ex, ey, rem, t, w, sub, steps):
+    """The next `steps` sub-steps' midpoints (x, y, time), edge by edge, placed with each edge's last ground
+    speed w (astar._Search._substep); `rem` is what is left of each edge."""
+    n = x0.size
+    px, py, pt = np.empty(n * steps), np.empty(n * steps), np.empty(n * steps)
+    for e in range(n):
+        _place(x0[e], y0[e], ex[e], ey[e], rem[e], t[e], w[e], sub, steps, px, py, pt, e * steps)
+    return px, py, pt
+
+
+@njit(cache=True)
+def midpoints_rows(rows, x0, y0, ex, ey, length, d, t, w, sub, steps):
+    """`midpoints` of the pool's `rows` (astar._Pool), each from where it has got to (d along it)."""
+    n = rows.size
+    px, py, pt = np.empty(n * steps), np.empty(n * steps), np.empty(n * steps)
+    for e in range(n):
+        r = rows[e]
+        _place(x0[r] + ex[r] * d[r], y0[r] + ey[r] * d[r], ex[r], ey[r], length[r] - d[r], t[r], w[r], sub, steps,
+               px, py, pt, e * steps)
+    return px, py, pt
+
+
+@njit(cache=True)
+def placed_again(u, v, x0, y0, ex, ey, s, rem, t, w, sub, steps):
+    """The midpoints placed again with the ground speeds the flow sampled at the last ones (u, v) gives, each
+    sub-step starting where the ones before it end (a sub-step where the glider makes no way: at w)."""
+    n = x0.size
+    px, py, pt = np.empty(n * steps), np.empty(n * steps), np.empty(n * steps)
+    for e in range(n):
+        before = 0.0
+        for k in range(steps):
+            i = e * steps + k
+            speed, moving = _made_good(ex[e], ey[e], u[i], v[i], s[e])
+            ahead = speed if moving else w[e]
+            begin = min(before, rem[e])
+            dt = min(sub, (rem[e] - begin) / ahead)
+            mid = begin + 0.5 * ahead * dt
+            px[i], py[i], pt[i] = x0[e] + ex[e] * mid, y0[e] + ey[e] * mid, t[e] + sub * k + 0.5 * dt
+            before += ahead * sub
+    return px, py, pt
+
+
+@njit(cache=True)
+def _place(x0, y0, ex, ey, rem, t, w, sub, steps, px, py, pt, at):
+    wsub, half = w * sub, 0.5 * w
+    for k in range(steps):
+        begin = min(wsub * k, rem)
+        dt = min(sub, (rem - begin) / w)
+        mid = begin + half * dt
+        px[at + k] = x0 + ex * mid
+        py[at + k] = y0 + ey * mid
+        pt[at + k] = t + sub * k + 0.5 * dt
+
+
+@njit(cache=True)
+def _walk(u, v, status, px, py, at, ex, ey, s, rem, t, w, sub, steps, usable, cell, i0, j0, nx, ny, ok,
+          out_of_time, land_cause, current_cause):
+    """One edge's sub-steps in order, each crossed in the closed form with the flow sampled at its midpoint,
+    until it is blocked (an unusable node or a forecast with no value: land_cause; a current the glider cannot
+    cross: current_cause) or finishes: (distance made, time after, ground speed, finished, cause, samples past
+    the forecast's end)."""
+    made, tk, last, late = 0.0, t, w, 0
+    for k in range(steps):
+        i = at + k
+        speed, moving = _made_good(ex, ey, u[i], v[i], s)
+        beyond = status[i] == out_of_time
+        if beyond:
+            late += 1
+        ci, cj = np.rint(px[i] / cell) - i0, np.rint(py[i] / cell) - j0
+        on_grid = ci >= 0 and ci < nx and cj >= 0 and cj < ny
+        land = (status[i] != ok and not beyond) or not (on_grid and usable[int(cj) * nx + int(ci)])
+        step = speed * sub
+        left = rem - made
+        if land or not moving:
+            return made, tk, last if k > 0 else w, False, land_cause if land else current_cause, late
+        if left <= step:
+            return rem, tk + left / speed, speed, True, 0, late
+        made += step
+        tk += sub
+        last = speed
+    return made, tk, last, False, 0, late
+
+
+@njit(cache=True)
+def walk(u, v, status, px, py, ex, ey, s, rem, t, w, sub, steps, usable, cell, i0, j0, nx, ny, ok, out_of_time,
+         land_cause, current_cause):
+    """`_walk` for every edge: arrays (made, time after, ground speed, finished, cause) and the samples past the
+    forecast's end."""
+    n = ex.size
+    made, t_out, w_out = np.empty(n), np.empty(n), np.empty(n)
+    fin, cause = np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int8)
+    late = 0
+    for e in range(n):
+        made[e], t_out[e], w_out[e], fin[e], cause[e], beyond = _walk(
+            u, v, status, px, py, e * steps, ex[e], ey[e], s[e], rem[e], t[e], w[e], sub, steps, usable, cell,
+            i0, j0, nx, ny, ok, out_of_time, land_cause, current_cause)
+        late += beyond
+    return made, t_out, w_out, fin, cause, late
+
+
+@njit(cache=True)
+def due_rows(cand, until, src, dst, lb, kl, g0, check, t, final, g, parent, pg):
+    """The pool's rows `cand` to step now (astar._Bands.step): each dropped (t = inf) that can no longer improve
+    its node or that left a label its node no longer has, and of the rest those whose key bound is below
+    `until`, or whose node's label still came from the one this edge's node had before (`check`)."""
+    due = np.empty(cand.size, dtype=np.int64)
+    n = 0
+    for e in range(cand.size):
+        r = cand[e]
+        a, b = src[r], dst[r]
+        checking = check[r] == 1 and parent[b] == a and pg[b] != g[a]        # astar._Labels.stale
+        if final[b] or (lb[r] >= g[b] and not checking) or g[a] != g0[r]:
+            t[r] = np.inf
+        elif kl[r] < until or checking:
+            due[n] = r
+            n += 1
+    return due[:n]
+
+
+@njit(cache=True)
+def advance(due, u, v, status, px, py, ex, ey, s, length, d, t, w, limit, t_end, sub, steps, usable, cell, i0, j0,
+            nx, ny, ok, out_of_time, land_cause, current_cause, slow_cause, horizon_cause, counts):
+    """The pool's rows `due` one call of sub-steps further (`_walk`, with the flow sampled at `midpoints_rows`):
+    those still under way moved on (d, t, w), the rest ended (t = inf). An edge slower than its limit or ending
+    after the horizon is blocked too; each blocked edge is counted in `counts` by cause. Returns the rows that
+    finished and when, the rows still under way, the rows ended (finished or blocked), and the samples past
+    the forecast's end."""
+    n = due.size
+    done, when = np.empty(n, dtype=np.int64), np.empty(n)
+    on, gone = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    nd = no = ng = 0
+    late = 0
+    for e in range(n):
+        r = due[e]
+        made, tn, wn, fin, cause, beyond = _walk(
+            u, v, status, px, py, e * steps, ex[r], ey[r], s[r], length[r] - d[r], t[r], w[r], sub, steps, usable,
+            cell, i0, j0, nx, ny, ok, out_of_time, land_cause, current_cause)
+        late += beyond
+        if cause == 0 and tn > limit[r]:
+            cause = slow_cause
+        if cause == 0 and tn > t_end:
+            cause = horizon_cause
+        if cause != 0:
+            counts[cause] += 1
+        if cause == 0 and not fin:
+            d[r] += made
+            t[r] = tn
+            w[r] = wn
+            on[no] = r
+            no += 1
+            continue
+        if cause == 0:
+            done[nd] = r
+            when[nd] = tn
+            nd += 1
+        t[r] = np.inf
+        gone[ng] = r
+        ng += 1
+    return done[:nd], when[:nd], on[:no], gone[:ng], late
+
+
+@njit(cache=True)
+def _seek(x, xp, r, lo):
+    """The interval [j, j + 1] of row r of the increasing table xp that holds x, searched from lo outward
+    (-1 before the row, its last index after it)."""
+    m = xp.shape[1]
+    if x < xp[r, 0]:
+        return -1
+    if x >= xp[r, m - 1]:
+        return m - 1
+    lo = min(max(lo, 0), m - 2)
+    step = 1
+    if xp[r, lo] <= x:
+        hi = lo + 1
+        while xp[r, hi] <= x:
+            lo = hi
+            hi = min(hi + step, m - 1)
+            step *= 2
+    else:
+        hi = lo
+        lo = max(lo - step, 0)
+        while xp[r, lo] > x:
+            hi = lo
+            step *= 2
+            lo = max(lo - step, 0)
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if xp[r, mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _lerp(x, xp, fp, r, j):
+    """np.interp(x, xp[r], fp[r]) in the interval j `_seek` found."""
+    m = xp.shape[1]
+    if j < 0:
+        return fp[r, 0]
+    if j >= m - 1:
+        return fp[r, m - 1]
+    slope = (fp[r, j + 1] - fp[r, j]) / (xp[r, j + 1] - xp[r, j])
+    return slope * (x - xp[r, j]) + fp[r, j]
+
+
+@njit(cache=True)
+def _soonest(table, r, t, distance):
+    """astar._Progress: the soonest row r can have made good `distance` from time t. Its times start every dt
+    from t0 (the interval holding t is found directly), and `index` says where to start looking for the one
+    holding a distance (per_m of them a metre)."""
+    at, made, t0, dt, index, per_m = table
+    x = t - t0
+    y = _lerp(x, at, made, r, _seek(x, at, r, int(x / dt))) + distance
+    b = min(int(y * per_m[r]), index.shape[1] - 1)
+    return t0 + _lerp(y, made, at, r, _seek(y, made, r, index[r, b]))
+
+
+@njit(cache=True)
+def soonest(table, row, t, distance):
+    """`_soonest` for each (row, t, distance)."""
+    out = np.empty(t.size)
+    for e in range(t.size):
+        out[e] = _soonest(table, row[e], t[e], distance[e])
+    return out
+
+
+@njit(cache=True)
+def soonest_one_row(table, r, t, distance):
+    """`_soonest` for one row r and each (t, distance)."""
+    out = np.empty(t.size)
+    for e in range(t.size):
+        out[e] = _soonest(table, r, t[e], distance[e])
+    return out
+
+
+@njit(cache=True)
+def bounds(rows, length, d, t, s, off, price, row, dst, lb, kl, g, flow_max, reach, reach_table, h, clock,
+           clock_table, ahead):
+    """The pool's `rows`' lower bounds on cost (lb) and key (kl), from the soonest each can arrive: by the reach
+    table (`reach`: astar._Search._reach) or at s + the largest current; the key adds the node's bound h, or
+    with `clock` the larger of it and the clock's (astar._Clock) from when the edge can arrive. An edge whose
+    bound already costs no less than its node's label g will be dropped (astar._Pool): its bounds are left at
+    the first that shows it, unrefined."""
+    for e in range(rows.size):
+        q = rows[e]
+        rem = length[q] - d[q]
+        b = dst[q]
+        soon = t[q] + rem / (s[q] + flow_max)
+        cost = off[q] + price[q] * soon
+        if reach and cost < g[b]:
+            soon = _soonest(reach_table, row[q], t[q], rem)
+            cost = off[q] + price[q] * soon
+        lb[q] = cost
+        if clock and cost < g[b]:
+            kl[q] = cost + max(h[b], _soonest(clock_table, 0, soon, ahead[b]) - soon)
+        else:
+            kl[q] = cost + h[b]
+
+
+# --- a steady flow: whole edges in pieces of space (astar._Search._integrate) ----------------------------------
+
+
+@njit(cache=True)
+def pieces(x0, y0, t0, ex, ey, length, piece_m):
+    """Every edge cut into equal pieces of at most piece_m: the pieces' midpoints (x, y, the edge's time), each
+    edge's first piece and count, and each piece's edge, length and midpoint's distance along its edge."""
+    m = x0.size
+    count = np.empty(m, dtype=np.int64)
+    for e in range(m):
+        count[e] = max(np.int64(np.ceil(length[e] / piece_m - 1e-9)), 1)
+    total = 0
+    first = np.empty(m, dtype=np.int64)
+    for e in range(m):
+        first[e] = total
+        total += count[e]
+    px, py, pt = np.empty(total), np.empty(total), np.empty(total)
+    edge, step, along = np.empty(total, dtype=np.int64), np.empty(total), np.empty(total)
+    for e in range(m):
+        size = length[e] / count[e]
+        for k in range(count[e]):
+            i = first[e] + k
+            mid = (k + 0.5) * size
+            px[i], py[i], pt[i] = x0[e] + ex[e] * mid, y0[e] + ey[e] * mid, t0[e]
+            edge[i], step[i], along[i] = e, size, mid
+    return px, py, pt, first, count, edge, step, along
+
+
+@njit(cache=True)
+def piece_times(u, v, ex, ey, s, edge, first, count, step, steep_change):
+    """Each piece crossed in the closed form with the flow at its midpoint: (time, whether it can be crossed,
+    whether it is steep: its ground speed changes by more than steep_change of itself to a piece beside it on
+    the same edge, is below half the glider's, or a piece beside it cannot be crossed)."""
+    n = u.size
+    speed, ok = np.empty(n), np.empty(n, dtype=np.bool_)
+    tau, steep = np.empty(n), np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        e = edge[i]
+        speed[i], ok[i] = _made_good(ex[e], ey[e], u[i], v[i], s[e])
+        tau[i] = step[i] / (speed[i] if ok[i] else 1.0)
+    for e in range(first.size):
+        a, b = first[e], first[e] + count[e]
+        for i in range(a, b):
+            jump_before = abs(speed[i] - speed[i - 1]) if i > a else 0.0
+            jump_after = abs(speed[i + 1] - speed[i]) if i + 1 < b else 0.0
+            near = not ok[i] or (i > a and not ok[i - 1]) or (i + 1 < b and not ok[i + 1])
+            steep[i] = near or max(jump_before, jump_after) > steep_change * abs(speed[i]) or \
+                speed[i] < 0.5 * s[e]
+    return tau, ok, steep
+
+
+@njit(cache=True)
+def subpieces(j, x0, y0, ex, ey, edge, step, along, parts):
+    """The steep pieces `j` again in `parts` equal parts: their midpoints (x, y)."""
+    qx, qy = np.empty(j.size * parts), np.empty(j.size * parts)
+    for a in range(j.size):
+        i = j[a]
+        e = edge[i]
+        for k in range(parts):
+            mid = along[i] + ((k + 0.5) / parts - 0.5) * step[i]
+            qx[a * parts + k], qy[a * parts + k] = x0[e] + ex[e] * mid, y0[e] + ey[e] * mid
+    return qx, qy
+
+
+@njit(cache=True)
+def subpiece_times(j, su, sv, sst, ex, ey, s, edge, step, parts, tau, ok, status):
+    """The steep pieces' times (tau), crossings (ok) and statuses from their parts' flow (su, sv, sst): a piece
+    is crossed if every part is, in the sum of its parts' times, and (where any part's status is not OK) takes
+    its parts' worst status."""
+    any_status = False
+    for a in range(sst.size):
+        if sst[a] != 0:
+            any_status = True
+            break
+    for a in range(j.size):
+        i = j[a]
+        e = edge[i]
+        total, crossed, worst = 0.0, True, sst[a * parts]
+        for k in range(parts):
+            q = a * parts + k
+            speed, moving = _made_good(ex[e], ey[e], su[q], sv[q], s[e])
+            crossed = crossed and moving
+            worst = max(worst, sst[q])
+            part = step[i] / parts / (speed if moving else 1.0)
+            total = part if k == 0 else total + part
+        tau[i], ok[i] = total, crossed
+        if any_status:
+            status[i] = worst
+
+
+@njit(cache=True)
+def _sum_as_numpy(a, start, n):
+    """a[start:start + n] summed as np.add.reduceat sums a segment: its first element plus numpy's pairwise sum
+    of the rest (8 accumulators from 8 on), so that a route is the same to the bit as numpy's."""
+    total = a[start]
+    rest = n - 1
+    if rest < 8:
+        part = 0.0
+        for i in range(start + 1, start + n):
+            part += a[i]
+        return total + part
+    b = start + 1
+    r0, r1, r2, r3, r4, r5, r6, r7 = a[b], a[b + 1], a[b + 2], a[b + 3], a[b + 4], a[b + 5], a[b + 6], a[b + 7]
+    i = 8
+    while i < rest - rest % 8:
+        r0 += a[b + i]
+        r1 += a[b + i + 1]
+        r2 += a[b + i + 2]
+        r3 += a[b + i + 3]
+        r4 += a[b + i + 4]
+        r5 += a[b + i + 5]
+        r6 += a[b + i + 6]
+        r7 += a[b + i + 7]
+        i += 8
+    part = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < rest:
+        part += a[b + i]
+        i += 1
+    return total + part
+
+
+@njit(cache=True)
+def edge_times(tau, ok, status, t0, length, s, first, count, t_end, slow_factor, ok_status, out_of_time,
+               land_cause, current_cause, slow_cause, horizon_cause):
+    """Each edge's arrival (t0 + its pieces' times) and cause (0: arrived; the first piece that cannot be crossed
+    says why: an unusable forecast value or a current; then too slow, or after the horizon: inf), and the
+    pieces past the forecast's end."""
+    m = first.size
+    arrival, cause = np.empty(m), np.zeros(m, dtype=np.int8)
+    late = 0
+    any_status = False
+    for i in range(status.size):
+        if status[i] != 0:
+            any_status = True
+        if status[i] == out_of_time:
+            late += 1
+    times = np.empty(tau.size)
+    for e in range(m):
+        for i in range(first[e], first[e] + count[e]):
+            land = any_status and status[i] != ok_status and status[i] != out_of_time
+            crossed = ok[i] and not land
+            times[i] = tau[i] if crossed else np.inf
+            if not crossed and cause[e] == 0:
+                cause[e] = land_cause if land else current_cause
+        arrival[e] = t0[e] + _sum_as_numpy(times, first[e], count[e])
+        if cause[e] == 0 and arrival[e] > t0[e] + slow_factor * length[e] / s[e]:
+            cause[e] = slow_cause
+        if cause[e] == 0 and arrival[e] > t_end:
+            cause[e] = horizon_cause
+        if cause[e] != 0:
+            arrival[e] = np.inf
+    return arrival, cause, late
