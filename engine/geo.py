@@ -20,7 +20,7 @@ M_PER_DEG_LAT = float(np.pi * EARTH_RADIUS_M / 180.0)  # metres in a degree of l
 def wrap_lon_deg(lon):
     """Longitude (or a longitude difference) in [-180, 180]; values already inside come back unchanged."""
     lon = np.asarray(lon, dtype=float)
-    return lon - 360.0 * np.round(lon / 360.0)
+    return lon - 360.0 * np.rint(lon / 360.0)     # (np.round to 0 decimals, without its wrapper: per flow sample)
 
 
 def distance_m(lat1, lon1, lat2, lon2):

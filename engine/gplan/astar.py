@@ -146,7 +146,6 @@ from engine.glider.flow_frame import FlowInFrame
 from engine.gplan.flow_scan import FLOW_SCAN_NODES, FLOW_SCAN_STEP_S, probe_times, scan_sampled, scan_split, \
     split_parts
 from engine.gplan.model import GliderModel
-from engine.gplan import kernels
 from engine.gplan.rules import _inside
 from engine.checks.safety import SafetyRules
 from engine.schema import check_record, field_defaults
@@ -159,6 +158,10 @@ SPREAD_MARGIN = 0.1         # ... and a component along a heading by this much o
                             # nodes (a Gaussian jet sampled every 0.6 of its e-folding width misses 8.6 % of its
                             # peak between them; without it a 3 km eddy on 3 km cells was searched 0.1 % late and
                             # narrow tidal streams later: tests/gplan/test_astar_exact.py)
+FLOW_MARGIN_CROSS = 0.02    # the cross-current an edge must cancel (`_tiled_reach`): its range widened by this much
+                            # of the largest current (what the scan misses between its times)
+TILE_QUANTUM_MPS = 0.001    # ... each tile's currents rounded outward to this, so that tiles alike share a bound ...
+TILE_CLASSES = 1024         # ... and no more bounds than this (else the whole grid's)
 SUBSTEPS_PER_CALL = 8       # in a flow that changes in time, sub-steps integrated per flow call
 LONG_STEPS = 32             # ... and per call of a few whole edges (shortcuts, the route flown in order), ...
 LONG_CORRECTIONS = 2        # ... their midpoints placed again this many times from the speeds found (1: +0.1 %
@@ -172,7 +175,7 @@ NOT_SOONER = "headings not optimised (no sooner)"   # the note on a refinement r
 PREVIOUS_FAN_DEG = (1.0,)   # the last plan's route, already refined, is refined again in this fan only
 CORRIDOR_CELLS = 4          # the refined search stays within this many coarse cells of the coarse route
 SMOOTH_LOOKAHEAD = 16       # grid points a shortcut may skip
-PROGRESS_INDEX = 1024      # a _Progress row's distances indexed this finely (where to start looking one up)
+PROGRESS_INDEX = 256       # a _Progress row's distances indexed this finely (where to start looking one up)
 SCREEN_SLACK = 0.03         # a shortcut is flown finely if the search's integration finds it at most this much dearer
                             # than the route (their difference: 1.4 % at the 99th percentile in a tidal channel)
 LAMBDA_DOUBLINGS = 6        # the price on time is raised 4x at most this many times (route late) ...
@@ -191,6 +194,22 @@ LATE_SLACK = 1e-3           # ... a flight later than the grid's labels by no mo
                             # crossing, 0.24 % on the tidal gate), not a shortcut's harm: its own legs are not flown
 
 _A = field_defaults(AstarFields)   # the section's defaults, written once
+
+
+class _Kernels:
+    """engine.gplan.kernels, imported when a search first needs it: numba takes most of a second to import, and
+    most processes that import this module (to read a config's astar section) never search."""
+
+    def __getattr__(self, name):
+        from engine.gplan import kernels as compiled
+        value = getattr(compiled, name)
+        setattr(self, name, value)      # found directly from now on
+        return value
+
+
+kernels = _Kernels()
+# a `_Progress.table` where there is no reach or clock: the kernels take one, and never read it
+_NO_TABLE = (np.zeros((1, 2)), np.zeros((1, 2)), 0.0, 1.0, np.zeros((1, 1), dtype=np.int64), np.ones(1))
 
 # edge blocking causes, for the pilot
 BLOCKED_CURRENT, BLOCKED_LAND, BLOCKED_SLOW, BLOCKED_HORIZON = 1, 2, 3, 4
@@ -690,27 +709,104 @@ class _Search:
 
     def _reach(self):
         """How soon an edge under way can arrive, knowing when (a flow that changes, with a scan of its own): a
-        `_Progress` with a row per (lattice heading, speed) and then one per speed for edges to the target's
-        circle (at s + the largest current), or None.
+        `_Reach`, or None.
 
         At each time an edge makes good along its heading at most s + the largest current
         component along it anywhere then, bounded from the scan's largest along the eight octant
         directions either side (`_between_octants`), with `_bound_rate`'s margins. An edge east
         in a tide then counts the tide's turning, not s + the largest current all the way, and an
         edge that cannot improve its node is dropped (or left) before most of it is integrated.
+        Where the forecast is U(t) + N(x), tile by tile (`_tiled_reach`).
         """
         if self.scan is None or self.scan.octants is None or self.steady or self.scan.times.size < 2:
             return None
+        if self.scan.split is not None:
+            tiled = self._tiled_reach()
+            if tiled is not None:
+                return tiled
         octants = self.scan.octants
         _, hx, hy = self._lattice_edges()
         along = _between_octants(octants, hx, hy)                 # (time, heading)
         spread = along + _between_octants(octants, -hx, -hy)      # its largest less its smallest
         rows = [self._bound_rate(along, spread, float(v)) for v in self.sv]   # (heading, time) per speed
         lattice = np.stack(rows, axis=1).reshape(len(self.dirs) * self.sv.size, -1)   # row = heading x speeds + k
+        return self._reach_of(lattice, np.arange(len(self.dirs))[None, :], np.zeros(self.n, dtype=np.int64))
+
+    def _reach_of(self, rates, classes, tile):
+        """A `_Reach` from its bounds' rates (class x speeds + k, interval), and then one row per speed for edges to
+        the target's circle (at s + the largest current)."""
         fastest = self.sv + self.max_flow
-        goal = np.repeat(fastest[:, None], lattice.shape[1], axis=1)
-        return _Progress(self.scan.times, np.concatenate([lattice, goal]),
-                         np.concatenate([np.tile(fastest, len(self.dirs)), fastest]), self._span_m())
+        goal = np.repeat(fastest[:, None], rates.shape[1], axis=1)
+        count = rates.shape[0] // self.sv.size
+        progress = _Progress(self.scan.times, np.concatenate([rates, goal]),
+                             np.concatenate([np.tile(fastest, count), fastest]), self._span_m())
+        return _Reach(progress, classes, tile, count, self.sv.size)
+
+    def _tiled_reach(self):
+        """`_reach` for a forecast U(t) + N(x) (`flow_scan.scan_split`), or None where its tiles differ too much.
+
+        Per tile of the scan's nodes and lattice heading: N's largest component along it and its range across it
+        over the tile and the eight around it (an edge from the tile stays within them), with margins, each
+        rounded outward to TILE_QUANTUM_MPS; tiles alike along a heading share a row (at most TILE_CLASSES rows
+        in all, else None). At each time an edge along the heading from the tile makes good at most U's
+        component then + N's largest there, after cancelling at least the smallest cross component the two can
+        add to. An edge east in a tide far from a jet then counts the cross-tide it must cancel, and not the
+        jet's peak (the jet crossing's search integrates 41 % fewer edge-steps).
+        """
+        uu, uv, nu, nv = self.scan.split
+        x, y = self._scan_nodes()
+        ni, nj = np.unique(x).size, np.unique(y).size
+        lengths, hx, hy = self._lattice_edges()
+        spacing = self._scan_spacing()
+        size = max(2, math.ceil(float(np.max(lengths)) / spacing - 1e-9) + 1)   # scan nodes a side of a tile
+        ti, tj = -(-ni // size), -(-nj // size)
+
+        def over_tiles(value, most):
+            """(tile, heading): the largest (most) or smallest of value (node, heading) over the tile and the
+            eight around it."""
+            fill = -np.inf if most else np.inf
+            grid = np.full((tj * size, ti * size, hx.size), fill)
+            grid[:nj, :ni] = value.reshape(nj, ni, hx.size)
+            tiles = grid.reshape(tj, size, ti, size, hx.size)
+            tiles = tiles.max(axis=(1, 3)) if most else tiles.min(axis=(1, 3))
+            padded = np.full((tj + 2, ti + 2, hx.size), fill)
+            padded[1:-1, 1:-1] = tiles
+            around = np.stack([padded[a:a + tj, b:b + ti] for a in range(3) for b in range(3)])
+            return (around.max(axis=0) if most else around.min(axis=0)).reshape(tj * ti, hx.size)
+
+        along = np.outer(nu, hx) + np.outer(nv, hy)               # N along each heading at each node
+        across = np.outer(nv, hx) - np.outer(nu, hy)              # ... and across it (to its left)
+        most, least = over_tiles(along, True), over_tiles(along, False)
+        left, right = over_tiles(across, True), over_tiles(across, False)
+        width = FLOW_MARGIN_CROSS * self.max_flow + SPREAD_MARGIN * (left - right)
+        q = TILE_QUANTUM_MPS
+        params = np.stack([np.ceil(most / q), np.ceil((most - least) / q), np.ceil((left + width) / q),
+                           np.floor((right - width) / q)], axis=-1)          # (tile, heading, 4), outward
+        # tiles alike along a heading share a class: sorted by heading, then by their currents
+        keys = np.concatenate([np.tile(np.arange(hx.size), most.shape[0])[:, None],
+                               params.reshape(-1, 4).astype(np.int64)], axis=1)          # (tile x heading, 5)
+        order = np.lexsort(keys.T[::-1])
+        ranked = keys[order]
+        first = np.ones(order.size, dtype=bool)
+        first[1:] = np.any(ranked[1:] != ranked[:-1], axis=1)
+        if np.count_nonzero(first) > TILE_CLASSES:
+            return None
+        classes = np.empty(order.size, dtype=np.int64)
+        classes[order] = np.cumsum(first) - 1
+        classes = classes.reshape(most.shape)
+        h = np.ascontiguousarray(ranked[first, 0])
+        n_along, n_spread, n_left, n_right = (np.ascontiguousarray(c) for c in (ranked[first, 1:] * q).T)
+        u_along, u_across = np.outer(hx, uu) + np.outer(hy, uv), np.outer(hx, uv) - np.outer(hy, uu)   # (heading, time)
+        rates = kernels.tiled_rates(h, n_along, n_spread, n_left, n_right, u_along, u_across,
+                                    np.ascontiguousarray(self.sv, dtype=float), FLOW_MARGIN - 1.0, SPREAD_MARGIN,
+                                    self.max_flow)
+        # the node -> tile map, as the scan's nodes lie on the grid (`_scan_nodes`)
+        gi = np.rint(self.node_x / self.cell).astype(np.int64) - self.i0
+        gj = np.rint(self.node_y / self.cell).astype(np.int64) - self.j0
+        step = spacing / self.cell
+        si, sj = (gi // int(step), gj // int(step)) if step >= 1 else (gi * round(1 / step), gj * round(1 / step))
+        tile = np.minimum(sj // size, tj - 1) * ti + np.minimum(si // size, ti - 1)
+        return self._reach_of(rates, classes, tile)
 
     def _span_m(self) -> float:
         """Further than any route or edge in the grid has to make good."""
@@ -891,8 +987,9 @@ class _Search:
 
     def _speed_guess(self, ex, ey, u, v, s):
         """The closed-form ground speed along (ex, ey) in flow (u, v) at speed s, kept within [s/10, s + |f|]."""
-        along, cross_f = ex * u + ey * v, ex * v - ey * u
-        return np.maximum(along + np.sqrt(np.maximum(s * s - cross_f * cross_f, 0.0)), 0.1 * s)
+        ex, ey = np.asarray(ex, dtype=float), np.asarray(ey, dtype=float)
+        s = np.ascontiguousarray(np.broadcast_to(np.asarray(s, dtype=float), ex.shape))
+        return kernels.speed_guess(ex, ey, np.asarray(u, dtype=float), np.asarray(v, dtype=float), s)
 
     def cross(self, x0, y0, t0, ex, ey, length, s, deadline=None, coarse=False):
         """Arrival times of edges from (x0, y0) at t0 along unit (ex, ey) for `length` m at (duty) speed s.
@@ -1137,10 +1234,9 @@ class _Search:
         final = closed.copy()        # closed in an earlier bucket: nothing can improve them
         before = np.zeros(n, dtype=bool)   # expanded already
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
-        # (the kernels' tables where there is no reach or clock: never read)
-        none = (np.zeros((1, 2)), np.zeros((1, 2)), 0.0, 1.0, np.zeros((1, 1), dtype=np.int64), np.ones(1))
-        reach_table = none if reach is None else reach.table()
-        clock_table, clock_ahead = (none, np.zeros(1)) if lab.clock is None else \
+        reach_rows = (lambda src, heading, k: 0) if reach is None else reach.rows
+        reach_table = _NO_TABLE if reach is None else reach.progress.table()
+        clock_table, clock_ahead = (_NO_TABLE, np.zeros(1)) if lab.clock is None else \
             (lab.clock.progress.table(), lab.clock.ahead)
         expanded = 0
 
@@ -1202,12 +1298,12 @@ class _Search:
                 at = np.flatnonzero(again)
                 check[at] = lab.stale(src[at], dst[at])
             for k in range(self.sv.size):
-                s, price = float(self.sv[k]), float(self.price[k])
-                row = len(self.dirs) * self.sv.size + k if heading is None else heading * self.sv.size + k
-                pool.add(src, dst, self.node_x[src], self.node_y[src], ex, ey, length, tg[src],
-                         self._speed_guess(ex, ey, fu, fv, s), s, price, g[src] - price * tg[src], k, row, g[src],
-                         check)
-                bound(np.arange(pool.size - src.size, pool.size))
+                row = reach_rows(src, heading, k)
+                first = pool.grow(src.size)
+                kernels.fill_pool(pool.f, pool.i, first, src, dst, self.node_x, self.node_y, ex, ey, length, tg, g,
+                                  fu, fv, float(self.sv[k]), float(self.price[k]), k,
+                                  np.broadcast_to(np.asarray(row, dtype=np.int64), src.shape), check, SLOW_EDGE_FACTOR)
+                bound(np.arange(first, pool.size))
 
         def relaunch(nodes):
             """Edges into `nodes` (labels just dropped) from every node expanded with the label it has: the pool's
@@ -1468,6 +1564,7 @@ class _Labels:
         self.key = np.full(n + 1, np.inf)
         self.closed = np.append(~usable, False)
         self.h = h
+        self._touched = None          # (kernels.relax's scratch, made on first use)
 
     def take_below(self, top):
         """The open nodes (not the goal) keyed below `top`, taken off the open set to be expanded."""
@@ -1501,23 +1598,14 @@ class _Labels:
 
     def relax(self, dst, cost, arrival, src, k, g0):
         """Edges src -> dst that left labels costing g0, arriving at `arrival` for `cost` (speed k): the cheapest
-        into each node, if better."""
-        better = cost < self.g[dst]
-        if not better.any():
-            return
-        bt, bc, ba, bu, bk, bg = dst[better], cost[better], arrival[better], src[better], k[better], g0[better]
-        order = np.lexsort((ba, bc, bt))
-        bt, bc, ba, bu, bk, bg = bt[order], bc[order], ba[order], bu[order], bk[order], bg[order]
-        first = np.ones(bt.size, dtype=bool)
-        first[1:] = bt[1:] != bt[:-1]
-        bt, bc, ba, bu, bk, bg = bt[first], bc[first], ba[first], bu[first], bk[first], bg[first]
-        self.g[bt] = bc
-        self.tg[bt] = ba
-        self.parent[bt] = bu
-        self.pk[bt] = bk
-        self.pg[bt] = bg
-        self.key[bt] = self.key_of(bt, bc, ba)
-        self.closed[bt] = False       # open again if it was expanded (a node improved within its bucket)
+        into each node, if better (kernels.relax); a node improved is open again, if it was expanded (a node
+        improved within its bucket)."""
+        if self._touched is None:
+            self._touched = np.zeros(self.g.size, dtype=np.bool_)
+            self._clock_table = _NO_TABLE if self.clock is None else self.clock.progress.table()
+        kernels.relax(dst, cost, arrival, src, k, g0, self.g, self.tg, self.parent, self.pk, self.pg, self.key,
+                      self.closed, self._touched, self.h, self.clock is not None, self._clock_table,
+                      np.zeros(1) if self.clock is None else self.clock.ahead)
 
 
 class _Progress:
@@ -1534,9 +1622,13 @@ class _Progress:
         self.t0, self.dt = float(times[0]), float(times[1] - times[0])
         self.at, self.made = np.ascontiguousarray(at), np.ascontiguousarray(made)
         # where to start looking up a distance made good: per row, the interval at every 1/PROGRESS_INDEX of it
+        # (every row in one search, each offset past the one before)
         self.per_m = PROGRESS_INDEX / made[:, -1]
         marks = np.arange(PROGRESS_INDEX)[None, :] / self.per_m[:, None]
-        self.index = np.stack([np.searchsorted(made[r], marks[r], side="right") - 1 for r in range(rows)])
+        span = float(made.max()) + 1.0
+        offset = (np.arange(rows) * span)[:, None]
+        found = np.searchsorted((made + offset).ravel(), (marks + offset).ravel(), side="right") - 1
+        self.index = (found.reshape(rows, -1) - np.arange(rows)[:, None] * made.shape[1]).clip(0, made.shape[1] - 2)
 
     def soonest(self, row, t, distance):
         """The soonest edges or routes of `row`s can have made good `distance` along their direction from time t."""
@@ -1547,6 +1639,24 @@ class _Progress:
     def table(self):
         """The tables as the kernels take them."""
         return self.at, self.made, self.t0, self.dt, self.index, self.per_m
+
+
+class _Reach:
+    """`_Search._reach`: a `_Progress` row per bound class and speed (class x speeds + k), then one per speed for
+    edges to the target's circle; the class of an edge is `classes[tile of its node, its lattice heading]` (one
+    tile, a class per heading, unless `_Search._tiled_reach`)."""
+
+    def __init__(self, progress, classes, tile, count, speeds):
+        self.progress, self.classes, self.tile, self.count, self.speeds = progress, classes, tile, count, speeds
+
+    def rows(self, src, heading, k):
+        """The rows of edges from nodes `src` along lattice `heading` (None: to the target's circle) at speed k."""
+        if heading is None:
+            return self.count * self.speeds + k
+        return self.classes[self.tile[src], heading] * self.speeds + k
+
+    def soonest(self, rows, t, distance):
+        return self.progress.soonest(rows, t, distance)
 
 
 class _Clock:
@@ -1588,28 +1698,21 @@ class _Pool:
             setattr(self, name, f[k, :n])
         self.src, self.dst, self.k, self.row, self.check = i[0, :n], i[1, :n], i[2, :n], i[3, :n], i[4, :n]
 
-    def add(self, src, dst, x0, y0, ex, ey, length, t, w, s, price, off, k, row, g0, check):
-        m = src.size
+    def grow(self, m) -> int:
+        """Room for m more rows, which kernels.fill_pool fills: the first of them."""
         a, b = self.size, self.size + m
         if b > self.f.shape[1]:
             cap = max(2 * self.f.shape[1], b)
             self.f = np.concatenate([self.f[:, :a], np.zeros((self.f.shape[0], cap - a))], axis=1)
             self.i = np.concatenate([self.i[:, :a], np.zeros((self.i.shape[0], cap - a), dtype=np.int64)], axis=1)
-        f = self.f
-        for r, value in enumerate((x0, y0, ex, ey, length, 0.0, t, w, t + SLOW_EDGE_FACTOR * length / s, s, price,
-                                   off, 0.0, 0.0, g0)):
-            f[r, a:b] = value
-        self.i[0, a:b], self.i[1, a:b], self.i[2, a:b], self.i[3, a:b], self.i[4, a:b] = src, dst, k, row, check
         self.size = b
         self._views()
+        return a
 
     def compact(self):
-        live = np.isfinite(self.t)
-        n = int(np.count_nonzero(live))
-        if n < 0.7 * live.size:
-            self.f[:, :n] = self.f[:, :self.size][:, live]
-            self.i[:, :n] = self.i[:, :self.size][:, live]
-            self.size = n
+        live = int(np.count_nonzero(np.isfinite(self.t)))
+        if live < 0.7 * self.size:
+            self.size = kernels.compacted(self.f, self.i, self.size, self.FLOATS.index("t"))
             self._views()
 
 

@@ -48,6 +48,8 @@ class Scan:
     spread: np.ndarray         # per time, that less the smallest
     octants: np.ndarray | None  # (time, 8): the largest along each OCTANTS direction anywhere (None: not asked)
     first: tuple[np.ndarray, np.ndarray]   # (u, v) at every scan node at the first time
+    # U(t) + N(x) (`scan_split`): (U's u, v at every time, N's u, v at every scan node); None when sampled
+    split: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
 def probe_times(t0: float, t_end: float) -> np.ndarray:
@@ -119,7 +121,7 @@ def scan_split(uniform, steady, x, y, times, d, octants: bool) -> Scan | None:
         n_most = np.max(OCTANTS @ np.stack([nu, nv]), axis=1)                       # (8,)
         octant_t = (np.stack([uu, uv], axis=1) @ OCTANTS.T) + n_most[None, :]       # (time, 8)
     return Scan(d, times, _largest_sum(nu, nv, uu, uv), n_toward + float(np.max(u_toward)), u_toward + most,
-                np.full(times.size, most - least), octant_t, (nu + uu[0], nv + uv[0]))
+                np.full(times.size, most - least), octant_t, (nu + uu[0], nv + uv[0]), (uu, uv, nu, nv))
 
 
 def _parts(flow) -> list:

@@ -15,9 +15,20 @@ beside this file (numba's `cache=True`): a few seconds once per machine, then mi
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+import numba
 
 from engine.glider import steering
+
+
+def njit(*args, **kwargs):
+    """numba.njit, cached beside this file where it can be (cache=True); where no cache can be written (an install
+    the user cannot write, and no home to cache in) compiled afresh in each process instead."""
+    def compile_(f):
+        try:
+            return numba.njit(*args, **kwargs)(f)
+        except RuntimeError:    # numba: "cannot cache function ...: no locator available for file ..."
+            return numba.njit(*args, **{k: v for k, v in kwargs.items() if k != "cache"})(f)
+    return compile_
 
 # FlowStatus.OK and OUT_OF_TIME and astar's causes are passed in by astar: one definition each. So is the
 # glider's ground speed along a line (steering.made_good) and when it cannot be made (steering.saturated):
@@ -26,7 +37,7 @@ _along_line = njit(cache=True)(steering.made_good)
 _saturated = njit(cache=True)(steering.saturated)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _made_good(ex, ey, u, v, s):
     """The ground speed along unit (ex, ey) at through-water speed s in the current (u, v), and whether the
     glider makes way along it at all (the cross-current cancelled, the speed above a thousandth of s)."""
@@ -78,7 +89,7 @@ def placed_again(u, v, x0, y0, ex, ey, s, rem, t, w, sub, steps):
     return px, py, pt
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _place(x0, y0, ex, ey, rem, t, w, sub, steps, px, py, pt, at):
     wsub, half = w * sub, 0.5 * w
     for k in range(steps):
@@ -90,7 +101,7 @@ def _place(x0, y0, ex, ey, rem, t, w, sub, steps, px, py, pt, at):
         pt[at + k] = t + sub * k + 0.5 * dt
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _walk(u, v, status, px, py, at, ex, ey, s, rem, t, w, sub, steps, usable, cell, i0, j0, nx, ny, ok,
           out_of_time, land_cause, current_cause):
     """One edge's sub-steps in order, each crossed in the closed form with the flow sampled at its midpoint,
@@ -197,7 +208,7 @@ def advance(due, u, v, status, px, py, ex, ey, s, length, d, t, w, limit, t_end,
     return done[:nd], when[:nd], on[:no], gone[:ng], late
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _seek(x, xp, r, lo):
     """The interval [j, j + 1] of row r of the increasing table xp that holds x, searched from lo outward
     (-1 before the row, its last index after it)."""
@@ -230,7 +241,7 @@ def _seek(x, xp, r, lo):
     return lo
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lerp(x, xp, fp, r, j):
     """np.interp(x, xp[r], fp[r]) in the interval j `_seek` found."""
     m = xp.shape[1]
@@ -242,12 +253,15 @@ def _lerp(x, xp, fp, r, j):
     return slope * (x - xp[r, j]) + fp[r, j]
 
 
-@njit(cache=True)
-def _soonest(table, r, t, distance):
+# The tables arrive as tuples, and each kernel unpacks them once before its loop: a tuple of arrays handed on
+# inside the loop cost numba its members' reference counts every time (50 us for 156 edges where 3 us did).
+
+
+@njit(cache=True, inline="always")
+def _soonest(at, made, t0, dt, index, per_m, r, t, distance):
     """astar._Progress: the soonest row r can have made good `distance` from time t. Its times start every dt
     from t0 (the interval holding t is found directly), and `index` says where to start looking for the one
     holding a distance (per_m of them a metre)."""
-    at, made, t0, dt, index, per_m = table
     x = t - t0
     y = _lerp(x, at, made, r, _seek(x, at, r, int(x / dt))) + distance
     b = min(int(y * per_m[r]), index.shape[1] - 1)
@@ -257,18 +271,20 @@ def _soonest(table, r, t, distance):
 @njit(cache=True)
 def soonest(table, row, t, distance):
     """`_soonest` for each (row, t, distance)."""
+    at, made, t0, dt, index, per_m = table
     out = np.empty(t.size)
     for e in range(t.size):
-        out[e] = _soonest(table, row[e], t[e], distance[e])
+        out[e] = _soonest(at, made, t0, dt, index, per_m, row[e], t[e], distance[e])
     return out
 
 
 @njit(cache=True)
 def soonest_one_row(table, r, t, distance):
     """`_soonest` for one row r and each (t, distance)."""
+    at, made, t0, dt, index, per_m = table
     out = np.empty(t.size)
     for e in range(t.size):
-        out[e] = _soonest(table, r, t[e], distance[e])
+        out[e] = _soonest(at, made, t0, dt, index, per_m, r, t[e], distance[e])
     return out
 
 
@@ -280,6 +296,8 @@ def bounds(rows, length, d, t, s, off, price, row, dst, lb, kl, g, flow_max, rea
     with `clock` the larger of it and the clock's (astar._Clock) from when the edge can arrive. An edge whose
     bound already costs no less than its node's label g will be dropped (astar._Pool): its bounds are left at
     the first that shows it, unrefined."""
+    at, made, t0, dt, index, per_m = reach_table
+    c_at, c_made, c_t0, c_dt, c_index, c_per_m = clock_table
     for e in range(rows.size):
         q = rows[e]
         rem = length[q] - d[q]
@@ -287,11 +305,11 @@ def bounds(rows, length, d, t, s, off, price, row, dst, lb, kl, g, flow_max, rea
         soon = t[q] + rem / (s[q] + flow_max)
         cost = off[q] + price[q] * soon
         if reach and cost < g[b]:
-            soon = _soonest(reach_table, row[q], t[q], rem)
+            soon = _soonest(at, made, t0, dt, index, per_m, row[q], t[q], rem)
             cost = off[q] + price[q] * soon
         lb[q] = cost
         if clock and cost < g[b]:
-            kl[q] = cost + max(h[b], _soonest(clock_table, 0, soon, ahead[b]) - soon)
+            kl[q] = cost + max(h[b], _soonest(c_at, c_made, c_t0, c_dt, c_index, c_per_m, 0, soon, ahead[b]) - soon)
         else:
             kl[q] = cost + h[b]
 
@@ -386,7 +404,7 @@ def subpiece_times(j, su, sv, sst, ex, ey, s, edge, step, parts, tau, ok, status
             status[i] = worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sum_as_numpy(a, start, n):
     """a[start:start + n] summed as np.add.reduceat sums a segment: its first element plus numpy's pairwise sum
     of the rest (8 accumulators from 8 on), so that a route is the same to the bit as numpy's."""
@@ -448,3 +466,115 @@ def edge_times(tau, ok, status, t0, length, s, first, count, t_end, slow_factor,
         if cause[e] != 0:
             arrival[e] = np.inf
     return arrival, cause, late
+
+
+# --- the pool of edges under way (astar._Pool) ------------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _guess(ex, ey, u, v, s):
+    """The closed-form ground speed along (ex, ey) in the current (u, v) at speed s, at least s / 10: where an
+    edge's first sub-steps' midpoints are placed (astar._Search._speed_guess)."""
+    along, cross = ex * u + ey * v, ex * v - ey * u
+    return max(along + np.sqrt(max(s * s - cross * cross, 0.0)), 0.1 * s)
+
+
+@njit(cache=True)
+def speed_guess(ex, ey, u, v, s):
+    """`_guess` for each edge, at its speed s."""
+    out = np.empty(ex.size)
+    for e in range(ex.size):
+        out[e] = _guess(ex[e], ey[e], u[e], v[e], s[e])
+    return out
+
+
+@njit(cache=True)
+def fill_pool(f, i, a, src, dst, node_x, node_y, ex, ey, length, tg, g, fu, fv, s, price, k, row, check,
+              slow_factor):
+    """The pool's rows from a on (astar._Pool.FLOATS, then src, dst, k, row, check): edges leaving nodes src,
+    each from its label (cost g, time tg) at speed s and price, not yet under way, bounded later."""
+    for e in range(src.size):
+        c, q = a + e, src[e]
+        t = tg[q]
+        f[0, c], f[1, c], f[2, c], f[3, c], f[4, c], f[5, c] = node_x[q], node_y[q], ex[e], ey[e], length[e], 0.0
+        f[6, c], f[7, c], f[8, c] = t, _guess(ex[e], ey[e], fu[e], fv[e], s), t + slow_factor * length[e] / s
+        f[9, c], f[10, c], f[11, c], f[12, c], f[13, c], f[14, c] = s, price, g[q] - price * t, 0.0, 0.0, g[q]
+        i[0, c], i[1, c], i[2, c], i[3, c], i[4, c] = q, dst[e], k, row[e], check[e]
+
+
+@njit(cache=True)
+def compacted(f, i, size, t_row):
+    """The pool's rows still under way (t finite) moved to its front, in order: how many."""
+    keep = np.empty(size, dtype=np.int64)
+    n = 0
+    for c in range(size):
+        if np.isfinite(f[t_row, c]):
+            keep[n] = c
+            n += 1
+    for r in range(f.shape[0]):         # a row of the table at a time: its columns are far apart
+        for c in range(n):
+            f[r, c] = f[r, keep[c]]
+    for r in range(i.shape[0]):
+        for c in range(n):
+            i[r, c] = i[r, keep[c]]
+    return n
+
+
+# --- the bounds' tables (astar._Search._tiled_reach) --------------------------------------------------------------
+
+
+@njit(cache=True)
+def tiled_rates(heading, n_along, n_spread, n_left, n_right, u_along, u_across, sv, flow_margin, spread_margin,
+                largest):
+    """(class x speeds + k, interval) the fastest an edge of each bound class can make good along its heading at
+    speed sv[k] between the scan's times j and j + 1: U's component along it (the larger at the two times) + N's
+    largest in its tiles (n_along), with flow_margin of that and spread_margin of N's spread there, at most the
+    largest current; after cancelling at least the smallest cross component U then and N there can add to
+    (U's range at the two times, N's from n_right to n_left); never below a thousandth of the speed."""
+    classes, speeds, intervals = heading.size, sv.size, u_along.shape[1] - 1
+    rates = np.empty((classes * speeds, intervals))
+    for c in range(classes):
+        h = heading[c]
+        for j in range(intervals):
+            a = max(u_along[h, j], u_along[h, j + 1]) + n_along[c]
+            near = min(a + flow_margin * abs(a) + spread_margin * n_spread[c], largest)
+            lo = min(u_across[h, j], u_across[h, j + 1]) + n_right[c]
+            hi = max(u_across[h, j], u_across[h, j + 1]) + n_left[c]
+            cancel = max(0.0, lo, -hi)
+            for k in range(speeds):
+                s = sv[k]
+                rates[c * speeds + k, j] = max(np.sqrt(max(s * s - cancel * cancel, 0.0)) + near, 1e-3 * s)
+    return rates
+
+
+# --- the labels (astar._Labels) -----------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def relax(dst, cost, arrival, src, k, g0, g, tg, parent, pk, pg, key, closed, touched, h, clock, clock_table, ahead):
+    """astar._Labels.relax: edges src -> dst arriving at `arrival` for `cost` (speed k, from labels costing g0),
+    the cheapest into each node (then the soonest, then the first) where it beats the node's label; its key, and
+    the node open again."""
+    c_at, c_made, c_t0, c_dt, c_index, c_per_m = clock_table
+    changed = np.empty(dst.size, dtype=np.int64)
+    m = 0
+    for e in range(dst.size):
+        b = dst[e]
+        if touched[b]:          # improved already by this batch: beaten only by a cheaper or, as cheap, sooner edge
+            take = cost[e] < g[b] or (cost[e] == g[b] and arrival[e] < tg[b])
+        else:
+            take = cost[e] < g[b]
+            if take:
+                touched[b] = True
+                changed[m] = b
+                m += 1
+        if take:
+            g[b], tg[b], parent[b], pk[b], pg[b] = cost[e], arrival[e], src[e], k[e], g0[e]
+    for e in range(m):
+        b = changed[e]
+        touched[b] = False
+        if clock:
+            key[b] = g[b] + max(h[b], _soonest(c_at, c_made, c_t0, c_dt, c_index, c_per_m, 0, tg[b], ahead[b]) - tg[b])
+        else:
+            key[b] = g[b] + h[b]
+        closed[b] = False

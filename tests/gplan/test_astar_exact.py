@@ -246,24 +246,16 @@ def test_the_search_through_a_changing_flow_arrives_when_dijkstra_says(spec, bea
     arrives_as(search.run(), time_dependent_dijkstra_arrival_s(search), search.t0)
 
 
-@hsettings(max_examples=4, deadline=None)
-@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
-# a stream 3 km wide between nodes 7.5 km apart: the scan looked for currents at the nodes alone
-@example(spec=_stream(0.0, 3000.0, at_km=3.0), bearing=0.0, start_h=0.0)
-def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearing, start_h):
-    """The lazy search drops an edge, or leaves it, on the soonest it can arrive (`_Search._reach`): flown sub-step
-    by sub-step from every node at several times, no edge arrives before that bound at any step of the way."""
-    start, target = at(bearing, 20), at(bearing + 180, 20)
-    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
-                     AstarSettings(cells=8, margin_km=10, horizon_days=1, refine=1, optimise_headings=False),
-                     None, SLOCUM)
+def edges_never_sooner_than_bounded(search: _Search, nodes, after_s) -> int:
+    """Every lattice edge from `nodes`, leaving at t0 + each of `after_s`, flown sub-step by sub-step: at no step of
+    the way does it arrive before the search's bound (`_Search._reach`) says it can. The checks made."""
     reach = search._reach()
     lengths, ux, uy = search._lattice_edges()
     s = float(search.sv[0])
-    rows = np.arange(len(search.dirs)) * search.sv.size
     checked = 0
-    for node in np.flatnonzero(search.usable):
-        for t in search.t0 + np.arange(0.0, 12 * 3600.0, 4 * 3600.0):
+    for node in nodes:
+        rows = reach.rows(np.full(len(search.dirs), node), np.arange(len(search.dirs)), 0)
+        for t in search.t0 + np.asarray(after_s):
             arrival = edge_arrivals(search, node, t, ux, uy, lengths)
             m = ux.size
             x0, y0 = np.full(m, search.node_x[node]), np.full(m, search.node_y[node])
@@ -282,7 +274,65 @@ def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearin
                 d[going[on]] += made[on]
                 now[going[on]], w[going[on]] = tn[on], wn[on]
                 going = going[on]
-    assert checked > 0
+    return checked
+
+
+@hsettings(max_examples=4, deadline=None)
+@given(spec=changing_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42))
+# a stream 3 km wide between nodes 7.5 km apart: the scan looked for currents at the nodes alone
+@example(spec=_stream(0.0, 3000.0, at_km=3.0), bearing=0.0, start_h=0.0)
+def test_no_edge_under_way_arrives_sooner_than_the_search_bounds_it(spec, bearing, start_h):
+    """The lazy search drops an edge, or leaves it, on the soonest it can arrive (`_Search._reach`): flown sub-step
+    by sub-step from every node at several times, no edge arrives before that bound at any step of the way."""
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                     AstarSettings(cells=8, margin_km=10, horizon_days=1, refine=1, optimise_headings=False),
+                     None, SLOCUM)
+    assert edges_never_sooner_than_bounded(search, np.flatnonzero(search.usable), np.arange(0.0, 12 * 3600.0,
+                                                                                            4 * 3600.0)) > 0
+
+
+# a tide the same everywhere plus a current the same at all times: the bound tile by tile (`_Search._split_reach`)
+split_flows = st.builds(lambda major, ratio, axis, phase, peak, width, toward, off: {"type": "sum", "fields": [
+    {"type": "tide", "major_mps": major, "minor_mps": major * ratio, "major_axis_deg": axis, "phase_deg": phase},
+    {"type": "jet", "center": list(at(90, off)), "toward_deg": toward, "peak_mps": peak, "width_m": width,
+     "profile": "gaussian"}]},
+    st.floats(0.05, 0.45), st.floats(-1, 1), st.floats(0, 360), st.floats(0, 360), st.floats(0.05, 0.8),
+    st.floats(1_500, 20_000), st.floats(0, 360), st.floats(-15, 15))
+
+
+def bounded_tile_by_tile(spec, bearing, start_h, seed):
+    """On a grid of 60 cells (twelve tiles a side), no edge from any of 40 nodes arrives before the bound at any
+    step of the way: the search's reach."""
+    start, target = at(bearing, 20), at(bearing + 180, 20)
+    search = _Search(start, start_h * 3600.0, target, 500.0, GLIDER, flow_from_spec(spec),
+                     AstarSettings(cells=60, margin_km=10, horizon_days=1, refine=1, optimise_headings=False),
+                     None, SLOCUM)
+    nodes = np.random.default_rng(seed).choice(np.flatnonzero(search.usable), 40, replace=False)
+    assert edges_never_sooner_than_bounded(search, nodes, [0.0, 5 * 3600.0]) > 0
+    return search._reach()
+
+
+_CROSS_TIDE_BESIDE_A_NARROW_JET = {"type": "sum", "fields": [
+    {"type": "tide", "major_mps": 0.28, "minor_mps": 0.05, "major_axis_deg": 0.0, "phase_deg": 90.0},
+    {"type": "jet", "center": list(at(90, 3.0)), "toward_deg": 0.0, "peak_mps": 0.6, "width_m": 1_500,
+     "profile": "gaussian"}]}
+
+
+@hsettings(max_examples=5, deadline=None)
+@given(spec=split_flows, bearing=st.floats(0, 360), start_h=st.floats(0, 12.42), seed=st.integers(0, 2**31))
+def test_a_tide_and_a_steady_current_are_bounded_tile_by_tile(spec, bearing, start_h, seed):
+    """Where the forecast is a tide the same everywhere plus a current the same at all times, an edge is bounded by
+    the tide then and the current near it, after the cross-current it must cancel (`_Search._tiled_reach`; where
+    the tiles differ too much, by the largest currents anywhere)."""
+    bounded_tile_by_tile(spec, bearing, start_h, seed)
+
+
+def test_a_cross_tide_beside_a_narrow_jet_is_bounded_tile_by_tile():
+    """A cross-tide near the glider's speed beside a jet narrower than two cells, across the route: the bound is
+    the tiles' (more bound classes than headings), and no edge beats it."""
+    reach = bounded_tile_by_tile(_CROSS_TIDE_BESIDE_A_NARROW_JET, 90.0, 2.0, 1)
+    assert reach.count > len(reach.classes[0]) and len(np.unique(reach.tile)) >= 50
 
 
 def fly_leg(search: _Search, a, b, t: float, last: bool) -> float:
