@@ -48,8 +48,11 @@ stop: venv
 # is set: each worker and each `genios` subprocess would otherwise compile the project and its tests again.
 # The tests' folders go on a RAM disk where the machine has one: the journal fsyncs every commit, as in the
 # field, and on a real disk those waits were a quarter of a simulated mission.
+# The A* kernels are compiled into numba's cache first, once (engine/gplan/warm.py: 20 s of CPU on a fresh
+# clone, a second after), so that no worker or `genios` subprocess compiles them for itself.
 TEST_TMPDIR := $(shell [ -d /dev/shm ] && [ -w /dev/shm ] && echo /dev/shm)
 test: venv
+	$(BIN)/python -m engine.gplan.warm
 	PYTHONDONTWRITEBYTECODE= $(if $(TEST_TMPDIR),TMPDIR=$(TEST_TMPDIR)) $(BIN)/python -m pytest -q -n auto --dist loadgroup
 
 bench: venv

@@ -74,7 +74,9 @@ In one that changes, edges are integrated lazily (`_bands_lazy`, `_Pool`): each 
 only until its key is known to be past the bucket's top, and is dropped once it can no
 longer improve its node; both on the soonest it can arrive from where it is, at s + the
 largest current component along its heading anywhere at each time (`_reach`: an edge east
-in a tide counts the tide's turning). A node keyed below the top is expanded at the next
+in a tide counts the tide's turning; where the forecast is a tide the same everywhere plus
+steady currents, the tide then and the currents near the edge, after the cross-current it
+must cancel: `_tiled_reach`). A node keyed below the top is expanded at the next
 sub-step call, not once every edge is resolved, and an edge whose node has a better label
 since it left is dropped (an edge leaves a node when the node is reached). Where a later
 start can arrive sooner (a current stronger than the glider) a node reached sooner after
@@ -82,18 +84,21 @@ its edges left can then fail to reach a node one of them did: the edge from its 
 is flown to its end (the pool's `check`), and where it gives no label as good, the labels
 reached through the old one are dropped and flown again from every expanded neighbour
 (`_Labels.unset`), as a one-node-at-a-time Dijkstra never has them (tests/gplan/test_astar_exact.py).
-On the jet crossing the buckets integrate 1.05 M sub-steps in 346 calls (s + the largest current
-all the way, with the route's smoothing, integrated 2.4 M). A bucket is the cheapest
+On the jet crossing the buckets integrate 0.62 M sub-steps in 323 calls (1.05 M with the bound
+from the largest currents anywhere; s + the largest current all the way, with the route's
+smoothing, integrated 2.4 M). A bucket is the cheapest
 cost of BUCKET_CELLS cells in both. The flow for the next SUBSTEPS_PER_CALL sub-steps of
-every edge under way is sampled in one call (8: each call is mostly numpy's overhead; the midpoints are placed
+every edge under way is sampled in one call (8: each call has a fixed cost; the midpoints are placed
 with the edge's last ground speed, 0.01 % early over the jet crossing's route against
 placing them again from the speeds found). Whole edges flown on their own (shortcuts,
 the route flown in order) take LONG_STEPS sub-steps a call, their midpoints placed again: in a
 channel whose flood is three times the glider's the search's placement crossed a gate 1.5 %
 early and found a shortcut blocked that 60 s sub-steps fly, and the route flown so, its
 shortcuts chosen the search's way, was 7-11 % later after the heading optimisation
-(tests/gplan/test_tidal_gate.py). That takes one route on 200 x 200 across the jet crossing from the
-16 s of a plain Python A* to about 0.39 s (README, plan time); whole edges in 15 min sub-steps would
+(tests/gplan/test_tidal_gate.py). What is done per edge and sub-step (the sub-steps' walk, the pool,
+the bounds, the labels, a steady flow's pieces) is compiled (`engine.gplan.kernels`), the flow still
+sampled through `FlowInFrame` between. That takes one route on 200 x 200 across the jet crossing from the
+16 s of a plain Python A* to about 0.2 s (README, plan time); whole edges in 15 min sub-steps would
 integrate twice the sub-steps, and whole edges in pieces of space (times then corrected
 by fixed-point iteration) converge slowly over a tide (edges of 10 h: 1 % after three
 corrections).
@@ -940,7 +945,7 @@ class _Search:
         s = np.ascontiguousarray(np.broadcast_to(np.asarray(s, dtype=float), (m,)))   # one speed or one per edge
         t0 = np.ascontiguousarray(np.broadcast_to(np.asarray(t0, dtype=float), (m,)))
         px, py, pt, first, count, edge, step, along = kernels.pieces(x0, y0, t0, ex, ey, length, PIECE_M)
-        u, v, status = self.flow.sample(px, py, pt)
+        u, v, status = self._sample(px, py, pt)
         tau, ok, steep = kernels.piece_times(u, v, ex, ey, s, edge, first, count, step, STEEP)
         # where the ground speed changes fast along the edge or is slow (1/speed steep: by a current that nearly
         # stops the glider) the midpoint is not enough: those pieces again, in SUBPIECES parts
@@ -948,7 +953,7 @@ class _Search:
         if j.size:
             status = status.copy()
             qx, qy = kernels.subpieces(j, x0, y0, ex, ey, edge, step, along, SUBPIECES)
-            su, sv, sst = self.flow.sample(qx, qy, np.repeat(pt[j], SUBPIECES))
+            su, sv, sst = self._sample(qx, qy, np.repeat(pt[j], SUBPIECES))
             kernels.subpiece_times(j, su, sv, sst, ex, ey, s, edge, step, SUBPIECES, tau, ok, status)
         arrival, cause, late = kernels.edge_times(tau, ok, status, t0, length, s, first, count, self.t_end,
                                                   SLOW_EDGE_FACTOR, _OK, _OUT_OF_TIME, BLOCKED_LAND,
@@ -957,6 +962,13 @@ class _Search:
         if deadline is not None:
             arrival[arrival > deadline] = np.inf
         return arrival, cause
+
+    def _sample(self, x, y, t):
+        """The forecast at (x, y, t) as the kernels take it: float u and v, int8 statuses (one compiled version of
+        each, whatever the forecast's own types)."""
+        u, v, status = self.flow.sample(x, y, t)
+        return (np.ascontiguousarray(u, dtype=float), np.ascontiguousarray(v, dtype=float),
+                np.ascontiguousarray(status, dtype=np.int8))
 
     def _substep(self, x0, y0, ex, ey, rem, t, w, s, steps=SUBSTEPS_PER_CALL, corrections=0):
         """Up to `steps` sub-steps of edges at (duty) speeds s: (distance made, time after, ground speed,
@@ -976,9 +988,9 @@ class _Search:
         s = np.ascontiguousarray(s, dtype=float)
         px, py, pt = kernels.midpoints(x0, y0, ex, ey, rem, t, w, sub, steps)
         for _ in range(corrections):
-            u, v, _status = self.flow.sample(px, py, pt)
+            u, v, _status = self._sample(px, py, pt)
             px, py, pt = kernels.placed_again(u, v, x0, y0, ex, ey, s, rem, t, w, sub, steps)
-        u, v, status = self.flow.sample(px, py, pt)
+        u, v, status = self._sample(px, py, pt)
         made, t_out, w_out, fin, cause, late = kernels.walk(
             u, v, status, px, py, ex, ey, s, rem, t, w, sub, steps, self.usable, float(self.cell), float(self.i0),
             float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME, BLOCKED_LAND, BLOCKED_CURRENT)
@@ -1264,7 +1276,7 @@ class _Search:
                 return due
             sub, steps = float(self.settings.substep_s), SUBSTEPS_PER_CALL
             px, py, pt = kernels.midpoints_rows(due, p.x0, p.y0, p.ex, p.ey, p.length, p.d, p.t, p.w, sub, steps)
-            u, v, status = self.flow.sample(px, py, pt)
+            u, v, status = self._sample(px, py, pt)
             counts = np.zeros(len(CAUSES) + 1, dtype=np.int64)
             done, tn, on, gone, late = kernels.advance(
                 due, u, v, status, px, py, p.ex, p.ey, p.s, p.length, p.d, p.t, p.w, p.limit, self.t_end, sub, steps,
