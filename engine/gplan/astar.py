@@ -1247,6 +1247,10 @@ class _Search:
         before = np.zeros(n, dtype=bool)   # expanded already
         reach = self._reach()        # how soon an edge under way can arrive (None: at s + the largest current)
         reach_rows = (lambda src, heading, k: 0) if reach is None else reach.rows
+        # (no reach: every edge's bound row is its speed's, never read)
+        reach_classes = np.zeros((1, len(self.dirs)), dtype=np.int64) if reach is None else reach.classes
+        reach_tile = np.zeros(n, dtype=np.int64) if reach is None else reach.tile
+        di, dj = (np.ascontiguousarray(self.dirs[:, c], dtype=np.int64) for c in (0, 1))
         reach_table = _NO_TABLE if reach is None else reach.progress.table()
         clock_table, clock_ahead = (_NO_TABLE, np.zeros(1)) if lab.clock is None else \
             (lab.clock.progress.table(), lab.clock.ahead)
@@ -1364,13 +1368,15 @@ class _Search:
             expanded += nodes.size
             again = before[nodes]        # expanded before, since improved
             before[nodes] = True
-            inside, v = self._neighbours(nodes)
-            src, kk = np.nonzero(inside & ~final[v])
             # each edge's first ground-speed guess (where its first sub-steps' midpoints are placed):
             # the closed form with the flow at its node as it leaves
-            fu, fv, _ = self.flow.sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
-            first = pool.size
-            launch(nodes[src], v[src, kk], ux[kk], uy[kk], lengths[kk], fu[src], fv[src], kk, again[src])
+            fu, fv, _ = self._sample(self.node_x[nodes], self.node_y[nodes], tg[nodes])
+            first = pool.grow(nodes.size * len(self.dirs) * self.sv.size)     # at most
+            pool.shrink(first + kernels.launch_lattice(
+                pool.f, pool.i, first, nodes, fu, fv, again, final, self.nx, self.ny, di, dj, ux, uy, lengths,
+                self.node_x, self.node_y, tg, g, lab.parent, lab.pg, reach_classes, reach_tile, self.sv,
+                self.price, SLOW_EDGE_FACTOR))
+            bound(np.arange(first, pool.size))
             near = near_goal[nodes]
             if near.any():
                 ex, ey, span = self._goal_edges(nodes[near])
@@ -1720,6 +1726,11 @@ class _Pool:
         self.size = b
         self._views()
         return a
+
+    def shrink(self, size):
+        """The rows from `size` on (grown but not filled) given back."""
+        self.size = size
+        self._views()
 
     def compact(self):
         live = int(np.count_nonzero(np.isfinite(self.t)))

@@ -578,3 +578,35 @@ def relax(dst, cost, arrival, src, k, g0, g, tg, parent, pk, pg, key, closed, to
         else:
             key[b] = g[b] + h[b]
         closed[b] = False
+
+
+@njit(cache=True)
+def launch_lattice(f, i, a, nodes, fu, fv, again, final, nx, ny, di, dj, ux, uy, lengths, node_x, node_y, tg, g,
+                   parent, pg, classes, tile, sv, price, slow_factor):
+    """The lattice edges leaving `nodes` (the flow at each as it leaves: fu, fv) into nodes not yet final, one row
+    per speed from row a of the pool on (as `fill_pool`, speed by speed, node by node, heading by heading): how
+    many. An edge from a node expanded before (`again`) into a label that came from the one it had then is
+    checked (astar._Labels.stale). Its bound row is its tile's class along its heading (astar._Reach)."""
+    c = a
+    speeds = sv.size
+    for k in range(speeds):
+        s, p = sv[k], price[k]
+        for e in range(nodes.size):
+            q = nodes[e]
+            qi, qj = q % nx, q // nx
+            t = tg[q]
+            for h in range(di.size):
+                vi, vj = qi + di[h], qj + dj[h]
+                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+                    continue
+                v = q + dj[h] * nx + di[h]
+                if final[v]:
+                    continue
+                f[0, c], f[1, c], f[2, c], f[3, c], f[4, c], f[5, c] = node_x[q], node_y[q], ux[h], uy[h], \
+                    lengths[h], 0.0
+                f[6, c], f[7, c], f[8, c] = t, _guess(ux[h], uy[h], fu[e], fv[e], s), t + slow_factor * lengths[h] / s
+                f[9, c], f[10, c], f[11, c], f[12, c], f[13, c], f[14, c] = s, p, g[q] - p * t, 0.0, 0.0, g[q]
+                i[0, c], i[1, c], i[2, c], i[3, c] = q, v, k, classes[tile[q], h] * speeds + k
+                i[4, c] = 1 if again[e] and parent[v] == q and pg[v] != g[q] else 0
+                c += 1
+    return c - a
