@@ -113,3 +113,20 @@ def test_a_shipped_simulation_reads_its_demo_adcirc_file_without_xarray():
     result = json.loads(done.stdout.strip().splitlines()[-1])
     assert result["gliders"] == ["usf-sam"]
     assert result["loaded"] == [], f"loading {config} imported {result['loaded']}"
+
+
+_LOAD_ASTAR = r"""
+import json, sys
+from engine.config import load_config
+config = load_config(sys.argv[1])
+print(json.dumps({"planner": config.gliders[0].mission.planner, "numba": "numba" in sys.modules}))
+"""
+
+
+def test_a_config_that_plans_a_star_is_read_without_numba():
+    # numba (the A* search's compiled loops) takes most of a second to import: only a search imports it
+    config = str(REPO_ROOT / "config" / "bench-jet-crossing.yaml")
+    done = subprocess.run([sys.executable, "-c", _LOAD_ASTAR, config], capture_output=True, text=True,
+                          cwd=REPO_ROOT, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == {"planner": "astar", "numba": False}
