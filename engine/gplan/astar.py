@@ -1282,17 +1282,18 @@ class _Search:
             px, py, pt = kernels.midpoints_rows(due, p.x0, p.y0, p.ex, p.ey, p.length, p.d, p.t, p.w, sub, steps)
             u, v, status = self._sample(px, py, pt)
             counts = np.zeros(len(CAUSES) + 1, dtype=np.int64)
-            done, tn, on, gone, late = kernels.advance(
-                due, u, v, status, px, py, p.ex, p.ey, p.s, p.length, p.d, p.t, p.w, p.limit, self.t_end, sub, steps,
-                self.usable, float(self.cell), float(self.i0), float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME,
-                BLOCKED_LAND, BLOCKED_CURRENT, BLOCKED_SLOW, BLOCKED_HORIZON, counts)
+            # on, relaxing the edges that finished, bounding the rest: `ended` those finished or blocked that
+            # were being checked (a label replaced since is no longer stale: not lost)
+            on, ended, late = kernels.step_pool(
+                due, u, v, status, px, py, p.f, p.i, self.t_end, sub, steps, self.usable, float(self.cell),
+                float(self.i0), float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME, BLOCKED_LAND, BLOCKED_CURRENT,
+                BLOCKED_SLOW, BLOCKED_HORIZON, counts, g, tg, lab.parent, lab.pk, lab.pg, lab.key, lab.closed,
+                lab.scratch(), flow_max, reach is not None, reach_table, lab.h, lab.clock is not None,
+                clock_table, clock_ahead)
             self.beyond_forecast += late
-            for c in CAUSES:
-                self.blocked[c] += int(counts[c])
-            if done.size:
-                lab.relax(p.dst[done], p.off[done] + p.p[done] * tn, tn, p.src[done], p.k[done], p.g0[done])
-            bound(on)
-            ended = gone[p.check[gone] == 1]     # (a label replaced since is no longer stale: not lost)
+            if counts.any():
+                for c in CAUSES:
+                    self.blocked[c] += int(counts[c])
             if ended.size:     # checked: where the node's label now gives no better, what came through it is dropped
                 lost = ended[lab.stale(p.src[ended], p.dst[ended])]
                 if lost.size:
@@ -1614,15 +1615,20 @@ class _Labels:
             return cost + self.h[nodes]
         return cost + np.maximum(self.h[nodes], self.clock.h(nodes, t))
 
+    def scratch(self):
+        """kernels.relax's scratch (a flag per node, all False between calls), made on first use."""
+        if self._touched is None:
+            self._touched = np.zeros(self.g.size, dtype=np.bool_)
+            self._clock_table = _NO_TABLE if self.clock is None else self.clock.progress.table()
+        return self._touched
+
     def relax(self, dst, cost, arrival, src, k, g0):
         """Edges src -> dst that left labels costing g0, arriving at `arrival` for `cost` (speed k): the cheapest
         into each node, if better (kernels.relax); a node improved is open again, if it was expanded (a node
         improved within its bucket)."""
-        if self._touched is None:
-            self._touched = np.zeros(self.g.size, dtype=np.bool_)
-            self._clock_table = _NO_TABLE if self.clock is None else self.clock.progress.table()
+        touched = self.scratch()
         kernels.relax(dst, cost, arrival, src, k, g0, self.g, self.tg, self.parent, self.pk, self.pg, self.key,
-                      self.closed, self._touched, self.h, self.clock is not None, self._clock_table,
+                      self.closed, touched, self.h, self.clock is not None, self._clock_table,
                       np.zeros(1) if self.clock is None else self.clock.ahead)
 
 

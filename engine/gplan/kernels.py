@@ -610,3 +610,34 @@ def launch_lattice(f, i, a, nodes, fu, fv, again, final, nx, ny, di, dj, ux, uy,
                 i[4, c] = 1 if again[e] and parent[v] == q and pg[v] != g[q] else 0
                 c += 1
     return c - a
+
+
+@njit(cache=True)
+def step_pool(due, u, v, status, px, py, f, i, t_end, sub, steps, usable, cell, i0, j0, nx, ny, ok, out_of_time,
+              land_cause, current_cause, slow_cause, horizon_cause, counts, g, tg, parent, pk, pg, key, closed,
+              touched, flow_max, reach, reach_table, h, clock, clock_table, ahead):
+    """One sub-step call of the pool's rows `due` (astar._Bands.step) after the flow was sampled at their
+    `midpoints_rows`: `advance`, the edges that finished relaxed into their nodes (`relax`), the rest bounded
+    again (`bounds`), in that order. Returns the rows still under way, those ended (finished or blocked) that
+    were being checked (astar._Pool's check), and the samples past the forecast's end."""
+    x0, y0, ex, ey, length, d, t, w, limit, s, price, off, lb, kl, g0 = \
+        f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11], f[12], f[13], f[14]
+    src, dst, k, row, check = i[0], i[1], i[2], i[3], i[4]
+    done, when, on, gone, late = advance(due, u, v, status, px, py, ex, ey, s, length, d, t, w, limit, t_end, sub,
+                                         steps, usable, cell, i0, j0, nx, ny, ok, out_of_time, land_cause,
+                                         current_cause, slow_cause, horizon_cause, counts)
+    if done.size:
+        cost = np.empty(done.size)
+        for e in range(done.size):
+            cost[e] = off[done[e]] + price[done[e]] * when[e]
+        relax(dst[done], cost, when, src[done], k[done], g0[done], g, tg, parent, pk, pg, key, closed, touched, h,
+              clock, clock_table, ahead)
+    bounds(on, length, d, t, s, off, price, row, dst, lb, kl, g, flow_max, reach, reach_table, h, clock,
+           clock_table, ahead)
+    ended = np.empty(gone.size, dtype=np.int64)
+    n = 0
+    for e in range(gone.size):
+        if check[gone[e]] == 1:
+            ended[n] = gone[e]
+            n += 1
+    return on, ended[:n], late
