@@ -4,13 +4,14 @@ The search in a flow that changes integrates a million sub-steps of a hundred th
 edges in a few hundred calls; written as numpy array operations each call paid some fifty
 of numpy's fixed costs, and those, not the arithmetic, were most of the search (README,
 plan time). Here each call is one loop per edge. The flow is still sampled by
-`FlowInFrame` between the two halves of a call (`midpoints`, then `walk` or `advance`),
-so any forecast the engine reads works unchanged.
+`FlowInFrame` between the two halves of a call (`midpoints_rows`, then `step_pool`; `midpoints`,
+then `walk`; `pieces`, then `piece_times`), so any forecast the engine reads works unchanged.
 
 The arithmetic is the numpy version's, operation for operation (no fused multiply-adds,
-no reordered sums), so a route is the same to the bit as before (tests/gplan/test_astar_exact.py
-holds the search to a Dijkstra through the same sub-steps). Compiled on first use and cached
-beside this file (numba's `cache=True`): a few seconds once per machine, then milliseconds.
+no reordered sums: tests/gplan/test_kernels.py), so a route is the same to the bit as before
+(tests/gplan/test_astar_exact.py holds the search to a Dijkstra through the same sub-steps).
+Compiled on first use and cached beside this file (numba's `cache=True`): some twenty seconds
+of CPU once (`engine/gplan/warm.py`, which `make test` runs first), then under a second a process.
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ def njit(*args, **kwargs):
         except RuntimeError:    # numba: "cannot cache function ...: no locator available for file ..."
             return numba.njit(*args, **{k: v for k, v in kwargs.items() if k != "cache"})(f)
     return compile_
+
 
 # FlowStatus.OK and OUT_OF_TIME and astar's causes are passed in by astar: one definition each. So is the
 # glider's ground speed along a line (steering.made_good) and when it cannot be made (steering.saturated):
@@ -149,7 +151,7 @@ def walk(u, v, status, px, py, ex, ey, s, rem, t, w, sub, steps, usable, cell, i
 
 @njit(cache=True)
 def due_rows(cand, until, src, dst, lb, kl, g0, check, t, final, g, parent, pg):
-    """The pool's rows `cand` to step now (astar._Bands.step): each dropped (t = inf) that can no longer improve
+    """The pool's rows `cand` to step now (astar._Search._bands_lazy's step): each dropped (t = inf) that can no longer improve
     its node or that left a label its node no longer has, and of the rest those whose key bound is below
     `until`, or whose node's label still came from the one this edge's node had before (`check`)."""
     due = np.empty(cand.size, dtype=np.int64)
@@ -616,7 +618,7 @@ def launch_lattice(f, i, a, nodes, fu, fv, again, final, nx, ny, di, dj, ux, uy,
 def step_pool(due, u, v, status, px, py, f, i, t_end, sub, steps, usable, cell, i0, j0, nx, ny, ok, out_of_time,
               land_cause, current_cause, slow_cause, horizon_cause, counts, g, tg, parent, pk, pg, key, closed,
               touched, flow_max, reach, reach_table, h, clock, clock_table, ahead):
-    """One sub-step call of the pool's rows `due` (astar._Bands.step) after the flow was sampled at their
+    """One sub-step call of the pool's rows `due` (astar._Search._bands_lazy's step) after the flow was sampled at their
     `midpoints_rows`: `advance`, the edges that finished relaxed into their nodes (`relax`), the rest bounded
     again (`bounds`), in that order. Returns the rows still under way, those ended (finished or blocked) that
     were being checked (astar._Pool's check), and the samples past the forecast's end."""
