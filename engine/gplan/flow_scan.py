@@ -28,7 +28,7 @@ from engine.geo import LocalFrame
 
 FLOW_SCAN_NODES = 48        # the largest current is looked for on this many nodes a side ...
 FLOW_SCAN_STEP_S = 1800.0   # ... every half hour over the horizon
-FLOW_SCAN_BATCH = 250_000   # flow samples (or node x time pairs) per call while looking for it
+FLOW_SCAN_BATCH = 250_000   # flow samples per call while looking for it
 STEADY_PROBES = 16          # times across the horizon a forecast (or a part of it) is compared with the start's
 
 _R = math.sqrt(0.5)
@@ -142,11 +142,10 @@ def _summed(parts, x, y, t):
 
 
 def _largest_sum(nu, nv, uu, uv) -> float:
-    """max over nodes and times of |N(x) + U(t)|: |N|² + 2 N.U + |U|², a node x time product in batches."""
-    n2, u2 = nu * nu + nv * nv, uu * uu + uv * uv
-    per = max(1, FLOW_SCAN_BATCH // max(1, uu.size))
-    best = 0.0
-    for a in range(0, nu.size, per):
-        dot = np.outer(nu[a:a + per], uu) + np.outer(nv[a:a + per], uv)
-        best = max(best, float(np.max(n2[a:a + per, None] + 2.0 * dot + u2[None, :])))
-    return math.sqrt(max(best, 0.0))
+    """max over nodes and times of |N(x) + U(t)|: |N|² + 2 N.U + |U|², every node against every time (compiled:
+    engine.gplan.kernels, imported here only when a search scans)."""
+    from engine.gplan import kernels
+
+    f = np.ascontiguousarray
+    return math.sqrt(max(kernels.largest_sum_squared(f(nu, dtype=float), f(nv, dtype=float), f(uu, dtype=float),
+                                                     f(uv, dtype=float)), 0.0))

@@ -643,3 +643,20 @@ def step_pool(due, u, v, status, px, py, f, i, t_end, sub, steps, usable, cell, 
             ended[n] = gone[e]
             n += 1
     return on, ended[:n], late
+
+
+# --- the scan (engine.gplan.flow_scan) ----------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def largest_sum_squared(nu, nv, uu, uv):
+    """max over nodes and times of |N(x) + U(t)|², as |N|² + 2 N.U + |U|² (flow_scan._largest_sum): the same
+    sums as numpy's, each node against each time in one pass (numpy took 30 ms of a 0.2 s search for it)."""
+    best = 0.0
+    for a in range(nu.size):
+        n2 = nu[a] * nu[a] + nv[a] * nv[a]
+        for b in range(uu.size):
+            value = n2 + 2.0 * (nu[a] * uu[b] + nv[a] * uv[b]) + (uu[b] * uu[b] + uv[b] * uv[b])
+            if value > best:
+                best = value
+    return best
