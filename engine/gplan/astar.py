@@ -805,11 +805,10 @@ class _Search:
         rates = kernels.tiled_rates(h, n_along, n_spread, n_left, n_right, u_along, u_across,
                                     np.ascontiguousarray(self.sv, dtype=float), FLOW_MARGIN - 1.0, SPREAD_MARGIN,
                                     self.max_flow)
-        # the node -> tile map, as the scan's nodes lie on the grid (`_scan_nodes`)
-        gi = np.rint(self.node_x / self.cell).astype(np.int64) - self.i0
-        gj = np.rint(self.node_y / self.cell).astype(np.int64) - self.j0
-        step = spacing / self.cell
-        si, sj = (gi // int(step), gj // int(step)) if step >= 1 else (gi * round(1 / step), gj * round(1 / step))
+        # each node's tile: that of the scan node at or before it in both directions (a node on one: that one)
+        def scan_index(axis, nodes):
+            return np.searchsorted(axis, nodes + 1e-6 * self.cell, side="right") - 1
+        si, sj = scan_index(np.unique(x), self.node_x), scan_index(np.unique(y), self.node_y)
         tile = np.minimum(sj // size, tj - 1) * ti + np.minimum(si // size, ti - 1)
         return self._reach_of(rates, classes, tile)
 
@@ -1252,8 +1251,6 @@ class _Search:
         reach_tile = np.zeros(n, dtype=np.int64) if reach is None else reach.tile
         di, dj = (np.ascontiguousarray(self.dirs[:, c], dtype=np.int64) for c in (0, 1))
         reach_table = _NO_TABLE if reach is None else reach.progress.table()
-        clock_table, clock_ahead = (_NO_TABLE, np.zeros(1)) if lab.clock is None else \
-            (lab.clock.progress.table(), lab.clock.ahead)
         expanded = 0
 
         def step(cand, until):
@@ -1288,8 +1285,8 @@ class _Search:
                 due, u, v, status, px, py, p.f, p.i, self.t_end, sub, steps, self.usable, float(self.cell),
                 float(self.i0), float(self.j0), self.nx, self.ny, _OK, _OUT_OF_TIME, BLOCKED_LAND, BLOCKED_CURRENT,
                 BLOCKED_SLOW, BLOCKED_HORIZON, counts, g, tg, lab.parent, lab.pk, lab.pg, lab.key, lab.closed,
-                lab.scratch(), flow_max, reach is not None, reach_table, lab.h, lab.clock is not None,
-                clock_table, clock_ahead)
+                lab.touched, flow_max, reach is not None, reach_table, lab.h, lab.clock is not None,
+                lab.clock_table, lab.clock_ahead)
             self.beyond_forecast += late
             if counts.any():
                 for c in CAUSES:
@@ -1304,7 +1301,8 @@ class _Search:
             """The pool's `rows`' lower bounds: cost (lb) and key (kl), from the soonest each can arrive."""
             p = pool
             kernels.bounds(rows, p.length, p.d, p.t, p.s, p.off, p.p, p.row, p.dst, p.lb, p.kl, g, flow_max,
-                           reach is not None, reach_table, lab.h, lab.clock is not None, clock_table, clock_ahead)
+                           reach is not None, reach_table, lab.h, lab.clock is not None, lab.clock_table,
+                           lab.clock_ahead)
 
         def launch(src, dst, ex, ey, length, fu, fv, heading=None, again=None):
             """Edges leaving `src` nodes (`heading`: their lattice heading; None: to the target's circle), one per
@@ -1583,7 +1581,11 @@ class _Labels:
         self.key = np.full(n + 1, np.inf)
         self.closed = np.append(~usable, False)
         self.h = h
-        self._touched = None          # (kernels.relax's scratch, made on first use)
+        # as the kernels take the clock (none: a table never read), and their scratch (a flag per node, all False
+        # between calls)
+        self.clock_table = _NO_TABLE if clock is None else clock.progress.table()
+        self.clock_ahead = np.zeros(1) if clock is None else clock.ahead
+        self.touched = np.zeros(n + 1, dtype=np.bool_)
 
     def take_below(self, top):
         """The open nodes (not the goal) keyed below `top`, taken off the open set to be expanded."""
@@ -1594,7 +1596,7 @@ class _Labels:
 
     def stale(self, src, dst):
         """Whether each label at `dst` came over an edge from `src` that left a label `src` no longer has."""
-        return (self.parent[dst] == src) & (self.pg[dst] != self.g[src])
+        return kernels.stale(src, dst, self.parent, self.pg, self.g)
 
     def unset(self, nodes):
         """The labels at `nodes` and every label reached through them dropped: the nodes dropped, all unreached."""
@@ -1611,25 +1613,14 @@ class _Labels:
 
     def key_of(self, nodes, cost, t):
         """g + h of labels at `nodes` for `cost`, reached at times t (a lower bound if both are)."""
-        if self.clock is None:
-            return cost + self.h[nodes]
-        return cost + np.maximum(self.h[nodes], self.clock.h(nodes, t))
-
-    def scratch(self):
-        """kernels.relax's scratch (a flag per node, all False between calls), made on first use."""
-        if self._touched is None:
-            self._touched = np.zeros(self.g.size, dtype=np.bool_)
-            self._clock_table = _NO_TABLE if self.clock is None else self.clock.progress.table()
-        return self._touched
+        return kernels.keys(nodes, cost, t, self.h, self.clock is not None, self.clock_table, self.clock_ahead)
 
     def relax(self, dst, cost, arrival, src, k, g0):
         """Edges src -> dst that left labels costing g0, arriving at `arrival` for `cost` (speed k): the cheapest
         into each node, if better (kernels.relax); a node improved is open again, if it was expanded (a node
         improved within its bucket)."""
-        touched = self.scratch()
         kernels.relax(dst, cost, arrival, src, k, g0, self.g, self.tg, self.parent, self.pk, self.pg, self.key,
-                      self.closed, touched, self.h, self.clock is not None, self._clock_table,
-                      np.zeros(1) if self.clock is None else self.clock.ahead)
+                      self.closed, self.touched, self.h, self.clock is not None, self.clock_table, self.clock_ahead)
 
 
 class _Progress:
@@ -1656,8 +1647,6 @@ class _Progress:
 
     def soonest(self, row, t, distance):
         """The soonest edges or routes of `row`s can have made good `distance` along their direction from time t."""
-        if isinstance(row, (int, np.integer)):
-            return kernels.soonest_one_row(self.table(), int(row), t, distance)
         return kernels.soonest(self.table(), row, t, distance)
 
     def table(self):
@@ -1690,10 +1679,6 @@ class _Clock:
 
     def __init__(self, progress, ahead):
         self.progress, self.ahead = progress, ahead
-
-    def h(self, nodes, t):
-        """The least time from `nodes` reached at times t to the circle."""
-        return self.progress.soonest(0, t, self.ahead[nodes]) - t
 
 
 class _Pool:

@@ -149,17 +149,32 @@ def walk(u, v, status, px, py, ex, ey, s, rem, t, w, sub, steps, usable, cell, i
     return made, t_out, w_out, fin, cause, late
 
 
+@njit(cache=True, inline="always")
+def _stale(a, b, parent, pg, g):
+    """Whether the label at node b came over an edge from node a that left a label a no longer has."""
+    return parent[b] == a and pg[b] != g[a]
+
+
+@njit(cache=True)
+def stale(src, dst, parent, pg, g):
+    """astar._Labels.stale: `_stale` for each edge src -> dst."""
+    out = np.empty(src.size, dtype=np.bool_)
+    for e in range(src.size):
+        out[e] = _stale(src[e], dst[e], parent, pg, g)
+    return out
+
+
 @njit(cache=True)
 def due_rows(cand, until, src, dst, lb, kl, g0, check, t, final, g, parent, pg):
-    """The pool's rows `cand` to step now (astar._Search._bands_lazy's step): each dropped (t = inf) that can no longer improve
-    its node or that left a label its node no longer has, and of the rest those whose key bound is below
-    `until`, or whose node's label still came from the one this edge's node had before (`check`)."""
+    """The pool's rows `cand` to step now (astar._Search._bands_lazy's step): each dropped (t = inf) that can no
+    longer improve its node or that left a label its node no longer has, and of the rest those whose key bound is
+    below `until`, or whose node's label still came from the one this edge's node had before (`check`)."""
     due = np.empty(cand.size, dtype=np.int64)
     n = 0
     for e in range(cand.size):
         r = cand[e]
         a, b = src[r], dst[r]
-        checking = check[r] == 1 and parent[b] == a and pg[b] != g[a]        # astar._Labels.stale
+        checking = check[r] == 1 and _stale(a, b, parent, pg, g)
         if final[b] or (lb[r] >= g[b] and not checking) or g[a] != g0[r]:
             t[r] = np.inf
         elif kl[r] < until or checking:
@@ -270,6 +285,25 @@ def _soonest(at, made, t0, dt, index, per_m, r, t, distance):
     return t0 + _lerp(y, made, at, r, _seek(y, made, r, index[r, b]))
 
 
+@njit(cache=True, inline="always")
+def _key(cost, b, t, h, clock, c_at, c_made, c_t0, c_dt, c_index, c_per_m, ahead):
+    """The key of a label at node b costing `cost`, reached at time t: cost + the node's bound h, or with `clock`
+    the larger of it and the clock's (astar._Clock: the soonest it can make good `ahead[b]` from t, less t)."""
+    if clock:
+        return cost + max(h[b], _soonest(c_at, c_made, c_t0, c_dt, c_index, c_per_m, 0, t, ahead[b]) - t)
+    return cost + h[b]
+
+
+@njit(cache=True)
+def keys(nodes, cost, t, h, clock, clock_table, ahead):
+    """astar._Labels.key_of: `_key` of labels at `nodes` costing `cost`, reached at times t."""
+    c_at, c_made, c_t0, c_dt, c_index, c_per_m = clock_table
+    out = np.empty(nodes.size)
+    for e in range(nodes.size):
+        out[e] = _key(cost[e], nodes[e], t[e], h, clock, c_at, c_made, c_t0, c_dt, c_index, c_per_m, ahead)
+    return out
+
+
 @njit(cache=True)
 def soonest(table, row, t, distance):
     """`_soonest` for each (row, t, distance)."""
@@ -277,16 +311,6 @@ def soonest(table, row, t, distance):
     out = np.empty(t.size)
     for e in range(t.size):
         out[e] = _soonest(at, made, t0, dt, index, per_m, row[e], t[e], distance[e])
-    return out
-
-
-@njit(cache=True)
-def soonest_one_row(table, r, t, distance):
-    """`_soonest` for one row r and each (t, distance)."""
-    at, made, t0, dt, index, per_m = table
-    out = np.empty(t.size)
-    for e in range(t.size):
-        out[e] = _soonest(at, made, t0, dt, index, per_m, r, t[e], distance[e])
     return out
 
 
@@ -310,7 +334,7 @@ def bounds(rows, length, d, t, s, off, price, row, dst, lb, kl, g, flow_max, rea
             soon = _soonest(at, made, t0, dt, index, per_m, row[q], t[q], rem)
             cost = off[q] + price[q] * soon
         lb[q] = cost
-        if clock and cost < g[b]:
+        if clock and cost < g[b]:       # `_key`'s arithmetic, written out in the search's hottest loop
             kl[q] = cost + max(h[b], _soonest(c_at, c_made, c_t0, c_dt, c_index, c_per_m, 0, soon, ahead[b]) - soon)
         else:
             kl[q] = cost + h[b]
@@ -478,7 +502,7 @@ def _guess(ex, ey, u, v, s):
     """The closed-form ground speed along (ex, ey) in the current (u, v) at speed s, at least s / 10: where an
     edge's first sub-steps' midpoints are placed (astar._Search._speed_guess)."""
     along, cross = ex * u + ey * v, ex * v - ey * u
-    return max(along + np.sqrt(max(s * s - cross * cross, 0.0)), 0.1 * s)
+    return max(_along_line(along, cross, s), 0.1 * s)
 
 
 @njit(cache=True)
@@ -545,7 +569,7 @@ def tiled_rates(heading, n_along, n_spread, n_left, n_right, u_along, u_across, 
             cancel = max(0.0, lo, -hi)
             for k in range(speeds):
                 s = sv[k]
-                rates[c * speeds + k, j] = max(np.sqrt(max(s * s - cancel * cancel, 0.0)) + near, 1e-3 * s)
+                rates[c * speeds + k, j] = max(_along_line(near, cancel, s), 1e-3 * s)
     return rates
 
 
@@ -575,10 +599,7 @@ def relax(dst, cost, arrival, src, k, g0, g, tg, parent, pk, pg, key, closed, to
     for e in range(m):
         b = changed[e]
         touched[b] = False
-        if clock:
-            key[b] = g[b] + max(h[b], _soonest(c_at, c_made, c_t0, c_dt, c_index, c_per_m, 0, tg[b], ahead[b]) - tg[b])
-        else:
-            key[b] = g[b] + h[b]
+        key[b] = _key(g[b], b, tg[b], h, clock, c_at, c_made, c_t0, c_dt, c_index, c_per_m, ahead)
         closed[b] = False
 
 
@@ -604,12 +625,14 @@ def launch_lattice(f, i, a, nodes, fu, fv, again, final, nx, ny, di, dj, ux, uy,
                 v = q + dj[h] * nx + di[h]
                 if final[v]:
                     continue
+                # (the row as fill_pool writes it: written out here, not in a helper, which made this loop 3 x
+                # slower)
                 f[0, c], f[1, c], f[2, c], f[3, c], f[4, c], f[5, c] = node_x[q], node_y[q], ux[h], uy[h], \
                     lengths[h], 0.0
                 f[6, c], f[7, c], f[8, c] = t, _guess(ux[h], uy[h], fu[e], fv[e], s), t + slow_factor * lengths[h] / s
                 f[9, c], f[10, c], f[11, c], f[12, c], f[13, c], f[14, c] = s, p, g[q] - p * t, 0.0, 0.0, g[q]
                 i[0, c], i[1, c], i[2, c], i[3, c] = q, v, k, classes[tile[q], h] * speeds + k
-                i[4, c] = 1 if again[e] and parent[v] == q and pg[v] != g[q] else 0
+                i[4, c] = 1 if again[e] and _stale(q, v, parent, pg, g) else 0
                 c += 1
     return c - a
 

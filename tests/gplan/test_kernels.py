@@ -45,5 +45,3 @@ def test_the_soonest_arrival_is_where_the_made_good_table_says(rates, rows, data
         expected = times[0] + np.interp(made + d, progress.made[r], progress.at[r])
         assert abs(g - expected) <= 1e-6 * max(1.0, expected - times[0])
         assert g >= a - 1e-6      # never sooner than now
-    one = progress.soonest(int(row[0]), t, distance)
-    assert np.array_equal(one[row == row[0]], got[row == row[0]])
