@@ -10,6 +10,7 @@ a jet alone (a steady flow) reach every kernel, with the types the engine gives 
 """
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -29,14 +30,20 @@ FLOWS = {
 }
 
 
-def main() -> int:
+def main(argv=None) -> int:
+    argparse.ArgumentParser(prog="python -m engine.gplan.warm", description=__doc__.splitlines()[0]).parse_args(argv)
     began = time.process_time()
     glider = GliderModel(speed_mps=0.3)
     start, target = destination(*CENTRE, 270.0, 15e3), destination(*CENTRE, 90.0, 15e3)
     settings = AstarSettings(cells=16, margin_km=10, horizon_days=2, refine=1, optimise_headings=False)
     for name, spec in FLOWS.items():
-        route = plan_route(tuple(float(v) for v in start), 1.7e9, tuple(float(v) for v in target), 500.0, glider,
-                           flow_from_spec(spec), settings)
+        try:
+            route = plan_route(tuple(float(v) for v in start), 1.7e9, tuple(float(v) for v in target), 500.0, glider,
+                               flow_from_spec(spec), settings)
+        except Exception as e:     # numba missing or failing to compile: one line, not a traceback
+            print(f"warm: planning through {name} failed: {type(e).__name__}: {str(e).splitlines()[0]}",
+                  file=sys.stderr)
+            return 1
         if not route.feasible:
             print(f"warm: no route through {name}: {route.reason}", file=sys.stderr)
             return 1
